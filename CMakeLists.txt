@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.16)
+project(stance VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Constrained multibody dynamics and induced acceleration analysis of human gait")
+
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(STANCE_IS_TOP_LEVEL ON)
+else()
+  set(STANCE_IS_TOP_LEVEL OFF)
+endif()
+
+option(STANCE_INSTALL "Generate install rules for stance" ON)
+option(STANCE_BUILD_TESTS "Build the stance tests" ${STANCE_IS_TOP_LEVEL})
+option(STANCE_BUILD_BENCHMARKS "Build the stance benchmarks" ${STANCE_IS_TOP_LEVEL})
+option(STANCE_BUILD_EXAMPLES "Build the stance examples" ${STANCE_IS_TOP_LEVEL})
+option(STANCE_BUILD_TOOLS "Build the stance command-line tools" ${STANCE_IS_TOP_LEVEL})
+
+include(GNUInstallDirs)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_library(stance INTERFACE)
+add_library(stance::stance ALIAS stance)
+target_include_directories(stance INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(stance INTERFACE Eigen3::Eigen)
+target_compile_features(stance INTERFACE cxx_std_17)
+
+if(STANCE_IS_TOP_LEVEL)
+  # Warnings for our own targets only; consumers of stance::stance never see these flags.
+  add_library(stance_dev_warnings INTERFACE)
+  target_compile_options(stance_dev_warnings INTERFACE -Wall -Wextra -Wpedantic)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
+endif()
+
+if(STANCE_INSTALL)
+  include(CMakePackageConfigHelpers)
+  install(DIRECTORY include/stance DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS stance EXPORT stanceTargets)
+  install(EXPORT stanceTargets NAMESPACE stance:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/stance)
+  configure_package_config_file(cmake/stanceConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/stanceConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/stance)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/stanceConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/stanceConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/stanceConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/stance)
+  configure_file(cmake/stance.pc.in ${CMAKE_CURRENT_BINARY_DIR}/stance.pc @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/stance.pc DESTINATION ${CMAKE_INSTALL_DATADIR}/pkgconfig)
+endif()
+
+if(STANCE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(STANCE_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+if(STANCE_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()

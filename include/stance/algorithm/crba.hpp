@@ -1,0 +1,39 @@
+#pragma once
+/// Composite-rigid-body algorithm for the joint-space mass matrix (RBDA Table 6.2).
+
+#include "stance/algorithm/kinematics.hpp"
+
+namespace stance {
+
+/// The symmetric positive-definite mass matrix M(q) (data.M, both triangles filled), in kg, kg·m and
+/// kg·m² for translation-translation, mixed and rotation-rotation entries.
+/// @throws std::invalid_argument if q has the wrong size or a non-finite entry.
+template <class S, class Q> const MatrixX<S>& crba(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q) {
+  forward_kinematics(model, data, q);
+  for (int i = 0; i < model.num_bodies(); ++i) data.Ic[i] = model.body(i).inertia;
+  for (int i = model.num_bodies() - 1; i > 0; --i) {
+    const Joint<S>& joint_i = model.joints()[static_cast<std::size_t>(i)];
+    const int ni = joint_i.dof();
+    const int qi = joint_i.q_index();
+    const int parent = model.body(i).parent;
+    if (parent > 0) data.Ic[parent] += data.Ic[i].expressed_in_parent(data.X_PB[i]);
+    if (ni == 0) continue;
+    // F = Ic_i S_i, carried up the chain of ancestors in their axes: M_ij = S_jᵀ F.
+    Matrix6<S> F;
+    for (int k = 0; k < ni; ++k) F.col(k) = data.Ic[i] * data.S_J[i].col(k);
+    data.M.block(qi, qi, ni, ni) = data.S_J[i].leftCols(ni).transpose() * F.leftCols(ni);
+    int j = i;
+    while (model.body(j).parent > 0) {
+      for (int k = 0; k < ni; ++k) F.col(k) = data.X_PB[j].act_force(F.col(k));
+      j = model.body(j).parent;
+      const Joint<S>& joint_j = model.joints()[static_cast<std::size_t>(j)];
+      const int nj = joint_j.dof();
+      if (nj == 0) continue;
+      data.M.block(joint_j.q_index(), qi, nj, ni) = data.S_J[j].leftCols(nj).transpose() * F.leftCols(ni);
+      data.M.block(qi, joint_j.q_index(), ni, nj) = data.M.block(joint_j.q_index(), qi, nj, ni).transpose();
+    }
+  }
+  return data.M;
+}
+
+}  // namespace stance

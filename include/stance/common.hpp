@@ -1,0 +1,75 @@
+#pragma once
+/// Scalar-generic helpers shared by every layer: fixed-size Eigen aliases, value extraction for
+/// autodiff scalars, and the input checks that turn bad input into a clear `std::invalid_argument`.
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+
+namespace stance {
+
+template <class S> using Vector3 = Eigen::Matrix<S, 3, 1>;
+template <class S> using Vector6 = Eigen::Matrix<S, 6, 1>;
+template <class S> using Matrix3 = Eigen::Matrix<S, 3, 3>;
+template <class S> using Matrix6 = Eigen::Matrix<S, 6, 6>;
+template <class S> using VectorX = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+template <class S> using MatrixX = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+/// 6 × (joint dof) motion subspace, stored on the stack: a joint has at most six coordinates.
+template <class S> using Matrix6N = Eigen::Matrix<S, 6, Eigen::Dynamic, 0, 6, 6>;
+/// (joint dof) × (joint dof), stack storage.
+template <class S> using MatrixNN = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+template <class S> using VectorN = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, 6, 1>;
+
+/// The plain `double` value of a scalar: itself for arithmetic types, the (recursive) value of an
+/// autodiff scalar otherwise. Used for checks and branches that must not depend on derivatives.
+template <class S> double scalar_value(const S& x) {
+  if constexpr (std::is_arithmetic_v<S>) {
+    return static_cast<double>(x);
+  } else {
+    return scalar_value(x.value());
+  }
+}
+
+template <class S> bool is_finite(const S& x) { return std::isfinite(scalar_value(x)); }
+
+/// Converts a scalar to another scalar type, dropping derivatives (used by `Model::cast`).
+template <class To, class From> To scalar_cast(const From& x) {
+  if constexpr (std::is_same_v<To, From>) {
+    return x;
+  } else {
+    return To(scalar_value(x));
+  }
+}
+
+namespace detail {
+
+template <class... Parts> std::string concat(const Parts&... parts) {
+  std::ostringstream out;
+  (out << ... << parts);
+  return out.str();
+}
+
+}  // namespace detail
+
+/// Throws `std::invalid_argument` with a message built from `parts` when `condition` is false.
+template <class... Parts> void require(bool condition, const Parts&... parts) {
+  if (!condition) throw std::invalid_argument(detail::concat(parts...));
+}
+
+/// Checks the size and finiteness of an input vector; the message names the algorithm, the argument
+/// and the offending entry.
+template <class Derived>
+void check_vector(const Eigen::MatrixBase<Derived>& x, Eigen::Index expected_size, const char* where,
+                  const char* what) {
+  require(x.size() == expected_size, where, ": ", what, " has size ", x.size(), ", expected ",
+          expected_size);
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    require(is_finite(x(i)), where, ": ", what, "[", i, "] is not finite (", scalar_value(x(i)), ")");
+  }
+}
+
+}  // namespace stance

@@ -1,0 +1,51 @@
+#pragma once
+/// `Data<S>`: every workspace the algorithms need for one model, allocated once at construction so
+/// that no algorithm allocates. One `Data` per thread; the `Model` is shared read-only.
+
+#include "stance/model/model.hpp"
+
+namespace stance {
+
+template <class S> struct Data {
+  explicit Data(const Model<S>& model)
+      : X_PB(nb(model)), X_GB(nb(model)), S_J(nb(model), Matrix6<S>::Zero()), c_J(nb(model), Motion<S>::Zero()),
+        v(nb(model), Motion<S>::Zero()), a_bias(nb(model), Motion<S>::Zero()), a(nb(model), Motion<S>::Zero()),
+        f(nb(model), Force<S>::Zero()), Ic(nb(model)), IA(nb(model), Matrix6<S>::Zero()), pA(nb(model), Force<S>::Zero()),
+        U(nb(model), Matrix6<S>::Zero()), D_inv(nb(model), Matrix6<S>::Zero()), u_A(nb(model), Vector6<S>::Zero()),
+        subtree_mass(nb(model), S(0)), subtree_first_moment_G(nb(model), Vector3<S>::Zero()),
+        M(MatrixX<S>::Zero(model.nv(), model.nv())), tau(VectorX<S>::Zero(model.nv())),
+        qdd(VectorX<S>::Zero(model.nv())), G(VectorX<S>::Zero(model.nv())), V(VectorX<S>::Zero(model.nv())),
+        num_bodies(model.num_bodies()), nv(model.nv()) {}
+
+  // Kinematics (forward_kinematics), body-fixed quantities in body axes about the body origin.
+  std::vector<Transform<S>> X_PB;   ///< pose of body i in its parent
+  std::vector<Transform<S>> X_GB;   ///< pose of body i in ground
+  std::vector<Matrix6<S>> S_J;      ///< joint motion subspace of joint i in body i (first dof columns)
+  std::vector<Motion<S>> c_J;       ///< joint bias Ṡu of joint i in body i
+  std::vector<Motion<S>> v;         ///< spatial velocity of body i in ground, in body axes
+  std::vector<Motion<S>> a_bias;    ///< spatial acceleration of body i when q̈ = 0 (no gravity)
+  std::vector<Motion<S>> a;         ///< spatial acceleration workspace (RNEA, ABA)
+  std::vector<Force<S>> f;          ///< spatial force workspace (RNEA)
+  std::vector<Inertia<S>> Ic;       ///< composite inertias (CRBA)
+  std::vector<Matrix6<S>> IA;       ///< articulated inertias (ABA)
+  std::vector<Force<S>> pA;         ///< articulated bias forces (ABA)
+  std::vector<Matrix6<S>> U;        ///< IA·S (ABA)
+  std::vector<Matrix6<S>> D_inv;    ///< (Sᵀ IA S)⁻¹ (ABA)
+  std::vector<Vector6<S>> u_A;      ///< τ − Sᵀ pA (ABA)
+  std::vector<S> subtree_mass;                   ///< mass of the subtree rooted at body i (kg)
+  std::vector<Vector3<S>> subtree_first_moment_G;  ///< Σ m p_cm over that subtree, ground (kg·m)
+
+  MatrixX<S> M;     ///< joint-space mass matrix (CRBA)
+  VectorX<S> tau;   ///< generalized forces (RNEA)
+  VectorX<S> qdd;   ///< generalized accelerations (ABA)
+  VectorX<S> G;     ///< generalized gravity force G(q)
+  VectorX<S> V;     ///< generalized velocity force V(q, u) = −(Coriolis, centrifugal, gyroscopic)
+
+  int num_bodies;
+  int nv;
+
+ private:
+  static std::size_t nb(const Model<S>& model) { return static_cast<std::size_t>(model.num_bodies()); }
+};
+
+}  // namespace stance

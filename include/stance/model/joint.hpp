@@ -1,0 +1,239 @@
+#pragma once
+/// Joints. Every joint kind is an OpenSim SpatialTransform (DESIGN §3): three rotations applied in
+/// sequence, each about an axis of the frame already rotated by the previous ones, then three
+/// translations along the parent-side (F) axes; each axis value is a function of at most one of the
+/// joint's coordinates. Weld, Pin, Slider, Ball, Universal, Planar and Free are the special cases that
+/// OpenSim and Simbody define; Custom takes any transform. u = q̇ for every kind.
+
+#include "stance/model/coordinate_function.hpp"
+#include "stance/spatial/inertia.hpp"
+
+#include <array>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace stance {
+
+enum class JointKind { Weld, Pin, Slider, Ball, Universal, Planar, Free, Custom };
+
+inline const char* to_string(JointKind kind) {
+  switch (kind) {
+    case JointKind::Weld: return "Weld";
+    case JointKind::Pin: return "Pin";
+    case JointKind::Slider: return "Slider";
+    case JointKind::Ball: return "Ball";
+    case JointKind::Universal: return "Universal";
+    case JointKind::Planar: return "Planar";
+    case JointKind::Free: return "Free";
+    case JointKind::Custom: return "Custom";
+  }
+  return "?";
+}
+
+enum class CoordinateKind { Rotational, Translational };
+
+/// A generalized coordinate. Units: rad for rotational, m for translational coordinates.
+template <class S> struct Coordinate {
+  std::string name;
+  CoordinateKind kind = CoordinateKind::Rotational;
+  S range_min = S(-std::numeric_limits<double>::infinity());
+  S range_max = S(std::numeric_limits<double>::infinity());
+  S default_value = S(0);
+  bool locked = false;
+  int joint = -1;  ///< index of the joint (= of its child body) that owns it; set by the builder
+};
+
+/// One axis of a SpatialTransform. `coordinate` is the index among the joint's own coordinates, or −1
+/// when the function is evaluated at 0 (a constant rotation or offset).
+template <class S> struct TransformAxis {
+  Vector3<S> axis = Vector3<S>::UnitX();
+  int coordinate = -1;
+  CoordinateFunction<S> function = CoordinateFunction<S>::constant(S(0));
+};
+
+/// axes[0..2]: rotations (rad), axes[3..5]: translations (m).
+template <class S> struct SpatialTransform {
+  std::array<TransformAxis<S>, 6> axes;
+
+  SpatialTransform() {
+    for (int i = 0; i < 6; ++i) axes[i].axis = Vector3<S>::Unit(i % 3);
+  }
+};
+
+template <class S> class Joint {
+ public:
+  /// Joints in OpenSim's conventions; `coordinates` name the joint's generalized coordinates in order.
+  static Joint weld(std::string name) { return Joint(std::move(name), JointKind::Weld, SpatialTransform<S>(), {}); }
+  /// Rotation about `axis` (unit vector in the joint frames; OpenSim's PinJoint uses Z).
+  static Joint pin(std::string name, std::string coordinate, const Vector3<S>& axis = Vector3<S>::UnitZ()) {
+    SpatialTransform<S> st;
+    st.axes[0] = identity_axis(axis, 0);
+    return Joint(std::move(name), JointKind::Pin, st, {std::move(coordinate)});
+  }
+  /// Translation along `axis` (OpenSim's SliderJoint uses X).
+  static Joint slider(std::string name, std::string coordinate, const Vector3<S>& axis = Vector3<S>::UnitX()) {
+    SpatialTransform<S> st;
+    st.axes[3] = identity_axis(axis, 0);
+    return Joint(std::move(name), JointKind::Slider, st, {std::move(coordinate)});
+  }
+  /// Three body-fixed rotations about X, then Y, then Z.
+  static Joint ball(std::string name, std::array<std::string, 3> coordinates) {
+    SpatialTransform<S> st;
+    for (int i = 0; i < 3; ++i) st.axes[i] = identity_axis(Vector3<S>::Unit(i), i);
+    return Joint(std::move(name), JointKind::Ball, st, {coordinates.begin(), coordinates.end()});
+  }
+  /// Body-fixed rotations about X, then Y.
+  static Joint universal(std::string name, std::array<std::string, 2> coordinates) {
+    SpatialTransform<S> st;
+    for (int i = 0; i < 2; ++i) st.axes[i] = identity_axis(Vector3<S>::Unit(i), i);
+    return Joint(std::move(name), JointKind::Universal, st, {coordinates.begin(), coordinates.end()});
+  }
+  /// Rotation about Z, then translations along the parent-side X and Y: coordinates (θ, x, y).
+  static Joint planar(std::string name, std::array<std::string, 3> coordinates) {
+    SpatialTransform<S> st;
+    st.axes[0] = identity_axis(Vector3<S>::UnitZ(), 0);
+    st.axes[3] = identity_axis(Vector3<S>::UnitX(), 1);
+    st.axes[4] = identity_axis(Vector3<S>::UnitY(), 2);
+    return Joint(std::move(name), JointKind::Planar, st, {coordinates.begin(), coordinates.end()});
+  }
+  /// Body-fixed X-Y-Z rotations, then translations along the parent-side X, Y, Z.
+  static Joint free(std::string name, std::array<std::string, 6> coordinates) {
+    SpatialTransform<S> st;
+    for (int i = 0; i < 3; ++i) st.axes[i] = identity_axis(Vector3<S>::Unit(i), i);
+    for (int i = 0; i < 3; ++i) st.axes[3 + i] = identity_axis(Vector3<S>::Unit(i), 3 + i);
+    return Joint(std::move(name), JointKind::Free, st, {coordinates.begin(), coordinates.end()});
+  }
+  /// OpenSim's CustomJoint. Axis coordinate indices refer to `coordinates`.
+  static Joint custom(std::string name, SpatialTransform<S> transform, std::vector<std::string> coordinates) {
+    return Joint(std::move(name), JointKind::Custom, std::move(transform), std::move(coordinates));
+  }
+
+  const std::string& name() const { return name_; }
+  JointKind kind() const { return kind_; }
+  int dof() const { return static_cast<int>(coordinate_names_.size()); }
+  const std::vector<std::string>& coordinate_names() const { return coordinate_names_; }
+  const SpatialTransform<S>& transform() const { return transform_; }
+  /// Index of the joint's first coordinate in q (its coordinates are contiguous); set by the builder.
+  int q_index() const { return q_index_; }
+  /// Pose of the parent-side joint frame F in the parent body frame P.
+  const Transform<S>& X_PF() const { return X_PF_; }
+  /// Pose of the child-side joint frame M in the child body frame B.
+  const Transform<S>& X_BM() const { return X_BM_; }
+  const Transform<S>& X_MB() const { return X_MB_; }
+
+  /// Whether coordinate `k` of this joint drives a rotation axis.
+  bool drives_rotation(int k) const {
+    for (int i = 0; i < 3; ++i)
+      if (transform_.axes[i].coordinate == k && !transform_.axes[i].function.is_constant()) return true;
+    return false;
+  }
+
+  template <class S2> Joint<S2> cast() const {
+    SpatialTransform<S2> st;
+    for (int i = 0; i < 6; ++i) {
+      for (int r = 0; r < 3; ++r) st.axes[i].axis(r) = scalar_cast<S2>(transform_.axes[i].axis(r));
+      st.axes[i].coordinate = transform_.axes[i].coordinate;
+      st.axes[i].function = transform_.axes[i].function.template cast<S2>();
+    }
+    Joint<S2> out(name_, kind_, st, coordinate_names_);
+    out.q_index_ = q_index_;
+    out.X_PF_ = X_PF_.template cast<S2>();
+    out.X_BM_ = X_BM_.template cast<S2>();
+    out.X_MB_ = X_MB_.template cast<S2>();
+    return out;
+  }
+
+ private:
+  template <class> friend class Joint;
+  template <class> friend class ModelBuilder;
+
+  Joint(std::string name, JointKind kind, SpatialTransform<S> transform, std::vector<std::string> coordinates)
+      : name_(std::move(name)), kind_(kind), transform_(std::move(transform)), coordinate_names_(std::move(coordinates)) {
+    require(coordinate_names_.size() <= 6, "joint '", name_, "': at most 6 coordinates, got ", coordinate_names_.size());
+    for (int i = 0; i < 6; ++i) {
+      TransformAxis<S>& ax = transform_.axes[i];
+      require(ax.coordinate >= -1 && ax.coordinate < dof(), "joint '", name_, "': axis ", i, " refers to coordinate ",
+              ax.coordinate, " but the joint has ", dof());
+      const S norm = ax.axis.norm();
+      require(is_finite(norm) && scalar_value(norm) > 1e-12, "joint '", name_, "': axis ", i, " is zero or not finite");
+      ax.axis /= norm;
+      if (ax.coordinate < 0) ax.coordinate = -1;
+    }
+  }
+
+  static TransformAxis<S> identity_axis(const Vector3<S>& axis, int coordinate) {
+    TransformAxis<S> ax;
+    ax.axis = axis;
+    ax.coordinate = coordinate;
+    ax.function = CoordinateFunction<S>::identity();
+    return ax;
+  }
+
+  std::string name_;
+  JointKind kind_ = JointKind::Weld;
+  SpatialTransform<S> transform_;
+  std::vector<std::string> coordinate_names_;
+  int q_index_ = 0;
+  Transform<S> X_PF_, X_BM_, X_MB_;
+};
+
+/// The joint's transform X_FM, its motion subspace S_M (6 × dof, in M's axes about Mo) and bias
+/// c_M = Ṡ_M u (the apparent derivative in M, RBDA §4.4) at coordinates q and speeds u = q̇.
+template <class S> struct JointMotion {
+  Transform<S> X_FM;
+  Matrix6<S> S_M;  ///< only the first dof columns are used
+  Motion<S> c_M;
+};
+
+/// Evaluates the SpatialTransform. With e_i the i-th rotation axis in F after the previous rotations,
+/// ω_F = Σ e_i θ̇_i and α_F = Σ e_i θ̈_i + Σ (ω_{<i} × e_i) θ̇_i; then ω_M = Rᵀω_F, dω_M/dt = Rᵀα_F and
+/// dv_M/dt = Rᵀp̈ − ω_M × v_M, whose q̈-free parts form c_M.
+template <class S, class Q, class U>
+void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, const Eigen::MatrixBase<U>& u_joint,
+                  JointMotion<S>& out) {
+  const auto& axes = joint.transform().axes;
+  Matrix3<S> R = Matrix3<S>::Identity();
+  Vector3<S> w_F = Vector3<S>::Zero(), alpha_bias_F = Vector3<S>::Zero();
+  Vector3<S> p_F = Vector3<S>::Zero(), v_F = Vector3<S>::Zero(), a_bias_F = Vector3<S>::Zero();
+  Eigen::Matrix<S, 3, 6> Jw = Eigen::Matrix<S, 3, 6>::Zero(), Jv = Eigen::Matrix<S, 3, 6>::Zero();
+  for (int i = 0; i < 6; ++i) {
+    const TransformAxis<S>& ax = axes[i];
+    const int k = ax.coordinate;
+    const bool rotation = i < 3;
+    if (k < 0) {  // constant axis: no velocity, only a fixed rotation or offset
+      const S value = ax.function(S(0));
+      if (rotation) {
+        if (scalar_value(value) != 0.0) R = R * axis_angle_rotation<S>(ax.axis, value);
+      } else {
+        p_F += ax.axis * value;
+      }
+      continue;
+    }
+    const FunctionValue<S> f = ax.function.evaluate(q_joint(k));
+    const S rate = f.first * u_joint(k);
+    const S bias = f.second * u_joint(k) * u_joint(k);
+    if (rotation) {
+      const Vector3<S> e = R * ax.axis;
+      alpha_bias_F += e * bias + w_F.cross(e) * rate;
+      w_F += e * rate;
+      Jw.col(k) += e * f.first;
+      R = R * axis_angle_rotation<S>(ax.axis, f.value);
+    } else {
+      p_F += ax.axis * f.value;
+      v_F += ax.axis * rate;
+      a_bias_F += ax.axis * bias;
+      Jv.col(k) += ax.axis * f.first;
+    }
+  }
+  const Matrix3<S> Rt = R.transpose();
+  out.X_FM = Transform<S>(R, p_F);
+  out.S_M.template topRows<3>() = Rt * Jw;  // columns past the joint's dof stay zero
+  out.S_M.template bottomRows<3>() = Rt * Jv;
+  const Vector3<S> w_M = Rt * w_F;
+  const Vector3<S> v_M = Rt * v_F;
+  out.c_M.template head<3>() = Rt * alpha_bias_F;
+  out.c_M.template tail<3>() = Rt * a_bias_F - w_M.cross(v_M);
+}
+
+}  // namespace stance

@@ -1,0 +1,92 @@
+#pragma once
+/// Rigid transforms. `Transform<S> X_AB` is the pose of frame B in frame A: `R` holds B's axes
+/// expressed in A (p_A = R p_B + p) and `p = p_AoBo_A`. It acts on spatial vectors expressed in B to
+/// give them in A (RBDA's ᴬX_B for motions, ᴬX_B* for forces).
+
+#include "stance/spatial/motion.hpp"
+
+namespace stance {
+
+template <class S> struct Transform {
+  Matrix3<S> R = Matrix3<S>::Identity();
+  Vector3<S> p = Vector3<S>::Zero();
+
+  Transform() = default;
+  Transform(const Matrix3<S>& rotation, const Vector3<S>& translation) : R(rotation), p(translation) {}
+
+  static Transform identity() { return Transform(); }
+  static Transform translation(const Vector3<S>& p_AoBo_A) { return Transform(Matrix3<S>::Identity(), p_AoBo_A); }
+  static Transform rotation(const Matrix3<S>& R_AB) { return Transform(R_AB, Vector3<S>::Zero()); }
+
+  /// X_AB * X_BC = X_AC.
+  Transform operator*(const Transform& X_BC) const { return Transform(R * X_BC.R, R * X_BC.p + p); }
+  Transform inverse() const { return Transform(R.transpose(), -(R.transpose() * p)); }
+
+  /// p_AoQ_A from p_BoQ_B.
+  template <class D> Vector3<S> apply(const Eigen::MatrixBase<D>& p_BoQ_B) const { return R * p_BoQ_B + p; }
+
+  /// A motion expressed in B (about Bo) re-expressed in A (about Ao).
+  template <class D> Motion<S> act_motion(const Eigen::MatrixBase<D>& m_B) const {
+    Motion<S> m_A;
+    m_A.template head<3>() = R * m_B.template head<3>();
+    m_A.template tail<3>() = R * m_B.template tail<3>() + p.cross(m_A.template head<3>());
+    return m_A;
+  }
+  /// A motion expressed in A re-expressed in B (inverse of act_motion).
+  template <class D> Motion<S> inverse_act_motion(const Eigen::MatrixBase<D>& m_A) const {
+    Motion<S> m_B;
+    m_B.template head<3>() = R.transpose() * m_A.template head<3>();
+    m_B.template tail<3>() = R.transpose() * (m_A.template tail<3>() - p.cross(m_A.template head<3>()));
+    return m_B;
+  }
+  /// A force expressed in B (moment about Bo) re-expressed in A (moment about Ao).
+  template <class D> Force<S> act_force(const Eigen::MatrixBase<D>& f_B) const {
+    Force<S> f_A;
+    f_A.template tail<3>() = R * f_B.template tail<3>();
+    f_A.template head<3>() = R * f_B.template head<3>() + p.cross(f_A.template tail<3>());
+    return f_A;
+  }
+  template <class D> Force<S> inverse_act_force(const Eigen::MatrixBase<D>& f_A) const {
+    Force<S> f_B;
+    f_B.template tail<3>() = R.transpose() * f_A.template tail<3>();
+    f_B.template head<3>() = R.transpose() * (f_A.template head<3>() - p.cross(f_A.template tail<3>()));
+    return f_B;
+  }
+
+  /// The 6×6 matrix of inverse_act_motion (ᴮX_A), for the articulated-inertia transforms of ABA.
+  Matrix6<S> inverse_motion_matrix() const {
+    Matrix6<S> X;
+    const Matrix3<S> Rt = R.transpose();
+    X.template topLeftCorner<3, 3>() = Rt;
+    X.template topRightCorner<3, 3>().setZero();
+    X.template bottomLeftCorner<3, 3>() = -Rt * skew(p);
+    X.template bottomRightCorner<3, 3>() = Rt;
+    return X;
+  }
+
+  template <class S2> Transform<S2> cast() const {
+    Transform<S2> out;
+    for (int i = 0; i < 3; ++i) {
+      out.p(i) = scalar_cast<S2>(p(i));
+      for (int j = 0; j < 3; ++j) out.R(i, j) = scalar_cast<S2>(R(i, j));
+    }
+    return out;
+  }
+};
+
+/// Rotation by `angle` (rad) about the unit vector `axis` (Rodrigues' formula).
+template <class S> Matrix3<S> axis_angle_rotation(const Vector3<S>& axis, const S& angle) {
+  using std::cos;
+  using std::sin;
+  const Matrix3<S> K = skew(axis);
+  return Matrix3<S>::Identity() + sin(angle) * K + (S(1) - cos(angle)) * (K * K);
+}
+
+/// Body-fixed X-Y-Z rotation sequence (rad), as OpenSim writes joint frame orientations.
+template <class S> Matrix3<S> body_fixed_xyz_rotation(const Vector3<S>& angles) {
+  return axis_angle_rotation<S>(Vector3<S>::UnitX(), angles(0)) *
+         axis_angle_rotation<S>(Vector3<S>::UnitY(), angles(1)) *
+         axis_angle_rotation<S>(Vector3<S>::UnitZ(), angles(2));
+}
+
+}  // namespace stance

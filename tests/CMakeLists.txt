@@ -1,0 +1,5 @@
+find_package(Catch2 REQUIRED)
+add_executable(stance_tests main.cpp)
+target_link_libraries(stance_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
+target_include_directories(stance_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME stance_tests COMMAND stance_tests)
