@@ -1,1 +1,5 @@
-
+foreach(example quickstart)
+  add_executable(${example} ${example}.cpp)
+  target_link_libraries(${example} PRIVATE stance::stance stance_dev_warnings)
+  target_include_directories(${example} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endforeach()

@@ -31,20 +31,26 @@ struct Rng {
   Transform<double> transform(double scale = 0.3) { return Transform<double>(rotation(), vector(scale)); }
 };
 
-/// A random coordinate function of every kind (non-constant unless `allow_constant`).
-inline CoordinateFunction<double> random_function(Rng& rng, bool allow_constant) {
-  const int kind = rng.integer(allow_constant ? 0 : 1, 5);
+/// A random coordinate function of every kind. `strictly_monotone` ones have |f'| ≥ 0.05 on
+/// [−2.5, 2.5] (the range tests sample q from), so that the coordinate they carry keeps a
+/// well-conditioned mass matrix; the others may be constant or flat somewhere.
+inline CoordinateFunction<double> random_function(Rng& rng, bool strictly_monotone) {
+  const int kind = rng.integer(strictly_monotone ? 1 : 0, 5);
+  const double flat = strictly_monotone ? 0.0 : 1.0;
   switch (kind) {
     case 0: return CoordinateFunction<double>::constant(rng.uniform(-0.3, 0.3));
     case 1: return CoordinateFunction<double>::linear(rng.uniform(0.5, 1.5), rng.uniform(-0.2, 0.2));
-    case 2: return CoordinateFunction<double>::polynomial({rng.uniform(-0.3, 0.3), rng.uniform(-0.5, 0.5), rng.uniform(0.5, 1.0), rng.uniform(-0.1, 0.1)});
+    case 2:  // f' = 3a x² + 2b x + c ≥ 0.7 − 0.375 − 0.25 > 0.05 on |x| ≤ 2.5 when monotone
+      return CoordinateFunction<double>::polynomial({rng.uniform(-0.02, 0.02) + flat * rng.uniform(-0.2, 0.2),
+                                                     rng.uniform(-0.05, 0.05), rng.uniform(0.7, 1.0), rng.uniform(-0.1, 0.1)});
     case 3:
-    case 4: {
-      const int n = rng.integer(4, 8);
-      std::vector<double> x(n), y(n);
+    case 4: {  // knots 0.6–0.8 apart with noise ≤ 0.01 on a slope ≥ 0.3: monotone and gently curved
+      const int n = rng.integer(8, 10);
+      std::vector<double> x(static_cast<std::size_t>(n)), y(static_cast<std::size_t>(n));
+      const double slope = rng.uniform(0.3, 1.0);
       for (int i = 0; i < n; ++i) {
-        x[i] = -2.5 + 5.0 * i / (n - 1) + 0.1 * rng.uniform();
-        y[i] = 0.05 * rng.uniform() + 0.03 * x[i];
+        x[static_cast<std::size_t>(i)] = -3.0 + 6.0 * i / (n - 1) + 0.05 * rng.uniform();
+        y[static_cast<std::size_t>(i)] = slope * x[static_cast<std::size_t>(i)] + (0.01 + 0.2 * flat) * rng.uniform();
       }
       return kind == 3 ? CoordinateFunction<double>::simm_spline(x, y) : CoordinateFunction<double>::natural_cubic_spline(x, y);
     }
@@ -56,19 +62,22 @@ inline CoordinateFunction<double> random_function(Rng& rng, bool allow_constant)
 /// axes, three translations, each driven by a random function of one coordinate or constant.
 inline Joint<double> random_custom_joint(Rng& rng, const std::string& name, int dof) {
   SpatialTransform<double> st;
-  const Eigen::Matrix3d frame = rng.rotation();
+  // Orthonormal rotation and translation axes, so that no two coordinates move along parallel axes.
+  const Eigen::Matrix3d frame = rng.rotation(), translation_frame = rng.rotation();
   std::vector<std::string> coordinates;
   for (int k = 0; k < dof; ++k) coordinates.push_back(name + "_q" + std::to_string(k));
-  // Each coordinate drives at least one axis; remaining axes get a random coordinate or none.
+  // Each coordinate drives at least one axis with a strictly monotone function; the remaining axes
+  // get a random coordinate or none, with any function.
   std::vector<int> owner(6, -1);
   std::vector<int> slots{0, 1, 2, 3, 4, 5};
   std::shuffle(slots.begin(), slots.end(), rng.engine);
   for (int k = 0; k < dof; ++k) owner[slots[k]] = k;
   for (int i = 0; i < 6; ++i) {
     if (owner[i] < 0 && dof > 0 && rng.uniform() > 0.3) owner[i] = rng.integer(0, dof - 1);
-    st.axes[i].axis = i < 3 ? Eigen::Vector3d(frame.col(i)) : rng.unit();
+    st.axes[i].axis = i < 3 ? Eigen::Vector3d(frame.col(i)) : Eigen::Vector3d(translation_frame.col(i - 3));
     st.axes[i].coordinate = owner[i];
-    st.axes[i].function = random_function(rng, owner[i] < 0);
+    const bool owns = std::find(slots.begin(), slots.begin() + dof, i) != slots.begin() + dof;
+    st.axes[i].function = random_function(rng, owns);
     if (owner[i] >= 0 && st.axes[i].function.is_constant()) st.axes[i].function = CoordinateFunction<double>::identity();
   }
   return Joint<double>::custom(name, st, coordinates);

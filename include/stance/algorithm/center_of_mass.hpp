@@ -39,8 +39,8 @@ void center_of_mass_jacobian(const Model<S>& model, Data<S>& data, const Eigen::
     const Joint<S>& joint = model.joints()[static_cast<std::size_t>(i)];
     for (int k = 0; k < joint.dof(); ++k) {
       const Motion<S> s_G = data.X_GB[i].act_motion(data.S_J[i].col(k));
-      J.col(joint.q_index() + k) = (data.subtree_mass[i] * s_G.template tail<3>() +
-                                    s_G.template head<3>().cross(data.subtree_first_moment_G[i])) /
+      J.template block<3, 1>(0, joint.q_index() + k) = (data.subtree_mass[i] * s_G.template tail<3>() +
+                                    cross(s_G.template head<3>(), data.subtree_first_moment_G[i])) /
                                    model.total_mass();
     }
   }

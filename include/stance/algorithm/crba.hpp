@@ -21,7 +21,10 @@ template <class S, class Q> const MatrixX<S>& crba(const Model<S>& model, Data<S
     // F = Ic_i S_i, carried up the chain of ancestors in their axes: M_ij = S_jᵀ F.
     Matrix6<S> F;
     for (int k = 0; k < ni; ++k) F.col(k) = data.Ic[i] * data.S_J[i].col(k);
-    data.M.block(qi, qi, ni, ni) = data.S_J[i].leftCols(ni).transpose() * F.leftCols(ni);
+    // Upper triangle mirrored, so that M is symmetric to the last bit.
+    const MatrixNN<S> Mii = data.S_J[i].leftCols(ni).transpose() * F.leftCols(ni);
+    for (int r = 0; r < ni; ++r)
+      for (int c = r; c < ni; ++c) data.M(qi + r, qi + c) = data.M(qi + c, qi + r) = Mii(r, c);
     int j = i;
     while (model.body(j).parent > 0) {
       for (int k = 0; k < ni; ++k) F.col(k) = data.X_PB[j].act_force(F.col(k));

@@ -32,7 +32,7 @@ void point_jacobian(const Model<S>& model, const Data<S>& data, int body, const 
   J.setZero();
   const Vector3<S> p_GoP_G = data.X_GB[body].apply(p_BoP_B);
   detail::for_each_ancestor_column(model, data, body, [&](int col, const Motion<S>& s_G) {
-    J.col(col) = s_G.template tail<3>() + s_G.template head<3>().cross(p_GoP_G);
+    J.template block<3, 1>(0, col) = s_G.template tail<3>() + cross(s_G.template head<3>(), p_GoP_G);
   });
 }
 
@@ -48,8 +48,8 @@ void frame_jacobian(const Model<S>& model, const Data<S>& data, int body, const 
   J.setZero();
   const Vector3<S> p_GoF_G = data.X_GB[body].apply(p_BoFo_B);
   detail::for_each_ancestor_column(model, data, body, [&](int col, const Motion<S>& s_G) {
-    J.col(col).template head<3>() = s_G.template head<3>();
-    J.col(col).template tail<3>() = s_G.template tail<3>() + s_G.template head<3>().cross(p_GoF_G);
+    J.template block<3, 1>(0, col) = s_G.template head<3>();
+    J.template block<3, 1>(3, col) = s_G.template tail<3>() + cross(s_G.template head<3>(), p_GoF_G);
   });
 }
 
@@ -58,7 +58,7 @@ template <class S, class P>
 Vector3<S> point_velocity(const Model<S>& model, const Data<S>& data, int body, const Eigen::MatrixBase<P>& p_BoP_B) {
   model.check_body(body, "point_velocity");
   const Motion<S>& v = data.v[body];
-  return data.X_GB[body].R * (v.template tail<3>() + v.template head<3>().cross(p_BoP_B));
+  return data.X_GB[body].R * (v.template tail<3>() + cross(v.template head<3>(), p_BoP_B));
 }
 
 /// Jdotu_P (m/s²): the acceleration in ground of the point P fixed in `body` when q̈ = 0:
@@ -69,8 +69,8 @@ Vector3<S> point_jdotu(const Model<S>& model, const Data<S>& data, int body, con
   const Motion<S>& v = data.v[body];
   const Motion<S>& a = data.a_bias[body];
   const Vector3<S> w = v.template head<3>();
-  const Vector3<S> v_P = v.template tail<3>() + w.cross(p_BoP_B);
-  return data.X_GB[body].R * (a.template tail<3>() + a.template head<3>().cross(p_BoP_B) + w.cross(v_P));
+  const Vector3<S> v_P = v.template tail<3>() + cross(w, p_BoP_B);
+  return data.X_GB[body].R * (a.template tail<3>() + cross(a.template head<3>(), p_BoP_B) + cross(w, v_P));
 }
 
 /// Jdotu_F (6): the angular acceleration (rad/s²) and the origin's acceleration (m/s²) of a frame

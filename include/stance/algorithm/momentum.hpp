@@ -23,18 +23,19 @@ template <class S> void add_body_momentum(const Model<S>& model, const Data<S>& 
   const Vector3<S> v_cm = point_velocity(model, data, i, b.p_BoBcm_B);
   const Vector3<S> p_cm = data.X_GB[i].apply(b.p_BoBcm_B);
   out.linear += b.mass * v_cm;
-  out.angular += R * (b.I_Bcm_B * (R.transpose() * w_G)) + b.mass * (p_cm - p_GoQ_G).cross(v_cm);
+  out.angular += R * (b.I_Bcm_B * (R.transpose() * w_G)) + b.mass * cross((p_cm - p_GoQ_G), v_cm);
 }
 }  // namespace detail
 
 /// Momentum of the bodies listed in `bodies` (indices), angular part about the ground point Q.
 /// @throws std::invalid_argument for an index that is not a body.
-template <class S>
-Momentum<S> momentum(const Model<S>& model, const Data<S>& data, const std::vector<int>& bodies, const Vector3<S>& p_GoQ_G) {
+template <class S, class P>
+Momentum<S> momentum(const Model<S>& model, const Data<S>& data, const std::vector<int>& bodies, const Eigen::MatrixBase<P>& p_GoQ_G) {
   Momentum<S> out;
+  const Vector3<S> p_Q = p_GoQ_G;
   for (int i : bodies) {
     model.check_body(i, "momentum");
-    detail::add_body_momentum(model, data, i, p_GoQ_G, out);
+    detail::add_body_momentum(model, data, i, p_Q, out);
   }
   return out;
 }

@@ -215,7 +215,7 @@ void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, co
     const S bias = f.second * u_joint(k) * u_joint(k);
     if (rotation) {
       const Vector3<S> e = R * ax.axis;
-      alpha_bias_F += e * bias + w_F.cross(e) * rate;
+      alpha_bias_F += e * bias + cross(w_F, e) * rate;
       w_F += e * rate;
       Jw.col(k) += e * f.first;
       R = R * axis_angle_rotation<S>(ax.axis, f.value);
@@ -233,7 +233,7 @@ void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, co
   const Vector3<S> w_M = Rt * w_F;
   const Vector3<S> v_M = Rt * v_F;
   out.c_M.template head<3>() = Rt * alpha_bias_F;
-  out.c_M.template tail<3>() = Rt * a_bias_F - w_M.cross(v_M);
+  out.c_M.template tail<3>() = Rt * a_bias_F - cross(w_M, v_M);
 }
 
 }  // namespace stance

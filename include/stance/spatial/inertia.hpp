@@ -34,8 +34,8 @@ template <class S> struct Inertia {
     Force<S> f;
     const Vector3<S> w = v.template head<3>();
     const Vector3<S> lin = v.template tail<3>();
-    f.template tail<3>() = mass * lin - h.cross(w);
-    f.template head<3>() = I_o * w + h.cross(lin);
+    f.template tail<3>() = mass * lin - cross(h, w);
+    f.template head<3>() = I_o * w + cross(h, lin);
     return f;
   }
 

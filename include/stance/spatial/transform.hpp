@@ -29,27 +29,27 @@ template <class S> struct Transform {
   template <class D> Motion<S> act_motion(const Eigen::MatrixBase<D>& m_B) const {
     Motion<S> m_A;
     m_A.template head<3>() = R * m_B.template head<3>();
-    m_A.template tail<3>() = R * m_B.template tail<3>() + p.cross(m_A.template head<3>());
+    m_A.template tail<3>() = R * m_B.template tail<3>() + cross(p, m_A.template head<3>());
     return m_A;
   }
   /// A motion expressed in A re-expressed in B (inverse of act_motion).
   template <class D> Motion<S> inverse_act_motion(const Eigen::MatrixBase<D>& m_A) const {
     Motion<S> m_B;
     m_B.template head<3>() = R.transpose() * m_A.template head<3>();
-    m_B.template tail<3>() = R.transpose() * (m_A.template tail<3>() - p.cross(m_A.template head<3>()));
+    m_B.template tail<3>() = R.transpose() * (m_A.template tail<3>() - cross(p, m_A.template head<3>()));
     return m_B;
   }
   /// A force expressed in B (moment about Bo) re-expressed in A (moment about Ao).
   template <class D> Force<S> act_force(const Eigen::MatrixBase<D>& f_B) const {
     Force<S> f_A;
     f_A.template tail<3>() = R * f_B.template tail<3>();
-    f_A.template head<3>() = R * f_B.template head<3>() + p.cross(f_A.template tail<3>());
+    f_A.template head<3>() = R * f_B.template head<3>() + cross(p, f_A.template tail<3>());
     return f_A;
   }
   template <class D> Force<S> inverse_act_force(const Eigen::MatrixBase<D>& f_A) const {
     Force<S> f_B;
     f_B.template tail<3>() = R.transpose() * f_A.template tail<3>();
-    f_B.template head<3>() = R.transpose() * (f_A.template head<3>() - p.cross(f_A.template tail<3>()));
+    f_B.template head<3>() = R.transpose() * (f_A.template head<3>() - cross(p, f_A.template tail<3>()));
     return f_B;
   }
 

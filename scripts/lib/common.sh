@@ -1,0 +1,29 @@
+# Shared by scripts/test and scripts/demo: install what a fresh Debian 12 machine lacks, configure
+# and build stance in Release.
+
+STANCE_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+STANCE_BUILD_DIR="${STANCE_BUILD_DIR:-$STANCE_ROOT/build}"
+
+# Debian packages stance's build, tests, benchmarks and demo need.
+STANCE_PACKAGES=(cmake make g++ pkg-config libeigen3-dev catch2 libbenchmark-dev libsimbody-dev)
+
+stance_install_dependencies() {
+  local missing=()
+  for package in "${STANCE_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "stance: missing Debian packages: ${missing[*]}; run as root or install them with apt-get" >&2
+    exit 1
+  fi
+  echo "stance: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+}
+
+stance_build() {
+  cmake -S "$STANCE_ROOT" -B "$STANCE_BUILD_DIR" -DCMAKE_BUILD_TYPE=Release "$@"
+  cmake --build "$STANCE_BUILD_DIR" -j2
+}

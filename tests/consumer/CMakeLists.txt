@@ -1,0 +1,15 @@
+# A tiny project that uses stance the two ways a user can: add_subdirectory(<stance source>) or
+# find_package(stance) after `cmake --install`.
+cmake_minimum_required(VERSION 3.16)
+project(stance_consumer LANGUAGES CXX)
+set(STANCE_CONSUMER_MODE "find_package" CACHE STRING "find_package or subdirectory")
+if(STANCE_CONSUMER_MODE STREQUAL "subdirectory")
+  add_subdirectory(${STANCE_SOURCE_DIR} stance)
+  if(TARGET stance_tests OR TARGET stance_bench)
+    message(FATAL_ERROR "stance built its tests or benchmarks although it is not the top-level project")
+  endif()
+else()
+  find_package(stance 0.1 REQUIRED)
+endif()
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE stance::stance)

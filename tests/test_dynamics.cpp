@@ -1,0 +1,205 @@
+// RNEA, CRBA, ABA, the gravity/velocity split, energy and momentum: consistency between the
+// algorithms, conservation laws checked with autodiff, and closed forms.
+
+#include "support/random_model.hpp"
+#include "support/scalars.hpp"
+
+#include <Eigen/Cholesky>
+#include <catch2/catch.hpp>
+
+using namespace stance;
+using stance::testing::relative_error;
+
+namespace {
+
+/// A tree whose root is free-floating, for the momentum checks.
+Model<double> free_floating_tree(std::uint64_t seed, bool gravity) {
+  stance::testing::Rng rng(seed);
+  ModelBuilder<double> builder("free_floating");
+  if (!gravity) builder.set_gravity(Eigen::Vector3d::Zero());
+  builder.add_body("root", "ground", Joint<double>::free("root", {"rx", "ry", "rz", "tx", "ty", "tz"}),
+                   stance::testing::random_mass(rng));
+  std::vector<std::string> names{"root"};
+  const auto& kinds = stance::testing::all_joint_kinds();
+  for (int b = 0; b < 8; ++b) {
+    const std::string name = "b" + std::to_string(b);
+    const JointKind kind = kinds[static_cast<std::size_t>(b) % kinds.size()];
+    builder.add_body(name, names[static_cast<std::size_t>(rng.integer(0, static_cast<int>(names.size()) - 1))],
+                     stance::testing::random_joint(rng, kind, "j" + std::to_string(b)), stance::testing::random_mass(rng),
+                     rng.transform(), rng.transform());
+    names.push_back(name);
+  }
+  return builder.build();
+}
+
+}  // namespace
+
+TEMPLATE_LIST_TEST_CASE("CRBA is symmetric positive definite and its columns are RNEA(q, 0, e_j) - RNEA(q, 0, 0)",
+                        "[crba][rnea]", stance::testing::Scalars) {
+  using S = TestType;
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    const Model<S> model = stance::testing::random_tree(seed, std::is_same_v<S, float> ? 20 : 40).template cast<S>();
+    Data<S> data(model);
+    stance::testing::Rng rng(seed);
+    const int n = model.nv();
+    const VectorX<S> q = rng.vector(n).cast<S>();
+    const MatrixX<S> M = crba(model, data, q);
+    const Eigen::MatrixXd Md = values(M);
+    INFO("seed " << seed << ", " << n << " dof");
+    CHECK(relative_error(Md, Md.transpose()) == 0.0);
+    CHECK(Eigen::LLT<Eigen::MatrixXd>(Md).info() == Eigen::Success);
+    const auto zero = VectorX<S>::Zero(n);
+    const VectorX<S> gravity_only = rnea(model, data, q, zero, zero);
+    CHECK(relative_error(gravity_only, -gravity_force(model, data, q)) == 0.0);
+    for (int j = 0; j < n; ++j) {
+      const VectorX<S> column = rnea(model, data, q, zero, VectorX<S>::Unit(n, j)) - gravity_only;
+      CHECK(relative_error(column, Md.col(j)) < stance::testing::algebra_tolerance<S>());
+    }
+  }
+}
+
+TEMPLATE_LIST_TEST_CASE("RNEA(q, u, ABA(q, u, tau)) = tau and M qdd = tau + G + V", "[aba][rnea]", stance::testing::Scalars) {
+  using S = TestType;
+  for (std::uint64_t seed = 20; seed < 40; ++seed) {
+    const Model<S> model = stance::testing::random_tree(seed, std::is_same_v<S, float> ? 15 : 40).template cast<S>();
+    Data<S> data(model);
+    stance::testing::Rng rng(seed);
+    const int n = model.nv();
+    const VectorX<S> q = rng.vector(n).cast<S>(), u = rng.vector(n).cast<S>(), tau = rng.vector(n, 10.0).cast<S>();
+    const VectorX<S> qdd = aba(model, data, q, u, tau);
+    INFO("seed " << seed << ", " << n << " dof");
+    // float: ABA's D⁻¹ on ill-conditioned random trees loses a few more digits than plain products.
+    const double tol = std::is_same_v<S, float> ? 2e-2 : 1e-10;
+    CHECK(relative_error(rnea(model, data, q, u, qdd), tau) < tol);
+    const MatrixX<S> M = crba(model, data, q);
+    const VectorX<S> rhs = tau + gravity_force(model, data, q) + velocity_force(model, data, q, u);
+    CHECK(relative_error(M * qdd, rhs) < tol);
+  }
+}
+
+TEST_CASE("dE/dt = u·tau for a gravity-free tree (autodiff along the motion)", "[aba][energy][autodiff]") {
+  for (std::uint64_t seed = 40; seed < 50; ++seed) {
+    const Model<double> model = free_floating_tree(seed, false);
+    Data<double> data(model);
+    stance::testing::Rng rng(seed);
+    const int n = model.nv();
+    const Eigen::VectorXd q = rng.vector(n), u = rng.vector(n), tau = rng.vector(n, 5.0);
+    const Eigen::VectorXd qdd = aba(model, data, q, u, tau);
+    // Differentiate T(q(t), u(t)) at t = 0 with q̇ = u and u̇ = q̈.
+    const Model<AutoDiff1> model_ad = model.cast<AutoDiff1>();
+    Data<AutoDiff1> data_ad(model_ad);
+    forward_kinematics(model_ad, data_ad, seeded(q, u), seeded(u, qdd));
+    const double dT_dt = kinetic_energy(model_ad, data_ad).derivatives()(0);
+    // Tolerance: relative to the power's scale Σ|u_i τ_i|.
+    CHECK(std::abs(dT_dt - u.dot(tau)) < 1e-10 * u.cwiseProduct(tau).cwiseAbs().sum());
+  }
+}
+
+TEST_CASE("with gravity, total energy changes at the rate of the joint power", "[aba][energy][autodiff]") {
+  const Model<double> model = stance::testing::random_tree(51, 30);
+  Data<double> data(model);
+  stance::testing::Rng rng(51);
+  const int n = model.nv();
+  const Eigen::VectorXd q = rng.vector(n), u = rng.vector(n), tau = rng.vector(n, 5.0);
+  const Eigen::VectorXd qdd = aba(model, data, q, u, tau);
+  const Model<AutoDiff1> model_ad = model.cast<AutoDiff1>();
+  Data<AutoDiff1> data_ad(model_ad);
+  forward_kinematics(model_ad, data_ad, seeded(q, u), seeded(u, qdd));
+  const double dE_dt = (kinetic_energy(model_ad, data_ad) + potential_energy(model_ad, data_ad)).derivatives()(0);
+  CHECK(std::abs(dE_dt - u.dot(tau)) < 1e-10 * std::max(1.0, u.cwiseProduct(tau).cwiseAbs().sum()));
+}
+
+TEST_CASE("momentum of a free-floating tree without gravity is conserved under ABA", "[aba][momentum]") {
+  for (std::uint64_t seed = 60; seed < 66; ++seed) {
+    const Model<double> model = free_floating_tree(seed, false);
+    Data<double> data(model);
+    stance::testing::Rng rng(seed);
+    const int n = model.nv();
+    const Eigen::VectorXd q0 = rng.vector(n, 0.5), u0 = rng.vector(n, 0.5);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+    std::vector<int> all;
+    for (int i = 1; i < model.num_bodies(); ++i) all.push_back(i);
+    auto total_momentum = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& u) {
+      forward_kinematics(model, data, q, u);
+      const Momentum<double> h = momentum(model, data, all, Eigen::Vector3d::Zero());
+      Eigen::Matrix<double, 6, 1> out;
+      out << h.angular, h.linear;
+      return out;
+    };
+
+    // Exact: d/dt of the momentum about the (fixed) ground origin vanishes along the ABA motion.
+    const Eigen::VectorXd qdd = aba(model, data, q0, u0, zero);
+    const Model<AutoDiff1> model_ad = model.cast<AutoDiff1>();
+    Data<AutoDiff1> data_ad(model_ad);
+    forward_kinematics(model_ad, data_ad, seeded(q0, u0), seeded(u0, qdd));
+    std::vector<int> all_ad = all;
+    const Momentum<AutoDiff1> h_ad = momentum(model_ad, data_ad, all_ad, Vector3<AutoDiff1>::Zero());
+    const Eigen::Matrix<double, 6, 1> h0 = total_momentum(q0, u0);
+    // Tolerance: relative to the momentum's size.
+    CHECK(derivatives(h_ad.angular).norm() < 1e-10 * std::max(1.0, h0.norm()));
+    CHECK(derivatives(h_ad.linear).norm() < 1e-10 * std::max(1.0, h0.norm()));
+
+    // Finite steps: 200 RK4 steps of 1 ms; RK4's local error O(h⁵) keeps the drift below 1e-9.
+    Eigen::VectorXd q = q0, u = u0;
+    const double h = 1e-3;
+    auto f = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& uu) { return Eigen::VectorXd(aba(model, data, qq, uu, zero)); };
+    for (int step = 0; step < 200; ++step) {
+      const Eigen::VectorXd k1q = u, k1u = f(q, u);
+      const Eigen::VectorXd k2q = u + 0.5 * h * k1u, k2u = f(q + 0.5 * h * k1q, k2q);
+      const Eigen::VectorXd k3q = u + 0.5 * h * k2u, k3u = f(q + 0.5 * h * k2q, k3q);
+      const Eigen::VectorXd k4q = u + h * k3u, k4u = f(q + h * k3q, k4q);
+      q += h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q);
+      u += h / 6 * (k1u + 2 * k2u + 2 * k3u + k4u);
+    }
+    CHECK((total_momentum(q, u) - h0).norm() < 1e-9 * std::max(1.0, h0.norm()));
+    // The centroidal momentum's linear part equals m v_com.
+    forward_kinematics(model, data, q, u);
+    CHECK(relative_error(centroidal_momentum(model, data).linear, model.total_mass() * center_of_mass_velocity(model, data)) < 1e-12);
+  }
+}
+
+TEMPLATE_LIST_TEST_CASE("simple pendulum: qdd = -(g/L) sin q", "[aba][closed-form]", stance::testing::Scalars) {
+  using S = TestType;
+  const double L = 0.8, m = 2.0, g = 9.80665;
+  ModelBuilder<S> builder("pendulum");
+  builder.add_body("bob", "ground", Joint<S>::pin("pin", "theta"),
+                   MassProperties<S>(S(m), Vector3<S>(S(0), S(-L), S(0)), Matrix3<S>::Zero()));
+  const Model<S> model = builder.build();
+  Data<S> data(model);
+  for (double theta : {-2.0, -0.3, 0.0, 0.4, 1.9}) {
+    VectorX<S> q(1), u(1), tau = VectorX<S>::Zero(1);
+    q << S(theta);
+    u << S(1.7);
+    const double expected = -g / L * std::sin(theta);
+    CHECK(scalar_value(aba(model, data, q, u, tau)(0)) == Approx(expected).epsilon(stance::testing::algebra_tolerance<S>()).margin(1e-12));
+    CHECK(scalar_value(crba(model, data, q)(0, 0)) == Approx(m * L * L).epsilon(stance::testing::algebra_tolerance<S>()));
+  }
+}
+
+TEMPLATE_LIST_TEST_CASE("double pendulum of point masses matches the closed form", "[aba][closed-form]", stance::testing::Scalars) {
+  using S = TestType;
+  const double L1 = 0.5, L2 = 0.7, m1 = 1.0, m2 = 1.5, g = 9.80665;
+  ModelBuilder<S> builder("double_pendulum");
+  builder.add_body("link1", "ground", Joint<S>::pin("pin1", "q1"), MassProperties<S>(S(m1), Vector3<S>(S(0), S(-L1), S(0)), Matrix3<S>::Zero()));
+  builder.add_body("link2", "link1", Joint<S>::pin("pin2", "q2"), MassProperties<S>(S(m2), Vector3<S>(S(0), S(-L2), S(0)), Matrix3<S>::Zero()),
+                   Transform<S>::translation(Vector3<S>(S(0), S(-L1), S(0))));
+  const Model<S> model = builder.build();
+  Data<S> data(model);
+  stance::testing::Rng rng(5);
+  for (int trial = 0; trial < 10; ++trial) {
+    // Absolute angles from the downward vertical: θ1 = q1, θ2 = q1 + q2 (Lagrange's equations for
+    // two point masses on massless rods).
+    const double t1 = rng.uniform(-3, 3), t2 = rng.uniform(-3, 3), w1 = rng.uniform(-3, 3), w2 = rng.uniform(-3, 3);
+    const double d = t1 - t2, den = 2 * m1 + m2 - m2 * std::cos(2 * d);
+    const double a1 = (-g * (2 * m1 + m2) * std::sin(t1) - m2 * g * std::sin(t1 - 2 * t2) -
+                       2 * std::sin(d) * m2 * (w2 * w2 * L2 + w1 * w1 * L1 * std::cos(d))) / (L1 * den);
+    const double a2 = 2 * std::sin(d) * (w1 * w1 * L1 * (m1 + m2) + g * (m1 + m2) * std::cos(t1) + w2 * w2 * L2 * m2 * std::cos(d)) / (L2 * den);
+    VectorX<S> q(2), u(2);
+    q << S(t1), S(t2 - t1);
+    u << S(w1), S(w2 - w1);
+    const VectorX<S> qdd = aba(model, data, q, u, VectorX<S>::Zero(2).eval());
+    const double tol = std::is_same_v<S, float> ? 1e-3 : 1e-11;
+    CHECK(scalar_value(qdd(0)) == Approx(a1).epsilon(tol).margin(tol));
+    CHECK(scalar_value(qdd(1)) == Approx(a2 - a1).epsilon(tol).margin(tol));
+  }
+}

@@ -1,0 +1,93 @@
+// Joint motion subspaces S(q) and biases Ṡu against autodiff derivatives of the joint transform,
+// for every joint kind, Custom with splines and polynomials included.
+
+#include "support/random_model.hpp"
+#include "support/scalars.hpp"
+
+#include <catch2/catch.hpp>
+
+using namespace stance;
+using stance::testing::relative_error;
+
+namespace {
+
+/// A model with one body hanging from ground by `joint`, so that data.X_PB[1] is the joint's
+/// parent-to-body transform X_PF·X_FM(q)·X_MB.
+Model<double> single_joint_model(const Joint<double>& joint, stance::testing::Rng& rng) {
+  ModelBuilder<double> builder("single_joint");
+  builder.add_body("body", "ground", joint, stance::testing::random_mass(rng), rng.transform(), rng.transform());
+  return builder.build();
+}
+
+/// (ω, v) in body axes of the body whose pose in its parent is X(t), from the derivatives of X:
+/// [ω]× = Rᵀ Ṙ, v = Rᵀ ṗ.
+Eigen::Matrix<double, 6, 1> body_velocity_from_derivative(const Transform<AutoDiff1>& X) {
+  const Eigen::Matrix3d R = values(X.R), Rdot = derivatives(X.R);
+  const Eigen::Matrix3d W = R.transpose() * Rdot;
+  Eigen::Matrix<double, 6, 1> v;
+  v << W(2, 1), W(0, 2), W(1, 0), R.transpose() * derivatives(X.p);
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("joint S(q) and Su-dot equal autodiff derivatives of the joint transform", "[joint][autodiff]") {
+  for (JointKind kind : stance::testing::all_joint_kinds()) {
+    for (std::uint64_t seed = 0; seed < 25; ++seed) {
+      stance::testing::Rng rng(seed * 31 + static_cast<std::uint64_t>(kind));
+      const Model<double> model = single_joint_model(stance::testing::random_joint(rng, kind, "j"), rng);
+      const Model<AutoDiff1> model_ad = model.cast<AutoDiff1>();
+      Data<double> data(model);
+      Data<AutoDiff1> data_ad(model_ad);
+      const int n = model.nv();
+      const Eigen::VectorXd q = rng.vector(n, 2.0), u = rng.vector(n, 2.0);
+      forward_kinematics(model, data, q, u);
+      INFO(to_string(kind) << " joint, seed " << seed);
+
+      // Column k of S is the body velocity produced by q̇ = e_k.
+      for (int k = 0; k < n; ++k) {
+        forward_kinematics(model_ad, data_ad, seeded(q, Eigen::VectorXd::Unit(n, k)));
+        const Eigen::Matrix<double, 6, 1> expected = body_velocity_from_derivative(data_ad.X_PB[1]);
+        // Tolerance: the derivative of a product of a few rotations is exact up to rounding, ~1e-15.
+        CHECK(relative_error(data.S_J[1].col(k), expected) < 1e-12);
+      }
+      // Ṡu = d/dt (S(q(t)) u) along q̇ = u with u held fixed.
+      if (n > 0) {
+        forward_kinematics(model_ad, data_ad, seeded(q, u));
+        const VectorX<AutoDiff1> u_ad = u.cast<AutoDiff1>();
+        const Eigen::Matrix<double, 6, 1> expected = derivatives(data_ad.S_J[1].leftCols(n) * u_ad);
+        CHECK(relative_error(data.c_J[1], expected) < 1e-12);
+      }
+    }
+  }
+}
+
+TEST_CASE("joint kinds have OpenSim's coordinate counts and kinds", "[joint]") {
+  CHECK(Joint<double>::weld("w").dof() == 0);
+  CHECK(Joint<double>::pin("p", "a").dof() == 1);
+  CHECK(Joint<double>::slider("s", "a").dof() == 1);
+  CHECK(Joint<double>::ball("b", {"a", "b", "c"}).dof() == 3);
+  CHECK(Joint<double>::universal("u", {"a", "b"}).dof() == 2);
+  CHECK(Joint<double>::planar("p", {"a", "b", "c"}).dof() == 3);
+  CHECK(Joint<double>::free("f", {"a", "b", "c", "d", "e", "f"}).dof() == 6);
+
+  ModelBuilder<double> builder;
+  builder.add_body("b", "ground", Joint<double>::planar("p", {"rz", "tx", "ty"}), MassProperties<double>::from_moments(1, Eigen::Vector3d::Zero(), 1, 1, 1));
+  const Model<double> model = builder.build();
+  CHECK(model.coordinate(0).kind == CoordinateKind::Rotational);
+  CHECK(model.coordinate(1).kind == CoordinateKind::Translational);
+  CHECK(model.coordinate(2).kind == CoordinateKind::Translational);
+}
+
+TEST_CASE("a pin joint rotates about its axis by q", "[joint]") {
+  // Closed form: X_FM = (rotation about the axis by q, 0).
+  const Eigen::Vector3d axis = Eigen::Vector3d(1, 2, 3).normalized();
+  const Joint<double> pin = Joint<double>::pin("p", "q", axis);
+  JointMotion<double> jm;
+  joint_motion(pin, Eigen::Matrix<double, 1, 1>(0.7), Eigen::Matrix<double, 1, 1>(1.3), jm);
+  const Eigen::Matrix3d expected = Eigen::AngleAxisd(0.7, axis).toRotationMatrix();
+  CHECK((jm.X_FM.R - expected).norm() < 1e-15);
+  CHECK(jm.X_FM.p.norm() == 0.0);
+  CHECK((jm.S_M.col(0).head<3>() - axis).norm() < 1e-15);  // the axis is fixed in M as well
+  CHECK(jm.c_M.norm() < 1e-15);
+}

@@ -1,0 +1,64 @@
+// Spatial algebra against its matrix definitions (RBDA §2).
+
+#include "support/random_model.hpp"
+#include "support/scalars.hpp"
+
+#include <catch2/catch.hpp>
+
+using namespace stance;
+using stance::testing::relative_error;
+
+namespace {
+Eigen::Matrix<double, 6, 6> motion_cross_matrix(const Eigen::Matrix<double, 6, 1>& v) {
+  Eigen::Matrix<double, 6, 6> X = Eigen::Matrix<double, 6, 6>::Zero();
+  X.topLeftCorner<3, 3>() = skew(v.head<3>());
+  X.bottomRightCorner<3, 3>() = skew(v.head<3>());
+  X.bottomLeftCorner<3, 3>() = skew(v.tail<3>());
+  return X;
+}
+}  // namespace
+
+TEST_CASE("transforms: composition, inverse and the action on motions and forces", "[spatial]") {
+  stance::testing::Rng rng(1);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Transform<double> X_AB = rng.transform(), X_BC = rng.transform();
+    const Eigen::Vector3d p = rng.vector();
+    CHECK(relative_error((X_AB * X_BC).apply(p), X_AB.apply(X_BC.apply(p))) < 1e-15);
+    CHECK(relative_error((X_AB * X_AB.inverse()).R, Eigen::Matrix3d::Identity()) < 1e-15);
+    CHECK(relative_error(X_AB.inverse().apply(X_AB.apply(p)), p) < 1e-14);
+
+    const Eigen::Matrix<double, 6, 1> m = rng.vector(6), f = rng.vector(6);
+    const Eigen::Matrix<double, 6, 6> X_BA = X_AB.inverse_motion_matrix();
+    CHECK(relative_error(X_BA * m, X_AB.inverse_act_motion(m)) < 1e-14);
+    CHECK(relative_error(X_AB.act_motion(X_AB.inverse_act_motion(m)), m) < 1e-14);
+    // Forces transform by the inverse transpose: ᴬX_B* = (ᴮX_A)ᵀ.
+    CHECK(relative_error(X_BA.transpose() * f, X_AB.act_force(f)) < 1e-14);
+    CHECK(relative_error(X_AB.inverse_act_force(X_AB.act_force(f)), f) < 1e-14);
+    // Power is frame-invariant.
+    CHECK(X_AB.act_motion(m).dot(X_AB.act_force(f)) == Approx(m.dot(f)).epsilon(1e-13));
+  }
+}
+
+TEST_CASE("cross products match their 6x6 matrices; the force product is minus the motion product's transpose", "[spatial]") {
+  stance::testing::Rng rng(2);
+  const Eigen::Matrix<double, 6, 1> v = rng.vector(6), m = rng.vector(6);
+  CHECK(relative_error(cross_motion(v, m), motion_cross_matrix(v) * m) < 1e-15);
+  CHECK(relative_error(cross_force(v, m), -motion_cross_matrix(v).transpose() * m) < 1e-15);
+}
+
+TEST_CASE("spatial inertia: matrix form, momentum and change of frame", "[spatial]") {
+  stance::testing::Rng rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    const MassProperties<double> mp = stance::testing::random_mass(rng);
+    const Inertia<double> I = Inertia<double>::from_mass_centre(mp.mass, mp.p_BoBcm_B, mp.I_Bcm_B);
+    const Eigen::Matrix<double, 6, 1> v = rng.vector(6);
+    CHECK(relative_error(I * v, I.matrix() * v) < 1e-14);
+    // Kinetic energy ½vᵀIv equals ½m|v_cm|² + ½ωᵀI_cm ω.
+    const Eigen::Vector3d w = v.head<3>(), v_cm = v.tail<3>() + w.cross(mp.p_BoBcm_B);
+    CHECK(0.5 * v.dot(I * v) == Approx(0.5 * mp.mass * v_cm.squaredNorm() + 0.5 * w.dot(mp.I_Bcm_B * w)).epsilon(1e-13));
+    // In parent axes: I_A = (ᴮX_A)ᵀ I_B ᴮX_A.
+    const Transform<double> X_AB = rng.transform();
+    const Eigen::Matrix<double, 6, 6> X = X_AB.inverse_motion_matrix();
+    CHECK(relative_error(I.expressed_in_parent(X_AB).matrix(), X.transpose() * I.matrix() * X) < 1e-13);
+  }
+}
