@@ -1,0 +1,65 @@
+#pragma once
+/// Compile-time composition of primitives (DESIGN §5.1): `A + B` is the contact model whose rows are
+/// A's then B's. Models flatten, so `+` is associative; a primitive may appear only once.
+
+#include "stance/contact/primitive.hpp"
+
+#include <array>
+#include <tuple>
+#include <type_traits>
+
+namespace stance::contact {
+
+namespace detail {
+template <class T, class... Ts> inline constexpr bool contains_v = (std::is_same_v<T, Ts> || ...);
+template <class... Ts> struct all_distinct : std::true_type {};
+template <class T, class... Ts>
+struct all_distinct<T, Ts...> : std::bool_constant<!contains_v<T, Ts...> && all_distinct<Ts...>::value> {};
+}  // namespace detail
+
+template <class... Ps> struct ContactModel {
+  static_assert((is_primitive_v<Ps> && ...), "a contact model is made of primitives");
+  static_assert(detail::all_distinct<Ps...>::value, "a primitive appears twice in a contact model");
+
+  using Primitives = std::tuple<Ps...>;
+  static constexpr int kPrimitives = static_cast<int>(sizeof...(Ps));
+  static constexpr int kRows = (0 + ... + Ps::kRows);
+  static constexpr unsigned kReactions = (0u | ... | Ps::kReactions);
+  static constexpr std::array<std::string_view, sizeof...(Ps)> kNames{Ps::kName...};
+  static constexpr std::array<int, sizeof...(Ps)> kRowsOf{Ps::kRows...};
+
+  /// Writes the model's rows in declaration order into C (kRows × n) and b (kRows).
+  template <class S, class DC, class DB>
+  static void rows(const ContactKinematics<S>& k, const RowOptions& options, const Eigen::MatrixBase<DC>& C_out,
+                   const Eigen::MatrixBase<DB>& b_out) {
+    DC& C = const_cast<DC&>(C_out.derived());
+    DB& b = const_cast<DB&>(b_out.derived());
+    int row = 0;
+    (
+        [&] {
+          Ps::rows(k, options, C.middleRows(row, Ps::kRows), b.segment(row, Ps::kRows));
+          row += Ps::kRows;
+        }(),
+        ...);
+  }
+};
+
+template <class T> struct is_contact_model : std::false_type {};
+template <class... Ps> struct is_contact_model<ContactModel<Ps...>> : std::true_type {};
+
+namespace detail {
+template <class T> struct as_model { using type = ContactModel<T>; };
+template <class... Ps> struct as_model<ContactModel<Ps...>> { using type = ContactModel<Ps...>; };
+template <class A, class B> struct concat;
+template <class... As, class... Bs> struct concat<ContactModel<As...>, ContactModel<Bs...>> {
+  using type = ContactModel<As..., Bs...>;
+};
+template <class T> inline constexpr bool composable_v = is_primitive_v<T> || is_contact_model<T>::value;
+}  // namespace detail
+
+template <class A, class B, class = std::enable_if_t<detail::composable_v<A> && detail::composable_v<B>>>
+constexpr auto operator+(A, B) {
+  return typename detail::concat<typename detail::as_model<A>::type, typename detail::as_model<B>::type>::type{};
+}
+
+}  // namespace stance::contact

@@ -1,0 +1,78 @@
+#pragma once
+/// What a constraint primitive is (DESIGN §5.1): a type with
+///  - `kRows`, `kName`, `kReactions` (the reaction components its rows carry), `kActivation`;
+///  - `velocity(k, R_GB_frozen)`: the constrained velocities g(q, u) (kRows values) that the rows hold
+///    at zero, with the foot axes of the frame given as R_GB_frozen — the constraint's definition;
+///  - `rows(k, options, C, b)`: its acceleration rows C q̈ = b with C = ∂g/∂u and b = −ġ at q̈ = 0.
+/// `verify_contact_rows` checks the second against autodiff of the first. Most primitives are one row
+/// along one axis; `AxisRow` implements those, and a new primitive is a few lines deriving from it.
+
+#include "stance/contact/contact_kinematics.hpp"
+
+#include <string_view>
+
+namespace stance::contact {
+
+/// Reaction components a row set can carry, as bits: force and moment about P along ground axes
+/// (bits 0–5) or along the foot's frozen axes (bits 6–11).
+enum Reaction : unsigned {
+  kFx = 1u << 0, kFy = 1u << 1, kFz = 1u << 2, kMx = 1u << 3, kMy = 1u << 4, kMz = 1u << 5,
+  kFootFx = 1u << 6, kFootFy = 1u << 7, kFootFz = 1u << 8, kFootMx = 1u << 9, kFootMy = 1u << 10, kFootMz = 1u << 11,
+};
+
+/// When a row is enforced (000_… Eqs. (3)–(6), DESIGN §5.3).
+enum class Activation {
+  Contact,        ///< while the measured vertical force exceeds the threshold
+  NormalForce,    ///< NonPenetrate: the same test; the root of the rolling hierarchy
+  FrictionCone,   ///< NoSlip: normal on and μ F̂_Y > |simulated tangential force|
+  TwistFriction,  ///< NoTwist: no-slip on and r μ F̂_Y > |simulated vertical moment|
+};
+
+/// Options the rows of every primitive may read.
+struct RowOptions {
+  /// NoTwistY: add −ω_X ω_Z to the bias (OpenSim's ConstantAngle, OPENSIM_IAA.md) when true; the
+  /// plain nonholonomic row α_Y = 0 when false.
+  bool opensim_twist_bias = true;
+};
+
+/// Base of every primitive; `operator+` composes types derived from it.
+struct Primitive {};
+
+template <class T> inline constexpr bool is_primitive_v = std::is_base_of_v<Primitive, T>;
+
+/// One row along unit axis `kAxis` (0 = X, 1 = Y, 2 = Z) of ground or of the frozen foot axes:
+/// linear `nᵀ J_P q̈ = −nᵀ J̇u_P`, or angular `nᵀ J_ω q̈ = −nᵀ J̇u_ω` (DESIGN §5.2).
+template <bool kFootAxes, bool kAngular, int kAxis> struct AxisRow : Primitive {
+  static_assert(kAxis >= 0 && kAxis < 3, "axis must be 0, 1 or 2");
+  static constexpr int kRows = 1;
+  static constexpr unsigned kReactions = 1u << (kAxis + (kAngular ? 3 : 0) + (kFootAxes ? 6 : 0));
+
+  /// The row's direction in ground: a ground axis, or a foot axis frozen at R_GB_frozen.
+  template <class S> static Vector3<S> direction_G(const Matrix3<S>& R_GB_frozen) {
+    if constexpr (kFootAxes) {
+      return R_GB_frozen.col(kAxis);
+    } else {
+      return Vector3<S>::Unit(kAxis);
+    }
+  }
+
+  /// n · ω (angular) or n · v_P (linear).
+  template <class S> static Eigen::Matrix<S, 1, 1> velocity(const ContactKinematics<S>& k, const Matrix3<S>& R_GB_frozen,
+                                                            const RowOptions& = RowOptions()) {
+    const Vector3<S> n = direction_G(R_GB_frozen);
+    return Eigen::Matrix<S, 1, 1>(n.dot(kAngular ? k.w_GB_G : k.v_GP_G));
+  }
+
+  template <class S, class DC, class DB>
+  static void rows(const ContactKinematics<S>& k, const RowOptions&, const Eigen::MatrixBase<DC>& C_out,
+                   const Eigen::MatrixBase<DB>& b_out) {
+    DC& C = const_cast<DC&>(C_out.derived());
+    DB& b = const_cast<DB&>(b_out.derived());
+    const Vector3<S> n = direction_G(k.R_GB);
+    constexpr int first = kAngular ? 0 : 3;
+    C.row(0) = n.transpose() * k.J.template middleRows<3>(first);
+    b(0) = -n.dot(k.Jdotu.template segment<3>(first));
+  }
+};
+
+}  // namespace stance::contact

@@ -1,0 +1,113 @@
+#pragma once
+/// The shipped primitives (DESIGN §5.1). Ground-axis rows of 000_… (rolling, point, weld) and
+/// foot-axis rows of 001_… (ball, universal, hinge, weld in foot axes).
+
+#include "stance/contact/primitive.hpp"
+
+#include <tuple>
+
+namespace stance::contact {
+
+// Rolling on the ground (000_… Eqs. (1)–(2), (3)–(6)).
+/// a_P · Y = 0 while the measured vertical force exceeds the threshold.
+struct NonPenetrate : AxisRow<false, false, 1> {
+  static constexpr std::string_view kName = "NonPenetrate";
+  static constexpr Activation kActivation = Activation::NormalForce;
+};
+/// a_P · X = 0 inside the friction cone.
+struct NoSlipX : AxisRow<false, false, 0> {
+  static constexpr std::string_view kName = "NoSlipX";
+  static constexpr Activation kActivation = Activation::FrictionCone;
+};
+/// a_P · Z = 0 inside the friction cone.
+struct NoSlipZ : AxisRow<false, false, 2> {
+  static constexpr std::string_view kName = "NoSlipZ";
+  static constexpr Activation kActivation = Activation::FrictionCone;
+};
+/// No rotation of the foot about the vertical while the twist friction holds. With
+/// `RowOptions::opensim_twist_bias` (default) the row is OpenSim's ConstantAngle between ground X and
+/// the foot axis lying along ground Z at this instant, whose bias adds −ω_X ω_Z (its direction turns
+/// with the foot); otherwise the plain nonholonomic α_Y = 0.
+struct NoTwistY : Primitive {
+  static constexpr std::string_view kName = "NoTwistY";
+  static constexpr int kRows = 1;
+  static constexpr unsigned kReactions = kMy;
+  static constexpr Activation kActivation = Activation::TwistFriction;
+
+  /// OpenSim: ω · (b × X) with b the foot-fixed axis that lies along ground Z in the frozen frame;
+  /// plain: ω · Y. Both equal ω_Y at the frame's instant; only their rates differ.
+  template <class S> static Eigen::Matrix<S, 1, 1> velocity(const ContactKinematics<S>& k, const Matrix3<S>& R_GB_frozen,
+                                                            const RowOptions& options = RowOptions()) {
+    if (!options.opensim_twist_bias) return Eigen::Matrix<S, 1, 1>(k.w_GB_G(1));
+    const Vector3<S> b = k.R_GB * (R_GB_frozen.transpose() * Vector3<S>::UnitZ());
+    return Eigen::Matrix<S, 1, 1>(cross(b, Vector3<S>::UnitX()).dot(k.w_GB_G));
+  }
+
+  template <class S, class DC, class DB>
+  static void rows(const ContactKinematics<S>& k, const RowOptions& options, const Eigen::MatrixBase<DC>& C_out,
+                   const Eigen::MatrixBase<DB>& b_out) {
+    AxisRow<false, true, 1>::rows(k, options, C_out, b_out);
+    if (options.opensim_twist_bias) {
+      DB& b = const_cast<DB&>(b_out.derived());
+      b(0) -= k.w_GB_G(0) * k.w_GB_G(2);
+    }
+  }
+};
+
+// Point and weld in ground axes (000_…).
+struct HoldX : AxisRow<false, false, 0> {
+  static constexpr std::string_view kName = "HoldX";
+  static constexpr Activation kActivation = Activation::Contact;
+};
+struct HoldY : AxisRow<false, false, 1> {
+  static constexpr std::string_view kName = "HoldY";
+  static constexpr Activation kActivation = Activation::Contact;
+};
+struct HoldZ : AxisRow<false, false, 2> {
+  static constexpr std::string_view kName = "HoldZ";
+  static constexpr Activation kActivation = Activation::Contact;
+};
+struct HoldRotX : AxisRow<false, true, 0> {
+  static constexpr std::string_view kName = "HoldRotX";
+  static constexpr Activation kActivation = Activation::Contact;
+};
+struct HoldRotY : AxisRow<false, true, 1> {
+  static constexpr std::string_view kName = "HoldRotY";
+  static constexpr Activation kActivation = Activation::Contact;
+};
+struct HoldRotZ : AxisRow<false, true, 2> {
+  static constexpr std::string_view kName = "HoldRotZ";
+  static constexpr Activation kActivation = Activation::Contact;
+};
+
+// Foot-axis rows (001_…): directions are the foot's axes at this instant, frozen for the frame.
+struct FootLinX : AxisRow<true, false, 0> {
+  static constexpr std::string_view kName = "FootLinX";
+  static constexpr Activation kActivation = Activation::Contact;
+};
+struct FootLinY : AxisRow<true, false, 1> {
+  static constexpr std::string_view kName = "FootLinY";
+  static constexpr Activation kActivation = Activation::Contact;
+};
+struct FootLinZ : AxisRow<true, false, 2> {
+  static constexpr std::string_view kName = "FootLinZ";
+  static constexpr Activation kActivation = Activation::Contact;
+};
+struct FootRotX : AxisRow<true, true, 0> {
+  static constexpr std::string_view kName = "FootRotX";
+  static constexpr Activation kActivation = Activation::Contact;
+};
+struct FootRotY : AxisRow<true, true, 1> {
+  static constexpr std::string_view kName = "FootRotY";
+  static constexpr Activation kActivation = Activation::Contact;
+};
+struct FootRotZ : AxisRow<true, true, 2> {
+  static constexpr std::string_view kName = "FootRotZ";
+  static constexpr Activation kActivation = Activation::Contact;
+};
+
+/// Every shipped primitive, for generic tests.
+using AllPrimitives = std::tuple<NonPenetrate, NoSlipX, NoSlipZ, NoTwistY, HoldX, HoldY, HoldZ, HoldRotX, HoldRotY,
+                                 HoldRotZ, FootLinX, FootLinY, FootLinZ, FootRotX, FootRotY, FootRotZ>;
+
+}  // namespace stance::contact

@@ -1,0 +1,168 @@
+// Contact primitives and their composition: the compile-time algebra, and every primitive's rows
+// against autodiff of its constrained velocity, in every scalar.
+
+#include "support/random_model.hpp"
+#include "support/scalars.hpp"
+
+#include <stance/contact/models.hpp>
+#include <stance/contact/verify.hpp>
+
+#include <catch2/catch.hpp>
+
+using namespace stance;
+using namespace stance::contact;
+using stance::testing::relative_error;
+
+// The algebra, checked by the compiler (000_…, 001_…, DESIGN §5.1).
+static_assert(Rolling::kRows == 4 && Point::kRows == 3 && Weld::kRows == 6);
+static_assert(Ball::kRows == 3 && Universal::kRows == 4 && Hinge::kRows == 5 && FootWeld::kRows == 6);
+static_assert(Rolling::kReactions == (kFx | kFy | kFz | kMy));
+static_assert(Point::kReactions == (kFx | kFy | kFz));
+static_assert(Weld::kReactions == (kFx | kFy | kFz | kMx | kMy | kMz));
+static_assert(Ball::kReactions == (kFootFx | kFootFy | kFootFz));
+static_assert(FootWeld::kReactions == (kFootFx | kFootFy | kFootFz | kFootMx | kFootMy | kFootMz));
+static_assert(std::is_same_v<Rolling, ContactModel<NonPenetrate, NoSlipX, NoSlipZ, NoTwistY>>);
+static_assert(std::is_same_v<decltype((NonPenetrate{} + NoSlipX{}) + NoSlipZ{}), decltype(NonPenetrate{} + (NoSlipX{} + NoSlipZ{}))>);
+static_assert(std::is_same_v<decltype((Point{} + HoldRotX{}) + (HoldRotY{} + HoldRotZ{})), Weld>);
+static_assert(Rolling::kNames[0] == "NonPenetrate" && Rolling::kNames[3] == "NoTwistY");
+
+namespace {
+
+struct Case {
+  Model<double> model;
+  Eigen::VectorXd q, u;
+  int body;
+  Eigen::Vector3d p;
+};
+
+Case random_case(std::uint64_t seed) {
+  Case c{stance::testing::random_tree(seed, 30), {}, {}, 0, {}};
+  stance::testing::Rng rng(seed + 1000);
+  c.q = rng.vector(c.model.nv(), 1.5);
+  c.u = rng.vector(c.model.nv(), 2.0);
+  c.body = rng.integer(1, c.model.num_bodies() - 1);
+  c.p = rng.vector(0.2);
+  return c;
+}
+
+/// NonPenetrate with its bias off by 1 %: the verification must catch it.
+struct WrongBias : AxisRow<false, false, 1> {
+  static constexpr std::string_view kName = "WrongBias";
+  static constexpr Activation kActivation = Activation::Contact;
+  template <class S, class DC, class DB>
+  static void rows(const ContactKinematics<S>& k, const RowOptions& o, const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DB>& b) {
+    AxisRow<false, false, 1>::rows(k, o, C, b);
+    const_cast<DB&>(b.derived())(0) *= S(1.01);
+  }
+};
+
+}  // namespace
+
+TEMPLATE_LIST_TEST_CASE("every primitive's rows equal autodiff of its constrained velocity", "[contact][autodiff]", AllPrimitives) {
+  using P = TestType;
+  STATIC_REQUIRE(ContactModel<P>::kRows == P::kRows);
+  for (std::uint64_t seed = 0; seed < 12; ++seed) {
+    const Case c = random_case(seed);
+    for (bool opensim_bias : {true, false}) {
+      RowOptions options;
+      options.opensim_twist_bias = opensim_bias;
+      INFO(P::kName << ", seed " << seed << ", opensim twist bias " << opensim_bias);
+      // Tolerance: AD and the analytic rows differ only by rounding in O(n) products.
+      CHECK(verify_contact_rows<P>(c.model, c.q, c.u, c.body, c.p, options) < 1e-12);
+    }
+  }
+}
+
+TEST_CASE("the named models pass the verification; NoTwistY's bias options differ by -w_X w_Z", "[contact][autodiff]") {
+  const Case c = random_case(77);
+  CHECK(verify_contact_rows<Rolling>(c.model, c.q, c.u, c.body, c.p) < 1e-12);
+  CHECK(verify_contact_rows<Weld>(c.model, c.q, c.u, c.body, c.p) < 1e-12);
+  CHECK(verify_contact_rows<FootWeld>(c.model, c.q, c.u, c.body, c.p) < 1e-12);
+  CHECK(verify_contact_rows<Hinge>(c.model, c.q, c.u, c.body, c.p) < 1e-12);
+
+  Data<double> data(c.model);
+  forward_kinematics(c.model, data, c.q, c.u);
+  ContactKinematics<double> k(c.model.nv());
+  compute_contact_kinematics(c.model, data, c.body, c.p, k);
+  Eigen::MatrixXd C1(1, c.model.nv()), C2(1, c.model.nv());
+  Eigen::VectorXd b1(1), b2(1);
+  RowOptions plain;
+  plain.opensim_twist_bias = false;
+  NoTwistY::rows(k, RowOptions(), C1, b1);
+  NoTwistY::rows(k, plain, C2, b2);
+  CHECK(C1 == C2);
+  CHECK(b1(0) - b2(0) == Approx(-k.w_GB_G(0) * k.w_GB_G(2)).epsilon(1e-14));
+  // The plain row is HoldRotY's.
+  HoldRotY::rows(k, RowOptions(), C1, b1);
+  CHECK(C1 == C2);
+  CHECK(b1(0) == b2(0));
+  // A verification that cannot fail is no verification: a wrong bias is caught.
+  CHECK(verify_contact_rows<WrongBias>(c.model, c.q, c.u, c.body, c.p) > 1e-6);
+}
+
+TEST_CASE("composition stacks the primitives' rows in declaration order", "[contact]") {
+  const Case c = random_case(5);
+  Data<double> data(c.model);
+  forward_kinematics(c.model, data, c.q, c.u);
+  ContactKinematics<double> k(c.model.nv());
+  compute_contact_kinematics(c.model, data, c.body, c.p, k);
+  const int n = c.model.nv();
+  Eigen::MatrixXd C(Rolling::kRows, n), row(1, n);
+  Eigen::VectorXd b(Rolling::kRows), b_row(1);
+  Rolling::rows(k, RowOptions(), C, b);
+  NonPenetrate::rows(k, RowOptions(), row, b_row);
+  CHECK((C.row(0) == row.row(0)));
+  CHECK(b(0) == b_row(0));
+  NoSlipX::rows(k, RowOptions(), row, b_row);
+  CHECK((C.row(1) == row.row(0)));
+  NoSlipZ::rows(k, RowOptions(), row, b_row);
+  CHECK((C.row(2) == row.row(0)));
+  NoTwistY::rows(k, RowOptions(), row, b_row);
+  CHECK((C.row(3) == row.row(0)));
+  CHECK(b(3) == b_row(0));
+  // Point's rows are the point Jacobian; a Ball in foot axes spans the same space (a_P = 0 either way).
+  Eigen::MatrixXd Cp(3, n), Cb(3, n), J(3, n);
+  Eigen::VectorXd bp(3), bb(3);
+  Point::rows(k, RowOptions(), Cp, bp);
+  Ball::rows(k, RowOptions(), Cb, bb);
+  point_jacobian(c.model, data, c.body, c.p, J);
+  CHECK(relative_error(Cp, J) == 0.0);
+  CHECK(relative_error(k.R_GB * Cb, Cp) < 1e-13);
+  CHECK(relative_error(k.R_GB * bb, bp) < 1e-13);
+}
+
+TEMPLATE_LIST_TEST_CASE("contact rows in every scalar agree with double", "[contact][scalar]", stance::testing::Scalars) {
+  using S = TestType;
+  const Case c = random_case(9);
+  const Model<S> model = c.model.template cast<S>();
+  Data<double> data(c.model);
+  Data<S> data_s(model);
+  forward_kinematics(c.model, data, c.q, c.u);
+  forward_kinematics(model, data_s, c.q.template cast<S>().eval(), c.u.template cast<S>().eval());
+  ContactKinematics<double> k(c.model.nv());
+  ContactKinematics<S> k_s(c.model.nv());
+  compute_contact_kinematics(c.model, data, c.body, c.p, k);
+  compute_contact_kinematics(model, data_s, c.body, Vector3<S>(c.p.template cast<S>()), k_s);
+  Eigen::MatrixXd C(Weld::kRows + Rolling::kRows + FootWeld::kRows, c.model.nv());
+  Eigen::VectorXd b(C.rows());
+  MatrixX<S> C_s(C.rows(), C.cols());
+  VectorX<S> b_s(C.rows());
+  using All = decltype(Weld{} + Rolling{} + FootWeld{});
+  All::rows(k, RowOptions(), C, b);
+  All::rows(k_s, RowOptions(), C_s, b_s);
+  CHECK(relative_error(C, C_s) < stance::testing::algebra_tolerance<S>());
+  CHECK(relative_error(b, b_s) < stance::testing::algebra_tolerance<S>());
+}
+
+TEST_CASE("contact kinematics rejects bad input, naming it", "[contact][errors]") {
+  const Case c = random_case(3);
+  Data<double> data(c.model);
+  forward_kinematics(c.model, data, c.q, c.u);
+  ContactKinematics<double> k(c.model.nv());
+  CHECK_THROWS_WITH(compute_contact_kinematics(c.model, data, 99, c.p, k), Catch::Contains("body index 99"));
+  CHECK_THROWS_WITH(compute_contact_kinematics(c.model, data, 0, c.p, k), Catch::Contains("cannot be ground"));
+  CHECK_THROWS_WITH(compute_contact_kinematics(c.model, data, 1, Eigen::Vector3d(0, std::nan(""), 0), k),
+                    Catch::Contains("contact point on body 'b0' is not finite"));
+  ContactKinematics<double> wrong(c.model.nv() + 1);
+  CHECK_THROWS_WITH(compute_contact_kinematics(c.model, data, 1, c.p, wrong), Catch::Contains("sized for"));
+}
