@@ -1,5 +1,10 @@
-foreach(example quickstart)
+foreach(example quickstart reference_gait_model_summary custom_primitive)
   add_executable(${example} ${example}.cpp)
   target_link_libraries(${example} PRIVATE stance::stance stance_dev_warnings)
   target_include_directories(${example} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
+
+if(STANCE_BUILD_TESTS)
+  add_test(NAME example_quickstart COMMAND quickstart)
+  add_test(NAME example_custom_primitive COMMAND custom_primitive)
+endif()

@@ -6,10 +6,29 @@ add_executable(stance_tests main.cpp
   test_jacobian.cpp
   test_dynamics.cpp
   test_model_errors.cpp
-  test_contact_primitives.cpp)
+  test_constrained_solver.cpp
+  test_contact_primitives.cpp
+  test_reference_gait_model.cpp)
 target_link_libraries(stance_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
-target_include_directories(stance_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(stance_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
 add_test(NAME stance_tests COMMAND stance_tests)
+
+# Cross-check against Simbody (Debian's libsimbody-dev), a separate executable so that the main tests
+# do not depend on it.
+find_package(Simbody QUIET)
+if(Simbody_FOUND)
+  add_executable(stance_simbody_tests main.cpp test_simbody.cpp)
+  target_link_libraries(stance_simbody_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings
+    ${Simbody_LIBRARIES})
+  target_include_directories(stance_simbody_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # Simbody's headers are not warning-clean under -Wall -Wextra -Wpedantic.
+  target_include_directories(stance_simbody_tests SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
+  # Debian builds Simbody without NDEBUG, and SimTKcommon/internal/StateImpl.h changes class layouts
+  # when NDEBUG is defined: every translation unit of this executable must see it undefined. Compile
+  # options come after the build type's -DNDEBUG on the command line.
+  target_compile_options(stance_simbody_tests PRIVATE -UNDEBUG)
+  add_test(NAME stance_simbody_tests COMMAND stance_simbody_tests)
+endif()
 
 # Packaging: a consumer project builds against stance via add_subdirectory, find_package and pkg-config.
 add_test(NAME packaging_consumer
@@ -26,3 +45,12 @@ add_test(NAME duplicate_primitive_is_rejected
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target duplicate_primitive)
 set_tests_properties(duplicate_primitive_is_rejected PROPERTIES
   PASS_REGULAR_EXPRESSION "a primitive appears twice in a contact model")
+
+# Heap allocations after Data is built, counted by a replaced global operator new.
+add_executable(stance_allocation_tests test_allocation.cpp)
+target_link_libraries(stance_allocation_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
+target_include_directories(stance_allocation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
+add_test(NAME stance_allocation_tests COMMAND stance_allocation_tests)
+# GCC 12 sees the replaced operator delete free() memory that it believes came from the library's
+# operator new; with both replaced that is a false positive.
+target_compile_options(stance_allocation_tests PRIVATE -Wno-mismatched-new-delete)

@@ -32,8 +32,14 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
     if (n > 0) {
       data.U[i].leftCols(n) = data.IA[i] * data.S_J[i].leftCols(n);
       const MatrixNN<S> D = data.S_J[i].leftCols(n).transpose() * data.U[i].leftCols(n);
-      data.D_inv[i].topLeftCorner(n, n) = D.inverse();
-      data.u_A[i].head(n) = tau.segment(joint.q_index(), n) - data.S_J[i].leftCols(n).transpose() * data.pA[i];
+      if (n == 1) {
+        data.D_inv[i](0, 0) = S(1) / D(0, 0);
+      } else {
+        data.D_inv[i].topLeftCorner(n, n) = D.inverse();
+      }
+      // noalias: the product would otherwise go through a heap temporary.
+      data.u_A[i].head(n).noalias() = -data.S_J[i].leftCols(n).transpose() * data.pA[i];
+      data.u_A[i].head(n) += tau.segment(joint.q_index(), n);
       const auto Dinv = data.D_inv[i].topLeftCorner(n, n);
       Ia -= data.U[i].leftCols(n) * Dinv * data.U[i].leftCols(n).transpose();
       pa += Ia * data.a[i] + data.U[i].leftCols(n) * (Dinv * data.u_A[i].head(n));
@@ -41,8 +47,7 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
       pa += Ia * data.a[i];
     }
     if (parent > 0) {
-      const Matrix6<S> X = data.X_PB[i].inverse_motion_matrix();  // parent axes → body axes
-      data.IA[parent] += X.transpose() * Ia * X;
+      data.IA[parent] += data.X_PB[i].inertia_to_parent(Ia);
       data.pA[parent] += data.X_PB[i].act_force(pa);
     }
   }

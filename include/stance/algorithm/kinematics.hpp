@@ -14,10 +14,16 @@ void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::Matr
   const int n = joint.dof();
   JointMotion<S> jm;
   joint_motion(joint, q.segment(joint.q_index(), n), u_joint, jm);
-  data.X_PB[i] = joint.X_PF() * jm.X_FM * joint.X_MB();
-  const Transform<S>& X_BM = joint.X_BM();
-  for (int k = 0; k < n; ++k) data.S_J[i].col(k) = X_BM.act_motion(jm.S_M.col(k));
-  data.c_J[i] = X_BM.act_motion(jm.c_M);
+  if (joint.child_frame_is_body_frame()) {
+    data.X_PB[i] = joint.X_PF() * jm.X_FM;
+    data.S_J[i].leftCols(n) = jm.S_M.leftCols(n);
+    data.c_J[i] = jm.c_M;
+  } else {
+    data.X_PB[i] = joint.X_PF() * jm.X_FM * joint.X_MB();
+    const Transform<S>& X_BM = joint.X_BM();
+    for (int k = 0; k < n; ++k) data.S_J[i].col(k) = X_BM.act_motion(jm.S_M.col(k));
+    data.c_J[i] = X_BM.act_motion(jm.c_M);
+  }
 }
 
 }  // namespace detail

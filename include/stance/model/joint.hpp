@@ -121,6 +121,9 @@ template <class S> class Joint {
   /// Pose of the child-side joint frame M in the child body frame B.
   const Transform<S>& X_BM() const { return X_BM_; }
   const Transform<S>& X_MB() const { return X_MB_; }
+  /// True when the child-side frame is the body frame (common in OpenSim 2.x/3.x models), so that
+  /// kinematics can skip a transform product.
+  bool child_frame_is_body_frame() const { return child_frame_is_body_frame_; }
 
   /// Whether coordinate `k` of this joint drives a rotation axis.
   bool drives_rotation(int k) const {
@@ -141,6 +144,7 @@ template <class S> class Joint {
     out.X_PF_ = X_PF_.template cast<S2>();
     out.X_BM_ = X_BM_.template cast<S2>();
     out.X_MB_ = X_MB_.template cast<S2>();
+    out.child_frame_is_body_frame_ = child_frame_is_body_frame_;
     return out;
   }
 
@@ -176,13 +180,14 @@ template <class S> class Joint {
   std::vector<std::string> coordinate_names_;
   int q_index_ = 0;
   Transform<S> X_PF_, X_BM_, X_MB_;
+  bool child_frame_is_body_frame_ = true;
 };
 
 /// The joint's transform X_FM, its motion subspace S_M (6 × dof, in M's axes about Mo) and bias
 /// c_M = Ṡ_M u (the apparent derivative in M, RBDA §4.4) at coordinates q and speeds u = q̇.
 template <class S> struct JointMotion {
   Transform<S> X_FM;
-  Matrix6<S> S_M;  ///< only the first dof columns are used
+  Matrix6<S> S_M;  ///< only the first dof columns are set
   Motion<S> c_M;
 };
 
@@ -228,8 +233,10 @@ void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, co
   }
   const Matrix3<S> Rt = R.transpose();
   out.X_FM = Transform<S>(R, p_F);
-  out.S_M.template topRows<3>() = Rt * Jw;  // columns past the joint's dof stay zero
-  out.S_M.template bottomRows<3>() = Rt * Jv;
+  for (int k = 0; k < joint.dof(); ++k) {  // columns past the joint's dof are not used
+    out.S_M.template block<3, 1>(0, k) = Rt * Jw.col(k);
+    out.S_M.template block<3, 1>(3, k) = Rt * Jv.col(k);
+  }
   const Vector3<S> w_M = Rt * w_F;
   const Vector3<S> v_M = Rt * v_F;
   out.c_M.template head<3>() = Rt * alpha_bias_F;

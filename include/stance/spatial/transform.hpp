@@ -15,6 +15,7 @@ template <class S> struct Transform {
   Transform(const Matrix3<S>& rotation, const Vector3<S>& translation) : R(rotation), p(translation) {}
 
   static Transform identity() { return Transform(); }
+  bool is_identity() const { return R == Matrix3<S>::Identity() && p == Vector3<S>::Zero(); }
   static Transform translation(const Vector3<S>& p_AoBo_A) { return Transform(Matrix3<S>::Identity(), p_AoBo_A); }
   static Transform rotation(const Matrix3<S>& R_AB) { return Transform(R_AB, Vector3<S>::Zero()); }
 
@@ -64,6 +65,24 @@ template <class S> struct Transform {
     return X;
   }
 
+  /// ᴮX_Aᵀ I_B ᴮX_A for a symmetric 6×6 force-from-motion matrix I_B in B (e.g. an articulated
+  /// inertia, RBDA Eq. 7.40), by blocks: rotate, then shift the reference point from Bo to Ao. With
+  /// I = [A B; Bᵀ C] in A's axes and P = [p]×: [A − BP − (BP)ᵀ − PCP, B + PC; ·, C].
+  Matrix6<S> inertia_to_parent(const Matrix6<S>& I_B) const {
+    const Matrix3<S> A = R * I_B.template topLeftCorner<3, 3>() * R.transpose();
+    const Matrix3<S> B = R * I_B.template topRightCorner<3, 3>() * R.transpose();
+    const Matrix3<S> C = R * I_B.template bottomRightCorner<3, 3>() * R.transpose();
+    const Matrix3<S> P = skew(p);
+    const Matrix3<S> BP = B * P;
+    const Matrix3<S> PC = P * C;
+    Matrix6<S> out;
+    out.template topLeftCorner<3, 3>() = A - BP - BP.transpose() - PC * P;
+    out.template topRightCorner<3, 3>() = B + PC;
+    out.template bottomLeftCorner<3, 3>() = (B + PC).transpose();
+    out.template bottomRightCorner<3, 3>() = C;
+    return out;
+  }
+
   template <class S2> Transform<S2> cast() const {
     Transform<S2> out;
     for (int i = 0; i < 3; ++i) {
@@ -74,12 +93,18 @@ template <class S> struct Transform {
   }
 };
 
-/// Rotation by `angle` (rad) about the unit vector `axis` (Rodrigues' formula).
+/// Rotation by `angle` (rad) about the unit vector `axis`: R = c I + s [a]× + (1 − c) a aᵀ
+/// (Rodrigues' formula).
 template <class S> Matrix3<S> axis_angle_rotation(const Vector3<S>& axis, const S& angle) {
   using std::cos;
   using std::sin;
-  const Matrix3<S> K = skew(axis);
-  return Matrix3<S>::Identity() + sin(angle) * K + (S(1) - cos(angle)) * (K * K);
+  const S c = cos(angle), s = sin(angle), t = S(1) - c;
+  const Vector3<S> ta = t * axis, sa = s * axis;
+  Matrix3<S> R;
+  R << ta(0) * axis(0) + c, ta(0) * axis(1) - sa(2), ta(0) * axis(2) + sa(1),  //
+      ta(1) * axis(0) + sa(2), ta(1) * axis(1) + c, ta(1) * axis(2) - sa(0),   //
+      ta(2) * axis(0) - sa(1), ta(2) * axis(1) + sa(0), ta(2) * axis(2) + c;
+  return R;
 }
 
 /// Body-fixed X-Y-Z rotation sequence (rad), as OpenSim writes joint frame orientations.

@@ -1,0 +1,514 @@
+#pragma once
+/// Constrained dynamics for many right-hand sides (DESIGN §6): factor once per frame, then solve every
+/// contributor column at once.
+///
+/// Problem, with the signs of DESIGN §2:
+///   M q̈ = F + Cᵀλ,   C q̈ = B,
+/// M (n × n) symmetric positive definite, C (m × n) the active constraint rows (m may be 0, rows may be
+/// redundant), F (n × k) generalized-force columns, B (m × k) bias columns. With the Schur complement
+/// S = C M⁻¹ Cᵀ (m × m, symmetric positive semi-definite):
+///   λ = S⁺ (B − C M⁻¹ F),   q̈ = M⁻¹ (F + Cᵀλ).
+///
+/// Per frame, `factor` computes the Cholesky factor M = L Lᵀ, W = L⁻¹Cᵀ, S = WᵀW, Y = M⁻¹Cᵀ = L⁻ᵀW and a
+/// symmetric-pivoted Cholesky factor of S that reveals its numerical rank. Per right-hand-side matrix,
+/// λ needs only Y (C M⁻¹ F = Yᵀ F, one m × n × k product) and the factor of S; q̈ adds two triangular
+/// solves with L and one n × m × k product.
+
+#include "stance/common.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace stance {
+namespace detail {
+
+/// Edge of the square tiles of every blocked kernel below. Each Eigen product and triangular solve that
+/// the solver issues then has all three dimensions ≤ 32, which is below the size (48) at which Eigen
+/// starts its cache-blocking heuristic: it packs the operands into stack buffers of at most 32 × 32
+/// scalars (16 KiB for a dual number), far below EIGEN_STACK_ALLOCATION_LIMIT, and never touches the
+/// heap, whatever n, m and k are. 32-wide tiles still run Eigen's register-blocked GEBP kernel.
+inline constexpr Eigen::Index kSolverTile = 32;
+
+inline Eigen::Index tile_size(Eigen::Index start, Eigen::Index end) { return std::min(kSolverTile, end - start); }
+
+/// The caller's output expression (a matrix or a block), written through a const reference as Eigen
+/// recommends for functions that take `MatrixBase` outputs.
+template <class D> D& solver_output(const Eigen::MatrixBase<D>& x) { return const_cast<D&>(x.derived()); }
+
+/// Machine epsilon of the value type of S (double for stance's dual numbers).
+template <class S> constexpr double value_epsilon() {
+  if constexpr (std::is_arithmetic_v<S>) {
+    return static_cast<double>(std::numeric_limits<S>::epsilon());
+  } else {
+    return value_epsilon<std::decay_t<decltype(std::declval<const S&>().value())>>();
+  }
+}
+
+/// X += A B (kSubtract: X −= A B), tiled in all three dimensions. X must not overlap A or B.
+template <bool kSubtract, class DX, class DA, class DB>
+void add_product(const Eigen::MatrixBase<DX>& X_out, const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B) {
+  DX& X = solver_output(X_out);
+  const Eigen::Index rows = X.rows(), cols = X.cols(), depth = A.cols();
+  for (Eigen::Index j = 0; j < cols; j += kSolverTile) {
+    const Eigen::Index nj = tile_size(j, cols);
+    for (Eigen::Index i = 0; i < rows; i += kSolverTile) {
+      const Eigen::Index ni = tile_size(i, rows);
+      for (Eigen::Index p = 0; p < depth; p += kSolverTile) {
+        const Eigen::Index np = tile_size(p, depth);
+        if constexpr (kSubtract) {
+          X.block(i, j, ni, nj).noalias() -= A.block(i, p, ni, np) * B.block(p, j, np, nj);
+        } else {
+          X.block(i, j, ni, nj).noalias() += A.block(i, p, ni, np) * B.block(p, j, np, nj);
+        }
+      }
+    }
+  }
+}
+
+/// X ← L⁻¹ X for L lower triangular (its strict upper triangle is not read): blocked forward
+/// substitution, one tile row of X at a time.
+template <class DL, class DX> void lower_solve(const Eigen::MatrixBase<DL>& L, const Eigen::MatrixBase<DX>& X_out) {
+  DX& X = solver_output(X_out);
+  const Eigen::Index n = L.rows(), cols = X.cols();
+  for (Eigen::Index j = 0; j < cols; j += kSolverTile) {
+    const Eigen::Index nj = tile_size(j, cols);
+    for (Eigen::Index i = 0; i < n; i += kSolverTile) {
+      const Eigen::Index ni = tile_size(i, n);
+      for (Eigen::Index p = 0; p < i; p += kSolverTile)
+        X.block(i, j, ni, nj).noalias() -= L.block(i, p, ni, kSolverTile) * X.block(p, j, kSolverTile, nj);
+      L.block(i, i, ni, ni).template triangularView<Eigen::Lower>().solveInPlace(X.block(i, j, ni, nj));
+    }
+  }
+}
+
+/// X ← L⁻ᵀ X for L lower triangular: blocked back substitution with the transposed tiles of L.
+template <class DL, class DX>
+void lower_transpose_solve(const Eigen::MatrixBase<DL>& L, const Eigen::MatrixBase<DX>& X_out) {
+  DX& X = solver_output(X_out);
+  const Eigen::Index n = L.rows(), cols = X.cols();
+  if (n == 0) return;
+  const Eigen::Index last = ((n - 1) / kSolverTile) * kSolverTile;
+  for (Eigen::Index j = 0; j < cols; j += kSolverTile) {
+    const Eigen::Index nj = tile_size(j, cols);
+    for (Eigen::Index i = last; i >= 0; i -= kSolverTile) {
+      const Eigen::Index ni = tile_size(i, n);
+      for (Eigen::Index p = i + ni; p < n; p += kSolverTile) {
+        const Eigen::Index np = tile_size(p, n);
+        X.block(i, j, ni, nj).noalias() -= L.block(p, i, np, ni).transpose() * X.block(p, j, np, nj);
+      }
+      L.block(i, i, ni, ni).transpose().template triangularView<Eigen::Upper>().solveInPlace(X.block(i, j, ni, nj));
+    }
+  }
+}
+
+/// Unblocked Cholesky of one diagonal tile, lower triangle in place (the upper one is not read).
+/// `offset` is the tile's first row in the whole matrix, for the error message.
+template <class D> void cholesky_tile(const Eigen::MatrixBase<D>& A_out, Eigen::Index offset, const char* where) {
+  D& A = solver_output(A_out);
+  using std::sqrt;
+  using Scalar = typename D::Scalar;
+  const Eigen::Index b = A.rows();
+  for (Eigen::Index c = 0; c < b; ++c) {
+    Scalar d = A(c, c);
+    if (c > 0) d -= A.row(c).head(c).squaredNorm();
+    // `!(d > 0)` also rejects NaN.
+    require(scalar_value(d) > 0.0, where, ": M is not positive definite (Cholesky pivot of coordinate ", offset + c,
+            " is ", scalar_value(d), ")");
+    d = sqrt(d);
+    A(c, c) = d;
+    const Eigen::Index rest = b - c - 1;
+    if (rest == 0) continue;
+    if (c > 0) A.col(c).tail(rest).noalias() -= A.block(c + 1, 0, rest, c) * A.row(c).head(c).transpose();
+    A.col(c).tail(rest) /= d;
+  }
+}
+
+/// Left-looking blocked Cholesky A = L Lᵀ in place on the lower triangle of A (the strict upper
+/// triangle is overwritten with scratch values and must not be read afterwards).
+/// @throws std::invalid_argument if a pivot is not positive.
+template <class D> void cholesky_in_place(const Eigen::MatrixBase<D>& A_out, const char* where) {
+  D& A = solver_output(A_out);
+  const Eigen::Index n = A.rows();
+  for (Eigen::Index j = 0; j < n; j += kSolverTile) {
+    const Eigen::Index nj = tile_size(j, n);
+    for (Eigen::Index p = 0; p < j; p += kSolverTile)
+      A.block(j, j, nj, nj).noalias() -= A.block(j, p, nj, kSolverTile) * A.block(j, p, nj, kSolverTile).transpose();
+    cholesky_tile(A.block(j, j, nj, nj), j, where);
+    for (Eigen::Index i = j + nj; i < n; i += kSolverTile) {
+      const Eigen::Index ni = tile_size(i, n);
+      for (Eigen::Index p = 0; p < j; p += kSolverTile)
+        A.block(i, j, ni, nj).noalias() -= A.block(i, p, ni, kSolverTile) * A.block(j, p, nj, kSolverTile).transpose();
+      // L_ij = A_ij L_jj⁻ᵀ
+      A.block(j, j, nj, nj).transpose().template triangularView<Eigen::Upper>().template solveInPlace<Eigen::OnTheRight>(
+          A.block(i, j, ni, nj));
+    }
+  }
+}
+
+template <class D> void check_finite_matrix(const Eigen::MatrixBase<D>& X, const char* where, const char* what) {
+  for (Eigen::Index j = 0; j < X.cols(); ++j)
+    for (Eigen::Index i = 0; i < X.rows(); ++i)
+      require(is_finite(X(i, j)), where, ": ", what, "(", i, ", ", j, ") is not finite (", scalar_value(X(i, j)), ")");
+}
+
+template <class D> void check_size(const Eigen::MatrixBase<D>& X, Eigen::Index rows, Eigen::Index cols, const char* where,
+                                   const char* what, const char* expected) {
+  require(X.rows() == rows && X.cols() == cols, where, ": ", what, " is ", X.rows(), " x ", X.cols(), ", expected ",
+          expected, " = ", rows, " x ", cols);
+}
+
+}  // namespace detail
+
+/// Solver of the constrained equations of motion for one frame (one M, one set of active rows C) and
+/// any number of right-hand sides, all columns at once with blocked (level-3) kernels.
+///
+/// Redundant rows. S = C M⁻¹ Cᵀ is singular when the rows of C are linearly dependent (a duplicated
+/// row; three points of one rigid body giving 9 rows for 6 degrees of freedom). `factor` computes a
+/// symmetric-pivoted Cholesky factorization Pᵀ S P ≈ R Rᵀ, R = [R11; R21] (m × r, R11 r × r lower
+/// triangular) and stops at the numerical rank r: the first step whose largest remaining diagonal entry
+/// (pivot) is ≤ τ · (largest diagonal entry of S), with the relative rank tolerance τ =
+/// `rank_tolerance()`, by default ε^(3/4) of the value type: 1.8e-12 in double and for dual numbers,
+/// 6.5e-6 in float. Why: an exactly dependent row leaves a pivot of rounding size, a few ε times the
+/// largest (measured: ≤ 3ε for 9 rows of three points of one body), while genuine pivots of realistic
+/// rows reach 1e-4 (three points 0.2 m apart on one body constrain its rotation weakly); ε^(3/4) lies
+/// between the two on a log scale with room on both sides in float too, and a kept pivot bounds the
+/// amplification of rounding in λ by 1/τ. The remaining (m − r) × (m − r) block, whose entries are
+/// all below τ times the largest pivot, is dropped.
+/// The multipliers are then the minimum-norm least-squares solution λ = S_r⁺ (B − C M⁻¹ F) of the
+/// truncated S_r = P R Rᵀ Pᵀ, its Moore–Penrose pseudo-inverse, written through E = [I; Ntᵀ] with
+/// Nt = R11⁻ᵀ R21ᵀ (so that R = E R11):
+///   S_r⁺ = P E (EᵀE)⁻¹ R11⁻ᵀ R11⁻¹ (EᵀE)⁻¹ Eᵀ Pᵀ,   (EᵀE)⁻¹ = I − Nt (I + NtᵀNt)⁻¹ Ntᵀ (Woodbury).
+/// Only R11 carries the conditioning of S; E and I + NtᵀNt are well conditioned, so the accuracy is
+/// that of a full-rank solve with S (not of the normal equations). Consequences:
+///  - redundant but consistent rows (B in the range of C) give the unique q̈ of the problem with the
+///    redundant rows removed, and the λ of least norm among all that produce it (a duplicated row
+///    carries half the reaction in each copy; the split does not depend on the pivot order);
+///  - inconsistent redundant rows (no q̈ satisfies them all) give the least-squares compromise in the
+///    metric of S rather than an error;
+///  - with full row rank (r = m), E = I and λ = S⁻¹(B − C M⁻¹ F) exactly.
+///
+/// Allocation: every workspace is allocated by the constructor (n × n, n × max_rows and three
+/// max_rows × max_rows matrices); `factor` and the solves allocate nothing for any m ≤ max_rows and any
+/// number of columns k: the solves work in place in the caller's outputs, and every Eigen kernel runs
+/// on tiles of at most 32 × 32 (see `detail::kSolverTile`). Pass F and B as matrices or blocks: a
+/// general expression would be evaluated by Eigen into a temporary.
+///
+/// Threads: the solves are `const` and write only to their outputs, so one factored solver may serve
+/// several threads at once; `factor` must not run concurrently with anything else on the same object.
+///
+/// Units: M in kg, kg·m, kg·m² (DESIGN §2), rows of C dimensionless or in m (accelerations of points,
+/// m/s², or angular accelerations, rad/s²), λ in N or N·m per row, q̈ in coordinate units per s².
+template <class S> class ConstrainedSolver {
+ public:
+  using Scalar = S;
+
+  /// The default relative rank tolerance for S: ε^(3/4) of its value type (see the class comment).
+  static double default_rank_tolerance() { return std::pow(detail::value_epsilon<S>(), 0.75); }
+
+  /// Allocates every workspace for `n` coordinates and at most `max_rows` constraint rows.
+  /// @throws std::invalid_argument if n or max_rows is negative, or if rank_tolerance is not in [0, 1).
+  ConstrainedSolver(int n, int max_rows, double rank_tolerance = default_rank_tolerance())
+      : n_(n), max_rows_(max_rows), rank_tolerance_(rank_tolerance) {
+    require(n >= 0, "ConstrainedSolver: n is ", n, ", expected n >= 0");
+    require(max_rows >= 0, "ConstrainedSolver: max_rows is ", max_rows, ", expected max_rows >= 0");
+    require(rank_tolerance >= 0.0 && rank_tolerance < 1.0, "ConstrainedSolver: rank_tolerance is ", rank_tolerance,
+            ", expected a value in [0, 1)");
+    L_.setZero(n, n);
+    Y_.setZero(n, max_rows);
+    R_.setZero(max_rows, max_rows);
+    Nt_.setZero(max_rows, max_rows);
+    H_.setZero(max_rows, max_rows);
+    swaps_.assign(static_cast<std::size_t>(max_rows), 0);
+  }
+
+  int dof() const { return n_; }
+  int max_rows() const { return max_rows_; }
+  double rank_tolerance() const { return rank_tolerance_; }
+  /// Whether the last `factor` call succeeded (solves require it).
+  bool factored() const { return factored_; }
+  /// m, the number of constraint rows of the last factorization.
+  int rows() const { return m_; }
+  /// r, the numerical rank of S (see the class comment); r = m when no row is redundant.
+  int rank() const { return r_; }
+  /// Ratio of the largest to the smallest kept pivot of the pivoted Cholesky factorization of S: a
+  /// cheap estimate of the condition number of the kept part of S (1 when r = 0).
+  double schur_condition() const { return schur_condition_; }
+
+  /// Factors M (Cholesky; only its lower triangle is read, as by Eigen's LLT) and the Schur complement
+  /// S = C M⁻¹ Cᵀ of the rows C (m × n). Call once per frame, before the solves.
+  /// @throws std::invalid_argument for wrong sizes, m > max_rows, m > n, non-finite entries in M or C,
+  ///         or an M that is not positive definite; the solver is then left unfactored.
+  template <class DM, class DC> void factor(const Eigen::MatrixBase<DM>& M, const Eigen::MatrixBase<DC>& C) {
+    static constexpr const char* where = "ConstrainedSolver::factor";
+    factored_ = false;
+    detail::check_size(M, n_, n_, where, "M", "n x n");
+    require(C.cols() == n_, where, ": C is ", C.rows(), " x ", C.cols(), ", expected m x n with n = ", n_);
+    require(C.rows() <= max_rows_, where, ": C has ", C.rows(), " rows, more than max_rows = ", max_rows_);
+    require(C.rows() <= n_, where, ": C has ", C.rows(), " rows, more than the n = ", n_, " degrees of freedom");
+    detail::check_finite_matrix(M, where, "M");
+    detail::check_finite_matrix(C, where, "C");
+    const int m = static_cast<int>(C.rows());
+
+    L_ = M.template cast<S>();
+    detail::cholesky_in_place(L_, where);
+
+    // W = L⁻¹Cᵀ in Y's storage, S = WᵀW (exactly symmetric: the upper triangle mirrors the lower), then
+    // Y = L⁻ᵀW = M⁻¹Cᵀ in place.
+    auto Y = Y_.leftCols(m);
+    Y = C.transpose().template cast<S>();
+    detail::lower_solve(L_, Y);
+    auto A = R_.topLeftCorner(m, m);
+    A.setZero();
+    detail::add_product<false>(A, Y.transpose(), Y);
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < j; ++i) A(i, j) = A(j, i);
+    detail::lower_transpose_solve(L_, Y);
+
+    factor_schur(m);
+    m_ = m;
+    factored_ = true;
+  }
+
+  /// The multipliers λ = S_r⁺ (B − C M⁻¹ F) (m × k) of every column of F (n × k) and B (m × k), without
+  /// forming q̈. `lambda_out` must be m × k; it may be the same matrix as B.
+  /// @throws std::invalid_argument if the solver is not factored or a size is wrong. Non-finite entries
+  ///         of F or B are not checked: they stay in their own columns.
+  template <class DF, class DB, class DL>
+  void solve_multipliers(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B,
+                         const Eigen::MatrixBase<DL>& lambda_out) const {
+    static constexpr const char* where = "ConstrainedSolver::solve_multipliers";
+    check_rhs(F, B, where);
+    check_scalar<DL>();
+    DL& lambda = detail::solver_output(lambda_out);
+    detail::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
+    const Eigen::Index k = F.cols();
+    for (Eigen::Index c = 0; c < k; c += detail::kSolverTile) {
+      const Eigen::Index w = detail::tile_size(c, k);
+      multipliers_in_place(F.middleCols(c, w), B.middleCols(c, w), lambda.middleCols(c, w));
+    }
+  }
+
+  /// The multipliers λ (m × k) and the accelerations q̈ = M⁻¹(F + Cᵀλ) (n × k) of every column.
+  /// `qdd_out` may be the same matrix as F and `lambda_out` the same as B.
+  /// @throws std::invalid_argument if the solver is not factored or a size is wrong.
+  template <class DF, class DB, class DL, class DQ>
+  void solve(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DL>& lambda_out,
+             const Eigen::MatrixBase<DQ>& qdd_out) const {
+    static constexpr const char* where = "ConstrainedSolver::solve";
+    check_rhs(F, B, where);
+    check_scalar<DL>();
+    check_scalar<DQ>();
+    DL& lambda = detail::solver_output(lambda_out);
+    DQ& qdd = detail::solver_output(qdd_out);
+    detail::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
+    detail::check_size(qdd, n_, F.cols(), where, "qdd_out", "n x k");
+    const Eigen::Index k = F.cols();
+    const auto Y = minv_ct();
+    for (Eigen::Index c = 0; c < k; c += detail::kSolverTile) {
+      const Eigen::Index w = detail::tile_size(c, k);
+      auto Q = qdd.middleCols(c, w);
+      auto Lam = lambda.middleCols(c, w);
+      Q = F.middleCols(c, w);
+      // The same operations as solve_multipliers, on a copy of F: λ is identical in both paths.
+      multipliers_in_place(Q, B.middleCols(c, w), Lam);
+      detail::lower_solve(L_, Q);
+      detail::lower_transpose_solve(L_, Q);
+      detail::add_product<false>(Q, Y, Lam);
+    }
+  }
+
+  /// Y = M⁻¹Cᵀ (n × m): column i is the acceleration produced by a unit multiplier on row i. With it,
+  /// q̈ = M⁻¹F + Yλ and C M⁻¹ F = YᵀF.
+  Eigen::Block<const MatrixX<S>> minv_ct() const { return Eigen::Block<const MatrixX<S>>(Y_, 0, 0, n_, m_); }
+
+  /// The Cholesky factor L of M = L Lᵀ (lower triangular n × n; only valid after `factor`).
+  auto mass_factor() const { return L_.template triangularView<Eigen::Lower>(); }
+
+  /// X ← M⁻¹ X in place for X with n rows and any number of columns.
+  /// @throws std::invalid_argument if the solver is not factored or X has the wrong number of rows.
+  template <class DX> void apply_mass_inverse(const Eigen::MatrixBase<DX>& X_inout) const {
+    static constexpr const char* where = "ConstrainedSolver::apply_mass_inverse";
+    check_factored(where);
+    check_scalar<DX>();
+    DX& X = detail::solver_output(X_inout);
+    require(X.rows() == n_, where, ": X has ", X.rows(), " rows, expected n = ", n_);
+    for (Eigen::Index c = 0; c < X.cols(); c += detail::kSolverTile) {
+      const Eigen::Index w = detail::tile_size(c, X.cols());
+      detail::lower_solve(L_, X.middleCols(c, w));
+      detail::lower_transpose_solve(L_, X.middleCols(c, w));
+    }
+  }
+
+  /// G M⁻¹ (p × n) for a small matrix G (p × n), e.g. the rows of an output such as a mass-centre
+  /// Jacobian. `GMinv_out` may be the same matrix as G.
+  /// @throws std::invalid_argument if the solver is not factored or a size is wrong.
+  template <class DG, class DO>
+  void right_apply_mass_inverse(const Eigen::MatrixBase<DG>& G, const Eigen::MatrixBase<DO>& GMinv_out) const {
+    static constexpr const char* where = "ConstrainedSolver::right_apply_mass_inverse";
+    check_factored(where);
+    check_scalar<DG>();
+    check_scalar<DO>();
+    require(G.cols() == n_, where, ": G is ", G.rows(), " x ", G.cols(), ", expected p x n with n = ", n_);
+    DO& out = detail::solver_output(GMinv_out);
+    detail::check_size(out, G.rows(), n_, where, "GMinv_out", "p x n");
+    out = G;
+    // (G M⁻¹)ᵀ = M⁻¹ Gᵀ, M being symmetric.
+    apply_mass_inverse(out.transpose());
+  }
+
+  /// For an output z = G q̈ (G p × n), the two maps A = G M⁻¹ (p × n) and A_λ = G M⁻¹ Cᵀ = G Y (p × m),
+  /// so that z = A F + A_λ λ for every column without forming q̈ (DESIGN §6: contributions that need
+  /// only λ do not pay for q̈).
+  /// @throws std::invalid_argument if the solver is not factored or a size is wrong.
+  template <class DG, class DA, class DAL>
+  void output_maps(const Eigen::MatrixBase<DG>& G, const Eigen::MatrixBase<DA>& GMinv_out,
+                   const Eigen::MatrixBase<DAL>& GY_out) const {
+    static constexpr const char* where = "ConstrainedSolver::output_maps";
+    right_apply_mass_inverse(G, GMinv_out);
+    check_scalar<DAL>();
+    DAL& GY = detail::solver_output(GY_out);
+    detail::check_size(GY, G.rows(), m_, where, "GY_out", "p x m");
+    GY.setZero();
+    detail::add_product<false>(GY, G, minv_ct());
+  }
+
+ private:
+  template <class D> static constexpr void check_scalar() {
+    static_assert(std::is_same_v<typename D::Scalar, S>, "ConstrainedSolver: every argument must have the solver's scalar");
+  }
+
+  void check_factored(const char* where) const {
+    require(factored_, where, ": factor() has not succeeded since construction (or its last call threw)");
+  }
+
+  template <class DF, class DB>
+  void check_rhs(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, const char* where) const {
+    check_factored(where);
+    check_scalar<DF>();
+    check_scalar<DB>();
+    require(F.rows() == n_, where, ": F is ", F.rows(), " x ", F.cols(), ", expected n x k with n = ", n_);
+    detail::check_size(B, m_, F.cols(), where, "B", "m x k (k = columns of F)");
+  }
+
+  /// Symmetric-pivoted Cholesky of the m × m matrix S in R_ (full storage), stopping at the numerical
+  /// rank; then Nt = R11⁻ᵀR21ᵀ and the Cholesky factor of H = I + NtᵀNt (see the class comment).
+  void factor_schur(int m) {
+    using std::sqrt;
+    auto A = R_.topLeftCorner(m, m);
+    double largest = 0.0, smallest = 0.0;
+    int r = 0;
+    for (int j = 0; j < m; ++j) {
+      int p = j;
+      double best = scalar_value(A(j, j));
+      for (int i = j + 1; i < m; ++i) {
+        const double d = scalar_value(A(i, i));
+        if (d > best) {
+          best = d;
+          p = i;
+        }
+      }
+      if (j == 0) largest = best;
+      if (!(best > 0.0) || !(best > rank_tolerance_ * largest)) break;
+      smallest = best;
+      swaps_[static_cast<std::size_t>(j)] = p;
+      if (p != j) {
+        A.row(j).swap(A.row(p));
+        A.col(j).swap(A.col(p));
+      }
+      const S pivot = sqrt(A(j, j));
+      A(j, j) = pivot;
+      const int rest = m - j - 1;
+      if (rest > 0) {
+        A.col(j).tail(rest) /= pivot;
+        // Right-looking update of the trailing block, both triangles, so that the next pivot search
+        // and the symmetric swaps see a full symmetric matrix.
+        for (int c = j + 1; c < m; ++c) A.col(c).tail(rest) -= A(c, j) * A.col(j).tail(rest);
+      }
+      r = j + 1;
+    }
+    r_ = r;
+    schur_condition_ = r > 0 ? largest / smallest : 1.0;
+    const int d = m - r;
+    if (r > 0 && d > 0) {
+      auto Nt = Nt_.topLeftCorner(r, d);
+      Nt = A.block(r, 0, d, r).transpose();
+      detail::lower_transpose_solve(A.topLeftCorner(r, r), Nt);
+      auto H = H_.topLeftCorner(d, d);
+      H.setIdentity();
+      detail::add_product<false>(H, Nt.transpose(), Nt);
+      // H ≥ I: cannot fail.
+      detail::cholesky_in_place(H, "ConstrainedSolver::factor (redundant rows)");
+    }
+  }
+
+  /// X ← (EᵀE)⁻¹ X for the top r rows X1 of a permuted block, using the bottom d rows X2 as scratch.
+  template <class D1, class D2> void apply_inverse_gram(D1& X1, D2& X2) const {
+    const auto Nt = Nt_.topLeftCorner(r_, m_ - r_);
+    const auto LH = H_.topLeftCorner(m_ - r_, m_ - r_);
+    X2.setZero();
+    detail::add_product<false>(X2, Nt.transpose(), X1);
+    detail::lower_solve(LH, X2);
+    detail::lower_transpose_solve(LH, X2);
+    detail::add_product<true>(X1, Nt, X2);
+  }
+
+  /// Lam ← S_r⁺ (B − Yᵀ F) for one block of at most kSolverTile columns, in place in Lam.
+  template <class DF, class DB, class DL>
+  void multipliers_in_place(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B,
+                            const Eigen::MatrixBase<DL>& Lam_out) const {
+    DL& Lam = detail::solver_output(Lam_out);
+    if (r_ == 0) {  // also m = 0; S_r = 0 and S_r⁺ = 0
+      Lam.setZero();
+      return;
+    }
+    Lam = B;
+    detail::add_product<true>(Lam, minv_ct().transpose(), F);
+    // Pᵀ: the row swaps of the pivoting, in order.
+    for (int j = 0; j < r_; ++j) {
+      const int p = swaps_[static_cast<std::size_t>(j)];
+      if (p != j) Lam.row(j).swap(Lam.row(p));
+    }
+    const int d = m_ - r_;
+    auto X1 = Lam.topRows(r_);
+    auto X2 = Lam.bottomRows(d);
+    const auto R11 = R_.topLeftCorner(r_, r_);
+    if (d > 0) {
+      const auto Nt = Nt_.topLeftCorner(r_, d);
+      detail::add_product<false>(X1, Nt, X2);  // Eᵀ x̂ = x̂1 + Nt x̂2
+      apply_inverse_gram(X1, X2);
+    }
+    detail::lower_solve(R11, X1);
+    detail::lower_transpose_solve(R11, X1);
+    if (d > 0) {
+      const auto Nt = Nt_.topLeftCorner(r_, d);
+      apply_inverse_gram(X1, X2);
+      X2.setZero();
+      detail::add_product<false>(X2, Nt.transpose(), X1);  // E u = [u; Ntᵀu]
+    }
+    // P: the swaps undone in reverse order.
+    for (int j = r_ - 1; j >= 0; --j) {
+      const int p = swaps_[static_cast<std::size_t>(j)];
+      if (p != j) Lam.row(j).swap(Lam.row(p));
+    }
+  }
+
+  int n_ = 0;
+  int max_rows_ = 0;
+  double rank_tolerance_ = 0.0;
+  bool factored_ = false;
+  int m_ = 0;
+  int r_ = 0;
+  double schur_condition_ = 1.0;
+  MatrixX<S> L_;   ///< Cholesky factor of M (lower triangle), n × n
+  MatrixX<S> Y_;   ///< M⁻¹Cᵀ in the first m columns, n × max_rows
+  MatrixX<S> R_;   ///< S, then its pivoted Cholesky factor (lower trapezoid m × r), max_rows²
+  MatrixX<S> Nt_;  ///< R11⁻ᵀR21ᵀ, r × (m − r)
+  MatrixX<S> H_;   ///< Cholesky factor of I + NtᵀNt, (m − r)²
+  std::vector<int> swaps_;  ///< pivot j was swapped with row swaps_[j], j < r
+};
+
+}  // namespace stance

@@ -1,0 +1,78 @@
+// No algorithm allocates on the heap once its Data exists. This executable replaces the global
+// operator new to count allocations, so it is kept apart from the other tests.
+
+#include "reference_gait_model.hpp"
+#include "support/random_model.hpp"
+
+#include <stance/contact/models.hpp>
+
+#define CATCH_CONFIG_RUNNER
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<long> allocations{0};
+}
+
+void* operator new(std::size_t size) {
+  ++allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+/// Allocations made by `f`.
+template <class F> long count_allocations(F&& f) {
+  const long before = allocations.load();
+  f();
+  return allocations.load() - before;
+}
+}  // namespace
+
+TEST_CASE("the algorithms allocate nothing after Data is built", "[allocation]") {
+  using namespace stance;
+  for (const Model<double>& model : {examples::make_reference_gait_model(), stance::testing::random_tree(3, 40)}) {
+    Data<double> data(model);
+    stance::testing::Rng rng(1);
+    const Eigen::VectorXd q = rng.vector(model.nv()), u = rng.vector(model.nv()), tau = rng.vector(model.nv());
+    Eigen::VectorXd qdd = Eigen::VectorXd::Zero(model.nv());
+    Eigen::MatrixXd J3(3, model.nv()), J6(6, model.nv());
+    ContactKinematics<double> contact(model.nv());
+    Eigen::MatrixXd C(contact::Rolling::kRows, model.nv());
+    Eigen::VectorXd b(contact::Rolling::kRows);
+    const int body = model.num_bodies() - 1;
+    const Eigen::Vector3d p(0.1, 0.0, 0.05);
+    auto run_all = [&] {
+      forward_kinematics(model, data, q);
+      forward_kinematics(model, data, q, u);
+      rnea(model, data, q, u, tau);
+      gravity_force(model, data, q);
+      velocity_force(model, data, q, u);
+      crba(model, data, q);
+      qdd = aba(model, data, q, u, tau);
+      forward_kinematics(model, data, q, u);
+      point_jacobian(model, data, body, p, J3);
+      frame_jacobian(model, data, body, p, J6);
+      center_of_mass_jacobian(model, data, J3);
+      (void)point_jdotu(model, data, body, p);
+      (void)center_of_mass(model, data);
+      (void)center_of_mass_jdotu(model, data);
+      (void)centroidal_momentum(model, data);
+      (void)kinetic_energy(model, data);
+      compute_contact_kinematics(model, data, body, p, contact);
+      contact::Rolling::rows(contact, contact::RowOptions(), C, b);
+    };
+    run_all();  // warm-up
+    INFO("model " << model.name());
+    CHECK(count_allocations(run_all) == 0);
+    // The counter works: a vector allocates.
+    CHECK(count_allocations([] { std::vector<double> v(10); (void)v; }) > 0);
+  }
+}
+
+int main(int argc, char* argv[]) { return Catch::Session().run(argc, argv); }

@@ -1,0 +1,516 @@
+// The per-frame constrained solver (DESIGN §6): all columns at once against single columns and a dense
+// KKT solve, superposition, the λ-only path, redundant rows, m = 0, the helper maps, bad input, and
+// derivatives through the solve with autodiff.
+
+#include "support/random_model.hpp"
+#include "support/scalars.hpp"
+
+#include <stance/solver/constrained_solver.hpp>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <catch2/catch.hpp>
+
+#include <limits>
+
+using namespace stance;
+using stance::testing::relative_error;
+using stance::testing::Rng;
+
+namespace {
+
+Eigen::MatrixXd random_matrix(Rng& rng, Eigen::Index rows, Eigen::Index cols, double scale = 1.0) {
+  Eigen::MatrixXd X(rows, cols);
+  for (Eigen::Index j = 0; j < cols; ++j)
+    for (Eigen::Index i = 0; i < rows; ++i) X(i, j) = scale * rng.uniform();
+  return X;
+}
+
+/// A Aᵀ + n I: symmetric positive definite with eigenvalues in [n, n + ‖A‖²], condition number ≲ 5.
+Eigen::MatrixXd random_spd(Rng& rng, Eigen::Index n) {
+  const Eigen::MatrixXd A = random_matrix(rng, n, n);
+  return A * A.transpose() + double(n) * Eigen::MatrixXd::Identity(n, n);
+}
+
+struct Problem {
+  Eigen::MatrixXd M, C, F, B;
+  Eigen::Index n() const { return M.rows(); }
+  Eigen::Index m() const { return C.rows(); }
+  Eigen::Index k() const { return F.cols(); }
+};
+
+Problem random_problem(std::uint64_t seed, Eigen::Index n, Eigen::Index m, Eigen::Index k) {
+  Rng rng(seed);
+  return {random_spd(rng, n), random_matrix(rng, m, n), random_matrix(rng, n, k, 10.0), random_matrix(rng, m, k)};
+}
+
+/// A realistic frame: the CRBA mass matrix of a random tree (≤ 30 dof, every joint kind) at a random q,
+/// and the 3 rows of `points` body points' Jacobians (1–4 points), chosen so that C has full row rank.
+Problem tree_problem(std::uint64_t seed, int points, Eigen::Index k) {
+  const Model<double> model = stance::testing::random_tree(seed, 30);
+  Data<double> data(model);
+  Rng rng(seed + 1000);
+  const int n = model.nv();
+  Problem P;
+  P.M = crba(model, data, rng.vector(n, 1.5));
+  P.C.resize(0, n);
+  Eigen::MatrixXd J(3, n);
+  for (int attempt = 0; attempt < 500 && P.C.rows() < 3 * points; ++attempt) {
+    point_jacobian(model, data, rng.integer(1, model.num_bodies() - 1), rng.vector(0.2), J);
+    Eigen::MatrixXd candidate(P.C.rows() + 3, n);
+    candidate << P.C, J;
+    if (Eigen::FullPivLU<Eigen::MatrixXd>(candidate).rank() == candidate.rows()) P.C = candidate;
+  }
+  REQUIRE(P.C.rows() == 3 * points);
+  // Generalized forces of tens of N·m, biases of a few m/s²: the scales of a gait frame.
+  P.F = random_matrix(rng, n, k, 30.0);
+  P.B = random_matrix(rng, P.m(), k, 3.0);
+  return P;
+}
+
+/// The problem restricted to a maximal set of linearly independent rows of C, picked greedily in order.
+Problem independent_rows(const Problem& P) {
+  Problem R = P;
+  R.C.resize(0, P.n());
+  R.B.resize(0, P.k());
+  for (Eigen::Index i = 0; i < P.m(); ++i) {
+    Eigen::MatrixXd C(R.C.rows() + 1, P.n()), B(R.B.rows() + 1, P.k());
+    C << R.C, P.C.row(i);
+    B << R.B, P.B.row(i);
+    if (Eigen::FullPivLU<Eigen::MatrixXd>(C).rank() == C.rows()) {
+      R.C = C;
+      R.B = B;
+    }
+  }
+  return R;
+}
+
+/// The dense KKT system [[M, −Cᵀ], [C, 0]] [q̈; λ] = [F; B], by full-pivot LU in double.
+struct Reference {
+  Eigen::MatrixXd qdd, lambda;
+  double condition;
+};
+Reference dense_kkt(const Problem& P) {
+  const Eigen::Index n = P.n(), m = P.m();
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n + m, n + m), rhs(n + m, P.k());
+  K.topLeftCorner(n, n) = P.M;
+  K.topRightCorner(n, m) = -P.C.transpose();
+  K.bottomLeftCorner(m, n) = P.C;
+  rhs << P.F, P.B;
+  const Eigen::MatrixXd x = Eigen::FullPivLU<Eigen::MatrixXd>(K).solve(rhs);
+  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::NoQRPreconditioner>(K).singularValues();
+  return {x.topRows(n), x.bottomRows(m), sv(0) / sv(sv.size() - 1)};
+}
+
+/// The Moore–Penrose pseudo-inverse of a symmetric positive semi-definite matrix (double, by SVD),
+/// dropping singular values below `tol` times the largest.
+Eigen::MatrixXd pinv(const Eigen::MatrixXd& A, double tol = 1e-10) {
+  Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::NoQRPreconditioner> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::VectorXd inv = svd.singularValues();
+  for (Eigen::Index i = 0; i < inv.size(); ++i) inv(i) = inv(i) > tol * inv(0) ? 1.0 / inv(i) : 0.0;
+  return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+}
+
+template <class S> struct Solution {
+  MatrixX<S> lambda, qdd;
+};
+
+/// Factors and solves P in scalar S, all columns at once.
+template <class S> Solution<S> solve_all(ConstrainedSolver<S>& solver, const Problem& P) {
+  solver.factor(P.M.cast<S>(), P.C.cast<S>());
+  Solution<S> out{MatrixX<S>(P.m(), P.k()), MatrixX<S>(P.n(), P.k())};
+  const MatrixX<S> F = P.F.cast<S>(), B = P.B.cast<S>();
+  solver.solve(F, B, out.lambda, out.qdd);
+  return out;
+}
+
+/// Tolerance for comparing the solver in S with double-precision references: `algebra_tolerance` (1e-10
+/// in double, 2e-3 in float), times κ/1e3 for a problem of condition number κ > 1e3. Both sides are
+/// backward-stable solves, whose forward errors are bounded by about ε κ: 2e-16 κ ≤ 1e-10 κ/1e3 leaves a
+/// factor 500, and the errors measured are far below the bound (≤ 1e-12 in double with κ(KKT) up to
+/// 2e6, because κ of the KKT matrix, whose blocks have different units, overstates the sensitivity).
+template <class S> double solve_tolerance(double condition) {
+  return stance::testing::algebra_tolerance<S>() * std::max(1.0, condition / 1e3);
+}
+
+}  // namespace
+
+TEMPLATE_LIST_TEST_CASE("All columns at once equal single-column solves and the dense KKT solve", "[solver]",
+                        stance::testing::Scalars) {
+  using S = TestType;
+  std::vector<Problem> problems;
+  // Sizes across the 32-wide tiles of the kernels: n, m and k below, at and above one and two tiles.
+  const std::vector<std::array<Eigen::Index, 3>> sizes{{1, 1, 1}, {6, 3, 5}, {20, 7, 32}, {33, 12, 33}, {70, 40, 100}};
+  for (std::size_t i = 0; i < sizes.size(); ++i) problems.push_back(random_problem(10 + i, sizes[i][0], sizes[i][1], sizes[i][2]));
+  for (int points = 1; points <= 4; ++points) problems.push_back(tree_problem(200 + static_cast<std::uint64_t>(points), points, 40));
+
+  for (const Problem& P : problems) {
+    const Reference ref = dense_kkt(P);
+    INFO("n = " << P.n() << ", m = " << P.m() << ", k = " << P.k() << ", cond(KKT) = " << ref.condition);
+    ConstrainedSolver<S> solver(static_cast<int>(P.n()), static_cast<int>(P.m()) + 2);
+    const Solution<S> all = solve_all(solver, P);
+    CHECK(solver.rows() == P.m());
+    CHECK(solver.rank() == P.m());
+    CHECK(solver.schur_condition() >= 1.0);
+
+    // Against KKT: both solves are backward stable, so they agree to about ε κ(KKT).
+    const double tol = solve_tolerance<S>(ref.condition);
+    CHECK(relative_error(all.qdd, ref.qdd) < tol);
+    CHECK(relative_error(all.lambda, ref.lambda) < tol);
+
+    // Column by column with the same factorization: Eigen switches to matrix-vector kernels for one
+    // column, so only the summation order differs, at rounding level.
+    for (Eigen::Index j = 0; j < P.k(); ++j) {
+      MatrixX<S> lambda_j(P.m(), 1), qdd_j(P.n(), 1);
+      const MatrixX<S> F_j = P.F.col(j).cast<S>(), B_j = P.B.col(j).cast<S>();
+      solver.solve(F_j, B_j, lambda_j, qdd_j);
+      CHECK(relative_error(qdd_j, all.qdd.col(j)) < tol);
+      CHECK(relative_error(lambda_j, all.lambda.col(j)) < tol);
+    }
+
+    // The solution satisfies both equations of the problem.
+    const MatrixX<S> M = P.M.cast<S>(), C = P.C.cast<S>(), F = P.F.cast<S>(), B = P.B.cast<S>();
+    CHECK(relative_error(MatrixX<S>(M * all.qdd), MatrixX<S>(F + C.transpose() * all.lambda)) < tol);
+    CHECK(relative_error(MatrixX<S>(C * all.qdd), B) < tol);
+  }
+}
+
+TEMPLATE_LIST_TEST_CASE("Superposition: the solve of summed columns is the sum of the columns' solves", "[solver]",
+                        stance::testing::Scalars) {
+  using S = TestType;
+  for (int points = 1; points <= 4; ++points) {
+    const Problem P = tree_problem(300 + static_cast<std::uint64_t>(points), points, 50);
+    ConstrainedSolver<S> solver(static_cast<int>(P.n()), 12);
+    const Solution<S> all = solve_all(solver, P);
+    const MatrixX<S> F_sum = P.F.rowwise().sum().cast<S>(), B_sum = P.B.rowwise().sum().cast<S>();
+    MatrixX<S> lambda_sum(P.m(), 1), qdd_sum(P.n(), 1);
+    solver.solve(F_sum, B_sum, lambda_sum, qdd_sum);
+    // Every step is linear, so the two differ only by rounding, whose scale is that of the terms summed:
+    // Σ_j ‖column j‖∞. Measured ~1e-16 of it in double, ~5e-8 in float; bounds 1e-13 (≈ 500 ε) and
+    // 1e-5 (≈ 100 ε).
+    const double tol = std::is_same_v<S, float> ? 1e-5 : 1e-13;
+    const double scale_qdd = scalar_value(all.qdd.cwiseAbs().colwise().maxCoeff().sum());
+    const double scale_lambda = scalar_value(all.lambda.cwiseAbs().colwise().maxCoeff().sum());
+    INFO("points " << points << ", n = " << P.n() << ", scales " << scale_qdd << ", " << scale_lambda);
+    CHECK(scalar_value((all.qdd.rowwise().sum() - qdd_sum).cwiseAbs().maxCoeff()) < tol * scale_qdd);
+    CHECK(scalar_value((all.lambda.rowwise().sum() - lambda_sum).cwiseAbs().maxCoeff()) < tol * scale_lambda);
+  }
+}
+
+TEMPLATE_LIST_TEST_CASE("The multipliers-only path gives the multipliers of the full solve", "[solver]",
+                        stance::testing::Scalars) {
+  using S = TestType;
+  for (const Problem& P : {tree_problem(400, 2, 70), tree_problem(401, 4, 5), random_problem(402, 50, 35, 40)}) {
+    ConstrainedSolver<S> solver(static_cast<int>(P.n()), static_cast<int>(P.m()));
+    const Solution<S> all = solve_all(solver, P);
+    MatrixX<S> lambda(P.m(), P.k());
+    const MatrixX<S> F = P.F.cast<S>(), B = P.B.cast<S>();
+    solver.solve_multipliers(F, B, lambda);
+    // Bitwise: both paths run the same operations on equal data (the full solve on a copy of F).
+    CHECK((values(lambda).array() == values(all.lambda).array()).all());
+    // In place: λ may overwrite B, q̈ may overwrite F.
+    MatrixX<S> B_then_lambda = B, F_then_qdd = F;
+    solver.solve(F_then_qdd, B_then_lambda, B_then_lambda, F_then_qdd);
+    CHECK((values(B_then_lambda).array() == values(all.lambda).array()).all());
+    CHECK((values(F_then_qdd).array() == values(all.qdd).array()).all());
+  }
+}
+
+TEMPLATE_LIST_TEST_CASE("Redundant rows: unique q̈, minimum-norm λ, the rank reported", "[solver]",
+                        stance::testing::Scalars) {
+  using S = TestType;
+  const double tol = stance::testing::algebra_tolerance<S>();
+
+  SECTION("a duplicated row carries half the multiplier in each copy") {
+    const Problem P = random_problem(500, 20, 6, 9);
+    Problem D = P;
+    D.C.conservativeResize(7, Eigen::NoChange);
+    D.C.row(6) = P.C.row(2);
+    D.B.conservativeResize(7, Eigen::NoChange);
+    D.B.row(6) = P.B.row(2);
+    ConstrainedSolver<S> solver(20, 7), reduced_solver(20, 6);
+    const Solution<S> dup = solve_all(solver, D), red = solve_all(reduced_solver, P);
+    CHECK(solver.rows() == 7);
+    CHECK(solver.rank() == 6);
+    CHECK(relative_error(dup.qdd, red.qdd) < tol);
+    Eigen::MatrixXd expected = values(red.lambda);
+    expected.row(2) *= 0.5;
+    expected.conservativeResize(7, Eigen::NoChange);
+    expected.row(6) = expected.row(2);
+    CHECK(relative_error(dup.lambda, expected) < tol);
+  }
+
+  SECTION("a combination of rows, with consistent and inconsistent biases") {
+    Problem P = random_problem(501, 15, 5, 6);
+    Rng rng(502);
+    P.C.row(4) = 0.7 * P.C.row(0) - 1.3 * P.C.row(3);
+    P.B.row(4) = 0.7 * P.B.row(0) - 1.3 * P.B.row(3);
+    Problem R = P;
+    R.C.conservativeResize(4, Eigen::NoChange);
+    R.B.conservativeResize(4, Eigen::NoChange);
+    ConstrainedSolver<S> solver(15, 5), reduced_solver(15, 4);
+    const Solution<S> sol = solve_all(solver, P), red = solve_all(reduced_solver, R);
+    CHECK(solver.rank() == 4);
+    CHECK(relative_error(sol.qdd, red.qdd) < tol);
+    const Eigen::MatrixXd Schur = P.C * P.M.llt().solve(P.C.transpose());
+    const Eigen::MatrixXd rhs = P.B - P.C * P.M.llt().solve(P.F);
+    CHECK(relative_error(sol.lambda, pinv(Schur) * rhs) < tol);
+    // Inconsistent biases on the redundant row: λ is still S⁺(B − C M⁻¹F), the least-squares
+    // compromise of minimum norm.
+    P.B.row(4) += random_matrix(rng, 1, P.k());
+    const Solution<S> ls = solve_all(solver, P);
+    CHECK(solver.rank() == 4);
+    CHECK(relative_error(ls.lambda, pinv(Schur) * (P.B - P.C * P.M.llt().solve(P.F))) < tol);
+  }
+
+  SECTION("three points of a free body: 9 rows of rank 6 fix its 6 accelerations") {
+    // The free body carries a small chain so that n = 12 ≥ m = 9 (more rows than dof are rejected).
+    Rng rng(503);
+    ModelBuilder<double> builder("free_body_and_chain");
+    builder.add_body("block", "ground", Joint<double>::free("root", {"rx", "ry", "rz", "tx", "ty", "tz"}),
+                     stance::testing::random_mass(rng), rng.transform());
+    builder.add_body("b1", "block", stance::testing::random_joint(rng, JointKind::Ball, "j1"),
+                     stance::testing::random_mass(rng), rng.transform(), rng.transform());
+    builder.add_body("b2", "b1", stance::testing::random_joint(rng, JointKind::Universal, "j2"),
+                     stance::testing::random_mass(rng), rng.transform(), rng.transform());
+    builder.add_body("b3", "b2", stance::testing::random_joint(rng, JointKind::Pin, "j3"),
+                     stance::testing::random_mass(rng), rng.transform(), rng.transform());
+    const Model<double> model = builder.build();
+    REQUIRE(model.nv() == 12);
+    Data<double> data(model);
+    Problem P;
+    P.M = crba(model, data, rng.vector(12, 1.5));
+    P.C.resize(9, 12);
+    Eigen::MatrixXd J(3, 12);
+    for (int point = 0; point < 3; ++point) {
+      point_jacobian(model, data, 1, rng.vector(0.2), J);
+      P.C.middleRows(3 * point, 3) = J;
+    }
+    P.F = random_matrix(rng, 12, 4, 30.0);
+    // Biases of a rigid acceleration field of the block: consistent rows, and the block's q̈ is q̈0's
+    // whatever F is.
+    const Eigen::MatrixXd qdd0 = random_matrix(rng, 12, 4, 2.0);
+    P.B = P.C * qdd0;
+    // Reference: independent rows only (two points give 5: the rotation about the line through them
+    // is free; the third point adds the sixth).
+    const Problem R = independent_rows(P);
+    REQUIRE(R.m() == 6);
+    ConstrainedSolver<S> solver(12, 9), reduced_solver(12, 6);
+    const Solution<S> sol = solve_all(solver, P), red = solve_all(reduced_solver, R);
+    CHECK(solver.rows() == 9);
+    CHECK(solver.rank() == 6);
+    const double t = solve_tolerance<S>(dense_kkt(R).condition);
+    CHECK(relative_error(sol.qdd.topRows(6), qdd0.topRows(6)) < t);
+    CHECK(relative_error(sol.qdd, red.qdd) < t);
+    const Eigen::MatrixXd Schur = P.C * P.M.llt().solve(P.C.transpose());
+    CHECK(relative_error(sol.lambda, pinv(Schur) * (P.B - P.C * P.M.llt().solve(P.F))) < t);
+  }
+
+  SECTION("two points of one body at 3 rows each and a third point: 9 rows of rank ≤ 6 in a tree") {
+    for (std::uint64_t seed = 510; seed < 520; ++seed) {
+      const Model<double> model = stance::testing::random_tree(seed, 30);
+      Data<double> data(model);
+      Rng rng(seed);
+      const int n = model.nv();
+      Problem P;
+      P.M = crba(model, data, rng.vector(n, 1.5));
+      const int body = model.num_bodies() - 1;
+      P.C.resize(9, n);
+      Eigen::MatrixXd J(3, n);
+      for (int point = 0; point < 3; ++point) {
+        point_jacobian(model, data, body, rng.vector(0.2), J);
+        P.C.middleRows(3 * point, 3) = J;
+      }
+      P.F = random_matrix(rng, n, 5, 30.0);
+      P.B = P.C * random_matrix(rng, n, 5, 2.0);  // in the range of C: consistent
+      const Problem R = independent_rows(P);
+      const Eigen::Index rank = R.C.rows();
+      INFO("seed " << seed << ", n = " << n << ", rank " << rank);
+      if (n < 9) continue;
+      ConstrainedSolver<S> solver(n, 9), reduced_solver(n, 9);
+      const Solution<S> sol = solve_all(solver, P), red = solve_all(reduced_solver, R);
+      CHECK(solver.rank() == rank);
+      CHECK(reduced_solver.rank() == rank);
+      const double t = solve_tolerance<S>(dense_kkt(R).condition);
+      CHECK(relative_error(sol.qdd, red.qdd) < t);
+      // The reaction on the body, Cᵀλ, is unique; λ itself is the minimum-norm one.
+      CHECK(relative_error(MatrixX<S>(P.C.cast<S>().transpose() * sol.lambda), MatrixX<S>(R.C.cast<S>().transpose() * red.lambda)) < t);
+      const Eigen::MatrixXd Schur = P.C * P.M.llt().solve(P.C.transpose());
+      CHECK(relative_error(sol.lambda, pinv(Schur, 1e-9) * (P.B - P.C * P.M.llt().solve(P.F))) < t);
+    }
+  }
+}
+
+TEMPLATE_LIST_TEST_CASE("No constraint rows: q̈ = M⁻¹F", "[solver]", stance::testing::Scalars) {
+  using S = TestType;
+  const Problem P = tree_problem(600, 1, 20);
+  Problem U = P;
+  U.C.resize(0, P.n());
+  U.B.resize(0, P.k());
+  ConstrainedSolver<S> solver(static_cast<int>(P.n()), 0);
+  const Solution<S> sol = solve_all(solver, U);
+  CHECK(solver.rows() == 0);
+  CHECK(solver.rank() == 0);
+  CHECK(solver.schur_condition() == 1.0);
+  CHECK(sol.lambda.rows() == 0);
+  const Eigen::MatrixXd expected = P.M.llt().solve(P.F);
+  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::NoQRPreconditioner>(P.M).singularValues();
+  CHECK(relative_error(sol.qdd, expected) < solve_tolerance<S>(sv(0) / sv(sv.size() - 1)));
+}
+
+TEMPLATE_LIST_TEST_CASE("Helper maps: Y = M⁻¹Cᵀ, M⁻¹X, G M⁻¹ and outputs G q̈ without q̈", "[solver]",
+                        stance::testing::Scalars) {
+  using S = TestType;
+  const Problem P = tree_problem(700, 3, 45);
+  const Eigen::Index n = P.n(), m = P.m(), k = P.k();
+  ConstrainedSolver<S> solver(static_cast<int>(n), static_cast<int>(m));
+  const Solution<S> sol = solve_all(solver, P);
+  const double tol = solve_tolerance<S>(dense_kkt(P).condition);
+  const Eigen::LLT<Eigen::MatrixXd> llt(P.M);
+  CHECK(relative_error(solver.minv_ct(), llt.solve(P.C.transpose())) < tol);
+  const Eigen::MatrixXd L = values(MatrixX<S>(solver.mass_factor()));
+  CHECK(relative_error(L * L.transpose(), P.M) < tol);
+
+  MatrixX<S> X = P.F.cast<S>();
+  solver.apply_mass_inverse(X);
+  CHECK(relative_error(X, llt.solve(P.F)) < tol);
+
+  // A mass-centre-like output: 3 rows.
+  Rng rng(701);
+  const MatrixX<S> G = random_matrix(rng, 3, n).cast<S>();
+  MatrixX<S> GMinv(3, n), GY(3, m);
+  solver.output_maps(G, GMinv, GY);
+  CHECK(relative_error(GMinv, Eigen::MatrixXd(llt.solve(values(G).transpose()).transpose())) < tol);
+  const MatrixX<S> z = GMinv * P.F.cast<S>() + GY * sol.lambda;
+  CHECK(relative_error(z, MatrixX<S>(G * sol.qdd)) < tol);
+  CHECK(z.cols() == k);
+}
+
+TEST_CASE("A non-finite entry of F or B stays in its own column", "[solver]") {
+  Problem P = tree_problem(800, 2, 40);
+  P.F(3, 7) = std::numeric_limits<double>::quiet_NaN();
+  P.B(1, 35) = std::numeric_limits<double>::infinity();
+  ConstrainedSolver<double> solver(static_cast<int>(P.n()), 6);
+  const Solution<double> sol = solve_all(solver, P);
+  for (Eigen::Index j = 0; j < P.k(); ++j) {
+    const bool bad = j == 7 || j == 35;
+    CHECK(sol.lambda.col(j).allFinite() == !bad);
+    CHECK(sol.qdd.col(j).allFinite() == !bad);
+  }
+}
+
+TEST_CASE("Bad input throws with messages that name the problem", "[solver]") {
+  using Catch::Contains;
+  const Problem P = random_problem(900, 8, 3, 4);
+  Eigen::MatrixXd lambda(3, 4), qdd(8, 4);
+
+  CHECK_THROWS_AS(ConstrainedSolver<double>(-1, 0), std::invalid_argument);
+  CHECK_THROWS_WITH(ConstrainedSolver<double>(-1, 0), Contains("n is -1"));
+  CHECK_THROWS_WITH(ConstrainedSolver<double>(4, -2), Contains("max_rows is -2"));
+  CHECK_THROWS_WITH(ConstrainedSolver<double>(4, 2, 1.5), Contains("rank_tolerance is 1.5"));
+
+  ConstrainedSolver<double> solver(8, 4);
+  CHECK_FALSE(solver.factored());
+  CHECK_THROWS_WITH(solver.solve(P.F, P.B, lambda, qdd), Contains("factor() has not succeeded"));
+  CHECK_THROWS_WITH(solver.solve_multipliers(P.F, P.B, lambda), Contains("factor() has not succeeded"));
+
+  CHECK_THROWS_WITH(solver.factor(Eigen::MatrixXd::Identity(7, 8), P.C), Contains("M is 7 x 8, expected n x n = 8 x 8"));
+  CHECK_THROWS_WITH(solver.factor(P.M, Eigen::MatrixXd::Zero(3, 7)), Contains("C is 3 x 7, expected m x n with n = 8"));
+  CHECK_THROWS_WITH(solver.factor(P.M, Eigen::MatrixXd::Ones(5, 8)), Contains("C has 5 rows, more than max_rows = 4"));
+  ConstrainedSolver<double> wide(3, 5);
+  CHECK_THROWS_WITH(wide.factor(Eigen::MatrixXd::Identity(3, 3), Eigen::MatrixXd::Ones(4, 3)),
+                    Contains("C has 4 rows, more than the n = 3 degrees of freedom"));
+  Eigen::MatrixXd M_nan = P.M, C_inf = P.C;
+  M_nan(2, 5) = std::numeric_limits<double>::quiet_NaN();
+  C_inf(1, 6) = -std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(solver.factor(M_nan, P.C), Contains("M(2, 5) is not finite"));
+  CHECK_THROWS_WITH(solver.factor(P.M, C_inf), Contains("C(1, 6) is not finite (-inf)"));
+  Eigen::MatrixXd M_indefinite = P.M;
+  M_indefinite(4, 4) = -1.0;
+  CHECK_THROWS_AS(solver.factor(M_indefinite, P.C), std::invalid_argument);
+  CHECK_THROWS_WITH(solver.factor(M_indefinite, P.C), Contains("M is not positive definite (Cholesky pivot of coordinate 4"));
+
+  // A failed factorization leaves the solver unfactored; a good one makes it usable.
+  CHECK_FALSE(solver.factored());
+  solver.factor(P.M, P.C);
+  CHECK(solver.factored());
+  CHECK_THROWS_WITH(solver.factor(M_indefinite, P.C), Contains("not positive definite"));
+  CHECK_THROWS_WITH(solver.solve(P.F, P.B, lambda, qdd), Contains("factor() has not succeeded"));
+  solver.factor(P.M, P.C);
+
+  CHECK_THROWS_WITH(solver.solve(P.F.topRows(7), P.B, lambda, qdd), Contains("F is 7 x 4, expected n x k with n = 8"));
+  CHECK_THROWS_WITH(solver.solve(P.F, P.B.leftCols(3), lambda, qdd), Contains("B is 3 x 3, expected m x k"));
+  CHECK_THROWS_WITH(solver.solve(P.F, P.B.topRows(2), lambda, qdd), Contains("B is 2 x 4, expected m x k"));
+  Eigen::MatrixXd lambda_bad(3, 5), qdd_bad(7, 4);
+  CHECK_THROWS_WITH(solver.solve(P.F, P.B, lambda_bad, qdd), Contains("lambda_out is 3 x 5, expected m x k = 3 x 4"));
+  CHECK_THROWS_WITH(solver.solve(P.F, P.B, lambda, qdd_bad), Contains("qdd_out is 7 x 4, expected n x k = 8 x 4"));
+  CHECK_THROWS_WITH(solver.solve_multipliers(P.F, P.B, lambda_bad), Contains("lambda_out is 3 x 5"));
+  Eigen::MatrixXd X_bad(7, 2), G(2, 8), G_bad(2, 7), GMinv(2, 8), GY_bad(2, 4);
+  CHECK_THROWS_WITH(solver.apply_mass_inverse(X_bad), Contains("X has 7 rows, expected n = 8"));
+  CHECK_THROWS_WITH(solver.right_apply_mass_inverse(G_bad, GMinv), Contains("G is 2 x 7, expected p x n with n = 8"));
+  CHECK_THROWS_WITH(solver.output_maps(G.setOnes(), GMinv, GY_bad), Contains("GY_out is 2 x 4, expected p x m = 2 x 3"));
+  CHECK_NOTHROW(solver.solve(P.F, P.B, lambda, qdd));
+}
+
+TEST_CASE("Derivatives propagate through the factorization and the solves", "[solver][autodiff]") {
+  using AD = AutoDiff1;
+  for (int redundant = 0; redundant <= 1; ++redundant) {
+    const Problem P = tree_problem(1000 + static_cast<std::uint64_t>(redundant), 3, 6);
+    const Eigen::Index n = P.n(), m = P.m(), k = P.k();
+    Rng rng(1100);
+    // Directions: a symmetric dM (M stays symmetric positive definite for small t), dC, dF, dB.
+    const Eigen::MatrixXd A = random_matrix(rng, n, n);
+    const Eigen::MatrixXd dM = A + A.transpose(), dC = random_matrix(rng, m, n), dF = random_matrix(rng, n, k, 30.0),
+                          dB = random_matrix(rng, m, k, 3.0);
+
+    // Analytic: K x = r ⇒ K ẋ = ṙ − K̇ x, with K = [[M, −Cᵀ], [C, 0]].
+    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n + m, n + m), dK = K, r(n + m, k), dr(n + m, k);
+    K << P.M, -P.C.transpose(), P.C, Eigen::MatrixXd::Zero(m, m);
+    dK << dM, -dC.transpose(), dC, Eigen::MatrixXd::Zero(m, m);
+    r << P.F, P.B;
+    dr << dF, dB;
+    const Eigen::FullPivLU<Eigen::MatrixXd> lu(K);
+    const Eigen::MatrixXd x = lu.solve(r), dx = lu.solve(dr - dK * x);
+
+    auto seeded_matrix = [](const Eigen::MatrixXd& X, const Eigen::MatrixXd& dX) {
+      MatrixX<AD> out(X.rows(), X.cols());
+      for (Eigen::Index j = 0; j < X.cols(); ++j)
+        for (Eigen::Index i = 0; i < X.rows(); ++i) out(i, j) = seeded(X(i, j), dX(i, j));
+      return out;
+    };
+    MatrixX<AD> C_ad = seeded_matrix(P.C, dC), B_ad = seeded_matrix(P.B, dB);
+    if (redundant == 1) {
+      // Row 1 duplicated, with its derivative: the rank stays m along the direction, and the duplicate
+      // takes half of row 1's multiplier and of its derivative.
+      C_ad.conservativeResize(m + 1, Eigen::NoChange);
+      C_ad.row(m) = C_ad.row(1);
+      B_ad.conservativeResize(m + 1, Eigen::NoChange);
+      B_ad.row(m) = B_ad.row(1);
+    }
+    const Eigen::Index rows = C_ad.rows();
+    ConstrainedSolver<AD> solver(static_cast<int>(n), static_cast<int>(rows));
+    solver.factor(seeded_matrix(P.M, dM), C_ad);
+    CHECK(solver.rank() == m);
+    MatrixX<AD> lambda(rows, k), qdd(n, k);
+    solver.solve(seeded_matrix(P.F, dF), B_ad, lambda, qdd);
+
+    Eigen::MatrixXd lambda_expected = x.bottomRows(m), dlambda_expected = dx.bottomRows(m);
+    if (redundant == 1) {
+      for (Eigen::MatrixXd* Z : {&lambda_expected, &dlambda_expected}) {
+        Z->row(1) *= 0.5;
+        Z->conservativeResize(m + 1, Eigen::NoChange);
+        Z->row(m) = Z->row(1);
+      }
+    }
+    const double cond = dense_kkt(P).condition;
+    INFO("redundant " << redundant << ", cond(KKT) = " << cond);
+    // Derivatives are solves with the same matrices: the same ε κ bound, with one more factor κ from
+    // the product K̇ x, so 1e-9.
+    const double tol = 1e-9 * std::max(1.0, cond / 1e3);
+    CHECK(relative_error(values(qdd), x.topRows(n)) < tol);
+    CHECK(relative_error(values(lambda), lambda_expected) < tol);
+    CHECK(relative_error(derivatives(qdd), dx.topRows(n)) < tol);
+    CHECK(relative_error(derivatives(lambda), dlambda_expected) < tol);
+  }
+}
