@@ -142,8 +142,10 @@ TEMPLATE_LIST_TEST_CASE("All columns at once equal single-column solves and the 
   std::vector<Problem> problems;
   // Sizes across the 32-wide tiles of the kernels: n, m and k below, at and above one and two tiles.
   const std::vector<std::array<Eigen::Index, 3>> sizes{{1, 1, 1}, {6, 3, 5}, {20, 7, 32}, {33, 12, 33}, {70, 40, 100}};
-  for (std::size_t i = 0; i < sizes.size(); ++i) problems.push_back(random_problem(10 + i, sizes[i][0], sizes[i][1], sizes[i][2]));
-  for (int points = 1; points <= 4; ++points) problems.push_back(tree_problem(200 + static_cast<std::uint64_t>(points), points, 40));
+  for (std::size_t i = 0; i < sizes.size(); ++i)
+    problems.push_back(random_problem(10 + i, sizes[i][0], sizes[i][1], sizes[i][2]));
+  for (int points = 1; points <= 4; ++points)
+    problems.push_back(tree_problem(200 + static_cast<std::uint64_t>(points), points, 40));
 
   for (const Problem& P : problems) {
     const Reference ref = dense_kkt(P);
@@ -296,13 +298,16 @@ TEMPLATE_LIST_TEST_CASE("Redundant rows: unique q̈, minimum-norm λ, the rank r
     // is free; the third point adds the sixth).
     const Problem R = independent_rows(P);
     REQUIRE(R.m() == 6);
-    ConstrainedSolver<S> solver(12, 9), reduced_solver(12, 6);
-    const Solution<S> sol = solve_all(solver, P), red = solve_all(reduced_solver, R);
+    ConstrainedSolver<S> solver(12, 9);
+    const Solution<S> sol = solve_all(solver, P);
     CHECK(solver.rows() == 9);
     CHECK(solver.rank() == 6);
-    const double t = solve_tolerance<S>(dense_kkt(R).condition);
+    // Against the exact solution of the independent rows (double KKT): comparing with a float solve of
+    // them would add that solve's own rounding.
+    const Reference ref = dense_kkt(R);
+    const double t = solve_tolerance<S>(ref.condition);
     CHECK(relative_error(sol.qdd.topRows(6), qdd0.topRows(6)) < t);
-    CHECK(relative_error(sol.qdd, red.qdd) < t);
+    CHECK(relative_error(sol.qdd, ref.qdd) < t);
     const Eigen::MatrixXd Schur = P.C * P.M.llt().solve(P.C.transpose());
     CHECK(relative_error(sol.lambda, pinv(Schur) * (P.B - P.C * P.M.llt().solve(P.F))) < t);
   }
@@ -328,14 +333,14 @@ TEMPLATE_LIST_TEST_CASE("Redundant rows: unique q̈, minimum-norm λ, the rank r
       const Eigen::Index rank = R.C.rows();
       INFO("seed " << seed << ", n = " << n << ", rank " << rank);
       if (n < 9) continue;
-      ConstrainedSolver<S> solver(n, 9), reduced_solver(n, 9);
-      const Solution<S> sol = solve_all(solver, P), red = solve_all(reduced_solver, R);
+      ConstrainedSolver<S> solver(n, 9);
+      const Solution<S> sol = solve_all(solver, P);
       CHECK(solver.rank() == rank);
-      CHECK(reduced_solver.rank() == rank);
-      const double t = solve_tolerance<S>(dense_kkt(R).condition);
-      CHECK(relative_error(sol.qdd, red.qdd) < t);
-      // The reaction on the body, Cᵀλ, is unique; λ itself is the minimum-norm one.
-      CHECK(relative_error(MatrixX<S>(P.C.cast<S>().transpose() * sol.lambda), MatrixX<S>(R.C.cast<S>().transpose() * red.lambda)) < t);
+      const Reference ref = dense_kkt(R);
+      const double t = solve_tolerance<S>(ref.condition);
+      CHECK(relative_error(sol.qdd, ref.qdd) < t);
+      // The generalized reaction Cᵀλ is unique; λ itself is the minimum-norm one.
+      CHECK(relative_error(values(sol.lambda).transpose() * P.C, ref.lambda.transpose() * R.C) < t);
       const Eigen::MatrixXd Schur = P.C * P.M.llt().solve(P.C.transpose());
       CHECK(relative_error(sol.lambda, pinv(Schur, 1e-9) * (P.B - P.C * P.M.llt().solve(P.F))) < t);
     }
@@ -429,7 +434,8 @@ TEST_CASE("Bad input throws with messages that name the problem", "[solver]") {
   Eigen::MatrixXd M_indefinite = P.M;
   M_indefinite(4, 4) = -1.0;
   CHECK_THROWS_AS(solver.factor(M_indefinite, P.C), std::invalid_argument);
-  CHECK_THROWS_WITH(solver.factor(M_indefinite, P.C), Contains("M is not positive definite (Cholesky pivot of coordinate 4"));
+  CHECK_THROWS_WITH(solver.factor(M_indefinite, P.C),
+                    Contains("M is not positive definite (Cholesky pivot of coordinate 4"));
 
   // A failed factorization leaves the solver unfactored; a good one makes it usable.
   CHECK_FALSE(solver.factored());

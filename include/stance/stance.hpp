@@ -9,6 +9,8 @@
 #include "stance/algorithm/kinematics.hpp"
 #include "stance/algorithm/momentum.hpp"
 #include "stance/algorithm/rnea.hpp"
+#include "stance/contact/activation.hpp"
 #include "stance/contact/models.hpp"
 #include "stance/model/data.hpp"
 #include "stance/model/model.hpp"
+#include "stance/solver/constrained_solver.hpp"

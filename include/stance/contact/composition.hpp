@@ -27,6 +27,7 @@ template <class... Ps> struct ContactModel {
   static constexpr unsigned kReactions = (0u | ... | Ps::kReactions);
   static constexpr std::array<std::string_view, sizeof...(Ps)> kNames{Ps::kName...};
   static constexpr std::array<int, sizeof...(Ps)> kRowsOf{Ps::kRows...};
+  static constexpr std::array<Activation, sizeof...(Ps)> kActivations{Ps::kActivation...};
 
   /// Writes the model's rows in declaration order into C (kRows × n) and b (kRows).
   template <class S, class DC, class DB>

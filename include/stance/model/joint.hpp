@@ -164,6 +164,7 @@ template <class S> class Joint {
       ax.axis /= norm;
       if (ax.coordinate < 0) ax.coordinate = -1;
     }
+    plan_axes();
   }
 
   static TransformAxis<S> identity_axis(const Vector3<S>& axis, int coordinate) {
@@ -181,6 +182,43 @@ template <class S> class Joint {
   int q_index_ = 0;
   Transform<S> X_PF_, X_BM_, X_MB_;
   bool child_frame_is_body_frame_ = true;
+
+ public:
+  /// How joint_motion treats each rotation axis; precomputed so that the per-frame kernel touches only
+  /// the axes that move (OpenSim joints list all six axes, most of them constant zero).
+  enum class RotationMode : unsigned char { Skip, Constant, Driven };
+  RotationMode rotation_mode(int i) const { return rotation_mode_[static_cast<std::size_t>(i)]; }
+  const Matrix3<S>& constant_rotation(int i) const { return constant_rotation_[static_cast<std::size_t>(i)]; }
+  /// Sum of the constant translations (m, F axes).
+  const Vector3<S>& constant_translation() const { return constant_translation_; }
+  /// Indices (3..5) of the translation axes driven by a coordinate, `num_driven_translations()` of them.
+  int driven_translation(int j) const { return driven_translations_[static_cast<std::size_t>(j)]; }
+  int num_driven_translations() const { return num_driven_translations_; }
+
+ private:
+  void plan_axes() {
+    constant_translation_.setZero();
+    num_driven_translations_ = 0;
+    for (int i = 0; i < 6; ++i) {
+      const TransformAxis<S>& ax = transform_.axes[static_cast<std::size_t>(i)];
+      const S value = ax.function(S(0));
+      if (i < 3) {
+        RotationMode& mode = rotation_mode_[static_cast<std::size_t>(i)];
+        mode = ax.coordinate >= 0 ? RotationMode::Driven : scalar_value(value) != 0.0 ? RotationMode::Constant : RotationMode::Skip;
+        if (mode == RotationMode::Constant) constant_rotation_[static_cast<std::size_t>(i)] = axis_angle_rotation<S>(ax.axis, value);
+      } else if (ax.coordinate >= 0) {
+        driven_translations_[static_cast<std::size_t>(num_driven_translations_++)] = i;
+      } else {
+        constant_translation_ += ax.axis * value;
+      }
+    }
+  }
+
+  std::array<RotationMode, 3> rotation_mode_{};
+  std::array<Matrix3<S>, 3> constant_rotation_{};
+  Vector3<S> constant_translation_ = Vector3<S>::Zero();
+  std::array<int, 3> driven_translations_{};
+  int num_driven_translations_ = 0;
 };
 
 /// The joint's transform X_FM, its motion subspace S_M (6 × dof, in M's axes about Mo) and bias
@@ -197,39 +235,37 @@ template <class S> struct JointMotion {
 template <class S, class Q, class U>
 void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, const Eigen::MatrixBase<U>& u_joint,
                   JointMotion<S>& out) {
+  using Mode = typename Joint<S>::RotationMode;
   const auto& axes = joint.transform().axes;
   Matrix3<S> R = Matrix3<S>::Identity();
   Vector3<S> w_F = Vector3<S>::Zero(), alpha_bias_F = Vector3<S>::Zero();
-  Vector3<S> p_F = Vector3<S>::Zero(), v_F = Vector3<S>::Zero(), a_bias_F = Vector3<S>::Zero();
   Eigen::Matrix<S, 3, 6> Jw = Eigen::Matrix<S, 3, 6>::Zero(), Jv = Eigen::Matrix<S, 3, 6>::Zero();
-  for (int i = 0; i < 6; ++i) {
-    const TransformAxis<S>& ax = axes[i];
-    const int k = ax.coordinate;
-    const bool rotation = i < 3;
-    if (k < 0) {  // constant axis: no velocity, only a fixed rotation or offset
-      const S value = ax.function(S(0));
-      if (rotation) {
-        if (scalar_value(value) != 0.0) R = R * axis_angle_rotation<S>(ax.axis, value);
-      } else {
-        p_F += ax.axis * value;
-      }
+  for (int i = 0; i < 3; ++i) {
+    const Mode mode = joint.rotation_mode(i);
+    if (mode == Mode::Skip) continue;
+    if (mode == Mode::Constant) {  // a fixed rotation: no velocity
+      R = R * joint.constant_rotation(i);
       continue;
     }
+    const TransformAxis<S>& ax = axes[static_cast<std::size_t>(i)];
+    const int k = ax.coordinate;
     const FunctionValue<S> f = ax.function.evaluate(q_joint(k));
     const S rate = f.first * u_joint(k);
-    const S bias = f.second * u_joint(k) * u_joint(k);
-    if (rotation) {
-      const Vector3<S> e = R * ax.axis;
-      alpha_bias_F += e * bias + cross(w_F, e) * rate;
-      w_F += e * rate;
-      Jw.col(k) += e * f.first;
-      R = R * axis_angle_rotation<S>(ax.axis, f.value);
-    } else {
-      p_F += ax.axis * f.value;
-      v_F += ax.axis * rate;
-      a_bias_F += ax.axis * bias;
-      Jv.col(k) += ax.axis * f.first;
-    }
+    const Vector3<S> e = R * ax.axis;
+    alpha_bias_F += e * (f.second * u_joint(k) * u_joint(k)) + cross(w_F, e) * rate;
+    w_F += e * rate;
+    Jw.col(k) += e * f.first;
+    R = R * axis_angle_rotation<S>(ax.axis, f.value);
+  }
+  Vector3<S> p_F = joint.constant_translation(), v_F = Vector3<S>::Zero(), a_bias_F = Vector3<S>::Zero();
+  for (int j = 0; j < joint.num_driven_translations(); ++j) {
+    const TransformAxis<S>& ax = axes[static_cast<std::size_t>(joint.driven_translation(j))];
+    const int k = ax.coordinate;
+    const FunctionValue<S> f = ax.function.evaluate(q_joint(k));
+    p_F += ax.axis * f.value;
+    v_F += ax.axis * (f.first * u_joint(k));
+    a_bias_F += ax.axis * (f.second * u_joint(k) * u_joint(k));
+    Jv.col(k) += ax.axis * f.first;
   }
   const Matrix3<S> Rt = R.transpose();
   out.X_FM = Transform<S>(R, p_F);

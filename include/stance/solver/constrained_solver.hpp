@@ -182,13 +182,14 @@ template <class D> void check_size(const Eigen::MatrixBase<D>& X, Eigen::Index r
 /// truncated S_r = P R Rᵀ Pᵀ, its Moore–Penrose pseudo-inverse, written through E = [I; Ntᵀ] with
 /// Nt = R11⁻ᵀ R21ᵀ (so that R = E R11):
 ///   S_r⁺ = P E (EᵀE)⁻¹ R11⁻ᵀ R11⁻¹ (EᵀE)⁻¹ Eᵀ Pᵀ,   (EᵀE)⁻¹ = I − Nt (I + NtᵀNt)⁻¹ Ntᵀ (Woodbury).
-/// Only R11 carries the conditioning of S; E and I + NtᵀNt are well conditioned, so the accuracy is
-/// that of a full-rank solve with S (not of the normal equations). Consequences:
+/// Only R11 carries the conditioning of S; E and I + NtᵀNt ≥ I are well conditioned in practice
+/// (symmetric pivoting keeps the entries of Nt modest), so the accuracy is that of a full-rank solve
+/// with S, not that of normal equations. Consequences:
 ///  - redundant but consistent rows (B in the range of C) give the unique q̈ of the problem with the
 ///    redundant rows removed, and the λ of least norm among all that produce it (a duplicated row
 ///    carries half the reaction in each copy; the split does not depend on the pivot order);
-///  - inconsistent redundant rows (no q̈ satisfies them all) give the least-squares compromise in the
-///    metric of S rather than an error;
+///  - inconsistent redundant rows (no q̈ satisfies them all) give, rather than an error, the λ of least
+///    norm among those minimizing the Euclidean residual ‖S_r λ − (B − C M⁻¹F)‖;
 ///  - with full row rank (r = m), E = I and λ = S⁻¹(B − C M⁻¹ F) exactly.
 ///
 /// Allocation: every workspace is allocated by the constructor (n × n, n × max_rows and three
@@ -200,8 +201,9 @@ template <class D> void check_size(const Eigen::MatrixBase<D>& X, Eigen::Index r
 /// Threads: the solves are `const` and write only to their outputs, so one factored solver may serve
 /// several threads at once; `factor` must not run concurrently with anything else on the same object.
 ///
-/// Units: M in kg, kg·m, kg·m² (DESIGN §2), rows of C dimensionless or in m (accelerations of points,
-/// m/s², or angular accelerations, rad/s²), λ in N or N·m per row, q̈ in coordinate units per s².
+/// Units: SI throughout (DESIGN §2). A row of C gives a point's acceleration (m/s²) or an angular
+/// acceleration (rad/s²) along its direction, B is in the same unit, and λ is the matching force (N)
+/// or moment (N·m); q̈ is in m/s² or rad/s² per coordinate.
 template <class S> class ConstrainedSolver {
  public:
   using Scalar = S;
