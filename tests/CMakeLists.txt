@@ -9,6 +9,7 @@ add_executable(stance_tests main.cpp
   test_constrained_solver.cpp
   test_contact_primitives.cpp
   test_contact_activation.cpp
+  test_contact_physics.cpp
   test_reference_gait_model.cpp)
 target_link_libraries(stance_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
 target_include_directories(stance_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)

@@ -70,6 +70,15 @@ TEMPLATE_LIST_TEST_CASE("every primitive's rows equal autodiff of its constraine
       // Tolerance: AD and the analytic rows differ only by rounding in O(n) products.
       CHECK(verify_contact_rows<P>(c.model, c.q, c.u, c.body, c.p, options) < 1e-12);
     }
+    // The row is the unit wrench's power: C = Wᵀ [J_ω; J_P], so Cᵀλ is the generalized force of W λ.
+    Data<double> data(c.model);
+    forward_kinematics(c.model, data, c.q, c.u);
+    ContactKinematics<double> k(c.model.nv());
+    compute_contact_kinematics(c.model, data, c.body, c.p, k);
+    Eigen::MatrixXd C(P::kRows, c.model.nv());
+    Eigen::VectorXd b(P::kRows);
+    P::rows(k, RowOptions(), C, b);
+    CHECK(relative_error(C, ContactModel<P>::wrench_directions(k).transpose() * k.J) < 1e-15);
   }
 }
 

@@ -43,6 +43,21 @@ template <class... Ps> struct ContactModel {
         }(),
         ...);
   }
+
+  /// 6 × kRows: each row's unit wrench [moment; force] at P in ground axes, in declaration order.
+  template <class S> static Eigen::Matrix<S, 6, kRows> wrench_directions(const ContactKinematics<S>& k) {
+    Eigen::Matrix<S, 6, kRows> W;
+    int row = 0;
+    ((W.template middleCols<Ps::kRows>(row) = Ps::wrench_directions(k), row += Ps::kRows), ...);
+    return W;
+  }
+
+  /// The reaction wrench on the foot at P in ground axes, [M; F] (N·m, N), for each column of the
+  /// multipliers λ (kRows × k) of this contact's rows (DESIGN §5.2), written to `wrench_out` (6 × k).
+  template <class S, class DL, class DW>
+  static void reaction(const ContactKinematics<S>& k, const Eigen::MatrixBase<DL>& lambda, const Eigen::MatrixBase<DW>& wrench_out) {
+    const_cast<DW&>(wrench_out.derived()).noalias() = wrench_directions(k) * lambda;
+  }
 };
 
 template <class T> struct is_contact_model : std::false_type {};

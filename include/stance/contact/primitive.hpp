@@ -3,7 +3,10 @@
 ///  - `kRows`, `kName`, `kReactions` (the reaction components its rows carry), `kActivation`;
 ///  - `velocity(k, R_GB_frozen)`: the constrained velocities g(q, u) (kRows values) that the rows hold
 ///    at zero, with the foot axes of the frame given as R_GB_frozen — the constraint's definition;
-///  - `rows(k, options, C, b)`: its acceleration rows C q̈ = b with C = ∂g/∂u and b = −ġ at q̈ = 0.
+///  - `rows(k, options, C, b)`: its acceleration rows C q̈ = b with C = ∂g/∂u and b = −ġ at q̈ = 0;
+///  - `wrench_directions(k)`: 6 × kRows, the wrench [moment; force] at P (ground axes) that a unit
+///    multiplier of each row applies to the foot, so that C = Wᵀ [J_ω; J_P] and the reaction at P is
+///    W λ (DESIGN §5.2).
 /// `verify_contact_rows` checks the second against autodiff of the first. Most primitives are one row
 /// along one axis; `AxisRow` implements those, and a new primitive is a few lines deriving from it.
 
@@ -61,6 +64,12 @@ template <bool kFootAxes, bool kAngular, int kAxis> struct AxisRow : Primitive {
                                                             const RowOptions& = RowOptions()) {
     const Vector3<S> n = direction_G(R_GB_frozen);
     return Eigen::Matrix<S, 1, 1>(n.dot(kAngular ? k.w_GB_G : k.v_GP_G));
+  }
+
+  template <class S> static Eigen::Matrix<S, 6, 1> wrench_directions(const ContactKinematics<S>& k) {
+    Eigen::Matrix<S, 6, 1> w = Eigen::Matrix<S, 6, 1>::Zero();
+    w.template segment<3>(kAngular ? 0 : 3) = direction_G(k.R_GB);
+    return w;
   }
 
   template <class S, class DC, class DB>

@@ -43,6 +43,11 @@ struct NoTwistY : Primitive {
     return Eigen::Matrix<S, 1, 1>(cross(b, Vector3<S>::UnitX()).dot(k.w_GB_G));
   }
 
+  /// A moment about ground Y: at this instant the ConstantAngle row's direction b × X is Y as well.
+  template <class S> static Eigen::Matrix<S, 6, 1> wrench_directions(const ContactKinematics<S>& k) {
+    return AxisRow<false, true, 1>::wrench_directions(k);
+  }
+
   template <class S, class DC, class DB>
   static void rows(const ContactKinematics<S>& k, const RowOptions& options, const Eigen::MatrixBase<DC>& C_out,
                    const Eigen::MatrixBase<DB>& b_out) {
