@@ -19,7 +19,7 @@ add_test(NAME stance_tests COMMAND stance_tests)
 # do not depend on it.
 find_package(Simbody QUIET)
 if(Simbody_FOUND)
-  add_executable(stance_simbody_tests main.cpp test_simbody.cpp)
+  add_executable(stance_simbody_tests main.cpp test_simbody.cpp test_simbody_contact.cpp)
   target_link_libraries(stance_simbody_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings
     ${Simbody_LIBRARIES})
   target_include_directories(stance_simbody_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,339 @@
+// Cross-check of stance's contact rows and ConstrainedSolver against Simbody 3.7 constraints: the same
+// random tree is built in both (tests/support/simbody_tree.hpp, native mobilizers, trees whose Simbody
+// velocity terms are exact), a random material point P of a random body (the "foot") is held to
+// Ground by a contact model in stance and by the equivalent Simbody constraints, and the constrained
+// accelerations q̈ and the reaction on the foot at P are compared at random states:
+//   Rolling ≡ PointInPlane (ground Y) + NoSlip1D along ground X and Z + ConstantAngle between ground X
+//             and the foot axis lying along ground Z at this instant (stance's NoTwistY with the default
+//             OpenSim bias −ω_X ω_Z);
+//   Point   ≡ Ball;
+//   Weld    ≡ Weld (whose orientation equations add ω'ω' terms to stance's α = 0 rows when the foot
+//             rotates: see the comment in cross_check_contact).
+// Simbody's constraint geometry depends on the state (the current position of P, the foot's current
+// orientation), and constraints must exist before realizeTopology, so the Simbody system is rebuilt
+// for every state.
+//
+// This translation unit must be compiled without NDEBUG (see tests/CMakeLists.txt).
+
+#include "support/random_model.hpp"
+#include "support/scalars.hpp"
+#include "support/simbody_tree.hpp"
+
+#include <stance/contact/models.hpp>
+#include <stance/solver/constrained_solver.hpp>
+
+#include <Simbody.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace {
+
+using stance::Model;
+using stance::testing::relative_error;
+using stance::testing::SimbodyTree;
+using stance::testing::to_eigen;
+using stance::testing::to_simtk;
+using stance::testing::to_simtk_rotation;
+
+// Entrywise |a − b| / max(1, |a|, |b|) ≤ 1e-9. Both sides solve the same well-posed KKT system
+// M q̈ − Cᵀλ = f, C q̈ = b in double with backward-stable factorizations (stance: Cholesky of M and
+// of S = C M⁻¹ Cᵀ; Simbody: its O(n) articulated-body recursions plus a factorization of G M⁻¹ Gᵀ),
+// from inputs (M, f, C, b) that agree to ~1e-13 (tests/test_simbody.cpp). The forward error is then
+// about ε·cond(M)·cond(S) relative to the scale of the solution; the multipliers carry the scale of
+// the reaction (O(10..100) N here), hence 10× the unconstrained cross-check's 1e-10. A wrong row,
+// sign, axis, bias term or reaction point shows up at 1e-3..1 instead. For the rare ill-conditioned
+// tree the tolerance grows to the forward-error bound 10·ε·cond(M)·cond(S)·max(1, |x|∞). Observed:
+// ≤ 1.1e-11 for every quantity of every model (cond(M)·cond(S) up to 3e8), so the bound never widens
+// the tolerance on these seeds; with NoTwistY's plain bias (RowOptions::opensim_twist_bias = false)
+// the Rolling comparison is off by O(1), i.e. Simbody's ConstantAngle has exactly the −ω_X ω_Z term.
+constexpr double kTolerance = 1e-9;
+
+enum class Kind { Rolling, Point, Weld };
+
+/// The Simbody constraints equivalent to the stance contact model `kind` between Ground and `foot`
+/// at P, built at the configuration (p_GoP_G, R_GB) of P and the foot.
+SimbodyTree::ConstraintAdder constraints_for(Kind kind, int foot, const Eigen::Vector3d& p_BoP_B,
+                                             const Eigen::Vector3d& p_GoP_G, const Eigen::Matrix3d& R_GB) {
+  return [=](SimTK::SimbodyMatterSubsystem& matter, const std::vector<SimTK::MobilizedBodyIndex>& mobod) {
+    SimTK::MobilizedBody& ground = matter.updGround();
+    SimTK::MobilizedBody& body = matter.updMobilizedBody(mobod[static_cast<std::size_t>(foot)]);
+    switch (kind) {
+      case Kind::Rolling: {
+        // Non-penetration: P stays in the ground plane y = current y of P (plane normal ground Y).
+        SimTK::Constraint::PointInPlane(ground, SimTK::UnitVec3(0, 1, 0), p_GoP_G.y(), body, to_simtk(p_BoP_B));
+        // No slip: the foot's material point at the contact point (fixed in the case body, Ground, at
+        // P's current position) keeps zero velocity along ground X and Z relative to Ground.
+        SimTK::Constraint::NoSlip1D(ground, to_simtk(p_GoP_G), SimTK::UnitVec3(1, 0, 0), ground, body);
+        SimTK::Constraint::NoSlip1D(ground, to_simtk(p_GoP_G), SimTK::UnitVec3(0, 0, 1), ground, body);
+        // No twist: ground X stays at 90° to the foot axis that lies along ground Z now (R_GBᵀ Z in the
+        // foot frame). Its bias is OpenSim's: α · Y + ω_X ω_Z = 0.
+        const Eigen::Vector3d b_B = R_GB.transpose() * Eigen::Vector3d::UnitZ();
+        SimTK::Constraint::ConstantAngle(ground, SimTK::UnitVec3(1, 0, 0), body, SimTK::UnitVec3(to_simtk(b_B)));
+        break;
+      }
+      case Kind::Point:
+        SimTK::Constraint::Ball(ground, to_simtk(p_GoP_G), body, to_simtk(p_BoP_B));
+        break;
+      case Kind::Weld:
+        // Frames coincident at P with the foot's current orientation.
+        SimTK::Constraint::Weld(ground, SimTK::Transform(to_simtk_rotation(R_GB), to_simtk(p_GoP_G)), body,
+                                SimTK::Transform(to_simtk_rotation(Eigen::Matrix3d::Identity()), to_simtk(p_BoP_B)));
+        break;
+    }
+  };
+}
+
+/// The physical reaction on the foot as (moment about P, force), ground axes, from stance's λ.
+stance::Vector6<double> stance_reaction(Kind kind, const Eigen::VectorXd& lambda) {
+  stance::Vector6<double> w = stance::Vector6<double>::Zero();
+  switch (kind) {
+    case Kind::Rolling:  // rows NonPenetrate (Fy), NoSlipX (Fx), NoSlipZ (Fz), NoTwistY (My)
+      w << 0.0, lambda(3), 0.0, lambda(1), lambda(0), lambda(2);
+      break;
+    case Kind::Point:  // HoldX, HoldY, HoldZ
+      w.tail<3>() = lambda.head<3>();
+      break;
+    case Kind::Weld:  // HoldX, HoldY, HoldZ, HoldRotX, HoldRotY, HoldRotZ
+      w << lambda.segment<3>(3), lambda.head<3>();
+      break;
+  }
+  return w;
+}
+
+/// The physical reaction on the foot as (moment about P, force), ground axes, from Simbody's
+/// constraint body forces (realized to Acceleration). Simbody reports constraint forces with the
+/// sign opposite to applied forces (Constraint::getConstraintForcesAsVectors: constraints sit on the
+/// left-hand side of its equations of motion), as torque and force at the body origin in Ground.
+stance::Vector6<double> simbody_reaction(SimbodyTree& sim, int foot, const Eigen::Vector3d& p_GoBo_G,
+                                         const Eigen::Vector3d& p_GoP_G) {
+  const SimTK::SimbodyMatterSubsystem& matter = sim.matter();
+  const SimTK::MobilizedBodyIndex foot_index = sim.mobilized_body(foot);
+  Eigen::Vector3d torque_Bo = Eigen::Vector3d::Zero(), force = Eigen::Vector3d::Zero();
+  for (SimTK::ConstraintIndex c(0); c < matter.getNumConstraints(); ++c) {
+    const SimTK::Constraint& constraint = matter.getConstraint(c);
+    const SimTK::Vector_<SimTK::SpatialVec> forces = constraint.getConstrainedBodyForcesAsVector(sim.state());
+    REQUIRE(forces.size() == constraint.getNumConstrainedBodies());
+    for (SimTK::ConstrainedBodyIndex i(0); i < constraint.getNumConstrainedBodies(); ++i) {
+      if (constraint.getMobilizedBodyFromConstrainedBody(i).getMobilizedBodyIndex() != foot_index) continue;
+      torque_Bo -= to_eigen(forces[i][0]);
+      force -= to_eigen(forces[i][1]);
+    }
+    // None of these constraints acts on mobilities directly.
+    const SimTK::Vector mobility = constraint.getConstrainedMobilityForcesAsVector(sim.state());
+    for (int j = 0; j < mobility.size(); ++j) CHECK(mobility[j] == 0.0);
+  }
+  stance::Vector6<double> w;
+  w << torque_Bo + (p_GoBo_G - p_GoP_G).cross(force), force;
+  return w;
+}
+
+/// Simbody's multipliers of all constraints, in order, sign-flipped (Simbody's multipliers are the
+/// negative of the physical reaction: constraints sit on the left-hand side of its equations).
+Eigen::VectorXd simbody_multipliers(SimbodyTree& sim) {
+  const SimTK::SimbodyMatterSubsystem& matter = sim.matter();
+  std::vector<double> all;
+  for (SimTK::ConstraintIndex c(0); c < matter.getNumConstraints(); ++c) {
+    const SimTK::Vector m = matter.getConstraint(c).getMultipliersAsVector(sim.state());
+    for (int j = 0; j < m.size(); ++j) all.push_back(-m[j]);
+  }
+  return Eigen::Map<Eigen::VectorXd>(all.data(), static_cast<Eigen::Index>(all.size()));
+}
+
+/// stance's λ in the order and axes of Simbody's (sign-flipped) multipliers:
+///   Rolling: PointInPlane (Fy), NoSlip1D X (Fx), NoSlip1D Z (Fz), ConstantAngle (M about b × a = Y):
+///            stance's row order exactly;
+///   Point:   Ball, force in body 1's frame = Ground: stance's λ;
+///   Weld:    three perpendicularity equations between body 2's x, y, z axes and body 1's y, z, x axes
+///            (Constraint_Weld.h), i.e. moments about body 1's (frozen foot) axes z', x', y', then the
+///            force in Ground.
+Eigen::VectorXd stance_in_simbody_multiplier_order(Kind kind, const Eigen::VectorXd& lambda, const Eigen::Matrix3d& R_GB) {
+  if (kind != Kind::Weld) return lambda;
+  const Eigen::Vector3d m = R_GB.transpose() * lambda.tail<3>();
+  Eigen::VectorXd out(6);
+  out << m(2), m(0), m(1), lambda.head<3>();
+  return out;
+}
+
+struct Worst {
+  std::map<std::string, double> error;
+  void record(const std::string& what, double e) { error[what] = std::max(error[what], e); }
+  void print(const char* title) const {
+    std::printf("%s: worst relative error per quantity\n", title);
+    for (const auto& [what, e] : error) std::printf("  %-52s %.3e\n", what.c_str(), e);
+  }
+};
+
+template <class ContactModel> void cross_check_contact(Kind kind, const char* title) {
+  constexpr int kRows = ContactModel::kRows;
+  constexpr int kTrees = 24;
+  constexpr int kStatesPerTree = 3;
+  Worst worst;
+  int trees = 0, states = 0, skipped_trees = 0, skipped_states = 0, total_dof = 0;
+  for (int seed = 1; trees < kTrees && seed <= 400; ++seed) {
+    const Model<double> model = stance::testing::random_tree(static_cast<std::uint64_t>(seed), 40);
+    const int n = model.nv();
+    if (n < 6) {
+      ++skipped_trees;
+      continue;
+    }
+    {
+      const SimbodyTree plain(model, true);
+      if (!plain.exact_velocity_terms()) {  // Simbody's Coriolis terms are off for this tree
+        ++skipped_trees;
+        continue;
+      }
+    }
+    ++trees;
+    total_dof += n;
+    stance::Data<double> data(model);
+    stance::ConstrainedSolver<double> solver(n, kRows);
+    stance::testing::Rng rng(5000u + static_cast<std::uint64_t>(seed));
+
+    for (int s = 0; s < kStatesPerTree; ++s) {
+      const Eigen::VectorXd q = rng.vector(n), u = rng.vector(n), tau = rng.vector(n, 10.0);
+      const Eigen::MatrixXd M = stance::crba(model, data, q);
+      const Eigen::VectorXd G = stance::gravity_force(model, data, q);
+      stance::forward_kinematics(model, data, q, u);
+
+      // A random foot whose rows have full, well-conditioned rank (Simbody and stance treat redundant
+      // rows differently; that is not what this test is about), and a random point on it.
+      int foot = -1;
+      Eigen::Vector3d p = Eigen::Vector3d::Zero();
+      stance::ContactKinematics<double> k(n);
+      Eigen::MatrixXd C(kRows, n);
+      Eigen::VectorXd b(kRows);
+      for (int attempt = 0; attempt < 40 && foot < 0; ++attempt) {
+        const int candidate = rng.integer(1, model.num_bodies() - 1);
+        const Eigen::Vector3d point = rng.vector(0.5);
+        stance::compute_contact_kinematics(model, data, candidate, point, k);
+        ContactModel::rows(k, stance::contact::RowOptions(), C, b);
+        const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXd>(C).singularValues();
+        if (sigma(kRows - 1) > 1e-2 * sigma(0)) {
+          foot = candidate;
+          p = point;
+        }
+      }
+      if (foot < 0) {
+        ++skipped_states;
+        continue;
+      }
+      ++states;
+      INFO("tree seed " << seed << " (" << model.num_bodies() - 1 << " bodies, " << n << " dof), state " << s
+                        << ", foot body " << foot << " (" << model.body(foot).name << "), p_BoP_B " << p.transpose());
+
+      // Simbody, with the constraints built at this configuration (C and the geometry depend on q only).
+      SimbodyTree sim(model, true, constraints_for(kind, foot, p, k.p_GoP_G, k.R_GB));
+      REQUIRE(sim.exact_velocity_terms());
+      solver.factor(M, C);
+      REQUIRE(solver.rank() == kRows);
+
+      // The forward-error bound of the KKT solve (see kTolerance).
+      const Eigen::VectorXd eigenvalues = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues();
+      const double cond_M = eigenvalues.maxCoeff() / eigenvalues.minCoeff();
+      const Eigen::MatrixXd S = C * M.llt().solve(C.transpose());
+      const Eigen::VectorXd s_eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S).eigenvalues();
+      const double cond_S = s_eig.maxCoeff() / s_eig.minCoeff();
+      worst.record("(not an error: largest cond(M) cond(S))", cond_M * cond_S);
+      auto bound = [&](const Eigen::MatrixXd& x) {
+        return std::max(kTolerance, 10.0 * cond_M * cond_S * std::numeric_limits<double>::epsilon() *
+                                        std::max(1.0, x.cwiseAbs().maxCoeff()));
+      };
+      auto check = [&](const std::string& what, const Eigen::MatrixXd& a, const Eigen::MatrixXd& ref, double tolerance) {
+        const double e = relative_error(a, ref);
+        worst.record(what, e);
+        INFO(what << ": relative error " << e << " (tolerance " << tolerance << ", cond(M) " << cond_M << ", cond(S) "
+                  << cond_S << ")\nstance:\n" << a.transpose() << "\nSimbody:\n" << ref.transpose());
+        CHECK(e <= tolerance);
+      };
+
+      // Simbody's Weld holds the orientation by three holonomic equations, ConstantAngle-style
+      // perpendicularity of body 2's (the foot's) x, y, z axes to body 1's (the frozen frame's) y, z, x
+      // axes (Constraint_Weld.h). Differentiated twice (a fixed in Ground, b on the foot:
+      // (a·b)¨ = α·(b × a) + a·(ω × (ω × b))) they give α'_z = −ω'_x ω'_y, α'_x = −ω'_y ω'_z and
+      // α'_y = −ω'_z ω'_x in the frozen foot axes ('), where stance's HoldRot* rows are α = 0 (plain
+      // angular-acceleration rows, no OpenSim-style bias option). The two agree when the foot does not
+      // rotate. So each Weld state is compared twice: at the random u with stance's rotational bias
+      // shifted by Simbody's ω'ω' terms (rows C, solver, reaction unchanged), and at u projected so
+      // that the foot's angular velocity is zero, with stance's own rows.
+      struct Pass {
+        std::string label;
+        Eigen::VectorXd u;
+        bool simbody_weld_bias;
+      };
+      std::vector<Pass> passes{{"", u, kind == Kind::Weld}};
+      if (kind == Kind::Weld) {
+        const Eigen::MatrixXd J_w = k.J.topRows<3>();
+        const Eigen::VectorXd u0 = u - J_w.transpose() * (J_w * J_w.transpose()).ldlt().solve(J_w * u);
+        passes.push_back({" [foot w = 0]", u0, false});
+        passes.front().label = " [Simbody's w'w' bias]";
+      }
+      for (const Pass& pass : passes) {
+        INFO("pass" << pass.label);
+        const Eigen::VectorXd V = stance::velocity_force(model, data, q, pass.u);
+        stance::forward_kinematics(model, data, q, pass.u);
+        stance::compute_contact_kinematics(model, data, foot, p, k);
+        ContactModel::rows(k, stance::contact::RowOptions(), C, b);
+        if (kind == Kind::Weld && !pass.simbody_weld_bias) REQUIRE(k.w_GB_G.norm() < 1e-12);
+        if (pass.simbody_weld_bias) {
+          const Eigen::Vector3d w = k.R_GB.transpose() * k.w_GB_G;
+          b.tail<3>() += k.R_GB * Eigen::Vector3d(-w(1) * w(2), -w(2) * w(0), -w(0) * w(1));
+        }
+
+        // stance: M q̈ = τ + G + V + Cᵀλ, C q̈ = b.
+        const Eigen::MatrixXd F = tau + G + V, B = b;
+        Eigen::MatrixXd lambda(kRows, 1), qdd(n, 1);
+        solver.solve(F, B, lambda, qdd);
+
+        sim.set_state(q, pass.u);
+        const Eigen::VectorXd udot = sim.constrained_dynamics(tau);
+
+        // Simbody's udot satisfies stance's rows (their bias included).
+        check("stance rows C qdd = b at Simbody's udot" + pass.label, C * udot, b, bound(b));
+        check("constrained qdd" + pass.label, qdd, udot, bound(qdd));
+        const stance::Vector6<double> w_stance = stance_reaction(kind, lambda.col(0));
+        const stance::Vector6<double> w_simbody =
+            simbody_reaction(sim, foot, data.X_GB[static_cast<std::size_t>(foot)].p, k.p_GoP_G);
+        check("reaction on the foot at P (moment, force)" + pass.label, w_stance, w_simbody, bound(lambda));
+        // Generalized constraint force: Cᵀλ against M udot − (τ + G + V) of Simbody's udot.
+        check("generalized constraint force C^T lambda" + pass.label, C.transpose() * lambda, M * udot - F,
+              std::max(bound(lambda), bound(F)));
+        const Eigen::VectorXd mult = simbody_multipliers(sim);
+        REQUIRE(mult.size() == kRows);
+        check("multipliers (in Simbody's order and axes, sign-flipped)" + pass.label,
+              stance_in_simbody_multiplier_order(kind, lambda.col(0), k.R_GB), mult, bound(lambda));
+      }
+    }
+  }
+  worst.print(title);
+  std::printf("  %d trees (%d dof in all), %d states compared; skipped %d trees (< 6 dof or inexact\n"
+              "  Simbody velocity terms) and %d states without a full-rank foot\n",
+              trees, total_dof, states, skipped_trees, skipped_states);
+  CHECK(trees >= 20);
+  CHECK(states >= 60);
+}
+
+}  // namespace
+
+TEST_CASE("stance Rolling contact agrees with Simbody PointInPlane + NoSlip1D x2 + ConstantAngle", "[simbody][contact]") {
+  cross_check_contact<stance::contact::Rolling>(Kind::Rolling, "Rolling vs PointInPlane + NoSlip1D + ConstantAngle");
+}
+
+TEST_CASE("stance Point contact agrees with Simbody Ball", "[simbody][contact]") {
+  cross_check_contact<stance::contact::Point>(Kind::Point, "Point vs Ball");
+}
+
+TEST_CASE("stance Weld contact agrees with Simbody Weld", "[simbody][contact]") {
+  cross_check_contact<stance::contact::Weld>(Kind::Weld, "Weld vs Weld");
+}
