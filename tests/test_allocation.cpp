@@ -5,6 +5,7 @@
 #include "support/random_model.hpp"
 
 #include <stance/contact/models.hpp>
+#include <stance/solver/constrained_solver.hpp>
 
 #define CATCH_CONFIG_RUNNER
 #include <catch2/catch.hpp>
@@ -73,6 +74,37 @@ TEST_CASE("the algorithms allocate nothing after Data is built", "[allocation]")
     // The counter works: a vector allocates.
     CHECK(count_allocations([] { std::vector<double> v(10); (void)v; }) > 0);
   }
+}
+
+TEST_CASE("the constrained solver allocates nothing after construction", "[allocation][solver]") {
+  using namespace stance;
+  const Model<double> model = examples::make_reference_gait_model();
+  Data<double> data(model);
+  const int n = model.nv(), k = 124;
+  const Eigen::VectorXd q = examples::reference_gait_pose(), u = Eigen::VectorXd::Constant(n, 0.3);
+  forward_kinematics(model, data, q, u);
+  // Two feet: Rolling on the right calcaneus, Weld on the left (10 rows), as in one IAA frame.
+  ContactKinematics<double> right(n), left(n);
+  compute_contact_kinematics(model, data, model.body_index("calcn_r"), Eigen::Vector3d(0.1, -0.01, 0), right);
+  compute_contact_kinematics(model, data, model.body_index("calcn_l"), Eigen::Vector3d(0.1, -0.01, 0), left);
+  Eigen::MatrixXd C(10, n);
+  Eigen::VectorXd b(10);
+  contact::Rolling::rows(right, contact::RowOptions(), C.topRows<4>(), b.head<4>());
+  contact::Weld::rows(left, contact::RowOptions(), C.bottomRows<6>(), b.tail<6>());
+  stance::testing::Rng rng(2);
+  Eigen::MatrixXd F(n, k), B = Eigen::MatrixXd::Zero(10, k), lambda(10, k), qdd(n, k);
+  for (int j = 0; j < k; ++j) F.col(j) = rng.vector(n);
+  B.col(k - 1) = b;
+  ConstrainedSolver<double> solver(n, 12);
+  const Eigen::MatrixXd& M = crba(model, data, q);
+  auto frame = [&] {
+    solver.factor(M, C);
+    solver.solve_multipliers(F, B, lambda);
+    solver.solve(F, B, lambda, qdd);
+  };
+  frame();  // warm-up
+  CHECK(count_allocations(frame) == 0);
+  CHECK(solver.rank() == 10);
 }
 
 int main(int argc, char* argv[]) { return Catch::Session().run(argc, argv); }
