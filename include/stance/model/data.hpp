@@ -14,8 +14,7 @@ template <class S> struct Data {
         U(nb(model), Matrix6<S>::Zero()), D_inv(nb(model), Matrix6<S>::Zero()), u_A(nb(model), Vector6<S>::Zero()),
         subtree_mass(nb(model), S(0)), subtree_first_moment_G(nb(model), Vector3<S>::Zero()),
         M(MatrixX<S>::Zero(model.nv(), model.nv())), tau(VectorX<S>::Zero(model.nv())),
-        qdd(VectorX<S>::Zero(model.nv())), G(VectorX<S>::Zero(model.nv())), V(VectorX<S>::Zero(model.nv())),
-        num_bodies(model.num_bodies()), nv(model.nv()) {}
+        qdd(VectorX<S>::Zero(model.nv())), G(VectorX<S>::Zero(model.nv())), V(VectorX<S>::Zero(model.nv())) {}
 
   // Kinematics (forward_kinematics), body-fixed quantities in body axes about the body origin.
   std::vector<Transform<S>> X_PB;   ///< pose of body i in its parent
@@ -40,9 +39,6 @@ template <class S> struct Data {
   VectorX<S> qdd;   ///< generalized accelerations (ABA)
   VectorX<S> G;     ///< generalized gravity force G(q)
   VectorX<S> V;     ///< generalized velocity force V(q, u) = −(Coriolis, centrifugal, gyroscopic)
-
-  int num_bodies;
-  int nv;
 
  private:
   static std::size_t nb(const Model<S>& model) { return static_cast<std::size_t>(model.num_bodies()); }

@@ -54,7 +54,8 @@ template <class S> struct Transform {
     return f_B;
   }
 
-  /// The 6×6 matrix of inverse_act_motion (ᴮX_A), for the articulated-inertia transforms of ABA.
+  /// The 6×6 matrix of inverse_act_motion (ᴮX_A): the textbook form that the block-wise operations
+  /// above are tested against.
   Matrix6<S> inverse_motion_matrix() const {
     Matrix6<S> X;
     const Matrix3<S> Rt = R.transpose();
