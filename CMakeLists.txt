@@ -25,6 +25,16 @@ target_include_directories(stance INTERFACE
 target_link_libraries(stance INTERFACE Eigen3::Eigen)
 target_compile_features(stance INTERFACE cxx_std_17)
 
+# stance::osim: the OpenSim XML readers (.osim models, ExternalLoads, ControlSet, actuator sets). Also
+# header-only; it is a separate target because it needs pugixml, which the core does not.
+find_package(pugixml QUIET)
+if(pugixml_FOUND)
+  add_library(stance_osim INTERFACE)
+  add_library(stance::osim ALIAS stance_osim)
+  set_target_properties(stance_osim PROPERTIES EXPORT_NAME osim)
+  target_link_libraries(stance_osim INTERFACE stance pugixml::pugixml)
+endif()
+
 if(STANCE_IS_TOP_LEVEL)
   # Warnings for our own targets only; consumers of stance::stance never see these flags.
   add_library(stance_dev_warnings INTERFACE)
@@ -38,6 +48,9 @@ if(STANCE_INSTALL)
   include(CMakePackageConfigHelpers)
   install(DIRECTORY include/stance DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(TARGETS stance EXPORT stanceTargets)
+  if(TARGET stance_osim)
+    install(TARGETS stance_osim EXPORT stanceTargets)
+  endif()
   install(EXPORT stanceTargets NAMESPACE stance:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/stance)
   configure_package_config_file(cmake/stanceConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/stanceConfig.cmake
     INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/stance)

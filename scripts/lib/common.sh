@@ -5,7 +5,8 @@ STANCE_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 STANCE_BUILD_DIR="${STANCE_BUILD_DIR:-$STANCE_ROOT/build}"
 
 # Debian packages stance's build, tests, benchmarks and demo need.
-STANCE_PACKAGES=(cmake make g++ pkg-config libeigen3-dev catch2 libbenchmark-dev libsimbody-dev)
+STANCE_PACKAGES=(cmake make g++ pkg-config libeigen3-dev catch2 libbenchmark-dev libsimbody-dev
+  libpugixml-dev)
 
 stance_install_dependencies() {
   local missing=()
