@@ -7,6 +7,7 @@ add_executable(stance_tests main.cpp
   test_dynamics.cpp
   test_model_errors.cpp
   test_constrained_solver.cpp
+  test_weighted_solver.cpp
   test_contact_primitives.cpp
   test_contact_activation.cpp
   test_contact_physics.cpp
