@@ -8,6 +8,8 @@
 #include <reference_gait_model.hpp>
 #include <stance/stance.hpp>
 
+#include <stance/contact/contact_set.hpp>
+
 #include <random>
 
 namespace {
@@ -143,6 +145,120 @@ template <class S> void BM_CenterOfMassJacobian(benchmark::State& state) {
 
 }  // namespace
 
+/// A stance frame of both feet: Rolling at each CoP (a point under each calcaneus), all rows on, with
+/// 124 contributor columns (random generalized forces; the bias only in one column, as for
+/// "velocity"). The mission's unit of work minus the outputs.
+template <class S> struct ContactFrame {
+  Problem<S>& p = problem<S>();
+  stance::contact::ContactSet<S> contacts;
+  stance::MatrixX<S> M, F, B, lambda, qdd;
+  std::vector<stance::contact::ContactInput> inputs{2};
+  static constexpr int kColumns = 124;
+
+  static stance::contact::ContactSetOptions all_rows_on() {
+    stance::contact::ContactSetOptions options;
+    options.policy = stance::contact::ActivationPolicy::AllRowsOn;
+    return options;
+  }
+
+  ContactFrame()
+      : contacts(p.model,
+                 {stance::contact::Contact<S>::template at_cop<stance::contact::Rolling>("right", "calcn_r"),
+                  stance::contact::Contact<S>::template at_cop<stance::contact::Rolling>("left", "calcn_l")},
+                 all_rows_on()) {
+    stance::forward_kinematics(p.model, p.data, p.q, p.u);
+    const char* feet[2] = {"calcn_r", "calcn_l"};
+    for (int i = 0; i < 2; ++i) {
+      const int body = p.model.body_index(feet[i]);
+      const stance::Vector3<S> cop = p.data.X_GB[body].apply(stance::Vector3<S>(S(0.1), S(-0.02), S(0)));
+      for (int k = 0; k < 3; ++k) inputs[static_cast<std::size_t>(i)].cop_G(k) = stance::scalar_value(cop(k));
+      inputs[static_cast<std::size_t>(i)].force_G = Eigen::Vector3d(0.0, 600.0, 0.0);
+    }
+    contacts.prepare(p.data, inputs);
+    M = stance::crba(p.model, p.data, p.q);
+    std::mt19937_64 rng(124);
+    std::uniform_real_distribution<double> uniform(-50.0, 50.0);
+    F.resize(p.model.nv(), kColumns);
+    for (Eigen::Index j = 0; j < F.cols(); ++j)
+      for (Eigen::Index i = 0; i < F.rows(); ++i) F(i, j) = S(uniform(rng));
+    contacts.settle(M, F.col(0));
+    B = stance::MatrixX<S>::Zero(contacts.rows(), kColumns);
+    B.col(kColumns - 1) = contacts.bias();
+    lambda.resize(contacts.rows(), kColumns);
+    qdd.resize(p.model.nv(), kColumns);
+  }
+};
+
+template <class S> ContactFrame<S>& contact_frame() {
+  static ContactFrame<S> frame;
+  return frame;
+}
+
+/// Contact kinematics and rows at both CoPs, activation and the factorization of M and S = C M⁻¹ Cᵀ
+/// (8 rows), from a frame whose forward kinematics and M are done.
+template <class S> void BM_ContactRowsAndFactor(benchmark::State& state) {
+  ContactFrame<S>& f = contact_frame<S>();
+  stance::forward_kinematics(f.p.model, f.p.data, f.p.q, f.p.u);
+  for (auto _ : state) {
+    f.contacts.prepare(f.p.data, f.inputs);
+    f.contacts.settle(f.M, f.F.col(0));
+    benchmark::ClobberMemory();
+  }
+  state.counters["rows"] = f.contacts.rows();
+}
+
+/// The factorization alone: Cholesky of M, Y = M⁻¹Cᵀ, S and its pivoted Cholesky.
+template <class S> void BM_FactorMassAndSchur(benchmark::State& state) {
+  ContactFrame<S>& f = contact_frame<S>();
+  stance::ConstrainedSolver<S> solver(f.p.model.nv(), f.contacts.rows());
+  const stance::MatrixX<S> C = f.contacts.active_rows();
+  for (auto _ : state) {
+    solver.factor(f.M, C);
+    benchmark::ClobberMemory();
+  }
+  state.counters["rows"] = static_cast<double>(C.rows());
+}
+
+/// λ of all 124 columns without q̈ (what the reactions and mass-centre outputs need).
+template <class S> void BM_Solve124Multipliers(benchmark::State& state) {
+  ContactFrame<S>& f = contact_frame<S>();
+  for (auto _ : state) {
+    f.contacts.solve_multipliers(f.F, f.B, f.lambda);
+    benchmark::DoNotOptimize(f.lambda.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["columns"] = ContactFrame<S>::kColumns;
+}
+
+/// λ and q̈ of all 124 columns.
+template <class S> void BM_Solve124WithQdd(benchmark::State& state) {
+  ContactFrame<S>& f = contact_frame<S>();
+  for (auto _ : state) {
+    f.contacts.solve(f.F, f.B, f.lambda, f.qdd);
+    benchmark::DoNotOptimize(f.qdd.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["columns"] = ContactFrame<S>::kColumns;
+}
+
+/// The OpenSim-style loop in stance's own algebra: for every column, factor the constrained system
+/// again and solve that column alone (what InducedAccelerations does per contributor). The baseline
+/// for the ratio the mission is about, measured in the same run.
+template <class S> void BM_Solve124OneFactorPerColumn(benchmark::State& state) {
+  ContactFrame<S>& f = contact_frame<S>();
+  stance::ConstrainedSolver<S> solver(f.p.model.nv(), f.contacts.rows());
+  const stance::MatrixX<S> C = f.contacts.active_rows();
+  for (auto _ : state) {
+    for (int j = 0; j < ContactFrame<S>::kColumns; ++j) {
+      solver.factor(f.M, C);
+      solver.solve(f.F.col(j), f.B.col(j), f.lambda.col(j), f.qdd.col(j));
+    }
+    benchmark::DoNotOptimize(f.qdd.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["columns"] = ContactFrame<S>::kColumns;
+}
+
 BENCHMARK_TEMPLATE(BM_ForwardKinematics, double);
 BENCHMARK_TEMPLATE(BM_ForwardKinematics, float);
 BENCHMARK_TEMPLATE(BM_ForwardKinematicsVelocity, double);
@@ -159,3 +275,12 @@ BENCHMARK_TEMPLATE(BM_PointJacobian, double);
 BENCHMARK_TEMPLATE(BM_PointJacobian, float);
 BENCHMARK_TEMPLATE(BM_CenterOfMassJacobian, double);
 BENCHMARK_TEMPLATE(BM_CenterOfMassJacobian, float);
+BENCHMARK_TEMPLATE(BM_ContactRowsAndFactor, double);
+BENCHMARK_TEMPLATE(BM_ContactRowsAndFactor, float);
+BENCHMARK_TEMPLATE(BM_FactorMassAndSchur, double);
+BENCHMARK_TEMPLATE(BM_FactorMassAndSchur, float);
+BENCHMARK_TEMPLATE(BM_Solve124Multipliers, double);
+BENCHMARK_TEMPLATE(BM_Solve124Multipliers, float);
+BENCHMARK_TEMPLATE(BM_Solve124WithQdd, double);
+BENCHMARK_TEMPLATE(BM_Solve124WithQdd, float);
+BENCHMARK_TEMPLATE(BM_Solve124OneFactorPerColumn, double);

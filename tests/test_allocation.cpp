@@ -4,6 +4,7 @@
 #include "reference_gait_model.hpp"
 #include "support/random_model.hpp"
 
+#include <stance/contact/contact_set.hpp>
 #include <stance/contact/models.hpp>
 #include <stance/solver/constrained_solver.hpp>
 
@@ -105,6 +106,51 @@ TEST_CASE("the constrained solver allocates nothing after construction", "[alloc
   frame();  // warm-up
   CHECK(count_allocations(frame) == 0);
   CHECK(solver.rank() == 10);
+}
+
+TEST_CASE("a contact-set frame allocates nothing after construction, hard and weighted", "[allocation][contact-set]") {
+  using namespace stance;
+  using contact::Contact;
+  const Model<double> model = examples::make_reference_gait_model();
+  Data<double> data(model);
+  const int n = model.nv(), k = 124;
+  const Eigen::VectorXd q = examples::reference_gait_pose(), u = Eigen::VectorXd::Constant(n, 0.3);
+  forward_kinematics(model, data, q, u);
+  std::vector<contact::ContactInput> inputs(2);
+  const char* feet[2] = {"calcn_r", "calcn_l"};
+  for (int i = 0; i < 2; ++i) {
+    inputs[static_cast<std::size_t>(i)].cop_G = data.X_GB[model.body_index(feet[i])].apply(Eigen::Vector3d(0.1, -0.02, 0.0));
+    inputs[static_cast<std::size_t>(i)].force_G = Eigen::Vector3d(20.0, 600.0, 5.0);
+  }
+  const Eigen::MatrixXd M = crba(model, data, q);
+  forward_kinematics(model, data, q, u);
+  stance::testing::Rng rng(3);
+  Eigen::MatrixXd F(n, k);
+  for (int j = 0; j < k; ++j) F.col(j) = rng.vector(n, 30.0);
+  contact::ContactSetOptions iterate;
+  iterate.max_passes = 3;
+  std::vector<contact::ContactSet<double>> sets;
+  sets.emplace_back(model, std::vector<Contact<double>>{Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
+                                                        Contact<double>::at_cop<contact::Weld>("left", "calcn_l")},
+                    iterate);
+  sets.emplace_back(model, std::vector<Contact<double>>{
+                               Contact<double>::single_point_model("right", "calcn_r"),
+                               Contact<double>::multi_point_model("left", "calcn_l", contact::MultiPointParameters::gait2392(true))});
+  for (contact::ContactSet<double>& set : sets) {
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(set.max_rows(), k), lambda(set.max_rows(), k), qdd(n, k);
+    auto frame = [&] {
+      set.prepare(data, inputs);
+      set.settle(M, F.col(0));
+      const Eigen::Index m = set.rows();
+      B.topRows(m).col(k - 1) = set.bias();
+      set.solve_multipliers(F, B.topRows(m), lambda.topRows(m));
+      set.solve(F, B.topRows(m), lambda.topRows(m), qdd);
+    };
+    frame();  // warm-up
+    CAPTURE(set.weighted(), set.rows());
+    CHECK(set.rows() > 0);
+    CHECK(count_allocations(frame) == 0);
+  }
 }
 
 int main(int argc, char* argv[]) { return Catch::Session().run(argc, argv); }

@@ -43,6 +43,7 @@ enum class RowReason {
   OutsideFrictionCone, ///< off: the tangential reaction exceeds μ times the normal force
   TwistExceeded,       ///< off: the vertical moment exceeds r μ times the normal force
   NoSlipOff,           ///< off: a twist row needs the no-slip rows, which are off
+  ZeroWeight,          ///< off: a time-dependent model gives the row weight 0 at this CoP
 };
 
 inline const char* to_string(RowReason reason) {
@@ -54,6 +55,7 @@ inline const char* to_string(RowReason reason) {
     case RowReason::OutsideFrictionCone: return "outside friction cone";
     case RowReason::TwistExceeded: return "twist friction exceeded";
     case RowReason::NoSlipOff: return "no-slip rows off";
+    case RowReason::ZeroWeight: return "zero weight";
   }
   return "?";
 }
@@ -106,25 +108,31 @@ inline RowReason decide_row(Activation rule, ActivationPolicy policy, const Acti
 
 }  // namespace detail
 
-/// The decision for each primitive of `ContactModelT`, in declaration order. Rolling's hierarchy
-/// (000_… Eqs. (3)–(6)): no-slip rows need the normal row, twist rows need both.
+/// The decision for `count` primitives with activation rules `rules`, written to `reasons`, in order.
+/// Rolling's hierarchy (000_… Eqs. (3)–(6)): no-slip rows need the normal row, twist rows need both.
+inline void decide_rows(const Activation* rules, int count, ActivationPolicy policy, const ActivationParameters& parameters,
+                        const ContactLoads& loads, RowReason* reasons) {
+  // Decide in dependency order: normal rows first, then no-slip, then twist. A model without a
+  // normal row (a user's) lets its friction rows depend on the load and the cone alone.
+  RowReason normal = RowReason::InContact, no_slip = RowReason::InContact;
+  for (Activation pass : {Activation::Contact, Activation::NormalForce, Activation::FrictionCone, Activation::TwistFriction}) {
+    for (int i = 0; i < count; ++i) {
+      if (rules[i] != pass) continue;
+      const RowReason r = detail::decide_row(pass, policy, parameters, loads, normal, no_slip);
+      reasons[i] = r;
+      if (pass == Activation::NormalForce && !is_on(r)) normal = r;
+      if (pass == Activation::FrictionCone && !is_on(r)) no_slip = r;
+    }
+  }
+}
+
+/// The decision for each primitive of `ContactModelT`, in declaration order.
 template <class ContactModelT>
 std::array<RowReason, ContactModelT::kPrimitives> decide_rows(ActivationPolicy policy, const ActivationParameters& parameters,
                                                              const ContactLoads& loads) {
   std::array<RowReason, ContactModelT::kPrimitives> out{};
   constexpr std::array<Activation, ContactModelT::kPrimitives> rules = ContactModelT::kActivations;
-  // Decide in dependency order: normal rows first, then no-slip, then twist. A model without a
-  // normal row (a user's) lets its friction rows depend on the load and the cone alone.
-  RowReason normal = RowReason::InContact, no_slip = RowReason::InContact;
-  for (Activation pass : {Activation::Contact, Activation::NormalForce, Activation::FrictionCone, Activation::TwistFriction}) {
-    for (int i = 0; i < ContactModelT::kPrimitives; ++i) {
-      if (rules[static_cast<std::size_t>(i)] != pass) continue;
-      const RowReason r = detail::decide_row(pass, policy, parameters, loads, normal, no_slip);
-      out[static_cast<std::size_t>(i)] = r;
-      if (pass == Activation::NormalForce && !is_on(r)) normal = r;
-      if (pass == Activation::FrictionCone && !is_on(r)) no_slip = r;
-    }
-  }
+  decide_rows(rules.data(), ContactModelT::kPrimitives, policy, parameters, loads, out.data());
   return out;
 }
 

@@ -1,0 +1,476 @@
+#pragma once
+/// The contacts of a frame, together: each foot with its own model, their rows stacked in one solve,
+/// the active set decided from the measured load and the "total" solve and then held for every
+/// contributor (DESIGN §5.3), and each contact's reaction wrench at its CoP.
+///
+/// A contact is one of
+///  - a composed model at the CoP (`Contact::at_cop<Rolling>(…)`: Rolling, Point, Weld, Ball, …, or a
+///    user's own composition), all rows of weight 1, solved as hard constraints;
+///  - SinglePoint: FootWeld's six rows at the CoP with the weights of `001_…` Fig. 1;
+///  - MultiPoint: a Ball at each of several material points, weighted by distance from the CoP.
+/// Time-dependent models need the weighted least-squares solve (weights between 0 and 1, redundant
+/// points); the set uses it whenever one of its contacts is time-dependent, or when asked.
+///
+/// Per frame: `prepare` (kinematics and candidate rows at the measured CoPs, after forward kinematics),
+/// `settle` (activation and factorization), then any number of solves and reactions. All workspaces
+/// are allocated by the constructor: a frame allocates nothing. One ContactSet per thread.
+
+#include "stance/contact/activation.hpp"
+#include "stance/contact/model_rows.hpp"
+#include "stance/contact/models.hpp"
+#include "stance/contact/time_dependent.hpp"
+#include "stance/solver/constrained_solver.hpp"
+#include "stance/solver/weighted_solver.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace stance::contact {
+
+enum class ContactKind { AtCoP, SinglePoint, MultiPoint };
+
+/// One foot's contact model, where it acts and when its rows are on.
+template <class S> struct Contact {
+  std::string name;
+  std::string body;  ///< the foot
+  ContactKind kind = ContactKind::AtCoP;
+  ModelRows<S> model;  ///< AtCoP: the model; SinglePoint: FootWeld; MultiPoint: the Ball at each point
+  ActivationParameters activation;
+  RowOptions options;
+  SinglePointParameters single_point;
+  MultiPointParameters multi_point;
+
+  template <class ContactModelT>
+  static Contact at_cop(std::string name, std::string body, const ActivationParameters& activation = {},
+                        const RowOptions& options = {}) {
+    Contact c;
+    c.name = std::move(name);
+    c.body = std::move(body);
+    c.model = ModelRows<S>::template of<ContactModelT>();
+    c.activation = activation;
+    c.options = options;
+    return c;
+  }
+
+  static Contact single_point_model(std::string name, std::string body, const SinglePointParameters& parameters = {},
+                                    const ActivationParameters& activation = {}) {
+    Contact c = at_cop<FootWeld>(std::move(name), std::move(body), activation);
+    c.kind = ContactKind::SinglePoint;
+    c.single_point = parameters;
+    return c;
+  }
+
+  static Contact multi_point_model(std::string name, std::string body, const MultiPointParameters& parameters,
+                                   const ActivationParameters& activation = {}) {
+    Contact c = at_cop<Ball>(std::move(name), std::move(body), activation);
+    c.kind = ContactKind::MultiPoint;
+    c.multi_point = parameters;
+    return c;
+  }
+
+  int points() const { return kind == ContactKind::MultiPoint ? static_cast<int>(multi_point.points_B.size()) : 1; }
+  int max_rows() const { return points() * model.rows; }
+  bool time_dependent() const { return kind != ContactKind::AtCoP; }
+};
+
+/// The measured ground reaction on one foot in a frame (ground frame, SI units).
+struct ContactInput {
+  Eigen::Vector3d cop_G = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());  ///< m
+  Eigen::Vector3d force_G = Eigen::Vector3d::Zero();                                             ///< N
+};
+
+enum class SolveMethod {
+  Automatic,             ///< weighted least squares if any contact is time-dependent, else hard
+  Hard,                  ///< C q̈ = b exactly (rank-revealing for redundant rows)
+  WeightedLeastSquares,  ///< DESIGN §5.4
+};
+
+struct ContactSetOptions {
+  ActivationPolicy policy = ActivationPolicy::Paper;
+  /// 1: decide once from the first "total" solve (000_…, OpenSim). More: re-solve with the rows still
+  /// on and switch off those that now fail their test, until no row changes, at most this many
+  /// decisions (rows once off stay off, so this ends within the number of rows).
+  int max_passes = 1;
+  SolveMethod method = SolveMethod::Automatic;
+  LeastSquaresWeights least_squares;
+};
+
+/// One contact's state in a frame.
+struct ContactReport {
+  bool loaded = false;                      ///< the measured load passes the threshold
+  Eigen::Vector3d p_BoCoP_B = Eigen::Vector3d::Zero();  ///< the CoP on the foot (m, foot frame)
+  std::vector<RowReason> reasons;           ///< per point and primitive (point-major)
+  std::vector<double> weights;              ///< per point and primitive, in [0, 1]
+  Eigen::Vector3d simulated_force_G = Eigen::Vector3d::Zero();   ///< total solve's reaction (N)
+  Eigen::Vector3d simulated_moment_G = Eigen::Vector3d::Zero();  ///< about the CoP (N·m)
+};
+
+/// What `settle` did.
+struct FrameActivation {
+  std::vector<ContactReport> contacts;
+  int passes = 0;          ///< activation decisions made from a solve
+  bool converged = false;  ///< the last decision repeated the one before (or none depended on a solve)
+  int rows = 0;            ///< active rows m
+  int rank = 0;            ///< numerical rank of the active rows (hard solve; m for weighted)
+  double schur_condition = 1.0;  ///< hard solve: pivot ratio of S (see ConstrainedSolver)
+  bool weighted = false;   ///< the frame is solved by weighted least squares
+};
+
+template <class S> class ContactSet {
+ public:
+  /// @throws std::invalid_argument naming the contact for an unknown body, ground as the foot,
+  ///         invalid activation or model parameters, duplicated names, or max_passes < 1.
+  ContactSet(const Model<S>& model, std::vector<Contact<S>> contacts, const ContactSetOptions& options = {})
+      : model_(model), contacts_(std::move(contacts)), options_(options),
+        hard_(model.nv(), count_rows(contacts_)), weighted_(model.nv(), std::min(count_rows(contacts_), 64),
+                                                            options.least_squares) {
+    require(options.max_passes >= 1, "ContactSet: max_passes must be >= 1, got ", options.max_passes);
+    const int n = model.nv();
+    bool any_time_dependent = false;
+    for (std::size_t c = 0; c < contacts_.size(); ++c) {
+      const Contact<S>& contact = contacts_[c];
+      require(!contact.name.empty(), "ContactSet: contact ", c, " has no name");
+      for (std::size_t d = 0; d < c; ++d)
+        require(contacts_[d].name != contact.name, "ContactSet: two contacts are named '", contact.name, "'");
+      require(contact.model.write_rows != nullptr, "contact '", contact.name, "': no model");
+      int body = -1;
+      try {
+        body = model.body_index(contact.body);
+      } catch (const std::invalid_argument&) {
+        require(false, "contact '", contact.name, "': the model '", model.name(), "' has no body '", contact.body, "'");
+      }
+      require(body > 0, "contact '", contact.name, "': the foot cannot be ground");
+      contact.activation.check(contact.name);
+      if (contact.kind == ContactKind::SinglePoint) contact.single_point.check(contact.name);
+      if (contact.kind == ContactKind::MultiPoint) contact.multi_point.check(contact.name);
+      any_time_dependent = any_time_dependent || contact.time_dependent();
+      bodies_.push_back(body);
+      first_kinematics_.push_back(static_cast<int>(kinematics_.size()));
+      first_candidate_.push_back(max_rows_);
+      for (int p = 0; p < contact.points(); ++p) kinematics_.emplace_back(n);
+      max_rows_ += contact.max_rows();
+      ContactReport report;
+      const std::size_t slots = static_cast<std::size_t>(contact.points() * contact.model.primitives());
+      report.reasons.assign(slots, RowReason::BelowThreshold);
+      report.weights.assign(slots, 0.0);
+      activation_.contacts.push_back(report);
+      previous_.push_back(report.reasons);
+      measured_force_G_.push_back(Eigen::Vector3d::Zero());
+    }
+    weighted_mode_ = options.method == SolveMethod::WeightedLeastSquares ||
+                     (options.method == SolveMethod::Automatic && any_time_dependent);
+    require(!weighted_mode_ || max_rows_ <= WeightedConstrainedSolver<S>::kMaxRows, "ContactSet: ", max_rows_,
+            " candidate rows, more than the weighted solver's ", WeightedConstrainedSolver<S>::kMaxRows);
+    candidate_C_.setZero(max_rows_, n);
+    candidate_b_.setZero(max_rows_);
+    candidate_D_.setZero(6, max_rows_);
+    candidate_w_.setZero(max_rows_);
+    C_.setZero(max_rows_, n);
+    b_.setZero(max_rows_);
+    w_.setZero(max_rows_);
+    active_.assign(static_cast<std::size_t>(max_rows_), 0);
+    lambda_total_.setZero(max_rows_, 1);
+    F_total_.setZero(n, 1);
+    B_total_.setZero(max_rows_, 1);
+  }
+
+  const std::vector<Contact<S>>& contacts() const { return contacts_; }
+  int max_rows() const { return max_rows_; }
+  bool weighted() const { return weighted_mode_; }
+  const FrameActivation& activation() const { return activation_; }
+  /// Kinematics of point p of contact c in this frame (p = 0 for the at-CoP models).
+  const ContactKinematics<S>& kinematics(int c, int p = 0) const {
+    return kinematics_[static_cast<std::size_t>(first_kinematics_.at(static_cast<std::size_t>(c)) + p)];
+  }
+
+  /// Kinematics and candidate rows at the measured CoPs. Call right after forward_kinematics(model,
+  /// data, q, u): the rows read the poses, velocities and bias accelerations in `data`, which RNEA-based
+  /// algorithms (gravity_force, velocity_force, rnea) overwrite.
+  /// @throws std::invalid_argument naming the contact for a wrong number of inputs, a non-finite
+  ///         force, or a non-finite CoP on a loaded foot.
+  void prepare(const Data<S>& data, const std::vector<ContactInput>& inputs) {
+    require(inputs.size() == contacts_.size(), "ContactSet::prepare: ", inputs.size(), " inputs for ", contacts_.size(),
+            " contacts");
+    for (std::size_t c = 0; c < contacts_.size(); ++c) {
+      const Contact<S>& contact = contacts_[c];
+      const ContactInput& in = inputs[c];
+      require(in.force_G.allFinite(), "contact '", contact.name, "': measured force (", in.force_G.transpose(),
+              ") is not finite");
+      ContactReport& report = activation_.contacts[c];
+      measured_force_G_[c] = in.force_G;
+      report.loaded = is_loaded(contact, in.force_G);
+      if (!report.loaded) {
+        std::fill(report.weights.begin(), report.weights.end(), 0.0);
+        report.p_BoCoP_B.setConstant(std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
+      require(in.cop_G.allFinite(), "contact '", contact.name, "': the foot is loaded (", in.force_G.transpose(),
+              " N) but its CoP (", in.cop_G.transpose(), ") is not finite");
+      const int body = bodies_[c];
+      const Transform<S>& X_GB = data.X_GB[static_cast<std::size_t>(body)];
+      const Vector3<S> cop_G = in.cop_G.template cast<S>();
+      const Vector3<S> p_BoCoP_B = X_GB.R.transpose() * (cop_G - X_GB.p);
+      for (int i = 0; i < 3; ++i) report.p_BoCoP_B(i) = scalar_value(p_BoCoP_B(i));
+
+      const int primitives = contact.model.primitives();
+      int row = first_candidate_[c];
+      for (int p = 0; p < contact.points(); ++p) {
+        ContactKinematics<S>& k = kinematics_[static_cast<std::size_t>(first_kinematics_[c] + p)];
+        const Vector3<S> p_BoP_B =
+            contact.kind == ContactKind::MultiPoint ? Vector3<S>(contact.multi_point.points_B[static_cast<std::size_t>(p)].template cast<S>())
+                                                    : p_BoCoP_B;
+        compute_contact_kinematics(model_, data, body, p_BoP_B, k);
+        contact.model.write_rows(k, contact.options, candidate_C_.middleRows(row, contact.model.rows),
+                                 candidate_b_.segment(row, contact.model.rows));
+        // Unit wrenches at the point, moved to the CoP: a force n at P adds (p_P − p_CoP) × n.
+        auto D = candidate_D_.middleCols(row, contact.model.rows);
+        contact.model.write_wrench_directions(k, D);
+        const Vector3<S> r = k.p_GoP_G - cop_G;
+        for (int j = 0; j < contact.model.rows; ++j) {
+          const Vector3<S> force = D.col(j).template tail<3>();
+          D.col(j).template head<3>() += cross(r, force);
+        }
+        for (int i = 0; i < primitives; ++i) {
+          const double weight = primitive_weight(contact, report, p, i);
+          report.weights[static_cast<std::size_t>(p * primitives + i)] = weight;
+          candidate_w_.segment(row + contact.model.primitive_first_row[static_cast<std::size_t>(i)],
+                               contact.model.primitive_rows[static_cast<std::size_t>(i)])
+              .setConstant(weight);
+        }
+        row += contact.model.rows;
+      }
+    }
+  }
+
+  /// Decides the active rows from the measured loads and the "total" column (generalized forces
+  /// F_total, n; the rows' bias is the total's: measured u), and factors the frame's solve with them.
+  /// `M` is the frame's mass matrix. Call after `prepare`. Returns the decision, which every
+  /// contributor then shares.
+  /// @throws std::invalid_argument for wrong sizes, non-finite input, or more active hard rows than
+  ///         degrees of freedom (naming the contacts and their rows).
+  template <class DM, class DF>
+  const FrameActivation& settle(const Eigen::MatrixBase<DM>& M, const Eigen::MatrixBase<DF>& F_total) {
+    require(F_total.size() == model_.nv(), "ContactSet::settle: F_total has size ", F_total.size(), ", expected ",
+            model_.nv());
+    F_total_.col(0) = F_total;
+    decide(false);
+    activation_.passes = 0;
+    activation_.converged = true;
+    const bool depends_on_solve = options_.policy != ActivationPolicy::AllRowsOn && has_solve_dependent_rows();
+    assemble();
+    factor(M);
+    if (depends_on_solve) {
+      activation_.converged = false;
+      for (int pass = 1; pass <= options_.max_passes; ++pass) {
+        simulate_total();
+        for (std::size_t c = 0; c < contacts_.size(); ++c) previous_[c] = activation_.contacts[c].reasons;
+        decide(true);
+        // A row switched off stays off: with it off the simulated reaction no longer loads it, and
+        // the test would switch it back on, so a non-monotone iteration could cycle for ever. The
+        // active set then only shrinks, and the iteration ends within the number of rows.
+        for (std::size_t c = 0; c < contacts_.size(); ++c)
+          for (std::size_t i = 0; i < previous_[c].size(); ++i)
+            if (!is_on(previous_[c][i])) activation_.contacts[c].reasons[i] = previous_[c][i];
+        activation_.passes = pass;
+        bool same = true;
+        for (std::size_t c = 0; c < contacts_.size(); ++c) same = same && previous_[c] == activation_.contacts[c].reasons;
+        if (same) {
+          activation_.converged = true;
+          break;
+        }
+        assemble();
+        factor(M);
+      }
+    }
+    return activation_;
+  }
+
+  /// m, the active rows after `settle`.
+  int rows() const { return m_; }
+  /// The active rows C (m × n), their bias b (m, the "total" bias: measured u) and weights (m).
+  auto active_rows() const { return C_.topRows(m_); }
+  auto bias() const { return b_.head(m_); }
+  auto row_weights() const { return w_.head(m_); }
+
+  /// λ (m × k) of every column: generalized forces F (n × k) and biases B (m × k).
+  template <class DF, class DB, class DL>
+  void solve_multipliers(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DL>& lambda) const {
+    if (weighted_mode_)
+      weighted_.solve_multipliers(F, B, lambda);
+    else
+      hard_.solve_multipliers(F, B, lambda);
+  }
+  /// λ (m × k) and q̈ (n × k) of every column.
+  template <class DF, class DB, class DL, class DQ>
+  void solve(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DL>& lambda,
+             const Eigen::MatrixBase<DQ>& qdd) const {
+    if (weighted_mode_)
+      weighted_.solve(F, B, lambda, qdd);
+    else
+      hard_.solve(F, B, lambda, qdd);
+  }
+  const ConstrainedSolver<S>& hard_solver() const { return hard_; }
+  const WeightedConstrainedSolver<S>& weighted_solver() const { return weighted_; }
+
+  /// The reaction wrench of contact c on its foot at its CoP, ground axes, [M; F] (N·m, N), for every
+  /// column of the multipliers λ (m × k), into `wrench` (6 × k). Zero for a contact with no active row.
+  template <class DL, class DW>
+  void reaction(int c, const Eigen::MatrixBase<DL>& lambda, const Eigen::MatrixBase<DW>& wrench_out) const {
+    DW& wrench = const_cast<DW&>(wrench_out.derived());
+    require(c >= 0 && c < static_cast<int>(contacts_.size()), "ContactSet::reaction: contact index ", c, " out of range");
+    require(lambda.rows() == m_ && wrench.rows() == 6 && wrench.cols() == lambda.cols(), "ContactSet::reaction: λ is ",
+            lambda.rows(), " x ", lambda.cols(), " and the output ", wrench.rows(), " x ", wrench.cols(),
+            ", expected m x k and 6 x k with m = ", m_);
+    wrench.setZero();
+    const int first = first_candidate_[static_cast<std::size_t>(c)];
+    const int last = first + contacts_[static_cast<std::size_t>(c)].max_rows();
+    for (int r = 0; r < m_; ++r) {
+      const int candidate = active_[static_cast<std::size_t>(r)];
+      if (candidate < first || candidate >= last) continue;
+      for (Eigen::Index j = 0; j < lambda.cols(); ++j) wrench.col(j) += candidate_D_.col(candidate) * lambda(r, j);
+    }
+  }
+
+ private:
+  static int count_rows(const std::vector<Contact<S>>& contacts) {
+    int rows = 0;
+    for (const Contact<S>& c : contacts) rows += c.max_rows();
+    return rows;
+  }
+
+  bool is_loaded(const Contact<S>& contact, const Eigen::Vector3d& force_G) const {
+    const double threshold = contact.activation.force_threshold;
+    return options_.policy == ActivationPolicy::OpenSim ? force_G.norm() > threshold : force_G.y() > threshold;
+  }
+
+  double primitive_weight(const Contact<S>& contact, const ContactReport& report, int point, int primitive) const {
+    switch (contact.kind) {
+      case ContactKind::AtCoP: return 1.0;
+      case ContactKind::SinglePoint:
+        // FootWeld = FootLinX, FootLinY, FootLinZ, FootRotX, FootRotY, FootRotZ.
+        return primitive < 3 ? 1.0 : contact.single_point.rotation_weights(report.p_BoCoP_B.x())(primitive - 3);
+      case ContactKind::MultiPoint: return contact.multi_point.weight(static_cast<std::size_t>(point), report.p_BoCoP_B);
+    }
+    return 0.0;
+  }
+
+  bool has_solve_dependent_rows() const {
+    for (const Contact<S>& contact : contacts_)
+      for (Activation a : contact.model.activations)
+        if (a == Activation::FrictionCone || a == Activation::TwistFriction ||
+            (a == Activation::NormalForce && options_.policy == ActivationPolicy::OpenSim))
+          return true;
+    return false;
+  }
+
+  /// Reasons for every primitive of every contact, from the measured load and (when `simulated`) the
+  /// reactions of the last total solve.
+  void decide(bool simulated) {
+    for (std::size_t c = 0; c < contacts_.size(); ++c) {
+      const Contact<S>& contact = contacts_[c];
+      ContactReport& report = activation_.contacts[c];
+      ContactLoads loads;
+      loads.measured_force_G = measured_force_G_[c];
+      loads.has_simulated = simulated;
+      loads.simulated_force_G = report.simulated_force_G;
+      loads.simulated_moment_G = report.simulated_moment_G;
+      const int primitives = contact.model.primitives();
+      for (int p = 0; p < contact.points(); ++p) {
+        RowReason* reasons = report.reasons.data() + p * primitives;
+        decide_rows(contact.model.activations.data(), primitives, options_.policy, contact.activation, loads, reasons);
+        for (int i = 0; i < primitives; ++i)
+          if (is_on(reasons[i]) && !(report.weights[static_cast<std::size_t>(p * primitives + i)] > 0.0))
+            reasons[i] = RowReason::ZeroWeight;
+      }
+    }
+  }
+
+  /// Copies the rows that are on into C_, b_, w_.
+  void assemble() {
+    int m = 0;
+    for (std::size_t c = 0; c < contacts_.size(); ++c) {
+      const Contact<S>& contact = contacts_[c];
+      const ContactReport& report = activation_.contacts[c];
+      if (!report.loaded) continue;
+      const int primitives = contact.model.primitives();
+      for (int p = 0; p < contact.points(); ++p)
+        for (int i = 0; i < primitives; ++i) {
+          if (!is_on(report.reasons[static_cast<std::size_t>(p * primitives + i)])) continue;
+          const int first = first_candidate_[c] + p * contact.model.rows +
+                            contact.model.primitive_first_row[static_cast<std::size_t>(i)];
+          for (int r = 0; r < contact.model.primitive_rows[static_cast<std::size_t>(i)]; ++r) {
+            C_.row(m) = candidate_C_.row(first + r);
+            b_(m) = candidate_b_(first + r);
+            w_(m) = candidate_w_(first + r);
+            active_[static_cast<std::size_t>(m)] = first + r;
+            ++m;
+          }
+        }
+    }
+    m_ = m;
+    activation_.rows = m;
+  }
+
+  template <class DM> void factor(const Eigen::MatrixBase<DM>& M) {
+    activation_.weighted = weighted_mode_;
+    if (weighted_mode_) {
+      weighted_.factor(M, C_.topRows(m_), w_.head(m_));
+      activation_.rank = m_;
+      activation_.schur_condition = 1.0;
+      return;
+    }
+    if (m_ > model_.nv()) {
+      std::string who;
+      for (std::size_t c = 0; c < contacts_.size(); ++c)
+        if (activation_.contacts[c].loaded) who += (who.empty() ? "'" : ", '") + contacts_[c].name + "'";
+      require(false, "ContactSet: contacts ", who, " have ", m_, " active rows, more than the model's ", model_.nv(),
+              " degrees of freedom; use the weighted least-squares solve for redundant contact points");
+    }
+    hard_.factor(M, C_.topRows(m_));
+    activation_.rank = hard_.rank();
+    activation_.schur_condition = hard_.schur_condition();
+  }
+
+  /// The total column's reactions, stored in the reports for the next decision.
+  void simulate_total() {
+    auto B = B_total_.topRows(m_);
+    B.col(0) = b_.head(m_);
+    auto lambda = lambda_total_.topRows(m_);
+    solve_multipliers(F_total_, B, lambda);
+    Eigen::Matrix<S, 6, 1> wrench = Eigen::Matrix<S, 6, 1>::Zero();
+    for (std::size_t c = 0; c < contacts_.size(); ++c) {
+      reaction(static_cast<int>(c), lambda, wrench);
+      ContactReport& report = activation_.contacts[c];
+      for (int i = 0; i < 3; ++i) {
+        report.simulated_moment_G(i) = scalar_value(wrench(i));
+        report.simulated_force_G(i) = scalar_value(wrench(3 + i));
+      }
+    }
+  }
+
+  const Model<S>& model_;
+  std::vector<Contact<S>> contacts_;
+  ContactSetOptions options_;
+  ConstrainedSolver<S> hard_;
+  WeightedConstrainedSolver<S> weighted_;
+  bool weighted_mode_ = false;
+  int max_rows_ = 0;
+  int m_ = 0;
+  std::vector<int> bodies_, first_kinematics_, first_candidate_;
+  std::vector<ContactKinematics<S>> kinematics_;
+  MatrixX<S> candidate_C_;
+  VectorX<S> candidate_b_;
+  Eigen::Matrix<S, 6, Eigen::Dynamic> candidate_D_;  ///< unit wrench at the CoP of each candidate row
+  VectorX<S> candidate_w_;
+  MatrixX<S> C_;
+  VectorX<S> b_, w_;
+  std::vector<int> active_;  ///< candidate row of each active row
+  MatrixX<S> lambda_total_, F_total_, B_total_;
+  FrameActivation activation_;
+  std::vector<std::vector<RowReason>> previous_;
+  std::vector<Eigen::Vector3d> measured_force_G_;
+};
+
+}  // namespace stance::contact

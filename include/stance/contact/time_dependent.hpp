@@ -1,0 +1,98 @@
+#pragma once
+/// The time-dependent contact models of `001_…` (Fig. 1, DESIGN §5.4): their parameters and the
+/// weights they give each row as functions of the centre of pressure. Both are functions of the CoP
+/// expressed in the foot frame, so they change continuously as the CoP moves along the sole.
+///  - SinglePoint: one point at the CoP in foot axes. Hinge ([1 1 1 | 1 1 0]) from heel strike, FootWeld
+///    ([1 1 1 | 1 1 1]) at mid-stance, Ball ([1 1 1 | 0 0 0]) towards toe-off, switched by the CoP's
+///    progression along the foot's X axis, each switch a C¹ ramp.
+///  - MultiPoint: five material points of the foot, each a Ball whose weight falls from 1 to 0 with the
+///    point's distance from the CoP in the sole plane (C¹ raised cosine).
+
+#include "stance/common.hpp"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace stance::contact {
+
+/// A C¹ step from 0 (x ≤ a) to 1 (x ≥ b): the raised cosine ½(1 − cos(π (x − a)/(b − a))), whose
+/// slope vanishes at both ends. For a = b it is the unit step at a (1 for x ≥ a).
+inline double raised_cosine_step(double x, double a, double b) {
+  if (x <= a) return x >= b ? 1.0 : 0.0;
+  if (x >= b) return 1.0;
+  const double pi = 3.14159265358979323846;
+  return 0.5 * (1.0 - std::cos(pi * (x - a) / (b - a)));
+}
+
+/// SinglePoint switches, as positions of the CoP along the foot's X axis (foot frame, m). Defaults are
+/// for the calcaneus frame of gait2392-family models (origin at the heel, X forward, the toe joint
+/// about 0.18 m ahead): foot-flat once the CoP has left the heel pad, heel-off once it reaches the
+/// metatarsal heads. `001_…` gives the sequence, not the numbers; these are stance's choice.
+struct SinglePointParameters {
+  double hinge_to_weld = 0.06;  ///< CoP X (m) at the centre of the hinge → weld ramp
+  double weld_to_ball = 0.15;   ///< CoP X (m) at the centre of the weld → ball ramp
+  double ramp_width = 0.02;     ///< width of each ramp (m)
+
+  /// @throws std::invalid_argument naming `contact` unless the values are finite, the width ≥ 0 and
+  ///         the two ramps do not overlap.
+  void check(const std::string& contact) const {
+    require(std::isfinite(hinge_to_weld) && std::isfinite(weld_to_ball) && std::isfinite(ramp_width), "contact '",
+            contact, "': SinglePoint parameters must be finite");
+    require(ramp_width >= 0.0, "contact '", contact, "': SinglePoint ramp width must be >= 0 m, got ", ramp_width);
+    require(hinge_to_weld + 0.5 * ramp_width <= weld_to_ball - 0.5 * ramp_width, "contact '", contact,
+            "': SinglePoint ramps overlap (hinge_to_weld ", hinge_to_weld, " m, weld_to_ball ", weld_to_ball,
+            " m, width ", ramp_width, " m)");
+  }
+
+  /// Weights of FootRotX, FootRotY, FootRotZ for the CoP at `x` (m) along the foot's X axis; the
+  /// linear rows always have weight 1.
+  Eigen::Vector3d rotation_weights(double x) const {
+    const double h = 0.5 * ramp_width;
+    const double to_weld = raised_cosine_step(x, hinge_to_weld - h, hinge_to_weld + h);
+    const double to_ball = raised_cosine_step(x, weld_to_ball - h, weld_to_ball + h);
+    const double sagittal = 1.0 - to_ball;  // X and Y: held by hinge and weld
+    return Eigen::Vector3d(sagittal, sagittal, to_weld * (1.0 - to_ball));
+  }
+};
+
+/// MultiPoint: material points of the foot (foot frame, m) and the falloff of their weights with the
+/// distance d from the CoP in the sole plane (the foot's X–Z plane): 1 for d ≤ full_weight_radius,
+/// 0 for d ≥ zero_weight_radius, a raised cosine between.
+struct MultiPointParameters {
+  std::vector<Eigen::Vector3d> points_B;
+  double full_weight_radius = 0.02;  ///< m
+  double zero_weight_radius = 0.10;  ///< m
+
+  /// DESIGN §5.4 defaults: five points in the calcaneus frame of gait2392-family models, Z mirrored for
+  /// the left foot (heel lateral and medial, fifth and first metatarsal heads, hallux).
+  static MultiPointParameters gait2392(bool left_foot) {
+    MultiPointParameters p;
+    const double z = left_foot ? -1.0 : 1.0;
+    p.points_B = {Eigen::Vector3d(0.010, 0.0, -0.05 * z), Eigen::Vector3d(0.000, 0.0, 0.03 * z),
+                  Eigen::Vector3d(0.135, 0.0, 0.07 * z), Eigen::Vector3d(0.205, 0.0, -0.05 * z),
+                  Eigen::Vector3d(0.275, 0.0, 0.02 * z)};
+    return p;
+  }
+
+  /// @throws std::invalid_argument naming `contact` for no points, non-finite points or radii, or
+  ///         radii that are negative or out of order.
+  void check(const std::string& contact) const {
+    require(!points_B.empty(), "contact '", contact, "': MultiPoint needs at least one point");
+    for (std::size_t i = 0; i < points_B.size(); ++i)
+      require(points_B[i].allFinite(), "contact '", contact, "': MultiPoint point ", i, " is not finite");
+    require(std::isfinite(full_weight_radius) && std::isfinite(zero_weight_radius) && full_weight_radius >= 0.0 &&
+                zero_weight_radius >= full_weight_radius,
+            "contact '", contact, "': MultiPoint radii must satisfy 0 <= full (", full_weight_radius, " m) <= zero (",
+            zero_weight_radius, " m)");
+  }
+
+  /// Weight of point i for the CoP at p_BoCoP_B (foot frame, m).
+  double weight(std::size_t i, const Eigen::Vector3d& p_BoCoP_B) const {
+    const Eigen::Vector3d d = points_B.at(i) - p_BoCoP_B;
+    const double distance = std::hypot(d.x(), d.z());
+    return 1.0 - raised_cosine_step(distance, full_weight_radius, zero_weight_radius);
+  }
+};
+
+}  // namespace stance::contact
