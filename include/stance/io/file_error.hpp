@@ -41,7 +41,7 @@ class FileError : public std::runtime_error {
 
 /// Throws a `FileError` at `where` whose message is the concatenation of `parts`.
 template <class... Parts> [[noreturn]] void fail_at(const FileLocation& where, const Parts&... parts) {
-  throw FileError(where, detail::concat(parts...));
+  throw FileError(where, stance::detail::concat(parts...));
 }
 
 }  // namespace stance::io

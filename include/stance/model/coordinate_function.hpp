@@ -108,8 +108,10 @@ template <class S> class CoordinateFunction {
     require(x.size() >= 2, name, ": needs at least 2 knots, got ", x.size());
     for (std::size_t i = 0; i < x.size(); ++i) {
       require(is_finite(x[i]) && is_finite(y[i]), name, ": knot ", i, " is not finite");
-      require(i == 0 || scalar_value(x[i]) > scalar_value(x[i - 1]), name, ": knots are not strictly increasing (x[",
-              i - 1, "] = ", scalar_value(x[i - 1]), ", x[", i, "] = ", scalar_value(x[i]), ")");
+      // The message reads x[i − 1]: test i > 0 first, as require evaluates its arguments eagerly.
+      if (i > 0)
+        require(scalar_value(x[i]) > scalar_value(x[i - 1]), name, ": knots are not strictly increasing (x[", i - 1,
+                "] = ", scalar_value(x[i - 1]), ", x[", i, "] = ", scalar_value(x[i]), ")");
     }
     CoordinateFunction f;
     f.kind_ = kind;

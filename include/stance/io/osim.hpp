@@ -1,0 +1,924 @@
+#pragma once
+/// Reader of OpenSim model files (.osim): bodies, joints, coordinates, coordinate functions, gravity
+/// and coordinate couplers, from the four XML layouts found in practice (DESIGN §8):
+/// - Version 20302 (OpenSim 2.x) and 30000 (3.x): each <Body> of the <BodySet> nests its joint
+///   (<Joint><CustomJoint|PinJoint|...>) with <parent_body>, <location_in_parent>,
+///   <orientation_in_parent>, <location>, <orientation> and a <CoordinateSet>; the ground body has an
+///   empty <Joint/>.
+/// - Version 30516 (4.0 pre-release) and 40000 (4.x): a separate <Ground>, and a <JointSet> whose joints
+///   name a parent and a child frame (<socket_parent_frame>, or <socket_parent_frame_connectee_name> in
+///   30516): a body, ground, or a <PhysicalOffsetFrame> of the joint's <frames>.
+///
+/// Mapping to stance (the one `examples/reference_gait_model.hpp` states): the pose of the parent-side
+/// joint frame in the parent body → X_PF, of the child-side frame in the child body → X_BM, orientations
+/// are body-fixed X-Y-Z angles (rad); TransformAxis rotation1..3 / translation1..3 → axes[0..5], each
+/// with the index of its coordinate within the joint (−1 when <coordinates> is empty). Functions:
+/// Constant, LinearFunction (slope intercept), PolynomialFunction (highest power first, as OpenSim's
+/// documentation states), SimmSpline and NaturalCubicSpline (both → `simm_spline`: OpenSim's class
+/// named NaturalCubicSpline fits the same end conditions as SimmSpline, not a natural spline),
+/// MultiplierFunction (scale × inner). Joint kinds: CustomJoint, and the special cases as OpenSim
+/// defines them: PinJoint (rotation about the joint frame's Z), SliderJoint (translation along X),
+/// UniversalJoint (X then Y), BallJoint and GimbalJoint (body-fixed X-Y-Z), PlanarJoint (rz, tx, ty),
+/// FreeJoint (rx ry rz tx ty tz), WeldJoint.
+///
+/// The coordinates come in q in the file's joint order, each joint's in its own order; a file that
+/// lists a child before its parent is put in parent-first order (the order that differs least from
+/// the file's). Everything the reader does not turn into model content (muscles and other forces,
+/// markers, wrap objects, contact geometry, controllers, probes, constraints other than couplers) is
+/// listed in `OsimReport::skipped`; what it models differently from OpenSim (clamped or prescribed
+/// coordinates, motion types, ...) is said in `OsimReport::warnings`. One change to the data is made,
+/// with a warning: an inertia whose principal moments break the triangle inequality (which OpenSim
+/// accepts and stance's model builder does not) is replaced by the nearest one that meets it.
+
+#include "stance/io/detail/osim_xml.hpp"
+#include "stance/model/model.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <functional>
+#include <limits>
+#include <map>
+#include <queue>
+#include <set>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace stance::io {
+
+/// A CoordinateCouplerConstraint: dependent = function(independent). stance keeps the dependent
+/// coordinate in q; the IAA adds the coupler as a holonomic constraint row (done elsewhere).
+struct CoordinateCoupler {
+  std::string name;
+  std::string dependent;                 ///< coordinate name
+  std::vector<std::string> independent;  ///< coordinate names (OpenSim allows several; the data has 1)
+  /// Of the (first) independent coordinate, OpenSim's <scale_factor> included (rad or m).
+  CoordinateFunction<double> function;
+};
+
+/// What the reader did not turn into model content: one entry per skipped element.
+struct SkippedElement {
+  std::string kind;   ///< XML element name, e.g. "Thelen2003Muscle", "Marker", "WrapEllipsoid"
+  std::string name;   ///< its name attribute ("" if none)
+  std::string where;  ///< path of the containing set, e.g. "ForceSet", "BodySet/tibia_r/WrapObjectSet"
+  int line = 0;       ///< file line of the element
+};
+
+struct OsimReport {
+  int version = 0;  ///< the <OpenSimDocument Version=...>
+  std::vector<SkippedElement> skipped;
+  std::vector<std::string> warnings;  ///< e.g. clamped coordinates (stance does not clamp), prescribed ones
+  /// Human-readable: the version, the counts of skipped elements by set and kind, the warnings.
+  std::string summary() const;
+};
+
+struct OsimModel {
+  Model<double> model;
+  std::vector<CoordinateCoupler> couplers;
+  OsimReport report;
+};
+
+/// Reads an OpenSim model file (Version 20302, 30000, 30516 or 40000 layouts; see the header comment).
+/// Units are the file's: m, kg, kg·m², rad.
+/// @throws FileError (message `file:line:column: what`) when the file cannot be read, is not
+///         well-formed XML, lacks a required element (naming the body or joint), names an unknown or
+///         duplicate body, joint, frame or coordinate, has a cycle of joints or a body without a joint,
+///         holds text that is not a number where one is needed, uses a joint kind or function kind
+///         stance does not support (naming it, the joint and the axis), or gives a spline whose x and
+///         y differ in length.
+inline OsimModel read_osim(const std::string& path);
+
+namespace detail::osim {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct CoordinateRecord {
+  std::string name;
+  pugi::xml_node node;
+  double default_value = 0.0;
+  double range_min = -kInf, range_max = kInf;
+  bool locked = false, clamped = false, prescribed = false;
+  std::string motion_type;  ///< lower case; "" when the file has none (4.x)
+};
+
+struct BodyRecord {
+  std::string name;
+  pugi::xml_node node;
+  MassProperties<double> mass;
+};
+
+struct JointRecord {
+  std::string name;
+  std::string kind;  ///< the element name, e.g. "CustomJoint"
+  pugi::xml_node node;
+  std::string parent, child;   ///< body names; ground is "ground"
+  pugi::xml_node parent_node;  ///< the element that names the parent, for messages
+  Transform<double> X_PF, X_BM;
+  std::vector<CoordinateRecord> coordinates;
+};
+
+/// A <PhysicalOffsetFrame> of a 4.x joint: an offset from another frame, resolved to its base body.
+struct FrameRecord {
+  std::string name, owner;
+  std::size_t joint = 0;  ///< index of the owning joint
+  pugi::xml_node socket_node;
+  std::vector<std::string> bases;  ///< absolute paths of the frame itself, to resolve relative sockets
+  Transform<double> X_parent;      ///< pose in its parent frame
+  int state = 0;                   ///< 0: not resolved, 1: being resolved, 2: resolved
+  std::string body;                ///< base body
+  Transform<double> X_body;        ///< pose in the base body
+};
+
+/// A frame resolved to a body: the body's name and the frame's pose in it.
+struct ResolvedFrame {
+  std::string body;
+  Transform<double> X_BF;
+};
+
+inline Transform<double> frame_from(const Eigen::Vector3d& location, const Eigen::Vector3d& orientation) {
+  return Transform<double>(body_fixed_xyz_rotation<double>(orientation), location);
+}
+
+inline std::string single_quoted(const std::string& s) { return "'" + s + "'"; }
+
+/// The absolute form of a component path, with "." and ".." resolved: relative paths are taken from
+/// `base` (4.x socket paths are relative to the component that owns the socket).
+inline std::string normalize_path(const std::string& base, const std::string& path) {
+  std::vector<std::string> parts;
+  auto push = [&parts](const std::string& s) {
+    std::size_t begin = 0;
+    while (begin <= s.size()) {
+      std::size_t end = s.find('/', begin);
+      if (end == std::string::npos) end = s.size();
+      const std::string part = s.substr(begin, end - begin);
+      if (part == "..") {
+        if (!parts.empty()) parts.pop_back();
+      } else if (!part.empty() && part != ".") {
+        parts.push_back(part);
+      }
+      begin = end + 1;
+    }
+  };
+  if (path.empty() || path[0] != '/') push(base);
+  push(path);
+  std::string out;
+  for (const std::string& p : parts) out += "/" + p;
+  return out.empty() ? "/" : out;
+}
+
+inline std::string last_path_part(const std::string& path) {
+  std::string p = path;
+  while (!p.empty() && p.back() == '/') p.pop_back();
+  const std::size_t slash = p.rfind('/');
+  return slash == std::string::npos ? p : p.substr(slash + 1);
+}
+
+class Reader {
+ public:
+  Reader(const XmlFile& file, int version) : text_(file) { report_.version = version; }
+
+  OsimModel read(const pugi::xml_node& model_el) {
+    model_el_ = model_el;
+    text_.use_defaults(child(model_el, "defaults"));
+    model_name_ = name_of(model_el).empty() ? std::string("model") : name_of(model_el);
+    const pugi::xml_node body_set = text_.required(model_el, "BodySet", "model " + single_quoted(model_name_));
+    if (child(model_el, "JointSet")) {
+      read_ground_4x(child(model_el, "Ground"));
+      read_bodies(body_set, false);
+      read_joint_set(child(model_el, "JointSet"));
+    } else {
+      read_bodies(body_set, true);
+    }
+    check_units();
+    OsimModel out;
+    out.model = build();
+    out.couplers = read_constraints(child(model_el, "ConstraintSet"), out.model);
+    list_other_model_elements();
+    if (!clamped_.empty()) {
+      std::string names;
+      for (const std::string& n : clamped_) names += (names.empty() ? "" : ", ") + n;
+      warn(clamped_.size(), " coordinate(s) are clamped to their range in the file; stance does not clamp: ", names);
+    }
+    out.report = std::move(report_);
+    return out;
+  }
+
+ private:
+  template <class... Parts> void warn(const Parts&... parts) {
+    report_.warnings.push_back(stance::detail::concat(parts...));
+  }
+
+  void skip(const pugi::xml_node& element, const std::string& where) {
+    report_.skipped.push_back(SkippedElement{element.name(), name_of(element), where, text_.at(element).line});
+  }
+
+  /// Lists every element of `set`'s <objects> as skipped.
+  void skip_objects(const pugi::xml_node& set, const std::string& where) {
+    for (const pugi::xml_node& e : child_elements(child(set, "objects"))) skip(e, where);
+  }
+
+  // ---- bodies -------------------------------------------------------------------------------------
+
+  /// Mass properties; <mass> is required except for the ground body of a 2.x/3.x file.
+  MassProperties<double> read_mass(const pugi::xml_node& body_el, const std::string& owner, bool ground) const {
+    const double mass = ground ? text_.scalar_or(body_el, "mass", owner, 0.0)
+                               : text_.scalar(text_.required(body_el, "mass", owner), owner);
+    const Eigen::Vector3d com = text_.vec3_or(body_el, "mass_center", owner);
+    std::array<double, 6> I{};  // Ixx Iyy Izz Ixy Ixz Iyz, about the mass centre
+    if (const pugi::xml_node inertia = text_.property(body_el, "inertia")) {
+      const std::vector<double> v = text_.numbers(inertia, owner, std::size_t(6));
+      for (std::size_t i = 0; i < 6; ++i) I[i] = v[i];
+    } else {
+      const char* names[6] = {"inertia_xx", "inertia_yy", "inertia_zz", "inertia_xy", "inertia_xz", "inertia_yz"};
+      for (std::size_t i = 0; i < 6; ++i) I[i] = text_.scalar_or(body_el, names[i], owner, 0.0);
+    }
+    return MassProperties<double>::from_moments(mass, com, I[0], I[1], I[2], I[3], I[4], I[5]);
+  }
+
+  /// Principal moments that break the triangle inequality (a + b < c) belong to no rigid body, and
+  /// the model builder refuses them, but OpenSim does not check, and published models have them (the
+  /// toes of the Rajagopal 2016 model: 0.000121, 0.000242, 0.00121 kg·m²). Such an inertia is
+  /// replaced, with a warning, by the nearest one (Frobenius norm, same principal axes) that meets
+  /// the inequality: a + d, b + d, c − d with d = (c − a − b)/3. The tolerance is the builder's.
+  void make_physical(MassProperties<double>& m, const std::string& body, const pugi::xml_node& node) {
+    const Eigen::Matrix3d I = 0.5 * (m.I_Bcm_B + m.I_Bcm_B.transpose());
+    const double tol = 1e-12 * std::max(1.0, I.cwiseAbs().maxCoeff());
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
+    Eigen::Vector3d e = eig.eigenvalues();                         // ascending
+    if (e.minCoeff() < -tol || e(0) + e(1) >= e(2) - tol) return;  // fine, or refused by the builder
+    const Eigen::Vector3d file = e;
+    const double d = (e(2) - e(0) - e(1)) / 3.0;
+    e += Eigen::Vector3d(d, d, -d);
+    m.I_Bcm_B = eig.eigenvectors() * e.asDiagonal() * eig.eigenvectors().transpose();
+    m.I_Bcm_B = 0.5 * (m.I_Bcm_B + m.I_Bcm_B.transpose()).eval();
+    warn("body ", single_quoted(body), " (line ", text_.at(node).line, "): principal moments ", file(0), ", ", file(1), ", ",
+         file(2),
+         " kg·m² break the triangle inequality (no rigid body has them; OpenSim does not check); stance uses "
+         "the nearest inertia that meets it, principal moments ",
+         e(0), ", ", e(1), ", ", e(2), " kg·m² about the same axes");
+  }
+
+  void register_body_name(const std::string& name, const pugi::xml_node& node) {
+    if (name.empty()) fail_at(text_.at(node), "a <", node.name(), "> has no name");
+    const auto it = body_lines_.find(name);
+    if (it != body_lines_.end())
+      fail_at(text_.at(node), "duplicate body name ", single_quoted(name), " (first at line ", it->second, ")");
+    body_lines_[name] = text_.at(node).line;
+  }
+
+  void read_ground_4x(const pugi::xml_node& ground) {
+    ground_name_ = ground && !name_of(ground).empty() ? name_of(ground) : std::string("ground");
+    if (ground) {
+      register_body_name(ground_name_, ground);
+      skip_objects(child(ground, "WrapObjectSet"), "Ground/WrapObjectSet");
+      for (const pugi::xml_node& c : child_elements(child(ground, "components"))) skip(c, "Ground/components");
+    } else {
+      body_lines_[ground_name_] = 0;
+    }
+  }
+
+  /// Reads the bodies; with `nested_joints` (2.x/3.x) also each body's joint, and finds ground as the
+  /// one body without a joint.
+  void read_bodies(const pugi::xml_node& body_set, bool nested_joints) {
+    std::vector<pugi::xml_node> jointless;
+    for (const pugi::xml_node& body_el : child(body_set, "objects").children("Body")) {
+      const std::string name = name_of(body_el);
+      register_body_name(name, body_el);
+      const std::string owner = "body " + single_quoted(name);
+      const std::string where = "BodySet/" + name;
+      skip_objects(child(body_el, "WrapObjectSet"), where + "/WrapObjectSet");
+      for (const pugi::xml_node& c : child_elements(child(body_el, "components"))) skip(c, where + "/components");
+      const std::vector<pugi::xml_node> joint_els = child_elements(child(body_el, "Joint"));
+      BodyRecord body{name, body_el, read_mass(body_el, owner, nested_joints && joint_els.empty())};
+      make_physical(body.mass, name, body_el);
+      if (nested_joints) {
+        if (joint_els.size() > 1)
+          fail_at(text_.at(joint_els[1]), owner, ": <Joint> holds ", joint_els.size(), " joints, expected one");
+        if (joint_els.empty()) {
+          jointless.push_back(body_el);
+          bodies_.push_back(std::move(body));
+          continue;
+        }
+        joints_.push_back(read_nested_joint(joint_els[0], name));
+      }
+      bodies_.push_back(std::move(body));
+    }
+    if (!nested_joints) return;
+    // Ground is the body without a joint; OpenSim 2.x/3.x files call it "ground".
+    if (jointless.empty()) fail_at(text_.at(body_set), "no ground body: every <Body> has a joint");
+    std::size_t ground = 0;
+    for (std::size_t i = 0; i < jointless.size(); ++i)
+      if (name_of(jointless[i]) == "ground") ground = i;
+    for (std::size_t i = 0; i < jointless.size(); ++i)
+      if (i != ground)
+        fail_at(text_.at(jointless[i]), "body ", single_quoted(name_of(jointless[i])),
+                " has no joint; only the ground body may have none (ground is ", single_quoted(name_of(jointless[ground])),
+                ")");
+    ground_name_ = name_of(jointless[ground]);
+    for (std::size_t i = 0; i < bodies_.size(); ++i) {
+      if (bodies_[i].name != ground_name_) continue;
+      if (bodies_[i].mass.mass != 0.0)
+        warn("ground body ", single_quoted(ground_name_), " has mass ", bodies_[i].mass.mass,
+             " kg in the file; ground has none");
+      bodies_.erase(bodies_.begin() + static_cast<std::ptrdiff_t>(i));
+      break;
+    }
+    if (ground_name_ != "ground") warn("ground body ", single_quoted(ground_name_), " is called 'ground' in the model");
+    // Parents could only be checked once every body was known.
+    for (JointRecord& j : joints_) {
+      if (j.parent == ground_name_) {
+        j.parent = "ground";
+      } else if (!body_lines_.count(j.parent)) {
+        fail_at(text_.at(j.parent_node), "joint ", single_quoted(j.name), ": unknown parent body ", single_quoted(j.parent));
+      }
+    }
+  }
+
+  // ---- coordinates --------------------------------------------------------------------------------
+
+  CoordinateRecord read_coordinate(const pugi::xml_node& el, const std::string& joint) const {
+    CoordinateRecord c;
+    c.name = name_of(el);
+    c.node = el;
+    if (c.name.empty()) fail_at(text_.at(el), "joint ", single_quoted(joint), ": a <Coordinate> has no name");
+    const std::string owner = "coordinate " + single_quoted(c.name) + " of joint " + single_quoted(joint);
+    c.default_value = text_.scalar_or(el, "default_value", owner, 0.0);
+    if (const pugi::xml_node range = text_.property(el, "range")) {
+      const std::vector<double> r = text_.numbers(range, owner, std::size_t(2), true);
+      if (r[0] > r[1]) fail_at(text_.at(range), owner, ": <range> ", r[0], " ", r[1], " is empty (min > max)");
+      c.range_min = r[0];
+      c.range_max = r[1];
+    }
+    c.locked = text_.boolean_or(el, "locked", owner, false);
+    c.clamped = text_.boolean_or(el, "clamped", owner, false);
+    // 2.x files have no <prescribed> flag: a prescribed_function with content is what prescribes.
+    const bool has_function = !child_elements(text_.property(el, "prescribed_function")).empty();
+    const pugi::xml_node prescribed = text_.property(el, "prescribed");
+    c.prescribed = prescribed ? text_.boolean(prescribed, owner) && has_function : has_function;
+    c.motion_type = lower(trim(element_text(text_.property(el, "motion_type"))));
+    return c;
+  }
+
+  /// 4.x <coordinates>, or 2.x/3.x <CoordinateSet><objects>.
+  std::vector<CoordinateRecord> read_coordinates(const pugi::xml_node& joint_el, const std::string& joint) {
+    pugi::xml_node list = child(joint_el, "coordinates");
+    if (!list) list = child(child(joint_el, "CoordinateSet"), "objects");
+    std::vector<CoordinateRecord> out;
+    for (const pugi::xml_node& el : list.children("Coordinate")) {
+      CoordinateRecord c = read_coordinate(el, joint);
+      const auto it = coordinate_lines_.find(c.name);
+      if (it != coordinate_lines_.end())
+        fail_at(text_.at(el), "joint ", single_quoted(joint), ": duplicate coordinate name ", single_quoted(c.name),
+                " (first at line ", it->second, ")");
+      coordinate_lines_[c.name] = text_.at(el).line;
+      out.push_back(std::move(c));
+    }
+    return out;
+  }
+
+  // ---- joints -------------------------------------------------------------------------------------
+
+  void register_joint_name(const std::string& name, const pugi::xml_node& el) {
+    if (name.empty()) fail_at(text_.at(el), "a <", el.name(), "> has no name");
+    const auto it = joint_lines_.find(name);
+    if (it != joint_lines_.end())
+      fail_at(text_.at(el), "duplicate joint name ", single_quoted(name), " (first at line ", it->second, ")");
+    joint_lines_[name] = text_.at(el).line;
+  }
+
+  JointRecord read_nested_joint(const pugi::xml_node& el, const std::string& child_body) {
+    JointRecord j;
+    j.name = name_of(el);
+    j.kind = el.name();
+    j.node = el;
+    register_joint_name(j.name, el);
+    const std::string owner = "joint " + single_quoted(j.name);
+    j.parent_node = text_.required(el, "parent_body", owner);
+    j.parent = text_.required_text(el, "parent_body", owner);
+    j.child = child_body;
+    if (text_.boolean_or(el, "reverse", owner, false))
+      fail_at(text_.at(text_.property(el, "reverse")), owner,
+              ": <reverse> is true; stance builds every joint from parent to child and does not read reversed joints");
+    j.X_PF =
+        frame_from(text_.vec3_or(el, "location_in_parent", owner), text_.vec3_or(el, "orientation_in_parent", owner));
+    j.X_BM = frame_from(text_.vec3_or(el, "location", owner), text_.vec3_or(el, "orientation", owner));
+    j.coordinates = read_coordinates(el, j.name);
+    return j;
+  }
+
+  /// The connectee path of a 4.x socket, in either spelling (40000 or the 30516 pre-release).
+  pugi::xml_node socket(const pugi::xml_node& el, const char* name) const {
+    const std::string s(name);
+    for (const std::string& n : {"socket_" + s, "socket_" + s + "_connectee_name", s})
+      if (const pugi::xml_node e = child(el, n.c_str())) return e;
+    return pugi::xml_node();
+  }
+
+  /// Absolute paths a 4.x component of joint `joint` may have: OpenSim 4.0 puts joints under
+  /// /jointset; the 30516 pre-release resolved its relative paths from the model without the set.
+  std::vector<std::string> joint_bases(const std::string& joint) const {
+    if (report_.version >= 40000) return {"/jointset/" + joint, "/" + joint};
+    return {"/" + joint, "/jointset/" + joint};
+  }
+
+  void read_joint_set(const pugi::xml_node& joint_set) {
+    for (const std::string& base : {std::string("/"), std::string("/bodyset/")}) {
+      for (const BodyRecord& b : bodies_) body_paths_[base + b.name] = b.name;
+      body_paths_[base + ground_name_] = "ground";
+    }
+    body_paths_["/ground"] = "ground";
+    std::vector<std::pair<pugi::xml_node, pugi::xml_node>> sockets;  // (parent, child) per joint
+    for (const pugi::xml_node& el : child_elements(child(joint_set, "objects"))) {
+      JointRecord j;
+      j.name = name_of(el);
+      j.kind = el.name();
+      j.node = el;
+      register_joint_name(j.name, el);
+      const std::string owner = "joint " + single_quoted(j.name);
+      const std::size_t index = joints_.size();
+      std::map<std::string, std::size_t> local;
+      for (const pugi::xml_node& f : child_elements(child(el, "frames"))) {
+        if (std::string(f.name()) != "PhysicalOffsetFrame")
+          fail_at(text_.at(f), owner, ": frame kind ", single_quoted(f.name()),
+                  " is not supported (only PhysicalOffsetFrame)");
+        FrameRecord fr;
+        fr.name = name_of(f);
+        if (fr.name.empty()) fail_at(text_.at(f), owner, ": a <PhysicalOffsetFrame> has no name");
+        if (local.count(fr.name)) fail_at(text_.at(f), owner, ": duplicate frame name ", single_quoted(fr.name));
+        fr.owner = "frame " + single_quoted(fr.name) + " of joint " + single_quoted(j.name);
+        fr.joint = index;
+        fr.socket_node = socket(f, "parent");
+        if (!fr.socket_node) fail_at(text_.at(f), fr.owner, ": missing <socket_parent>");
+        for (const std::string& b : joint_bases(j.name)) fr.bases.push_back(b + "/" + fr.name);
+        fr.X_parent = frame_from(text_.vec3_or(f, "translation", fr.owner), text_.vec3_or(f, "orientation", fr.owner));
+        local[fr.name] = frames_.size();
+        for (const std::string& path : fr.bases) frame_paths_[path] = frames_.size();
+        frames_.push_back(std::move(fr));
+      }
+      local_frames_.push_back(local);
+      const pugi::xml_node parent = socket(el, "parent_frame"), child_frame = socket(el, "child_frame");
+      if (!parent) fail_at(text_.at(el), owner, ": missing <socket_parent_frame>");
+      if (!child_frame) fail_at(text_.at(el), owner, ": missing <socket_child_frame>");
+      sockets.emplace_back(parent, child_frame);
+      j.parent_node = parent;
+      j.coordinates = read_coordinates(el, j.name);
+      joints_.push_back(std::move(j));
+    }
+    // Frames may name frames of other joints, so they are resolved once every joint is read.
+    for (std::size_t i = 0; i < joints_.size(); ++i) {
+      JointRecord& j = joints_[i];
+      const std::string owner = "joint " + single_quoted(j.name);
+      const ResolvedFrame p = resolve(sockets[i].first, joint_bases(j.name), i, owner, "parent frame", 0);
+      const ResolvedFrame c = resolve(sockets[i].second, joint_bases(j.name), i, owner, "child frame", 0);
+      if (c.body == "ground")
+        fail_at(text_.at(sockets[i].second), owner,
+                ": the child frame is on ground; stance builds every joint from parent to child and does not read "
+                "reversed joints");
+      j.parent = p.body;
+      j.child = c.body;
+      j.X_PF = p.X_BF;
+      j.X_BM = c.X_BF;
+    }
+  }
+
+  /// Resolves the frame named by the text of `socket_el` to a body: by its path (absolute, or relative
+  /// to one of `bases`), else by its last name among the joint's frames, the bodies and ground.
+  ResolvedFrame resolve(const pugi::xml_node& socket_el, const std::vector<std::string>& bases, std::size_t joint,
+                        const std::string& owner, const char* what, int depth) {
+    const std::string path = trim(element_text(socket_el));
+    if (path.empty()) fail_at(text_.at(socket_el), owner, ": the ", what, " <", socket_el.name(), "> is empty");
+    for (const std::string& base : bases) {
+      const std::string p = normalize_path(base, path);
+      if (const auto b = body_paths_.find(p); b != body_paths_.end()) return {b->second, Transform<double>()};
+      if (const auto f = frame_paths_.find(p); f != frame_paths_.end()) return resolve_frame(f->second, depth);
+    }
+    const std::string name = last_path_part(path);
+    const std::map<std::string, std::size_t>& local = local_frames_[joint];
+    if (const auto f = local.find(name); f != local.end()) return resolve_frame(f->second, depth);
+    if (name == ground_name_) return {"ground", Transform<double>()};
+    for (const BodyRecord& b : bodies_)
+      if (b.name == name) return {b.name, Transform<double>()};
+    fail_at(text_.at(socket_el), owner, ": the ", what, " ", single_quoted(path),
+            " is neither a body, ground, nor a frame of the joint");
+  }
+
+  ResolvedFrame resolve_frame(std::size_t index, int depth) {
+    FrameRecord& f = frames_[index];
+    if (f.state == 2) return {f.body, f.X_body};
+    if (f.state == 1 || depth > 64)
+      fail_at(text_.at(f.socket_node), f.owner, ": its chain of parent frames returns to itself");
+    f.state = 1;
+    const ResolvedFrame parent = resolve(f.socket_node, f.bases, f.joint, f.owner, "parent frame", depth + 1);
+    FrameRecord& g = frames_[index];
+    g.body = parent.body;
+    g.X_body = parent.X_BF * g.X_parent;
+    g.state = 2;
+    return {g.body, g.X_body};
+  }
+
+  // ---- functions ----------------------------------------------------------------------------------
+
+  /// The function element of `parent`: the one element inside a <`wrapper`> child (2.x/3.x
+  /// <function>, <coupled_coordinates_function>), else the one element child not in `others` (4.x).
+  /// Null when there is none.
+  pugi::xml_node function_element(const pugi::xml_node& parent, const char* wrapper,
+                                  const std::set<std::string>& others, const std::string& owner) const {
+    std::vector<pugi::xml_node> candidates;
+    if (const pugi::xml_node w = child(parent, wrapper)) {
+      candidates = child_elements(w);
+    } else {
+      for (const pugi::xml_node& c : child_elements(parent))
+        if (!others.count(c.name())) candidates.push_back(c);
+    }
+    if (candidates.size() > 1)
+      fail_at(text_.at(candidates[1]), owner, ": more than one function (<", candidates[0].name(), "> and <",
+              candidates[1].name(), ">)");
+    return candidates.empty() ? pugi::xml_node() : candidates[0];
+  }
+
+  CoordinateFunction<double> read_function(const pugi::xml_node& el, const std::string& owner, int depth = 0) const {
+    const std::string kind = el.name();
+    if (depth > 32) fail_at(text_.at(el), owner, ": functions nested more than 32 deep");
+    try {
+      if (kind == "Constant")
+        return CoordinateFunction<double>::constant(text_.scalar(text_.required(el, "value", owner), owner));
+      if (kind == "LinearFunction") {
+        const std::vector<double> c = text_.numbers(text_.required(el, "coefficients", owner), owner, std::size_t(2));
+        return CoordinateFunction<double>::linear(c[0], c[1]);
+      }
+      if (kind == "PolynomialFunction") {
+        const pugi::xml_node ce = text_.required(el, "coefficients", owner);
+        std::vector<double> c = text_.numbers(ce, owner);
+        if (c.empty()) fail_at(text_.at(ce), owner, ": <PolynomialFunction> has no coefficients");
+        return CoordinateFunction<double>::polynomial(std::move(c));
+      }
+      if (kind == "SimmSpline" || kind == "NaturalCubicSpline") {
+        std::vector<double> x = text_.numbers(text_.required(el, "x", owner), owner);
+        std::vector<double> y = text_.numbers(text_.required(el, "y", owner), owner);
+        if (x.size() != y.size())
+          fail_at(text_.at(el), owner, ": <", kind, "> has ", x.size(), " x values but ", y.size(), " y values");
+        if (x.size() < 2) fail_at(text_.at(el), owner, ": <", kind, "> needs at least 2 knots, has ", x.size());
+        return CoordinateFunction<double>::simm_spline(std::move(x), std::move(y));
+      }
+      if (kind == "MultiplierFunction") {
+        const pugi::xml_node inner = function_element(el, "function", {"scale"}, owner);
+        if (!inner) fail_at(text_.at(el), owner, ": <MultiplierFunction> has no inner <function>");
+        const double scale = text_.scalar_or(el, "scale", owner, 1.0);
+        return CoordinateFunction<double>::multiplier(scale, read_function(inner, owner, depth + 1));
+      }
+    } catch (const std::invalid_argument& e) {  // e.g. spline knots not increasing
+      fail_at(text_.at(el), owner, ": <", kind, ">: ", e.what());
+    }
+    fail_at(text_.at(el), owner, ": function kind ", single_quoted(kind),
+            " is not supported (Constant, LinearFunction, PolynomialFunction, SimmSpline, NaturalCubicSpline, "
+            "MultiplierFunction are)");
+  }
+
+  // ---- joint kinds --------------------------------------------------------------------------------
+
+  static int axis_index(const std::string& name) {
+    static const char* const kNames[6] = {"rotation1",    "rotation2",    "rotation3",
+                                          "translation1", "translation2", "translation3"};
+    for (int i = 0; i < 6; ++i)
+      if (name == kNames[i]) return i;
+    return -1;
+  }
+
+  SpatialTransform<double> read_spatial_transform(const JointRecord& j) const {
+    const std::string owner = "joint " + single_quoted(j.name);
+    const pugi::xml_node st_el = text_.required(j.node, "SpatialTransform", owner);
+    SpatialTransform<double> st;
+    std::array<int, 6> seen_line{};
+    int position = 0;
+    for (const pugi::xml_node& ax_el : st_el.children("TransformAxis")) {
+      const std::string axis_name = name_of(ax_el);
+      const int i = axis_name.empty() ? position : axis_index(axis_name);
+      ++position;
+      if (i < 0 || i > 5)
+        fail_at(text_.at(ax_el), owner, ": <TransformAxis name=", single_quoted(axis_name),
+                "> is not one of rotation1..3, translation1..3");
+      const std::string axis_owner = owner + ", axis " + (axis_name.empty() ? "#" + std::to_string(i + 1) : axis_name);
+      if (seen_line[static_cast<std::size_t>(i)] != 0)
+        fail_at(text_.at(ax_el), axis_owner, ": repeated (first at line ", seen_line[static_cast<std::size_t>(i)], ")");
+      seen_line[static_cast<std::size_t>(i)] = text_.at(ax_el).line;
+      TransformAxis<double>& ax = st.axes[static_cast<std::size_t>(i)];
+      // OpenSim's TransformAxis defaults: axis X, function Constant 0.
+      ax.axis = text_.vec3_or(ax_el, "axis", axis_owner, Eigen::Vector3d::UnitX());
+      if (!(ax.axis.norm() > 1e-12)) fail_at(text_.at(text_.property(ax_el, "axis")), axis_owner, ": <axis> is zero");
+      const std::vector<std::string> coords = split_ws(element_text(text_.property(ax_el, "coordinates")));
+      if (coords.size() > 1)
+        fail_at(text_.at(text_.property(ax_el, "coordinates")), axis_owner, ": depends on ", coords.size(),
+                " coordinates; stance supports functions of one coordinate");
+      ax.coordinate = -1;
+      if (coords.size() == 1) {
+        for (std::size_t k = 0; k < j.coordinates.size(); ++k)
+          if (j.coordinates[k].name == coords[0]) ax.coordinate = static_cast<int>(k);
+        if (ax.coordinate < 0)
+          fail_at(text_.at(text_.property(ax_el, "coordinates")), axis_owner, ": coordinate ", single_quoted(coords[0]),
+                  " is not a coordinate of the joint");
+      }
+      const pugi::xml_node f = function_element(ax_el, "function", {"coordinates", "axis"}, axis_owner);
+      if (f) {
+        ax.function = read_function(f, axis_owner);
+      } else if (ax.coordinate >= 0) {  // OpenSim refuses this too
+        fail_at(text_.at(ax_el), axis_owner, ": has coordinate ", single_quoted(coords[0]), " but no function");
+      } else {
+        ax.function = CoordinateFunction<double>::constant(0.0);
+      }
+    }
+    return st;
+  }
+
+  Joint<double> make_joint(const JointRecord& j) {
+    std::vector<std::string> names;
+    for (const CoordinateRecord& c : j.coordinates) names.push_back(c.name);
+    const std::string owner = "joint " + single_quoted(j.name);
+    auto need = [&](std::size_t n) {
+      if (names.size() != n)
+        fail_at(text_.at(j.node), owner, ": a ", j.kind, " has ", n, " coordinate(s), the file gives ", names.size());
+    };
+    auto first = [&names](std::size_t n) {
+      std::array<std::string, 6> a;
+      for (std::size_t i = 0; i < n; ++i) a[i] = names[i];
+      return a;
+    };
+    try {
+      if (j.kind == "CustomJoint") return Joint<double>::custom(j.name, read_spatial_transform(j), names);
+      if (j.kind == "WeldJoint") {
+        need(0);
+        return Joint<double>::weld(j.name);
+      }
+      if (j.kind == "PinJoint") {
+        need(1);
+        return Joint<double>::pin(j.name, names[0]);
+      }
+      if (j.kind == "SliderJoint") {
+        need(1);
+        return Joint<double>::slider(j.name, names[0]);
+      }
+      if (j.kind == "UniversalJoint") {
+        need(2);
+        const auto a = first(2);
+        return Joint<double>::universal(j.name, {a[0], a[1]});
+      }
+      if (j.kind == "BallJoint" || j.kind == "GimbalJoint" || j.kind == "PlanarJoint") {
+        need(3);
+        const auto a = first(3);
+        if (j.kind == "PlanarJoint") return Joint<double>::planar(j.name, {a[0], a[1], a[2]});
+        if (j.kind == "BallJoint")
+          warn("joint ", single_quoted(j.name),
+               " (BallJoint): stance uses body-fixed X-Y-Z angles with u = q̇; "
+               "OpenSim's ball mobilizer has angular velocity as its speeds");
+        return Joint<double>::ball(j.name, {a[0], a[1], a[2]});
+      }
+      if (j.kind == "FreeJoint") {
+        need(6);
+        warn("joint ", single_quoted(j.name),
+             " (FreeJoint): stance uses body-fixed X-Y-Z angles with u = q̇; "
+             "OpenSim's free mobilizer has angular velocity as its rotational speeds");
+        return Joint<double>::free(j.name, first(6));
+      }
+    } catch (const std::invalid_argument& e) {
+      fail_at(text_.at(j.node), owner, ": ", e.what());
+    }
+    fail_at(text_.at(j.node), owner, ": joint kind ", single_quoted(j.kind),
+            " is not supported (CustomJoint, PinJoint, SliderJoint, WeldJoint, UniversalJoint, BallJoint, "
+            "GimbalJoint, PlanarJoint, FreeJoint are)");
+  }
+
+  // ---- the tree -----------------------------------------------------------------------------------
+
+  /// Parent-first order of the joints, the smallest such order in file position (so the file's own
+  /// order whenever it already is parent-first).
+  std::vector<std::size_t> joint_order() const {
+    std::map<std::string, std::size_t> joint_of_child;
+    for (std::size_t i = 0; i < joints_.size(); ++i) {
+      const JointRecord& j = joints_[i];
+      const auto [it, inserted] = joint_of_child.emplace(j.child, i);
+      if (!inserted)
+        fail_at(text_.at(j.node), "joint ", single_quoted(j.name), ": body ", single_quoted(j.child),
+                " is already the child of joint ", single_quoted(joints_[it->second].name),
+                "; closed loops of joints are not supported");
+    }
+    for (const BodyRecord& b : bodies_)
+      if (!joint_of_child.count(b.name))
+        fail_at(text_.at(b.node), "body ", single_quoted(b.name), " has no joint connecting it to the model");
+    std::map<std::string, std::vector<std::size_t>> children;
+    for (std::size_t i = 0; i < joints_.size(); ++i) children[joints_[i].parent].push_back(i);
+    std::priority_queue<std::size_t, std::vector<std::size_t>, std::greater<std::size_t>> ready;
+    for (std::size_t i : children["ground"]) ready.push(i);
+    std::vector<std::size_t> order;
+    std::vector<bool> added(joints_.size(), false);
+    while (!ready.empty()) {
+      const std::size_t i = ready.top();
+      ready.pop();
+      order.push_back(i);
+      added[i] = true;
+      for (std::size_t k : children[joints_[i].child]) ready.push(k);
+    }
+    for (std::size_t i = 0; i < joints_.size(); ++i)
+      if (!added[i])
+        fail_at(text_.at(joints_[i].node), "joint ", single_quoted(joints_[i].name), " (parent ", single_quoted(joints_[i].parent),
+                ", child ", single_quoted(joints_[i].child), ") is in a cycle of joints that does not reach ground");
+    return order;
+  }
+
+  Model<double> build() {
+    ModelBuilder<double> builder(model_name_);
+    const Eigen::Vector3d g =
+        text_.vec3_or(model_el_, "gravity", "model " + single_quoted(model_name_), Eigen::Vector3d(0.0, -9.80665, 0.0));
+    builder.set_gravity(g);
+    std::map<std::string, const BodyRecord*> body_by_name;
+    for (const BodyRecord& b : bodies_) body_by_name[b.name] = &b;
+    for (const std::size_t i : joint_order()) {
+      const JointRecord& j = joints_[i];
+      Joint<double> joint = make_joint(j);
+      const BodyRecord& body = *body_by_name.at(j.child);
+      try {
+        builder.add_body(body.name, j.parent, joint, body.mass, j.X_PF, j.X_BM);
+      } catch (const std::invalid_argument& e) {
+        fail_at(text_.at(j.node), "joint ", single_quoted(j.name), " of body ", single_quoted(body.name), ": ", e.what());
+      }
+      for (std::size_t k = 0; k < j.coordinates.size(); ++k) set_coordinate(builder, joint, j, k);
+    }
+    try {
+      return builder.build();
+    } catch (const std::invalid_argument& e) {
+      fail_at(text_.at(model_el_), "model ", single_quoted(model_name_), ": ", e.what());
+    }
+  }
+
+  void set_coordinate(ModelBuilder<double>& builder, const Joint<double>& joint, const JointRecord& j, std::size_t k) {
+    const CoordinateRecord& rec = j.coordinates[k];
+    Coordinate<double>& c = builder.coordinate(rec.name);
+    c.range_min = rec.range_min;
+    c.range_max = rec.range_max;
+    c.default_value = rec.default_value;
+    c.locked = rec.locked;
+    const std::string who =
+        "coordinate " + single_quoted(rec.name) + " (line " + std::to_string(text_.at(rec.node).line) + ")";
+    if (rec.clamped) clamped_.push_back(rec.name);
+    if (rec.prescribed) warn(who, " is prescribed by a function of time in the file; stance treats it as free");
+    bool drives = false;
+    for (const TransformAxis<double>& ax : joint.transform().axes)
+      drives = drives || (ax.coordinate == static_cast<int>(k) && !ax.function.is_constant());
+    if (!drives) warn(who, " of joint ", single_quoted(j.name), " drives no axis of its joint");
+    const bool rotational = c.kind == CoordinateKind::Rotational;
+    if (rec.motion_type == "rotational" || rec.motion_type == "translational") {
+      if (rotational != (rec.motion_type == "rotational"))
+        warn(who, ": the file says motion_type ", rec.motion_type, " but it drives ",
+             rotational ? "a rotation" : "translations only", "; stance treats it as ",
+             rotational ? "rotational" : "translational");
+    } else if (!rec.motion_type.empty() && rec.motion_type != "coupled") {
+      warn(who, ": unknown motion_type ", single_quoted(rec.motion_type), " ignored");
+    }
+  }
+
+  // ---- constraints and the rest ------------------------------------------------------------------
+
+  std::vector<CoordinateCoupler> read_constraints(const pugi::xml_node& set, const Model<double>& model) {
+    std::vector<CoordinateCoupler> out;
+    std::set<std::string> coordinate_names;
+    for (const Coordinate<double>& c : model.coordinates()) coordinate_names.insert(c.name);
+    for (const pugi::xml_node& el : child_elements(child(set, "objects"))) {
+      const std::string kind = el.name(), name = name_of(el);
+      const std::string owner = "constraint " + single_quoted(name);
+      const int line = text_.at(el).line;
+      if (kind != "CoordinateCouplerConstraint") {
+        skip(el, "ConstraintSet");
+        warn(owner, " (", kind, ", line ", line, ") is not modelled by stance");
+        continue;
+      }
+      // 3.x says <isDisabled>, 4.x <isEnforced>.
+      const bool enforced =
+          !text_.boolean_or(el, "isDisabled", owner, false) && text_.boolean_or(el, "isEnforced", owner, true);
+      if (!enforced) {
+        skip(el, "ConstraintSet");
+        warn(owner, " (line ", line, ") is disabled in the file and not read");
+        continue;
+      }
+      CoordinateCoupler coupler;
+      coupler.name = name;
+      const pugi::xml_node dep_el = text_.required(el, "dependent_coordinate_name", owner);
+      coupler.dependent = text_.required_text(el, "dependent_coordinate_name", owner);
+      const pugi::xml_node ind_el = text_.required(el, "independent_coordinate_names", owner);
+      coupler.independent = split_ws(element_text(ind_el));
+      if (coupler.independent.empty()) fail_at(text_.at(ind_el), owner, ": <independent_coordinate_names> is empty");
+      if (!coordinate_names.count(coupler.dependent))
+        fail_at(text_.at(dep_el), owner, ": unknown dependent coordinate ", single_quoted(coupler.dependent));
+      for (const std::string& c : coupler.independent) {
+        if (!coordinate_names.count(c))
+          fail_at(text_.at(ind_el), owner, ": unknown independent coordinate ", single_quoted(c));
+        if (c == coupler.dependent)
+          fail_at(text_.at(ind_el), owner, ": coordinate ", single_quoted(c), " is both dependent and independent");
+      }
+      if (coupler.independent.size() > 1)
+        warn(owner, " has ", coupler.independent.size(), " independent coordinates; its function is of the first, ",
+             single_quoted(coupler.independent[0]), ", as in OpenSim");
+      const pugi::xml_node wrapper = text_.required(el, "coupled_coordinates_function", owner);
+      const std::vector<pugi::xml_node> fs = child_elements(wrapper);
+      if (fs.size() != 1)
+        fail_at(text_.at(wrapper), owner, ": <coupled_coordinates_function> needs one function, has ", fs.size());
+      const double scale = text_.scalar_or(el, "scale_factor", owner, 1.0);
+      // OpenSim's coupler: dependent = scale_factor × f(independent).
+      const CoordinateFunction<double> f = read_function(fs[0], owner);
+      coupler.function = scale == 1.0 ? f : CoordinateFunction<double>::multiplier(scale, f);
+      out.push_back(std::move(coupler));
+    }
+    return out;
+  }
+
+  void check_units() {
+    const std::string length = lower(trim(element_text(child(model_el_, "length_units"))));
+    const std::string force = lower(trim(element_text(child(model_el_, "force_units"))));
+    if (!length.empty() && length != "meters" && length != "meter" && length != "m")
+      warn("<length_units> is ", single_quoted(length), "; stance reads every length as metres");
+    if (!force.empty() && force != "n" && force != "newtons" && force != "newton")
+      warn("<force_units> is ", single_quoted(force), "; stance reads every force as newtons");
+  }
+
+  /// Lists the components of every other set of the model (ForceSet, MarkerSet, ...) and says which
+  /// other elements were not read.
+  void list_other_model_elements() {
+    static const std::set<std::string> kRead{"BodySet", "JointSet",     "ConstraintSet", "Ground",     "gravity",
+                                             "credits", "publications", "length_units",  "force_units"};
+    for (const pugi::xml_node& e : child_elements(model_el_)) {
+      const std::string name = e.name();
+      if (kRead.count(name)) continue;
+      if (name == "defaults") {
+        for (const pugi::xml_node& d : child_elements(e)) skip(d, "defaults");
+      } else if (child(e, "objects")) {
+        skip_objects(e, name);
+      } else if (!child_elements(e).empty() || !trim(element_text(e)).empty()) {
+        warn("<", name, "> (line ", text_.at(e).line, ") of the model is not read");
+      }
+    }
+  }
+
+  TextReader text_;
+  OsimReport report_;
+  pugi::xml_node model_el_;
+  std::string model_name_;
+  std::string ground_name_ = "ground";
+  std::vector<BodyRecord> bodies_;  ///< without ground
+  std::vector<JointRecord> joints_;
+  std::vector<FrameRecord> frames_;
+  std::vector<std::map<std::string, std::size_t>> local_frames_;  ///< per joint: frame name → frames_ index
+  std::map<std::string, std::string> body_paths_;                 ///< component path → body name
+  std::map<std::string, std::size_t> frame_paths_;                ///< component path → frames_ index
+  std::map<std::string, int> body_lines_, joint_lines_, coordinate_lines_;
+  std::vector<std::string> clamped_;
+};
+
+}  // namespace detail::osim
+
+inline std::string OsimReport::summary() const {
+  std::ostringstream out;
+  out << "OpenSim model, document version " << version << "\n";
+  // Counts by set and kind, in order of first appearance; per-body sets are grouped over bodies.
+  std::vector<std::pair<std::string, std::size_t>> groups;
+  for (const SkippedElement& s : skipped) {
+    std::string where = s.where;
+    if (where.rfind("BodySet/", 0) == 0) {
+      const std::size_t slash = where.find('/', 8);
+      where = "BodySet/*" + (slash == std::string::npos ? std::string() : where.substr(slash));
+    }
+    const std::string key = s.kind + " in " + where;
+    auto it = std::find_if(groups.begin(), groups.end(), [&key](const auto& g) { return g.first == key; });
+    if (it == groups.end()) {
+      groups.emplace_back(key, 1);
+    } else {
+      ++it->second;
+    }
+  }
+  out << skipped.size() << " element(s) not read as model content";
+  out << (groups.empty() ? "\n" : ":\n");
+  for (const auto& g : groups) out << "  " << g.second << " " << g.first << "\n";
+  out << warnings.size() << " warning(s)" << (warnings.empty() ? "\n" : ":\n");
+  for (const std::string& w : warnings) out << "  " << w << "\n";
+  return out.str();
+}
+
+inline OsimModel read_osim(const std::string& path) {
+  const detail::osim::XmlFile file(path);
+  const pugi::xml_node root = file.root();
+  if (!root) fail_at(FileLocation{path, 1, 1}, "no XML element in the file");
+  if (std::string(root.name()) != "OpenSimDocument")
+    fail_at(file.at(root), "the root element is <", root.name(), ">, expected <OpenSimDocument>");
+  const pugi::xml_attribute version_attr = root.attribute("Version");
+  if (!version_attr) fail_at(file.at(root), "<OpenSimDocument> has no Version attribute");
+  double version = 0.0;
+  const std::string version_text = detail::osim::trim(version_attr.value());
+  if (!detail::osim::parse_double(version_text, version) || !(version > 0.0 && version < 1e9) ||
+      version != static_cast<double>(static_cast<int>(version)))
+    fail_at(file.at(root), "<OpenSimDocument> Version ", detail::osim::single_quoted(version_text),
+            " is not a positive integer");
+  const pugi::xml_node model_el = root.child("Model");
+  if (!model_el) fail_at(file.at(root), "<OpenSimDocument> has no <Model>");
+  detail::osim::Reader reader(file, static_cast<int>(version));
+  return reader.read(model_el);
+}
+
+}  // namespace stance::io
