@@ -1,4 +1,9 @@
 find_package(Catch2 REQUIRED)
+find_package(Threads REQUIRED)
+
+# The tests check results, never timings: -O1 keeps them fast to run and halves the build time of the
+# Release configuration's -O3 on CI's two cores (options given here come after the build type's).
+add_compile_options(-O1)
 add_executable(stance_tests main.cpp
   test_spatial.cpp
   test_coordinate_function.cpp
@@ -8,6 +13,8 @@ add_executable(stance_tests main.cpp
   test_model_errors.cpp
   test_constrained_solver.cpp
   test_weighted_solver.cpp
+  test_contact_set.cpp
+  test_iaa_engine.cpp
   test_contact_primitives.cpp
   test_contact_activation.cpp
   test_contact_physics.cpp
@@ -57,3 +64,31 @@ add_test(NAME stance_allocation_tests COMMAND stance_allocation_tests)
 # GCC 12 sees the replaced operator delete free() memory that it believes came from the library's
 # operator new; with both replaced that is a false positive.
 target_compile_options(stance_allocation_tests PRIVATE -Wno-mismatched-new-delete)
+
+# Readers of OpenSim files (.sto/.mot tables, .osim models, ExternalLoads, controls, actuators), run on
+# the real trials bundled in data/.
+if(TARGET stance::osim)
+  add_executable(stance_io_tests main.cpp
+    test_io_storage.cpp
+    test_io_osim.cpp
+    test_io_xml_sets.cpp
+    test_signal.cpp
+    test_inverse_dynamics.cpp)
+  target_link_libraries(stance_io_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings)
+  target_include_directories(stance_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
+  target_compile_definitions(stance_io_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  add_test(NAME stance_io_tests COMMAND stance_io_tests)
+
+  # Trials through the IAA engine and the stance-iaa command (its code in-process, then the binary).
+  add_executable(stance_iaa_trial_tests main.cpp test_iaa_trial.cpp)
+  target_link_libraries(stance_iaa_trial_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
+  target_include_directories(stance_iaa_trial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
+  target_compile_definitions(stance_iaa_trial_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  add_test(NAME stance_iaa_trial_tests COMMAND stance_iaa_trial_tests)
+  if(TARGET stance_iaa)
+    add_test(NAME stance_iaa_tool COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_stance_iaa_tool.sh
+             $<TARGET_FILE:stance_iaa> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/stance_iaa_tool)
+  endif()
+else()
+  message(WARNING "pugixml not found: the OpenSim readers (stance::osim) and their tests are not built")
+endif()

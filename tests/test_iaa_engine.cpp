@@ -1,0 +1,166 @@
+// The IAA engine on one frame: closed forms (a double pendulum's contributions; gravity alone in
+// flight gives g), the invariants (superposition, the mass centre two ways), and the λ-only path
+// against the q̈ path.
+
+#include "support/random_model.hpp"
+#include "support/scalars.hpp"
+
+#include <reference_gait_model.hpp>
+#include <stance/iaa/engine.hpp>
+
+#include <Eigen/Cholesky>
+#include <catch2/catch.hpp>
+
+using namespace stance;
+using stance::testing::relative_error;
+
+namespace {
+
+constexpr double kG = 9.80665;
+
+/// OpenSim's double pendulum (PROVENANCE of running_hamner2010_subject02_iaa): two 1 kg point masses
+/// at the ends of two 0.5 m links, pin joints about Z, hanging along −Y at q = 0.
+Model<double> double_pendulum() {
+  ModelBuilder<double> builder("double_pendulum");
+  const MassProperties<double> point(1.0, Eigen::Vector3d(0, -0.5, 0), Eigen::Matrix3d::Zero());
+  builder.add_body("link1", "ground", Joint<double>::pin("pin1", "q1"), point);
+  builder.add_body("link2", "link1", Joint<double>::pin("pin2", "q2"), point,
+                   Transform<double>(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, -0.5, 0)));
+  return builder.build();
+}
+
+/// Both feet of the reference model on the ground at a point under each calcaneus.
+std::vector<contact::ContactInput> stance_inputs(const Model<double>& model, const Eigen::VectorXd& q, double load) {
+  Data<double> data(model);
+  forward_kinematics(model, data, q);
+  std::vector<contact::ContactInput> in(2);
+  const char* feet[2] = {"calcn_r", "calcn_l"};
+  for (int i = 0; i < 2; ++i) {
+    in[std::size_t(i)].cop_G = data.X_GB[model.body_index(feet[i])].apply(Eigen::Vector3d(0.1, -0.02, 0.0));
+    in[std::size_t(i)].force_G = Eigen::Vector3d(0.05 * load, load, 0.01 * load);
+  }
+  return in;
+}
+
+}  // namespace
+
+TEST_CASE("Double pendulum: each contributor's q̈ is M⁻¹ times its force, in closed form", "[iaa]") {
+  const Model<double> model = double_pendulum();
+  iaa::EngineOptions options;
+  options.bodies = {"link1", "link2"};
+  iaa::Engine<double> engine(model, {}, {"Torq1", "Torq2"}, options);
+  CHECK(engine.contributors() == std::vector<std::string>{"total", "Torq1", "Torq2", "gravity", "velocity"});
+  CHECK_FALSE(engine.has_two_way_check());  // fixed base
+
+  const double q1 = 0.4, q2 = -0.7, u1 = 1.3, u2 = -0.6;
+  Eigen::Vector2d q(q1, q2), u(u1, u2);
+  Eigen::MatrixXd tau = Eigen::MatrixXd::Zero(2, 2);
+  tau(0, 0) = 0.75;  // Torq1 on q1, Torq2 on q2 (the data set's constant torques)
+  tau(1, 1) = 0.5;
+  const iaa::FrameResult<double>& r = engine.analyze(q, u, {}, tau);
+
+  // Lagrange's equations of two point masses m = 1 on links l = 0.5 (absolute angle of link 2: q1 + q2):
+  // M = [[3 + 2c, 1 + c], [1 + c, 1]] l², c = cos q2; velocity terms l² s (2 u1 u2 + u2², −u1²), s = sin q2;
+  // gravity −g l (2 sin q1 + sin(q1 + q2), sin(q1 + q2)).
+  const double l = 0.5, c = std::cos(q2), s = std::sin(q2);
+  Eigen::Matrix2d M;
+  M << (3 + 2 * c) * l * l, (1 + c) * l * l, (1 + c) * l * l, l * l;
+  const Eigen::Vector2d V(l * l * s * (2 * u1 * u2 + u2 * u2), -l * l * s * u1 * u1);
+  const Eigen::Vector2d G(-kG * l * (2 * std::sin(q1) + std::sin(q1 + q2)), -kG * l * std::sin(q1 + q2));
+  const Eigen::LDLT<Eigen::Matrix2d> solve(M);
+  CHECK(relative_error(r.qdd.col(1), solve.solve(Eigen::Vector2d(0.75, 0))) < 1e-12);
+  CHECK(relative_error(r.qdd.col(2), solve.solve(Eigen::Vector2d(0, 0.5))) < 1e-12);
+  CHECK(relative_error(r.qdd.col(3), solve.solve(G)) < 1e-12);
+  CHECK(relative_error(r.qdd.col(4), solve.solve(V)) < 1e-12);
+  CHECK(relative_error(r.qdd.col(0), solve.solve(Eigen::Vector2d(0.75, 0.5) + G + V)) < 1e-12);
+  CHECK(r.superposition_qdd < 1e-14);
+  CHECK(std::isnan(r.com_two_way));
+
+  // The tip mass's acceleration under gravity alone from rest: the second body's output, by the chain
+  // rule on its position l (sin q1 + sin(q1 + q2), −cos q1 − cos(q1 + q2)) with u = 0.
+  const Eigen::Vector2d qdd_g = solve.solve(G);
+  const Eigen::Vector2d a_tip(l * (std::cos(q1) * qdd_g(0) + std::cos(q1 + q2) * (qdd_g(0) + qdd_g(1))),
+                              l * (std::sin(q1) * qdd_g(0) + std::sin(q1 + q2) * (qdd_g(0) + qdd_g(1))));
+  CHECK(relative_error(r.bodies[1].block(3, 3, 2, 1), a_tip) < 1e-12);
+  CHECK(std::abs(r.bodies[1](5, 3)) < 1e-15);  // planar
+  CHECK(std::abs(r.bodies[1](2, 3) - (qdd_g(0) + qdd_g(1))) < 1e-12);  // α_Z of link 2
+}
+
+TEST_CASE("In flight, gravity alone accelerates the mass centre by g and nothing else contributes", "[iaa]") {
+  const Model<double> model = stance::examples::make_reference_gait_model();
+  iaa::Engine<double> engine(model,
+                             {contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
+                              contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l")},
+                             {"hip_flexion_r"});
+  REQUIRE(engine.has_two_way_check());
+  const Eigen::VectorXd q = stance::examples::reference_gait_pose();
+  const Eigen::VectorXd u = Eigen::VectorXd::Constant(model.nv(), 0.4);
+  Eigen::MatrixXd tau = Eigen::MatrixXd::Zero(model.nv(), 1);
+  tau(model.coordinate_index("hip_flexion_r"), 0) = 80.0;
+  const iaa::FrameResult<double>& r = engine.analyze(q, u, stance_inputs(model, q, 0.0), tau);
+  CHECK(engine.contacts().rows() == 0);
+  // Columns: total, hip_flexion_r, gravity, velocity.
+  CHECK(relative_error(r.com.col(2), Eigen::Vector3d(0, -kG, 0)) < 1e-12);
+  // A joint moment moves no mass centre without contact; the velocity terms neither (free flight:
+  // ṗ = m g only).
+  CHECK(r.com.col(1).norm() < 1e-12);
+  CHECK(r.com.col(3).norm() < 1e-11);
+  CHECK(r.com_two_way < 1e-11);
+}
+
+TEST_CASE("Stance on both feet: superposition and the two-way mass centre hold; the λ-only path agrees", "[iaa]") {
+  const Model<double> model = stance::examples::make_reference_gait_model();
+  const Eigen::VectorXd q = stance::examples::reference_gait_pose();
+  stance::testing::Rng rng(8);
+  const Eigen::VectorXd u = rng.vector(model.nv(), 1.0);
+  const int actuators = 12;
+  Eigen::MatrixXd tau(model.nv(), actuators);
+  for (int j = 0; j < actuators; ++j) tau.col(j) = rng.vector(model.nv(), 40.0);
+  std::vector<std::string> names;
+  for (int j = 0; j < actuators; ++j) names.push_back("a" + std::to_string(j));
+  const std::vector<contact::ContactInput> inputs = stance_inputs(model, q, 700.0);
+
+  for (contact::ActivationPolicy policy : {contact::ActivationPolicy::AllRowsOn, contact::ActivationPolicy::Paper}) {
+    iaa::EngineOptions with_qdd, lambda_only;
+    with_qdd.contacts.policy = lambda_only.contacts.policy = policy;
+    with_qdd.bodies = lambda_only.bodies = {"pelvis", "torso", "calcn_l"};
+    lambda_only.compute_qdd = false;
+    auto contacts = [] {
+      return std::vector<contact::Contact<double>>{contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
+                                                   contact::Contact<double>::at_cop<contact::Weld>("left", "calcn_l")};
+    };
+    iaa::Engine<double> full(model, contacts(), names, with_qdd), fast(model, contacts(), names, lambda_only);
+    const iaa::FrameResult<double> a = full.analyze(q, u, inputs, tau);
+    const iaa::FrameResult<double>& b = fast.analyze(q, u, inputs, tau);
+    CAPTURE(static_cast<int>(policy), full.contacts().rows());
+    CHECK(full.contacts().rows() >= 7);
+    // Sums of 15 columns of accelerations up to ~1e3 m/s² (light distal bodies): rounding ≲ 1e-12.
+    CHECK(a.superposition_qdd < 1e-9);
+    CHECK(a.superposition_com < 1e-10);
+    CHECK(a.superposition_reaction < 1e-8);
+    CHECK(a.com_two_way < 1e-10);
+    CHECK(b.com_two_way < 1e-10);
+    CHECK(relative_error(a.com, b.com) < 1e-10);
+    for (std::size_t i = 0; i < a.bodies.size(); ++i) CHECK(relative_error(a.bodies[i], b.bodies[i]) < 1e-9);
+    // The welded foot does not rotate in any column (its α rows hold, bias included).
+    CHECK(a.bodies[2].topRows(3).cwiseAbs().maxCoeff() < 1e-9);
+  }
+}
+
+TEST_CASE("Engine bad input names the problem", "[iaa]") {
+  const Model<double> model = double_pendulum();
+  iaa::EngineOptions options;
+  options.bodies = {"link3"};
+  CHECK_THROWS_WITH(iaa::Engine<double>(model, {}, {"T"}, options), Catch::Contains("output body 'link3'"));
+  CHECK_THROWS_WITH(iaa::Engine<double>(model, {}, {"gravity"}), Catch::Contains("may not be named 'gravity'"));
+  iaa::Engine<double> engine(model, {}, {"T"});
+  Eigen::MatrixXd tau = Eigen::MatrixXd::Zero(2, 2);
+  CHECK_THROWS_WITH(engine.analyze(Eigen::Vector2d(0, 0), Eigen::Vector2d(0, 0), {}, tau),
+                    Catch::Contains("actuator forces are 2 x 2, expected 2 x 1"));
+  Eigen::MatrixXd one = Eigen::MatrixXd::Zero(2, 1);
+  one(1, 0) = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(engine.analyze(Eigen::Vector2d(0, 0), Eigen::Vector2d(0, 0), {}, one),
+                    Catch::Contains("actuator 'T' on coordinate 'q2' is not finite"));
+  CHECK_THROWS_WITH(engine.analyze(Eigen::Vector2d(0, std::nan("")), Eigen::Vector2d(0, 0), {}, one.setZero()),
+                    Catch::Contains("q2"));
+}

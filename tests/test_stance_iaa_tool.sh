@@ -1,0 +1,35 @@
+#!/bin/sh
+# Runs the built stance-iaa command on the bundled OpenSim IAA inputs and checks its exit codes and
+# messages. Usage: test_stance_iaa_tool.sh <path to stance-iaa> <data directory> <scratch directory>
+set -u
+tool=$1
+data=$2/running_hamner2010_subject02_iaa
+out=$3
+rm -rf "$out" && mkdir -p "$out"
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# expect <code> <text the output must contain> <args...>
+expect() {
+  code=$1; text=$2; shift 2
+  "$tool" "$@" >"$out/stdout" 2>"$out/stderr"
+  rc=$?
+  [ "$rc" -eq "$code" ] || fail "stance-iaa $*: exit code $rc, expected $code"
+  grep -qF -- "$text" "$out/stdout" "$out/stderr" || fail "stance-iaa $*: output lacks '$text'"
+}
+
+expect 0 "--moment-arms-dir" --help
+expect 2 "unknown argument '--frobnicate'" --frobnicate
+expect 2 "--threads" --setup "$data/double_pendulum_Setup_IAA.xml" --threads -1
+expect 2 "'maybe'" --setup "$data/double_pendulum_Setup_IAA.xml" --policy maybe
+expect 1 "nowhere.xml" --setup "$out/nowhere.xml"
+expect 1 "subject02_running_CMC_states.sto" --setup "$data/subject02_Setup_IAA_02_232.xml" --out "$out/r0"
+expect 0 "frames: 46" --setup "$data/double_pendulum_Setup_IAA.xml" --out "$out/pendulum"
+expect 0 "frames: 36" --setup "$data/subject02_Setup_IAA_02_232.xml" \
+  --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --step-interval 1 --policy opensim --threads 2 --out "$out/run"
+grep -qF "not computed: 92 muscle contributors" "$out/stdout" || fail "running set: muscle contributors not reported"
+[ -f "$out/run/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ] || fail "running set: no mass-centre file"
+[ -f "$out/run/subject02_running_arms_InducedAccelerations_induced_constraint_reactions.sto" ] || fail "running set: no reactions file"
+
+[ "$failures" -eq 0 ] && echo "all stance-iaa command checks passed"
+[ "$failures" -eq 0 ]

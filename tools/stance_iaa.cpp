@@ -1,0 +1,563 @@
+// stance-iaa: induced acceleration analysis of a trial from OpenSim files, driven by an AnalyzeTool
+// setup (as OpenSim's `analyze -S setup.xml` with an InducedAccelerations analysis) or by flags alone.
+// Writes OpenSim-compatible storages (stance/iaa/outputs.hpp) and prints a summary on stdout.
+//
+// Exit codes: 0 success; 1 a file or the analysis failed (the message names the file, line and
+// column where one exists); 2 a bad command line (unknown flag, missing or bad value).
+//
+// Built with STANCE_IAA_NO_MAIN defined, this file provides `stance::tool::run` without `main`, so
+// that tests can run the tool in-process.
+
+#include <stance/iaa/actuator_forces.hpp>
+#include <stance/iaa/ground_reactions.hpp>
+#include <stance/iaa/outputs.hpp>
+#include <stance/iaa/trial.hpp>
+#include <stance/io/actuators.hpp>
+#include <stance/io/analyze_setup.hpp>
+#include <stance/io/controls.hpp>
+#include <stance/io/osim.hpp>
+#include <stance/io/storage.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace stance::tool {
+
+/// A bad command line: reported with exit code 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+inline const char* kUsage = R"(stance-iaa: induced acceleration analysis (stance)
+
+Usage:
+  stance-iaa --setup <AnalyzeTool setup XML> [overrides]
+  stance-iaa --model <.osim> (--states <.sto> | --coordinates <.mot/.sto>) [--loads <ExternalLoads XML>] [options]
+
+Inputs
+  --setup FILE            OpenSim AnalyzeTool setup with an InducedAccelerations analysis: model, force set
+                          files, states/coordinates, external loads, controls, times, step interval,
+                          coordinates and bodies to report, and the ConstraintSet (the i-th constraint
+                          replaces the i-th ExternalForce, as OpenSim pairs them). Flags below override it.
+  --model FILE            .osim model (its CoordinateActuator/PointActuator/TorqueActuator are contributors).
+  --actuators FILE        actuator set XML appended to the model's (repeatable; a setup's force_set_files).
+  --controls FILE         ControlSet XML: actuator force = control(t) x optimal_force.
+  --states FILE           states table: q and u by column name.
+  --coordinates FILE      coordinates table: q by column name, u by natural cubic spline derivative.
+  --lowpass HZ            low-pass the coordinates (only with --coordinates); default: the setup's, else none.
+  --loads FILE            ExternalLoads XML (its data file is read from it).
+  --grf linear|cubic|opensim
+                          interpolation of the ground reactions (default opensim: OpenSim's ExternalForce).
+Contacts (without a setup: one contact per ExternalForce, on its body)
+  --contact KIND          rolling|point|weld|ball|universal|hinge|footweld|singlepoint|multipoint
+                          (default: the setup's constraint kinds, else rolling).
+  --threshold N           force threshold in N (default: the setup's force_threshold, else 5).
+  --mu VALUE              friction coefficient (default: the setup's per constraint, else 0.65).
+  --radius M              contact radius in m (default: the setup's per constraint, else 0.01).
+  --policy paper|opensim  activation rules: the paper's (measured vertical load) or OpenSim's (default paper).
+  --all-rows-on           every row on while loaded (OpenSim's compute_potentials_only).
+  --max-passes N          re-decide the active set up to N times (default 1, as OpenSim and the paper).
+Contributors
+  --contributors actuators|joint-moments
+                          actuators (default): the model's actuators with their controls;
+                          joint-moments: one column per coordinate from --forces (an inverse dynamics
+                          .sto, columns <coordinate>_moment or <coordinate>_force, interpolated linearly).
+  --forces FILE           joint moments (with --contributors joint-moments), or muscle forces.
+  --moment-arms-dir DIR   MuscleAnalysis moment arm files *_MomentArm_<coordinate>.sto (muscle
+                          contributors: not yet supported, see below).
+Frames and outputs
+  --t0 S, --t1 S          time range (default: the setup's initial/final time, else the whole table).
+  --step-interval N       every N-th row (first and last always), as OpenSim (default 1 or the setup's).
+  --threads N             worker threads (default 1); results are identical for any N.
+  --out DIR               output directory (default: the setup's results_directory, else ".").
+  --name NAME             output file prefix (default: the setup's tool name, else "stance").
+  --report-coordinates all|none|a,b,...
+                          coordinates to write files for (default: the setup's coordinate_names, else none).
+  --bodies a,b,...        bodies to write files for (default: the setup's body_names without
+                          center_of_mass, else none); "all" for every body.
+  --in-degrees yes|no     rotational coordinate accelerations in deg/s^2 (default: the setup's, else yes).
+  --reactions yes|no      write the induced constraint reactions (default: the setup's, else yes).
+  --help                  this text.
+
+Muscle contributors need muscle forces: OpenSim computes them from the muscle states (Thelen2003
+activation and fiber length), which stance does not model; muscle forces x moment arms
+(--forces with --moment-arms-dir) are not yet supported. Every other contributor is computed, and
+the summary lists what was not.
+)";
+
+/// The parsed command line.
+struct Arguments {
+  std::map<std::string, std::string> value;
+  std::vector<std::string> actuator_files;
+  bool all_rows_on = false;
+  bool help = false;
+  bool has(const std::string& k) const { return value.count(k) > 0; }
+  const std::string& get(const std::string& k) const { return value.at(k); }
+};
+
+inline Arguments parse_arguments(const std::vector<std::string>& args) {
+  static const std::vector<std::string> with_value = {
+      "--setup", "--model", "--actuators", "--controls", "--states", "--coordinates", "--lowpass", "--loads", "--grf",
+      "--contact", "--threshold", "--mu", "--radius", "--policy", "--max-passes", "--contributors", "--forces",
+      "--moment-arms-dir", "--t0", "--t1", "--step-interval", "--threads", "--out", "--name", "--report-coordinates",
+      "--bodies", "--in-degrees", "--reactions"};
+  Arguments a;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& f = args[i];
+    if (f == "--help" || f == "-h") {
+      a.help = true;
+    } else if (f == "--all-rows-on") {
+      a.all_rows_on = true;
+    } else if (std::find(with_value.begin(), with_value.end(), f) != with_value.end()) {
+      if (i + 1 >= args.size() || args[i + 1].rfind("--", 0) == 0) throw UsageError("flag " + f + " needs a value");
+      const std::string& v = args[++i];
+      if (f == "--actuators") {
+        a.actuator_files.push_back(v);
+      } else {
+        if (a.has(f)) throw UsageError("flag " + f + " is given twice");
+        a.value[f] = v;
+      }
+    } else {
+      throw UsageError("unknown argument '" + f + "' (see --help)");
+    }
+  }
+  return a;
+}
+
+inline double parse_number(const Arguments& a, const std::string& flag, double fallback) {
+  if (!a.has(flag)) return fallback;
+  const std::string& s = a.get(flag);
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || !std::isfinite(v)) throw UsageError("flag " + flag + ": '" + s + "' is not a finite number");
+  return v;
+}
+
+inline int parse_positive_int(const Arguments& a, const std::string& flag, int fallback) {
+  if (!a.has(flag)) return fallback;
+  const std::string& s = a.get(flag);
+  std::size_t used = 0;
+  long v = 0;
+  try {
+    v = std::stol(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || v < 1 || v > 1000000) throw UsageError("flag " + flag + ": '" + s + "' is not a positive integer");
+  return static_cast<int>(v);
+}
+
+inline std::string parse_choice(const Arguments& a, const std::string& flag, const std::vector<std::string>& choices,
+                                const std::string& fallback) {
+  if (!a.has(flag)) return fallback;
+  const std::string& s = a.get(flag);
+  if (std::find(choices.begin(), choices.end(), s) != choices.end()) return s;
+  std::string list;
+  for (const std::string& c : choices) list += (list.empty() ? "" : "|") + c;
+  throw UsageError("flag " + flag + ": '" + s + "' is not one of " + list);
+}
+
+inline std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::string item;
+  std::istringstream in(s);
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+inline bool iequal(const std::string& a, const std::string& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
+/// Checks that an input file exists before a reader gets it, so that the message says which flag or
+/// setup element named it.
+inline void require_file(const std::string& path, const std::string& what) {
+  if (path.empty()) throw UsageError(what + ": no file given");
+  if (!std::filesystem::is_regular_file(path))
+    io::fail_at(io::FileLocation{path, 0, 0}, what, " does not exist or is not a file");
+}
+
+/// A contact of the given kind on `body`.
+inline contact::Contact<double> make_contact(const std::string& kind, const std::string& name, const std::string& body,
+                                             const contact::ActivationParameters& p) {
+  using C = contact::Contact<double>;
+  if (kind == "rolling") return C::at_cop<contact::Rolling>(name, body, p);
+  if (kind == "point") return C::at_cop<contact::Point>(name, body, p);
+  if (kind == "weld") return C::at_cop<contact::Weld>(name, body, p);
+  if (kind == "ball") return C::at_cop<contact::Ball>(name, body, p);
+  if (kind == "universal") return C::at_cop<contact::Universal>(name, body, p);
+  if (kind == "hinge") return C::at_cop<contact::Hinge>(name, body, p);
+  if (kind == "footweld") return C::at_cop<contact::FootWeld>(name, body, p);
+  if (kind == "singlepoint") return C::single_point_model(name, body, contact::SinglePointParameters{}, p);
+  const bool left = body.size() >= 2 && body.compare(body.size() - 2, 2, "_l") == 0;
+  return C::multi_point_model(name, body, contact::MultiPointParameters::gait2392(left), p);
+}
+
+/// Joint moments of an inverse dynamics table as generalized-force columns, interpolated linearly.
+struct JointMoments {
+  io::Table table;
+  std::vector<int> coordinate;     ///< per used column
+  std::vector<Eigen::Index> column;
+  std::vector<std::string> names;
+};
+
+inline JointMoments read_joint_moments(const std::string& path, const Model<double>& model) {
+  JointMoments j;
+  j.table = io::read_storage(path);
+  for (int i = 0; i < model.nq(); ++i) {
+    const std::string& c = model.coordinate(i).name;
+    for (const char* suffix : {"_moment", "_force"})
+      if (j.table.has(c + suffix)) {
+        j.coordinate.push_back(i);
+        j.column.push_back(j.table.column(c + suffix));
+        j.names.push_back(c + suffix);
+        break;
+      }
+  }
+  if (j.names.empty())
+    io::fail_at(io::FileLocation{path, 0, 0}, "no column <coordinate>_moment or <coordinate>_force for any coordinate of model '",
+                model.name(), "'");
+  return j;
+}
+
+inline int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  try {
+    const Arguments a = parse_arguments(args);
+    if (a.help || args.empty()) {
+      out << kUsage;
+      return args.empty() ? 2 : 0;
+    }
+    const auto clock_start = std::chrono::steady_clock::now();
+    std::vector<std::string> not_computed, notes;
+
+    // ---- setup and files -------------------------------------------------------------------
+    std::optional<io::AnalyzeSetup> setup;
+    if (a.has("--setup")) {
+      require_file(a.get("--setup"), "--setup");
+      setup = io::read_analyze_setup(a.get("--setup"));
+    }
+    const io::InducedAccelerationsSettings* iaa_settings =
+        setup && setup->induced_accelerations ? &*setup->induced_accelerations : nullptr;
+    if (setup && !iaa_settings)
+      io::fail_at(io::FileLocation{setup->file, 0, 0}, "the AnalyzeTool has no <InducedAccelerations> analysis");
+    if (a.has("--states") && a.has("--coordinates")) throw UsageError("give --states or --coordinates, not both");
+
+    const std::string model_file = a.has("--model") ? a.get("--model") : setup ? setup->model_file : "";
+    if (model_file.empty()) throw UsageError("no model: give --model or a --setup with <model_file>");
+    require_file(model_file, a.has("--model") ? "--model" : "the setup's <model_file>");
+    const io::OsimModel osim = io::read_osim(model_file);
+    const Model<double>& model = osim.model;
+
+    // Actuators: the model's own (unless the setup replaces the force set), then the force set files.
+    std::vector<io::ActuatorSpec> specs;
+    std::vector<std::string> actuator_files = a.actuator_files;
+    const bool replace = setup && setup->replace_force_set && a.actuator_files.empty();
+    if (setup && a.actuator_files.empty()) actuator_files = setup->force_set_files;
+    std::string actuator_source = model_file;
+    std::size_t muscles = 0;
+    std::vector<std::string> other_forces;
+    if (!replace) {
+      const io::ActuatorSet own = io::read_actuators(model_file);
+      specs = own.actuators;
+      for (const io::SkippedForce& s : own.skipped) {
+        if (s.kind.find("Muscle") != std::string::npos) ++muscles;
+        else other_forces.push_back(s.kind + " '" + s.name + "'");
+      }
+    }
+    for (const std::string& f : actuator_files) {
+      require_file(f, "actuator set file");
+      const io::ActuatorSet set = io::read_actuators(f);
+      io::check_against_model(set, model);
+      specs.insert(specs.end(), set.actuators.begin(), set.actuators.end());
+      for (const io::SkippedForce& s : set.skipped) other_forces.push_back(s.kind + " '" + s.name + "' (" + f + ")");
+      actuator_source += ", " + f;
+    }
+
+    const std::string contributors = parse_choice(a, "--contributors", {"actuators", "joint-moments"}, "actuators");
+    std::optional<io::ControlSet> controls;
+    const std::string controls_file = a.has("--controls") ? a.get("--controls") : setup ? setup->controls_file : "";
+    if (!controls_file.empty() && contributors == "actuators") {
+      require_file(controls_file, "controls file");
+      controls = io::read_controls(controls_file);
+    }
+
+    // ---- kinematics ------------------------------------------------------------------------
+    std::string states_file, coordinates_file;
+    if (a.has("--states")) states_file = a.get("--states");
+    else if (a.has("--coordinates")) coordinates_file = a.get("--coordinates");
+    else if (setup && !setup->states_file.empty()) states_file = setup->states_file;
+    else if (setup) coordinates_file = setup->coordinates_file;
+    if (states_file.empty() && coordinates_file.empty())
+      throw UsageError("no kinematics: give --states or --coordinates (or a setup with <states_file>/<coordinates_file>)");
+    iaa::TrialKinematics kinematics;
+    if (!states_file.empty()) {
+      require_file(states_file, a.has("--states") ? "--states" : "the setup's <states_file>");
+      kinematics = iaa::kinematics_from_states(model, io::read_storage(states_file));
+      if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates only (states are used as given)");
+    } else {
+      require_file(coordinates_file, a.has("--coordinates") ? "--coordinates" : "the setup's <coordinates_file>");
+      std::optional<double> cutoff;
+      if (setup) cutoff = setup->lowpass_cutoff_frequency_for_coordinates;
+      if (a.has("--lowpass")) cutoff = parse_number(a, "--lowpass", 0.0);
+      if (cutoff && !(*cutoff > 0.0)) cutoff.reset();
+      kinematics = iaa::kinematics_from_coordinates(model, io::read_storage(coordinates_file), cutoff);
+    }
+
+    // ---- ground reactions and contacts --------------------------------------------------------
+    const std::string loads_file = a.has("--loads") ? a.get("--loads") : setup ? setup->external_loads_file : "";
+    std::optional<iaa::GroundReactions> loads;
+    iaa::GroundReactionOptions grf_options;
+    const std::string grf = parse_choice(a, "--grf", {"linear", "cubic", "opensim"}, "opensim");
+    grf_options.interpolation = grf == "linear" ? iaa::GrfInterpolation::Linear
+                                : grf == "cubic" ? iaa::GrfInterpolation::NaturalCubic
+                                                 : iaa::GrfInterpolation::OpenSim;
+    if (!loads_file.empty()) {
+      require_file(loads_file, a.has("--loads") ? "--loads" : "the setup's <external_loads_file>");
+      loads.emplace(iaa::GroundReactions::read(loads_file, model, grf_options));
+    }
+    const std::vector<std::string> kinds = {"rolling", "point", "weld", "ball", "universal", "hinge", "footweld", "singlepoint", "multipoint"};
+    const std::string kind_flag = parse_choice(a, "--contact", kinds, "");
+    const double threshold = parse_number(a, "--threshold", iaa_settings ? iaa_settings->force_threshold : 5.0);
+    if (threshold < 0.0) throw UsageError("flag --threshold: must be >= 0 N");
+    std::vector<contact::Contact<double>> contacts;
+    if (loads) {
+      const std::size_t ns = loads->size();
+      if (iaa_settings && iaa_settings->constraints.size() != ns)
+        io::fail_at(io::FileLocation{setup->file, iaa_settings->line, iaa_settings->column}, "the ConstraintSet has ",
+                    iaa_settings->constraints.size(), " constraints but the ExternalLoads ", loads_file, " applies ", ns,
+                    " forces; OpenSim pairs the i-th force with the i-th constraint");
+      for (std::size_t i = 0; i < ns; ++i) {
+        const iaa::GroundReactionSource& src = loads->sources()[i];
+        contact::ActivationParameters p;
+        p.force_threshold = threshold;
+        std::string kind = kind_flag.empty() ? "rolling" : kind_flag;
+        std::string name = src.name, body = src.body_name;
+        if (iaa_settings) {
+          const io::IaaConstraintSpec& c = iaa_settings->constraints[i];
+          name = c.name;
+          p.friction_coefficient = c.friction_coefficient;
+          p.contact_radius = c.contact_radius;
+          if (c.kind == io::IaaConstraintKind::RollingOnSurface) {
+            body = c.rolling_body;
+            if (kind_flag.empty()) kind = "rolling";
+          } else if (c.kind == io::IaaConstraintKind::Point || c.kind == io::IaaConstraintKind::Weld) {
+            body = c.body_1 == "ground" ? c.body_2 : c.body_1;
+            if (kind_flag.empty()) kind = c.kind == io::IaaConstraintKind::Point ? "point" : "weld";
+          } else {
+            io::fail_at(io::FileLocation{setup->file, c.line, c.column}, "constraint <", c.element, "> '", c.name,
+                        "' is not supported (RollingOnSurfaceConstraint, PointConstraint, WeldConstraint are)");
+          }
+          if (body != src.body_name)
+            notes.push_back("constraint '" + name + "' is on " + body + " while its paired ExternalForce '" + src.name + "' is applied to " +
+                            src.body_name + " (OpenSim pairs them by order, and so does stance)");
+        }
+        p.friction_coefficient = parse_number(a, "--mu", p.friction_coefficient);
+        p.contact_radius = parse_number(a, "--radius", p.contact_radius);
+        contacts.push_back(make_contact(kind, name, body, p));
+      }
+    } else if (iaa_settings && !iaa_settings->constraints.empty()) {
+      io::fail_at(io::FileLocation{setup->file, iaa_settings->line, iaa_settings->column},
+                  "the ConstraintSet has constraints but the setup names no <external_loads_file> (and no --loads)");
+    }
+
+    // ---- contributors ---------------------------------------------------------------------------
+    std::optional<iaa::ActuatorForces> actuators;
+    std::optional<JointMoments> moments;
+    iaa::TrialOptions options;
+    if (contributors == "actuators") {
+      if (a.has("--moment-arms-dir") || a.has("--forces"))
+        throw UsageError("muscle contributors from --forces and --moment-arms-dir are not yet supported");
+      actuators.emplace(model, specs, actuator_source, controls ? &*controls : nullptr);
+      if (!actuators->missing_controls().empty() && controls) {
+        std::string list;
+        for (const std::string& m : actuators->missing_controls()) list += (list.empty() ? "" : ", ") + m;
+        notes.push_back("no control in " + controls->file + " for: " + list + " (force 0, as OpenSim)");
+      }
+      if (!controls && actuators->size() > 0)
+        not_computed.push_back("actuator forces: no controls file, so every actuator contributes 0");
+    } else {
+      if (!a.has("--forces")) throw UsageError("--contributors joint-moments needs --forces <inverse dynamics .sto>");
+      require_file(a.get("--forces"), "--forces");
+      moments = read_joint_moments(a.get("--forces"), model);
+      options.extra.names = moments->names;
+      const JointMoments* jm = &*moments;
+      options.extra.forces = [jm](double t, Eigen::Index, Eigen::Ref<Eigen::MatrixXd> F) {
+        const std::vector<double>& time = jm->table.time;
+        if (t < time.front() || t > time.back())
+          io::fail_at(io::FileLocation{jm->table.file, 0, 0}, "time ", t, " s is outside the joint moments' range [", time.front(), ", ",
+                      time.back(), "] s");
+        std::size_t i = static_cast<std::size_t>(std::upper_bound(time.begin(), time.end(), t) - time.begin());
+        i = std::min(std::max<std::size_t>(i, 1), time.size() - 1);
+        const double s = time.size() > 1 ? (t - time[i - 1]) / (time[i] - time[i - 1]) : 0.0;
+        for (std::size_t k = 0; k < jm->names.size(); ++k) {
+          const double v0 = jm->table.values(static_cast<Eigen::Index>(i - 1), jm->column[k]);
+          const double v1 = jm->table.values(static_cast<Eigen::Index>(time.size() > 1 ? i : 0), jm->column[k]);
+          F(jm->coordinate[k], static_cast<Eigen::Index>(k)) = (1.0 - s) * v0 + s * v1;
+        }
+      };
+      notes.push_back("joint moments from " + a.get("--forces") + ", interpolated linearly at the frame times");
+    }
+    if (muscles > 0)
+      not_computed.push_back(std::to_string(muscles) +
+                             " muscle contributors: muscle forces come from the muscle states (activation, fiber length) "
+                             "through the muscle model, which stance does not have; muscle forces x moment arms are not yet "
+                             "supported. Their forces are also absent from 'total'");
+    for (const std::string& f : other_forces)
+      not_computed.push_back("force " + f + ": not an actuator stance models; not counted in any contributor");
+    if (actuators)
+      for (const std::string& d : actuators->disabled()) not_computed.push_back("actuator '" + d + "': disabled in its file");
+
+    // ---- options --------------------------------------------------------------------------------
+    const std::string policy = parse_choice(a, "--policy", {"paper", "opensim"}, "paper");
+    options.engine.contacts.policy = a.all_rows_on ? contact::ActivationPolicy::AllRowsOn
+                                     : policy == "opensim" ? contact::ActivationPolicy::OpenSim
+                                                           : contact::ActivationPolicy::Paper;
+    if (iaa_settings && iaa_settings->compute_potentials_only && !a.all_rows_on && !a.has("--policy")) {
+      options.engine.contacts.policy = contact::ActivationPolicy::AllRowsOn;
+      notes.push_back("compute_potentials_only: every contact row is on while loaded (as OpenSim); muscle potentials are not computed");
+    }
+    options.engine.contacts.max_passes = parse_positive_int(a, "--max-passes", 1);
+    options.threads = parse_positive_int(a, "--threads", 1);
+    const int step = parse_positive_int(a, "--step-interval", iaa_settings ? iaa_settings->step_interval : 1);
+
+    std::vector<std::string> body_names;
+    bool center_of_mass = true;
+    if (a.has("--bodies")) {
+      body_names = split_list(a.get("--bodies"));
+    } else if (iaa_settings) {
+      body_names = iaa_settings->body_names;
+    }
+    std::vector<std::string> out_bodies;
+    for (const std::string& b : body_names) {
+      if (iequal(b, "all")) {
+        for (int i = 1; i < model.num_bodies(); ++i) out_bodies.push_back(model.body(i).name);
+      } else if (b != "center_of_mass") {
+        if (std::none_of(model.bodies().begin(), model.bodies().end(), [&](const Body<double>& x) { return x.name == b; }))
+          throw UsageError("body '" + b + "' (to report) is not a body of model '" + model.name() + "'");
+        out_bodies.push_back(b);
+      }
+    }
+    options.engine.bodies = out_bodies;
+
+    std::vector<std::string> coordinates;
+    std::vector<std::string> coordinate_names;
+    if (a.has("--report-coordinates")) {
+      const std::string& v = a.get("--report-coordinates");
+      coordinate_names = iequal(v, "none") ? std::vector<std::string>{} : split_list(v);
+    } else if (iaa_settings) {
+      coordinate_names = iaa_settings->coordinate_names;
+    }
+    for (const std::string& c : coordinate_names) {
+      if (iequal(c, "all")) {
+        coordinates.clear();
+        for (const Coordinate<double>& x : model.coordinates()) coordinates.push_back(x.name);
+        break;
+      }
+      if (std::none_of(model.coordinates().begin(), model.coordinates().end(), [&](const Coordinate<double>& x) { return x.name == c; }))
+        throw UsageError("coordinate '" + c + "' (to report) is not a coordinate of model '" + model.name() + "'");
+      coordinates.push_back(c);
+    }
+
+    double t0 = parse_number(a, "--t0", setup ? setup->initial_time : -std::numeric_limits<double>::infinity());
+    double t1 = parse_number(a, "--t1", setup ? setup->final_time : std::numeric_limits<double>::infinity());
+    if (iaa_settings && !a.has("--t0")) t0 = std::max(t0, iaa_settings->start_time);
+    if (iaa_settings && !a.has("--t1")) t1 = std::min(t1, iaa_settings->end_time);
+    if (t0 > t1) throw UsageError(stance::detail::concat("time range: t0 = ", t0, " s is after t1 = ", t1, " s"));
+    if (t1 < kinematics.time.front() || t0 > kinematics.time.back())
+      io::fail_at(io::FileLocation{kinematics.file, 0, 0}, "the time range [", t0, ", ", t1, "] s does not overlap the table's [",
+                  kinematics.time.front(), ", ", kinematics.time.back(), "] s");
+    const std::vector<Eigen::Index> rows = iaa::select_frames(kinematics.time, t0, t1, step);
+
+    // ---- run and write --------------------------------------------------------------------------
+    const iaa::TrialResult result =
+        iaa::analyze_trial(model, kinematics, rows, contacts, loads ? &*loads : nullptr, actuators ? &*actuators : nullptr, options);
+
+    iaa::OutputOptions output;
+    output.directory = a.has("--out") ? a.get("--out") : setup ? setup->results_directory : ".";
+    output.name = a.has("--name") ? a.get("--name") : setup && !setup->name.empty() ? setup->name : "stance";
+    output.coordinates = coordinates;
+    output.in_degrees = parse_choice(a, "--in-degrees", {"yes", "no"}, iaa_settings ? (iaa_settings->in_degrees ? "yes" : "no") : "yes") == "yes";
+    output.center_of_mass = center_of_mass;
+    output.constraint_reactions =
+        !contacts.empty() && parse_choice(a, "--reactions", {"yes", "no"}, iaa_settings ? (iaa_settings->report_constraint_reactions ? "yes" : "no") : "yes") == "yes";
+    // Header notes are free text: a '=' (possible in a path) would read as a header key.
+    const auto note = [](std::string text) {
+      std::replace(text.begin(), text.end(), '=', ':');
+      return text;
+    };
+    output.notes.push_back(note("kinematics: " + kinematics.description));
+    output.notes.push_back(note(std::string("ground reactions: ") + result.ground_reactions));
+    const std::vector<std::string> files = iaa::write_iaa_outputs(result, model, output);
+
+    // ---- summary --------------------------------------------------------------------------------
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+    out << std::setprecision(6);
+    out << "stance-iaa: model '" << model.name() << "' (" << model.nq() << " coordinates, " << model.num_bodies() - 1 << " bodies)\n";
+    out << "frames: " << result.frames.size() << " (" << result.frames.front().time << " to " << result.frames.back().time
+        << " s, step interval " << step << ")\n";
+    out << "kinematics: " << kinematics.description << "\n";
+    out << "speeds: " << (result.speeds == iaa::SpeedSource::StatesTable ? "from the states table" : "natural cubic spline derivative") << "\n";
+    out << "ground reactions: " << result.ground_reactions << (loads ? " of " + loads->data_file() : std::string()) << "\n";
+    const char* policy_name = options.engine.contacts.policy == contact::ActivationPolicy::OpenSim ? "opensim"
+                              : options.engine.contacts.policy == contact::ActivationPolicy::AllRowsOn ? "all rows on" : "paper";
+    out << "activation policy: " << policy_name << ", threshold " << threshold << " N\n";
+    out << "contributors: " << result.contributors.size() << " (total, " << result.contributors.size() - 3 << " "
+        << (contributors == "actuators" ? "actuators" : "joint moments") << ", gravity, velocity)\n";
+    for (std::size_t c = 0; c < contacts.size(); ++c) {
+      const iaa::ContactTiming t = iaa::contact_timing(result, c);
+      out << "contact '" << contacts[c].name << "' on " << contacts[c].body << ": loaded in " << t.loaded_frames << " of "
+          << result.frames.size() << " frames";
+      for (const auto& [b, e] : t.intervals) out << " [" << b << ", " << e << "] s";
+      out << "\n";
+    }
+    out << std::setprecision(3) << std::scientific;
+    out << "max superposition residual: q̈ " << result.max_superposition_qdd << ", mass centre " << result.max_superposition_com
+        << " m/s^2, reactions " << result.max_superposition_reaction << " N or N m\n";
+    if (result.two_way_applicable)
+      out << "max mass-centre two-way residual: " << result.max_com_two_way << " m/s^2\n";
+    else
+      out << "mass-centre two-way check: not applicable (the model's root does not translate freely)\n";
+    out << std::defaultfloat << std::setprecision(4);
+    out << "time: " << seconds << " s (" << result.seconds << " s in " << result.threads << " thread(s) for the frames)\n";
+    for (const std::string& n : notes) out << "note: " << n << "\n";
+    for (const std::string& n : kinematics.warnings) out << "warning: " << n << "\n";
+    for (const std::string& n : not_computed) out << "not computed: " << n << "\n";
+    for (const std::string& f : files) out << "wrote " << f << "\n";
+    return 0;
+  } catch (const UsageError& e) {
+    err << "stance-iaa: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    err << "stance-iaa: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace stance::tool
+
+#ifndef STANCE_IAA_NO_MAIN
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  return stance::tool::run(args, std::cout, std::cerr);
+}
+#endif
