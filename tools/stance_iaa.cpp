@@ -10,6 +10,7 @@
 
 #include <stance/iaa/actuator_forces.hpp>
 #include <stance/iaa/ground_reactions.hpp>
+#include <stance/iaa/muscles.hpp>
 #include <stance/iaa/outputs.hpp>
 #include <stance/iaa/trial.hpp>
 #include <stance/io/actuators.hpp>
@@ -75,8 +76,12 @@ Contributors
                           joint-moments: one column per coordinate from --forces (an inverse dynamics
                           .sto, columns <coordinate>_moment or <coordinate>_force, interpolated linearly).
   --forces FILE           joint moments (with --contributors joint-moments), or muscle forces.
-  --moment-arms-dir DIR   MuscleAnalysis moment arm files *_MomentArm_<coordinate>.sto (muscle
-                          contributors: not yet supported, see below).
+  --moment-arms-dir DIR   MuscleAnalysis moment arm files *_MomentArm_<coordinate>.sto: with --forces
+                          (*_Actuation_force.sto or *_TendonForce.sto), muscle contributors = moment
+                          arms x forces, on the coordinates that have a moment-arm file.
+  --muscles a,b,...       muscle columns (default: every muscle of the moment-arm files).
+  --group NAME=a,b,...    a column summing muscles (repeatable). With --muscles or --group, the
+                          muscles left over form one column "other_muscles".
 Frames and outputs
   --t0 S, --t1 S          time range (default: the setup's initial/final time, else the whole table).
   --step-interval N       every N-th row (first and last always), as OpenSim (default 1 or the setup's).
@@ -91,16 +96,17 @@ Frames and outputs
   --reactions yes|no      write the induced constraint reactions (default: the setup's, else yes).
   --help                  this text.
 
-Muscle contributors need muscle forces: OpenSim computes them from the muscle states (Thelen2003
-activation and fiber length), which stance does not model; muscle forces x moment arms
-(--forces with --moment-arms-dir) are not yet supported. Every other contributor is computed, and
-the summary lists what was not.
+Muscle contributors need muscle forces: OpenSim computes them from the muscle states (activation
+and fiber length), which stance does not model; give them as forces and moment arms of a
+MuscleAnalysis (--forces with --moment-arms-dir). Coordinate couplers of the model are constraint
+rows of every contributor. Every other contributor is computed, and the summary lists what was not.
 )";
 
 /// The parsed command line.
 struct Arguments {
   std::map<std::string, std::string> value;
   std::vector<std::string> actuator_files;
+  std::vector<std::string> groups;
   bool all_rows_on = false;
   bool help = false;
   bool has(const std::string& k) const { return value.count(k) > 0; }
@@ -112,7 +118,7 @@ inline Arguments parse_arguments(const std::vector<std::string>& args) {
       "--setup", "--model", "--actuators", "--controls", "--states", "--coordinates", "--lowpass", "--loads", "--grf",
       "--contact", "--threshold", "--mu", "--radius", "--policy", "--max-passes", "--contributors", "--forces",
       "--moment-arms-dir", "--t0", "--t1", "--step-interval", "--threads", "--out", "--name", "--report-coordinates",
-      "--bodies", "--in-degrees", "--reactions"};
+      "--bodies", "--in-degrees", "--reactions", "--muscles", "--group"};
   Arguments a;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& f = args[i];
@@ -125,6 +131,8 @@ inline Arguments parse_arguments(const std::vector<std::string>& args) {
       const std::string& v = args[++i];
       if (f == "--actuators") {
         a.actuator_files.push_back(v);
+      } else if (f == "--group") {
+        a.groups.push_back(v);
       } else {
         if (a.has(f)) throw UsageError("flag " + f + " is given twice");
         a.value[f] = v;
@@ -383,10 +391,39 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
     // ---- contributors ---------------------------------------------------------------------------
     std::optional<iaa::ActuatorForces> actuators;
     std::optional<JointMoments> moments;
+    std::optional<iaa::MuscleForces> muscle_forces;
     iaa::TrialOptions options;
+    options.engine.couplers = iaa::couplings(osim.couplers);
+    for (const contact::CoordinateCoupling& c : options.engine.couplers)
+      notes.push_back("coupler '" + c.name + "': " + c.dependent + " = f(" + c.independent +
+                      ") is a constraint row of every contributor (its force is internal, in no reaction)");
     if (contributors == "actuators") {
-      if (a.has("--moment-arms-dir") || a.has("--forces"))
-        throw UsageError("muscle contributors from --forces and --moment-arms-dir are not yet supported");
+      if (a.has("--moment-arms-dir") != a.has("--forces"))
+        throw UsageError("muscle contributors need both --forces <muscle forces .sto> and --moment-arms-dir <dir>");
+      if ((a.has("--muscles") || !a.groups.empty()) && !a.has("--forces"))
+        throw UsageError("--muscles and --group need --forces and --moment-arms-dir");
+      if (a.has("--forces")) {
+        require_file(a.get("--forces"), "--forces");
+        iaa::MuscleSelection selection;
+        if (a.has("--muscles")) selection.muscles = split_list(a.get("--muscles"));
+        for (const std::string& g : a.groups) {
+          const std::size_t eq = g.find('=');
+          if (eq == std::string::npos || eq == 0 || eq + 1 == g.size())
+            throw UsageError("flag --group: '" + g + "' is not NAME=muscle,muscle,...");
+          selection.groups.push_back(iaa::MuscleGroup{g.substr(0, eq), split_list(g.substr(eq + 1))});
+        }
+        muscle_forces.emplace(model, a.get("--forces"), a.get("--moment-arms-dir"), selection);
+        options.extra = muscle_forces->extra();
+        notes.push_back(muscle_forces->description());
+        std::string without;
+        for (const Coordinate<double>& c : model.coordinates())
+          if (std::find(muscle_forces->coordinates().begin(), muscle_forces->coordinates().end(), c.name) ==
+              muscle_forces->coordinates().end())
+            without += (without.empty() ? "" : ", ") + c.name;
+        if (!without.empty())
+          not_computed.push_back("muscle forces on coordinates without a moment-arm file (" + without +
+                                 "): none, in every muscle column and in 'total'");
+      }
       actuators.emplace(model, specs, actuator_source, controls ? &*controls : nullptr);
       if (!actuators->missing_controls().empty() && controls) {
         std::string list;
@@ -417,7 +454,7 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
       };
       notes.push_back("joint moments from " + a.get("--forces") + ", interpolated linearly at the frame times");
     }
-    if (muscles > 0)
+    if (muscles > 0 && !muscle_forces)
       not_computed.push_back(std::to_string(muscles) +
                              " muscle contributors: muscle forces come from the muscle states (activation, fiber length) "
                              "through the muscle model, which stance does not have; muscle forces x moment arms are not yet "

@@ -11,11 +11,15 @@
 /// Time-dependent models need the weighted least-squares solve (weights between 0 and 1, redundant
 /// points); the set uses it whenever one of its contacts is time-dependent, or when asked.
 ///
+/// Model rows: coordinate couplers (`CoordinateCoupling`, see coupler.hpp), always on with weight 1,
+/// appended after the active contact rows, part of every solve and never of a contact's reaction.
+///
 /// Per frame: `prepare` (kinematics and candidate rows at the measured CoPs, after forward kinematics),
 /// `settle` (activation and factorization), then any number of solves and reactions. All workspaces
 /// are allocated by the constructor: a frame allocates nothing. One ContactSet per thread.
 
 #include "stance/contact/activation.hpp"
+#include "stance/contact/coupler.hpp"
 #include "stance/contact/model_rows.hpp"
 #include "stance/contact/models.hpp"
 #include "stance/contact/time_dependent.hpp"
@@ -120,14 +124,33 @@ struct FrameActivation {
 
 template <class S> class ContactSet {
  public:
+  /// `couplers` are the model rows (coordinate couplers), always on.
   /// @throws std::invalid_argument naming the contact for an unknown body, ground as the foot,
-  ///         invalid activation or model parameters, duplicated names, or max_passes < 1.
-  ContactSet(const Model<S>& model, std::vector<Contact<S>> contacts, const ContactSetOptions& options = {})
+  ///         invalid activation or model parameters, duplicated names, or max_passes < 1; naming the
+  ///         coupler for an unknown coordinate or a coordinate coupled to itself.
+  ContactSet(const Model<S>& model, std::vector<Contact<S>> contacts, const ContactSetOptions& options = {},
+             const std::vector<CoordinateCoupling>& couplers = {})
       : model_(model), contacts_(std::move(contacts)), options_(options),
-        hard_(model.nv(), count_rows(contacts_)), weighted_(model.nv(), std::min(count_rows(contacts_), 64),
-                                                            options.least_squares) {
+        hard_(model.nv(), count_rows(contacts_) + static_cast<int>(couplers.size())),
+        weighted_(model.nv(), std::min(count_rows(contacts_) + static_cast<int>(couplers.size()), 64), options.least_squares) {
     require(options.max_passes >= 1, "ContactSet: max_passes must be >= 1, got ", options.max_passes);
     const int n = model.nv();
+    for (const CoordinateCoupling& coupler : couplers) {
+      int dependent = -1, independent = -1;
+      try {
+        dependent = model.coordinate_index(coupler.dependent);
+        independent = model.coordinate_index(coupler.independent);
+      } catch (const std::invalid_argument&) {
+        require(false, "coupler '", coupler.name, "': the model '", model.name(), "' has no coordinate '",
+                dependent < 0 ? coupler.dependent : coupler.independent, "'");
+      }
+      require(dependent != independent, "coupler '", coupler.name, "': coordinate '", coupler.dependent,
+              "' is coupled to itself");
+      coupler_names_.push_back(coupler.name);
+      coupler_dependent_.push_back(dependent);
+      coupler_independent_.push_back(independent);
+      coupler_function_.push_back(coupler.function.template cast<S>());
+    }
     bool any_time_dependent = false;
     for (std::size_t c = 0; c < contacts_.size(); ++c) {
       const Contact<S>& contact = contacts_[c];
@@ -159,6 +182,8 @@ template <class S> class ContactSet {
       previous_.push_back(report.reasons);
       measured_force_G_.push_back(Eigen::Vector3d::Zero());
     }
+    contact_rows_ = max_rows_;
+    max_rows_ += static_cast<int>(couplers.size());
     weighted_mode_ = options.method == SolveMethod::WeightedLeastSquares ||
                      (options.method == SolveMethod::Automatic && any_time_dependent);
     require(!weighted_mode_ || max_rows_ <= WeightedConstrainedSolver<S>::kMaxRows, "ContactSet: ", max_rows_,
@@ -167,6 +192,7 @@ template <class S> class ContactSet {
     candidate_b_.setZero(max_rows_);
     candidate_D_.setZero(6, max_rows_);
     candidate_w_.setZero(max_rows_);
+    candidate_w_.tail(max_rows_ - contact_rows_).setOnes();
     C_.setZero(max_rows_, n);
     b_.setZero(max_rows_);
     w_.setZero(max_rows_);
@@ -177,7 +203,10 @@ template <class S> class ContactSet {
   }
 
   const std::vector<Contact<S>>& contacts() const { return contacts_; }
+  /// Candidate rows: the contacts' and the couplers'.
   int max_rows() const { return max_rows_; }
+  /// The couplers' names; their rows are the last `coupler_names().size()` active rows.
+  const std::vector<std::string>& coupler_names() const { return coupler_names_; }
   bool weighted() const { return weighted_mode_; }
   const FrameActivation& activation() const { return activation_; }
   /// Kinematics of point p of contact c in this frame (p = 0 for the at-CoP models).
@@ -188,9 +217,38 @@ template <class S> class ContactSet {
   /// Kinematics and candidate rows at the measured CoPs. Call right after forward_kinematics(model,
   /// data, q, u): the rows read the poses, velocities and bias accelerations in `data`, which RNEA-based
   /// algorithms (gravity_force, velocity_force, rnea) overwrite.
+  /// The couplers' rows need q and u (`prepare(data, inputs, q, u)`).
   /// @throws std::invalid_argument naming the contact for a wrong number of inputs, a non-finite
-  ///         force, or a non-finite CoP on a loaded foot.
+  ///         force, or a non-finite CoP on a loaded foot; when the set has couplers.
   void prepare(const Data<S>& data, const std::vector<ContactInput>& inputs) {
+    require(coupler_names_.empty(), "ContactSet::prepare: the set has ", coupler_names_.size(),
+            " couplers, whose rows need q and u: call prepare(data, inputs, q, u)");
+    prepare_contacts(data, inputs);
+  }
+
+  /// As `prepare(data, inputs)`, and the couplers' rows at (q, u) (rad, m; rad/s, m/s): the same q and
+  /// u as the forward kinematics of `data`.
+  /// @throws std::invalid_argument as `prepare(data, inputs)`, or for wrong sizes of q or u.
+  template <class DQ, class DU>
+  void prepare(const Data<S>& data, const std::vector<ContactInput>& inputs, const Eigen::MatrixBase<DQ>& q,
+               const Eigen::MatrixBase<DU>& u) {
+    require(q.size() == model_.nq() && u.size() == model_.nv(), "ContactSet::prepare: q and u have sizes ", q.size(),
+            " and ", u.size(), ", expected ", model_.nq());
+    for (std::size_t i = 0; i < coupler_names_.size(); ++i) {
+      const int row = contact_rows_ + static_cast<int>(i);
+      const int dep = coupler_dependent_[i], ind = coupler_independent_[i];
+      const FunctionValue<S> f = coupler_function_[i].evaluate(S(q(ind)));
+      candidate_C_.row(row).setZero();
+      candidate_C_(row, dep) = S(1);
+      candidate_C_(row, ind) = -f.first;
+      const S u_ind = S(u(ind));
+      candidate_b_(row) = f.second * u_ind * u_ind;
+    }
+    prepare_contacts(data, inputs);
+  }
+
+ private:
+  void prepare_contacts(const Data<S>& data, const std::vector<ContactInput>& inputs) {
     require(inputs.size() == contacts_.size(), "ContactSet::prepare: ", inputs.size(), " inputs for ", contacts_.size(),
             " contacts");
     for (std::size_t c = 0; c < contacts_.size(); ++c) {
@@ -244,6 +302,8 @@ template <class S> class ContactSet {
     }
   }
 
+
+ public:
   /// Decides the active rows from the measured loads and the "total" column (generalized forces
   /// F_total, n; the rows' bias is the total's: measured u), and factors the frame's solve with them.
   /// `M` is the frame's mass matrix. Call after `prepare`. Returns the decision, which every
@@ -409,6 +469,14 @@ template <class S> class ContactSet {
           }
         }
     }
+    // The couplers' rows: always on, after the contacts', never part of a reaction.
+    for (int r = contact_rows_; r < max_rows_; ++r) {
+      C_.row(m) = candidate_C_.row(r);
+      b_(m) = candidate_b_(r);
+      w_(m) = candidate_w_(r);
+      active_[static_cast<std::size_t>(m)] = r;
+      ++m;
+    }
     m_ = m;
     activation_.rows = m;
   }
@@ -457,7 +525,11 @@ template <class S> class ContactSet {
   WeightedConstrainedSolver<S> weighted_;
   bool weighted_mode_ = false;
   int max_rows_ = 0;
+  int contact_rows_ = 0;  ///< candidate rows of the contacts; the couplers' follow
   int m_ = 0;
+  std::vector<std::string> coupler_names_;
+  std::vector<int> coupler_dependent_, coupler_independent_;
+  std::vector<CoordinateFunction<S>> coupler_function_;
   std::vector<int> bodies_, first_kinematics_, first_candidate_;
   std::vector<ContactKinematics<S>> kinematics_;
   MatrixX<S> candidate_C_;

@@ -42,6 +42,9 @@ struct EngineOptions {
   bool compute_qdd = true;
   /// Bodies whose mass-centre accelerations are reported.
   std::vector<std::string> bodies;
+  /// Coordinate couplers: holonomic rows always on in every contributor (contact/coupler.hpp); their
+  /// multipliers are internal forces, in no contact's reaction.
+  std::vector<contact::CoordinateCoupling> couplers;
 };
 
 /// The contributions of one frame; column j of every matrix is contributor j of `Engine::contributors()`.
@@ -62,7 +65,7 @@ template <class S> class Engine {
   /// @throws std::invalid_argument for an unknown body or bad contact parameters.
   Engine(const Model<S>& model, std::vector<contact::Contact<S>> contacts, std::vector<std::string> actuators,
          const EngineOptions& options = {})
-      : model_(model), data_(model), contacts_(model, std::move(contacts), options.contacts), options_(options),
+      : model_(model), data_(model), contacts_(model, std::move(contacts), options.contacts, options.couplers), options_(options),
         actuators_(actuators.size()) {
     const int n = model.nv();
     names_.push_back("total");
@@ -123,7 +126,7 @@ template <class S> class Engine {
 
     // Everything that reads the kinematics of (q, u) first: crba and the RNEA passes overwrite them.
     forward_kinematics(model_, data_, q, u);
-    contacts_.prepare(data_, inputs);
+    contacts_.prepare(data_, inputs, q, u);
     center_of_mass_jacobian(model_, data_, J_com_);
     const Vector3<S> com_jdotu = center_of_mass_jdotu(model_, data_);
     for (std::size_t b = 0; b < bodies_.size(); ++b) {

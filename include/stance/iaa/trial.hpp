@@ -21,6 +21,7 @@
 #include "stance/iaa/actuator_forces.hpp"
 #include "stance/iaa/engine.hpp"
 #include "stance/iaa/ground_reactions.hpp"
+#include "stance/io/osim.hpp"
 #include "stance/io/storage.hpp"
 #include "stance/signal/butterworth.hpp"
 #include "stance/signal/cubic_spline_fit.hpp"
@@ -119,6 +120,15 @@ inline std::vector<Eigen::Index> select_frames(const std::vector<double>& time, 
   for (Eigen::Index r = first; r <= last; ++r)
     if (r == first || r == last || r % step_interval == 0) rows.push_back(r);
   return rows;
+}
+
+/// The model's CoordinateCouplerConstraints as IAA rows (`EngineOptions::couplers`). A coupler of
+/// several independent coordinates is a function of the first, as in OpenSim (the reader warns).
+inline std::vector<contact::CoordinateCoupling> couplings(const std::vector<io::CoordinateCoupler>& couplers) {
+  std::vector<contact::CoordinateCoupling> out;
+  for (const io::CoordinateCoupler& c : couplers)
+    out.push_back(contact::CoordinateCoupling{c.name, c.dependent, c.independent.at(0), c.function});
+  return out;
 }
 
 /// Extra generalized-force columns (e.g. muscles: moment arms × forces), placed before the actuators
