@@ -85,6 +85,12 @@ if(TARGET stance::osim)
   target_include_directories(stance_iaa_trial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_iaa_trial_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   add_test(NAME stance_iaa_trial_tests COMMAND stance_iaa_trial_tests)
+  # Couplers and muscle contributors (the tool's code in-process too, hence its own executable).
+  add_executable(stance_iaa_muscle_tests main.cpp test_iaa_muscles.cpp)
+  target_link_libraries(stance_iaa_muscle_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
+  target_include_directories(stance_iaa_muscle_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
+  target_compile_definitions(stance_iaa_muscle_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  add_test(NAME stance_iaa_muscle_tests COMMAND stance_iaa_muscle_tests)
   if(TARGET stance_iaa)
     add_test(NAME stance_iaa_tool COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_stance_iaa_tool.sh
              $<TARGET_FILE:stance_iaa> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/stance_iaa_tool)

@@ -136,10 +136,20 @@ TEST_CASE("a contact-set frame allocates nothing after construction, hard and we
   sets.emplace_back(model, std::vector<Contact<double>>{
                                Contact<double>::single_point_model("right", "calcn_r"),
                                Contact<double>::multi_point_model("left", "calcn_l", contact::MultiPointParameters::gait2392(true))});
+  // Coupler rows (a spline, as the patella's) with the contacts: written by prepare(data, inputs, q, u).
+  const std::vector<contact::CoordinateCoupling> couplers = {
+      {"mtp_r", "mtp_angle_r", "knee_angle_r", CoordinateFunction<double>::simm_spline({-2.0, -1.0, 0.0, 1.0}, {0.1, 0.3, -0.2, 0.0})},
+      {"elbow_r", "elbow_flex_r", "arm_flex_r", CoordinateFunction<double>::linear(0.5, 0.1)}};
+  sets.emplace_back(model, std::vector<Contact<double>>{Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
+                                                        Contact<double>::at_cop<contact::Point>("left", "calcn_l")},
+                    contact::ContactSetOptions{}, couplers);
   for (contact::ContactSet<double>& set : sets) {
     Eigen::MatrixXd B = Eigen::MatrixXd::Zero(set.max_rows(), k), lambda(set.max_rows(), k), qdd(n, k);
     auto frame = [&] {
-      set.prepare(data, inputs);
+      if (set.coupler_names().empty())
+        set.prepare(data, inputs);
+      else
+        set.prepare(data, inputs, q, u);
       set.settle(M, F.col(0));
       const Eigen::Index m = set.rows();
       B.topRows(m).col(k - 1) = set.bias();

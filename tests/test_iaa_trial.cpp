@@ -272,7 +272,7 @@ TEST_CASE("stance-iaa rejects bad flags with exit code 2 and names them", "[iaa]
       {{"--setup", setup, "--t0", "1.5", "--t1", "0.5"}, "t0"},
       {{"--setup", setup, "--report-coordinates", "knee"}, "'knee'"},
       {{"--setup", setup, "--states", "a.sto", "--coordinates", "b.mot"}, "not both"},
-      {{"--setup", setup, "--forces", "f.sto"}, "not yet supported"},
+      {{"--setup", setup, "--forces", "f.sto"}, "--moment-arms-dir"},
       {{"--model", kDir + "double_pendulum.osim"}, "no kinematics"},
   };
   for (const Case& c : cases) {
