@@ -434,6 +434,8 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
         not_computed.push_back("actuator forces: no controls file, so every actuator contributes 0");
     } else {
       if (!a.has("--forces")) throw UsageError("--contributors joint-moments needs --forces <inverse dynamics .sto>");
+      if (a.has("--moment-arms-dir") || a.has("--muscles") || !a.groups.empty())
+        throw UsageError("--moment-arms-dir, --muscles and --group are for muscle contributors, not --contributors joint-moments");
       require_file(a.get("--forces"), "--forces");
       moments = read_joint_moments(a.get("--forces"), model);
       options.extra.names = moments->names;
