@@ -459,8 +459,8 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
     if (muscles > 0 && !muscle_forces)
       not_computed.push_back(std::to_string(muscles) +
                              " muscle contributors: muscle forces come from the muscle states (activation, fiber length) "
-                             "through the muscle model, which stance does not have; muscle forces x moment arms are not yet "
-                             "supported. Their forces are also absent from 'total'");
+                             "through the muscle model, which stance does not have; give muscle forces and moment arms "
+                             "with --forces and --moment-arms-dir. Their forces are also absent from 'total'");
     for (const std::string& f : other_forces)
       not_computed.push_back("force " + f + ": not an actuator stance models; not counted in any contributor");
     if (actuators)

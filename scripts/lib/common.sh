@@ -24,7 +24,11 @@ stance_install_dependencies() {
   apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 }
 
-stance_build() {
+stance_configure() {
   cmake -S "$STANCE_ROOT" -B "$STANCE_BUILD_DIR" -DCMAKE_BUILD_TYPE=Release "$@"
+}
+
+stance_build() {
+  stance_configure "$@"
   cmake --build "$STANCE_BUILD_DIR" -j2
 }
