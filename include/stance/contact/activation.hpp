@@ -71,13 +71,19 @@ struct ContactLoads {
   bool has_simulated = false;  ///< false before the first solve: friction and twist rows start on
 };
 
+/// Whether the measured force on the foot (N, ground axes) passes the contact threshold: its vertical
+/// component in the paper's policy (000_… Eq. (3)), its 3-D norm in OpenSim's (OPENSIM_IAA.md).
+inline bool is_loaded(ActivationPolicy policy, const ActivationParameters& p, const Eigen::Vector3d& measured_force_G) {
+  return policy == ActivationPolicy::OpenSim ? measured_force_G.norm() > p.force_threshold
+                                             : measured_force_G.y() > p.force_threshold;
+}
+
 namespace detail {
 
 inline RowReason decide_row(Activation rule, ActivationPolicy policy, const ActivationParameters& p, const ContactLoads& loads,
                             RowReason normal, RowReason no_slip) {
   const Eigen::Vector3d& F_hat = loads.measured_force_G;
-  const bool loaded = policy == ActivationPolicy::OpenSim ? F_hat.norm() > p.force_threshold : F_hat.y() > p.force_threshold;
-  if (!loaded) return RowReason::BelowThreshold;
+  if (!is_loaded(policy, p, F_hat)) return RowReason::BelowThreshold;
   if (policy == ActivationPolicy::AllRowsOn) return RowReason::AllRowsOn;
   if (rule == Activation::Contact) return RowReason::InContact;
   if (!loads.has_simulated) return RowReason::InContact;

@@ -258,7 +258,7 @@ template <class S> class ContactSet {
               ") is not finite");
       ContactReport& report = activation_.contacts[c];
       measured_force_G_[c] = in.force_G;
-      report.loaded = is_loaded(contact, in.force_G);
+      report.loaded = is_loaded(options_.policy, contact.activation, in.force_G);
       if (!report.loaded) {
         std::fill(report.weights.begin(), report.weights.end(), 0.0);
         report.p_BoCoP_B.setConstant(std::numeric_limits<double>::quiet_NaN());
@@ -398,11 +398,6 @@ template <class S> class ContactSet {
     int rows = 0;
     for (const Contact<S>& c : contacts) rows += c.max_rows();
     return rows;
-  }
-
-  bool is_loaded(const Contact<S>& contact, const Eigen::Vector3d& force_G) const {
-    const double threshold = contact.activation.force_threshold;
-    return options_.policy == ActivationPolicy::OpenSim ? force_G.norm() > threshold : force_G.y() > threshold;
   }
 
   double primitive_weight(const Contact<S>& contact, const ContactReport& report, int point, int primitive) const {
