@@ -28,6 +28,11 @@ expect 0 "frames: 46" --setup "$data/double_pendulum_Setup_IAA.xml" --out "$out/
 expect 0 "frames: 36" --setup "$data/subject02_Setup_IAA_02_232.xml" \
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --step-interval 1 --policy opensim --threads 2 --out "$out/run"
 grep -qF "not computed: 92 muscle contributors" "$out/stdout" || fail "running set: muscle contributors not reported"
+# A setup reproduces OpenSim's analysis: its activation policy unless --policy says otherwise.
+expect 0 "activation policy: opensim," --setup "$data/subject02_Setup_IAA_02_232.xml" \
+  --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --out "$out/run_default"
+expect 0 "activation policy: paper," --setup "$data/subject02_Setup_IAA_02_232.xml" \
+  --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --policy paper --out "$out/run_paper"
 [ -f "$out/run/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ] || fail "running set: no mass-centre file"
 [ -f "$out/run/subject02_running_arms_InducedAccelerations_induced_constraint_reactions.sto" ] || fail "running set: no reactions file"
 

@@ -19,6 +19,8 @@
 #include <stance/io/osim.hpp>
 #include <stance/io/storage.hpp>
 
+#include "command_line.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -35,11 +37,6 @@
 #include <vector>
 
 namespace stance::tool {
-
-/// A bad command line: reported with exit code 2.
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 inline const char* kUsage = R"(stance-iaa: induced acceleration analysis (stance)
 
@@ -67,7 +64,8 @@ Contacts (without a setup: one contact per ExternalForce, on its body)
   --threshold N           force threshold in N (default: the setup's force_threshold, else 5).
   --mu VALUE              friction coefficient (default: the setup's per constraint, else 0.65).
   --radius M              contact radius in m (default: the setup's per constraint, else 0.01).
-  --policy paper|opensim  activation rules: the paper's (measured vertical load) or OpenSim's (default paper).
+  --policy paper|opensim  activation rules: the paper's (measured vertical load) or OpenSim's (default:
+                          opensim with --setup, to reproduce OpenSim's analysis; paper with flags alone).
   --all-rows-on           every row on while loaded (OpenSim's compute_potentials_only).
   --max-passes N          re-decide the active set up to N times (default 1, as OpenSim and the paper).
 Contributors
@@ -102,124 +100,13 @@ MuscleAnalysis (--forces with --moment-arms-dir). Coordinate couplers of the mod
 rows of every contributor. Every other contributor is computed, and the summary lists what was not.
 )";
 
-/// The parsed command line.
-struct Arguments {
-  std::map<std::string, std::string> value;
-  std::vector<std::string> actuator_files;
-  std::vector<std::string> groups;
-  bool all_rows_on = false;
-  bool help = false;
-  bool has(const std::string& k) const { return value.count(k) > 0; }
-  const std::string& get(const std::string& k) const { return value.at(k); }
-};
-
-inline Arguments parse_arguments(const std::vector<std::string>& args) {
-  static const std::vector<std::string> with_value = {
-      "--setup", "--model", "--actuators", "--controls", "--states", "--coordinates", "--lowpass", "--loads", "--grf",
-      "--contact", "--threshold", "--mu", "--radius", "--policy", "--max-passes", "--contributors", "--forces",
-      "--moment-arms-dir", "--t0", "--t1", "--step-interval", "--threads", "--out", "--name", "--report-coordinates",
-      "--bodies", "--in-degrees", "--reactions", "--muscles", "--group"};
-  Arguments a;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& f = args[i];
-    if (f == "--help" || f == "-h") {
-      a.help = true;
-    } else if (f == "--all-rows-on") {
-      a.all_rows_on = true;
-    } else if (std::find(with_value.begin(), with_value.end(), f) != with_value.end()) {
-      if (i + 1 >= args.size() || args[i + 1].rfind("--", 0) == 0) throw UsageError("flag " + f + " needs a value");
-      const std::string& v = args[++i];
-      if (f == "--actuators") {
-        a.actuator_files.push_back(v);
-      } else if (f == "--group") {
-        a.groups.push_back(v);
-      } else {
-        if (a.has(f)) throw UsageError("flag " + f + " is given twice");
-        a.value[f] = v;
-      }
-    } else {
-      throw UsageError("unknown argument '" + f + "' (see --help)");
-    }
-  }
-  return a;
-}
-
-inline double parse_number(const Arguments& a, const std::string& flag, double fallback) {
-  if (!a.has(flag)) return fallback;
-  const std::string& s = a.get(flag);
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != s.size() || !std::isfinite(v)) throw UsageError("flag " + flag + ": '" + s + "' is not a finite number");
-  return v;
-}
-
-inline int parse_positive_int(const Arguments& a, const std::string& flag, int fallback) {
-  if (!a.has(flag)) return fallback;
-  const std::string& s = a.get(flag);
-  std::size_t used = 0;
-  long v = 0;
-  try {
-    v = std::stol(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != s.size() || v < 1 || v > 1000000) throw UsageError("flag " + flag + ": '" + s + "' is not a positive integer");
-  return static_cast<int>(v);
-}
-
-inline std::string parse_choice(const Arguments& a, const std::string& flag, const std::vector<std::string>& choices,
-                                const std::string& fallback) {
-  if (!a.has(flag)) return fallback;
-  const std::string& s = a.get(flag);
-  if (std::find(choices.begin(), choices.end(), s) != choices.end()) return s;
-  std::string list;
-  for (const std::string& c : choices) list += (list.empty() ? "" : "|") + c;
-  throw UsageError("flag " + flag + ": '" + s + "' is not one of " + list);
-}
-
-inline std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::string item;
-  std::istringstream in(s);
-  while (std::getline(in, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
-inline bool iequal(const std::string& a, const std::string& b) {
-  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
-         });
-}
-
-/// Checks that an input file exists before a reader gets it, so that the message says which flag or
-/// setup element named it.
-inline void require_file(const std::string& path, const std::string& what) {
-  if (path.empty()) throw UsageError(what + ": no file given");
-  if (!std::filesystem::is_regular_file(path))
-    io::fail_at(io::FileLocation{path, 0, 0}, what, " does not exist or is not a file");
-}
-
-/// A contact of the given kind on `body`.
-inline contact::Contact<double> make_contact(const std::string& kind, const std::string& name, const std::string& body,
-                                             const contact::ActivationParameters& p) {
-  using C = contact::Contact<double>;
-  if (kind == "rolling") return C::at_cop<contact::Rolling>(name, body, p);
-  if (kind == "point") return C::at_cop<contact::Point>(name, body, p);
-  if (kind == "weld") return C::at_cop<contact::Weld>(name, body, p);
-  if (kind == "ball") return C::at_cop<contact::Ball>(name, body, p);
-  if (kind == "universal") return C::at_cop<contact::Universal>(name, body, p);
-  if (kind == "hinge") return C::at_cop<contact::Hinge>(name, body, p);
-  if (kind == "footweld") return C::at_cop<contact::FootWeld>(name, body, p);
-  if (kind == "singlepoint") return C::single_point_model(name, body, contact::SinglePointParameters{}, p);
-  const bool left = body.size() >= 2 && body.compare(body.size() - 2, 2, "_l") == 0;
-  return C::multi_point_model(name, body, contact::MultiPointParameters::gait2392(left), p);
-}
+inline const FlagSpec kFlags = {
+    {"--setup", "--model", "--controls", "--states", "--coordinates", "--lowpass", "--loads", "--grf", "--contact",
+     "--threshold", "--mu", "--radius", "--policy", "--max-passes", "--contributors", "--forces", "--moment-arms-dir", "--t0",
+     "--t1", "--step-interval", "--threads", "--out", "--name", "--report-coordinates", "--bodies", "--in-degrees",
+     "--reactions", "--muscles"},
+    {"--actuators", "--group"},
+    {"--all-rows-on"}};
 
 /// Joint moments of an inverse dynamics table as generalized-force columns, interpolated linearly.
 struct JointMoments {
@@ -250,8 +137,8 @@ inline JointMoments read_joint_moments(const std::string& path, const Model<doub
 
 inline int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   try {
-    const Arguments a = parse_arguments(args);
-    if (a.help || args.empty()) {
+    const CommandLine a = CommandLine::parse(args, kFlags);
+    if (a.on("--help") || args.empty()) {
       out << kUsage;
       return args.empty() ? 2 : 0;
     }
@@ -278,9 +165,9 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
 
     // Actuators: the model's own (unless the setup replaces the force set), then the force set files.
     std::vector<io::ActuatorSpec> specs;
-    std::vector<std::string> actuator_files = a.actuator_files;
-    const bool replace = setup && setup->replace_force_set && a.actuator_files.empty();
-    if (setup && a.actuator_files.empty()) actuator_files = setup->force_set_files;
+    std::vector<std::string> actuator_files = a.list("--actuators");
+    const bool replace = setup && setup->replace_force_set && a.list("--actuators").empty();
+    if (setup && a.list("--actuators").empty()) actuator_files = setup->force_set_files;
     std::string actuator_source = model_file;
     std::size_t muscles = 0;
     std::vector<std::string> other_forces;
@@ -343,8 +230,7 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
       require_file(loads_file, a.has("--loads") ? "--loads" : "the setup's <external_loads_file>");
       loads.emplace(iaa::GroundReactions::read(loads_file, model, grf_options));
     }
-    const std::vector<std::string> kinds = {"rolling", "point", "weld", "ball", "universal", "hinge", "footweld", "singlepoint", "multipoint"};
-    const std::string kind_flag = parse_choice(a, "--contact", kinds, "");
+    const std::string kind_flag = parse_choice(a, "--contact", contact_model_names(), "");
     const double threshold = parse_number(a, "--threshold", iaa_settings ? iaa_settings->force_threshold : 5.0);
     if (threshold < 0.0) throw UsageError("flag --threshold: must be >= 0 N");
     std::vector<contact::Contact<double>> contacts;
@@ -400,17 +286,15 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
     if (contributors == "actuators") {
       if (a.has("--moment-arms-dir") != a.has("--forces"))
         throw UsageError("muscle contributors need both --forces <muscle forces .sto> and --moment-arms-dir <dir>");
-      if ((a.has("--muscles") || !a.groups.empty()) && !a.has("--forces"))
+      if ((a.has("--muscles") || !a.list("--group").empty()) && !a.has("--forces"))
         throw UsageError("--muscles and --group need --forces and --moment-arms-dir");
       if (a.has("--forces")) {
         require_file(a.get("--forces"), "--forces");
         iaa::MuscleSelection selection;
         if (a.has("--muscles")) selection.muscles = split_list(a.get("--muscles"));
-        for (const std::string& g : a.groups) {
-          const std::size_t eq = g.find('=');
-          if (eq == std::string::npos || eq == 0 || eq + 1 == g.size())
-            throw UsageError("flag --group: '" + g + "' is not NAME=muscle,muscle,...");
-          selection.groups.push_back(iaa::MuscleGroup{g.substr(0, eq), split_list(g.substr(eq + 1))});
+        for (const std::string& g : a.list("--group")) {
+          auto [name, members] = parse_named_list("--group", g);
+          selection.groups.push_back(iaa::MuscleGroup{std::move(name), std::move(members)});
         }
         muscle_forces.emplace(model, a.get("--forces"), a.get("--moment-arms-dir"), selection);
         options.extra = muscle_forces->extra();
@@ -434,7 +318,7 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
         not_computed.push_back("actuator forces: no controls file, so every actuator contributes 0");
     } else {
       if (!a.has("--forces")) throw UsageError("--contributors joint-moments needs --forces <inverse dynamics .sto>");
-      if (a.has("--moment-arms-dir") || a.has("--muscles") || !a.groups.empty())
+      if (a.has("--moment-arms-dir") || a.has("--muscles") || !a.list("--group").empty())
         throw UsageError("--moment-arms-dir, --muscles and --group are for muscle contributors, not --contributors joint-moments");
       require_file(a.get("--forces"), "--forces");
       moments = read_joint_moments(a.get("--forces"), model);
@@ -467,11 +351,11 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
       for (const std::string& d : actuators->disabled()) not_computed.push_back("actuator '" + d + "': disabled in its file");
 
     // ---- options --------------------------------------------------------------------------------
-    const std::string policy = parse_choice(a, "--policy", {"paper", "opensim"}, "paper");
-    options.engine.contacts.policy = a.all_rows_on ? contact::ActivationPolicy::AllRowsOn
+    const std::string policy = parse_choice(a, "--policy", {"paper", "opensim"}, setup ? "opensim" : "paper");
+    options.engine.contacts.policy = a.on("--all-rows-on") ? contact::ActivationPolicy::AllRowsOn
                                      : policy == "opensim" ? contact::ActivationPolicy::OpenSim
                                                            : contact::ActivationPolicy::Paper;
-    if (iaa_settings && iaa_settings->compute_potentials_only && !a.all_rows_on && !a.has("--policy")) {
+    if (iaa_settings && iaa_settings->compute_potentials_only && !a.on("--all-rows-on") && !a.has("--policy")) {
       options.engine.contacts.policy = contact::ActivationPolicy::AllRowsOn;
       notes.push_back("compute_potentials_only: every contact row is on while loaded (as OpenSim); muscle potentials are not computed");
     }

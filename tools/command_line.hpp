@@ -1,0 +1,176 @@
+#pragma once
+// What stance's command-line programs share: flag parsing with clear messages, and contact models
+// by name. Bad command lines throw UsageError (exit code 2); missing files throw io::FileError naming
+// the flag that gave them (exit code 1).
+
+#include <stance/contact/contact_set.hpp>
+#include <stance/io/file_error.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace stance::tool {
+
+/// A bad command line: reported with exit code 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Which flags a program takes: with one value, repeatable with a value, or switches without one.
+struct FlagSpec {
+  std::vector<std::string> with_value;
+  std::vector<std::string> repeatable;
+  std::vector<std::string> switches;  ///< "--help" is always one, "-h" its alias
+};
+
+/// The parsed command line.
+class CommandLine {
+ public:
+  bool has(const std::string& flag) const { return value_.count(flag) > 0; }
+  const std::string& get(const std::string& flag) const { return value_.at(flag); }
+  /// The values of a repeatable flag, in command-line order.
+  std::vector<std::string> list(const std::string& flag) const {
+    const auto it = values_.find(flag);
+    return it == values_.end() ? std::vector<std::string>{} : it->second;
+  }
+  bool on(const std::string& flag) const { return switches_.count(flag) > 0; }
+
+  /// @throws UsageError for an unknown flag, a flag without its value, or a one-value flag given twice.
+  static CommandLine parse(const std::vector<std::string>& args, const FlagSpec& spec) {
+    const auto in = [](const std::vector<std::string>& list, const std::string& f) {
+      return std::find(list.begin(), list.end(), f) != list.end();
+    };
+    CommandLine c;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+      const std::string& f = args[i];
+      if (f == "--help" || f == "-h" || in(spec.switches, f)) {
+        c.switches_.insert(f == "-h" ? "--help" : f);
+      } else if (in(spec.with_value, f) || in(spec.repeatable, f)) {
+        if (i + 1 >= args.size() || args[i + 1].rfind("--", 0) == 0) throw UsageError("flag " + f + " needs a value");
+        const std::string& v = args[++i];
+        if (in(spec.repeatable, f)) {
+          c.values_[f].push_back(v);
+        } else {
+          if (c.has(f)) throw UsageError("flag " + f + " is given twice");
+          c.value_[f] = v;
+        }
+      } else {
+        throw UsageError("unknown argument '" + f + "' (see --help)");
+      }
+    }
+    return c;
+  }
+
+ private:
+  std::map<std::string, std::string> value_;
+  std::map<std::string, std::vector<std::string>> values_;
+  std::set<std::string> switches_;
+};
+
+inline double parse_number(const CommandLine& a, const std::string& flag, double fallback) {
+  if (!a.has(flag)) return fallback;
+  const std::string& s = a.get(flag);
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || !std::isfinite(v)) throw UsageError("flag " + flag + ": '" + s + "' is not a finite number");
+  return v;
+}
+
+inline int parse_positive_int(const CommandLine& a, const std::string& flag, int fallback) {
+  if (!a.has(flag)) return fallback;
+  const std::string& s = a.get(flag);
+  std::size_t used = 0;
+  long v = 0;
+  try {
+    v = std::stol(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || v < 1 || v > 1000000) throw UsageError("flag " + flag + ": '" + s + "' is not a positive integer");
+  return static_cast<int>(v);
+}
+
+inline std::string one_of(const std::string& flag, const std::string& s, const std::vector<std::string>& choices) {
+  if (std::find(choices.begin(), choices.end(), s) != choices.end()) return s;
+  std::string list;
+  for (const std::string& c : choices) list += (list.empty() ? "" : "|") + c;
+  throw UsageError("flag " + flag + ": '" + s + "' is not one of " + list);
+}
+
+inline std::string parse_choice(const CommandLine& a, const std::string& flag, const std::vector<std::string>& choices,
+                                const std::string& fallback) {
+  return a.has(flag) ? one_of(flag, a.get(flag), choices) : fallback;
+}
+
+inline std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::string item;
+  std::istringstream in(s);
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+/// A `NAME=a,b,c` value of `flag` as the name and the list.
+inline std::pair<std::string, std::vector<std::string>> parse_named_list(const std::string& flag, const std::string& value) {
+  const std::size_t eq = value.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == value.size())
+    throw UsageError("flag " + flag + ": '" + value + "' is not NAME=item,item,...");
+  return {value.substr(0, eq), split_list(value.substr(eq + 1))};
+}
+
+inline bool iequal(const std::string& a, const std::string& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
+/// Checks that an input file exists before a reader gets it, so that the message says which flag or
+/// setup element named it.
+inline void require_file(const std::string& path, const std::string& what) {
+  if (path.empty()) throw UsageError(what + ": no file given");
+  if (!std::filesystem::is_regular_file(path))
+    io::fail_at(io::FileLocation{path, 0, 0}, what, " does not exist or is not a file");
+}
+
+/// The contact models by their command-line names, in the order the papers list them.
+inline const std::vector<std::string>& contact_model_names() {
+  static const std::vector<std::string> names = {"rolling", "point", "weld",     "ball",       "universal",
+                                                 "hinge",   "footweld", "singlepoint", "multipoint"};
+  return names;
+}
+
+/// A contact of the given kind (one of `contact_model_names()`) on `body`. MultiPoint's five points
+/// are gait2392's, mirrored for a body whose name ends in "_l".
+inline contact::Contact<double> make_contact(const std::string& kind, const std::string& name, const std::string& body,
+                                             const contact::ActivationParameters& p) {
+  using C = contact::Contact<double>;
+  if (kind == "rolling") return C::at_cop<contact::Rolling>(name, body, p);
+  if (kind == "point") return C::at_cop<contact::Point>(name, body, p);
+  if (kind == "weld") return C::at_cop<contact::Weld>(name, body, p);
+  if (kind == "ball") return C::at_cop<contact::Ball>(name, body, p);
+  if (kind == "universal") return C::at_cop<contact::Universal>(name, body, p);
+  if (kind == "hinge") return C::at_cop<contact::Hinge>(name, body, p);
+  if (kind == "footweld") return C::at_cop<contact::FootWeld>(name, body, p);
+  if (kind == "singlepoint") return C::single_point_model(name, body, contact::SinglePointParameters{}, p);
+  if (kind == "multipoint") {
+    const bool left = body.size() >= 2 && body.compare(body.size() - 2, 2, "_l") == 0;
+    return C::multi_point_model(name, body, contact::MultiPointParameters::gait2392(left), p);
+  }
+  throw UsageError("unknown contact model '" + kind + "'");
+}
+
+}  // namespace stance::tool
