@@ -44,6 +44,27 @@ RunResult run_tool(const std::vector<std::string>& args) {
   return r;
 }
 
+/// The double pendulum of the IAA set at row i of its states: two 1 kg point masses on 0.5 m links
+/// (PROVENANCE), q1 absolute, q2 relative. Lagrange's equations: M = l² [[3 + 2c, 1 + c], [1 + c, 1]],
+/// c = cos q2; V = l² s (2 u1 u2 + u2², −u1²), s = sin q2; G = −g l (2 sin q1 + sin(q1 + q2), sin(q1 + q2)).
+struct Pendulum {
+  Eigen::Matrix2d M;
+  Eigen::Vector2d G, V;
+  Eigen::Vector2d qdd(const Eigen::Vector2d& tau) const { return M.ldlt().solve(tau); }
+};
+
+Pendulum pendulum_at(const io::Table& states, Eigen::Index i) {
+  const double l = 0.5;
+  const double a = states.values(i, states.column("q1")), b = states.values(i, states.column("q2"));
+  const double u1 = states.values(i, states.column("q1_u")), u2 = states.values(i, states.column("q2_u"));
+  const double c = std::cos(b), s = std::sin(b);
+  Pendulum p;
+  p.M << (3 + 2 * c) * l * l, (1 + c) * l * l, (1 + c) * l * l, l * l;
+  p.V = Eigen::Vector2d(l * l * s * (2 * u1 * u2 + u2 * u2), -l * l * s * u1 * u1);
+  p.G = Eigen::Vector2d(-kG * l * (2 * std::sin(a) + std::sin(a + b)), -kG * l * std::sin(a + b));
+  return p;
+}
+
 }  // namespace
 
 TEST_CASE("stance-iaa on the double pendulum reproduces the closed-form contributions", "[iaa][tool]") {
@@ -61,31 +82,60 @@ TEST_CASE("stance-iaa on the double pendulum reproduces the closed-form contribu
   CHECK(q1.labels == std::vector<std::string>{"total", "Torq1", "Torq2", "gravity", "velocity"});
   CHECK_FALSE(io::angles_in_degrees(q1));
 
-  // Two 1 kg point masses on 0.5 m links (PROVENANCE), q1 absolute, q2 relative. Lagrange's equations:
-  // M = l² [[3 + 2c, 1 + c], [1 + c, 1]], c = cos q2; V = l² s (2 u1 u2 + u2², −u1²), s = sin q2;
-  // G = −g l (2 sin q1 + sin(q1 + q2), sin(q1 + q2)). Torq1 = 0.75 N·m on q1, Torq2 = 0.5 N·m on q2
-  // (pendulum_controls.xml, optimal_force 1).
-  const double l = 0.5;
   for (Eigen::Index i = 0; i < states.rows(); ++i) {
     CAPTURE(states.time[std::size_t(i)]);
     REQUIRE(q1.time[std::size_t(i)] == Approx(states.time[std::size_t(i)]).margin(1e-12));
-    const double a = states.values(i, states.column("q1")), b = states.values(i, states.column("q2"));
-    const double u1 = states.values(i, states.column("q1_u")), u2 = states.values(i, states.column("q2_u"));
-    const double c = std::cos(b), s = std::sin(b);
-    Eigen::Matrix2d M;
-    M << (3 + 2 * c) * l * l, (1 + c) * l * l, (1 + c) * l * l, l * l;
-    const Eigen::LDLT<Eigen::Matrix2d> solve(M);
-    const Eigen::Vector2d V(l * l * s * (2 * u1 * u2 + u2 * u2), -l * l * s * u1 * u1);
-    const Eigen::Vector2d G(-kG * l * (2 * std::sin(a) + std::sin(a + b)), -kG * l * std::sin(a + b));
+    // Torq1 = 0.75 N·m on q1, Torq2 = 0.5 N·m on q2 (pendulum_controls.xml, optimal_force 1).
+    const Pendulum p = pendulum_at(states, i);
     const std::vector<std::pair<std::string, Eigen::Vector2d>> expected = {
-        {"Torq1", solve.solve(Eigen::Vector2d(0.75, 0.0))},
-        {"Torq2", solve.solve(Eigen::Vector2d(0.0, 0.5))},
-        {"gravity", solve.solve(G)},
-        {"velocity", solve.solve(V)},
-        {"total", solve.solve(Eigen::Vector2d(0.75, 0.5) + G + V)}};
+        {"Torq1", p.qdd(Eigen::Vector2d(0.75, 0.0))},
+        {"Torq2", p.qdd(Eigen::Vector2d(0.0, 0.5))},
+        {"gravity", p.qdd(p.G)},
+        {"velocity", p.qdd(p.V)},
+        {"total", p.qdd(Eigen::Vector2d(0.75, 0.5) + p.G + p.V)}};
     for (const auto& [name, qdd] : expected) {
       CAPTURE(name);
       // 1e-9: the files hold 17 significant digits; M⁻¹ here is 2 × 2 and well conditioned.
+      CHECK(std::abs(q1.values(i, q1.column(name)) - qdd(0)) < 1e-9 * (1 + std::abs(qdd(0))));
+      CHECK(std::abs(q2.values(i, q2.column(name)) - qdd(1)) < 1e-9 * (1 + std::abs(qdd(1))));
+    }
+  }
+}
+
+TEST_CASE("stance-iaa --contributors joint-moments on the double pendulum: each moment's closed form", "[iaa][tool]") {
+  // Joint moments that vary linearly in time (so that the tool's linear interpolation is exact),
+  // written as an inverse-dynamics storage: τ1 = 0.75 + 0.3 t, τ2 = 0.5 − 0.2 t (N·m).
+  const std::filesystem::path out = scratch("pendulum_moments");
+  const std::string moments = (out / "moments.sto").string();
+  {
+    std::ofstream f(moments);
+    f << "Inverse Dynamics Generalized Forces\nversion=1\nnRows=3\nnColumns=3\ninDegrees=no\nendheader\n"
+      << "time\tq1_moment\tq2_moment\n0\t0.75\t0.5\n1\t1.05\t0.3\n2\t1.35\t0.1\n";
+  }
+  const RunResult r = run_tool({"--model", kDir + "double_pendulum.osim", "--states", kDir + "double_pendulum_states.sto",
+                                "--contributors", "joint-moments", "--forces", moments, "--report-coordinates", "all",
+                                "--in-degrees", "no", "--out", out.string()});
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.find("joint moments") != std::string::npos);
+  const io::Table states = io::read_storage(kDir + "double_pendulum_states.sto");
+  const io::Table q1 = io::read_storage((out / "stance_InducedAccelerations_q1.sto").string());
+  const io::Table q2 = io::read_storage((out / "stance_InducedAccelerations_q2.sto").string());
+  REQUIRE(q1.rows() == states.rows());
+  CHECK(q1.labels == std::vector<std::string>{"total", "q1_moment", "q2_moment", "gravity", "velocity"});
+  for (Eigen::Index i = 0; i < states.rows(); ++i) {
+    const double t = states.time[std::size_t(i)];
+    CAPTURE(t);
+    const Pendulum p = pendulum_at(states, i);
+    const Eigen::Vector2d tau(0.75 + 0.3 * t, 0.5 - 0.2 * t);
+    const std::vector<std::pair<std::string, Eigen::Vector2d>> expected = {
+        {"q1_moment", p.qdd(Eigen::Vector2d(tau(0), 0.0))},
+        {"q2_moment", p.qdd(Eigen::Vector2d(0.0, tau(1)))},
+        {"gravity", p.qdd(p.G)},
+        {"velocity", p.qdd(p.V)},
+        {"total", p.qdd(tau + p.G + p.V)}};
+    for (const auto& [name, qdd] : expected) {
+      CAPTURE(name);
       CHECK(std::abs(q1.values(i, q1.column(name)) - qdd(0)) < 1e-9 * (1 + std::abs(qdd(0))));
       CHECK(std::abs(q2.values(i, q2.column(name)) - qdd(1)) < 1e-9 * (1 + std::abs(qdd(1))));
     }
