@@ -10,6 +10,7 @@
 #include <stance/algorithm/rnea.hpp>
 #include <stance/iaa/ground_reactions.hpp>
 #include <stance/iaa/inverse_dynamics.hpp>
+#include <stance/iaa/metrics.hpp>
 #include <stance/io/osim.hpp>
 #include <stance/io/storage.hpp>
 
@@ -890,4 +891,68 @@ TEST_CASE("bad arguments are rejected with what is wrong") {
     table.values = Eigen::MatrixXd::Zero(3, 1);
     check_throws<io::FileError>([&] { iaa::run_inverse_dynamics(model, table); }, {"knees.mot", "3 row(s)", "at least 6"});
   }
+}
+
+TEST_CASE("reaction metrics: RMS difference, NRMSE, stance percent and mean contributions by hand") {
+  // Straight-line GRF data (column j = j + 10 j t) and a hand-made trial of five frames, the contact
+  // loaded in frames 1–4 (stance 0.1–0.4 s). The simulated reaction is the measured one plus a known
+  // offset per component, so every metric has a closed form.
+  const std::filesystem::path dir = scratch_dir("metrics");
+  write_file(dir / "grf.mot", grf_mot());
+  write_file(dir / "loads.xml", loads_xml("calcn_r"));
+  const Model<double>& model = gait10dof();
+  iaa::GroundReactionOptions linear;
+  linear.interpolation = GrfInterpolation::Linear;
+  const iaa::GroundReactions loads = iaa::GroundReactions::read((dir / "loads.xml").string(), model, linear);
+  const auto line = [](int column, double t) { return column + 10.0 * column * t; };
+
+  iaa::TrialResult trial;
+  trial.contacts = {"calcn_r"};
+  trial.contributors = {"total", "ankle_r", "gravity", "velocity"};
+  const std::vector<double> times = {0.0, 0.1, 0.2, 0.3, 0.4};
+  const Eigen::Matrix<double, 6, 1> offset = (Eigen::Matrix<double, 6, 1>() << 1, -2, 3, 0.5, -0.25, 0).finished();
+  for (std::size_t i = 0; i < 5; ++i) {
+    iaa::TrialFrame f;
+    f.time = times[i];
+    const bool loaded = i >= 1;
+    f.activation.contacts.resize(1);
+    f.activation.contacts[0].loaded = loaded;
+    f.activation.contacts[0].p_BoCoP_B = Eigen::Vector3d(0.01 * static_cast<double>(i), 0.0, 0.0);
+    f.inputs.resize(1);
+    for (int a = 0; a < 3; ++a) f.inputs[0].force_G(a) = line(1 + a, f.time);
+    Eigen::Matrix<double, 6, Eigen::Dynamic> reaction = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 4);
+    for (int a = 0; a < 3; ++a) {
+      reaction(3 + a, 0) = line(1 + a, f.time) + offset(a);      // force
+      reaction(a, 0) = line(7 + a, f.time) + offset(3 + a);      // moment about the CoP
+    }
+    f.result.reactions = {reaction};
+    f.result.com = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, 4);
+    f.result.com.col(1) = Eigen::Vector3d(static_cast<double>(i), 2.0 * static_cast<double>(i), 0.0);
+    trial.frames.push_back(f);
+  }
+  const iaa::ReactionComparison c = iaa::compare_reactions(trial, 0, loads);
+  REQUIRE(c.frames == std::vector<std::size_t>{1, 2, 3, 4});
+  const std::vector<double> percent = {0.0, 100.0 / 3.0, 200.0 / 3.0, 100.0};
+  for (std::size_t i = 0; i < 4; ++i) CHECK(c.percent[i] == Approx(percent[i]).margin(1e-12));
+  CHECK(c.measured(2, 4) == Approx(line(8, 0.3)));  // the free moment's y at 0.3 s
+  CHECK(c.cop_B(1, 0) == 0.02);                      // frame 2's CoP on the foot
+  const iaa::ReactionErrors e = iaa::reaction_errors({c});
+  CHECK(e.frames == 4);
+  for (int k = 0; k < 6; ++k) {
+    CHECK(e.rms_difference(k) == Approx(std::abs(offset(k))).margin(1e-12));
+    // Peak |measured| of the increasing lines is at t = 0.4 s.
+    const int column = k < 3 ? 1 + k : 7 + (k - 3);
+    CHECK(e.peak_measured(k) == Approx(line(column, 0.4)));
+    CHECK(e.nrmse(k) == Approx(std::abs(offset(k)) / line(column, 0.4)));
+  }
+  CHECK(e.total_force_nrmse == Approx(std::sqrt(std::pow(1.0 / line(1, 0.4), 2) + std::pow(2.0 / line(2, 0.4), 2) +
+                                                std::pow(3.0 / line(3, 0.4), 2))));
+  // Late stance (80–100 %) holds only the last frame: its simulated moment y is line(8, 0.4) − 0.25.
+  const iaa::ReactionErrors late = iaa::reaction_errors({c}, 80.0, 100.0);
+  CHECK(late.frames == 1);
+  CHECK(late.rms_simulated(4) == Approx(std::abs(line(8, 0.4) - 0.25)));
+  // Mean over the loaded frames 1–4 of (i, 2i, 0): (2.5, 5, 0).
+  CHECK((iaa::mean_com_contribution(trial, 0, "ankle_r") - Eigen::Vector3d(2.5, 5.0, 0.0)).norm() < 1e-14);
+  CHECK_THROWS_WITH(iaa::mean_com_contribution(trial, 0, "soleus"), Catch::Contains("no contributor 'soleus'"));
+  std::filesystem::remove_all(dir);
 }
