@@ -91,6 +91,19 @@ if(TARGET stance::osim)
   target_include_directories(stance_iaa_muscle_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_iaa_muscle_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   add_test(NAME stance_iaa_muscle_tests COMMAND stance_iaa_muscle_tests)
+  if(TARGET stance_compare)
+    # The papers' findings on the demo's trials (stance-compare's tables and CSV files, the plots).
+    # Debian's python3 first: it is the one python3-matplotlib installs into.
+    find_program(STANCE_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+    find_program(STANCE_PYTHON3 python3)
+    if(STANCE_PYTHON3)
+      add_test(NAME demo_findings COMMAND ${STANCE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_demo_findings.py
+               $<TARGET_FILE:stance_compare> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/demo_findings
+               ${PROJECT_SOURCE_DIR}/scripts/plot_demo.py)
+    else()
+      message(WARNING "python3 not found: the demo_findings test is not run")
+    endif()
+  endif()
   if(TARGET stance_iaa)
     add_test(NAME stance_iaa_tool COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_stance_iaa_tool.sh
              $<TARGET_FILE:stance_iaa> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/stance_iaa_tool)

@@ -4,9 +4,10 @@
 STANCE_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 STANCE_BUILD_DIR="${STANCE_BUILD_DIR:-$STANCE_ROOT/build}"
 
-# Debian packages stance's build, tests, benchmarks and demo need.
+# Debian packages stance's build, tests, benchmarks and demo need (python3-matplotlib: the demo's
+# plots and the test that checks them).
 STANCE_PACKAGES=(cmake make g++ pkg-config libeigen3-dev catch2 libbenchmark-dev libsimbody-dev
-  libpugixml-dev)
+  libpugixml-dev python3-matplotlib)
 
 stance_install_dependencies() {
   local missing=()

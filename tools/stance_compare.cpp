@@ -1,0 +1,539 @@
+// stance-compare: the papers' contact-model comparison on one trial (000_… Tables 1–2 and Figs. 4–5,
+// 001_… Fig. 6). Inverse dynamics under the measured ground reaction gives the joint moments; then,
+// for every contact model, the induced acceleration analysis replaces the measured reaction by the
+// model's rows at the measured CoP, and the tables compare the simulated total reaction with the
+// measured one and list what the ankle and knee moments (and chosen muscles) contribute to the
+// mass-centre acceleration in stance. Tables go to stdout, the per-frame series to CSV files.
+//
+// Exit codes: 0 success; 1 a file or the analysis failed (the message names the file, line and
+// column where one exists); 2 a bad command line.
+//
+// Built with STANCE_COMPARE_NO_MAIN defined, this file provides `stance::tool::compare` without `main`.
+
+#include <stance/algorithm/center_of_mass.hpp>
+#include <stance/algorithm/kinematics.hpp>
+#include <stance/algorithm/momentum.hpp>
+#include <stance/iaa/ground_reactions.hpp>
+#include <stance/iaa/inverse_dynamics.hpp>
+#include <stance/iaa/metrics.hpp>
+#include <stance/iaa/muscles.hpp>
+#include <stance/iaa/trial.hpp>
+#include <stance/io/osim.hpp>
+#include <stance/io/storage.hpp>
+
+#include "command_line.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace stance::tool {
+
+inline const char* kCompareUsage = R"(stance-compare: contact models compared on one trial (stance)
+
+Usage:
+  stance-compare --model <.osim> --loads <ExternalLoads XML>
+                 (--coordinates <IK .mot> [--lowpass HZ] | --q <.sto> --u <.sto> --udot <.sto>) [options]
+
+Inputs
+  --model FILE          OpenSim model (.osim, any version stance reads).
+  --loads FILE          ExternalLoads XML: the measured ground reaction of each foot (force, CoP, free
+                        moment). The i-th ExternalForce is the measured load of the i-th contact.
+  --coordinates FILE    coordinates (IK .mot): q, u, u̇ as OpenSim's InverseDynamicsTool gets them
+                        (optional low-pass, quintic interpolating splines).
+  --lowpass HZ          low-pass cut-off for --coordinates (OpenSim's Butterworth filter); default none.
+  --q/--u/--udot FILE   q, u, u̇ tables at the same times (CMC's Kinematics_q/_u/_dudt): used as given.
+  --in-degrees yes|no   rotational columns of the kinematics are in degrees (yes) or radians (no),
+                        whatever their header says (for files with a wrong inDegrees; default: header).
+  --muscle-forces FILE  muscle forces (*_Actuation_force.sto or *_TendonForce.sto) ...
+  --moment-arms-dir DIR ... and the MuscleAnalysis *_MomentArm_<coordinate>.sto files: muscle columns R·f.
+  --group NAME=m1,m2    a muscle contributor summing these muscles (repeatable; needs the two above).
+
+Analysis
+  --name NAME           trial name (table titles, CSV file names); default "trial".
+  --t0, --t1 S          time range (s); frames are the kinematics rows inside it.
+  --step-interval N     every N-th row (default 1).
+  --models LIST         comma-separated contact models (default all): rolling, point, weld, ball,
+                        universal, hinge, footweld, singlepoint, multipoint.
+  --policy paper|opensim  row activation (default paper: 000_…'s friction caps on measured F̂_Y).
+  --threshold N         force threshold (N) of every contact (default 5).
+  --grf opensim|cubic|linear  GRF interpolation at the frame times (default opensim: GCV splines).
+  --least-squares WE:WC:WR  weights of the weighted least squares of SinglePoint and MultiPoint
+                        (equations of motion : constraint rows : multipliers; default 1000:100:1).
+  --momentum-group NAME=b1,b2  bodies whose angular momentum about the vertical axis through the
+                        whole-body mass centre is written per frame (repeatable; 002_… Fig. 6).
+  --threads N           worker threads (results do not depend on it; default 1).
+  --out DIR             where the CSV files go (default: none written).
+
+Contributors: inverse-dynamics generalized forces grouped by joint (the joint's name; the root joint's
+translations as "residual_forces", its rotations as "residual_moments"), gravity, velocity. With muscle
+forces, a second analysis with the same active rows splits the joint moments into the muscle columns
+and "joint_moments_minus_muscles", so that both analyses add up to the same total.
+
+Tables: RMS difference between the simulated total reaction and the measured reaction about the CoP
+(forces in body weights, moments in N·m/kg), the RMS of the simulated reaction itself, the NRMSE per
+force component (RMS difference / peak measured), the same RMS differences in late stance (80–100 %),
+mean contributions to the mass-centre acceleration in each foot's stance, and the invariants.
+)";
+
+inline const FlagSpec kCompareFlags = {
+    {"--name", "--model", "--loads", "--coordinates", "--lowpass", "--q", "--u", "--udot", "--t0", "--t1", "--step-interval",
+     "--models", "--policy", "--threshold", "--grf", "--muscle-forces", "--moment-arms-dir", "--threads", "--out", "--in-degrees", "--least-squares"},
+    {"--group", "--momentum-group"},
+    {}};
+
+/// Generalized-force columns that sum chosen coordinates of the inverse dynamics.
+struct CoordinateGroups {
+  std::vector<std::string> names;
+  std::vector<std::vector<int>> coordinates;
+};
+
+/// One group per joint with coordinates, named after the joint; the root joint (the one on ground
+/// carrying translations) split into its translations ("residual_forces") and rotations
+/// ("residual_moments"): the residual actuators of the inverse dynamics, their own contributors.
+inline CoordinateGroups joint_groups(const Model<double>& model) {
+  CoordinateGroups g;
+  for (int b = 1; b < model.num_bodies(); ++b) {
+    const Joint<double>& joint = model.joints()[static_cast<std::size_t>(b)];
+    if (joint.dof() == 0) continue;
+    std::vector<int> translations, rotations;
+    for (int i = 0; i < joint.dof(); ++i)
+      (model.coordinate(joint.q_index() + i).kind == CoordinateKind::Translational ? translations : rotations)
+          .push_back(joint.q_index() + i);
+    if (model.body(b).parent == 0 && !translations.empty()) {
+      g.names.push_back("residual_forces");
+      g.coordinates.push_back(translations);
+      if (!rotations.empty()) {
+        g.names.push_back("residual_moments");
+        g.coordinates.push_back(rotations);
+      }
+    } else {
+      g.names.push_back(joint.name());
+      std::vector<int> all = translations;
+      all.insert(all.end(), rotations.begin(), rotations.end());
+      g.coordinates.push_back(all);
+    }
+  }
+  return g;
+}
+
+/// The name of the group holding `coordinate`, or "" if none does.
+inline std::string group_of(const Model<double>& model, const CoordinateGroups& groups, const std::string& coordinate) {
+  int index = -1;
+  try {
+    index = model.coordinate_index(coordinate);
+  } catch (const std::invalid_argument&) {
+    return "";
+  }
+  for (std::size_t k = 0; k < groups.names.size(); ++k)
+    if (std::find(groups.coordinates[k].begin(), groups.coordinates[k].end(), index) != groups.coordinates[k].end())
+      return groups.names[k];
+  return "";
+}
+
+/// What one contact model gave on the trial.
+struct ModelRun {
+  std::string model;
+  iaa::TrialResult joints;                  ///< contributors: joint groups
+  std::optional<iaa::TrialResult> muscles;  ///< contributors: muscle columns + the rest
+  std::vector<iaa::ReactionComparison> comparisons;  ///< per contact
+  iaa::ReactionErrors whole, late;          ///< stance 0–100 % and 80–100 %
+  double seconds = 0.0;
+};
+
+inline std::string side_of(const std::string& body) {
+  if (body.size() >= 2 && body.compare(body.size() - 2, 2, "_r") == 0) return "r";
+  if (body.size() >= 2 && body.compare(body.size() - 2, 2, "_l") == 0) return "l";
+  return "";
+}
+
+/// Writes `<name>_reactions.csv` (simulated and measured reaction and the CoP in the foot's frame per
+/// loaded frame and model),
+/// `<name>_contributions.csv` (mass-centre acceleration of every contributor per loaded frame and
+/// model), `<name>_metrics.csv` (the tables' numbers) and, with momentum groups,
+/// `<name>_angular_momentum.csv` (each group's angular momentum about the vertical axis through the
+/// whole-body mass centre, kg·m²/s, per frame). Numbers with 17 significant digits.
+inline void write_csv_files(const std::string& directory, const std::string& name, const Model<double>& model,
+                            const iaa::TrialKinematics& kinematics, const std::vector<Eigen::Index>& rows,
+                            const std::vector<ModelRun>& runs, const std::vector<std::string>& momentum_groups, std::ostream& log) {
+  namespace fs = std::filesystem;
+  fs::create_directories(directory);
+  const auto open = [&](const std::string& suffix) {
+    const std::string path = (fs::path(directory) / (name + suffix)).string();
+    std::ofstream f(path);
+    if (!f) io::fail_at(io::FileLocation{path, 0, 0}, "cannot be written");
+    f << std::setprecision(17);
+    log << "wrote " << path << "\n";
+    return f;
+  };
+  const char* components[6] = {"Fx", "Fy", "Fz", "Mx", "My", "Mz"};
+  {
+    std::ofstream f = open("_reactions.csv");
+    f << "model,contact,time,percent";
+    for (const char* c : components) f << ",simulated_" << c;
+    for (const char* c : components) f << ",measured_" << c;
+    f << ",cop_foot_x,cop_foot_y,cop_foot_z\n";
+    for (const ModelRun& r : runs)
+      for (const iaa::ReactionComparison& c : r.comparisons)
+        for (Eigen::Index i = 0; i < c.simulated.rows(); ++i) {
+          f << r.model << "," << c.contact << "," << c.time[std::size_t(i)] << "," << c.percent[std::size_t(i)];
+          for (int k = 0; k < 6; ++k) f << "," << c.simulated(i, k);
+          for (int k = 0; k < 6; ++k) f << "," << c.measured(i, k);
+          for (int k = 0; k < 3; ++k) f << "," << c.cop_B(i, k);
+          f << "\n";
+        }
+  }
+  {
+    std::ofstream f = open("_contributions.csv");
+    f << "model,contact,time,percent,contributor,ax,ay,az\n";
+    for (const ModelRun& r : runs)
+      for (const iaa::ReactionComparison& c : r.comparisons)
+        for (const bool muscle_run : {false, true}) {
+          if (muscle_run && !r.muscles) continue;
+          const iaa::TrialResult* result = muscle_run ? &*r.muscles : &r.joints;
+          for (std::size_t i = 0; i < c.frames.size(); ++i) {
+            const iaa::TrialFrame& frame = result->frames[c.frames[i]];
+            for (std::size_t j = 0; j < result->contributors.size(); ++j) {
+              if (muscle_run && (j == 0 || j + 2 >= result->contributors.size())) continue;  // listed once
+              const auto a = frame.result.com.col(static_cast<Eigen::Index>(j));
+              f << r.model << "," << c.contact << "," << c.time[i] << "," << c.percent[i] << "," << result->contributors[j] << ","
+                << a.x() << "," << a.y() << "," << a.z() << "\n";
+            }
+          }
+        }
+  }
+  {
+    std::ofstream f = open("_metrics.csv");
+    f << "model,window";
+    for (const char* c : components) f << ",rms_difference_" << c;
+    for (const char* c : components) f << ",rms_simulated_" << c;
+    for (const char* c : components) f << ",rms_measured_" << c;
+    for (const char* c : components) f << ",nrmse_" << c;
+    f << ",nrmse_total_force,frames,body_weight_N,mass_kg\n";
+    const double mass = model.total_mass(), weight = mass * model.gravity().norm();
+    for (const ModelRun& r : runs)
+      for (const auto& [window, e] : {std::pair<const char*, const iaa::ReactionErrors*>{"stance", &r.whole}, {"late_stance", &r.late}}) {
+        f << r.model << "," << window;
+        for (const auto* v : {&e->rms_difference, &e->rms_simulated, &e->rms_measured, &e->nrmse})
+          for (int k = 0; k < 6; ++k) f << "," << (*v)(k);
+        f << "," << e->total_force_nrmse << "," << e->frames << "," << weight << "," << mass << "\n";
+      }
+  }
+  if (!momentum_groups.empty()) {
+    std::vector<std::string> names;
+    std::vector<std::vector<int>> bodies;
+    for (const std::string& g : momentum_groups) {
+      auto [group, members] = parse_named_list("--momentum-group", g);
+      names.push_back(group);
+      bodies.emplace_back();
+      for (const std::string& b : members) {
+        try {
+          bodies.back().push_back(model.body_index(b));
+        } catch (const std::invalid_argument&) {
+          throw UsageError("--momentum-group " + group + ": '" + b + "' is not a body of model '" + model.name() + "'");
+        }
+      }
+    }
+    std::ofstream f = open("_angular_momentum.csv");
+    f << "time";
+    for (const std::string& n : names) f << "," << n << "_Hy";
+    f << ",whole_body_Hy\n";
+    Data<double> data(model);
+    for (Eigen::Index row : rows) {
+      forward_kinematics(model, data, kinematics.q.row(row).transpose(), kinematics.u.row(row).transpose());
+      const Vector3<double> p_com = center_of_mass(model, data);
+      f << kinematics.time[static_cast<std::size_t>(row)];
+      for (const std::vector<int>& b : bodies) f << "," << momentum(model, data, b, p_com).angular.y();
+      f << "," << centroidal_momentum(model, data).angular.y() << "\n";
+    }
+  }
+}
+
+inline int compare(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  try {
+    const CommandLine a = CommandLine::parse(args, kCompareFlags);
+    if (a.on("--help") || args.empty()) {
+      out << kCompareUsage;
+      return args.empty() ? 2 : 0;
+    }
+    const auto clock_start = std::chrono::steady_clock::now();
+    const std::string name = a.has("--name") ? a.get("--name") : "trial";
+    if (!a.has("--model")) throw UsageError("no model: give --model <.osim>");
+    if (!a.has("--loads")) throw UsageError("no measured ground reaction: give --loads <ExternalLoads XML>");
+    require_file(a.get("--model"), "--model");
+    require_file(a.get("--loads"), "--loads");
+    const io::OsimModel osim = io::read_osim(a.get("--model"));
+    const Model<double>& model = osim.model;
+    const double mass = model.total_mass(), weight = mass * model.gravity().norm();
+
+    const std::string grf = parse_choice(a, "--grf", {"opensim", "cubic", "linear"}, "opensim");
+    iaa::GroundReactionOptions grf_options{grf == "linear"  ? iaa::GrfInterpolation::Linear
+                                           : grf == "cubic" ? iaa::GrfInterpolation::NaturalCubic
+                                                            : iaa::GrfInterpolation::OpenSim,
+                                           iaa::kDefaultGrfExtrapolationLimit};
+    const auto loads = std::make_shared<const iaa::GroundReactions>(iaa::GroundReactions::read(a.get("--loads"), model, grf_options));
+
+    // ---- inverse dynamics: q, u, u̇ and the joint moments at the frames --------------------------
+    iaa::InverseDynamicsOptions id_options;
+    id_options.time_begin = parse_number(a, "--t0", -std::numeric_limits<double>::infinity());
+    id_options.time_end = parse_number(a, "--t1", std::numeric_limits<double>::infinity());
+    if (id_options.time_begin > id_options.time_end) throw UsageError("--t0 is after --t1");
+    id_options.ground_reactions = loads;
+    if (a.has("--in-degrees"))
+      id_options.angle_units = parse_choice(a, "--in-degrees", {"yes", "no"}, "") == "yes" ? io::AngleUnits::Degrees : io::AngleUnits::Radians;
+    iaa::InverseDynamicsResult id;
+    const bool tables = a.has("--q") || a.has("--u") || a.has("--udot");
+    if (tables == a.has("--coordinates")) throw UsageError("give either --coordinates or all of --q, --u and --udot");
+    if (tables) {
+      for (const char* f : {"--q", "--u", "--udot"}) {
+        if (!a.has(f)) throw UsageError(std::string("--q, --u and --udot go together: ") + f + " is missing");
+        require_file(a.get(f), f);
+      }
+      if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates (the q, u, u̇ tables are used as given)");
+      id = iaa::run_inverse_dynamics(model, io::read_storage(a.get("--q")), io::read_storage(a.get("--u")),
+                                     io::read_storage(a.get("--udot")), id_options);
+    } else {
+      require_file(a.get("--coordinates"), "--coordinates");
+      id_options.lowpass_cutoff_hz = parse_number(a, "--lowpass", -1.0);
+      if (a.has("--lowpass") && !(id_options.lowpass_cutoff_hz > 0.0)) throw UsageError("--lowpass must be > 0 Hz");
+      id = iaa::run_inverse_dynamics(model, io::read_storage(a.get("--coordinates")), id_options);
+    }
+    const int step = parse_positive_int(a, "--step-interval", 1);
+    std::vector<Eigen::Index> rows;
+    for (Eigen::Index r = 0; r < id.num_frames(); ++r)
+      if (r % step == 0 || r + 1 == id.num_frames()) rows.push_back(r);
+    iaa::TrialKinematics kinematics;
+    kinematics.time = id.times;
+    kinematics.q = id.q;
+    kinematics.u = id.u;
+    kinematics.description = id.kinematics;
+    kinematics.speeds = iaa::SpeedSource::SplineDerivative;
+
+    // ---- contributors ------------------------------------------------------------------------
+    const CoordinateGroups groups = joint_groups(model);
+    const Eigen::MatrixXd& tau = id.generalized_forces;
+    const auto group_forces = [&groups, &tau](double, Eigen::Index row, Eigen::Ref<Eigen::MatrixXd> F) {
+      for (std::size_t k = 0; k < groups.names.size(); ++k)
+        for (int i : groups.coordinates[k]) F(i, static_cast<Eigen::Index>(k)) = tau(row, i);
+    };
+    std::optional<iaa::MuscleForces> muscles;
+    if (a.has("--muscle-forces") != a.has("--moment-arms-dir"))
+      throw UsageError("muscle contributors need both --muscle-forces and --moment-arms-dir");
+    if (!a.list("--group").empty() && !a.has("--muscle-forces")) throw UsageError("--group needs --muscle-forces and --moment-arms-dir");
+    if (a.has("--muscle-forces")) {
+      require_file(a.get("--muscle-forces"), "--muscle-forces");
+      iaa::MuscleSelection selection;
+      for (const std::string& g : a.list("--group")) {
+        auto [group, members] = parse_named_list("--group", g);
+        selection.groups.push_back(iaa::MuscleGroup{std::move(group), std::move(members)});
+      }
+      muscles.emplace(model, a.get("--muscle-forces"), a.get("--moment-arms-dir"), selection);
+    }
+
+    // ---- every contact model -------------------------------------------------------------------
+    std::vector<std::string> kinds = contact_model_names();
+    if (a.has("--models")) {
+      kinds = split_list(a.get("--models"));
+      for (const std::string& k : kinds) one_of("--models", k, contact_model_names());
+    }
+    contact::ActivationParameters activation;
+    activation.force_threshold = parse_number(a, "--threshold", activation.force_threshold);
+    if (activation.force_threshold < 0.0) throw UsageError("--threshold must be >= 0 N");
+    iaa::TrialOptions options;
+    options.threads = parse_positive_int(a, "--threads", 1);
+    options.progress = false;
+    options.engine.compute_qdd = false;
+    options.engine.couplers = iaa::couplings(osim.couplers);
+    const std::string policy = parse_choice(a, "--policy", {"paper", "opensim"}, "paper");
+    options.engine.contacts.policy = policy == "opensim" ? contact::ActivationPolicy::OpenSim : contact::ActivationPolicy::Paper;
+    if (a.has("--least-squares")) {
+      std::vector<double> w;
+      std::istringstream in(a.get("--least-squares"));
+      std::string part;
+      while (std::getline(in, part, ':')) {
+        std::size_t used = 0;
+        double v = 0.0;
+        try {
+          v = std::stod(part, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != part.size() || !(v > 0.0) || !std::isfinite(v))
+          throw UsageError("flag --least-squares: '" + a.get("--least-squares") + "' is not three positive numbers WE:WC:WR");
+        w.push_back(v);
+      }
+      if (w.size() != 3) throw UsageError("flag --least-squares: '" + a.get("--least-squares") + "' is not three positive numbers WE:WC:WR");
+      options.engine.contacts.least_squares = LeastSquaresWeights{w[0], w[1], w[2]};
+    }
+
+    std::vector<ModelRun> runs;
+    for (const std::string& kind : kinds) {
+      const auto start = std::chrono::steady_clock::now();
+      std::vector<contact::Contact<double>> contacts;
+      for (const iaa::GroundReactionSource& s : loads->sources()) contacts.push_back(make_contact(kind, s.body_name, s.body_name, activation));
+      ModelRun run;
+      run.model = kind;
+      iaa::TrialOptions joint_options = options;
+      joint_options.extra = iaa::ExtraColumns{groups.names, group_forces};
+      run.joints = iaa::analyze_trial(model, kinematics, rows, contacts, loads.get(), nullptr, joint_options);
+      if (muscles) {
+        // The joint moments split into muscle columns and the rest: the same total, hence the same rows.
+        iaa::TrialOptions muscle_options = options;
+        const iaa::MuscleForces* mf = &*muscles;
+        const Eigen::Index nm = static_cast<Eigen::Index>(mf->names().size());
+        muscle_options.extra.names = mf->names();
+        muscle_options.extra.names.push_back("joint_moments_minus_muscles");
+        muscle_options.extra.forces = [mf, nm, &tau](double t, Eigen::Index row, Eigen::Ref<Eigen::MatrixXd> F) {
+          mf->forces(t, F.leftCols(nm));
+          F.col(nm) = tau.row(row).transpose() - F.leftCols(nm).rowwise().sum();
+        };
+        run.muscles = iaa::analyze_trial(model, kinematics, rows, contacts, loads.get(), nullptr, muscle_options);
+      }
+      for (std::size_t c = 0; c < contacts.size(); ++c) run.comparisons.push_back(iaa::compare_reactions(run.joints, c, *loads));
+      run.whole = iaa::reaction_errors(run.comparisons);
+      run.late = iaa::reaction_errors(run.comparisons, 80.0, 100.0);
+      run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      runs.push_back(std::move(run));
+    }
+    const iaa::TrialResult& first = runs.front().joints;
+
+    // ---- tables --------------------------------------------------------------------------------
+    const auto scaled = [&](const Eigen::Matrix<double, 6, 1>& v) {
+      Eigen::Matrix<double, 6, 1> s = v;
+      s.head<3>() /= weight;
+      s.tail<3>() /= mass;
+      return s;
+    };
+    const auto row = [&out](const std::string& label, const auto& values, int precision, int width = 11) {
+      out << std::left << std::setw(12) << label << std::right << std::fixed << std::setprecision(precision);
+      for (Eigen::Index i = 0; i < values.size(); ++i) out << std::setw(width) << values(i);
+      out << "\n" << std::defaultfloat;
+    };
+    out << "=== " << name << ": model '" << model.name() << "' (" << model.nq() << " coordinates, " << std::setprecision(5) << mass
+        << " kg), " << first.frames.size() << " frames, " << first.frames.front().time << " to " << first.frames.back().time
+        << " s\n";
+    out << "kinematics: " << id.kinematics << "\n";
+    out << "ground reactions: " << id.ground_reactions << "\n";
+    const LeastSquaresWeights& ls = options.engine.contacts.least_squares;
+    out << "activation: policy " << policy << ", threshold " << activation.force_threshold << " N; weighted least squares "
+        << ls.equations << ":" << ls.constraints << ":" << ls.regularization << " (SinglePoint, MultiPoint)\n";
+    out << "contributors: " << first.contributors.size() << " (total, joint groups:";
+    for (const std::string& g : groups.names) out << " " << g;
+    out << "; gravity, velocity)\n";
+    for (std::size_t c = 0; c < first.contacts.size(); ++c) {
+      const iaa::ContactTiming t = iaa::contact_timing(first, c);
+      out << "stance of " << first.contacts[c] << ": " << t.loaded_frames << " frames";
+      for (const auto& [b, e] : t.intervals) out << " [" << b << ", " << e << "] s";
+      out << "\n";
+    }
+    if (muscles) {
+      out << "muscles: " << muscles->description() << "\n";
+      out << "note: moment arms exist only for";
+      for (const std::string& c : muscles->coordinates()) out << " " << c;
+      out << "; the muscle columns have no force on any other coordinate\n";
+    }
+    const std::string forces_moments = "        Fx(BW)     Fy(BW)     Fz(BW)  Mx(Nm/kg)  My(Nm/kg)  Mz(Nm/kg)\n";
+    out << "\n## rms_difference: RMS(simulated total reaction - measured) about the CoP, stance of every foot (000_ Table 2)\nmodel   " << forces_moments;
+    for (const ModelRun& r : runs) row(r.model, scaled(r.whole.rms_difference), 3);
+    out << "\n## rms_simulated: RMS of the simulated reaction itself (what the model can produce)\nmodel   " << forces_moments;
+    for (const ModelRun& r : runs) row(r.model, scaled(r.whole.rms_simulated), 3);
+    if (!runs.empty()) row("measured", scaled(runs.front().whole.rms_measured), 3);
+    out << "\n## nrmse: RMS difference / peak |measured| per force component, and their vector sum (001_ Fig. 6)\n"
+        << "model            Fx         Fy         Fz      total\n";
+    for (const ModelRun& r : runs) {
+      Eigen::Vector4d v;
+      v << r.whole.nrmse.head<3>(), r.whole.total_force_nrmse;
+      row(r.model, v, 3);
+    }
+    out << "\n## late_stance: RMS difference in 80-100 % of stance (toe-off)\nmodel   " << forces_moments;
+    for (const ModelRun& r : runs) row(r.model, scaled(r.late.rms_difference), 3);
+    if (!runs.empty()) row("measured", scaled(runs.front().late.rms_measured), 3);
+
+    for (std::size_t c = 0; c < first.contacts.size(); ++c) {
+      if (iaa::contact_timing(first, c).loaded_frames == 0) continue;
+      const std::string side = side_of(first.contacts[c]);
+      std::vector<std::string> shown;
+      for (const char* coordinate : {"ankle_angle_", "knee_angle_"}) {
+        const std::string g = group_of(model, groups, coordinate + side);
+        if (!g.empty()) shown.push_back(g);
+      }
+      shown.push_back("gravity");
+      std::vector<std::string> muscle_columns;
+      if (muscles)
+        for (const std::string& m : muscles->names())
+          if (m != "other_muscles") muscle_columns.push_back(m);
+      out << "\n## contributions_" << first.contacts[c] << ": mean mass-centre acceleration in the stance of " << first.contacts[c]
+          << " (m/s^2; X fore-aft, Y vertical; 000_ Fig. 5)\nmodel       ";
+      std::size_t longest = 0;
+      for (const std::string& s : shown) longest = std::max(longest, s.size());
+      for (const std::string& s : muscle_columns) longest = std::max(longest, s.size());
+      const int width = static_cast<int>(std::max<std::size_t>(11, longest + 4));
+      for (const std::string& s : shown) out << std::setw(width) << (s + ".X") << std::setw(width) << (s + ".Y");
+      for (const std::string& s : muscle_columns) out << std::setw(width) << (s + ".X") << std::setw(width) << (s + ".Y");
+      out << "\n";
+      for (const ModelRun& r : runs) {
+        Eigen::VectorXd v(2 * static_cast<Eigen::Index>(shown.size() + muscle_columns.size()));
+        Eigen::Index k = 0;
+        for (const std::string& s : shown) {
+          const Eigen::Vector3d m = iaa::mean_com_contribution(r.joints, c, s);
+          v(k++) = m.x();
+          v(k++) = m.y();
+        }
+        for (const std::string& s : muscle_columns) {
+          const Eigen::Vector3d m = iaa::mean_com_contribution(*r.muscles, c, s);
+          v(k++) = m.x();
+          v(k++) = m.y();
+        }
+        row(r.model, v, 3, width);
+      }
+    }
+
+    out << "\n## invariants: max over frames and contributors\n"
+        << "model       superposition_com(m/s^2)  superposition_reaction(N)  two_way_com(m/s^2)  seconds\n";
+    for (const ModelRun& r : runs) {
+      double sc = r.joints.max_superposition_com, sr = r.joints.max_superposition_reaction, tw = r.joints.max_com_two_way;
+      if (r.muscles) {
+        sc = std::max(sc, r.muscles->max_superposition_com);
+        sr = std::max(sr, r.muscles->max_superposition_reaction);
+        tw = std::max(tw, r.muscles->max_com_two_way);
+      }
+      out << std::left << std::setw(12) << r.model << std::right << std::scientific << std::setprecision(2) << std::setw(24) << sc
+          << std::setw(27) << sr << std::setw(20) << tw << std::defaultfloat << std::fixed << std::setprecision(3) << std::setw(9)
+          << r.seconds << std::defaultfloat << "\n";
+    }
+
+    // ---- CSV files -----------------------------------------------------------------------------
+    if (a.has("--out")) write_csv_files(a.get("--out"), name, model, kinematics, rows, runs, a.list("--momentum-group"), out);
+    for (const std::string& w : id.warnings) out << "warning: " << w << "\n";
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+    double analysis = 0.0;
+    for (const ModelRun& r : runs) analysis += r.seconds;
+    out << std::fixed << std::setprecision(3) << "time: " << seconds << " s in all, " << analysis << " s for the " << runs.size()
+        << " contact models (" << options.threads << " thread(s))\n"
+        << std::defaultfloat;
+    return 0;
+  } catch (const UsageError& e) {
+    err << "stance-compare: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    err << "stance-compare: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace stance::tool
+
+#ifndef STANCE_COMPARE_NO_MAIN
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  return stance::tool::compare(args, std::cout, std::cerr);
+}
+#endif
