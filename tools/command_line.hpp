@@ -75,31 +75,28 @@ class CommandLine {
   std::set<std::string> switches_;
 };
 
-inline double parse_number(const CommandLine& a, const std::string& flag, double fallback) {
-  if (!a.has(flag)) return fallback;
-  const std::string& s = a.get(flag);
+/// The whole of `text` as a finite number, or UsageError naming `flag`.
+inline double number_of(const std::string& flag, const std::string& text) {
   std::size_t used = 0;
   double v = 0.0;
   try {
-    v = std::stod(s, &used);
+    v = std::stod(text, &used);
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != s.size() || !std::isfinite(v)) throw UsageError("flag " + flag + ": '" + s + "' is not a finite number");
+  if (used == 0 || used != text.size() || !std::isfinite(v)) throw UsageError("flag " + flag + ": '" + text + "' is not a finite number");
   return v;
+}
+
+inline double parse_number(const CommandLine& a, const std::string& flag, double fallback) {
+  return a.has(flag) ? number_of(flag, a.get(flag)) : fallback;
 }
 
 inline int parse_positive_int(const CommandLine& a, const std::string& flag, int fallback) {
   if (!a.has(flag)) return fallback;
   const std::string& s = a.get(flag);
-  std::size_t used = 0;
-  long v = 0;
-  try {
-    v = std::stol(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != s.size() || v < 1 || v > 1000000) throw UsageError("flag " + flag + ": '" + s + "' is not a positive integer");
+  const double v = number_of(flag, s);
+  if (v != std::floor(v) || v < 1 || v > 1000000) throw UsageError("flag " + flag + ": '" + s + "' is not a positive integer");
   return static_cast<int>(v);
 }
 

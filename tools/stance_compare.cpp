@@ -355,22 +355,13 @@ inline int compare(const std::vector<std::string>& args, std::ostream& out, std:
     const std::string policy = parse_choice(a, "--policy", {"paper", "opensim"}, "paper");
     options.engine.contacts.policy = policy == "opensim" ? contact::ActivationPolicy::OpenSim : contact::ActivationPolicy::Paper;
     if (a.has("--least-squares")) {
+      const std::string& text = a.get("--least-squares");
       std::vector<double> w;
-      std::istringstream in(a.get("--least-squares"));
+      std::istringstream in(text);
       std::string part;
-      while (std::getline(in, part, ':')) {
-        std::size_t used = 0;
-        double v = 0.0;
-        try {
-          v = std::stod(part, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != part.size() || !(v > 0.0) || !std::isfinite(v))
-          throw UsageError("flag --least-squares: '" + a.get("--least-squares") + "' is not three positive numbers WE:WC:WR");
-        w.push_back(v);
-      }
-      if (w.size() != 3) throw UsageError("flag --least-squares: '" + a.get("--least-squares") + "' is not three positive numbers WE:WC:WR");
+      while (std::getline(in, part, ':')) w.push_back(number_of("--least-squares", part));
+      if (w.size() != 3 || !(w[0] > 0.0 && w[1] > 0.0 && w[2] > 0.0))
+        throw UsageError("flag --least-squares: '" + text + "' is not three positive numbers WE:WC:WR");
       options.engine.contacts.least_squares = LeastSquaresWeights{w[0], w[1], w[2]};
     }
 
