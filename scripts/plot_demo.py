@@ -101,7 +101,7 @@ def plot_contributions(directory, trial):
     shown = [n for n in names if n.startswith("ankle_" + side) or "knee_" + side in n]
     shown += [n for n in ["soleus", "vasti", "gastrocnemius"] if n in names]
     models = list(dict.fromkeys(r["model"] for r in rows))
-    fig, axes = plt.subplots(2, len(shown), figsize=(3.6 * len(shown), 6.5), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(2, len(shown), figsize=(max(3.6 * len(shown), 9.0), 6.5), sharex=True, squeeze=False)
     for j, name in enumerate(shown):
         sub = [r for r in rows if r["contributor"] == name]
         for i, (col, label) in enumerate([("ax", "fore-aft"), ("ay", "vertical")]):
@@ -117,7 +117,7 @@ def plot_contributions(directory, trial):
             if i == 1:
                 ax.set_xlabel("stance (%)")
     axes[0, 0].legend(fontsize=7, ncol=2)
-    fig.suptitle(f"{trial}: contributions to the mass-centre acceleration, stance of {contact} (000_ Fig. 5)")
+    fig.suptitle(f"{trial}: contributions to the mass-centre acceleration,\nstance of {contact} (000_ Fig. 5)")
     fig.tight_layout()
     path = os.path.join(directory, f"{trial}_contributions.png")
     fig.savefig(path, dpi=110)
