@@ -177,8 +177,18 @@ inline int find_body(const Model<double>& model, const std::string& name) {
 ///         `<ExternalLoads>`, an object that is not an `<ExternalForce>`, an ExternalForce without a
 ///         body, with neither force nor torque, or with a point but no force, a repeated element, a
 ///         non-numeric cut-off frequency, and ExternalForces without a `<datafile>`.
-inline ExternalLoads read_external_loads(const std::string& path) {
-  const detail::xml::XmlFile file(path);
+inline ExternalLoads read_external_loads(const std::string& path);
+
+/// Reads the text of an ExternalLoads XML file held in memory; `read_external_loads` reads a file
+/// through it. `path` is what messages and `ExternalLoads::file` call the text, and the folder of
+/// `path` is where the `<datafile>` and the kinematics file are looked for.
+/// @throws FileError as `read_external_loads`, except for the file's own opening and reading.
+inline ExternalLoads read_external_loads_text(std::string_view text, const std::string& path);
+
+namespace detail::xml {
+
+inline ExternalLoads read_external_loads(const XmlFile& file) {
+  const std::string& path = file.path();
   const pugi::xml_node root = file.data_root();
   if (std::string_view(root.name()) != "ExternalLoads")
     fail_at(file.where(root), "expected an <ExternalLoads> document, found <", root.name(), ">");
@@ -205,6 +215,16 @@ inline ExternalLoads read_external_loads(const std::string& path) {
   if (!out.forces.empty() && out.datafile.empty())
     fail_at(file.where(root), "<ExternalLoads> '", out.name, "' has ExternalForces but no <datafile> for their data");
   return out;
+}
+
+}  // namespace detail::xml
+
+inline ExternalLoads read_external_loads(const std::string& path) {
+  return detail::xml::read_external_loads(detail::xml::XmlFile(path));
+}
+
+inline ExternalLoads read_external_loads_text(std::string_view text, const std::string& path) {
+  return detail::xml::read_external_loads(detail::xml::XmlFile(detail::xml::FromText{}, path, std::string(text)));
 }
 
 /// The columns of `table` (the loads' data file, read with `read_storage`) holding one force's data.

@@ -43,6 +43,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -89,6 +90,11 @@ struct OsimModel {
 ///         stance does not support (naming it, the joint and the axis), or gives a spline whose x and
 ///         y differ in length.
 inline OsimModel read_osim(const std::string& path);
+
+/// Reads the text of an OpenSim model file held in memory; `read_osim` reads a file through it.
+/// `path` is what messages call the text.
+/// @throws FileError as `read_osim`, except for the file's own opening and reading.
+inline OsimModel read_osim_text(std::string_view text, const std::string& path);
 
 namespace detail::osim {
 
@@ -901,8 +907,10 @@ inline std::string OsimReport::summary() const {
   return out.str();
 }
 
-inline OsimModel read_osim(const std::string& path) {
-  const detail::osim::XmlFile file(path);
+namespace detail::osim {
+
+inline OsimModel read_osim(const XmlFile& file) {
+  const std::string& path = file.path();
   const pugi::xml_node root = file.root();
   if (!root) fail_at(FileLocation{path, 1, 1}, "no XML element in the file");
   if (std::string(root.name()) != "OpenSimDocument")
@@ -919,6 +927,14 @@ inline OsimModel read_osim(const std::string& path) {
   if (!model_el) fail_at(file.at(root), "<OpenSimDocument> has no <Model>");
   detail::osim::Reader reader(file, static_cast<int>(version));
   return reader.read(model_el);
+}
+
+}  // namespace detail::osim
+
+inline OsimModel read_osim(const std::string& path) { return detail::osim::read_osim(detail::osim::XmlFile(path)); }
+
+inline OsimModel read_osim_text(std::string_view text, const std::string& path) {
+  return detail::osim::read_osim(detail::osim::XmlFile(path, text));
 }
 
 }  // namespace stance::io

@@ -132,34 +132,26 @@ inline bool same_values(const double* a, const double* b, std::size_t n) {
 
 }  // namespace detail
 
-/// Reads an OpenSim `.sto`/`.mot` file (see the top of this header for the accepted formats).
+/// Reads the text of an OpenSim `.sto`/`.mot` file held in memory (see the top of this header for the
+/// accepted formats); `read_storage` reads a file through it. `path` is what messages and
+/// `Table::file` call the text (usually the path it came from); its extension also decides the angle
+/// units of a header without inDegrees (`angles_in_degrees`). A leading UTF-8 byte order mark is
+/// skipped.
 ///
 /// Cells `nan`, `inf` (any case) and MSVC's `1.#IND`/`1.#INF` are read as NaN/±∞ (gaps in GRF files
 /// exist) and counted in a warning; the time column must be finite. Disagreements between the header
 /// (nRows/nColumns, datarows/datacolumns, range) and the file are warnings: the file's own rows win.
 ///
-/// @throws FileError (message `file:line:column: what`) for: a file that is missing, a directory or
-///   unreadable (no line); no `endheader` (at the last line); no label line; a first label other than
-///   `time`; duplicate labels (both columns named); a row with fewer or more cells than labels; a
-///   non-numeric or out-of-range cell (column = the cell's first character); time not strictly
-///   increasing (both lines and times named); a repeated time with different values, or with identical
-///   values when `options.merge_repeated_rows` is false; no data rows; `inDegrees` other than yes/no
-///   (true/false and 1/0 are accepted too);
-///   `DataType` other than double.
-inline Table read_storage(const std::string& path, const ReadOptions& options = {}) {
-  namespace fs = std::filesystem;
+/// @throws FileError (message `file:line:column: what`) for: an empty text (no line); no `endheader`
+///   (at the last line); no label line; a first label other than `time`; duplicate labels (both
+///   columns named); a row with fewer or more cells than labels; a non-numeric or out-of-range cell
+///   (column = the cell's first character); time not strictly increasing (both lines and times named);
+///   a repeated time with different values, or with identical values when
+///   `options.merge_repeated_rows` is false; no data rows; `inDegrees` other than yes/no (true/false
+///   and 1/0 are accepted too); `DataType` other than double.
+inline Table read_storage_text(std::string_view text, const std::string& path, const ReadOptions& options = {}) {
   using detail::trim;
   const FileLocation whole_file{path, 0, 0};
-  std::error_code ec;
-  const fs::file_type type = fs::status(path, ec).type();
-  if (type == fs::file_type::not_found) fail_at(whole_file, "no such file");
-  if (type == fs::file_type::directory) fail_at(whole_file, "is a directory, not a storage file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail_at(whole_file, "cannot be opened for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) fail_at(whole_file, "read error");
-  const std::string text = buffer.str();
   std::string_view body(text);
   if (body.substr(0, 3) == "\xEF\xBB\xBF") body.remove_prefix(3);  // UTF-8 byte order mark of Windows editors
   const std::vector<detail::TextLine> lines = detail::split_lines(body);
@@ -385,6 +377,25 @@ inline Table read_storage(const std::string& path, const ReadOptions& options = 
     }
   }
   return table;
+}
+
+/// Reads an OpenSim `.sto`/`.mot` file: its bytes through `read_storage_text`, with `path` in every
+/// message.
+/// @throws FileError for a file that is missing, a directory or unreadable (no line), and everything
+///   `read_storage_text` throws for.
+inline Table read_storage(const std::string& path, const ReadOptions& options = {}) {
+  namespace fs = std::filesystem;
+  const FileLocation whole_file{path, 0, 0};
+  std::error_code ec;
+  const fs::file_type type = fs::status(path, ec).type();
+  if (type == fs::file_type::not_found) fail_at(whole_file, "no such file");
+  if (type == fs::file_type::directory) fail_at(whole_file, "is a directory, not a storage file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail_at(whole_file, "cannot be opened for reading");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) fail_at(whole_file, "read error");
+  return read_storage_text(buffer.str(), path, options);
 }
 
 /// Whether the rotational columns of `table` are in degrees according to its header: `in_degrees`

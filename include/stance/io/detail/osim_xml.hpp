@@ -20,6 +20,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <vector>
 
@@ -36,15 +37,13 @@ class XmlFile {
   explicit XmlFile(std::string path) : path_(std::move(path)) {
     std::ifstream in(path_, std::ios::binary);
     if (!in) fail_at(FileLocation{path_, 0, 0}, "cannot open file: ", std::strerror(errno));
-    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (in.bad()) fail_at(FileLocation{path_, 0, 0}, "cannot read file");
-    line_starts_.push_back(0);
-    for (std::size_t i = 0; i < bytes.size(); ++i)
-      if (bytes[i] == '\n') line_starts_.push_back(i + 1);
-    const pugi::xml_parse_result result =
-        doc_.load_buffer(bytes.data(), bytes.size(), pugi::parse_default, pugi::encoding_utf8);
-    if (!result) fail_at(at_offset(result.offset), "malformed XML: ", result.description());
+    parse(bytes);
   }
+  /// The XML document `text`, read from memory; `path` names it in messages.
+  /// @throws FileError (with line:column) if it is not well-formed XML.
+  XmlFile(std::string path, std::string_view text) : path_(std::move(path)) { parse(text); }
   XmlFile(const XmlFile&) = delete;
   XmlFile& operator=(const XmlFile&) = delete;
 
@@ -68,6 +67,15 @@ class XmlFile {
   }
 
  private:
+  void parse(std::string_view bytes) {
+    line_starts_.push_back(0);
+    for (std::size_t i = 0; i < bytes.size(); ++i)
+      if (bytes[i] == '\n') line_starts_.push_back(i + 1);
+    const pugi::xml_parse_result result =
+        doc_.load_buffer(bytes.data(), bytes.size(), pugi::parse_default, pugi::encoding_utf8);
+    if (!result) fail_at(at_offset(result.offset), "malformed XML: ", result.description());
+  }
+
   std::string path_;
   std::vector<std::size_t> line_starts_;
   pugi::xml_document doc_;

@@ -75,6 +75,9 @@ inline std::optional<double> to_double(std::string_view token) {
   return value;
 }
 
+/// Selects the `XmlFile` constructor that parses bytes held in memory.
+struct FromText {};
+
 /// An XML file loaded with pugixml, with the line starts kept so that any node can be located.
 class XmlFile {
  public:
@@ -87,27 +90,12 @@ class XmlFile {
     if (!in) fail_at(FileLocation{path_}, "cannot open the file");
     buffer_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     if (in.bad()) fail_at(FileLocation{path_}, "cannot read the file");
-    line_starts_.push_back(0);
-    for (std::size_t i = 0; i < buffer_.size(); ++i)
-      if (buffer_[i] == '\n') line_starts_.push_back(i + 1);
-    const pugi::xml_parse_result result =
-        document_.load_buffer(buffer_.data(), buffer_.size(), pugi::parse_default, pugi::encoding_auto);
-    if (!result) fail_at(at_offset(result.offset), "malformed XML: ", result.description());
-    const pugi::xml_node root = document_.document_element();
-    if (std::string_view(root.name()) == "OpenSimDocument") {
-      const pugi::xml_attribute version = root.attribute("Version");
-      const std::optional<double> v = to_double(trim(version.value()));
-      if (!version || !v || *v != std::floor(*v) || *v <= 0 || *v > 1e9)
-        fail_at(where(root), "<OpenSimDocument> has no valid Version attribute (\"", version.value(), "\")");
-      version_ = static_cast<int>(*v);
-      data_root_ = root.first_child();
-      while (data_root_ && data_root_.type() != pugi::node_element) data_root_ = data_root_.next_sibling();
-      if (!data_root_) fail_at(where(root), "<OpenSimDocument> contains no object");
-    } else {
-      version_ = kLegacyDocumentVersion;
-      data_root_ = root;
-    }
+    parse();
   }
+  /// The XML document `text`, read from memory; `path` names it in messages and is the folder that
+  /// relative file names in it are relative to.
+  /// @throws FileError at the line:column pugixml reports for malformed XML.
+  XmlFile(FromText, std::string path, std::string text) : path_(std::move(path)), buffer_(std::move(text)) { parse(); }
   XmlFile(const XmlFile&) = delete;
   XmlFile& operator=(const XmlFile&) = delete;
 
@@ -130,6 +118,30 @@ class XmlFile {
   }
 
  private:
+  /// Parses `buffer_`, finds the version and the top object.
+  void parse() {
+    line_starts_.push_back(0);
+    for (std::size_t i = 0; i < buffer_.size(); ++i)
+      if (buffer_[i] == '\n') line_starts_.push_back(i + 1);
+    const pugi::xml_parse_result result =
+        document_.load_buffer(buffer_.data(), buffer_.size(), pugi::parse_default, pugi::encoding_auto);
+    if (!result) fail_at(at_offset(result.offset), "malformed XML: ", result.description());
+    const pugi::xml_node root = document_.document_element();
+    if (std::string_view(root.name()) == "OpenSimDocument") {
+      const pugi::xml_attribute version = root.attribute("Version");
+      const std::optional<double> v = to_double(trim(version.value()));
+      if (!version || !v || *v != std::floor(*v) || *v <= 0 || *v > 1e9)
+        fail_at(where(root), "<OpenSimDocument> has no valid Version attribute (\"", version.value(), "\")");
+      version_ = static_cast<int>(*v);
+      data_root_ = root.first_child();
+      while (data_root_ && data_root_.type() != pugi::node_element) data_root_ = data_root_.next_sibling();
+      if (!data_root_) fail_at(where(root), "<OpenSimDocument> contains no object");
+    } else {
+      version_ = kLegacyDocumentVersion;
+      data_root_ = root;
+    }
+  }
+
   FileLocation at_offset(std::ptrdiff_t offset) const {
     if (offset < 0) return FileLocation{path_};
     const std::size_t o = std::min(static_cast<std::size_t>(offset), buffer_.size());
