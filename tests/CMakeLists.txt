@@ -73,7 +73,8 @@ if(TARGET stance::osim)
     test_io_osim.cpp
     test_io_xml_sets.cpp
     test_signal.cpp
-    test_inverse_dynamics.cpp)
+    test_inverse_dynamics.cpp
+    test_io_fuzz_regressions.cpp)
   target_link_libraries(stance_io_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings)
   target_include_directories(stance_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_io_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

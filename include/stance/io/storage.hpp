@@ -99,10 +99,13 @@ inline bool is_simm_keyword(std::string_view word) {
          word == "calc_derivatives" || word == "units";
 }
 
-/// Parses a header count; nullopt when it is not a whole non-negative number.
+/// Parses a header count; nullopt when it is not a whole non-negative number that a long long holds
+/// (converting a larger double, e.g. `nRows=1e300`, is undefined behaviour: UBSan saw it in fuzz_storage).
 inline std::optional<long long> parse_count(const std::string& text) {
+  constexpr double kTwoToThe63 = 9223372036854775808.0;
   double value = 0.0;
-  if (parse_number(text, value) != NumberStatus::Ok || !std::isfinite(value) || value < 0 || value != std::floor(value))
+  if (parse_number(text, value) != NumberStatus::Ok || !std::isfinite(value) || value < 0 || value != std::floor(value) ||
+      value >= kTwoToThe63)
     return std::nullopt;
   return static_cast<long long>(value);
 }

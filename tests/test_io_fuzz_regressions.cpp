@@ -1,0 +1,102 @@
+// Inputs with which the fuzzers of fuzz/ (scripts/fuzz) made a reader of OpenSim files misbehave,
+// each fixed: every case feeds the reproducer's bytes to the reader from memory, as the fuzzer did,
+// and checks the message it now gets. Also: the from-memory readers the fuzzers use give what the
+// path readers give, on the real files of data/.
+
+#include <stance/io/external_loads.hpp>
+#include <stance/io/osim.hpp>
+#include <stance/io/storage.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+using namespace stance;
+using namespace stance::io;
+using Catch::Contains;
+
+namespace {
+
+const std::string kData = STANCE_DATA_DIR;
+
+std::string data(const std::string& relative) { return kData + "/" + relative; }
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE(in);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// Runs `f`, which must throw FileError, and returns its message.
+template <class F> std::string file_error_of(F&& f) {
+  try {
+    f();
+  } catch (const FileError& e) {
+    return e.what();
+  }
+  FAIL("expected a FileError");
+  return std::string();
+}
+
+bool has_warning(const std::vector<std::string>& warnings, const std::string& part) {
+  for (const std::string& w : warnings)
+    if (w.find(part) != std::string::npos) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("the from-memory readers read the data files as the path readers do", "[io][fuzz]") {
+  SECTION("storage") {
+    const std::string path = data("walking_gait10dof18musc_subject01/subject01_walk_IK.mot");
+    const Table from_file = read_storage(path);
+    const Table from_text = read_storage_text(file_text(path), path);
+    CHECK(from_text.file == path);
+    CHECK(from_text.labels == from_file.labels);
+    CHECK(from_text.time == from_file.time);
+    CHECK(from_text.values == from_file.values);
+    CHECK(from_text.warnings == from_file.warnings);
+  }
+  SECTION("ExternalLoads") {
+    const std::string path = data("walking_gait10dof18musc_subject01/subject01_walk_grf.xml");
+    const ExternalLoads from_file = read_external_loads(path);
+    const ExternalLoads from_text = read_external_loads_text(file_text(path), path);
+    CHECK(from_text.datafile == from_file.datafile);  // resolved from the folder of `path`, in both
+    REQUIRE(from_text.forces.size() == from_file.forces.size());
+    for (std::size_t i = 0; i < from_file.forces.size(); ++i) {
+      CHECK(from_text.forces[i].name == from_file.forces[i].name);
+      CHECK(from_text.forces[i].force_identifier == from_file.forces[i].force_identifier);
+      CHECK(from_text.forces[i].line == from_file.forces[i].line);
+    }
+  }
+  SECTION("osim") {
+    const std::string path = data("running_hamner2010_subject02_iaa/double_pendulum.osim");
+    const OsimModel from_file = read_osim(path);
+    const OsimModel from_text = read_osim_text(file_text(path), path);
+    CHECK(from_text.model.nq() == from_file.model.nq());
+    CHECK(from_text.model.num_bodies() == from_file.model.num_bodies());
+    CHECK(from_text.report.summary() == from_file.report.summary());
+  }
+  SECTION("a malformed text is located in the name given") {
+    CHECK_THAT(file_error_of([] { read_storage_text("x\nendheader\n", "memory.sto"); }),
+               Contains("memory.sto:2: no column labels after 'endheader'"));
+    CHECK_THAT(file_error_of([] { read_osim_text("<OpenSimDocument Version=\"40000\">\n<Model>", "memory.osim"); }),
+               Contains("memory.osim:2:") && Contains("malformed XML"));
+    CHECK_THAT(file_error_of([] { read_external_loads_text("<a/>\n", "memory.xml"); }),
+               Contains("memory.xml:1:1: expected an <ExternalLoads> document, found <a>"));
+  }
+}
+
+// fuzz_storage, UBSan: "1e+300 is outside the range of representable values of type 'long long'" in
+// the check of the header's counts.
+TEST_CASE("fuzz regression: a header count too large for an integer is not a count", "[io][fuzz][storage]") {
+  for (const char* header : {"nRows=1e300", "nColumns=9.3e18", "datarows 1e19"}) {
+    const std::string text = std::string("x\n") + header + "\nendheader\ntime\ta\n0\t1\n";
+    const Table t = read_storage_text(text, "huge_count.sto");
+    CHECK(t.rows() == 1);
+    CHECK(has_warning(t.warnings, "which is not a count; ignored"));
+  }
+}
