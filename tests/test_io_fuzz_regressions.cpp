@@ -100,3 +100,36 @@ TEST_CASE("fuzz regression: a header count too large for an integer is not a cou
     CHECK(has_warning(t.warnings, "which is not a count; ignored"));
   }
 }
+
+// A 2.x/3.x model whose ground body is called 'foo' and which has another body called 'ground': the
+// joint of that body re-queued ground's joints in Reader::joint_order, which then ran without end,
+// allocating until memory ran out (a timeout and an RSS finding for fuzz_osim). In a 4.x file the
+// same body gave a misleading "reversed joint" message.
+TEST_CASE("fuzz regression: a body called 'ground' that is not the ground", "[io][fuzz][osim]") {
+  const std::string body = "<mass>1</mass><mass_center>0 0 0</mass_center><inertia>0.1 0.1 0.1 0 0 0</inertia>";
+  const auto pin = [](const std::string& joint, const std::string& parent, const std::string& coordinate) {
+    return "<Joint><PinJoint name=\"" + joint + "\"><parent_body>" + parent +
+           "</parent_body><CoordinateSet><objects><Coordinate name=\"" + coordinate +
+           "\"/></objects></CoordinateSet></PinJoint></Joint>";
+  };
+  SECTION("3.x: joints inside the bodies") {
+    const std::string text = "<OpenSimDocument Version=\"30000\"><Model name=\"m\"><BodySet><objects>\n"
+                             "<Body name=\"foo\"><mass>0</mass></Body>\n"
+                             "<Body name=\"ground\">" + body + pin("j1", "foo", "q1") + "</Body>\n"
+                             "<Body name=\"b2\">" + body + pin("j2", "ground", "q2") + "</Body>\n"
+                             "</objects></BodySet></Model></OpenSimDocument>\n";
+    CHECK_THAT(file_error_of([&] { read_osim_text(text, "ground_body.osim"); }),
+               Contains("ground_body.osim:3:1: body 'ground' is not the ground of this model (ground is 'foo')"));
+  }
+  SECTION("4.x: a JointSet") {
+    const std::string text =
+        "<OpenSimDocument Version=\"40000\"><Model name=\"m\"><Ground name=\"foo\"/><BodySet><objects>\n"
+        "<Body name=\"b1\">" + body + "</Body>\n<Body name=\"ground\">" + body + "</Body>\n"
+        "</objects></BodySet><JointSet><objects>\n"
+        "<PinJoint name=\"j1\"><socket_parent_frame>/foo</socket_parent_frame><socket_child_frame>/bodyset/ground"
+        "</socket_child_frame><coordinates><Coordinate name=\"q1\"/></coordinates></PinJoint>\n"
+        "</objects></JointSet></Model></OpenSimDocument>\n";
+    CHECK_THAT(file_error_of([&] { read_osim_text(text, "ground_body_4x.osim"); }),
+               Contains("ground_body_4x.osim:3:1: body 'ground' is not the ground of this model (ground is 'foo')"));
+  }
+}

@@ -193,9 +193,11 @@ class Reader {
     if (child(model_el, "JointSet")) {
       read_ground_4x(child(model_el, "Ground"));
       read_bodies(body_set, false);
+      reject_body_called_ground();
       read_joint_set(child(model_el, "JointSet"));
     } else {
       read_bodies(body_set, true);
+      reject_body_called_ground();
     }
     check_units();
     OsimModel out;
@@ -272,6 +274,16 @@ class Reader {
     if (it != body_lines_.end())
       fail_at(text_.at(node), "duplicate body name ", single_quoted(name), " (first at line ", it->second, ")");
     body_lines_[name] = text_.at(node).line;
+  }
+
+  /// stance's model calls ground "ground": a body of that name beside a ground called otherwise would
+  /// be taken for ground by every joint that names it (in a 2.x/3.x file it made joint_order loop
+  /// without end, allocating until memory ran out).
+  void reject_body_called_ground() const {
+    for (const BodyRecord& b : bodies_)
+      if (b.name == "ground")
+        fail_at(text_.at(b.node), "body 'ground' is not the ground of this model (ground is ",
+                single_quoted(ground_name_), "), and stance calls ground 'ground': the body needs another name");
   }
 
   void read_ground_4x(const pugi::xml_node& ground) {
@@ -720,6 +732,10 @@ class Reader {
     while (!ready.empty()) {
       const std::size_t i = ready.top();
       ready.pop();
+      // Only a joint whose child is called "ground" would come back, and read() refuses those; the
+      // check keeps this loop finite whatever the input.
+      if (added[i])
+        fail_at(text_.at(joints_[i].node), "joint ", single_quoted(joints_[i].name), " is reached twice from ground");
       order.push_back(i);
       added[i] = true;
       for (std::size_t k : children[joints_[i].child]) ready.push(k);
