@@ -23,6 +23,17 @@ target_link_libraries(stance_tests PRIVATE stance::stance Catch2::Catch2 stance_
 target_include_directories(stance_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
 add_test(NAME stance_tests COMMAND stance_tests)
 
+# scripts/sanitize's CI subset: the solver tests of stance_tests in an executable of their own, so that
+# a sanitized build can afford them without the rest (heavy templates; see scripts/sanitize). Only
+# built in a folder configured with STANCE_SANITIZE_SUBSET=ON; stance_tests runs them everywhere.
+option(STANCE_SANITIZE_SUBSET "Build stance_solver_tests, scripts/sanitize's subset of stance_tests" OFF)
+if(STANCE_SANITIZE_SUBSET)
+  add_executable(stance_solver_tests main.cpp test_constrained_solver.cpp)
+  target_link_libraries(stance_solver_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
+  target_include_directories(stance_solver_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
+  add_test(NAME stance_solver_tests COMMAND stance_solver_tests)
+endif()
+
 # Cross-check against Simbody (Debian's libsimbody-dev), a separate executable so that the main tests
 # do not depend on it.
 find_package(Simbody QUIET)
