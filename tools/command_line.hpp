@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <ostream>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -23,6 +24,21 @@ namespace stance::tool {
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+/// Runs a command's body and turns its exceptions into the exit codes of every stance command: 2 for a
+/// bad command line (UsageError), 1 for any other failure, with the message on `err` after
+/// "<program>: ". The body returns the exit code of a run that did not throw.
+template <class Body> int run_command(const char* program, std::ostream& err, Body&& body) {
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    err << program << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    err << program << ": " << e.what() << "\n";
+    return 1;
+  }
+}
 
 /// Which flags a program takes: with one value, repeatable with a value, or switches without one.
 struct FlagSpec {

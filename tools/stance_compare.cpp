@@ -258,7 +258,7 @@ inline void write_csv_files(const std::string& directory, const std::string& nam
 }
 
 inline int compare(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  try {
+  return run_command("stance-compare", err, [&]() -> int {
     const CommandLine a = CommandLine::parse(args, kCompareFlags);
     if (a.on("--help") || args.empty()) {
       out << kCompareUsage;
@@ -315,7 +315,8 @@ inline int compare(const std::vector<std::string>& args, std::ostream& out, std:
     kinematics.q = id.q;
     kinematics.u = id.u;
     kinematics.description = id.kinematics;
-    kinematics.speeds = iaa::SpeedSource::SplineDerivative;
+    kinematics.speeds = id.kinematics_source == iaa::KinematicsSource::Tables ? iaa::SpeedSource::StatesTable
+                                                                              : iaa::SpeedSource::SplineDerivative;
 
     // ---- contributors ------------------------------------------------------------------------
     const CoordinateGroups groups = joint_groups(model);
@@ -511,13 +512,7 @@ inline int compare(const std::vector<std::string>& args, std::ostream& out, std:
         << " contact models (" << options.threads << " thread(s))\n"
         << std::defaultfloat;
     return 0;
-  } catch (const UsageError& e) {
-    err << "stance-compare: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    err << "stance-compare: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }
 
 }  // namespace stance::tool

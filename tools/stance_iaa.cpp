@@ -136,7 +136,7 @@ inline JointMoments read_joint_moments(const std::string& path, const Model<doub
 }
 
 inline int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  try {
+  return run_command("stance-iaa", err, [&]() -> int {
     const CommandLine a = CommandLine::parse(args, kFlags);
     if (a.on("--help") || args.empty()) {
       out << kUsage;
@@ -467,13 +467,7 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
     for (const std::string& n : not_computed) out << "not computed: " << n << "\n";
     for (const std::string& f : files) out << "wrote " << f << "\n";
     return 0;
-  } catch (const UsageError& e) {
-    err << "stance-iaa: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    err << "stance-iaa: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }
 
 }  // namespace stance::tool
