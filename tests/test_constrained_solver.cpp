@@ -227,14 +227,20 @@ TEMPLATE_LIST_TEST_CASE("Redundant rows: unique q̈, minimum-norm λ, the rank r
     // The free body carries a small chain so that n = 12 ≥ m = 9 (more rows than dof are rejected).
     Rng rng(503);
     ModelBuilder<double> builder("free_body_and_chain");
-    builder.add_body("block", "ground", Joint<double>::free("root", {"rx", "ry", "rz", "tx", "ty", "tz"}),
-                     stance::testing::random_mass(rng), rng.transform());
-    builder.add_body("b1", "block", stance::testing::random_joint(rng, JointKind::Ball, "j1"),
-                     stance::testing::random_mass(rng), rng.transform(), rng.transform());
-    builder.add_body("b2", "b1", stance::testing::random_joint(rng, JointKind::Universal, "j2"),
-                     stance::testing::random_mass(rng), rng.transform(), rng.transform());
-    builder.add_body("b3", "b2", stance::testing::random_joint(rng, JointKind::Pin, "j3"),
-                     stance::testing::random_mass(rng), rng.transform(), rng.transform());
+    // One draw per statement, so that the problem does not depend on the compiler's order of
+    // evaluating arguments.
+    const MassProperties<double> block_mass = stance::testing::random_mass(rng);
+    const Transform<double> block_frame = rng.transform();
+    builder.add_body("block", "ground", Joint<double>::free("root", {"rx", "ry", "rz", "tx", "ty", "tz"}), block_mass,
+                     block_frame);
+    const JointKind kinds[3] = {JointKind::Ball, JointKind::Universal, JointKind::Pin};
+    for (int b = 1; b <= 3; ++b) {
+      const std::string j = std::to_string(b);
+      const Joint<double> joint = stance::testing::random_joint(rng, kinds[b - 1], "j" + j);
+      const MassProperties<double> mass = stance::testing::random_mass(rng);
+      const Transform<double> X_PF = rng.transform(), X_BM = rng.transform();
+      builder.add_body("b" + j, b == 1 ? "block" : "b" + std::to_string(b - 1), joint, mass, X_PF, X_BM);
+    }
     const Model<double> model = builder.build();
     REQUIRE(model.nv() == 12);
     Data<double> data(model);

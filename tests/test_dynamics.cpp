@@ -24,9 +24,12 @@ Model<double> free_floating_tree(std::uint64_t seed, bool gravity) {
   for (int b = 0; b < 8; ++b) {
     const std::string name = "b" + std::to_string(b);
     const JointKind kind = kinds[static_cast<std::size_t>(b) % kinds.size()];
-    builder.add_body(name, names[static_cast<std::size_t>(rng.integer(0, static_cast<int>(names.size()) - 1))],
-                     stance::testing::random_joint(rng, kind, "j" + std::to_string(b)), stance::testing::random_mass(rng),
-                     rng.transform(), rng.transform());
+    // One draw per statement: the order of evaluating arguments is unspecified.
+    const std::string& parent = names[static_cast<std::size_t>(rng.integer(0, static_cast<int>(names.size()) - 1))];
+    const Joint<double> joint = stance::testing::random_joint(rng, kind, "j" + std::to_string(b));
+    const MassProperties<double> mass = stance::testing::random_mass(rng);
+    const Transform<double> X_PF = rng.transform(), X_BM = rng.transform();
+    builder.add_body(name, parent, joint, mass, X_PF, X_BM);
     names.push_back(name);
   }
   return builder.build();

@@ -365,9 +365,11 @@ TEST_CASE("one frame of gait2392 under two foot wrenches: Jᵀw, M q̈ − G −
     const int feet[2] = {model.body_index("calcn_r"), model.body_index("calcn_l")};
     for (int k = 0; k < 2; ++k) {
       wrenches[k].body = feet[k];
-      wrenches[k].force_G = Eigen::Vector3d(60.0 * unit(rng), 700.0 + 50.0 * unit(rng), 30.0 * unit(rng));
-      wrenches[k].p_GoP_G = data.X_GB[static_cast<std::size_t>(feet[k])].p + Eigen::Vector3d(0.1 * unit(rng), -0.03, 0.05 * unit(rng));
-      wrenches[k].torque_G = Eigen::Vector3d(0.5 * unit(rng), 8.0 * unit(rng), 0.5 * unit(rng));
+      // Braced lists are evaluated left to right (function arguments are not): the draws are ordered.
+      const double d[8] = {unit(rng), unit(rng), unit(rng), unit(rng), unit(rng), unit(rng), unit(rng), unit(rng)};
+      wrenches[k].force_G = Eigen::Vector3d(60.0 * d[0], 700.0 + 50.0 * d[1], 30.0 * d[2]);
+      wrenches[k].p_GoP_G = data.X_GB[static_cast<std::size_t>(feet[k])].p + Eigen::Vector3d(0.1 * d[3], -0.03, 0.05 * d[4]);
+      wrenches[k].torque_G = Eigen::Vector3d(0.5 * d[5], 8.0 * d[6], 0.5 * d[7]);
     }
     Eigen::VectorXd JTw = Eigen::VectorXd::Zero(n), JTw_explicit = Eigen::VectorXd::Zero(n);
     for (const ExternalWrench<double>& w : wrenches) {

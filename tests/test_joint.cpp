@@ -15,7 +15,10 @@ namespace {
 /// parent-to-body transform X_PF·X_FM(q)·X_MB.
 Model<double> single_joint_model(const Joint<double>& joint, stance::testing::Rng& rng) {
   ModelBuilder<double> builder("single_joint");
-  builder.add_body("body", "ground", joint, stance::testing::random_mass(rng), rng.transform(), rng.transform());
+  // One draw per statement: the order of evaluating arguments is unspecified.
+  const MassProperties<double> mass = stance::testing::random_mass(rng);
+  const Transform<double> X_PF = rng.transform(), X_BM = rng.transform();
+  builder.add_body("body", "ground", joint, mass, X_PF, X_BM);
   return builder.build();
 }
 

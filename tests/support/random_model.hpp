@@ -20,7 +20,14 @@ struct Rng {
   explicit Rng(std::uint64_t seed) : engine(seed) {}
   double uniform(double lo = -1.0, double hi = 1.0) { return std::uniform_real_distribution<double>(lo, hi)(engine); }
   int integer(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(engine); }
-  Eigen::Vector3d vector(double scale = 1.0) { return scale * Eigen::Vector3d(uniform(), uniform(), uniform()); }
+  // Every draw is its own statement: the order in which a function's arguments are evaluated is
+  // unspecified (GCC and clang differ), and the problems must not depend on the compiler.
+  Eigen::Vector3d vector(double scale = 1.0) {
+    const double x = uniform();
+    const double y = uniform();
+    const double z = uniform();
+    return scale * Eigen::Vector3d(x, y, z);
+  }
   Eigen::Vector3d unit() { return vector().normalized(); }
   Eigen::VectorXd vector(int n, double scale = 1.0) {
     Eigen::VectorXd v(n);
@@ -28,7 +35,11 @@ struct Rng {
     return v;
   }
   Eigen::Matrix3d rotation() { return body_fixed_xyz_rotation<double>(vector(3.0)); }
-  Transform<double> transform(double scale = 0.3) { return Transform<double>(rotation(), vector(scale)); }
+  Transform<double> transform(double scale = 0.3) {
+    const Eigen::Matrix3d R = rotation();
+    const Eigen::Vector3d p = vector(scale);
+    return Transform<double>(R, p);
+  }
 };
 
 /// A random coordinate function of every kind. `strictly_monotone` ones have |f'| ≥ 0.05 on
@@ -39,10 +50,15 @@ inline CoordinateFunction<double> random_function(Rng& rng, bool strictly_monoto
   const double flat = strictly_monotone ? 0.0 : 1.0;
   switch (kind) {
     case 0: return CoordinateFunction<double>::constant(rng.uniform(-0.3, 0.3));
-    case 1: return CoordinateFunction<double>::linear(rng.uniform(0.5, 1.5), rng.uniform(-0.2, 0.2));
-    case 2:  // f' = 3a x² + 2b x + c ≥ 0.7 − 0.375 − 0.25 > 0.05 on |x| ≤ 2.5 when monotone
-      return CoordinateFunction<double>::polynomial({rng.uniform(-0.02, 0.02) + flat * rng.uniform(-0.2, 0.2),
-                                                     rng.uniform(-0.05, 0.05), rng.uniform(0.7, 1.0), rng.uniform(-0.1, 0.1)});
+    case 1: {
+      const double slope = rng.uniform(0.5, 1.5);
+      return CoordinateFunction<double>::linear(slope, rng.uniform(-0.2, 0.2));
+    }
+    case 2: {  // f' = 3a x² + 2b x + c ≥ 0.7 − 0.375 − 0.25 > 0.05 on |x| ≤ 2.5 when monotone
+      const double small = rng.uniform(-0.02, 0.02);
+      const double cubic = small + flat * rng.uniform(-0.2, 0.2);
+      return CoordinateFunction<double>::polynomial({cubic, rng.uniform(-0.05, 0.05), rng.uniform(0.7, 1.0), rng.uniform(-0.1, 0.1)});
+    }
     case 3:
     case 4: {  // knots 0.6–0.8 apart with noise ≤ 0.01 on a slope ≥ 0.3: monotone and gently curved
       const int n = rng.integer(8, 10);
@@ -101,7 +117,8 @@ inline Joint<double> random_joint(Rng& rng, JointKind kind, const std::string& n
 inline MassProperties<double> random_mass(Rng& rng) {
   // Principal moments from random box dimensions satisfy the triangle inequality.
   const double m = rng.uniform(0.5, 5.0);
-  const Eigen::Vector3d d(rng.uniform(0.05, 0.5), rng.uniform(0.05, 0.5), rng.uniform(0.05, 0.5));
+  Eigen::Vector3d d;
+  for (int i = 0; i < 3; ++i) d(i) = rng.uniform(0.05, 0.5);
   const Eigen::Vector3d principal = m / 12.0 * Eigen::Vector3d(d(1) * d(1) + d(2) * d(2), d(0) * d(0) + d(2) * d(2), d(0) * d(0) + d(1) * d(1));
   const Eigen::Matrix3d R = rng.rotation();
   return MassProperties<double>(m, rng.vector(0.2), R * principal.asDiagonal() * R.transpose());
@@ -111,7 +128,8 @@ inline MassProperties<double> random_mass(Rng& rng) {
 inline Model<double> random_tree(std::uint64_t seed, int max_dof = 40, int max_bodies = 20) {
   Rng rng(seed);
   ModelBuilder<double> builder("random_tree_" + std::to_string(seed));
-  builder.set_gravity(Eigen::Vector3d(rng.uniform(), -9.81, rng.uniform()));
+  const double gx = rng.uniform();
+  builder.set_gravity(Eigen::Vector3d(gx, -9.81, rng.uniform()));
   int dof = 0;
   const auto& kinds = all_joint_kinds();
   std::vector<std::string> names{"ground"};
@@ -122,7 +140,9 @@ inline Model<double> random_tree(std::uint64_t seed, int max_dof = 40, int max_b
     dof += joint.dof();
     const std::string name = "b" + std::to_string(b);
     const std::string& parent = names[static_cast<std::size_t>(rng.integer(0, static_cast<int>(names.size()) - 1))];
-    builder.add_body(name, parent, joint, random_mass(rng), rng.transform(), rng.transform());
+    const MassProperties<double> mass = random_mass(rng);
+    const Transform<double> X_PF = rng.transform(), X_BM = rng.transform();
+    builder.add_body(name, parent, joint, mass, X_PF, X_BM);
     names.push_back(name);
   }
   return builder.build();

@@ -49,7 +49,8 @@ inline Problem tree_problem(std::uint64_t seed, int points, Eigen::Index k) {
   P.C.resize(0, n);
   Eigen::MatrixXd J(3, n);
   for (int attempt = 0; attempt < 500 && P.C.rows() < 3 * points; ++attempt) {
-    point_jacobian(model, data, rng.integer(1, model.num_bodies() - 1), rng.vector(0.2), J);
+    const int body = rng.integer(1, model.num_bodies() - 1);  // two statements: argument order is unspecified
+    point_jacobian(model, data, body, rng.vector(0.2), J);
     Eigen::MatrixXd candidate(P.C.rows() + 3, n);
     candidate << P.C, J;
     if (Eigen::FullPivLU<Eigen::MatrixXd>(candidate).rank() == candidate.rows()) P.C = candidate;
