@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <initializer_list>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -25,6 +26,15 @@
 using namespace stance::signal;
 
 namespace {
+
+/// A vector of the given values. (Eigen's comma initializer followed by .finished() and a copy makes
+/// GCC 12 at -O1 warn about uninitialized storage, a false positive.)
+Eigen::VectorXd vector_of(std::initializer_list<double> values) {
+  Eigen::VectorXd v(static_cast<Eigen::Index>(values.size()));
+  Eigen::Index i = 0;
+  for (double x : values) v(i++) = x;
+  return v;
+}
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -202,17 +212,17 @@ TEST_CASE("not-a-knot cubic spline reproduces any cubic on uneven knots", "[sign
     }
   }
   // Three knots: the parabola through them; two: the line.
-  const Eigen::VectorXd t3 = (Eigen::VectorXd(3) << 0.0, 0.3, 1.0).finished();
+  const Eigen::VectorXd t3 = vector_of({0.0, 0.3, 1.0});
   const Eigen::VectorXd y3 =
-      (Eigen::VectorXd(3) << 1.0, 1.0 + 0.3 - 0.09, 1.0 + 1.0 - 1.0).finished();  // 1 + t − t²
+      vector_of({1.0, 1.0 + 0.3 - 0.09, 1.0 + 1.0 - 1.0});  // 1 + t − t²
   const CubicSplineFit p3(t3, y3, CubicEnd::kNotAKnot);
   for (double tau : {0.0, 0.1, 0.55, 1.0}) {
     CHECK(p3.value(tau) == Approx(1.0 + tau - tau * tau).margin(1e-14));
     CHECK(p3.value(tau, 0, 1) == Approx(1.0 - 2.0 * tau).margin(1e-13));
     CHECK(p3.value(tau, 0, 2) == Approx(-2.0).margin(1e-12));
   }
-  const CubicSplineFit p2((Eigen::VectorXd(2) << 1.0, 3.0).finished(),
-                          (Eigen::VectorXd(2) << 2.0, 6.0).finished());
+  const CubicSplineFit p2(vector_of({1.0, 3.0}),
+                          vector_of({2.0, 6.0}));
   CHECK(p2.value(2.5) == Approx(5.0).margin(1e-14));
   CHECK(p2.value(2.5, 0, 1) == Approx(2.0).margin(1e-14));
   CHECK(p2.value(2.5, 0, 2) == 0.0);
@@ -298,7 +308,7 @@ TEST_CASE("one factorization for many columns gives each column's own spline", "
         for (int d = 0; d <= 2; ++d) CHECK(all.value(tau, j, d) == one.value(tau, 0, d));
       }
     }
-    const Eigen::VectorXd times = (Eigen::VectorXd(2) << 0.5, 1.5).finished();
+    const Eigen::VectorXd times = vector_of({0.5, 1.5});
     const Eigen::MatrixXd table = all.evaluate(times, 1);
     CHECK(table.rows() == 2);
     CHECK(table(1, 2) == all.value(1.5, 2, 1));
@@ -307,8 +317,8 @@ TEST_CASE("one factorization for many columns gives each column's own spline", "
 
 TEST_CASE("cubic spline: out-of-range evaluation and bad input are explicit errors",
           "[signal][cubic][errors]") {
-  const Eigen::VectorXd t = (Eigen::VectorXd(4) << 0.0, 0.1, 0.2, 0.3).finished();
-  const Eigen::VectorXd y = (Eigen::VectorXd(4) << 1.0, 2.0, 0.0, 1.0).finished();
+  const Eigen::VectorXd t = vector_of({0.0, 0.1, 0.2, 0.3});
+  const Eigen::VectorXd y = vector_of({1.0, 2.0, 0.0, 1.0});
   const CubicSplineFit s(t, y);
   check_throws_containing([&] { (void)s.value(0.31); },
                           {"CubicSplineFit", "0.31", "outside the knots", "[0, 0.3]"});
@@ -321,7 +331,7 @@ TEST_CASE("cubic spline: out-of-range evaluation and bad input are explicit erro
   CHECK(e.value(0.5, 0, 2) == 0.0);
   CHECK(e.value(-0.2, 0, 1) == Approx(e.value(0.0, 0, 1)).margin(1e-14));
 
-  const Eigen::VectorXd unsorted = (Eigen::VectorXd(4) << 0.0, 0.1, 0.1, 0.3).finished();
+  const Eigen::VectorXd unsorted = vector_of({0.0, 0.1, 0.1, 0.3});
   check_throws_containing([&] { CubicSplineFit(unsorted, y); },
                           {"not strictly increasing at index 2", "t[1] = 0.1"});
   Eigen::VectorXd bad = y;
@@ -610,10 +620,10 @@ TEST_CASE("Butterworth: unit DC gain, ramps kept by the padding, zero phase", "[
 
 TEST_CASE("Butterworth: padding, uniformity and cutoff checks", "[signal][butterworth][errors]") {
   // Point reflection about the end samples, OpenSim's Signal::Pad.
-  const Eigen::VectorXd x = (Eigen::VectorXd(4) << 1.0, 2.0, 4.0, 8.0).finished();
+  const Eigen::VectorXd x = vector_of({1.0, 2.0, 4.0, 8.0});
   const Eigen::MatrixXd padded = pad_odd_reflection(x, 2);
   const Eigen::VectorXd expected =
-      (Eigen::VectorXd(8) << -2.0, 0.0, 1.0, 2.0, 4.0, 8.0, 12.0, 14.0).finished();
+      vector_of({-2.0, 0.0, 1.0, 2.0, 4.0, 8.0, 12.0, 14.0});
   CHECK((padded.col(0) - expected).norm() == 0.0);
   // A pad longer than the signal is built by repeated reflections (Signal::Pad(int, Array&)).
   const Eigen::MatrixXd long_pad = pad_odd_reflection(x, 5);
