@@ -12,11 +12,14 @@
 #include <pugixml.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -52,6 +55,7 @@ struct FileFacts {
   int version = 0;
   double mass_sum = 0.0;  // all <mass> of the bodies of the BodySet (ground included: 0 where present)
   std::vector<std::string> coordinates;
+  std::vector<double> default_speeds;  // <default_speed_value> of each coordinate (0 when absent)
   int muscles = 0;  // ForceSet objects whose element name ends in "Muscle"
 };
 
@@ -64,7 +68,11 @@ FileFacts file_facts(const std::string& path) {
     f.mass_sum += std::stod(n.node().child_value());
   for (const char* query : {"/OpenSimDocument/Model/BodySet/objects/Body/Joint/*/CoordinateSet/objects/Coordinate",
                             "/OpenSimDocument/Model/JointSet/objects/*/coordinates/Coordinate"})
-    for (const auto& n : doc.select_nodes(query)) f.coordinates.push_back(n.node().attribute("name").value());
+    for (const auto& n : doc.select_nodes(query)) {
+      f.coordinates.push_back(n.node().attribute("name").value());
+      const pugi::xml_node speed = n.node().child("default_speed_value");
+      f.default_speeds.push_back(speed ? std::stod(speed.child_value()) : 0.0);
+    }
   for (const auto& n : doc.select_nodes("/OpenSimDocument/Model/ForceSet/objects/*")) {
     const std::string kind = n.node().name();
     f.muscles += kind.size() >= 6 && kind.compare(kind.size() - 6, 6, "Muscle") == 0;
@@ -200,16 +208,19 @@ std::string v4_model(const std::map<std::string, std::string>& patch = {}) {
 <OpenSimDocument Version="40000">
 <Model name="tiny4">
 <Ground name="ground"/>
+{model_components}
 <BodySet><objects>
-<Body name="thigh"><mass>3</mass><mass_center>0 -0.2 0</mass_center><inertia>0.05 0.01 0.05 0 0 0</inertia></Body>
-<Body name="shank"><mass>2</mass><mass_center>0 -0.25 0</mass_center><inertia>0.04 0.01 0.04 0 0 0</inertia></Body>
+<Body name="thigh"><mass>3</mass><mass_center>0 -0.2 0</mass_center><inertia>0.05 0.01 0.05 0 0 0</inertia>
+{thigh_components}</Body>
+<Body name="shank"><mass>2</mass><mass_center>0 -0.25 0</mass_center><inertia>0.04 0.01 0.04 0 0 0</inertia>
+{shank_components}</Body>
 {extra_body}
 </objects></BodySet>
 <JointSet><objects>
 <PinJoint name="knee">
   <socket_parent_frame>{knee_parent}</socket_parent_frame>
-  <socket_child_frame>/bodyset/shank</socket_child_frame>
-  <coordinates><Coordinate name="knee_angle"><default_value>-0.5</default_value></Coordinate></coordinates>
+  <socket_child_frame>{knee_child}</socket_child_frame>
+  <coordinates><Coordinate name="knee_angle"><default_value>-0.5</default_value>{knee_speed}</Coordinate></coordinates>
   <frames>
     <PhysicalOffsetFrame name="thigh_mid"><socket_parent>/bodyset/thigh</socket_parent>
       <translation>0 -0.2 0</translation><orientation>0 0 0</orientation></PhysicalOffsetFrame>
@@ -218,7 +229,7 @@ std::string v4_model(const std::map<std::string, std::string>& patch = {}) {
   </frames>
 </PinJoint>
 <SliderJoint name="hip">
-  <socket_parent_frame>/ground</socket_parent_frame>
+  <socket_parent_frame>{hip_parent}</socket_parent_frame>
   <socket_child_frame>{hip_child}</socket_child_frame>
   <coordinates><Coordinate name="hip_x"/></coordinates>
 </SliderJoint>
@@ -226,7 +237,16 @@ std::string v4_model(const std::map<std::string, std::string>& patch = {}) {
 </Model>
 </OpenSimDocument>
 )",
-              {{"extra_body", ""}, {"knee_parent", "thigh_knee"}, {"hip_child", "/bodyset/thigh"}}, patch);
+              {{"extra_body", ""},
+               {"knee_parent", "thigh_knee"},
+               {"knee_child", "/bodyset/shank"},
+               {"knee_speed", ""},
+               {"hip_parent", "/ground"},
+               {"hip_child", "/bodyset/thigh"},
+               {"model_components", ""},
+               {"thigh_components", ""},
+               {"shank_components", ""}},
+              patch);
 }
 
 }  // namespace
@@ -246,6 +266,9 @@ TEST_CASE("osim: every model in data/ loads, with the file's masses, coordinates
     REQUIRE(m.model.nq() == static_cast<int>(f.coordinates.size()));
     for (int i = 0; i < m.model.nq(); ++i)
       CHECK(m.model.coordinate(i).name == f.coordinates[static_cast<std::size_t>(i)]);
+    REQUIRE(m.default_speed.size() == m.model.nq());
+    for (int i = 0; i < m.model.nq(); ++i) CHECK(m.default_speed(i) == f.default_speeds[static_cast<std::size_t>(i)]);
+    CHECK(m.report.inertia_changes.size() == (path.find("rajagopal") != std::string::npos ? 2u : 0u));
     int skipped_muscles = 0;
     for (const auto& s : m.report.skipped) {
       const bool muscle = s.kind.size() >= 6 && s.kind.compare(s.kind.size() - 6, 6, "Muscle") == 0;
@@ -489,6 +512,177 @@ TEST_CASE("osim: a 4.x file listing a child joint first is built parent-first, t
   CHECK(m.model.total_mass() == 5.0);
 }
 
+TEST_CASE("osim: <default_speed_value> is kept per coordinate, in q order, and said when nonzero", "[io][osim]") {
+  // 4.x: the knee's own value; the hip has none (0).
+  const OsimModel m =
+      read_osim(write_file("speed4.osim", v4_model({{"knee_speed", "<default_speed_value>1.25</default_speed_value>"}})));
+  REQUIRE(m.default_speed.size() == 2);
+  CHECK(m.default_speed(m.model.coordinate_index("knee_angle")) == 1.25);
+  CHECK(m.default_speed(m.model.coordinate_index("hip_x")) == 0.0);
+  CHECK(std::any_of(m.report.warnings.begin(), m.report.warnings.end(), [](const std::string& w) {
+    return w.find("1 coordinate(s) have a nonzero <default_speed_value> (knee_angle 1.25)") != std::string::npos;
+  }));
+  // None nonzero: nothing said.
+  const OsimModel still = read_osim(write_file("speed4_zero.osim", v4_model()));
+  CHECK(still.default_speed == Eigen::Vector2d::Zero());
+  CHECK(std::none_of(still.report.warnings.begin(), still.report.warnings.end(),
+                     [](const std::string& w) { return w.find("default_speed_value") != std::string::npos; }));
+  // 2.x: the same element name; from <defaults> when the coordinate leaves it out.
+  const std::string defaults = "<defaults><Coordinate><default_speed_value>-0.5</default_speed_value></Coordinate></defaults>";
+  std::string text = v2_model({{"defaults", defaults}});
+  text.replace(text.find("<range>-3 3</range>"), 19, "<range>-3 3</range><default_speed_value>2</default_speed_value>");
+  const OsimModel v2 = read_osim(write_file("speed2.osim", text));
+  CHECK(v2.default_speed == Eigen::Vector2d(2.0, -0.5));
+  // Not a number: refused at its line, naming the coordinate.
+  const std::string bad = v4_model({{"knee_speed", "<default_speed_value>fast</default_speed_value>"}});
+  const std::string msg = error_of("speed_bad.osim", bad);
+  CHECK(msg.find(":" + std::to_string(line_of(bad, "<default_speed_value>fast")) + ":") != std::string::npos);
+  CHECK(msg.find("coordinate 'knee_angle'") != std::string::npos);
+  CHECK(msg.find("'fast'") != std::string::npos);
+}
+
+TEST_CASE("osim: joints connect to offset frames among the <components> of bodies and of the model", "[io][osim]") {
+  using stance::body_fixed_xyz_rotation;
+  // The knee's parent: a frame of the thigh's components (parent ".." = the thigh); its child: a frame
+  // chained on a frame of the shank's components; the hip's parent: a model-level frame chained on
+  // another model-level frame on ground.
+  const std::string thigh =
+      "<components><PhysicalOffsetFrame name=\"knee_site\"><socket_parent>..</socket_parent>"
+      "<translation>0 -0.4 0</translation><orientation>0 0 0.1</orientation></PhysicalOffsetFrame>"
+      "<PhysicalOffsetFrame name=\"unused\"><socket_parent>..</socket_parent></PhysicalOffsetFrame>"
+      "<Marker name=\"knee_marker\"/></components>";
+  const std::string shank =
+      "<components><PhysicalOffsetFrame name=\"top\"><socket_parent>..</socket_parent>"
+      "<translation>0 0.25 0</translation>"
+      "<components><PhysicalOffsetFrame name=\"turned\"><socket_parent>..</socket_parent>"
+      "<orientation>0 0 0.3</orientation></PhysicalOffsetFrame></components>"
+      "</PhysicalOffsetFrame></components>";
+  const std::string model =
+      "<components><PhysicalOffsetFrame name=\"hip_base\"><socket_parent>/ground</socket_parent>"
+      "<translation>0 1 0</translation></PhysicalOffsetFrame>"
+      "<PhysicalOffsetFrame name=\"hip_site\"><socket_parent>/hip_base</socket_parent>"
+      "<translation>0.1 0 0</translation><orientation>0 0.2 0</orientation></PhysicalOffsetFrame></components>";
+  const OsimModel m = read_osim(write_file("components.osim", v4_model({{"thigh_components", thigh},
+                                                                         {"shank_components", shank},
+                                                                         {"model_components", model},
+                                                                         {"knee_parent", "/bodyset/thigh/knee_site"},
+                                                                         {"knee_child", "/bodyset/shank/top/turned"},
+                                                                         {"hip_parent", "/hip_site"}})));
+  const auto& hip = m.model.joints()[1];
+  const auto& knee = m.model.joints()[2];
+  CHECK((hip.X_PF().p - Eigen::Vector3d(0.1, 1.0, 0.0)).norm() < 1e-15);
+  CHECK((hip.X_PF().R - body_fixed_xyz_rotation<double>(Eigen::Vector3d(0, 0.2, 0))).norm() < 1e-15);
+  CHECK(hip.X_BM().is_identity());
+  CHECK((knee.X_PF().p - Eigen::Vector3d(0.0, -0.4, 0.0)).norm() < 1e-15);
+  CHECK((knee.X_PF().R - body_fixed_xyz_rotation<double>(Eigen::Vector3d(0, 0, 0.1))).norm() < 1e-15);
+  CHECK((knee.X_BM().p - Eigen::Vector3d(0.0, 0.25, 0.0)).norm() < 1e-15);
+  CHECK((knee.X_BM().R - body_fixed_xyz_rotation<double>(Eigen::Vector3d(0, 0, 0.3))).norm() < 1e-15);
+  // The frame no joint uses and the marker are listed, not dropped.
+  CHECK(count_skipped(m, "PhysicalOffsetFrame", "BodySet/thigh/components") == 1);
+  CHECK(count_skipped(m, "Marker", "BodySet/thigh/components") == 1);
+  CHECK(count_skipped(m, "PhysicalOffsetFrame", "components") == 0);  // both model-level frames are used
+}
+
+TEST_CASE("osim: a socket path that names no frame is refused, never guessed at by its last name",
+          "[io][osim][errors]") {
+  const std::string thigh =
+      "<components><PhysicalOffsetFrame name=\"knee_site\"><socket_parent>..</socket_parent></PhysicalOffsetFrame>"
+      "<Marker name=\"knee_marker\"/></components>";
+  SECTION("a path whose last name is a body") {
+    // The last name is the body 'shank', but the path is a component of the thigh that is not there.
+    const std::string text = v4_model({{"thigh_components", thigh}, {"knee_parent", "/bodyset/thigh/shank"}});
+    const std::string msg = error_of("last_name.osim", text);
+    CHECK(msg.find(":" + std::to_string(line_of(text, "<socket_parent_frame>/bodyset/thigh/shank")) + ":") !=
+          std::string::npos);
+    CHECK(msg.find("joint 'knee'") != std::string::npos);
+    CHECK(msg.find("'/bodyset/thigh/shank'") != std::string::npos);
+  }
+  SECTION("a frame that does not exist") {
+    const std::string text = v4_model({{"thigh_components", thigh}, {"knee_parent", "/bodyset/thigh/knee_frame"}});
+    const std::string msg = error_of("no_frame.osim", text);
+    CHECK(msg.find(":" + std::to_string(line_of(text, "<socket_parent_frame>/bodyset/thigh/knee_frame")) + ":") !=
+          std::string::npos);
+    CHECK(msg.find("'/bodyset/thigh/knee_frame'") != std::string::npos);
+  }
+  SECTION("a component that is not a frame") {
+    const std::string text = v4_model({{"thigh_components", thigh}, {"knee_parent", "/bodyset/thigh/knee_marker"}});
+    const std::string msg = error_of("marker_frame.osim", text);
+    CHECK(msg.find(":" + std::to_string(line_of(text, "<socket_parent_frame>/bodyset/thigh/knee_marker")) + ":") !=
+          std::string::npos);
+    CHECK(msg.find("is a <Marker>") != std::string::npos);
+  }
+  SECTION("a component frame whose parent is missing") {
+    const std::string bad =
+        "<components><PhysicalOffsetFrame name=\"knee_site\"><socket_parent>/bodyset/femur</socket_parent>"
+        "</PhysicalOffsetFrame></components>";
+    const std::string text = v4_model({{"thigh_components", bad}, {"knee_parent", "/bodyset/thigh/knee_site"}});
+    const std::string msg = error_of("frame_parent.osim", text);
+    CHECK(msg.find(":" + std::to_string(line_of(text, "<socket_parent>/bodyset/femur")) + ":") != std::string::npos);
+    CHECK(msg.find("frame '/bodyset/thigh/knee_site'") != std::string::npos);
+    CHECK(msg.find("'/bodyset/femur'") != std::string::npos);
+  }
+  SECTION("component frames in a cycle") {
+    const std::string loop =
+        "<components><PhysicalOffsetFrame name=\"a\"><socket_parent>/b</socket_parent></PhysicalOffsetFrame>\n"
+        "<PhysicalOffsetFrame name=\"b\"><socket_parent>/a</socket_parent></PhysicalOffsetFrame></components>";
+    const std::string text = v4_model({{"model_components", loop}, {"hip_parent", "/a"}});
+    const std::string msg = error_of("frame_cycle.osim", text);
+    CHECK(msg.find("returns to itself") != std::string::npos);
+    CHECK(msg.find("frame '/a'") != std::string::npos);
+    CHECK(msg.find(":" + std::to_string(line_of(text, "<socket_parent>/b")) + ":") != std::string::npos);
+  }
+  SECTION("two frames at one path") {
+    const std::string twice =
+        "<components><PhysicalOffsetFrame name=\"a\"><socket_parent>/ground</socket_parent></PhysicalOffsetFrame>\n"
+        "<PhysicalOffsetFrame name=\"a\"><socket_parent>/ground</socket_parent></PhysicalOffsetFrame></components>";
+    const std::string text = v4_model({{"model_components", twice}});
+    const std::string msg = error_of("frame_twice.osim", text);
+    CHECK(msg.find("a second frame at the path '/a'") != std::string::npos);
+    CHECK(msg.find(":" + std::to_string(line_of(text, "\n<PhysicalOffsetFrame name=\"a\">") + 1) + ":") !=
+          std::string::npos);
+  }
+  SECTION("a body among the model's components") {
+    const std::string body = "<components><Body name=\"extra\"><mass>1</mass></Body></components>";
+    const std::string text = v4_model({{"model_components", body}});
+    const std::string msg = error_of("component_body.osim", text);
+    CHECK(msg.find(":" + std::to_string(line_of(text, "<Body name=\"extra\">")) + ":") != std::string::npos);
+    CHECK(msg.find("'extra'") != std::string::npos);
+  }
+}
+
+TEST_CASE("osim: a 4.x body no joint connects hangs from ground by a FreeJoint, as OpenSim 4 does", "[io][osim]") {
+  const std::string foot =
+      "<Body name=\"foot\"><mass>1</mass><mass_center>0 0.1 0</mass_center><inertia>0.01 0.01 0.01 0 0 0</inertia></Body>\n";
+  const std::string text = v4_model({{"extra_body", foot}});
+  const OsimModel m = read_osim(write_file("free_body.osim", text));
+  REQUIRE(m.model.num_bodies() == 4);
+  const int b = m.model.body_index("foot");
+  CHECK(b == 3);  // after the file's joints
+  CHECK(m.model.body(b).parent == 0);
+  const auto& joint = m.model.joints()[static_cast<std::size_t>(b)];
+  CHECK(joint.name() == "free_foot");
+  CHECK(joint.kind() == stance::JointKind::Free);
+  CHECK(joint.X_PF().is_identity());
+  CHECK(joint.X_BM().is_identity());
+  REQUIRE(m.model.nq() == 8);
+  for (int k = 0; k < 6; ++k) CHECK(m.model.coordinate(2 + k).name == "free_foot_coord_" + std::to_string(k));
+  CHECK(m.model.total_mass() == 6.0);
+  CHECK(m.default_speed.size() == 8);
+  const std::string line = std::to_string(line_of(text, "<Body name=\"foot\">"));
+  CHECK(std::any_of(m.report.warnings.begin(), m.report.warnings.end(), [&line](const std::string& w) {
+    return w.find("body 'foot' (line " + line + ") is the child of no joint") != std::string::npos &&
+           w.find("FreeJoint 'free_foot'") != std::string::npos;
+  }));
+  // tz translates the foot along ground Z; rz turns it about ground Z.
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(8);
+  q(m.model.coordinate_index("free_foot_coord_5")) = 0.7;
+  q(m.model.coordinate_index("free_foot_coord_2")) = 0.4;
+  stance::Data<double> data(m.model);
+  stance::forward_kinematics(m.model, data, q);
+  CHECK((data.X_GB[3].p - Eigen::Vector3d(0, 0, 0.7)).norm() < 1e-15);
+  CHECK((data.X_GB[3].R - stance::body_fixed_xyz_rotation<double>(Eigen::Vector3d(0, 0, 0.4))).norm() < 1e-15);
+}
+
 TEST_CASE("osim: Free, Ball, Gimbal, Planar, Universal and Weld joints as OpenSim defines them", "[io][osim]") {
   std::string bodies, joints;
   const std::vector<std::pair<std::string, std::vector<std::string>>> chain{
@@ -682,11 +876,19 @@ TEST_CASE("osim: other refusals name the file, the line and the culprit", "[io][
     const std::string msg = error_of("reverse.osim", text);
     CHECK(msg.find(":" + std::to_string(line_of(text, "<reverse>")) + ":") != std::string::npos);
   }
-  SECTION("a 4.x body without a joint") {
-    const std::string text = v4_model({{"extra_body", "<Body name=\"foot\"><mass>1</mass></Body>\n"}});
+  SECTION("a massless 4.x body without a joint") {
+    const std::string text = v4_model({{"extra_body", "<Body name=\"foot\"><mass>0</mass></Body>\n"}});
     const std::string msg = error_of("orphan.osim", text);
     CHECK(msg.find(":" + std::to_string(line_of(text, "<Body name=\"foot\">")) + ":") != std::string::npos);
     CHECK(msg.find("body 'foot' has no joint") != std::string::npos);
+    CHECK(msg.find("no mass") != std::string::npos);
+  }
+  SECTION("a 4.x body without a joint whose FreeJoint's name is taken") {
+    std::string text = v4_model({{"extra_body", "<Body name=\"foot\"><mass>1</mass></Body>\n"}});
+    text.replace(text.find("<SliderJoint name=\"hip\">"), 25, "<SliderJoint name=\"free_foot\">");
+    const std::string msg = error_of("orphan_name.osim", text);
+    CHECK(msg.find(":" + std::to_string(line_of(text, "<Body name=\"foot\">")) + ":") != std::string::npos);
+    CHECK(msg.find("FreeJoint 'free_foot'") != std::string::npos);
   }
   SECTION("a 4.x joint whose child is ground") {
     const std::string text = v4_model({{"hip_child", "/ground"}});
@@ -700,5 +902,111 @@ TEST_CASE("osim: other refusals name the file, the line and the culprit", "[io][
     const std::string msg = error_of("range.osim", text);
     CHECK(msg.find(":" + std::to_string(line_of(text, "<range>-3</range>")) + ":") != std::string::npos);
     CHECK(msg.find("coordinate 'q1'") != std::string::npos);
+  }
+}
+
+// ---- the Rajagopal toes: an inertia that breaks the triangle inequality ----------------------------
+
+namespace {
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE(in);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// The six <inertia> numbers of a body of a 4.x file, read with pugixml.
+std::array<double, 6> file_inertia(const std::string& path, const std::string& body) {
+  pugi::xml_document doc;
+  REQUIRE(doc.load_file(path.c_str()));
+  const std::string query = "/OpenSimDocument/Model/BodySet/objects/Body[@name='" + body + "']/inertia";
+  const pugi::xpath_node n = doc.select_node(query.c_str());
+  REQUIRE(n);
+  std::istringstream in(n.node().child_value());
+  std::array<double, 6> v{};
+  for (double& x : v) REQUIRE(in >> x);
+  return v;
+}
+
+Eigen::Matrix3d matrix_of(const std::array<double, 6>& v) {
+  Eigen::Matrix3d I;
+  I << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
+  return I;
+}
+
+}  // namespace
+
+TEST_CASE("osim: the Rajagopal toes' inertia: each policy, reported with the file's and the used values",
+          "[io][osim]") {
+  using stance::io::NonphysicalInertia;
+  using stance::io::OsimOptions;
+  const std::string text = file_text(kRajagopal30516);
+  const std::array<double, 6> toes = file_inertia(kRajagopal30516, "toes_r");
+  // The file's toes: a diagonal inertia whose moments break a + b ≥ c (PROVENANCE, osim.hpp).
+  REQUIRE(toes[0] + toes[1] < toes[2]);
+  REQUIRE(toes[3] == 0.0);
+
+  SECTION("nearest (the default): a + d, b + d, c − d, d = (c − a − b)/3; the rest of the model as read") {
+    const OsimModel m = read_osim(kRajagopal30516);
+    REQUIRE(m.report.inertia_changes.size() == 2);
+    const auto& c = m.report.inertia_changes[0];
+    CHECK(c.body == "toes_r");
+    CHECK(c.line == line_of(text, "<Body name=\"toes_r\">"));
+    CHECK(c.policy == NonphysicalInertia::nearest);
+    CHECK(c.file == toes);
+    const double d = (toes[2] - toes[0] - toes[1]) / 3.0;
+    CHECK(c.used[0] == Approx(toes[0] + d).epsilon(1e-12));
+    CHECK(c.used[1] == Approx(toes[1] + d).epsilon(1e-12));
+    CHECK(c.used[2] == Approx(toes[2] - d).epsilon(1e-12));
+    CHECK(std::abs(c.used[3]) + std::abs(c.used[4]) + std::abs(c.used[5]) < 1e-18);
+    CHECK((m.model.body(m.model.body_index("toes_r")).I_Bcm_B - matrix_of(c.used)).norm() == 0.0);
+    CHECK(m.report.inertia_changes[1].body == "toes_l");
+    // The report line names the body, its line, the file's values (all digits) and the values used.
+    const std::string line = "body 'toes_r' (line " + std::to_string(c.line) + ")";
+    CHECK(std::any_of(m.report.warnings.begin(), m.report.warnings.end(), [&](const std::string& w) {
+      return w.find(line) != std::string::npos && w.find("0.00012086698335503426") != std::string::npos &&
+             w.find("policy nearest") != std::string::npos &&
+             w.find(stance::io::detail::osim::six_text(c.used)) != std::string::npos;
+    }));
+    CHECK(m.report.summary().find(line) != std::string::npos);
+    // Only the toes change: the other bodies' inertias are the file's numbers.
+    const int calcn = m.model.body_index("calcn_r");
+    CHECK(m.model.body(calcn).I_Bcm_B == matrix_of(file_inertia(kRajagopal30516, "calcn_r")));
+  }
+
+  SECTION("sphere: OpenSim's fallback when Simbody refuses an inertia") {
+    OsimOptions options;
+    options.nonphysical_inertia = NonphysicalInertia::sphere;
+    for (const std::string& path : {kRajagopal30516, kRajagopal30000}) {
+      INFO(path);
+      const OsimModel m = read_osim(path, options);
+      REQUIRE(m.report.inertia_changes.size() == 2);
+      const auto& c = m.report.inertia_changes[0];
+      CHECK(c.policy == NonphysicalInertia::sphere);
+      const double moment = std::sqrt(c.file[0] * c.file[0] + c.file[1] * c.file[1] + c.file[2] * c.file[2]) /
+                            std::sqrt(3.0);
+      CHECK(c.used == std::array<double, 6>{moment, moment, moment, 0.0, 0.0, 0.0});
+      CHECK(m.model.body(m.model.body_index("toes_r")).I_Bcm_B == moment * Eigen::Matrix3d::Identity());
+      CHECK(std::any_of(m.report.warnings.begin(), m.report.warnings.end(),
+                        [](const std::string& w) { return w.find("policy sphere") != std::string::npos; }));
+    }
+  }
+
+  SECTION("reject: a FileError at the body, with the file's values") {
+    OsimOptions options;
+    options.nonphysical_inertia = NonphysicalInertia::reject;
+    try {
+      read_osim(kRajagopal30516, options);
+      FAIL("no FileError");
+    } catch (const stance::io::FileError& e) {
+      const std::string msg = e.what();
+      CHECK(msg.find(kRajagopal30516 + ":" + std::to_string(line_of(text, "<Body name=\"toes_r\">")) + ":") !=
+            std::string::npos);
+      CHECK(msg.find("body 'toes_r'") != std::string::npos);
+      CHECK(msg.find("0.00012086698335503426 0.00024173396671006852 0.0012086698335503426") != std::string::npos);
+      CHECK(msg.find("triangle inequality") != std::string::npos);
+    }
+    // A physical model is not affected by the policy.
+    CHECK(read_osim(kGait10dof, options).report.inertia_changes.empty());
   }
 }

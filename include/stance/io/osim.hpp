@@ -7,7 +7,10 @@
 ///   empty <Joint/>.
 /// - Version 30516 (4.0 pre-release) and 40000 (4.x): a separate <Ground>, and a <JointSet> whose joints
 ///   name a parent and a child frame (<socket_parent_frame>, or <socket_parent_frame_connectee_name> in
-///   30516): a body, ground, or a <PhysicalOffsetFrame> of the joint's <frames>.
+///   30516) by its component path: a body, ground, or a <PhysicalOffsetFrame>, either of the joint's
+///   <frames> or in the <components> of a body, of ground, of the model or of another offset frame
+///   (`/bodyset/femur_r/knee_frame`, `/some_frame`), offset frames chained on offset frames included.
+///   A path that names nothing the reader knows as a frame is refused, naming the path and its line.
 ///
 /// Mapping to stance (the one `examples/reference_gait_model.hpp` states): the pose of the parent-side
 /// joint frame in the parent body → X_PF, of the child-side frame in the child body → X_BM, orientations
@@ -23,18 +26,27 @@
 ///
 /// The coordinates come in q in the file's joint order, each joint's in its own order; a file that
 /// lists a child before its parent is put in parent-first order (the order that differs least from
-/// the file's). Everything the reader does not turn into model content (muscles and other forces,
-/// markers, wrap objects, contact geometry, controllers, probes, constraints other than couplers) is
-/// listed in `OsimReport::skipped`; what it models differently from OpenSim (clamped or prescribed
-/// coordinates, motion types, ...) is said in `OsimReport::warnings`. One change to the data is made,
-/// with a warning: an inertia whose principal moments break the triangle inequality (which OpenSim
-/// accepts and stance's model builder does not) is replaced by the nearest one that meets it.
+/// the file's). Each coordinate's <default_speed_value> (the one spelling of OpenSim 2.x, 3.x and 4.x)
+/// is kept in `OsimModel::default_speed`, since stance's `Coordinate` has no default speed.
+///
+/// Everything the reader does not turn into model content (muscles and other forces, markers, wrap
+/// objects, contact geometry, controllers, probes, constraints other than couplers, offset frames no
+/// joint uses) is listed in `OsimReport::skipped`; what it models differently from OpenSim (clamped or
+/// prescribed coordinates, motion types, ...) is said in `OsimReport::warnings`. Two changes to the
+/// model are made, each with a warning:
+/// - A 4.x body that is the child of no joint is connected to ground by a FreeJoint
+///   `free_<body>` with coordinates `free_<body>_coord_0..5`, as OpenSim 4 does (its multibody graph
+///   makes such a body a base body; Model adds the FreeJoint of that name).
+/// - An inertia whose principal moments break the triangle inequality (OpenSim uses such an inertia
+///   as it is; stance's model builder refuses it) is handled as `OsimOptions::nonphysical_inertia`
+///   says, each change listed in `OsimReport::inertia_changes`.
 
 #include "stance/io/detail/osim_xml.hpp"
 #include "stance/model/model.hpp"
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <functional>
 #include <limits>
@@ -67,10 +79,43 @@ struct SkippedElement {
   int line = 0;       ///< file line of the element
 };
 
+/// What the reader does with a body inertia whose principal moments a ≤ b ≤ c break the triangle
+/// inequality (a + b < c), such as the toes of the Rajagopal 2016 model (0.000121, 0.000242,
+/// 0.00121 kg·m²). No rigid body has such an inertia. OpenSim does not check: Simbody's check (of the
+/// diagonal) runs in Debug builds only, so OpenSim as released simulates with the file's values;
+/// stance's model builder refuses them, so the reader cannot do the same and offers these choices.
+enum class NonphysicalInertia {
+  /// The nearest inertia that meets the inequality (Frobenius norm, same principal axes): principal
+  /// moments a + d, b + d, c − d with d = (c − a − b)/3. The closest to what OpenSim computes with.
+  nearest,
+  /// What OpenSim's Body does when Simbody refuses an inertia (a Debug build): a sphere, every
+  /// moment |(Ixx, Iyy, Izz)|/√3 of the file's diagonal, no products.
+  sphere,
+  /// A FileError at the body, naming it and the file's values.
+  reject,
+};
+
+struct OsimOptions {
+  NonphysicalInertia nonphysical_inertia = NonphysicalInertia::nearest;
+};
+
+/// An inertia the reader changed (see `NonphysicalInertia`). Both are about the mass centre in body
+/// axes (kg·m²), in OpenSim's order Ixx Iyy Izz Ixy Ixz Iyz.
+struct InertiaChange {
+  std::string body;
+  int line = 0;  ///< of the <Body>
+  NonphysicalInertia policy = NonphysicalInertia::nearest;
+  std::array<double, 6> file{};  ///< the file's values
+  std::array<double, 6> used{};  ///< the values in the model
+};
+
 struct OsimReport {
   int version = 0;  ///< the <OpenSimDocument Version=...>
   std::vector<SkippedElement> skipped;
-  std::vector<std::string> warnings;  ///< e.g. clamped coordinates (stance does not clamp), prescribed ones
+  /// e.g. clamped coordinates (stance does not clamp), prescribed ones, FreeJoints added for bodies no
+  /// joint connects, changed inertias (each also in `inertia_changes`)
+  std::vector<std::string> warnings;
+  std::vector<InertiaChange> inertia_changes;
   /// Human-readable: the version, the counts of skipped elements by set and kind, the warnings.
   std::string summary() const;
 };
@@ -78,6 +123,9 @@ struct OsimReport {
 struct OsimModel {
   Model<double> model;
   std::vector<CoordinateCoupler> couplers;
+  /// <default_speed_value> of each coordinate, in q order (rad/s or m/s; 0 when the file has none).
+  /// Here rather than in the model, whose `Coordinate` has no default speed.
+  Eigen::VectorXd default_speed;
   OsimReport report;
 };
 
@@ -85,16 +133,20 @@ struct OsimModel {
 /// Units are the file's: m, kg, kg·m², rad.
 /// @throws FileError (message `file:line:column: what`) when the file cannot be read, is not
 ///         well-formed XML, lacks a required element (naming the body or joint), names an unknown or
-///         duplicate body, joint, frame or coordinate, has a cycle of joints or a body without a joint,
-///         holds text that is not a number where one is needed, uses a joint kind or function kind
-///         stance does not support (naming it, the joint and the axis), or gives a spline whose x and
-///         y differ in length.
-inline OsimModel read_osim(const std::string& path);
+///         duplicate body, joint, frame or coordinate, has a cycle of joints or (2.x/3.x) a body
+///         without a joint, has a 4.x massless body that no joint connects, a joint socket whose path
+///         names no body, ground or offset frame (naming the path), a <Body> or joint among
+///         <components>, holds text that is not a number where one is needed, uses a joint kind or
+///         function kind stance does not support (naming it, the joint and the axis), gives a spline
+///         whose x and y differ in length, or an inertia that breaks the triangle inequality under
+///         `NonphysicalInertia::reject`.
+inline OsimModel read_osim(const std::string& path, const OsimOptions& options = OsimOptions());
 
 /// Reads the text of an OpenSim model file held in memory; `read_osim` reads a file through it.
 /// `path` is what messages call the text.
 /// @throws FileError as `read_osim`, except for the file's own opening and reading.
-inline OsimModel read_osim_text(std::string_view text, const std::string& path);
+inline OsimModel read_osim_text(std::string_view text, const std::string& path,
+                                const OsimOptions& options = OsimOptions());
 
 namespace detail::osim {
 
@@ -104,6 +156,7 @@ struct CoordinateRecord {
   std::string name;
   pugi::xml_node node;
   double default_value = 0.0;
+  double default_speed = 0.0;  ///< <default_speed_value> (rad/s or m/s)
   double range_min = -kInf, range_max = kInf;
   bool locked = false, clamped = false, prescribed = false;
   std::string motion_type;  ///< lower case; "" when the file has none (4.x)
@@ -125,11 +178,15 @@ struct JointRecord {
   std::vector<CoordinateRecord> coordinates;
 };
 
-/// A <PhysicalOffsetFrame> of a 4.x joint: an offset from another frame, resolved to its base body.
+constexpr std::size_t kNoJoint = static_cast<std::size_t>(-1);
+
+/// A 4.x <PhysicalOffsetFrame> (of a joint's <frames>, or of some <components>): an offset from
+/// another frame, resolved to its base body.
 struct FrameRecord {
   std::string name, owner;
-  std::size_t joint = 0;  ///< index of the owning joint
-  pugi::xml_node socket_node;
+  std::size_t joint = kNoJoint;  ///< index of the owning joint; kNoJoint for a frame among <components>
+  std::string where;             ///< for a frame among <components>: the set that holds it, for `skipped`
+  pugi::xml_node node, socket_node;
   std::vector<std::string> bases;  ///< absolute paths of the frame itself, to resolve relative sockets
   Transform<double> X_parent;      ///< pose in its parent frame
   int state = 0;                   ///< 0: not resolved, 1: being resolved, 2: resolved
@@ -148,6 +205,34 @@ inline Transform<double> frame_from(const Eigen::Vector3d& location, const Eigen
 }
 
 inline std::string single_quoted(const std::string& s) { return "'" + s + "'"; }
+
+/// A number with the digits that give it back exactly (17 significant), for values quoted from a file.
+inline std::string number_text(double x) {
+  std::ostringstream out;
+  out.precision(std::numeric_limits<double>::max_digits10);
+  out << x;
+  return out.str();
+}
+
+/// The six numbers of an inertia in OpenSim's order Ixx Iyy Izz Ixy Ixz Iyz.
+inline std::array<double, 6> inertia_six(const Eigen::Matrix3d& I) {
+  return {I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)};
+}
+
+inline std::string six_text(const std::array<double, 6>& v) {
+  std::string out;
+  for (double x : v) out += (out.empty() ? "" : " ") + number_text(x);
+  return out;
+}
+
+inline const char* policy_name(NonphysicalInertia p) {
+  switch (p) {
+    case NonphysicalInertia::nearest: return "nearest";
+    case NonphysicalInertia::sphere: return "sphere";
+    case NonphysicalInertia::reject: return "reject";
+  }
+  return "?";
+}
 
 /// The absolute form of a component path, with "." and ".." resolved: relative paths are taken from
 /// `base` (4.x socket paths are relative to the component that owns the socket).
@@ -174,16 +259,11 @@ inline std::string normalize_path(const std::string& base, const std::string& pa
   return out.empty() ? "/" : out;
 }
 
-inline std::string last_path_part(const std::string& path) {
-  std::string p = path;
-  while (!p.empty() && p.back() == '/') p.pop_back();
-  const std::size_t slash = p.rfind('/');
-  return slash == std::string::npos ? p : p.substr(slash + 1);
-}
-
 class Reader {
  public:
-  Reader(const XmlFile& file, int version) : text_(file) { report_.version = version; }
+  Reader(const XmlFile& file, int version, const OsimOptions& options) : text_(file), options_(options) {
+    report_.version = version;
+  }
 
   OsimModel read(const pugi::xml_node& model_el) {
     model_el_ = model_el;
@@ -194,14 +274,35 @@ class Reader {
       read_ground_4x(child(model_el, "Ground"));
       read_bodies(body_set, false);
       reject_body_called_ground();
+      read_component_frames(child(model_el, "components"), {std::string()}, "components", 0);
       read_joint_set(child(model_el, "JointSet"));
+      add_free_joints();
+      list_unused_frames();
     } else {
       read_bodies(body_set, true);
       reject_body_called_ground();
+      for (const pugi::xml_node& c : child_elements(child(model_el, "components"))) {
+        reject_tree_component(c, "components");
+        skip(c, "components");
+      }
     }
     check_units();
     OsimModel out;
     out.model = build();
+    out.default_speed = Eigen::VectorXd::Zero(out.model.nq());
+    std::string moving;
+    int n_moving = 0;
+    for (int i = 0; i < out.model.nq(); ++i) {
+      const std::string& name = out.model.coordinate(i).name;
+      out.default_speed(i) = default_speeds_.at(name);
+      if (out.default_speed(i) != 0.0) {
+        moving += (moving.empty() ? "" : ", ") + name + " " + number_text(out.default_speed(i));
+        ++n_moving;
+      }
+    }
+    if (n_moving > 0)
+      warn(n_moving, " coordinate(s) have a nonzero <default_speed_value> (", moving,
+           "); stance's model keeps no default speed: they are in OsimModel::default_speed");
     out.couplers = read_constraints(child(model_el, "ConstraintSet"), out.model);
     list_other_model_elements();
     if (!clamped_.empty()) {
@@ -247,25 +348,43 @@ class Reader {
 
   /// Principal moments that break the triangle inequality (a + b < c) belong to no rigid body, and
   /// the model builder refuses them, but OpenSim does not check, and published models have them (the
-  /// toes of the Rajagopal 2016 model: 0.000121, 0.000242, 0.00121 kg·m²). Such an inertia is
-  /// replaced, with a warning, by the nearest one (Frobenius norm, same principal axes) that meets
-  /// the inequality: a + d, b + d, c − d with d = (c − a − b)/3. The tolerance is the builder's.
-  void make_physical(MassProperties<double>& m, const std::string& body, const pugi::xml_node& node) {
+  /// toes of the Rajagopal 2016 model: 0.000121, 0.000242, 0.00121 kg·m²). Such an inertia is handled
+  /// as `options_.nonphysical_inertia` says (see `NonphysicalInertia`), and the change is reported. The
+  /// tolerance is the builder's; inertias the builder refuses for other reasons are left to it.
+  void apply_inertia_policy(MassProperties<double>& m, const std::string& body, const pugi::xml_node& node) {
     const Eigen::Matrix3d I = 0.5 * (m.I_Bcm_B + m.I_Bcm_B.transpose());
     const double tol = 1e-12 * std::max(1.0, I.cwiseAbs().maxCoeff());
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
-    Eigen::Vector3d e = eig.eigenvalues();                         // ascending
-    if (e.minCoeff() < -tol || e(0) + e(1) >= e(2) - tol) return;  // fine, or refused by the builder
-    const Eigen::Vector3d file = e;
-    const double d = (e(2) - e(0) - e(1)) / 3.0;
-    e += Eigen::Vector3d(d, d, -d);
-    m.I_Bcm_B = eig.eigenvectors() * e.asDiagonal() * eig.eigenvectors().transpose();
-    m.I_Bcm_B = 0.5 * (m.I_Bcm_B + m.I_Bcm_B.transpose()).eval();
-    warn("body ", single_quoted(body), " (line ", text_.at(node).line, "): principal moments ", file(0), ", ", file(1), ", ",
-         file(2),
-         " kg·m² break the triangle inequality (no rigid body has them; OpenSim does not check); stance uses "
-         "the nearest inertia that meets it, principal moments ",
-         e(0), ", ", e(1), ", ", e(2), " kg·m² about the same axes");
+    const Eigen::Vector3d file = eig.eigenvalues();                      // ascending
+    if (file.minCoeff() < -tol || file(0) + file(1) >= file(2) - tol) return;  // fine, or refused by the builder
+    InertiaChange change;
+    change.body = body;
+    change.line = text_.at(node).line;
+    change.policy = options_.nonphysical_inertia;
+    change.file = inertia_six(m.I_Bcm_B);
+    const std::string principal =
+        number_text(file(0)) + ", " + number_text(file(1)) + ", " + number_text(file(2));
+    if (change.policy == NonphysicalInertia::reject)
+      fail_at(text_.at(node), "body ", single_quoted(body), ": inertia (Ixx Iyy Izz Ixy Ixz Iyz) ", six_text(change.file),
+              " kg·m² has principal moments ", principal,
+              ", which break the triangle inequality; OpenSim uses them as they are, stance's model builder refuses "
+              "them (the reader's NonphysicalInertia::nearest or ::sphere substitutes a physical inertia)");
+    if (change.policy == NonphysicalInertia::sphere) {
+      const double moment = Eigen::Vector3d(I(0, 0), I(1, 1), I(2, 2)).norm() / std::sqrt(3.0);
+      m.I_Bcm_B = moment * Eigen::Matrix3d::Identity();
+    } else {
+      const double d = (file(2) - file(0) - file(1)) / 3.0;
+      const Eigen::Vector3d e = file + Eigen::Vector3d(d, d, -d);
+      m.I_Bcm_B = eig.eigenvectors() * e.asDiagonal() * eig.eigenvectors().transpose();
+      m.I_Bcm_B = 0.5 * (m.I_Bcm_B + m.I_Bcm_B.transpose()).eval();
+    }
+    change.used = inertia_six(m.I_Bcm_B);
+    warn("body ", single_quoted(body), " (line ", change.line, "): inertia (Ixx Iyy Izz Ixy Ixz Iyz) ",
+         six_text(change.file), " kg·m² in the file has principal moments ", principal,
+         ", which break the triangle inequality (no rigid body has them; OpenSim uses them as they are, stance's "
+         "model builder refuses them); policy ",
+         policy_name(change.policy), ": stance uses ", six_text(change.used), " kg·m²");
+    report_.inertia_changes.push_back(change);
   }
 
   void register_body_name(const std::string& name, const pugi::xml_node& node) {
@@ -291,7 +410,9 @@ class Reader {
     if (ground) {
       register_body_name(ground_name_, ground);
       skip_objects(child(ground, "WrapObjectSet"), "Ground/WrapObjectSet");
-      for (const pugi::xml_node& c : child_elements(child(ground, "components"))) skip(c, "Ground/components");
+      std::vector<std::string> paths{"/ground"};
+      if (ground_name_ != "ground") paths.push_back("/" + ground_name_);
+      read_component_frames(child(ground, "components"), paths, "Ground/components", 0);
     } else {
       body_lines_[ground_name_] = 0;
     }
@@ -307,10 +428,14 @@ class Reader {
       const std::string owner = "body " + single_quoted(name);
       const std::string where = "BodySet/" + name;
       skip_objects(child(body_el, "WrapObjectSet"), where + "/WrapObjectSet");
-      for (const pugi::xml_node& c : child_elements(child(body_el, "components"))) skip(c, where + "/components");
+      if (nested_joints) {
+        for (const pugi::xml_node& c : child_elements(child(body_el, "components"))) skip(c, where + "/components");
+      } else {  // 4.x paths; the 30516 pre-release left the set out
+        read_component_frames(child(body_el, "components"), {"/bodyset/" + name, "/" + name}, where + "/components", 0);
+      }
       const std::vector<pugi::xml_node> joint_els = child_elements(child(body_el, "Joint"));
       BodyRecord body{name, body_el, read_mass(body_el, owner, nested_joints && joint_els.empty())};
-      make_physical(body.mass, name, body_el);
+      apply_inertia_policy(body.mass, name, body_el);
       if (nested_joints) {
         if (joint_els.size() > 1)
           fail_at(text_.at(joint_els[1]), owner, ": <Joint> holds ", joint_els.size(), " joints, expected one");
@@ -363,6 +488,7 @@ class Reader {
     if (c.name.empty()) fail_at(text_.at(el), "joint ", single_quoted(joint), ": a <Coordinate> has no name");
     const std::string owner = "coordinate " + single_quoted(c.name) + " of joint " + single_quoted(joint);
     c.default_value = text_.scalar_or(el, "default_value", owner, 0.0);
+    c.default_speed = text_.scalar_or(el, "default_speed_value", owner, 0.0);
     if (const pugi::xml_node range = text_.property(el, "range")) {
       const std::vector<double> r = text_.numbers(range, owner, std::size_t(2), true);
       if (r[0] > r[1]) fail_at(text_.at(range), owner, ": <range> ", r[0], " ", r[1], " is empty (min > max)");
@@ -441,6 +567,73 @@ class Reader {
     return {"/" + joint, "/jointset/" + joint};
   }
 
+  /// A <PhysicalOffsetFrame>'s own content: its parent socket and its pose in the parent frame.
+  FrameRecord read_offset_frame(const pugi::xml_node& f, const std::string& owner) const {
+    FrameRecord fr;
+    fr.name = name_of(f);
+    fr.owner = owner;
+    fr.node = f;
+    fr.socket_node = socket(f, "parent");
+    if (!fr.socket_node) fail_at(text_.at(f), fr.owner, ": missing <socket_parent>");
+    fr.X_parent = frame_from(text_.vec3_or(f, "translation", fr.owner), text_.vec3_or(f, "orientation", fr.owner));
+    return fr;
+  }
+
+  /// Registers a frame under its paths (`fr.bases`). A path that two frames claim is refused when it is
+  /// the primary path (bases[0]) of both; a clash with an alias (the 30516 spellings) makes the path
+  /// ambiguous, refused only if a socket names it.
+  void add_frame(FrameRecord fr) {
+    const std::size_t index = frames_.size();
+    for (std::size_t k = 0; k < fr.bases.size(); ++k) {
+      const auto [it, inserted] = frame_paths_.emplace(fr.bases[k], index);
+      if (inserted || it->second == index) continue;
+      const FrameRecord& other = frames_[it->second];
+      if (k == 0 && other.bases[0] == fr.bases[0])
+        fail_at(text_.at(fr.node), fr.owner, ": a second frame at the path ", single_quoted(fr.bases[0]), " (first at line ",
+                text_.at(other.node).line, ")");
+      ambiguous_paths_.insert(fr.bases[k]);
+    }
+    frames_.push_back(std::move(fr));
+  }
+
+  /// stance reads bodies from the <BodySet> and joints from the <JointSet> only: one among some
+  /// <components> would change the tree, so it is refused rather than skipped.
+  void reject_tree_component(const pugi::xml_node& c, const std::string& where) const {
+    const std::string kind = c.name();
+    const bool joint = kind.size() >= 5 && kind.compare(kind.size() - 5, 5, "Joint") == 0;
+    if (kind == "Body" || joint)
+      fail_at(text_.at(c), "<", kind, " name=", single_quoted(name_of(c)), "> in ", where, ": stance reads ",
+              joint ? "joints from the <JointSet>" : "bodies from the <BodySet>",
+              " only, and the model would not be the file's without it");
+  }
+
+  /// Reads the <PhysicalOffsetFrame>s among the children of `components` (of a body, of ground, of
+  /// the model, or of another frame), each at the paths `owner_paths` + "/" + its name (the first
+  /// path is the 4.x one), and the frames among their own <components>. Other components are listed
+  /// as skipped (and remembered, to name them if a socket points at one).
+  void read_component_frames(const pugi::xml_node& components, const std::vector<std::string>& owner_paths,
+                             const std::string& where, int depth) {
+    if (!components) return;
+    if (depth > 32) fail_at(text_.at(components), where, ": <components> nested more than 32 deep");
+    for (const pugi::xml_node& c : child_elements(components)) {
+      const std::string kind = c.name(), name = name_of(c);
+      reject_tree_component(c, where);
+      if (kind != "PhysicalOffsetFrame") {
+        skip(c, where);
+        for (const std::string& base : owner_paths) component_kinds_.emplace(base + "/" + name, kind);
+        continue;
+      }
+      if (name.empty()) fail_at(text_.at(c), "a <PhysicalOffsetFrame> in ", where, " has no name");
+      std::vector<std::string> paths;
+      for (const std::string& base : owner_paths) paths.push_back(base + "/" + name);
+      FrameRecord fr = read_offset_frame(c, "frame " + single_quoted(paths[0]));
+      fr.where = where;
+      fr.bases = paths;
+      add_frame(std::move(fr));
+      read_component_frames(child(c, "components"), paths, where + "/" + name + "/components", depth + 1);
+    }
+  }
+
   void read_joint_set(const pugi::xml_node& joint_set) {
     for (const std::string& base : {std::string("/"), std::string("/bodyset/")}) {
       for (const BodyRecord& b : bodies_) body_paths_[base + b.name] = b.name;
@@ -461,19 +654,16 @@ class Reader {
         if (std::string(f.name()) != "PhysicalOffsetFrame")
           fail_at(text_.at(f), owner, ": frame kind ", single_quoted(f.name()),
                   " is not supported (only PhysicalOffsetFrame)");
-        FrameRecord fr;
-        fr.name = name_of(f);
-        if (fr.name.empty()) fail_at(text_.at(f), owner, ": a <PhysicalOffsetFrame> has no name");
-        if (local.count(fr.name)) fail_at(text_.at(f), owner, ": duplicate frame name ", single_quoted(fr.name));
-        fr.owner = "frame " + single_quoted(fr.name) + " of joint " + single_quoted(j.name);
+        const std::string name = name_of(f);
+        if (name.empty()) fail_at(text_.at(f), owner, ": a <PhysicalOffsetFrame> has no name");
+        if (local.count(name)) fail_at(text_.at(f), owner, ": duplicate frame name ", single_quoted(name));
+        FrameRecord fr = read_offset_frame(f, "frame " + single_quoted(name) + " of joint " + single_quoted(j.name));
         fr.joint = index;
-        fr.socket_node = socket(f, "parent");
-        if (!fr.socket_node) fail_at(text_.at(f), fr.owner, ": missing <socket_parent>");
-        for (const std::string& b : joint_bases(j.name)) fr.bases.push_back(b + "/" + fr.name);
-        fr.X_parent = frame_from(text_.vec3_or(f, "translation", fr.owner), text_.vec3_or(f, "orientation", fr.owner));
-        local[fr.name] = frames_.size();
-        for (const std::string& path : fr.bases) frame_paths_[path] = frames_.size();
-        frames_.push_back(std::move(fr));
+        for (const std::string& b : joint_bases(j.name)) fr.bases.push_back(b + "/" + name);
+        const std::vector<std::string> paths = fr.bases;
+        local[name] = frames_.size();
+        add_frame(std::move(fr));
+        read_component_frames(child(f, "components"), paths, "JointSet/" + j.name + "/" + name + "/components", 0);
       }
       local_frames_.push_back(local);
       const pugi::xml_node parent = socket(el, "parent_frame"), child_frame = socket(el, "child_frame");
@@ -502,24 +692,38 @@ class Reader {
   }
 
   /// Resolves the frame named by the text of `socket_el` to a body: by its path (absolute, or relative
-  /// to one of `bases`), else by its last name among the joint's frames, the bodies and ground.
+  /// to one of `bases`); a bare name that is no such path (as 3.x-era connectee names are) is also
+  /// looked up among the frames of joint `joint` (kNoJoint: none), the bodies and ground. A path with
+  /// a '/' is never guessed at by its last name: it must name a frame.
   ResolvedFrame resolve(const pugi::xml_node& socket_el, const std::vector<std::string>& bases, std::size_t joint,
                         const std::string& owner, const char* what, int depth) {
     const std::string path = trim(element_text(socket_el));
     if (path.empty()) fail_at(text_.at(socket_el), owner, ": the ", what, " <", socket_el.name(), "> is empty");
+    std::string tried;
     for (const std::string& base : bases) {
       const std::string p = normalize_path(base, path);
-      if (const auto b = body_paths_.find(p); b != body_paths_.end()) return {b->second, Transform<double>()};
+      if (ambiguous_paths_.count(p))
+        fail_at(text_.at(socket_el), owner, ": the ", what, " ", single_quoted(path), " (", p,
+                ") names two offset frames of the file");
       if (const auto f = frame_paths_.find(p); f != frame_paths_.end()) return resolve_frame(f->second, depth);
+      if (const auto b = body_paths_.find(p); b != body_paths_.end()) return {b->second, Transform<double>()};
+      tried += (tried.empty() ? "" : " or ") + p;
     }
-    const std::string name = last_path_part(path);
-    const std::map<std::string, std::size_t>& local = local_frames_[joint];
-    if (const auto f = local.find(name); f != local.end()) return resolve_frame(f->second, depth);
-    if (name == ground_name_) return {"ground", Transform<double>()};
-    for (const BodyRecord& b : bodies_)
-      if (b.name == name) return {b.name, Transform<double>()};
-    fail_at(text_.at(socket_el), owner, ": the ", what, " ", single_quoted(path),
-            " is neither a body, ground, nor a frame of the joint");
+    if (path.find('/') == std::string::npos) {
+      if (joint != kNoJoint) {
+        const std::map<std::string, std::size_t>& local = local_frames_[joint];
+        if (const auto f = local.find(path); f != local.end()) return resolve_frame(f->second, depth);
+      }
+      if (path == ground_name_) return {"ground", Transform<double>()};
+      for (const BodyRecord& b : bodies_)
+        if (b.name == path) return {b.name, Transform<double>()};
+    }
+    for (const std::string& base : bases)
+      if (const auto k = component_kinds_.find(normalize_path(base, path)); k != component_kinds_.end())
+        fail_at(text_.at(socket_el), owner, ": the ", what, " ", single_quoted(path), " is a <", k->second,
+                ">, not a frame stance reads (a body, ground or a PhysicalOffsetFrame)");
+    fail_at(text_.at(socket_el), owner, ": the ", what, " ", single_quoted(path), " (", tried,
+            ") is neither a body, ground, nor an offset frame of the file (of a joint's <frames> or of <components>)");
   }
 
   ResolvedFrame resolve_frame(std::size_t index, int depth) {
@@ -534,6 +738,58 @@ class Reader {
     g.X_body = parent.X_BF * g.X_parent;
     g.state = 2;
     return {g.body, g.X_body};
+  }
+
+  /// Offset frames among <components> that no joint uses are not model content: listed as skipped.
+  void list_unused_frames() {
+    for (const FrameRecord& f : frames_)
+      if (f.joint == kNoJoint && f.state != 2) skip(f.node, f.where);
+  }
+
+  /// A 4.x body that is the child of no joint: OpenSim 4 connects it to ground. (Simbody's multibody
+  /// graph maker makes it a base body, mobilized by a free joint from ground, and OpenSim's Model adds a
+  /// FreeJoint named "free_<body>" between ground and the body, frames at their origins, for it; its
+  /// coordinates are named by Joint as "<joint>_coord_<k>".) A massless such body is refused, as
+  /// Simbody refuses a massless free body.
+  void add_free_joints() {
+    std::set<std::string> children;
+    for (const JointRecord& j : joints_) children.insert(j.child);
+    for (const BodyRecord& b : bodies_) {
+      if (children.count(b.name)) continue;
+      const int line = text_.at(b.node).line;
+      if (b.mass.mass == 0.0)
+        fail_at(text_.at(b.node), "body ", single_quoted(b.name),
+                " has no joint connecting it to the model, and no mass; OpenSim would connect it to ground by a "
+                "FreeJoint, which a massless body cannot have (Simbody refuses it too)");
+      JointRecord j;
+      j.name = "free_" + b.name;
+      j.kind = "FreeJoint";
+      j.node = b.node;
+      j.parent_node = b.node;
+      j.parent = "ground";
+      j.child = b.name;
+      if (const auto it = joint_lines_.find(j.name); it != joint_lines_.end())
+        fail_at(text_.at(b.node), "body ", single_quoted(b.name),
+                " has no joint; OpenSim would connect it to ground by a FreeJoint ", single_quoted(j.name),
+                ", but the file has a joint of that name (line ", it->second, ")");
+      joint_lines_[j.name] = line;
+      for (int k = 0; k < 6; ++k) {
+        CoordinateRecord c;
+        c.name = j.name + "_coord_" + std::to_string(k);
+        c.node = b.node;
+        if (const auto it = coordinate_lines_.find(c.name); it != coordinate_lines_.end())
+          fail_at(text_.at(b.node), "body ", single_quoted(b.name), " has no joint; OpenSim would connect it to ground by a "
+                  "FreeJoint with coordinate ", single_quoted(c.name), ", but the file has a coordinate of that name (line ",
+                  it->second, ")");
+        coordinate_lines_[c.name] = line;
+        j.coordinates.push_back(std::move(c));
+      }
+      warn("body ", single_quoted(b.name), " (line ", line,
+           ") is the child of no joint: as OpenSim 4 does, stance connects it to ground by FreeJoint ",
+           single_quoted(j.name), " (coordinates ", j.name, "_coord_0..5: rotations about X, Y, Z, then translations "
+           "along X, Y, Z; all 0 puts the body frame on ground's)");
+      joints_.push_back(std::move(j));
+    }
   }
 
   // ---- functions ----------------------------------------------------------------------------------
@@ -779,6 +1035,7 @@ class Reader {
     c.range_max = rec.range_max;
     c.default_value = rec.default_value;
     c.locked = rec.locked;
+    default_speeds_[rec.name] = rec.default_speed;
     const std::string who =
         "coordinate " + single_quoted(rec.name) + " (line " + std::to_string(text_.at(rec.node).line) + ")";
     if (rec.clamped) clamped_.push_back(rec.name);
@@ -864,8 +1121,9 @@ class Reader {
   /// Lists the components of every other set of the model (ForceSet, MarkerSet, ...) and says which
   /// other elements were not read.
   void list_other_model_elements() {
-    static const std::set<std::string> kRead{"BodySet", "JointSet",     "ConstraintSet", "Ground",     "gravity",
-                                             "credits", "publications", "length_units",  "force_units"};
+    static const std::set<std::string> kRead{"BodySet",      "JointSet",     "ConstraintSet", "Ground",
+                                             "gravity",      "credits",      "publications",  "length_units",
+                                             "force_units",  "components"};
     for (const pugi::xml_node& e : child_elements(model_el_)) {
       const std::string name = e.name();
       if (kRead.count(name)) continue;
@@ -880,6 +1138,7 @@ class Reader {
   }
 
   TextReader text_;
+  OsimOptions options_;
   OsimReport report_;
   pugi::xml_node model_el_;
   std::string model_name_;
@@ -890,6 +1149,9 @@ class Reader {
   std::vector<std::map<std::string, std::size_t>> local_frames_;  ///< per joint: frame name → frames_ index
   std::map<std::string, std::string> body_paths_;                 ///< component path → body name
   std::map<std::string, std::size_t> frame_paths_;                ///< component path → frames_ index
+  std::set<std::string> ambiguous_paths_;                         ///< paths two frames claim
+  std::map<std::string, std::string> component_kinds_;            ///< path → kind of a skipped component
+  std::map<std::string, double> default_speeds_;                  ///< coordinate name → default speed
   std::map<std::string, int> body_lines_, joint_lines_, coordinate_lines_;
   std::vector<std::string> clamped_;
 };
@@ -925,7 +1187,7 @@ inline std::string OsimReport::summary() const {
 
 namespace detail::osim {
 
-inline OsimModel read_osim(const XmlFile& file) {
+inline OsimModel read_osim(const XmlFile& file, const OsimOptions& options) {
   const std::string& path = file.path();
   const pugi::xml_node root = file.root();
   if (!root) fail_at(FileLocation{path, 1, 1}, "no XML element in the file");
@@ -941,16 +1203,18 @@ inline OsimModel read_osim(const XmlFile& file) {
             " is not a positive integer");
   const pugi::xml_node model_el = root.child("Model");
   if (!model_el) fail_at(file.at(root), "<OpenSimDocument> has no <Model>");
-  detail::osim::Reader reader(file, static_cast<int>(version));
+  detail::osim::Reader reader(file, static_cast<int>(version), options);
   return reader.read(model_el);
 }
 
 }  // namespace detail::osim
 
-inline OsimModel read_osim(const std::string& path) { return detail::osim::read_osim(detail::osim::XmlFile(path)); }
+inline OsimModel read_osim(const std::string& path, const OsimOptions& options) {
+  return detail::osim::read_osim(detail::osim::XmlFile(path), options);
+}
 
-inline OsimModel read_osim_text(std::string_view text, const std::string& path) {
-  return detail::osim::read_osim(detail::osim::XmlFile(path, text));
+inline OsimModel read_osim_text(std::string_view text, const std::string& path, const OsimOptions& options) {
+  return detail::osim::read_osim(detail::osim::XmlFile(path, text), options);
 }
 
 }  // namespace stance::io
