@@ -681,6 +681,25 @@ TEST_CASE("osim: a 4.x body no joint connects hangs from ground by a FreeJoint, 
   stance::forward_kinematics(m.model, data, q);
   CHECK((data.X_GB[3].p - Eigen::Vector3d(0, 0, 0.7)).norm() < 1e-15);
   CHECK((data.X_GB[3].R - stance::body_fixed_xyz_rotation<double>(Eigen::Vector3d(0, 0, 0.4))).norm() < 1e-15);
+
+  // A jointless body that is the parent of another joint is the base of its subtree (Simbody's graph
+  // maker prefers such a parent-only body as a new base body): the FreeJoint goes to it, the file's
+  // joint stays as it is, after it in the tree.
+  const std::string toe = "<Body name=\"toe\"><mass>0.5</mass><inertia>0.001 0.001 0.001 0 0 0</inertia></Body>\n";
+  std::string tree = v4_model({{"extra_body", foot + toe}});
+  tree.replace(tree.find("</objects></JointSet>"), 0,
+               "<PinJoint name=\"mtp\"><socket_parent_frame>/bodyset/foot</socket_parent_frame>"
+               "<socket_child_frame>/bodyset/toe</socket_child_frame>"
+               "<coordinates><Coordinate name=\"mtp_angle\"/></coordinates></PinJoint>\n");
+  const OsimModel t = read_osim(write_file("free_subtree.osim", tree));
+  REQUIRE(t.model.num_bodies() == 5);
+  CHECK(t.model.body(3).name == "foot");
+  CHECK(t.model.joints()[3].name() == "free_foot");
+  CHECK(t.model.body(4).name == "toe");
+  CHECK(t.model.body(4).parent == 3);
+  CHECK(t.model.joints()[4].name() == "mtp");
+  CHECK(t.model.nq() == 9);
+  CHECK(t.model.coordinate(8).name == "mtp_angle");
 }
 
 TEST_CASE("osim: Free, Ball, Gimbal, Planar, Universal and Weld joints as OpenSim defines them", "[io][osim]") {
