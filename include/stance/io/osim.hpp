@@ -82,11 +82,13 @@ struct SkippedElement {
 /// What the reader does with a body inertia whose principal moments a ≤ b ≤ c break the triangle
 /// inequality (a + b < c), such as the toes of the Rajagopal 2016 model (0.000121, 0.000242,
 /// 0.00121 kg·m²). No rigid body has such an inertia. OpenSim does not check: Simbody's check (of the
-/// diagonal) runs in Debug builds only, so OpenSim as released simulates with the file's values;
+/// diagonal) runs in Debug builds only, so OpenSim as released simulates with the file's values
+/// (tests/test_inverse_dynamics.cpp finds OpenSim's gait2392 inverse dynamics computed with such toes).
 /// stance's model builder refuses them, so the reader cannot do the same and offers these choices.
 enum class NonphysicalInertia {
-  /// The nearest inertia that meets the inequality (Frobenius norm, same principal axes): principal
-  /// moments a + d, b + d, c − d with d = (c − a − b)/3. The closest to what OpenSim computes with.
+  /// The default: the inertia nearest to the file's (Frobenius norm) that meets the inequality, about
+  /// the same principal axes: principal moments a + d, b + d, c − d with d = (c − a − b)/3. Of the
+  /// three, the one closest to the values OpenSim computes with.
   nearest,
   /// What OpenSim's Body does when Simbody refuses an inertia (a Debug build): a sphere, every
   /// moment |(Ixx, Iyy, Izz)|/√3 of the file's diagonal, no products.
