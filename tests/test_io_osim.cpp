@@ -971,7 +971,7 @@ TEST_CASE("osim: the Rajagopal toes' inertia: each policy, reported with the fil
     const auto& c = m.report.inertia_changes[0];
     CHECK(c.body == "toes_r");
     CHECK(c.line == line_of(text, "<Body name=\"toes_r\">"));
-    CHECK(c.policy == NonphysicalInertia::nearest);
+    CHECK(c.policy == NonphysicalInertia::Nearest);
     CHECK(c.file == toes);
     const double d = (toes[2] - toes[0] - toes[1]) / 3.0;
     CHECK(c.used[0] == Approx(toes[0] + d).epsilon(1e-12));
@@ -995,13 +995,13 @@ TEST_CASE("osim: the Rajagopal toes' inertia: each policy, reported with the fil
 
   SECTION("sphere: OpenSim's fallback when Simbody refuses an inertia") {
     OsimOptions options;
-    options.nonphysical_inertia = NonphysicalInertia::sphere;
+    options.nonphysical_inertia = NonphysicalInertia::Sphere;
     for (const std::string& path : {kRajagopal30516, kRajagopal30000}) {
       INFO(path);
       const OsimModel m = read_osim(path, options);
       REQUIRE(m.report.inertia_changes.size() == 2);
       const auto& c = m.report.inertia_changes[0];
-      CHECK(c.policy == NonphysicalInertia::sphere);
+      CHECK(c.policy == NonphysicalInertia::Sphere);
       const double moment = std::sqrt(c.file[0] * c.file[0] + c.file[1] * c.file[1] + c.file[2] * c.file[2]) /
                             std::sqrt(3.0);
       CHECK(c.used == std::array<double, 6>{moment, moment, moment, 0.0, 0.0, 0.0});
@@ -1013,7 +1013,7 @@ TEST_CASE("osim: the Rajagopal toes' inertia: each policy, reported with the fil
 
   SECTION("reject: a FileError at the body, with the file's values") {
     OsimOptions options;
-    options.nonphysical_inertia = NonphysicalInertia::reject;
+    options.nonphysical_inertia = NonphysicalInertia::Reject;
     try {
       read_osim(kRajagopal30516, options);
       FAIL("no FileError");

@@ -89,16 +89,16 @@ enum class NonphysicalInertia {
   /// The default: the inertia nearest to the file's (Frobenius norm) that meets the inequality, about
   /// the same principal axes: principal moments a + d, b + d, c − d with d = (c − a − b)/3. Of the
   /// three, the one closest to the values OpenSim computes with.
-  nearest,
+  Nearest,
   /// What OpenSim's Body does when Simbody refuses an inertia (a Debug build): a sphere, every
   /// moment |(Ixx, Iyy, Izz)|/√3 of the file's diagonal, no products.
-  sphere,
+  Sphere,
   /// A FileError at the body, naming it and the file's values.
-  reject,
+  Reject,
 };
 
 struct OsimOptions {
-  NonphysicalInertia nonphysical_inertia = NonphysicalInertia::nearest;
+  NonphysicalInertia nonphysical_inertia = NonphysicalInertia::Nearest;
 };
 
 /// An inertia the reader changed (see `NonphysicalInertia`). Both are about the mass centre in body
@@ -106,7 +106,7 @@ struct OsimOptions {
 struct InertiaChange {
   std::string body;
   int line = 0;  ///< of the <Body>
-  NonphysicalInertia policy = NonphysicalInertia::nearest;
+  NonphysicalInertia policy = NonphysicalInertia::Nearest;
   std::array<double, 6> file{};  ///< the file's values
   std::array<double, 6> used{};  ///< the values in the model
 };
@@ -141,7 +141,7 @@ struct OsimModel {
 ///         <components>, holds text that is not a number where one is needed, uses a joint kind or
 ///         function kind stance does not support (naming it, the joint and the axis), gives a spline
 ///         whose x and y differ in length, or an inertia that breaks the triangle inequality under
-///         `NonphysicalInertia::reject`.
+///         `NonphysicalInertia::Reject`.
 inline OsimModel read_osim(const std::string& path, const OsimOptions& options = OsimOptions());
 
 /// Reads the text of an OpenSim model file held in memory; `read_osim` reads a file through it.
@@ -229,9 +229,9 @@ inline std::string six_text(const std::array<double, 6>& v) {
 
 inline const char* policy_name(NonphysicalInertia p) {
   switch (p) {
-    case NonphysicalInertia::nearest: return "nearest";
-    case NonphysicalInertia::sphere: return "sphere";
-    case NonphysicalInertia::reject: return "reject";
+    case NonphysicalInertia::Nearest: return "nearest";
+    case NonphysicalInertia::Sphere: return "sphere";
+    case NonphysicalInertia::Reject: return "reject";
   }
   return "?";
 }
@@ -366,12 +366,12 @@ class Reader {
     change.file = inertia_six(m.I_Bcm_B);
     const std::string principal =
         number_text(file(0)) + ", " + number_text(file(1)) + ", " + number_text(file(2));
-    if (change.policy == NonphysicalInertia::reject)
+    if (change.policy == NonphysicalInertia::Reject)
       fail_at(text_.at(node), "body ", single_quoted(body), ": inertia (Ixx Iyy Izz Ixy Ixz Iyz) ", six_text(change.file),
               " kg·m² has principal moments ", principal,
               ", which break the triangle inequality; OpenSim uses them as they are, stance's model builder refuses "
-              "them (the reader's NonphysicalInertia::nearest or ::sphere substitutes a physical inertia)");
-    if (change.policy == NonphysicalInertia::sphere) {
+              "them (the reader's NonphysicalInertia::Nearest or ::Sphere substitutes a physical inertia)");
+    if (change.policy == NonphysicalInertia::Sphere) {
       const double moment = Eigen::Vector3d(I(0, 0), I(1, 1), I(2, 2)).norm() / std::sqrt(3.0);
       m.I_Bcm_B = moment * Eigen::Matrix3d::Identity();
     } else {
