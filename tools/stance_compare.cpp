@@ -72,6 +72,8 @@ Analysis
                         whole-body mass centre is written per frame (repeatable; 002_… Fig. 6).
   --threads N           worker threads (results do not depend on it; default 1).
   --out DIR             where the CSV files go (default: none written).
+  --strict              exit with code 1 and the failed check's message (contact model, check name,
+                        worst frame's time, value, tolerance) when a sanity check fails; no CSV files then.
 
 Contributors: inverse-dynamics generalized forces grouped by joint (the joint's name; the root joint's
 translations as "residual_forces", its rotations as "residual_moments"), gravity, velocity. With muscle
@@ -82,13 +84,22 @@ Tables: RMS difference between the simulated total reaction and the measured rea
 (forces in body weights, moments in N·m/kg), the RMS of the simulated reaction itself, the NRMSE per
 force component (RMS difference / peak measured), the same RMS differences in late stance (80–100 %),
 mean contributions to the mass-centre acceleration in each foot's stance, and the invariants.
+
+Checks: every analysis ends with sanity checks, one line each in the "checks" section (contact model,
+name, worst value, tolerance, ok/FAILED): superposition and the two-way mass centre to rounding
+(2.2e-10 times the size of the terms), the gravity contribution in flight equals g (2.2e-10 |g|), per
+contact the simulated vertical reaction has the measured sign in at least half of the loaded frames
+(with RMS and max |F_simulated - F_measured| in N and body weights) and the measured CoP lies within
+0.3 m (horizontally) of a body of its foot. Without --strict a failed check is reported only.
+Trial data: --t0/--t1 outside the kinematics, frames outside the ground reaction data and NaN values
+in the ground reaction columns in use are errors; the "sampling" line states both rates.
 )";
 
 inline const FlagSpec kCompareFlags = {
     {"--name", "--model", "--loads", "--coordinates", "--lowpass", "--q", "--u", "--udot", "--t0", "--t1", "--step-interval",
      "--models", "--policy", "--threshold", "--grf", "--muscle-forces", "--moment-arms-dir", "--threads", "--out", "--in-degrees", "--least-squares"},
     {"--group", "--momentum-group"},
-    {}};
+    {"--strict"}};
 
 /// Generalized-force columns that sum chosen coordinates of the inverse dynamics.
 struct CoordinateGroups {
@@ -298,19 +309,23 @@ inline int compare(const std::vector<std::string>& args, std::ostream& out, std:
         require_file(a.get(f), f);
       }
       if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates (the q, u, u̇ tables are used as given)");
-      id = iaa::run_inverse_dynamics(model, io::read_storage(a.get("--q")), io::read_storage(a.get("--u")),
-                                     io::read_storage(a.get("--udot")), id_options);
+      const io::Table q = io::read_storage(a.get("--q"));
+      iaa::require_time_range(q.time, id_options.time_begin, id_options.time_end, q.file);
+      id = iaa::run_inverse_dynamics(model, q, io::read_storage(a.get("--u")), io::read_storage(a.get("--udot")), id_options);
     } else {
       require_file(a.get("--coordinates"), "--coordinates");
       id_options.lowpass_cutoff_hz = parse_number(a, "--lowpass", -1.0);
       if (a.has("--lowpass") && !(id_options.lowpass_cutoff_hz > 0.0)) throw UsageError("--lowpass must be > 0 Hz");
-      id = iaa::run_inverse_dynamics(model, io::read_storage(a.get("--coordinates")), id_options);
+      const io::Table coordinates = io::read_storage(a.get("--coordinates"));
+      iaa::require_time_range(coordinates.time, id_options.time_begin, id_options.time_end, coordinates.file);
+      id = iaa::run_inverse_dynamics(model, coordinates, id_options);
     }
     const int step = parse_positive_int(a, "--step-interval", 1);
     std::vector<Eigen::Index> rows;
     for (Eigen::Index r = 0; r < id.num_frames(); ++r)
       if (r % step == 0 || r + 1 == id.num_frames()) rows.push_back(r);
     iaa::TrialKinematics kinematics;
+    kinematics.file = tables ? a.get("--q") : a.get("--coordinates");
     kinematics.time = id.times;
     kinematics.q = id.q;
     kinematics.u = id.u;
@@ -414,6 +429,7 @@ inline int compare(const std::vector<std::string>& args, std::ostream& out, std:
         << " s\n";
     out << "kinematics: " << id.kinematics << "\n";
     out << "ground reactions: " << id.ground_reactions << "\n";
+    out << "sampling: " << first.sampling << "\n";
     const LeastSquaresWeights& ls = options.engine.contacts.least_squares;
     out << "activation: policy " << policy << ", threshold " << activation.force_threshold << " N; weighted least squares "
         << ls.equations << ":" << ls.constraints << ":" << ls.regularization << " (SinglePoint, MultiPoint)\n";
@@ -500,6 +516,26 @@ inline int compare(const std::vector<std::string>& args, std::ostream& out, std:
       out << std::left << std::setw(12) << r.model << std::right << std::scientific << std::setprecision(2) << std::setw(24) << sc
           << std::setw(27) << sr << std::setw(20) << tw << std::defaultfloat << std::fixed << std::setprecision(3) << std::setw(9)
           << r.seconds << std::defaultfloat << "\n";
+    }
+
+    out << "\n## checks: sanity checks of every analysis (name, worst value, tolerance, ok/FAILED)\n";
+    const iaa::TrialCheck* failed = nullptr;
+    std::string failed_run;
+    for (const ModelRun& r : runs)
+      for (const bool muscle_run : {false, true}) {
+        if (muscle_run && !r.muscles) continue;
+        const std::string label = r.model + (muscle_run ? " (muscles)" : "");
+        for (const iaa::TrialCheck& c : (muscle_run ? *r.muscles : r.joints).checks.checks) {
+          out << label << ": " << iaa::format_check(c) << "\n";
+          if (!c.passed && !failed) {
+            failed = &c;
+            failed_run = label;
+          }
+        }
+      }
+    if (failed) {
+      out << "checks: FAILED (--strict makes this an error)\n";
+      if (a.on("--strict")) throw std::runtime_error("contact model " + failed_run + ": " + iaa::check_failure_message(*failed));
     }
 
     // ---- CSV files -----------------------------------------------------------------------------

@@ -92,7 +92,23 @@ Frames and outputs
                           center_of_mass, else none); "all" for every body.
   --in-degrees yes|no     rotational coordinate accelerations in deg/s^2 (default: the setup's, else yes).
   --reactions yes|no      write the induced constraint reactions (default: the setup's, else yes).
+Checks
+  --strict                exit with code 1 and the failed check's message (name, worst frame's time,
+                          value, tolerance) when a sanity check fails; no output files are written then.
   --help                  this text.
+
+Sanity checks, one summary line each (name, worst value, tolerance, ok/FAILED): superposition of the
+contributions (q̈, mass centre, reactions) and the mass centre computed two ways, to rounding (2.2e-10
+times the size of the terms); the gravity contribution in flight equals g, to 2.2e-10 |g|; per contact,
+the simulated vertical reaction has the measured sign in at least half of the loaded frames (with RMS
+and max |F_simulated - F_measured| in N and body weights: a kinematic contact need not reproduce the
+measured force), and the measured CoP is within 0.3 m (horizontally) of a body of its foot. Without
+--strict a failed check is reported and the run still succeeds.
+
+Trial data: --t0/--t1 (or the setup's times) outside the kinematics table, frames outside the ground
+reaction data, and NaN or infinite values in the ground reaction columns in use are errors (nothing is
+extrapolated or filled); ground reactions at any rate are interpolated at the frame times, and the
+summary's "sampling" line states both rates.
 
 Muscle contributors need muscle forces: OpenSim computes them from the muscle states (activation
 and fiber length), which stance does not model; give them as forces and moment arms of a
@@ -106,7 +122,7 @@ inline const FlagSpec kFlags = {
      "--t1", "--step-interval", "--threads", "--out", "--name", "--report-coordinates", "--bodies", "--in-degrees",
      "--reactions", "--muscles"},
     {"--actuators", "--group"},
-    {"--all-rows-on"}};
+    {"--all-rows-on", "--strict"}};
 
 /// Joint moments of an inverse dynamics table as generalized-force columns, interpolated linearly.
 struct JointMoments {
@@ -406,14 +422,16 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
     if (iaa_settings && !a.has("--t0")) t0 = std::max(t0, iaa_settings->start_time);
     if (iaa_settings && !a.has("--t1")) t1 = std::min(t1, iaa_settings->end_time);
     if (t0 > t1) throw UsageError(stance::detail::concat("time range: t0 = ", t0, " s is after t1 = ", t1, " s"));
-    if (t1 < kinematics.time.front() || t0 > kinematics.time.back())
-      io::fail_at(io::FileLocation{kinematics.file, 0, 0}, "the time range [", t0, ", ", t1, "] s does not overlap the table's [",
-                  kinematics.time.front(), ", ", kinematics.time.back(), "] s");
+    iaa::require_time_range(kinematics.time, t0, t1, kinematics.file);
     const std::vector<Eigen::Index> rows = iaa::select_frames(kinematics.time, t0, t1, step);
 
     // ---- run and write --------------------------------------------------------------------------
     const iaa::TrialResult result =
         iaa::analyze_trial(model, kinematics, rows, contacts, loads ? &*loads : nullptr, actuators ? &*actuators : nullptr, options);
+    if (a.on("--strict") && !result.checks.passed()) {
+      for (const iaa::TrialCheck& c : result.checks.checks) out << iaa::format_check(c) << "\n";
+      iaa::require_checks(result.checks);
+    }
 
     iaa::OutputOptions output;
     output.directory = a.has("--out") ? a.get("--out") : setup ? setup->results_directory : ".";
@@ -430,6 +448,8 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
     };
     output.notes.push_back(note("kinematics: " + kinematics.description));
     output.notes.push_back(note(std::string("ground reactions: ") + result.ground_reactions));
+    output.notes.push_back(note("sampling: " + result.sampling));
+    for (const iaa::TrialCheck& c : result.checks.checks) output.notes.push_back(note(iaa::format_check(c)));
     const std::vector<std::string> files = iaa::write_iaa_outputs(result, model, output);
 
     // ---- summary --------------------------------------------------------------------------------
@@ -441,6 +461,7 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
     out << "kinematics: " << kinematics.description << "\n";
     out << "speeds: " << (result.speeds == iaa::SpeedSource::StatesTable ? "from the states table" : "natural cubic spline derivative") << "\n";
     out << "ground reactions: " << result.ground_reactions << (loads ? " of " + loads->data_file() : std::string()) << "\n";
+    out << "sampling: " << result.sampling << "\n";
     const char* policy_name = options.engine.contacts.policy == contact::ActivationPolicy::OpenSim ? "opensim"
                               : options.engine.contacts.policy == contact::ActivationPolicy::AllRowsOn ? "all rows on" : "paper";
     out << "activation policy: " << policy_name << ", threshold " << threshold << " N\n";
@@ -461,6 +482,8 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
     else
       out << "mass-centre two-way check: not applicable (the model's root does not translate freely)\n";
     out << std::defaultfloat << std::setprecision(4);
+    for (const iaa::TrialCheck& c : result.checks.checks) out << iaa::format_check(c) << "\n";
+    if (!result.checks.passed()) out << "checks: FAILED (--strict makes this an error)\n";
     out << "time: " << seconds << " s (" << result.seconds << " s in " << result.threads << " thread(s) for the frames)\n";
     for (const std::string& n : notes) out << "note: " << n << "\n";
     for (const std::string& n : kinematics.warnings) out << "warning: " << n << "\n";

@@ -15,6 +15,18 @@
 /// or point is expressed in a body frame is rejected (OpenSim would move such a point with a
 /// kinematics file, `external_loads_model_kinematics_file`, which stance does not do).
 ///
+/// Gaps (NaN or infinite cells, which the storage reader accepts and counts in a warning) in a column
+/// that an applied force uses are an error when the GroundReactions are built, naming the data file,
+/// the column, the time and the data row, wherever they are, not only inside the analysed frames: the
+/// natural cubic spline (OpenSim's interpolation) couples every sample through one global solve, so a
+/// NaN anywhere would reach every interpolated value, and filling it (zero, a straight line) would
+/// invent a measurement. Trim or fill gaps before the analysis, knowing what the plates saw; columns
+/// that no applied force uses (an unused plate, a disabled force) may hold NaN. Empty cells and short
+/// rows are the storage reader's errors (file:line:column).
+///
+/// Any sampling rate works: the data are interpolated at the times asked for, finer or coarser than
+/// the kinematics (`mean_rate` says which, for summaries).
+///
 /// Needs pugixml (the ExternalLoads reader): use it through the `stance::osim` target.
 
 #include "stance/iaa/detail/frame_inverse_dynamics.hpp"
@@ -197,6 +209,10 @@ class GroundReactions {
   /// Time range of the data (s).
   double first_time() const { return times_(0); }
   double last_time() const { return times_(times_.size() - 1); }
+  /// Number of data rows.
+  Eigen::Index rows() const { return times_.size(); }
+  /// Mean sampling rate of the data (Hz): (rows − 1) / (last − first time).
+  double mean_rate() const { return static_cast<double>(rows() - 1) / (last_time() - first_time()); }
 
   /// Whether `t` can be evaluated: inside the data, or within the extrapolation limit of its ends.
   bool covers(double t) const {
