@@ -102,6 +102,13 @@ if(TARGET stance::osim)
   target_include_directories(stance_iaa_trial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_iaa_trial_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   add_test(NAME stance_iaa_trial_tests COMMAND stance_iaa_trial_tests)
+  # The sanity checks of every trial run and robust trial input (both commands compiled in).
+  add_executable(stance_trial_checks_tests main.cpp test_trial_checks.cpp)
+  target_link_libraries(stance_trial_checks_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
+  target_include_directories(stance_trial_checks_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
+  target_compile_definitions(stance_trial_checks_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  add_test(NAME stance_trial_checks_tests COMMAND stance_trial_checks_tests)
+
   # Couplers and muscle contributors (the tool's code in-process too, hence its own executable).
   add_executable(stance_iaa_muscle_tests main.cpp test_iaa_muscles.cpp)
   target_link_libraries(stance_iaa_muscle_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)

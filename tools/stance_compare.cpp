@@ -518,7 +518,7 @@ inline int compare(const std::vector<std::string>& args, std::ostream& out, std:
           << r.seconds << std::defaultfloat << "\n";
     }
 
-    out << "\n## checks: sanity checks of every analysis (name, worst value, tolerance, ok/FAILED)\n";
+    out << "\n## checks: sanity checks of every analysis (name, worst value, tolerance, verdict)\n";
     const iaa::TrialCheck* failed = nullptr;
     std::string failed_run;
     for (const ModelRun& r : runs)
