@@ -138,14 +138,14 @@ TEST_CASE("Checks on the running trial: the identities hold to rounding, the mea
   // 1.016109375, 1.02) with the paper's policy, which keeps the rows of a loaded foot on.
   CHECK(contains(checks.get("gravity_in_flight").detail, "4 of 36 frames"));
   // No right stance in 0.74–1.02 s (PROVENANCE): its per-contact checks do not apply.
-  CHECK_FALSE(checks.get("reaction_vs_measured 'right'").applicable);
-  CHECK_FALSE(checks.get("cop_on_foot 'right'").applicable);
-  const iaa::TrialCheck& cop = checks.get("cop_on_foot 'left'");
+  CHECK_FALSE(checks.get("reaction_vs_measured(right)").applicable);
+  CHECK_FALSE(checks.get("cop_on_foot(right)").applicable);
+  const iaa::TrialCheck& cop = checks.get("cop_on_foot(left)");
   CHECK(cop.applicable);
   CHECK(cop.tolerance == 0.3);
   CHECK(cop.value < 0.3);
   CHECK(contains(cop.detail, "0 of 32 loaded frames"));
-  const iaa::TrialCheck& reaction = checks.get("reaction_vs_measured 'left'");
+  const iaa::TrialCheck& reaction = checks.get("reaction_vs_measured(left)");
   CHECK(reaction.applicable);
   CHECK(reaction.tolerance == 0.5);
   CHECK(contains(reaction.detail, "of 32 loaded frames"));
@@ -244,12 +244,12 @@ TEST_CASE("Each check fails when the quantity it watches is broken, naming the w
       opposite.frames[i].result.reactions[1].block<3, 1>(3, 0) = -measured;
       if (good.frames[i].activation.contacts[1].loaded) peak = std::max(peak, measured.norm());
     }
-    const iaa::TrialCheck ok = iaa::evaluate_checks(model, same).get("reaction_vs_measured 'left'");
+    const iaa::TrialCheck ok = iaa::evaluate_checks(model, same).get("reaction_vs_measured(left)");
     CHECK(ok.passed);
     CHECK(ok.value == 0.0);
     CHECK(contains(ok.detail, "RMS 0 N"));
     // Pulling instead of pushing in every loaded frame: a gross mismatch.
-    const iaa::TrialCheck bad = iaa::evaluate_checks(model, opposite).get("reaction_vs_measured 'left'");
+    const iaa::TrialCheck bad = iaa::evaluate_checks(model, opposite).get("reaction_vs_measured(left)");
     CHECK_FALSE(bad.passed);
     CHECK(bad.value == 1.0);
     CHECK(contains(bad.detail, "32 of 32 loaded frames with the wrong vertical sign"));
@@ -262,7 +262,7 @@ TEST_CASE("Each check fails when the quantity it watches is broken, naming the w
   SECTION("CoP on the foot") {
     iaa::TrialResult bad = good;
     bad.frames[18].cop_distance[1] = 0.31;
-    const iaa::TrialCheck c = iaa::evaluate_checks(model, bad).get("cop_on_foot 'left'");
+    const iaa::TrialCheck c = iaa::evaluate_checks(model, bad).get("cop_on_foot(left)");
     CHECK_FALSE(c.passed);
     CHECK(c.value == 0.31);
     CHECK(c.worst_time == good.frames[18].time);
@@ -282,7 +282,7 @@ TEST_CASE("strict_checks makes analyze_trial throw the failed check's name, time
     r.run(loads, options);
     FAIL("analyze_trial did not throw");
   } catch (const std::runtime_error& e) {
-    CHECK(contains(e.what(), "trial check 'cop_on_foot 'left'' failed"));
+    CHECK(contains(e.what(), "trial check 'cop_on_foot(left)' failed"));
     CHECK(contains(e.what(), " at t = "));
     CHECK(contains(e.what(), "32 of 32 loaded frames beyond 0 m"));
   }
@@ -295,7 +295,7 @@ TEST_CASE("Mislabelled plates: the CoP check fails, and --strict makes both comm
   const iaa::GroundReactions loads = iaa::GroundReactions::read(swapped, r.osim.model);
   const iaa::TrialResult result = r.run(loads);
   // The left plate's stance now loads the right foot, which is swinging: far from that CoP.
-  const iaa::TrialCheck& cop = result.checks.get("cop_on_foot 'right'");
+  const iaa::TrialCheck& cop = result.checks.get("cop_on_foot(right)");
   CAPTURE(iaa::format_check(cop));
   CHECK(cop.applicable);
   CHECK_FALSE(cop.passed);
@@ -313,7 +313,7 @@ TEST_CASE("Mislabelled plates: the CoP check fails, and --strict makes both comm
   strict_args.insert(strict_args.end(), {"--out", (dir / "strict").string(), "--strict"});
   const RunResult plain = run_iaa(plain_args);
   CHECK(plain.code == 0);  // reported, not an error
-  CHECK(contains(line_of(plain.out, "check cop_on_foot 'right_foot_contact': "), "FAILED"));
+  CHECK(contains(line_of(plain.out, "check cop_on_foot(right_foot_contact): "), "FAILED"));
   CHECK(contains(plain.out, "checks: FAILED (--strict makes this an error)"));
   CHECK(std::filesystem::exists(dir / "plain" / "subject02_running_arms_InducedAccelerations_center_of_mass.sto"));
   const RunResult s = run_iaa(strict_args);
@@ -321,7 +321,7 @@ TEST_CASE("Mislabelled plates: the CoP check fails, and --strict makes both comm
   CHECK(contains(s.err, "stance-iaa: trial check '"));
   CHECK(contains(s.err, "' failed: "));
   CHECK(contains(s.err, " at t = "));
-  CHECK(contains(line_of(s.out, "check cop_on_foot 'right_foot_contact': "), "FAILED"));
+  CHECK(contains(line_of(s.out, "check cop_on_foot(right_foot_contact): "), "FAILED"));
   CHECK_FALSE(std::filesystem::exists(dir / "strict" / "subject02_running_arms_InducedAccelerations_center_of_mass.sto"));
 
   const std::vector<std::string> cargs = {"--model", kModel, "--loads", swapped, "--coordinates", kDir + "subject02_running_arms_ik.mot",
@@ -329,7 +329,7 @@ TEST_CASE("Mislabelled plates: the CoP check fails, and --strict makes both comm
   RunResult c = run_compare(cargs);
   CHECK(c.code == 0);
   CHECK(contains(c.out, "## checks"));
-  CHECK(contains(line_of(c.out, "rolling: check cop_on_foot 'calcn_r': "), "FAILED"));
+  CHECK(contains(line_of(c.out, "rolling: check cop_on_foot(calcn_r): "), "FAILED"));
   std::vector<std::string> cstrict = cargs;
   cstrict.push_back("--strict");
   c = run_compare(cstrict);
@@ -344,8 +344,8 @@ TEST_CASE("Both commands print the checks and document --strict", "[iaa][checks]
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   for (const char* line : {"check superposition_qdd: ", "check superposition_com: ", "check superposition_reactions: ",
-                           "check com_two_way: ", "check gravity_in_flight: ", "check reaction_vs_measured 'left_foot_contact': ",
-                           "check cop_on_foot 'left_foot_contact': ", "sampling: kinematics 36 rows"})
+                           "check com_two_way: ", "check gravity_in_flight: ", "check reaction_vs_measured(left_foot_contact): ",
+                           "check cop_on_foot(left_foot_contact): ", "sampling: kinematics 36 rows"})
     CHECK(contains(r.out, line));
   CHECK_FALSE(contains(r.out, "FAILED"));
   // The checks and the sampling are in the output headers too.

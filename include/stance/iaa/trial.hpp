@@ -209,7 +209,7 @@ struct TrialCheckOptions {
 
 /// One sanity check of a trial run: its worst measured value against its tolerance.
 struct TrialCheck {
-  std::string name;   ///< e.g. "superposition_com", "cop_on_foot 'left'"
+  std::string name;   ///< e.g. "superposition_com", "cop_on_foot(left)"
   std::string what;   ///< what is compared, one line
   std::string unit;   ///< of value and tolerance
   bool applicable = true;
@@ -420,10 +420,11 @@ inline std::string sampling_description(const TrialKinematics& kinematics, const
 ///  - `gravity_in_flight`: in the frames where no contact row is on, |a_com(gravity) − g|, scale |g|
 ///    (exact: gravity is the only external force of that contributor, and internal constraints such as
 ///    couplers do not move the mass centre); same models as the two-way check, and only with such frames;
-///  - per contact `reaction_vs_measured '<contact>'`: over the frames where the contact is loaded, the
+///  - per contact `reaction_vs_measured(<contact>)`: over the frames where the contact is loaded, the
 ///    fraction whose simulated vertical force has not the measured one's sign, against
-///    `wrong_sign_fraction`; the details give RMS and max |F_simulated − F_measured| in N and body weights;
-///  - per contact `cop_on_foot '<contact>'`: the largest `TrialFrame::cop_distance` of its loaded frames
+///    `wrong_sign_fraction` (its worst frame: the wrong one with the largest measured vertical load);
+///    the details give RMS and max |F_simulated − F_measured| in N and body weights;
+///  - per contact `cop_on_foot(<contact>)`: the largest `TrialFrame::cop_distance` of its loaded frames
 ///    against `cop_distance_limit`, with the count of frames beyond it.
 inline TrialChecks evaluate_checks(const Model<double>& model, const TrialResult& result, const TrialCheckOptions& options = {}) {
   constexpr double kEps = std::numeric_limits<double>::epsilon();
@@ -569,13 +570,13 @@ inline TrialChecks evaluate_checks(const Model<double>& model, const TrialResult
 
   // Per contact: the simulated reaction against the measured force, and the CoP against the foot.
   for (std::size_t k = 0; k < result.contacts.size(); ++k) {
-    const std::string contact = "'" + result.contacts[k] + "'";
-    TrialCheck reaction = make("reaction_vs_measured " + contact,
+    const std::string contact = "(" + result.contacts[k] + ")";
+    TrialCheck reaction = make("reaction_vs_measured" + contact,
                                "fraction of loaded frames whose simulated vertical force of 'total' has not the measured sign",
                                "of loaded frames");
-    TrialCheck cop = make("cop_on_foot " + contact, "horizontal distance from the measured CoP to the nearest body origin of the foot", "m");
+    TrialCheck cop = make("cop_on_foot" + contact, "horizontal distance from the measured CoP to the nearest body origin of the foot", "m");
     int loaded = 0, wrong = 0, far = 0;
-    double sum_sq = 0.0, worst_difference = 0.0, worst_difference_time = nan;
+    double sum_sq = 0.0, worst_difference = 0.0, worst_difference_time = nan, worst_wrong_load = 0.0;
     cop.value = 0.0;
     for (const TrialFrame& f : result.frames) {
       if (!f.activation.contacts.at(k).loaded) continue;
@@ -584,8 +585,11 @@ inline TrialChecks evaluate_checks(const Model<double>& model, const TrialResult
       const Eigen::Vector3d& measured = f.inputs.at(k).force_G;
       const double s = simulated.dot(up), m = measured.dot(up);
       if (!((s > 0.0 && m > 0.0) || (s < 0.0 && m < 0.0))) {
-        ++wrong;
-        if (std::isnan(reaction.worst_time)) reaction.worst_time = f.time;  // first wrong frame
+        // The worst wrong frame: where the measured vertical load is largest.
+        if (wrong++ == 0 || std::abs(m) > worst_wrong_load) {
+          worst_wrong_load = std::abs(m);
+          reaction.worst_time = f.time;
+        }
       }
       const double d = (simulated - measured).norm();
       sum_sq += d * d;
@@ -610,7 +614,7 @@ inline TrialChecks evaluate_checks(const Model<double>& model, const TrialResult
       const double rms = std::sqrt(sum_sq / loaded);
       std::ostringstream d;
       d << std::setprecision(4) << wrong << " of " << loaded << " loaded frames with the wrong vertical sign"
-        << (wrong > 0 ? " (the first is the time shown)" : "") << "; |F_simulated - F_measured| RMS " << rms << " N ("
+        << (wrong > 0 ? " (the time shown: the largest measured vertical load among them)" : "") << "; |F_simulated - F_measured| RMS " << rms << " N ("
         << rms / weight << " BW), max " << worst_difference << " N (" << worst_difference / weight << " BW) at t = "
         << std::setprecision(6) << worst_difference_time << " s";
       reaction.detail = d.str();
@@ -693,15 +697,15 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
   out.bodies = options.engine.bodies;
   out.qdd_computed = options.engine.compute_qdd;
   out.sampling = sampling_description(kinematics, nc > 0 ? loads : nullptr);
-  std::vector<std::vector<int>> feet;
-  for (const contact::Contact<double>& c : contacts) feet.push_back(detail::foot_bodies(model, model.body_index(c.body)));
-  const Eigen::Vector3d up = detail::up_direction(model);
   // Constructed once here for the names and the checks of the options (unknown bodies, contacts).
   {
     const Engine<double> probe(model, contacts, column_names, options.engine);
     out.contributors = probe.contributors();
     out.two_way_applicable = probe.has_two_way_check();
   }
+  std::vector<std::vector<int>> feet;  // the probe checked that the bodies exist
+  for (const contact::Contact<double>& c : contacts) feet.push_back(detail::foot_bodies(model, model.body_index(c.body)));
+  const Eigen::Vector3d up = detail::up_direction(model);
 
   const std::size_t frames = rows.size();
   const int threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(options.threads), std::max<std::size_t>(frames, 1)));
