@@ -198,7 +198,9 @@ struct TrialCheckOptions {
   /// this from the origin of every body of its foot (the contact's body and the bodies below it, e.g.
   /// calcn and toes) fails `cop_on_foot`: the load is on the wrong foot, or the plates and the motion
   /// capture are not in one frame. A foot is ≈ 0.25 m long and its bodies' origins sit at the heel and
-  /// the toe joint, so a CoP on the sole is within ≈ 0.15 m of one of them.
+  /// the toe joint, so a CoP on the sole is within ≈ 0.15 m of one of them. Just above the force
+  /// threshold (heel strike, toe-off) a plate's CoP wanders: 0.275 m at 15 N at the toe-off of the
+  /// bundled Rajagopal running trial, the largest on the demo's three trials.
   double cop_distance_limit = 0.3;
   /// The simulated reaction need not match the measured one (a kinematic constraint is not a force
   /// model), so `reaction_vs_measured` only fails for a gross mismatch: the simulated vertical force
@@ -480,7 +482,7 @@ inline TrialChecks evaluate_checks(const Model<double>& model, const TrialResult
     TrialCheck c = make(res.name, res.what, res.unit);
     const std::string name = res.name;
     if (name == "superposition_qdd" && !result.qdd_computed) {
-      not_applicable(c, "q̈ not computed (EngineOptions::compute_qdd)");
+      not_applicable(c, "q̈ not computed: EngineOptions::compute_qdd is off");
     } else if (name == "superposition_reactions" && result.contacts.empty()) {
       not_applicable(c, "no contacts");
     } else {
