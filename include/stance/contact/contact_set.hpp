@@ -353,6 +353,15 @@ template <class S> class ContactSet {
   auto active_rows() const { return C_.topRows(m_); }
   auto bias() const { return b_.head(m_); }
   auto row_weights() const { return w_.head(m_); }
+  /// The contact (index into `contacts()`) that active row r belongs to, or −1 for a coupler's row.
+  /// @throws std::invalid_argument if r is not an active row.
+  int row_contact(int r) const {
+    require(r >= 0 && r < m_, "ContactSet::row_contact: row ", r, " is not one of the ", m_, " active rows");
+    const int candidate = active_[static_cast<std::size_t>(r)];
+    for (std::size_t c = 0; c < contacts_.size(); ++c)
+      if (candidate >= first_candidate_[c] && candidate < first_candidate_[c] + contacts_[c].max_rows()) return static_cast<int>(c);
+    return -1;
+  }
 
   /// λ (m × k) of every column: generalized forces F (n × k) and biases B (m × k).
   template <class DF, class DB, class DL>

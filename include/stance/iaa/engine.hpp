@@ -18,6 +18,18 @@
 ///    translates along fixed ground directions, those equal the external forces along them: Lagrange's
 ///    equation of a rigid translation of the whole model, whose kinetic energy does not depend on it).
 ///    Not applicable (NaN) for models without such a root (a fixed base carries unknown reactions).
+///
+/// Numerical safeguards, every frame (nothing here is silent):
+///  - M is checked before any solve: a non-finite entry, or a Cholesky pivot ≤ τ_M · max diag(M)
+///    (a zero-mass or nearly massless chain below a joint, a massless body on a free joint), throws
+///    std::invalid_argument naming the coordinate and the body its joint moves (`mass_pivot_tolerance`);
+///  - the active rows' count, numerical rank and conditioning are reported (`FrameResult::rows`, `rank`,
+///    `schur_condition`), for the hard and the weighted solve alike;
+///  - each loaded contact whose measured CoP is far from its foot is flagged (`FrameResult::contacts`,
+///    `EngineOptions::max_cop_distance`): a flag, not an error;
+///  - after the solve, any non-finite output (λ, q̈, reactions, mass-centre or body accelerations)
+///    throws std::invalid_argument naming the quantity, the contributor and the row, coordinate,
+///    contact or body.
 
 #include "stance/algorithm/center_of_mass.hpp"
 #include "stance/algorithm/crba.hpp"
@@ -30,6 +42,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +58,38 @@ struct EngineOptions {
   /// Coordinate couplers: holonomic rows always on in every contributor (contact/coupler.hpp); their
   /// multipliers are internal forces, in no contact's reaction.
   std::vector<contact::CoordinateCoupling> couplers;
+  /// A loaded contact whose measured CoP is farther than this from the origin of its foot body (m) is
+  /// flagged (`ContactCheck::far`). Why 0.40 m: OpenSim feet put the calcaneus origin at the heel,
+  /// about 3 cm above the sole, and the toes are a child body, so a CoP under a loaded foot, toes
+  /// included, lies within about a foot length of that origin. Measured on the bundled running trial
+  /// (running_hamner2010_subject02_iaa, 15 N threshold): at most 0.307 m, at toe-off (17 N, CoP under
+  /// the toes); 0.40 m leaves ~30% for larger feet and CoP noise at light loads, while a swing foot is
+  /// farther (0.44–0.94 m for that trial's unloaded right foot). A CoP beyond it means the foot is in
+  /// the air (or the GRF is assigned to the wrong foot) while the load says stance: the contact rows
+  /// are then enforced at a point away from the foot.
+  double max_cop_distance = 0.40;
+  /// Relative tolerance τ_M of the mass matrix check: a Cholesky pivot of M ≤ τ_M · max diag(M)
+  /// throws. Unset: ε^(3/4) of the scalar's value type (1.8e-12 in double and for dual numbers,
+  /// 6.5e-6 in float), as the constrained solver's rank tolerance. Why: a pivot of M carries an
+  /// absolute rounding error of about ε · max diag(M), so below ε^(3/4) · max its relative error
+  /// exceeds ε^(1/4) (1e-4 in double) and the acceleration of that coordinate, which scales with the
+  /// pivot's inverse, is both huge and inaccurate; an exactly massless chain leaves a pivot of
+  /// rounding size (or exactly 0). Real bodies sit far above it in double: the smallest pivot ratio
+  /// of the bundled models at their default pose is 4.0e-6 (Rajagopal's knee_angle_l_beta) to
+  /// 1.7e-4 (the planar gait10dof model); gait2392-family models 8.8e-6–9.0e-6 (mtp_angle_l). In
+  /// float that is close to ε^(3/4): models with a lighter coordinate are rejected there, rightly,
+  /// since float keeps only a few digits of such a pivot.
+  std::optional<double> mass_pivot_tolerance;
+};
+
+/// Where a loaded contact's measured CoP lies relative to its foot, in one frame.
+struct ContactCheck {
+  bool loaded = false;  ///< the contact's measured load passes its threshold (its rows are candidates)
+  /// Distance from the origin of the contact body to the measured CoP (m); NaN when not loaded.
+  double cop_distance = std::numeric_limits<double>::quiet_NaN();
+  /// Loaded and cop_distance > EngineOptions::max_cop_distance: the foot is in the air while the
+  /// measured load says stance. A flag, not an error: the frame is still solved.
+  bool far = false;
 };
 
 /// The contributions of one frame; column j of every matrix is contributor j of `Engine::contributors()`.
@@ -57,6 +102,24 @@ template <class S> struct FrameResult {
   double superposition_com = 0.0;       ///< m/s²
   double superposition_reaction = 0.0;  ///< N or N·m
   double com_two_way = 0.0;             ///< max over columns, m/s² (NaN when not applicable)
+  /// Active rows m (contacts' and couplers') shared by every contributor.
+  int rows = 0;
+  /// Numerical rank r ≤ m of the active rows: of S = C M⁻¹ Cᵀ for the hard solve (rows beyond it are
+  /// redundant and dropped, see ConstrainedSolver), of the weighted rows Ŝ = W C M⁻¹ Cᵀ W for the
+  /// weighted solve (a weight-0 row is an absent row), both with the hard solver's rank tolerance. The
+  /// weighted solve itself is regularized and well posed for any rank: there r says how many
+  /// independent directions the m rows constrain (e.g. 6 for points of one rigid foot).
+  int rank = 0;
+  /// Ratio of the largest to the smallest kept pivot of the symmetric-pivoted Cholesky factor of S
+  /// (hard) or Ŝ (weighted): an estimate, never above it, of the condition number of the kept part
+  /// of S; 1 when r = 0.
+  double schur_condition = 1.0;
+  bool weighted = false;  ///< the frame is solved by weighted least squares
+  /// Smallest Cholesky pivot of M over its largest diagonal entry (dimensionless; the check of
+  /// EngineOptions::mass_pivot_tolerance passed, so it is above τ_M).
+  double mass_pivot_ratio = 1.0;
+  /// Per contact, in order: the measured CoP against the foot.
+  std::vector<ContactCheck> contacts;
 };
 
 template <class S> class Engine {
@@ -98,6 +161,17 @@ template <class S> class Engine {
     result_.com.setZero(3, k);
     result_.bodies.assign(bodies_.size(), Eigen::Matrix<S, 6, Eigen::Dynamic>::Zero(6, k));
     result_.reactions.assign(contacts_.contacts().size(), Eigen::Matrix<S, 6, Eigen::Dynamic>::Zero(6, k));
+    result_.contacts.assign(contacts_.contacts().size(), ContactCheck{});
+    require(std::isfinite(options.max_cop_distance) && options.max_cop_distance > 0.0,
+            "iaa::Engine: max_cop_distance must be finite and > 0, got ", options.max_cop_distance);
+    mass_tolerance_ = options.mass_pivot_tolerance.value_or(ConstrainedSolver<S>::default_rank_tolerance());
+    require(mass_tolerance_ >= 0.0 && mass_tolerance_ < 1.0, "iaa::Engine: mass_pivot_tolerance is ", mass_tolerance_,
+            ", expected a value in [0, 1)");
+    L_mass_.setZero(n, n);
+    if (contacts_.weighted()) {
+      rank_Y_.setZero(n, contacts_.max_rows());
+      rank_S_.setZero(contacts_.max_rows(), contacts_.max_rows());
+    }
     find_root_translations();
   }
 
@@ -110,7 +184,10 @@ template <class S> class Engine {
 
   /// Analyses one frame. `F_actuators` (n × number of actuators) holds the actuators' generalized
   /// forces at this frame, `inputs` the measured reaction of each contact.
-  /// @throws std::invalid_argument for wrong sizes or non-finite input, naming the coordinate/contact.
+  /// @throws std::invalid_argument for wrong sizes or non-finite input, naming the coordinate/contact;
+  ///         for a non-finite or (near-)singular M, naming the coordinate and the body its joint moves;
+  ///         for any non-finite output, naming the quantity, the contributor and the row, coordinate,
+  ///         contact or body (see the file comment).
   template <class DQ, class DU, class DA>
   const FrameResult<S>& analyze(const Eigen::MatrixBase<DQ>& q, const Eigen::MatrixBase<DU>& u,
                                 const std::vector<contact::ContactInput>& inputs, const Eigen::MatrixBase<DA>& F_actuators) {
@@ -135,7 +212,9 @@ template <class S> class Engine {
       frame_jacobian(model_, data_, body, p_cm, J_body_[b]);
       Jdotu_body_[b] = frame_jdotu(model_, data_, body, p_cm);
     }
+    check_contact_geometry();
     const MatrixX<S>& M = crba(model_, data_, q);
+    check_mass_matrix(M);
     auto total = F_.col(0);
     F_.middleCols(1, a) = F_actuators;
     F_.col(k - 2) = gravity_force(model_, data_, q);
@@ -144,6 +223,7 @@ template <class S> class Engine {
 
     contacts_.settle(M, total);
     const int m = contacts_.rows();
+    report_rank();
     auto B = B_.topRows(m);
     B.setZero();
     B.col(0) = contacts_.bias();
@@ -179,13 +259,165 @@ template <class S> class Engine {
     }
     for (std::size_t c = 0; c < result_.reactions.size(); ++c) contacts_.reaction(static_cast<int>(c), lambda, result_.reactions[c]);
 
+    check_finite_outputs(lambda, form_qdd);
     check_invariants(form_qdd);
     return result_;
   }
 
   const FrameResult<S>& result() const { return result_; }
+  /// τ_M of the mass matrix check (EngineOptions::mass_pivot_tolerance or its default).
+  double mass_pivot_tolerance() const { return mass_tolerance_; }
 
  private:
+  /// "coordinate 'c' (joint 'j' of body 'b')" for the messages.
+  std::string describe_coordinate(int i) const {
+    const Coordinate<S>& c = model_.coordinate(i);
+    return stance::detail::concat("coordinate '", c.name, "' (joint '", model_.joints()[static_cast<std::size_t>(c.joint)].name(),
+                                  "' of body '", model_.body(c.joint).name, "')");
+  }
+
+  /// The CoP of each loaded contact against its foot (after contacts_.prepare).
+  void check_contact_geometry() {
+    for (std::size_t c = 0; c < result_.contacts.size(); ++c) {
+      const contact::ContactReport& report = contacts_.activation().contacts[c];
+      ContactCheck& check = result_.contacts[c];
+      check.loaded = report.loaded;
+      check.cop_distance = report.loaded ? report.p_BoCoP_B.norm() : std::numeric_limits<double>::quiet_NaN();
+      // `!(d <= max)` also flags a NaN distance of a loaded foot (the contact set rejects it first).
+      check.far = report.loaded && !(check.cop_distance <= options_.max_cop_distance);
+    }
+  }
+
+  /// Finite entries, then a Cholesky factorization of M whose every pivot must exceed τ_M · max diag(M)
+  /// (EngineOptions::mass_pivot_tolerance). Unblocked loops: n is a few tens, the cost (n³/3) is small
+  /// against the solves of every contributor, and they allocate nothing in any scalar type.
+  void check_mass_matrix(const MatrixX<S>& M) {
+    using std::sqrt;
+    const int n = model_.nv();
+    for (int j = 0; j < n; ++j)
+      for (int i = j; i < n; ++i)
+        if (!is_finite(M(i, j)))
+          require(false, "iaa::Engine::analyze: M is not finite at (", describe_coordinate(i), ", ", describe_coordinate(j),
+                  "): M = ", scalar_value(M(i, j)), "; the kinematics at this q overflowed (a coordinate of extreme value?)");
+    double largest = 0.0;
+    for (int i = 0; i < n; ++i) largest = std::max(largest, scalar_value(M(i, i)));
+    require(n == 0 || largest > 0.0, "iaa::Engine::analyze: M is singular: no diagonal entry is positive (largest ",
+            largest, "): the model '", model_.name(), "' has no mass or inertia on any coordinate");
+    const double floor = mass_tolerance_ * largest;
+    double smallest = largest;
+    MatrixX<S>& L = L_mass_;
+    for (int c = 0; c < n; ++c) {
+      S d = M(c, c);
+      for (int p = 0; p < c; ++p) d -= L(c, p) * L(c, p);
+      const double pivot = scalar_value(d);
+      // `!(pivot > floor)` also rejects NaN.
+      require(pivot > floor, "iaa::Engine::analyze: M is singular at ", describe_coordinate(c), ": its Cholesky pivot ", pivot,
+              " is not above ", mass_tolerance_, " x the largest diagonal entry of M (", largest,
+              "); the bodies this joint moves have (almost) no mass or inertia along it");
+      smallest = std::min(smallest, pivot);
+      const S root = sqrt(d);
+      L(c, c) = root;
+      for (int i = c + 1; i < n; ++i) {
+        S x = M(i, c);
+        for (int p = 0; p < c; ++p) x -= L(i, p) * L(c, p);
+        L(i, c) = x / root;
+      }
+    }
+    result_.mass_pivot_ratio = n > 0 ? smallest / largest : 1.0;
+  }
+
+  /// Rows, rank and conditioning of the frame's active rows (after contacts_.settle).
+  void report_rank() {
+    using std::sqrt;
+    const contact::FrameActivation& a = contacts_.activation();
+    result_.rows = a.rows;
+    result_.weighted = a.weighted;
+    if (!a.weighted) {
+      result_.rank = contacts_.hard_solver().rank();
+      result_.schur_condition = contacts_.hard_solver().schur_condition();
+      return;
+    }
+    // Ŝ = VᵀV with V = L⁻¹ (W C)ᵀ, L the Cholesky factor of M from check_mass_matrix; then the pivots
+    // of its symmetric-pivoted Cholesky factorization, stopped as the hard solver stops.
+    const int m = a.rows;
+    auto V = rank_Y_.leftCols(m);
+    V = contacts_.active_rows().transpose();
+    for (int i = 0; i < m; ++i) V.col(i) *= contacts_.row_weights()(i);
+    stance::detail::lower_solve(L_mass_, V);
+    auto A = rank_S_.topLeftCorner(m, m);
+    A.setZero();
+    stance::detail::add_product<false>(A, V.transpose(), V);
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < j; ++i) A(i, j) = A(j, i);
+    const double tolerance = contacts_.hard_solver().rank_tolerance();
+    double largest = 0.0, smallest = 0.0;
+    int r = 0;
+    for (int j = 0; j < m; ++j) {
+      int p = j;
+      double best = scalar_value(A(j, j));
+      for (int i = j + 1; i < m; ++i)
+        if (scalar_value(A(i, i)) > best) {
+          best = scalar_value(A(i, i));
+          p = i;
+        }
+      if (j == 0) largest = best;
+      if (!(best > 0.0) || !(best > tolerance * largest)) break;
+      smallest = best;
+      if (p != j) {
+        A.row(j).swap(A.row(p));
+        A.col(j).swap(A.col(p));
+      }
+      const S pivot = sqrt(A(j, j));
+      const int rest = m - j - 1;
+      if (rest > 0) {
+        A.col(j).tail(rest) /= pivot;
+        for (int c = j + 1; c < m; ++c) A.col(c).tail(rest) -= A(c, j) * A.col(j).tail(rest);
+      }
+      r = j + 1;
+    }
+    result_.rank = r;
+    result_.schur_condition = r > 0 ? largest / smallest : 1.0;
+  }
+
+  /// Throws for the first non-finite output, contributors in order (the actuators, gravity and
+  /// velocity before total, which is their sum: the message then names the source), and per
+  /// contributor λ, q̈, the reactions, the mass centre and the bodies.
+  template <class DL> void check_finite_outputs(const Eigen::MatrixBase<DL>& lambda, bool with_qdd) const {
+    const int k = columns();
+    static const char* const kAxis[3] = {"x", "y", "z"};
+    for (int step = 0; step < k; ++step) {
+      const int j = (step + 1) % k;
+      auto fail = [&](const auto& value, const auto&... what) {
+        require(false, "iaa::Engine::analyze: contributor '", names_[static_cast<std::size_t>(j)], "': ", what..., " is not finite (",
+                scalar_value(value), ")");
+      };
+      for (Eigen::Index r = 0; r < lambda.rows(); ++r)
+        if (!is_finite(lambda(r, j))) {
+          const int owner = contacts_.row_contact(static_cast<int>(r));
+          const int couplers = static_cast<int>(contacts_.coupler_names().size());
+          if (owner >= 0)
+            fail(lambda(r, j), "the multiplier λ of active row ", r, " (contact '", contacts_.contacts()[static_cast<std::size_t>(owner)].name, "')");
+          else
+            fail(lambda(r, j), "the multiplier λ of active row ", r, " (coupler '",
+                 contacts_.coupler_names()[static_cast<std::size_t>(r - lambda.rows() + couplers)], "')");
+        }
+      if (with_qdd)
+        for (int i = 0; i < model_.nv(); ++i)
+          if (!is_finite(result_.qdd(i, j))) fail(result_.qdd(i, j), "q̈ of coordinate '", model_.coordinate(i).name, "'");
+      for (std::size_t c = 0; c < result_.reactions.size(); ++c)
+        for (int i = 0; i < 6; ++i)
+          if (!is_finite(result_.reactions[c](i, j)))
+            fail(result_.reactions[c](i, j), "the reaction ", i < 3 ? "moment" : "force", " ", kAxis[i % 3], " of contact '",
+                 contacts_.contacts()[c].name, "'");
+      for (int i = 0; i < 3; ++i)
+        if (!is_finite(result_.com(i, j))) fail(result_.com(i, j), "the whole-body mass-centre acceleration ", kAxis[i]);
+      for (std::size_t b = 0; b < bodies_.size(); ++b)
+        for (int i = 0; i < 6; ++i)
+          if (!is_finite(result_.bodies[b](i, j)))
+            fail(result_.bodies[b](i, j), i < 3 ? "the angular" : "the mass-centre linear", " acceleration ", kAxis[i % 3],
+                 " of body '", model_.body(bodies_[b]).name, "'");
+    }
+  }
   /// Finds coordinates that translate the whole model along fixed ground directions: translation
   /// axes with linear functions of the single joint hanging from ground (all mass beyond it).
   void find_root_translations() {
@@ -268,6 +500,9 @@ template <class S> class Engine {
   std::vector<Eigen::Matrix<S, 6, Eigen::Dynamic>> J_body_;
   std::vector<Vector6<S>> Jdotu_body_;
   FrameResult<S> result_;
+  MatrixX<S> L_mass_;          ///< Cholesky factor of M (check_mass_matrix), n × n
+  MatrixX<S> rank_Y_, rank_S_;  ///< weighted solve: L⁻¹(WC)ᵀ and Ŝ for report_rank
+  double mass_tolerance_ = 0.0;
   bool root_ok_ = false;
   Eigen::Matrix3d root_directions_ = Eigen::Matrix3d::Zero(), root_inverse_ = Eigen::Matrix3d::Zero();
   int root_coordinates_[3] = {-1, -1, -1};
