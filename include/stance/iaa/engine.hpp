@@ -310,10 +310,12 @@ template <class S> class Engine {
       S d = M(c, c);
       for (int p = 0; p < c; ++p) d -= L(c, p) * L(c, p);
       const double pivot = scalar_value(d);
-      // `!(pivot > floor)` also rejects NaN.
-      require(pivot > floor, "iaa::Engine::analyze: M is singular at ", describe_coordinate(c), ": its Cholesky pivot ", pivot,
-              " is not above ", mass_tolerance_, " x the largest diagonal entry of M (", largest,
-              "); the bodies this joint moves have (almost) no mass or inertia along it");
+      // `!(pivot > floor)` also rejects NaN. The message is built only on failure: the hot path
+      // allocates nothing.
+      if (!(pivot > floor))
+        require(false, "iaa::Engine::analyze: M is singular at ", describe_coordinate(c), ": its Cholesky pivot ", pivot,
+                " is not above ", mass_tolerance_, " x the largest diagonal entry of M (", largest,
+                "); the bodies this joint moves have (almost) no mass or inertia along it");
       smallest = std::min(smallest, pivot);
       const S root = sqrt(d);
       L(c, c) = root;
