@@ -102,6 +102,16 @@ if(TARGET stance::osim)
   target_include_directories(stance_iaa_trial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_iaa_trial_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   add_test(NAME stance_iaa_trial_tests COMMAND stance_iaa_trial_tests)
+  # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs) on
+  # the real models and trials; it counts heap allocations with its own operator new.
+  add_executable(stance_numerics_tests main.cpp test_iaa_numerics.cpp)
+  target_link_libraries(stance_numerics_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
+  target_include_directories(stance_numerics_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
+  target_compile_definitions(stance_numerics_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  # GCC 12 sees the replaced operator delete free() memory from the library's operator new (see
+  # stance_allocation_tests).
+  target_compile_options(stance_numerics_tests PRIVATE -Wno-mismatched-new-delete)
+  add_test(NAME stance_numerics_tests COMMAND stance_numerics_tests)
   # Couplers and muscle contributors (the tool's code in-process too, hence its own executable).
   add_executable(stance_iaa_muscle_tests main.cpp test_iaa_muscles.cpp)
   target_link_libraries(stance_iaa_muscle_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
