@@ -12,7 +12,8 @@
 /// points); the set uses it whenever one of its contacts is time-dependent, or when asked.
 ///
 /// Model rows: coordinate couplers (`CoordinateCoupling`, see coupler.hpp), always on with weight 1,
-/// appended after the active contact rows, part of every solve and never of a contact's reaction.
+/// appended after the active contact rows, part of every solve and never of a contact's reaction. The
+/// weighted solve holds them exactly, as equality rows (weighted_solver.hpp), as the hard solve does.
 ///
 /// Per frame: `prepare` (kinematics and candidate rows at the measured CoPs, after forward kinematics),
 /// `settle` (activation and factorization), then any number of solves and reactions. All workspaces
@@ -479,7 +480,8 @@ template <class S> class ContactSet {
   template <class DM> void factor(const Eigen::MatrixBase<DM>& M) {
     activation_.weighted = weighted_mode_;
     if (weighted_mode_) {
-      weighted_.factor(M, C_.topRows(m_), w_.head(m_));
+      // The couplers' rows (the last ones) are holonomic model constraints: held exactly, not weighted.
+      weighted_.factor(M, C_.topRows(m_), w_.head(m_), max_rows_ - contact_rows_);
       activation_.rank = m_;
       activation_.schur_condition = 1.0;
       return;

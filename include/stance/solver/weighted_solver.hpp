@@ -1,45 +1,86 @@
 #pragma once
-/// Weighted constraint rows (DESIGN §5.4, `001_…`): rows carry weights w ∈ [0, 1] (0 = free, 1 = rigid),
-/// and the constrained dynamics become, for each column (F, b), the weighted least-squares problem
-///   min over [q̈; λ] of  w_E²‖M q̈ − F − Cᵀ W λ‖² + w_C²‖W (C q̈ − b)‖² + w_R²‖λ‖²,   W = diag(w),
-/// with w_E ≫ w_C ≫ w_R (defaults 1000 : 100 : 1). The reaction along row i is w_i λ_i, and that is
-/// what the solver returns as the multiplier of row i. It is well posed for any rows, redundant or
-/// conflicting (several points of one rigid foot), and linear in (F, b) with a matrix that depends
-/// only on the frame: one factorization serves every contributor, so superposition holds.
+/// Weighted constraint rows (DESIGN §5.4, `001_…`): soft rows carry weights w ∈ [0, 1] (0 = free,
+/// 1 = rigid); equality rows (coordinate couplers: holonomic constraints of the model, not contact)
+/// hold exactly, as in the hard solve. For each column (F, b) the solver minimizes, over q̈, the soft
+/// multipliers λ and the equality multipliers μ,
+///   J = w_E² ‖M q̈ − F − Cᵀ W λ − Hᵀ μ‖²_{M⁻¹} + w_C² ‖W (C q̈ − b)‖²_{D⁻¹} + w_R² ‖λ‖²_D
+///   subject to H q̈ = b_H,
+/// with C (m × n) the soft rows, W = diag(w), H (h × n) the equality rows, ‖x‖²_A = xᵀ A x and
+/// D = diag(d), d_i = c_i M⁻¹ c_iᵀ (c_i row i of C): each block is measured in its own physical scale.
+/// The reaction along soft row i is w_i λ_i, and that is what the solver returns as its multiplier; the
+/// equality rows' multipliers μ are internal forces of the model. The problem is well posed for any
+/// soft rows, redundant or conflicting (several points of one rigid foot), and linear in (F, b) with
+/// matrices that depend only on the frame: one factorization serves every contributor.
 ///
-/// W scales each row wherever it appears, in the constraint residual and in the reaction Cᵀ W λ.
-/// DESIGN §5.4 writes W in the residual only; then a weight-0 ("free") row would still carry a
-/// reaction, regularized only by w_R, that helps the other rows — a force along a direction the
-/// model declares free. With W in both places a weight-0 row is exactly an absent row (tested), and
-/// a weight-1 row is the row of the hard solve.
+/// W scales each soft row wherever it appears, in the residual and in the reaction Cᵀ W λ (DESIGN §5.4
+/// writes it in the residual only; then a weight-0 "free" row would still carry a reaction that helps
+/// the other rows). With W in both places a weight-0 row is exactly an absent row (tested).
 ///
-/// Reduction to m × m algebra (derived here; it reuses the Cholesky kernels of the hard solver).
-/// With the scaled rows Ĉ = W C and b̂ = W b, let Y = M⁻¹Ĉᵀ, S = Ĉ Y, G = YᵀY, r = b̂ − Yᵀ F. The
-/// dynamics residual as a force, z = M q̈ − F − Ĉᵀλ, gives q̈ = M⁻¹(F + Ĉᵀλ + z), the constraint
-/// residual u + Yᵀz with u = S λ − r, and the objective w_E²‖z‖² + w_C²‖u + Yᵀz‖² + w_R²‖λ‖². Its
-/// minimum over z for fixed λ is at z = Y t, t = T u, T = −w_C² K⁻¹, K = w_E² I + w_C² G
-/// (push-through identity), with value uᵀ Q u, Q = w_E² w_C² K⁻¹. Minimizing over λ then gives
-///   (S Q S + w_R² I) λ = S Q r,
-/// an m × m symmetric positive definite system, and q̈ = M⁻¹F + Yλ + M⁻¹Y t. Per frame the solver
-/// forms P = (SQS + w_R² I)⁻¹ S Q, Ŷ = Y + M⁻¹Y T S and Ẑ = M⁻¹Y T; per column
-///   λ = P r,   q̈ = M⁻¹F + Ŷ λ − Ẑ r,   reaction multipliers W λ.
-/// Limits: with every w = 1 and full-rank rows, λ → S⁻¹ r (the hard solve) as w_R → 0; for w_R > 0 the
-/// multipliers are shrunk by the Tikhonov term, to first order δλ = −w_R² (SQS)⁻¹ λ. The condition
-/// number of SQS + w_R² I is at most 1 + ‖SQS‖/w_R², which bounds the rounding error.
+/// Scale-free metric. The old form w_E²‖z‖² + w_C²‖W(Cq̈ − b)‖² + w_R²‖λ‖² added N² (and N²m²),
+/// m²/s⁴ (and rad²/s⁴) and N², so its answer depended on the model's units and size. A change of units
+/// or of every mass is, with the time unit kept, q̈ → s T⁻¹ q̈, M → α T M T, F → α s T F, C → R C T,
+/// b → s R b, b_H → s R_H b_H, λ → α s R⁻¹ λ, μ → α s R_H⁻¹ μ, with positive diagonal T (coordinates),
+/// R, R_H (rows) and scalars s (length), α (mass); for m → cm, s = 100, T = 100 on rotational and 1
+/// on translational coordinates, R = 1 on point rows and 1/100 on angular rows. Under it z ↦ α s T z,
+/// so ‖z‖²_{M⁻¹} ↦ α s² ‖z‖²_{M⁻¹}; d_i ↦ R_i² d_i / α, so (w_i ρ_i)²/d_i and d_i λ_i² ↦ α s² times
+/// themselves. J is multiplied by the constant α s², so its minimizer maps exactly as physics says
+/// (reactions × α for masses × α, q̈ unchanged), and w_E : w_C : w_R are dimensionless. ‖·‖²_{M⁻¹} is
+/// the metric of Gauss's principle (the hard solve minimizes it); d_i is the inverse effective mass
+/// of row i, the acceleration a unit force along it causes.
 ///
-/// Allocation: workspaces for n coordinates and at most `max_rows` rows are allocated by the
-/// constructor; `factor` and the solves allocate nothing (blocked kernels of the hard solver).
-/// Threads: the solves are `const`; one factored solver may serve several threads.
+/// Derivation (reduction to m × m algebra, reusing the hard solver). With M = L Lᵀ, the variables
+/// a = Lᵀq̈, f = L⁻¹F, h̃ = H L⁻ᵀ, c̃ = N W C L⁻ᵀ, b̃ = N W b, λ̃ = D^{1/2} λ, N = D^{-1/2}, give
+///   J = w_E² ‖a − f − c̃ᵀλ̃ − h̃ᵀμ‖² + w_C² ‖c̃ a − b̃‖² + w_R² ‖λ̃‖²,   h̃ a = b_H.
+/// μ is free: minimizing over it removes the part of the residual in range(h̃ᵀ), leaving its projection
+/// by Π = I − h̃ᵀ(h̃h̃ᵀ)⁺h̃ onto null(h̃). Split a = a_H + a_⊥ with a_H = h̃ᵀ(h̃h̃ᵀ)⁺b_H fixed by the
+/// equality rows and a_⊥ = Π a free; then with c̃_⊥ = c̃ Π, f_⊥ = Π f,
+///   J = w_E² ‖a_⊥ − f_⊥ − c̃_⊥ᵀλ̃‖² + w_C² ‖c̃_⊥ a_⊥ − (b̃ − c̃ a_H)‖² + w_R² ‖λ̃‖²,
+/// the unconstrained problem with unit mass matrix in the subspace null(h̃). Back in q̈, L⁻ᵀ(a_H + f_⊥)
+/// = q̈_H = M⁻¹(F + Hᵀμ₀), μ₀ = S_H⁺(b_H − H M⁻¹F), S_H = H M⁻¹Hᵀ: the hard solve of the equality rows
+/// alone. L⁻ᵀc̃_⊥ᵀ = Y = (M⁻¹ − M⁻¹Hᵀ S_H⁺ H M⁻¹) Cᵀ W N, column i the acceleration of a
+/// unit force along soft row i with the equality rows held: the hard solve of the equality rows with
+/// forces Cᵀ W N and no bias. Then, with Ŝ = c̃_⊥c̃_⊥ᵀ = N W C Y (m × m, the Schur complement of the
+/// equality rows in the scaled soft rows, diagonal ≤ w_i²) and the residual
+///   r = b̃ − c̃ (a_H + f_⊥) = N W (b − C q̈_H) = N W b − Yᵀ F + Uᵀ b_H,   U = −S_H⁺ H M⁻¹ Cᵀ W N,
+/// the reduced objective, in the residual z = a_⊥ − f_⊥ − c̃_⊥ᵀλ̃, is w_E²‖z‖² + w_C²‖u + c̃_⊥z‖² +
+/// w_R²‖λ̃‖² with u = Ŝλ̃ − r. Its minimum over z for fixed λ̃ is at z = c̃_⊥ᵀ t, t = T u,
+/// T = −w_C² K⁻¹, K = w_E² I + w_C² Ŝ (push-through identity), of value uᵀQu, Q = w_E² w_C² K⁻¹;
+/// minimizing over λ̃ then gives the m × m symmetric positive definite system
+///   (Ŝ Q Ŝ + w_R² I) λ̃ = Ŝ Q r,
+/// and a_⊥ = f_⊥ + c̃_⊥ᵀ(λ̃ + t). Minimizing J over μ gives μ = S_H⁺(b_H − H M⁻¹(F + Cᵀ W λ)): the equality
+/// rows' hard multipliers under the applied forces and the soft reactions, μ = μ₀ + U λ̃. Per frame the
+/// solver forms P = (ŜQŜ + w_R² I)⁻¹ŜQ and G = Y ((I + TŜ) P − T); per column
+///   r = N W b − YᵀF + Uᵀb_H,   λ̃ = P r,   q̈ = q̈_H + G r,   multipliers [W N λ̃; μ₀ + U λ̃].
+/// The equality rows hold to rounding: H Y = 0 and H q̈_H = b_H, as in the hard solve (rank-revealing:
+/// redundant equality rows are handled as there). The equations-of-motion residual
+/// M q̈ − F − CᵀWλ − Hᵀμ = L c̃_⊥ᵀ t does no work on the equality rows (H M⁻¹ applied to it is 0).
+/// A soft row with c_i = 0 has d_i = 0; it is taken as free (N_i W_i = 0): no reaction, no effect.
+/// Limits: with every w = 1, no equality rows and full-rank rows, λ → S⁻¹(b − C M⁻¹F) (the hard solve)
+/// as w_R → 0; for w_R > 0 the scaled multipliers are shrunk by the Tikhonov term, to first order
+/// δλ̃ = −w_R² (ŜQŜ)⁻¹ λ̃. Ŝ is dimensionless with diagonal w_i² (no equality rows), so ‖Ŝ‖ ≤ m and
+/// the condition number of ŜQŜ + w_R² I is at most 1 + w_C² m² / w_R², whatever the model's units.
+///
+/// Allocation: workspaces for n coordinates and at most `max_rows` rows (soft and equality) are
+/// allocated by the constructor; `factor` and the solves allocate nothing (the hard solver's blocked
+/// kernels). Threads: the solves are `const`; one factored solver may serve several threads.
 
 #include "stance/solver/constrained_solver.hpp"
 
 namespace stance {
 
-/// The three weights of the weighted least-squares problem (DESIGN §5.4).
+/// The three weights of the weighted least-squares problem (DESIGN §5.4), dimensionless: each block of
+/// the objective is measured in its own physical scale (the metric of M⁻¹ for the equations of motion,
+/// each row's inverse effective mass d_i for its residual and its multiplier; see weighted_solver.hpp),
+/// so only their ratios matter and the answer does not depend on the model's units or masses.
+/// Meaning, for a soft row of weight w alone (Ŝ ≈ w²) and w_E ≫ w_C: the part of the row's demanded
+/// acceleration it leaves unmet is w_R² / (w_R² + w_C² w⁴), and the equations of motion are violated
+/// by ≈ w w_C² / w_E² times that unmet part. Defaults 1000 : 100 : 1: a weight-1 row is met to 1e-4 of
+/// its demand and the equations of motion hold to ≈ 1e-6 of it, a weight-0.1 row is half met, so the weights of `001_…` span rigid to free; κ(ŜQŜ + w_R² I) ≤ 1 + 1e4 m² keeps the
+/// rounding error at ≲ 1e-9 relative for the 30 rows of two five-point feet in double.
 struct LeastSquaresWeights {
-  double equations = 1000.0;     ///< w_E, on the equations of motion M q̈ − F − Cᵀλ
-  double constraints = 100.0;    ///< w_C, on the weighted rows W (C q̈ − b)
-  double regularization = 1.0;   ///< w_R, on the multipliers λ
+  double equations = 1000.0;     ///< w_E, on the equations of motion M q̈ − F − Cᵀ W λ − Hᵀ μ (metric M⁻¹)
+  double constraints = 100.0;    ///< w_C, on the weighted rows W (C q̈ − b) (metric D⁻¹)
+  double regularization = 1.0;   ///< w_R, on the multipliers λ (metric D)
 
   /// @throws std::invalid_argument unless all three are finite and positive.
   void check() const {
@@ -58,92 +99,117 @@ template <class S> class WeightedConstrainedSolver {
   /// can keep a column of λ on the stack.
   static constexpr int kMaxRows = 64;
 
+  /// Workspaces for n coordinates and at most `max_rows` rows, soft and equality together.
   /// @throws std::invalid_argument for negative sizes or invalid weights.
   WeightedConstrainedSolver(int n, int max_rows, const LeastSquaresWeights& weights = LeastSquaresWeights())
-      : n_(n), max_rows_(max_rows), weights_(weights) {
+      : n_(n), max_rows_(max_rows), weights_(weights), equality_(std::max(n, 0), std::max(max_rows, 0)) {
     require(n >= 0, "WeightedConstrainedSolver: n is ", n, ", expected n >= 0");
     require(max_rows >= 0 && max_rows <= kMaxRows, "WeightedConstrainedSolver: max_rows is ", max_rows,
             ", expected a value in [0, ", kMaxRows, "]");
     weights.check();
-    L_.setZero(n, n);
+    Ct_.setZero(n, max_rows);
     Y_.setZero(n, max_rows);
-    Yhat_.setZero(n, max_rows);
-    Zhat_.setZero(n, max_rows);
+    G_.setZero(n, max_rows);
+    U_.setZero(max_rows, max_rows);
     S_.setZero(max_rows, max_rows);
     K_.setZero(max_rows, max_rows);
     A_.setZero(max_rows, max_rows);
     P_.setZero(max_rows, max_rows);
     T_.setZero(max_rows, max_rows);
     w_.setZero(max_rows);
+    nw_.setZero(max_rows);
   }
 
   int dof() const { return n_; }
   int max_rows() const { return max_rows_; }
+  /// m, all rows of the last factorization (soft and equality).
   int rows() const { return m_; }
+  /// h, the equality rows of the last factorization (the last h of the m rows).
+  int equality_rows() const { return h_; }
   bool factored() const { return factored_; }
   const LeastSquaresWeights& weights() const { return weights_; }
+  /// The hard solver of the equality rows alone (its mass factor is the frame's).
+  const ConstrainedSolver<S>& equality_solver() const { return equality_; }
 
   /// Factors the frame: M (n × n, lower triangle read), the rows C (m × n) and their weights w (m, each
-  /// in [0, 1]). m may exceed n (redundant points).
-  /// @throws std::invalid_argument for wrong sizes, m > max_rows, non-finite entries, a weight outside
-  ///         [0, 1] (the message names the row) or an M that is not positive definite.
+  /// in [0, 1]). The last `equality_rows` rows of C are equality constraints, held exactly (weight 1
+  /// each: coordinate couplers); the others are soft. The soft rows may exceed n (redundant points);
+  /// the equality rows may not (as in the hard solve).
+  /// @throws std::invalid_argument for wrong sizes, m > max_rows, equality_rows outside [0, m] or > n,
+  ///         non-finite entries, a weight outside [0, 1] or an equality row's weight other than 1 (the
+  ///         message names the row) or an M that is not positive definite.
   template <class DM, class DC, class DW>
-  void factor(const Eigen::MatrixBase<DM>& M, const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DW>& w) {
+  void factor(const Eigen::MatrixBase<DM>& M, const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DW>& w,
+              int equality_rows = 0) {
     static constexpr const char* where = "WeightedConstrainedSolver::factor";
     factored_ = false;
     detail::check_size(M, n_, n_, where, "M", "n x n");
     require(C.cols() == n_, where, ": C is ", C.rows(), " x ", C.cols(), ", expected m x n with n = ", n_);
     require(C.rows() <= max_rows_, where, ": C has ", C.rows(), " rows, more than max_rows = ", max_rows_);
     require(w.size() == C.rows(), where, ": ", w.size(), " weights for ", C.rows(), " rows");
+    require(equality_rows >= 0 && equality_rows <= C.rows(), where, ": ", equality_rows, " equality rows of ", C.rows(),
+            " rows");
+    const int m = static_cast<int>(C.rows());
+    const int ms = m - equality_rows;
     for (Eigen::Index i = 0; i < w.size(); ++i) {
       const double wi = scalar_value(w(i));
       require(wi >= 0.0 && wi <= 1.0, where, ": weight of row ", i, " is ", wi, ", expected a value in [0, 1]");
+      require(i < ms || wi == 1.0, where, ": weight of row ", i, " is ", wi, ", but it is an equality row (weight 1)");
     }
     detail::check_finite_matrix(M, where, "M");
     detail::check_finite_matrix(C, where, "C");
-    const int m = static_cast<int>(C.rows());
     const S wE2 = S(weights_.equations * weights_.equations);
     const S wC2 = S(weights_.constraints * weights_.constraints);
     const S wR2 = S(weights_.regularization * weights_.regularization);
 
+    // The equality rows' hard solve: M = L Lᵀ, M⁻¹Hᵀ and the rank-revealing factor of S_H.
+    equality_.factor(M, C.bottomRows(equality_rows));
     for (int i = 0; i < m; ++i) w_(i) = S(w(i));
 
-    L_ = M.template cast<S>();
-    detail::cholesky_in_place(L_, where);
-    auto Y = Y_.leftCols(m);
-    Y = C.transpose().template cast<S>();
-    for (int i = 0; i < m; ++i) Y.col(i) *= w_(i);  // Ĉᵀ = Cᵀ W
-    detail::lower_solve(L_, Y);
-    auto S_m = S_.topLeftCorner(m, m);
-    S_m.setZero();
-    detail::add_product<false>(S_m, Y.transpose(), Y);  // S = Ĉ M⁻¹ Ĉᵀ = VᵀV with V = L⁻¹Ĉᵀ
-    symmetrize(S_m);
-    detail::lower_transpose_solve(L_, Y);  // Y = M⁻¹Ĉᵀ
+    // d_i = c_i M⁻¹ c_iᵀ, the rows' own scales, and the scaled weights N W (0 for a zero row).
+    auto Ct = Ct_.leftCols(ms);
+    Ct = C.topRows(ms).transpose().template cast<S>();
+    equality_.apply_mass_inverse(Ct);
+    for (int i = 0; i < ms; ++i) {
+      S d = S(0);
+      for (int j = 0; j < n_; ++j) d += S(C(i, j)) * Ct(j, i);
+      using std::sqrt;
+      nw_(i) = scalar_value(d) > 0.0 ? S(w_(i) / sqrt(d)) : S(0);
+    }
+    // Cᵀ W N, then Y (accelerations of unit scaled soft forces with the equality rows held) and
+    // U = −S_H⁺ H M⁻¹ Cᵀ W N, as the hard solve of the equality rows with no bias.
+    for (int i = 0; i < ms; ++i) Ct.col(i) = C.row(i).transpose().template cast<S>() * nw_(i);
+    auto Y = Y_.leftCols(ms);
+    auto U = U_.topLeftCorner(equality_rows, ms);
+    U.setZero();
+    equality_.solve(Ct, U, U, Y);
 
-    // K = w_E² I + w_C² G, G = YᵀY, and its Cholesky factor in place.
-    auto K = K_.topLeftCorner(m, m);
-    K.setZero();
-    detail::add_product<false>(K, Y.transpose(), Y);
+    // Ŝ = N W C Y, symmetric positive semi-definite (the mirrored lower triangle).
+    auto S_m = S_.topLeftCorner(ms, ms);
+    S_m.setZero();
+    detail::add_product<false>(S_m, Ct.transpose(), Y);
+    symmetrize(S_m);
+
+    // K = w_E² I + w_C² Ŝ and its Cholesky factor in place; T = −w_C² K⁻¹ (so Q = −w_E² T).
+    auto K = K_.topLeftCorner(ms, ms);
+    K = S_m;
     K *= wC2;
     K.diagonal().array() += wE2;
-    symmetrize(K);
     detail::cholesky_in_place(K, where);
-
-    // T = −w_C² K⁻¹ (so Q = −w_E² T).
-    auto T = T_.topLeftCorner(m, m);
+    auto T = T_.topLeftCorner(ms, ms);
     T.setIdentity();
     T *= -wC2;
     detail::lower_solve(K, T);
     detail::lower_transpose_solve(K, T);
     symmetrize(T);
 
-    // A = S Q S + w_R² I = −w_E² S T S + w_R² I, then P = A⁻¹ S Q = −w_E² A⁻¹ S T.
-    auto P = P_.topLeftCorner(m, m);
+    // A = Ŝ Q Ŝ + w_R² I = −w_E² Ŝ T Ŝ + w_R² I, then P = A⁻¹ Ŝ Q = −w_E² A⁻¹ Ŝ T.
+    auto P = P_.topLeftCorner(ms, ms);
     P.setZero();
-    detail::add_product<false>(P, S_m, T);  // S T
-    auto A = A_.topLeftCorner(m, m);
+    detail::add_product<false>(P, S_m, T);  // Ŝ T
+    auto A = A_.topLeftCorner(ms, ms);
     A.setZero();
-    detail::add_product<false>(A, P, S_m);  // S T S
+    detail::add_product<false>(A, P, S_m);  // Ŝ T Ŝ
     A *= -wE2;
     A.diagonal().array() += wR2;
     symmetrize(A);
@@ -152,21 +218,24 @@ template <class S> class WeightedConstrainedSolver {
     detail::lower_solve(A, P);
     detail::lower_transpose_solve(A, P);
 
-    // Ẑ = M⁻¹ Y T and Ŷ = Y + Ẑ S.
-    auto Zhat = Zhat_.leftCols(m);
-    Zhat.setZero();
-    detail::add_product<false>(Zhat, Y, T);
-    detail::lower_solve(L_, Zhat);
-    detail::lower_transpose_solve(L_, Zhat);
-    auto Yhat = Yhat_.leftCols(m);
-    Yhat = Y;
-    detail::add_product<false>(Yhat, Zhat, S_m);
+    // E = (I + T Ŝ) P − T in K's storage (its factor is no longer needed), then G = Y E.
+    auto E = K;
+    E = P - T;
+    auto TS = A;  // A's factor is no longer needed either
+    TS.setZero();
+    detail::add_product<false>(TS, T, S_m);
+    detail::add_product<false>(E, TS, P);
+    auto G = G_.leftCols(ms);
+    G.setZero();
+    detail::add_product<false>(G, Y, E);
 
     m_ = m;
+    h_ = equality_rows;
     factored_ = true;
   }
 
-  /// The reaction multipliers W λ (m × k) of every column of F (n × k) and B (m × k), without forming q̈.
+  /// The multipliers (m × k) of every column of F (n × k) and B (m × k), without forming q̈: the soft
+  /// rows' reactions W λ, then the equality rows' μ.
   template <class DF, class DB, class DL>
   void solve_multipliers(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B,
                          const Eigen::MatrixBase<DL>& lambda_out) const {
@@ -174,15 +243,22 @@ template <class S> class WeightedConstrainedSolver {
     check_rhs(F, B, where);
     DL& lambda = detail::solver_output(lambda_out);
     detail::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
+    const int ms = m_ - h_;
     for (Eigen::Index c = 0; c < F.cols(); c += detail::kSolverTile) {
       const Eigen::Index width = detail::tile_size(c, F.cols());
+      const auto Fc = F.middleCols(c, width);
+      const auto Bc = B.middleCols(c, width);
       auto Lam = lambda.middleCols(c, width);
-      multipliers(F.middleCols(c, width), B.middleCols(c, width), Lam);
+      auto Soft = Lam.topRows(ms);
+      auto Mu = Lam.bottomRows(h_);
+      residual(Fc, Bc, Soft);
+      equality_.solve_multipliers(Fc, Bc.bottomRows(h_), Mu);
+      finish(Soft, Mu);
     }
   }
 
-  /// The reaction multipliers W λ (m × k) and q̈ (n × k) of every column. `qdd_out` may be the same
-  /// matrix as F.
+  /// The multipliers (m × k, as `solve_multipliers`) and q̈ (n × k) of every column. `qdd_out` may be
+  /// the same matrix as F.
   template <class DF, class DB, class DL, class DQ>
   void solve(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DL>& lambda_out,
              const Eigen::MatrixBase<DQ>& qdd_out) const {
@@ -192,21 +268,20 @@ template <class S> class WeightedConstrainedSolver {
     DQ& qdd = detail::solver_output(qdd_out);
     detail::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
     detail::check_size(qdd, n_, F.cols(), where, "qdd_out", "n x k");
-    const auto Yhat = Yhat_.leftCols(m_);
-    const auto Zhat = Zhat_.leftCols(m_);
+    const int ms = m_ - h_;
+    const auto G = G_.leftCols(ms);
     for (Eigen::Index c = 0; c < F.cols(); c += detail::kSolverTile) {
       const Eigen::Index width = detail::tile_size(c, F.cols());
+      const auto Fc = F.middleCols(c, width);
+      const auto Bc = B.middleCols(c, width);
       auto Q = qdd.middleCols(c, width);
       auto Lam = lambda.middleCols(c, width);
-      Q = F.middleCols(c, width);
-      // r = B − YᵀF is needed twice; λ's storage holds it until λ = P r overwrites it.
-      residual(Q, B.middleCols(c, width), Lam);
-      detail::lower_solve(L_, Q);
-      detail::lower_transpose_solve(L_, Q);  // M⁻¹F
-      detail::add_product<true>(Q, Zhat, Lam);  // − Ẑ r
-      apply_P(Lam);
-      detail::add_product<false>(Q, Yhat, Lam);  // + Ŷ λ
-      Lam = w_.head(m_).asDiagonal() * Lam;   // reactions W λ
+      auto Soft = Lam.topRows(ms);
+      auto Mu = Lam.bottomRows(h_);
+      residual(Fc, Bc, Soft);  // r, before Q (which may be F) is overwritten
+      equality_.solve(Fc, Bc.bottomRows(h_), Mu, Q);  // q̈_H and μ₀
+      detail::add_product<false>(Q, G, Soft);          // + G r
+      finish(Soft, Mu);
     }
   }
 
@@ -225,47 +300,54 @@ template <class S> class WeightedConstrainedSolver {
     detail::check_size(B, m_, F.cols(), where, "B", "m x k (k = columns of F)");
   }
 
-  /// R ← W B − Yᵀ F for one tile of columns.
+  /// R ← N W B_soft − Yᵀ F + Uᵀ B_equality for one tile of columns.
   template <class DF, class DB, class DR>
   void residual(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DR>& R_out) const {
     DR& R = detail::solver_output(R_out);
-    R = w_.head(m_).asDiagonal() * B;
-    detail::add_product<true>(R, Y_.leftCols(m_).transpose(), F);
+    const int ms = m_ - h_;
+    R = nw_.head(ms).asDiagonal() * B.topRows(ms);
+    detail::add_product<true>(R, Y_.leftCols(ms).transpose(), F);
+    detail::add_product<false>(R, U_.topLeftCorner(h_, ms).transpose(), B.bottomRows(h_));
+  }
+
+  /// From r and μ₀: λ̃ = P r, μ = μ₀ + U λ̃, and the reactions W N λ̃.
+  template <class DS, class DM> void finish(DS& Soft, DM& Mu) const {
+    const int ms = m_ - h_;
+    apply_P(Soft);
+    detail::add_product<false>(Mu, U_.topLeftCorner(h_, ms), Soft);
+    Soft = nw_.head(ms).asDiagonal() * Soft;
   }
 
   /// X ← P X, column by column through a copy on the stack (m ≤ kMaxRows).
   template <class DX> void apply_P(DX& X) const {
-    Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxRows, 1> x(m_);
+    const int ms = m_ - h_;
+    Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxRows, 1> x(ms);
     for (Eigen::Index j = 0; j < X.cols(); ++j) {
       x = X.col(j);
       auto column = X.col(j);
       column.setZero();
-      detail::add_product<false>(column, P_.topLeftCorner(m_, m_), x);
+      detail::add_product<false>(column, P_.topLeftCorner(ms, ms), x);
     }
-  }
-
-  template <class DF, class DB, class DL>
-  void multipliers(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, DL& Lam) const {
-    residual(F, B, Lam);
-    apply_P(Lam);
-    Lam = w_.head(m_).asDiagonal() * Lam;
   }
 
   int n_ = 0;
   int max_rows_ = 0;
   LeastSquaresWeights weights_;
+  ConstrainedSolver<S> equality_;  ///< the equality rows' hard solve; holds M's factor
   bool factored_ = false;
   int m_ = 0;
-  MatrixX<S> L_;     ///< Cholesky factor of M
-  MatrixX<S> Y_;     ///< M⁻¹ Cᵀ W
-  MatrixX<S> Yhat_;  ///< Y + M⁻¹ Y T S
-  MatrixX<S> Zhat_;  ///< M⁻¹ Y T
-  MatrixX<S> S_;     ///< W C M⁻¹ Cᵀ W
-  MatrixX<S> K_;     ///< Cholesky factor of w_E² I + w_C² G
-  MatrixX<S> A_;     ///< Cholesky factor of S Q S + w_R² I
-  MatrixX<S> P_;     ///< (S Q S + w_R² I)⁻¹ S Q
-  MatrixX<S> T_;     ///< −w_C² K⁻¹
-  VectorX<S> w_;     ///< the rows' weights
+  int h_ = 0;
+  MatrixX<S> Ct_;  ///< Cᵀ W N (soft rows)
+  MatrixX<S> Y_;   ///< (M⁻¹ − M⁻¹Hᵀ S_H⁺ H M⁻¹) Cᵀ W N
+  MatrixX<S> G_;   ///< Y ((I + T Ŝ) P − T)
+  MatrixX<S> U_;   ///< −S_H⁺ H M⁻¹ Cᵀ W N (h × soft rows)
+  MatrixX<S> S_;   ///< Ŝ = N W C Y
+  MatrixX<S> K_;   ///< Cholesky factor of w_E² I + w_C² Ŝ, then (I + T Ŝ) P − T
+  MatrixX<S> A_;   ///< Cholesky factor of Ŝ Q Ŝ + w_R² I, then T Ŝ
+  MatrixX<S> P_;   ///< (Ŝ Q Ŝ + w_R² I)⁻¹ Ŝ Q
+  MatrixX<S> T_;   ///< −w_C² K⁻¹
+  VectorX<S> w_;   ///< the rows' weights
+  VectorX<S> nw_;  ///< N W: w_i / √d_i of the soft rows
 };
 
 }  // namespace stance
