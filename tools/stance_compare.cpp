@@ -68,6 +68,9 @@ Analysis
   --grf opensim|cubic|linear  GRF interpolation at the frame times (default opensim: GCV splines).
   --least-squares WE:WC:WR  weights of the weighted least squares of SinglePoint and MultiPoint
                         (equations of motion : constraint rows : multipliers; default 1000:100:1).
+                        Dimensionless ratios: each term is measured in its own physical scale,
+                        so the result does not depend on the model's units or masses; couplers
+                        are held exactly whatever the weights.
   --momentum-group NAME=b1,b2  bodies whose angular momentum about the vertical axis through the
                         whole-body mass centre is written per frame (repeatable; 002_… Fig. 6).
   --threads N           worker threads (results do not depend on it; default 1).
