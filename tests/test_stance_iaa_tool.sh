@@ -54,6 +54,54 @@ expect 1 "' failed: " --setup "$data/subject02_Setup_IAA_02_232.xml" \
 # Time ranges outside the kinematics are errors naming both ranges (PROVENANCE: states 0.74-1.02 s).
 expect 1 "[0.74, 1.02] s" --setup "$data/subject02_Setup_IAA_02_232.xml" \
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --t0 0.5 --out "$out/range"
+# Joint moments without --forces: inverse dynamics of the IK coordinates (15 Hz, as scripts/demo's
+# stance-compare call), the analysis on the inverse dynamics' own q and u. The same moments read back
+# with --forces, on the same q and u (--write-states), give the same mass-centre totals to 1e-9.
+osim="$data/subject02_running_RRA_cycle02_sim02_07_v232.osim"
+ik="$data/subject02_running_arms_ik.mot"
+grf="$data/subject02_grf_HiFreq.xml"
+expect 0 "joint moments: inverse dynamics of $ik, low-pass 15 Hz" --model "$osim" --loads "$grf" --coordinates "$ik" --lowpass 15 \
+  --t0 0.72 --t1 1.42 --contributors joint-moments --out "$out/id" --write-inverse-dynamics "$out/id/id.sto" \
+  --write-states "$out/id/states.sto"
+grep -qF "contributors: 40 (total, 37 joint moments, gravity, velocity)" "$out/stdout" || fail "inverse dynamics: not 37 joint moments"
+# Superposition: every printed residual at most 1e-10.
+awk '/^max superposition residual:/ { ok = ($4 + 0 <= 1e-10 && $7 + 0 <= 1e-10 && $10 + 0 <= 1e-10); found = 1 }
+     END { exit !(found && ok) }' "$out/stdout" || fail "inverse dynamics: superposition residual above 1e-10 or not printed"
+grep -q "^time	.*pelvis_tilt_moment_X.*hip_flexion_r_moment_X" "$out/id/stance_InducedAccelerations_center_of_mass.sto" ||
+  fail "inverse dynamics: mass-centre columns are not OpenSim's <coordinate>_moment labels"
+grep -q "^time	pelvis_tilt_moment	" "$out/id/id.sto" || fail "inverse dynamics: the ID storage lacks OpenSim's labels"
+expect 0 "joint moments: $out/id/id.sto" --model "$osim" --loads "$grf" --states "$out/id/states.sto" --forces "$out/id/id.sto" \
+  --contributors joint-moments --out "$out/id_forces"
+# max_total_difference <file a> <file b>: max |a - b| over the total_X/Y/Z columns of two
+# center_of_mass storages, "nan" unless both have the three columns and the same times.
+max_total_difference() {
+  awk -F '\t' '
+    FNR == 1 { file++; state = 0 }
+    state == 0 && $1 == "endheader" { state = 1; next }
+    state == 1 { n = 0; for (i = 1; i <= NF; i++) if ($i ~ /^total_[XYZ]$/) col[file, ++n] = i; cols[file] = n; state = 2; next }
+    state == 2 && NF > 1 {
+      r = ++rows[file]; t[file, r] = $1
+      for (k = 1; k <= 3; k++) v[file, r, k] = $(col[file, k])
+    }
+    END {
+      if (cols[1] != 3 || cols[2] != 3 || rows[1] != rows[2] || rows[1] == 0) { print "nan"; exit }
+      m = 0
+      for (r = 1; r <= rows[1]; r++) {
+        if (t[1, r] != t[2, r]) { print "nan"; exit }
+        for (k = 1; k <= 3; k++) { d = v[1, r, k] - v[2, r, k]; if (d < 0) d = -d; if (d > m) m = d }
+      }
+      printf "%.3g\n", m
+    }' "$1" "$2"
+}
+d=$(max_total_difference "$out/id/stance_InducedAccelerations_center_of_mass.sto" "$out/id_forces/stance_InducedAccelerations_center_of_mass.sto")
+awk -v d="$d" 'BEGIN { exit !(d != "nan" && d + 0 <= 1e-9) }' || fail "inverse dynamics vs --forces: mass-centre totals differ by $d"
+# Other kinematics at the same frame times (a 6 Hz low-pass instead of 15 Hz): the totals differ, so
+# the comparison above can tell one solution from another.
+expect 0 "low-pass 6 Hz" --model "$osim" --loads "$grf" --coordinates "$ik" --lowpass 6 --t0 0.72 --t1 1.42 \
+  --contributors joint-moments --out "$out/id_6hz"
+d=$(max_total_difference "$out/id/stance_InducedAccelerations_center_of_mass.sto" "$out/id_6hz/stance_InducedAccelerations_center_of_mass.sto")
+awk -v d="$d" 'BEGIN { exit !(d != "nan" && d + 0 > 1e-3) }' || fail "inverse dynamics at 6 and 15 Hz: totals differ by only $d"
+
 expect 0 "--strict" --help
 
 [ "$failures" -eq 0 ] && echo "all stance-iaa command checks passed"

@@ -10,6 +10,7 @@
 
 #include <stance/iaa/actuator_forces.hpp>
 #include <stance/iaa/ground_reactions.hpp>
+#include <stance/iaa/inverse_dynamics.hpp>
 #include <stance/iaa/muscles.hpp>
 #include <stance/iaa/outputs.hpp>
 #include <stance/iaa/trial.hpp>
@@ -30,6 +31,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -43,6 +45,8 @@ inline const char* kUsage = R"(stance-iaa: induced acceleration analysis (stance
 Usage:
   stance-iaa --setup <AnalyzeTool setup XML> [overrides]
   stance-iaa --model <.osim> (--states <.sto> | --coordinates <.mot/.sto>) [--loads <ExternalLoads XML>] [options]
+  stance-iaa --model <.osim> --contributors joint-moments (--coordinates <IK .mot> [--lowpass HZ] |
+             --q <.sto> --u <.sto> --udot <.sto>) [--loads <ExternalLoads XML>] [options]
 
 Inputs
   --setup FILE            OpenSim AnalyzeTool setup with an InducedAccelerations analysis: model, force set
@@ -71,9 +75,17 @@ Contacts (without a setup: one contact per ExternalForce, on its body)
 Contributors
   --contributors actuators|joint-moments
                           actuators (default): the model's actuators with their controls;
-                          joint-moments: one column per coordinate from --forces (an inverse dynamics
-                          .sto, columns <coordinate>_moment or <coordinate>_force, interpolated linearly).
+                          joint-moments: one column per coordinate, <coordinate>_moment (rotational) or
+                          <coordinate>_force (translational): from --forces (an inverse dynamics .sto,
+                          interpolated linearly), else computed by inverse dynamics as stance-compare does:
+                          from --coordinates (optional --lowpass; q, u, u̇ of quintic splines, as OpenSim's
+                          InverseDynamicsTool) or from --q/--u/--udot tables, under the --loads; the
+                          analysis then runs on the inverse dynamics' own q and u and frames.
   --forces FILE           joint moments (with --contributors joint-moments), or muscle forces.
+  --q/--u/--udot FILE     q, u, u̇ tables at the same times (CMC's Kinematics_q/_u/_dudt) for the inverse
+                          dynamics of --contributors joint-moments without --forces.
+  --write-inverse-dynamics FILE
+                          write the computed joint moments as an OpenSim ID storage (usable as --forces).
   --moment-arms-dir DIR   MuscleAnalysis moment arm files *_MomentArm_<coordinate>.sto: with --forces
                           (*_Actuation_force.sto or *_TendonForce.sto), muscle contributors = moment
                           arms x forces, on the coordinates that have a moment-arm file.
@@ -92,6 +104,8 @@ Frames and outputs
                           center_of_mass, else none); "all" for every body.
   --in-degrees yes|no     rotational coordinate accelerations in deg/s^2 (default: the setup's, else yes).
   --reactions yes|no      write the induced constraint reactions (default: the setup's, else yes).
+  --write-states FILE     write the q and u the analysis ran on (radians, <coordinate> and <coordinate>_u
+                          columns, every kinematics row) as a states storage, readable by --states.
 Checks
   --strict                exit with code 1 and the failed check's message (name, worst frame's time,
                           value, tolerance) when a sanity check fails; no output files are written then.
@@ -120,7 +134,7 @@ inline const FlagSpec kFlags = {
     {"--setup", "--model", "--controls", "--states", "--coordinates", "--lowpass", "--loads", "--grf", "--contact",
      "--threshold", "--mu", "--radius", "--policy", "--max-passes", "--contributors", "--forces", "--moment-arms-dir", "--t0",
      "--t1", "--step-interval", "--threads", "--out", "--name", "--report-coordinates", "--bodies", "--in-degrees",
-     "--reactions", "--muscles"},
+     "--reactions", "--muscles", "--q", "--u", "--udot", "--write-inverse-dynamics", "--write-states"},
     {"--actuators", "--group"},
     {"--all-rows-on", "--strict"}};
 
@@ -149,6 +163,21 @@ inline JointMoments read_joint_moments(const std::string& path, const Model<doub
     io::fail_at(io::FileLocation{path, 0, 0}, "no column <coordinate>_moment or <coordinate>_force for any coordinate of model '",
                 model.name(), "'");
   return j;
+}
+
+/// The q and u of `kinematics` as an OpenSim states storage: columns `<coordinate>` (rad or m) and
+/// `<coordinate>_u` (rad/s or m/s) in the model's order, inDegrees=no, every row; read back by
+/// `iaa::kinematics_from_states` exactly (numbers are written to round-trip).
+inline io::Table states_table(const Model<double>& model, const iaa::TrialKinematics& kinematics) {
+  io::Table table;
+  table.name = "stance-iaa states";
+  for (const Coordinate<double>& c : model.coordinates()) table.labels.push_back(c.name);
+  for (const Coordinate<double>& c : model.coordinates()) table.labels.push_back(c.name + "_u");
+  table.time = kinematics.time;
+  table.values.resize(kinematics.q.rows(), kinematics.q.cols() + kinematics.u.cols());
+  table.values << kinematics.q, kinematics.u;
+  table.in_degrees = false;
+  return table;
 }
 
 inline int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
@@ -212,16 +241,92 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
       controls = io::read_controls(controls_file);
     }
 
+    // ---- ground reactions (before the kinematics: the inverse dynamics needs them) -------------
+    const std::string loads_file = a.has("--loads") ? a.get("--loads") : setup ? setup->external_loads_file : "";
+    std::shared_ptr<const iaa::GroundReactions> loads;
+    iaa::GroundReactionOptions grf_options;
+    const std::string grf = parse_choice(a, "--grf", {"linear", "cubic", "opensim"}, "opensim");
+    grf_options.interpolation = grf == "linear" ? iaa::GrfInterpolation::Linear
+                                : grf == "cubic" ? iaa::GrfInterpolation::NaturalCubic
+                                                 : iaa::GrfInterpolation::OpenSim;
+    if (!loads_file.empty()) {
+      require_file(loads_file, a.has("--loads") ? "--loads" : "the setup's <external_loads_file>");
+      loads = std::make_shared<const iaa::GroundReactions>(iaa::GroundReactions::read(loads_file, model, grf_options));
+    }
+    // ---- time range and the moments' source ------------------------------------------------------
+    double t0 = parse_number(a, "--t0", setup ? setup->initial_time : -std::numeric_limits<double>::infinity());
+    double t1 = parse_number(a, "--t1", setup ? setup->final_time : std::numeric_limits<double>::infinity());
+    if (iaa_settings && !a.has("--t0")) t0 = std::max(t0, iaa_settings->start_time);
+    if (iaa_settings && !a.has("--t1")) t1 = std::min(t1, iaa_settings->end_time);
+    if (t0 > t1) throw UsageError(stance::detail::concat("time range: t0 = ", t0, " s is after t1 = ", t1, " s"));
+    // Joint moments without --forces come from inverse dynamics, whose q and u the analysis then runs
+    // on: the moments and the kinematics are one solution, as in stance-compare.
+    const bool tables = a.has("--q") || a.has("--u") || a.has("--udot");
+    const bool by_inverse_dynamics = contributors == "joint-moments" && !a.has("--forces");
+    if (!by_inverse_dynamics && (tables || a.has("--write-inverse-dynamics")))
+      throw UsageError(contributors == "joint-moments"
+                           ? "--forces gives the joint moments: --q, --u, --udot and --write-inverse-dynamics are for computing them by "
+                             "inverse dynamics, without --forces"
+                           : "--q, --u, --udot and --write-inverse-dynamics are for --contributors joint-moments (inverse dynamics)");
+
     // ---- kinematics ------------------------------------------------------------------------
     std::string states_file, coordinates_file;
     if (a.has("--states")) states_file = a.get("--states");
     else if (a.has("--coordinates")) coordinates_file = a.get("--coordinates");
     else if (setup && !setup->states_file.empty()) states_file = setup->states_file;
     else if (setup) coordinates_file = setup->coordinates_file;
-    if (states_file.empty() && coordinates_file.empty())
+    if (by_inverse_dynamics) {
+      // Inverse dynamics needs u̇: a coordinates table (differentiated) or q, u, u̇ tables, never states.
+      if (a.has("--states"))
+        throw UsageError("--contributors joint-moments without --forces computes the moments by inverse dynamics: give --coordinates or "
+                         "--q, --u and --udot, not --states (or give the moments with --forces)");
+      if (tables && a.has("--coordinates")) throw UsageError("give either --coordinates or all of --q, --u and --udot, not both");
+      states_file.clear();
+      if (tables) coordinates_file.clear();
+      else if (coordinates_file.empty())
+        throw UsageError("--contributors joint-moments without --forces computes the moments by inverse dynamics: give --coordinates "
+                         "<IK .mot> or --q, --u and --udot (or give the moments with --forces)");
+    } else if (states_file.empty() && coordinates_file.empty()) {
       throw UsageError("no kinematics: give --states or --coordinates (or a setup with <states_file>/<coordinates_file>)");
+    }
     iaa::TrialKinematics kinematics;
-    if (!states_file.empty()) {
+    std::optional<iaa::InverseDynamicsResult> id;
+    if (by_inverse_dynamics) {
+      iaa::InverseDynamicsOptions id_options;
+      id_options.time_begin = t0;
+      id_options.time_end = t1;
+      id_options.ground_reactions = loads;
+      if (tables) {
+        for (const char* f : {"--q", "--u", "--udot"}) {
+          if (!a.has(f)) throw UsageError(std::string("--q, --u and --udot go together: ") + f + " is missing");
+          require_file(a.get(f), f);
+        }
+        if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates (the q, u, u̇ tables are used as given)");
+        const io::Table q = io::read_storage(a.get("--q"));
+        iaa::require_time_range(q.time, t0, t1, q.file);
+        id = iaa::run_inverse_dynamics(model, q, io::read_storage(a.get("--u")), io::read_storage(a.get("--udot")), id_options);
+        kinematics.file = q.file;
+      } else {
+        require_file(coordinates_file, a.has("--coordinates") ? "--coordinates" : "the setup's <coordinates_file>");
+        if (setup && setup->lowpass_cutoff_frequency_for_coordinates && *setup->lowpass_cutoff_frequency_for_coordinates > 0.0)
+          id_options.lowpass_cutoff_hz = *setup->lowpass_cutoff_frequency_for_coordinates;
+        if (a.has("--lowpass")) {
+          id_options.lowpass_cutoff_hz = parse_number(a, "--lowpass", -1.0);
+          if (!(id_options.lowpass_cutoff_hz > 0.0)) throw UsageError("flag --lowpass: must be > 0 Hz");
+        }
+        const io::Table table = io::read_storage(coordinates_file);
+        iaa::require_time_range(table.time, t0, t1, table.file);
+        id = iaa::run_inverse_dynamics(model, table, id_options);
+        kinematics.file = table.file;
+      }
+      kinematics.time = id->times;
+      kinematics.q = id->q;
+      kinematics.u = id->u;
+      kinematics.speeds = id->kinematics_source == iaa::KinematicsSource::Tables ? iaa::SpeedSource::StatesTable
+                                                                                 : iaa::SpeedSource::SplineDerivative;
+      kinematics.description = "q and u of the inverse dynamics: " + id->kinematics;
+      kinematics.warnings = id->warnings;
+    } else if (!states_file.empty()) {
       require_file(states_file, a.has("--states") ? "--states" : "the setup's <states_file>");
       kinematics = iaa::kinematics_from_states(model, io::read_storage(states_file));
       if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates only (states are used as given)");
@@ -234,18 +339,6 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
       kinematics = iaa::kinematics_from_coordinates(model, io::read_storage(coordinates_file), cutoff);
     }
 
-    // ---- ground reactions and contacts --------------------------------------------------------
-    const std::string loads_file = a.has("--loads") ? a.get("--loads") : setup ? setup->external_loads_file : "";
-    std::optional<iaa::GroundReactions> loads;
-    iaa::GroundReactionOptions grf_options;
-    const std::string grf = parse_choice(a, "--grf", {"linear", "cubic", "opensim"}, "opensim");
-    grf_options.interpolation = grf == "linear" ? iaa::GrfInterpolation::Linear
-                                : grf == "cubic" ? iaa::GrfInterpolation::NaturalCubic
-                                                 : iaa::GrfInterpolation::OpenSim;
-    if (!loads_file.empty()) {
-      require_file(loads_file, a.has("--loads") ? "--loads" : "the setup's <external_loads_file>");
-      loads.emplace(iaa::GroundReactions::read(loads_file, model, grf_options));
-    }
     const std::string kind_flag = parse_choice(a, "--contact", contact_model_names(), "");
     const double threshold = parse_number(a, "--threshold", iaa_settings ? iaa_settings->force_threshold : 5.0);
     if (threshold < 0.0) throw UsageError("flag --threshold: must be >= 0 N");
@@ -294,6 +387,7 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
     std::optional<iaa::ActuatorForces> actuators;
     std::optional<JointMoments> moments;
     std::optional<iaa::MuscleForces> muscle_forces;
+    std::string moments_source;  // where the joint moments came from, for the summary
     iaa::TrialOptions options;
     options.engine.couplers = iaa::couplings(osim.couplers);
     for (const contact::CoordinateCoupling& c : options.engine.couplers)
@@ -333,9 +427,23 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
       if (!controls && actuators->size() > 0)
         not_computed.push_back("actuator forces: no controls file, so every actuator contributes 0");
     } else {
-      if (!a.has("--forces")) throw UsageError("--contributors joint-moments needs --forces <inverse dynamics .sto>");
       if (a.has("--moment-arms-dir") || a.has("--muscles") || !a.list("--group").empty())
         throw UsageError("--moment-arms-dir, --muscles and --group are for muscle contributors, not --contributors joint-moments");
+    }
+    if (id) {
+      // Column i is coordinate i, labelled as OpenSim's ID storage (the columns --forces reads back).
+      options.extra.names = id->labels;
+      const Eigen::MatrixXd* tau = &id->generalized_forces;
+      options.extra.forces = [tau](double, Eigen::Index row, Eigen::Ref<Eigen::MatrixXd> F) {
+        for (Eigen::Index i = 0; i < tau->cols(); ++i) F(i, i) = (*tau)(row, i);
+      };
+      moments_source = "inverse dynamics of " + kinematics.file + ", " +
+                       (id->kinematics_source == iaa::KinematicsSource::Tables ? std::string("q, u, u̇ tables as given")
+                        : id->lowpass_cutoff_hz > 0.0 ? stance::detail::concat("low-pass ", id->lowpass_cutoff_hz, " Hz")
+                                                      : std::string("no low-pass filter")) +
+                       ", under the ground reactions above (" + std::to_string(id->labels.size()) +
+                       " generalized forces); the analysis runs on its q, u and frames";
+    } else if (contributors == "joint-moments") {
       require_file(a.get("--forces"), "--forces");
       moments = read_joint_moments(a.get("--forces"), model);
       options.extra.names = moments->names;
@@ -354,9 +462,11 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
           F(jm->coordinate[k], static_cast<Eigen::Index>(k)) = (1.0 - s) * v0 + s * v1;
         }
       };
-      notes.push_back("joint moments from " + a.get("--forces") + ", interpolated linearly at the frame times");
+      moments_source = a.get("--forces") + ", interpolated linearly at the frame times";
     }
-    if (muscles > 0 && !muscle_forces)
+    if (muscles > 0 && contributors == "joint-moments")
+      notes.push_back(std::to_string(muscles) + " muscles of the model are no contributors of their own: the joint moments carry their net effect");
+    else if (muscles > 0 && !muscle_forces)
       not_computed.push_back(std::to_string(muscles) +
                              " muscle contributors: muscle forces come from the muscle states (activation, fiber length) "
                              "through the muscle model, which stance does not have; give muscle forces and moment arms "
@@ -417,17 +527,19 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
       coordinates.push_back(c);
     }
 
-    double t0 = parse_number(a, "--t0", setup ? setup->initial_time : -std::numeric_limits<double>::infinity());
-    double t1 = parse_number(a, "--t1", setup ? setup->final_time : std::numeric_limits<double>::infinity());
-    if (iaa_settings && !a.has("--t0")) t0 = std::max(t0, iaa_settings->start_time);
-    if (iaa_settings && !a.has("--t1")) t1 = std::min(t1, iaa_settings->end_time);
-    if (t0 > t1) throw UsageError(stance::detail::concat("time range: t0 = ", t0, " s is after t1 = ", t1, " s"));
-    iaa::require_time_range(kinematics.time, t0, t1, kinematics.file);
-    const std::vector<Eigen::Index> rows = iaa::select_frames(kinematics.time, t0, t1, step);
+    std::vector<Eigen::Index> rows;
+    if (id) {
+      // The inverse dynamics already chose the frames in [t0, t1], as OpenSim's tool (and stance-compare) does.
+      for (Eigen::Index r = 0; r < id->num_frames(); ++r)
+        if (r % step == 0 || r + 1 == id->num_frames()) rows.push_back(r);
+    } else {
+      iaa::require_time_range(kinematics.time, t0, t1, kinematics.file);
+      rows = iaa::select_frames(kinematics.time, t0, t1, step);
+    }
 
     // ---- run and write --------------------------------------------------------------------------
     const iaa::TrialResult result =
-        iaa::analyze_trial(model, kinematics, rows, contacts, loads ? &*loads : nullptr, actuators ? &*actuators : nullptr, options);
+        iaa::analyze_trial(model, kinematics, rows, contacts, loads.get(), actuators ? &*actuators : nullptr, options);
     if (a.on("--strict") && !result.checks.passed()) {
       for (const iaa::TrialCheck& c : result.checks.checks) out << iaa::format_check(c) << "\n";
       iaa::require_checks(result.checks);
@@ -450,7 +562,15 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
     output.notes.push_back(note(std::string("ground reactions: ") + result.ground_reactions));
     output.notes.push_back(note("sampling: " + result.sampling));
     for (const iaa::TrialCheck& c : result.checks.checks) output.notes.push_back(note(iaa::format_check(c)));
-    const std::vector<std::string> files = iaa::write_iaa_outputs(result, model, output);
+    std::vector<std::string> files = iaa::write_iaa_outputs(result, model, output);
+    if (id && a.has("--write-inverse-dynamics")) {
+      io::write_storage(a.get("--write-inverse-dynamics"), id->to_table());
+      files.push_back(a.get("--write-inverse-dynamics"));
+    }
+    if (a.has("--write-states")) {
+      io::write_storage(a.get("--write-states"), states_table(model, kinematics));
+      files.push_back(a.get("--write-states"));
+    }
 
     // ---- summary --------------------------------------------------------------------------------
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
@@ -459,7 +579,12 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
     out << "frames: " << result.frames.size() << " (" << result.frames.front().time << " to " << result.frames.back().time
         << " s, step interval " << step << ")\n";
     out << "kinematics: " << kinematics.description << "\n";
-    out << "speeds: " << (result.speeds == iaa::SpeedSource::StatesTable ? "from the states table" : "natural cubic spline derivative") << "\n";
+    out << "speeds: "
+        << (id ? (id->kinematics_source == iaa::KinematicsSource::Tables ? "from the --u table, as the inverse dynamics"
+                                                                         : "quintic interpolating spline derivative, as the inverse dynamics")
+            : result.speeds == iaa::SpeedSource::StatesTable ? "from the states table"
+                                                             : "natural cubic spline derivative")
+        << "\n";
     out << "ground reactions: " << result.ground_reactions << (loads ? " of " + loads->data_file() : std::string()) << "\n";
     out << "sampling: " << result.sampling << "\n";
     const char* policy_name = options.engine.contacts.policy == contact::ActivationPolicy::OpenSim ? "opensim"
@@ -467,6 +592,7 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
     out << "activation policy: " << policy_name << ", threshold " << threshold << " N\n";
     out << "contributors: " << result.contributors.size() << " (total, " << result.contributors.size() - 3 << " "
         << (contributors == "actuators" ? "actuators" : "joint moments") << ", gravity, velocity)\n";
+    if (!moments_source.empty()) out << "joint moments: " << moments_source << "\n";
     for (std::size_t c = 0; c < contacts.size(); ++c) {
       const iaa::ContactTiming t = iaa::contact_timing(result, c);
       out << "contact '" << contacts[c].name << "' on " << contacts[c].body << ": loaded in " << t.loaded_frames << " of "
