@@ -102,6 +102,23 @@ expect 0 "low-pass 6 Hz" --model "$osim" --loads "$grf" --coordinates "$ik" --lo
 d=$(max_total_difference "$out/id/stance_InducedAccelerations_center_of_mass.sto" "$out/id_6hz/stance_InducedAccelerations_center_of_mass.sto")
 awk -v d="$d" 'BEGIN { exit !(d != "nan" && d + 0 > 1e-3) }' || fail "inverse dynamics at 6 and 15 Hz: totals differ by only $d"
 
+# The q, u, u̇ tables way (CMC's Kinematics files of the Rajagopal trial, 47 rows per its headers).
+raj=$2/running_rajagopal2016_subject01
+expect 0 "frames: 47" --model "$raj/subject01_RRA_Adjusted.osim" --loads "$raj/externalLoads_run.xml" --q "$raj/cmc_Kinematics_q.sto" \
+  --u "$raj/cmc_Kinematics_u.sto" --udot "$raj/cmc_Kinematics_dudt.sto" --contributors joint-moments --out "$out/id_tables"
+grep -qF "q, u, u̇ tables as given" "$out/stdout" || fail "inverse dynamics from tables: the summary does not say so"
+# Usage errors (exit 2): the moments given and computed at once, a filter on tables, missing pieces.
+id_args="--model $osim --loads $grf --contributors joint-moments"
+expect 2 "--forces gives the joint moments" $id_args --forces "$out/id/id.sto" --q "$ik" --u "$ik" --udot "$ik"
+expect 2 "--forces gives the joint moments" $id_args --forces "$out/id/id.sto" --coordinates "$ik" --write-inverse-dynamics "$out/x.sto"
+expect 2 "are for --contributors joint-moments" --model "$osim" --loads "$grf" --q "$ik" --u "$ik" --udot "$ik"
+expect 2 "--lowpass applies to --coordinates" $id_args --q "$ik" --u "$ik" --udot "$ik" --lowpass 15
+expect 2 "--udot is missing" $id_args --q "$ik" --u "$ik"
+expect 2 "not both" $id_args --coordinates "$ik" --q "$ik" --u "$ik" --udot "$ik"
+expect 2 "not --states" $id_args --states "$data/subject02_running_CMC_states_at_IAA_times.sto"
+expect 2 "give --coordinates <IK .mot> or --q, --u and --udot" $id_args
+expect 2 "flag --lowpass: must be > 0 Hz" $id_args --coordinates "$ik" --lowpass 0
+
 expect 0 "--strict" --help
 
 [ "$failures" -eq 0 ] && echo "all stance-iaa command checks passed"
