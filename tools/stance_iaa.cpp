@@ -283,7 +283,8 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
       if (tables && a.has("--coordinates")) throw UsageError("give either --coordinates or all of --q, --u and --udot, not both");
       states_file.clear();
       if (tables) coordinates_file.clear();
-      else if (coordinates_file.empty())
+      else if (coordinates_file.empty() && setup) coordinates_file = setup->coordinates_file;  // a setup may name both files
+      if (!tables && coordinates_file.empty())
         throw UsageError("--contributors joint-moments without --forces computes the moments by inverse dynamics: give --coordinates "
                          "<IK .mot> or --q, --u and --udot (or give the moments with --forces)");
     } else if (states_file.empty() && coordinates_file.empty()) {
@@ -441,7 +442,7 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
                        (id->kinematics_source == iaa::KinematicsSource::Tables ? std::string("q, u, u̇ tables as given")
                         : id->lowpass_cutoff_hz > 0.0 ? stance::detail::concat("low-pass ", id->lowpass_cutoff_hz, " Hz")
                                                       : std::string("no low-pass filter")) +
-                       ", under the ground reactions above (" + std::to_string(id->labels.size()) +
+                       (loads ? ", under the ground reactions above (" : ", with no external loads (") + std::to_string(id->labels.size()) +
                        " generalized forces); the analysis runs on its q, u and frames";
     } else if (contributors == "joint-moments") {
       require_file(a.get("--forces"), "--forces");
