@@ -5,6 +5,7 @@
 #include "support/random_model.hpp"
 
 #include <stance/contact/contact_set.hpp>
+#include <stance/iaa/engine.hpp>
 #include <stance/contact/models.hpp>
 #include <stance/solver/constrained_solver.hpp>
 
@@ -14,6 +15,15 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <string>
+#include <vector>
+
+// With STANCE_DATA_DIR and pugixml (the standalone build of common.md), the engine test also runs on
+// the running model loaded from its .osim file.
+#if defined(STANCE_DATA_DIR) && __has_include(<pugixml.hpp>)
+#define STANCE_ALLOCATION_LOADED_MODEL 1
+#include <stance/io/osim.hpp>
+#endif
 
 namespace {
 std::atomic<long> allocations{0};
@@ -41,7 +51,11 @@ TEST_CASE("the algorithms allocate nothing after Data is built", "[allocation]")
   for (const Model<double>& model : {examples::make_reference_gait_model(), stance::testing::random_tree(3, 40)}) {
     Data<double> data(model);
     stance::testing::Rng rng(1);
-    const Eigen::VectorXd q = rng.vector(model.nv()), u = rng.vector(model.nv()), tau = rng.vector(model.nv());
+    const Eigen::VectorXd q1 = rng.vector(model.nv()), u = rng.vector(model.nv()), tau = rng.vector(model.nv());
+    // Two poses in turn: Data's joint cache would serve a repeated q without evaluating the joints.
+    const Eigen::VectorXd q2 = q1 + rng.vector(model.nv(), 0.1);
+    bool second = false;
+    Eigen::VectorXd q = q1;
     Eigen::VectorXd qdd = Eigen::VectorXd::Zero(model.nv());
     Eigen::MatrixXd J3(3, model.nv()), J6(6, model.nv());
     ContactKinematics<double> contact(model.nv());
@@ -50,6 +64,8 @@ TEST_CASE("the algorithms allocate nothing after Data is built", "[allocation]")
     const int body = model.num_bodies() - 1;
     const Eigen::Vector3d p(0.1, 0.0, 0.05);
     auto run_all = [&] {
+      second = !second;
+      q = second ? q2 : q1;
       forward_kinematics(model, data, q);
       forward_kinematics(model, data, q, u);
       rnea(model, data, q, u, tau);
@@ -161,6 +177,65 @@ TEST_CASE("a contact-set frame allocates nothing after construction, hard and we
     CHECK(set.rows() > 0);
     CHECK(count_allocations(frame) == 0);
   }
+}
+
+namespace {
+/// One IAA frame (both feet Rolling, OpenSim's activation policy, 121 + 3 contributors), with and
+/// without q̈, at two states in turn, after a warm-up at each.
+void check_engine_frames(const stance::Model<double>& model, const Eigen::VectorXd& q0) {
+  using namespace stance;
+  const int n = model.nv(), a = 121;
+  stance::testing::Rng rng(11);
+  const Eigen::VectorXd q[2] = {q0, q0 + rng.vector(n, 0.02)};
+  const Eigen::VectorXd u[2] = {rng.vector(n), rng.vector(n)};
+  Eigen::MatrixXd F(n, a);
+  for (int j = 0; j < a; ++j) F.col(j) = rng.vector(n, 30.0);
+  Data<double> data(model);
+  forward_kinematics(model, data, q0);
+  std::vector<contact::ContactInput> inputs(2);
+  const char* feet[2] = {"calcn_r", "calcn_l"};
+  for (int i = 0; i < 2; ++i) {
+    inputs[static_cast<std::size_t>(i)].cop_G = data.X_GB[model.body_index(feet[i])].apply(Eigen::Vector3d(0.1, -0.02, 0.0));
+    inputs[static_cast<std::size_t>(i)].force_G = Eigen::Vector3d(20.0, 600.0, 5.0);
+  }
+  std::vector<std::string> names;
+  for (int j = 0; j < a; ++j) names.push_back("c" + std::to_string(j));
+  for (bool with_qdd : {false, true}) {
+    iaa::EngineOptions options;
+    options.contacts.policy = contact::ActivationPolicy::OpenSim;
+    options.compute_qdd = with_qdd;
+    options.bodies = {"pelvis", "calcn_l"};
+    iaa::Engine<double> engine(model, {contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
+                                       contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l")},
+                               names, options);
+    int which = 0;
+    auto frame = [&] {
+      engine.analyze(q[which], u[which], inputs, F);
+      which = 1 - which;
+    };
+    frame();
+    frame();  // warm-up at both states
+    CAPTURE(model.name(), with_qdd, engine.contacts().rows());
+    CHECK(engine.contacts().rows() > 0);
+    CHECK(count_allocations([&] {
+            frame();
+            frame();
+          }) == 0);
+  }
+}
+}  // namespace
+
+TEST_CASE("an IAA engine frame allocates nothing after construction", "[allocation][iaa]") {
+  check_engine_frames(stance::examples::make_reference_gait_model(), stance::examples::reference_gait_pose());
+#ifdef STANCE_ALLOCATION_LOADED_MODEL
+  const stance::Model<double> loaded =
+      stance::io::read_osim(std::string(STANCE_DATA_DIR) + "/running_hamner2010_subject02_iaa/subject02_running_RRA_cycle02_sim02_07_v232.osim")
+          .model;
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(loaded.nq());
+  q0(loaded.coordinate_index("pelvis_ty")) = 0.95;
+  q0(loaded.coordinate_index("knee_angle_l")) = -0.3;
+  check_engine_frames(loaded, q0);
+#endif
 }
 
 int main(int argc, char* argv[]) { return Catch::Session().run(argc, argv); }

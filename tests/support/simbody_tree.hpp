@@ -1,12 +1,11 @@
 #pragma once
 // The stance tree rebuilt in Simbody 3.7 (native or FunctionBased mobilizers), shared by the Simbody
-// cross-checks. Include only from translation units compiled without NDEBUG (see tests/CMakeLists.txt).
+// cross-checks and the Simbody baseline of the benchmarks (benchmarks/bench_simbody.cpp), so it does not
+// depend on Catch. Include only from translation units compiled without NDEBUG (see tests/CMakeLists.txt).
 
 #include "support/random_model.hpp"
 
 #include <Simbody.h>
-
-#include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <array>
@@ -44,6 +43,11 @@ inline Eigen::Matrix3d to_eigen(const SimTK::Rotation& R) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) m(i, j) = R.asMat33()(i, j);
   return m;
+}
+
+/// A broken assumption of the conversion: thrown, so that a test reports it as a failure.
+inline void simbody_require(bool ok, const char* what) {
+  if (!ok) throw std::logic_error(std::string("SimbodyTree: ") + what);
 }
 
 /// A rotation whose column `column` is the unit vector `a` (the other two complete a right-handed
@@ -218,15 +222,15 @@ class SimbodyTree {
     system_.realizeTopology();
     state_ = system_.getDefaultState();
     system_.realizeModel(state_);
-    REQUIRE(state_.getNQ() == model.nq());
-    REQUIRE(state_.getNU() == model.nv());
+    simbody_require(state_.getNQ() == model.nq(), "state_.getNQ() == model.nq()");
+    simbody_require(state_.getNU() == model.nv(), "state_.getNU() == model.nv()");
     q_of_.assign(static_cast<std::size_t>(model.nq()), -1);
     u_of_.assign(static_cast<std::size_t>(model.nv()), -1);
     for (int i = 1; i < model.num_bodies(); ++i) {
       const Joint<double>& joint = model.joints()[static_cast<std::size_t>(i)];
       const SimTK::MobilizedBody& mobod = matter_.getMobilizedBody(mobod_[static_cast<std::size_t>(i)]);
-      REQUIRE(mobod.getNumQ(state_) == joint.dof());
-      REQUIRE(mobod.getNumU(state_) == joint.dof());
+      simbody_require(mobod.getNumQ(state_) == joint.dof(), "mobod.getNumQ(state_) == joint.dof()");
+      simbody_require(mobod.getNumU(state_) == joint.dof(), "mobod.getNumU(state_) == joint.dof()");
       for (int k = 0; k < joint.dof(); ++k) {
         const std::vector<int>& local = local_[static_cast<std::size_t>(i)];
         const int m = local.empty() ? k : local[static_cast<std::size_t>(k)];
@@ -343,6 +347,8 @@ class SimbodyTree {
   /// The Simbody objects, for checks beyond the helpers above.
   SimTK::SimbodyMatterSubsystem& matter() { return matter_; }
   SimTK::State& state() { return state_; }
+  /// The gravity force element (its magnitude can be set per state, e.g. to switch gravity off).
+  const SimTK::Force::Gravity& gravity() const { return gravity_; }
   SimTK::MobilizedBodyIndex mobilized_body(int body) const { return mobod_[static_cast<std::size_t>(body)]; }
 
   /// Mobilizers used, by name, for the coverage check.

@@ -1,7 +1,9 @@
 // Timings of stance's algorithms on the 37-coordinate reference gait model at its reference pose,
 // with random speeds u, accelerations q̈ and forces τ (fixed seed), for Scalar = double and float.
 // Every benchmark reuses one model and one Data per scalar type, created once; nothing allocates
-// inside the timed loops. Run with --benchmark_format=json for machine-readable output.
+// inside the timed loops. The benchmarks that run forward kinematics alternate between two poses
+// (q and q2), so that Data's joint cache, which serves a pass at the same q as the last one, never
+// turns a repeated call into a cache hit: each timed call evaluates every joint, as a new frame does. Run with --benchmark_format=json for machine-readable output.
 
 #include <benchmark/benchmark.h>
 
@@ -17,7 +19,8 @@ namespace {
 template <class S> struct Problem {
   stance::Model<S> model;
   stance::Data<S> data;
-  stance::VectorX<S> q, u, qdd, tau;
+  stance::VectorX<S> q, q2, u, qdd, tau;
+  bool second = false;  ///< which pose the next call uses
   int calcn_r;
   stance::Vector3<S> p_calcn;  ///< a point of calcn_r: its mass centre, body frame
   Eigen::Matrix<S, 3, Eigen::Dynamic> J;
@@ -37,6 +40,13 @@ template <class S> struct Problem {
     qdd = random();
     tau = random();
     tau *= S(50);  // N·m / N, of the order of joint moments in running
+    q2 = q + S(0.01) * random();
+  }
+
+  /// q and q2 in turn.
+  const stance::VectorX<S>& next_q() {
+    second = !second;
+    return second ? q2 : q;
   }
 };
 
@@ -54,8 +64,7 @@ template <class S> void set_counters(benchmark::State& state, const Problem<S>& 
 template <class S> void BM_ForwardKinematics(benchmark::State& state) {
   Problem<S>& p = problem<S>();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(p.q.data());
-    stance::forward_kinematics(p.model, p.data, p.q);
+    stance::forward_kinematics(p.model, p.data, p.next_q());
     benchmark::DoNotOptimize(p.data.X_GB.data());
     benchmark::ClobberMemory();
   }
@@ -65,9 +74,8 @@ template <class S> void BM_ForwardKinematics(benchmark::State& state) {
 template <class S> void BM_ForwardKinematicsVelocity(benchmark::State& state) {
   Problem<S>& p = problem<S>();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(p.q.data());
     benchmark::DoNotOptimize(p.u.data());
-    stance::forward_kinematics(p.model, p.data, p.q, p.u);
+    stance::forward_kinematics(p.model, p.data, p.next_q(), p.u);
     benchmark::DoNotOptimize(p.data.a_bias.data());
     benchmark::ClobberMemory();
   }
@@ -77,8 +85,7 @@ template <class S> void BM_ForwardKinematicsVelocity(benchmark::State& state) {
 template <class S> void BM_Crba(benchmark::State& state) {
   Problem<S>& p = problem<S>();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(p.q.data());
-    benchmark::DoNotOptimize(stance::crba(p.model, p.data, p.q).data());
+    benchmark::DoNotOptimize(stance::crba(p.model, p.data, p.next_q()).data());
     benchmark::ClobberMemory();
   }
   set_counters(state, p);
@@ -87,10 +94,9 @@ template <class S> void BM_Crba(benchmark::State& state) {
 template <class S> void BM_Rnea(benchmark::State& state) {
   Problem<S>& p = problem<S>();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(p.q.data());
     benchmark::DoNotOptimize(p.u.data());
     benchmark::DoNotOptimize(p.qdd.data());
-    benchmark::DoNotOptimize(stance::rnea(p.model, p.data, p.q, p.u, p.qdd).data());
+    benchmark::DoNotOptimize(stance::rnea(p.model, p.data, p.next_q(), p.u, p.qdd).data());
     benchmark::ClobberMemory();
   }
   set_counters(state, p);
@@ -99,10 +105,9 @@ template <class S> void BM_Rnea(benchmark::State& state) {
 template <class S> void BM_Aba(benchmark::State& state) {
   Problem<S>& p = problem<S>();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(p.q.data());
     benchmark::DoNotOptimize(p.u.data());
     benchmark::DoNotOptimize(p.tau.data());
-    benchmark::DoNotOptimize(stance::aba(p.model, p.data, p.q, p.u, p.tau).data());
+    benchmark::DoNotOptimize(stance::aba(p.model, p.data, p.next_q(), p.u, p.tau).data());
     benchmark::ClobberMemory();
   }
   set_counters(state, p);
@@ -111,8 +116,7 @@ template <class S> void BM_Aba(benchmark::State& state) {
 template <class S> void BM_GravityForce(benchmark::State& state) {
   Problem<S>& p = problem<S>();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(p.q.data());
-    benchmark::DoNotOptimize(stance::gravity_force(p.model, p.data, p.q).data());
+    benchmark::DoNotOptimize(stance::gravity_force(p.model, p.data, p.next_q()).data());
     benchmark::ClobberMemory();
   }
   set_counters(state, p);

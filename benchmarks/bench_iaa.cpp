@@ -1,0 +1,313 @@
+// Induced acceleration analysis on the real running trial (running_trial.hpp): one frame with and
+// without q̈, the whole stance in 1 and 2 threads, and the pieces of a frame. "The frame" is the
+// stance frame nearest t = 0.85 s (left foot loaded, rows decided by the engine with the paper's
+// policy); the single-frame benchmarks alternate between it and the next stance frame, so that
+// Data's joint cache (a pass at the same q as the last reuses the joint transforms) never serves a
+// repeated frame: every timed frame is a new q, as in a trial. Times are the mean of the two.
+
+#include "flops.hpp"
+#include "running_trial.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <stance/algorithm/crba.hpp>
+#include <stance/algorithm/kinematics.hpp>
+#include <stance/algorithm/rnea.hpp>
+#include <stance/solver/constrained_solver.hpp>
+
+#include <atomic>
+#include <memory>
+#include <thread>
+
+namespace {
+
+using stance::bench::running_trial;
+using stance::bench::RunningFrame;
+using stance::bench::RunningTrial;
+
+void frame_counters(benchmark::State& state, const stance::iaa::Engine<double>& engine, bool qdd) {
+  const RunningTrial& t = running_trial();
+  const int m = engine.contacts().rows();
+  state.counters["nv"] = t.model.nv();
+  state.counters["contributors"] = engine.columns();
+  state.counters["rows"] = m;
+  const double flops = stance::bench::iaa_frame_flops(t.model, m, engine.columns(), qdd);
+  state.counters["flops"] = flops;
+  state.counters["flop_rate"] = benchmark::Counter(flops, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void run_frame(benchmark::State& state, bool qdd) {
+  const RunningTrial& t = running_trial();
+  stance::iaa::EngineOptions options = t.options;
+  options.compute_qdd = qdd;
+  stance::iaa::Engine<double> engine(t.model, t.contacts, t.columns, options);
+  const RunningFrame& f = t.benchmark_frame();
+  const RunningFrame* frames[2] = {&f, &t.stance[t.frame + 1]};
+  engine.analyze(f.q, f.u, f.inputs, f.F);  // warm-up
+  int i = 0;
+  for (auto _ : state) {
+    const RunningFrame& g = *frames[i];
+    const auto& result = engine.analyze(g.q, g.u, g.inputs, g.F);
+    benchmark::DoNotOptimize(result.com.data());
+    benchmark::ClobberMemory();
+    i = 1 - i;
+  }
+  frame_counters(state, engine, qdd);
+  state.counters["time_s"] = f.time;
+}
+
+/// The mission's unit of work: kinematics, M and its factor, contact rows and activation, every
+/// contributor's multipliers, reactions and mass-centre acceleration; q̈ not formed.
+void BM_IaaFrame(benchmark::State& state) { run_frame(state, false); }
+
+/// The same with q̈ of every contributor (n × 124) and the mass centre from it.
+void BM_IaaFrameWithQdd(benchmark::State& state) { run_frame(state, true); }
+
+/// Every stance frame of the file, frames split between `threads` workers by stride, each worker with
+/// its own Engine (as iaa::analyze_trial does). The inputs (q, u, loads, columns) are precomputed. The
+/// second worker is a thread started once per benchmark run and woken per iteration.
+void BM_IaaTrial(benchmark::State& state) {
+  const RunningTrial& t = running_trial();
+  const int threads = static_cast<int>(state.range(0));
+  std::vector<std::unique_ptr<stance::iaa::Engine<double>>> engines;
+  for (int w = 0; w < threads; ++w)
+    engines.push_back(std::make_unique<stance::iaa::Engine<double>>(t.model, t.contacts, t.columns, t.options));
+  std::atomic<double> sink{0.0};
+  auto work = [&](int w) {
+    double s = 0.0;
+    for (std::size_t i = static_cast<std::size_t>(w); i < t.stance.size(); i += static_cast<std::size_t>(threads)) {
+      const RunningFrame& f = t.stance[i];
+      s += engines[static_cast<std::size_t>(w)]->analyze(f.q, f.u, f.inputs, f.F).com(0, 0);
+    }
+    sink.store(s, std::memory_order_relaxed);
+  };
+  work(0);  // warm-up
+  std::atomic<long> go{0}, finished{0};
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> helpers;
+  for (int w = 1; w < threads; ++w)
+    helpers.emplace_back([&, w] {
+      long seen = 0;
+      while (true) {
+        long g;
+        while ((g = go.load(std::memory_order_acquire)) == seen && !stop.load(std::memory_order_acquire)) std::this_thread::yield();
+        if (stop.load(std::memory_order_acquire)) return;
+        seen = g;
+        work(w);
+        finished.fetch_add(1, std::memory_order_acq_rel);
+      }
+    });
+  long iteration = 0;
+  for (auto _ : state) {
+    ++iteration;
+    go.store(iteration, std::memory_order_release);
+    work(0);
+    while (finished.load(std::memory_order_acquire) < iteration * (threads - 1)) std::this_thread::yield();
+  }
+  stop.store(true, std::memory_order_release);
+  for (std::thread& h : helpers) h.join();
+  benchmark::DoNotOptimize(sink.load());
+  state.counters["frames"] = static_cast<double>(t.stance.size());
+  state.counters["threads"] = threads;
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(t.stance.size()), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+/// Cost against the number of contributors k (total, k − 3 columns, gravity, velocity): the running
+/// frame's columns repeated cyclically.
+void BM_IaaFrameContributors(benchmark::State& state) {
+  const RunningTrial& t = running_trial();
+  const int k = static_cast<int>(state.range(0));
+  const int a = k - 3;
+  std::vector<std::string> names;
+  const RunningFrame* frames[2] = {&t.benchmark_frame(), &t.stance[t.frame + 1]};
+  Eigen::MatrixXd F[2] = {Eigen::MatrixXd(t.model.nv(), a), Eigen::MatrixXd(t.model.nv(), a)};
+  for (int j = 0; j < a; ++j) {
+    names.push_back("column" + std::to_string(j));
+    for (int i = 0; i < 2; ++i) F[i].col(j) = frames[i]->F.col(j % frames[i]->F.cols());
+  }
+  stance::iaa::Engine<double> engine(t.model, t.contacts, names, t.options);
+  engine.analyze(frames[0]->q, frames[0]->u, frames[0]->inputs, F[0]);
+  int i = 0;
+  for (auto _ : state) {
+    const RunningFrame& g = *frames[i];
+    benchmark::DoNotOptimize(engine.analyze(g.q, g.u, g.inputs, F[i]).com.data());
+    benchmark::ClobberMemory();
+    i = 1 - i;
+  }
+  frame_counters(state, engine, false);
+}
+
+/// Cost against the number of contacts: Rolling on calcn_l, calcn_r, toes_l, toes_r, all rows on,
+/// each loaded with 600 N at a point under the body (synthetic loads at the real frame's pose).
+void BM_IaaFrameContacts(benchmark::State& state) {
+  const RunningTrial& t = running_trial();
+  const int c = static_cast<int>(state.range(0));
+  const char* bodies[4] = {"calcn_l", "calcn_r", "toes_l", "toes_r"};
+  std::vector<stance::contact::Contact<double>> contacts;
+  const RunningFrame& f = t.benchmark_frame();
+  stance::Data<double> data(t.model);
+  stance::forward_kinematics(t.model, data, f.q);
+  std::vector<stance::contact::ContactInput> inputs(static_cast<std::size_t>(c));
+  for (int i = 0; i < c; ++i) {
+    contacts.push_back(stance::contact::Contact<double>::at_cop<stance::contact::Rolling>(bodies[i], bodies[i]));
+    const int b = t.model.body_index(bodies[i]);
+    inputs[static_cast<std::size_t>(i)].cop_G = data.X_GB[static_cast<std::size_t>(b)].apply(Eigen::Vector3d(0.05, -0.02, 0.0));
+    inputs[static_cast<std::size_t>(i)].force_G = Eigen::Vector3d(0.0, 600.0, 0.0);
+  }
+  stance::iaa::EngineOptions options = t.options;
+  options.contacts.policy = stance::contact::ActivationPolicy::AllRowsOn;
+  stance::iaa::Engine<double> engine(t.model, contacts, t.columns, options);
+  // The second pose: the frame's q nudged (the synthetic CoPs stay put, under the feet to 1 mm).
+  const Eigen::VectorXd q[2] = {f.q, (f.q.array() + 1e-4).matrix()};
+  engine.analyze(f.q, f.u, inputs, f.F);
+  int k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(engine.analyze(q[k], f.u, inputs, f.F).com.data());
+    benchmark::ClobberMemory();
+    k = 1 - k;
+  }
+  frame_counters(state, engine, false);
+  state.counters["contacts"] = c;
+}
+
+// ---- the pieces of a frame, on the same model and frame ------------------------------------------
+
+struct Pieces {
+  const RunningTrial& t = running_trial();
+  const RunningFrame& f = t.benchmark_frame();
+  const RunningFrame& g = t.stance[t.frame + 1];  ///< the other pose of the kinematics pieces
+  bool second = false;
+  const RunningFrame& next() {
+    second = !second;
+    return second ? g : f;
+  }
+  stance::Data<double> data{t.model};
+  stance::contact::ContactSet<double> contacts{t.model, t.contacts, t.options.contacts};
+  Eigen::MatrixXd M, C, F, B, lambda, qdd;
+  Pieces() {
+    stance::forward_kinematics(t.model, data, f.q, f.u);
+    contacts.prepare(data, f.inputs);
+    M = stance::crba(t.model, data, f.q);
+    const int k = static_cast<int>(f.F.cols()) + 3;
+    F.setZero(t.model.nv(), k);
+    F.middleCols(1, f.F.cols()) = f.F;
+    F.col(k - 2) = stance::gravity_force(t.model, data, f.q);
+    F.col(k - 1) = stance::velocity_force(t.model, data, f.q, f.u);
+    F.col(0) = F.rightCols(k - 1).rowwise().sum();
+    stance::forward_kinematics(t.model, data, f.q, f.u);
+    contacts.settle(M, F.col(0));
+    C = contacts.active_rows();
+    B.setZero(C.rows(), k);
+    B.col(0) = contacts.bias();
+    B.col(k - 1) = contacts.bias();
+    lambda.setZero(C.rows(), k);
+    qdd.setZero(t.model.nv(), k);
+  }
+};
+
+Pieces& pieces() {
+  static Pieces p;
+  return p;
+}
+
+void BM_RunningForwardKinematics(benchmark::State& state) {
+  Pieces& p = pieces();
+  for (auto _ : state) {
+    const RunningFrame& x = p.next();
+    stance::forward_kinematics(p.t.model, p.data, x.q, x.u);
+    benchmark::ClobberMemory();
+  }
+}
+
+void BM_RunningCrba(benchmark::State& state) {
+  Pieces& p = pieces();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(stance::crba(p.t.model, p.data, p.next().q).data());
+    benchmark::ClobberMemory();
+  }
+}
+
+/// G and V, each a pass of its own (the second at the same q: with the joint cache, its joints are
+/// served from the first).
+void BM_RunningGravityAndVelocityForces(benchmark::State& state) {
+  Pieces& p = pieces();
+  for (auto _ : state) {
+    const RunningFrame& x = p.next();
+    benchmark::DoNotOptimize(stance::gravity_force(p.t.model, p.data, x.q).data());
+    benchmark::DoNotOptimize(stance::velocity_force(p.t.model, p.data, x.q, x.u).data());
+    benchmark::ClobberMemory();
+  }
+}
+
+/// Contact kinematics and rows at the CoPs, activation (from the measured loads) and factor.
+void BM_RunningRowsAndSettle(benchmark::State& state) {
+  Pieces& p = pieces();
+  stance::forward_kinematics(p.t.model, p.data, p.f.q, p.f.u);
+  for (auto _ : state) {
+    p.contacts.prepare(p.data, p.f.inputs);
+    p.contacts.settle(p.M, p.F.col(0));
+    benchmark::ClobberMemory();
+  }
+  state.counters["rows"] = p.contacts.rows();
+}
+
+/// Cholesky of M alone (a factor with no rows).
+void BM_RunningFactorMass(benchmark::State& state) {
+  Pieces& p = pieces();
+  stance::ConstrainedSolver<double> solver(p.t.model.nv(), 0);
+  const Eigen::MatrixXd none(0, p.t.model.nv());
+  for (auto _ : state) {
+    solver.factor(p.M, none);
+    benchmark::ClobberMemory();
+  }
+}
+
+/// Cholesky of M, Y = M⁻¹Cᵀ, the Schur complement S = C M⁻¹ Cᵀ and its pivoted Cholesky.
+void BM_RunningFactorMassAndSchur(benchmark::State& state) {
+  Pieces& p = pieces();
+  stance::ConstrainedSolver<double> solver(p.t.model.nv(), static_cast<int>(p.C.rows()));
+  for (auto _ : state) {
+    solver.factor(p.M, p.C);
+    benchmark::ClobberMemory();
+  }
+  state.counters["rows"] = static_cast<double>(p.C.rows());
+}
+
+/// λ of all 124 columns (no q̈).
+void BM_RunningLambdaSolve(benchmark::State& state) {
+  Pieces& p = pieces();
+  for (auto _ : state) {
+    p.contacts.solve_multipliers(p.F, p.B, p.lambda);
+    benchmark::DoNotOptimize(p.lambda.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["columns"] = static_cast<double>(p.F.cols());
+}
+
+/// λ and q̈ of all 124 columns.
+void BM_RunningQddSolve(benchmark::State& state) {
+  Pieces& p = pieces();
+  for (auto _ : state) {
+    p.contacts.solve(p.F, p.B, p.lambda, p.qdd);
+    benchmark::DoNotOptimize(p.qdd.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["columns"] = static_cast<double>(p.F.cols());
+}
+
+}  // namespace
+
+BENCHMARK(BM_IaaFrame);
+BENCHMARK(BM_IaaFrameWithQdd);
+BENCHMARK(BM_IaaTrial)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime();
+BENCHMARK(BM_IaaFrameContributors)->ArgName("k")->Arg(3)->Arg(8)->Arg(16)->Arg(32)->Arg(64)->Arg(124)->Arg(256)->Arg(512)->Arg(1000);
+BENCHMARK(BM_IaaFrameContacts)->ArgName("contacts")->DenseRange(1, 4);
+BENCHMARK(BM_RunningForwardKinematics);
+BENCHMARK(BM_RunningCrba);
+BENCHMARK(BM_RunningGravityAndVelocityForces);
+BENCHMARK(BM_RunningRowsAndSettle);
+BENCHMARK(BM_RunningFactorMass);
+BENCHMARK(BM_RunningFactorMassAndSchur);
+BENCHMARK(BM_RunningLambdaSolve);
+BENCHMARK(BM_RunningQddSolve);

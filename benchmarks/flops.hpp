@@ -1,0 +1,53 @@
+#pragma once
+// Analytic floating-point operation count of one IAA frame (iaa::Engine::analyze, hard solve, no
+// output bodies), from the sizes of its algorithms: n coordinates, m active rows, k contributor
+// columns, c contacts, the tree's joints. An add and a multiply count as two flops (an FMA as two).
+// Dense algebra is counted to leading order exactly; the recursive algorithms per body from the
+// operation counts of their spatial algebra (documented in BENCHMARKS.md). It counts the work the
+// algorithm needs once: a second forward-kinematics pass or a second factorization the current code
+// may do is not counted, so the fraction of the flop limit is, if anything, understated.
+
+#include <stance/model/model.hpp>
+
+namespace stance::bench {
+
+struct FlopCount {
+  double kinematics = 0.0;  ///< FK with velocities, CRBA, G and V (two RNEA passes), mass-centre Jacobian
+  double factor = 0.0;      ///< Cholesky of M, M⁻¹Cᵀ, S = C M⁻¹ Cᵀ and its Cholesky
+  double solve = 0.0;       ///< λ of every column (and q̈ when asked)
+  double outputs = 0.0;     ///< mass centre, reactions, total column, superposition check
+  double total() const { return kinematics + factor + solve + outputs; }
+};
+
+inline FlopCount iaa_frame_flop_parts(const Model<double>& model, int m, int k, int contacts, bool qdd) {
+  const double n = model.nv(), M = m, K = k;
+  FlopCount f;
+  // Per body: FK 200 (joint transform ~60, pose composition 63, velocity and bias 80); RNEA 330 per
+  // pass (inertia times motion 72, force transforms 66, cross products 30, ...); CRBA: composite
+  // inertia to the parent 120, Ic·S 66 per dof, then per ancestor joint j a force transform (33 per
+  // dof) and S_jᵀF (12·d_j per dof); mass-centre Jacobian 2·3·depth-dof per body.
+  for (int i = 1; i < model.num_bodies(); ++i) {
+    const double di = model.joints()[static_cast<std::size_t>(i)].dof();
+    f.kinematics += 200.0 + 2.0 * 330.0 + 120.0 + 66.0 * di + 2.0 * di * di;
+    for (int j = model.body(i).parent; j > 0; j = model.body(j).parent) {
+      const double dj = model.joints()[static_cast<std::size_t>(j)].dof();
+      f.kinematics += 33.0 * di + 12.0 * di * dj + 6.0 * dj;
+    }
+  }
+  f.factor = n * n * n / 3.0 + 2.0 * M * n * n + 2.0 * M * M * n + M * M * M / 3.0;
+  f.solve = 2.0 * M * n * K + 2.0 * M * M * K;
+  if (qdd) {
+    f.solve += 2.0 * n * n * K + 2.0 * n * M * K;  // q̈ = M⁻¹F + Yλ: two triangular solves, one product
+    f.outputs += 6.0 * n * K;                      // mass centre J_com q̈
+  } else {
+    f.outputs += 6.0 * n * n + 6.0 * n * M + 6.0 * n * K + 6.0 * M * K;  // A = J M⁻¹, J Y; A F + A_λ λ
+  }
+  f.outputs += n * (K - 2.0) + 12.0 * M * K + (3.0 + 6.0 * contacts) * K + (qdd ? n * K : 0.0);
+  return f;
+}
+
+inline double iaa_frame_flops(const Model<double>& model, int m, int k, bool qdd, int contacts = 2) {
+  return iaa_frame_flop_parts(model, m, k, contacts, qdd).total();
+}
+
+}  // namespace stance::bench

@@ -1,0 +1,131 @@
+// Reads and precomputes the running trial of running_trial.hpp.
+
+#include "running_trial.hpp"
+
+#include <stance/iaa/actuator_forces.hpp>
+#include <stance/iaa/ground_reactions.hpp>
+#include <stance/iaa/trial.hpp>
+#include <stance/io/actuators.hpp>
+#include <stance/io/controls.hpp>
+#include <stance/io/osim.hpp>
+#include <stance/io/storage.hpp>
+
+#include <cmath>
+#include <random>
+
+namespace stance::bench {
+namespace {
+
+const std::string kDir = std::string(STANCE_DATA_DIR) + "/running_hamner2010_subject02_iaa/";
+
+/// Coordinates a muscle of one side may span, as groups of neighbouring joints.
+std::vector<std::vector<std::string>> spans(const std::string& side) {
+  const std::string s = "_" + side;
+  const std::vector<std::string> hip = {"hip_flexion" + s, "hip_adduction" + s, "hip_rotation" + s};
+  const std::string knee = "knee_angle" + s, ankle = "ankle_angle" + s, subtalar = "subtalar_angle" + s, mtp = "mtp_angle" + s;
+  return {
+      hip,                                                        // uniarticular hip muscles (gluteals, adductors)
+      {hip[0], hip[1], hip[2], knee},                             // biarticular hip-knee (hamstrings, rectus, sartorius)
+      {hip[0], hip[1], hip[2], knee, ankle, subtalar},            // the widest span: hip to subtalar
+      {knee},                                                     // vasti, biceps short head
+      {knee, ankle, subtalar},                                    // gastrocnemii
+      {ankle, subtalar},                                          // soleus, tibialis, peronei
+      {ankle, subtalar, mtp},                                     // toe flexors and extensors
+      {"lumbar_extension", "lumbar_bending", "lumbar_rotation"},  // trunk muscles
+  };
+}
+
+RunningTrial* load() {
+  auto* t = new RunningTrial;
+  t->model_file = kDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim";
+  t->states_file = kDir + "subject02_running_CMC_states_at_IAA_times.sto";
+  t->grf_file = kDir + "subject02_grf_HiFreq.xml";
+  t->actuator_file = kDir + "gait2392_CMC_Actuators_232.xml";
+  t->controls_file = kDir + "subject02_running_CMC_controls.xml";
+  t->model = io::read_osim(t->model_file).model;
+  const Model<double>& model = t->model;
+  const int n = model.nv();
+
+  for (const io::SkippedForce& s : io::read_actuators(t->model_file).skipped)
+    if (s.kind.find("Muscle") != std::string::npos) t->muscles.push_back(s.name);
+  const Eigen::Index nm = static_cast<Eigen::Index>(t->muscles.size());
+  t->moment_arms.setZero(n, nm);
+  t->max_force.resize(nm);
+  t->phase.resize(nm);
+  std::mt19937_64 rng(20100902);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (Eigen::Index j = 0; j < nm; ++j) {
+    const std::string& name = t->muscles[static_cast<std::size_t>(j)];
+    const std::string side = name.size() > 2 && name.compare(name.size() - 2, 2, "_l") == 0 ? "l" : "r";
+    const auto groups = spans(side);
+    const std::size_t g = static_cast<std::size_t>(uniform(rng) * static_cast<double>(groups.size())) % groups.size();
+    for (const std::string& c : groups[g]) {
+      const double arm = (0.01 + 0.05 * uniform(rng)) * (uniform(rng) < 0.5 ? -1.0 : 1.0);
+      t->moment_arms(model.coordinate_index(c), j) = arm;
+    }
+    t->max_force(j) = 200.0 + 1800.0 * uniform(rng);
+    t->phase(j) = 2.0 * M_PI * uniform(rng);
+  }
+
+  const io::ControlSet controls = io::read_controls(t->controls_file);
+  const io::ActuatorSet set = io::read_actuators(t->actuator_file);
+  const iaa::ActuatorForces actuators(model, set.actuators, set.file, &controls);
+  const iaa::GroundReactions loads = iaa::GroundReactions::read(t->grf_file, model);
+  const iaa::TrialKinematics kin = iaa::kinematics_from_states(model, io::read_storage(t->states_file));
+
+  t->columns = t->muscles;
+  for (const std::string& a : actuators.names()) t->columns.push_back(a);
+  const contact::ActivationParameters p{15.0, 0.65, 0.01};
+  t->contacts = {contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r", p),
+                 contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l", p)};
+  t->options.contacts.policy = contact::ActivationPolicy::Paper;
+  t->options.compute_qdd = false;
+
+  iaa::Engine<double> engine(model, t->contacts, t->columns, t->options);
+  Data<double> data(model);
+  Eigen::MatrixXd F_act;
+  double best = 1e300;
+  for (Eigen::Index r = 0; r < kin.q.rows(); ++r) {
+    RunningFrame f;
+    f.row = r;
+    f.time = kin.time[static_cast<std::size_t>(r)];
+    f.q = kin.q.row(r).transpose();
+    f.u = kin.u.row(r).transpose();
+    f.inputs.resize(2);
+    for (std::size_t c = 0; c < 2; ++c) {
+      const iaa::ExternalWrench<double> w = loads.wrench(c, f.time);
+      f.inputs[c].cop_G = w.p_GoP_G;
+      f.inputs[c].force_G = w.force_G;
+    }
+    f.F.setZero(n, static_cast<Eigen::Index>(t->columns.size()));
+    t->muscle_forces(f.time, f.F.leftCols(nm));
+    forward_kinematics(model, data, f.q);
+    actuators.forces(data, f.time, F_act);
+    f.F.rightCols(F_act.cols()) = F_act;
+    engine.analyze(f.q, f.u, f.inputs, f.F);
+    const bool left_loaded = engine.contacts().activation().contacts[1].loaded;
+    t->all.push_back(f);
+    if (left_loaded) {
+      if (std::abs(f.time - 0.85) < best) {
+        best = std::abs(f.time - 0.85);
+        t->frame = t->stance.size();
+      }
+      t->stance.push_back(f);
+    }
+  }
+  return t;
+}
+
+}  // namespace
+
+void RunningTrial::muscle_forces(double t, Eigen::Ref<Eigen::MatrixXd> F) const {
+  for (Eigen::Index j = 0; j < moment_arms.cols(); ++j)
+    F.col(j) = moment_arms.col(j) * (max_force(j) * (0.2 + 0.8 * std::abs(std::sin(9.0 * t + phase(j)))));
+}
+
+const RunningTrial& running_trial() {
+  static const RunningTrial* trial = load();  // never freed: benchmarks read it until exit
+  return *trial;
+}
+
+}  // namespace stance::bench

@@ -1,0 +1,62 @@
+#pragma once
+// The running trial of data/running_hamner2010_subject02_iaa (OpenSim's own IAA regression inputs) as
+// the IAA benchmarks use it: the 37-coordinate model loaded from its .osim, the CMC states at the IAA
+// times, the measured ground reactions, one Rolling contact per foot with the setup's parameters
+// (threshold 15 N, μ = 0.65, r = 0.01 m) and the paper's activation policy (stance-iaa's default:
+// rows from the measured load; OpenSim's policy, which tests the simulated total reaction, switches
+// every row off here because the synthetic muscle forces below make "total" meaningless), and 121
+// generalized-force columns per frame (the engine adds total, gravity and velocity: 124 contributors):
+//  - 92 SYNTHETIC muscle columns R·f: stance has no muscle geometry, so each of the model's 92
+//    muscles gets a seeded constant moment-arm column R (1–6 nonzero coordinates among the joints a
+//    muscle of its side can span: hip, knee, ankle/subtalar, mtp, lumbar; 1–6 cm) and a seeded force
+//    f(t) = f_max (0.2 + 0.8 |sin(ω t + φ)|), f_max 200–2000 N. Only the sparsity and magnitudes look
+//    real; the values are not a muscle model.
+//  - the 29 actuators of gait2392_CMC_Actuators_232.xml driven by the CMC controls
+//    (iaa::ActuatorForces: residuals, reserves, arm actuators).
+// Everything is read and precomputed once (`running_trial()`); the timed loops only run engines.
+//
+// Defined in running_trial.cpp, the one translation unit that reads the files. This header only
+// declares plain data so that the Simbody translation unit (compiled without NDEBUG) can use it.
+
+#include <stance/contact/contact_set.hpp>
+#include <stance/iaa/engine.hpp>
+#include <stance/model/model.hpp>
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace stance::bench {
+
+/// One analysed frame: a row of the states file with its measured loads and contributor columns.
+struct RunningFrame {
+  Eigen::Index row = 0;
+  double time = 0.0;  ///< s
+  Eigen::VectorXd q, u;
+  std::vector<contact::ContactInput> inputs;  ///< right foot, left foot
+  Eigen::MatrixXd F;  ///< n × 121: the 92 synthetic muscle columns, then the 29 actuator columns
+};
+
+struct RunningTrial {
+  Model<double> model;
+  std::vector<contact::Contact<double>> contacts;  ///< Rolling on calcn_r, calcn_l
+  iaa::EngineOptions options;                      ///< paper policy; compute_qdd false
+  std::vector<std::string> columns;                ///< 92 muscle names, then the 29 actuator names
+  std::vector<std::string> muscles;                ///< the model's muscles, in file order
+  Eigen::MatrixXd moment_arms;                     ///< n × 92, synthetic (see the file comment)
+  Eigen::VectorXd max_force, phase;                ///< per muscle: N, rad
+  std::vector<RunningFrame> all;                   ///< every row of the states file
+  std::vector<RunningFrame> stance;                ///< the rows whose left foot the engine found loaded
+  std::size_t frame = 0;                           ///< the index in `stance` of the frame nearest 0.85 s
+  std::string states_file, grf_file, actuator_file, controls_file, model_file;
+
+  const RunningFrame& benchmark_frame() const { return stance[frame]; }
+  /// Synthetic muscle generalized forces R·f(t) into the first 92 columns of F (n × ≥ 92).
+  void muscle_forces(double t, Eigen::Ref<Eigen::MatrixXd> F) const;
+};
+
+/// The trial, read on first use (throws io::FileError if a data file is missing).
+const RunningTrial& running_trial();
+
+}  // namespace stance::bench
