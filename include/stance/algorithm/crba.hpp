@@ -18,22 +18,23 @@ template <class S, class Q> const MatrixX<S>& crba(const Model<S>& model, Data<S
     const int parent = model.body(i).parent;
     if (parent > 0) data.Ic[parent] += data.Ic[i].expressed_in_parent(data.X_PB[i]);
     if (ni == 0) continue;
-    // F = Ic_i S_i, carried up the chain of ancestors in their axes: M_ij = S_jᵀ F.
+    // F = Ic_i S_i, carried up the chain of ancestors in their axes: M_ij = S_jᵀ F. The products are
+    // written as fixed-size 6-vector dot products: the joint sizes are only known at run time, and
+    // Eigen's dynamic-size kernels cost more in dispatch than these few flops.
     Matrix6<S> F;
     for (int k = 0; k < ni; ++k) F.col(k) = data.Ic[i] * data.S_J[i].col(k);
     // Upper triangle mirrored, so that M is symmetric to the last bit.
-    const MatrixNN<S> Mii = data.S_J[i].leftCols(ni).transpose() * F.leftCols(ni);
     for (int r = 0; r < ni; ++r)
-      for (int c = r; c < ni; ++c) data.M(qi + r, qi + c) = data.M(qi + c, qi + r) = Mii(r, c);
+      for (int c = r; c < ni; ++c) data.M(qi + r, qi + c) = data.M(qi + c, qi + r) = data.S_J[i].col(r).dot(F.col(c));
     int j = i;
     while (model.body(j).parent > 0) {
       for (int k = 0; k < ni; ++k) F.col(k) = data.X_PB[j].act_force(F.col(k));
       j = model.body(j).parent;
       const Joint<S>& joint_j = model.joints()[static_cast<std::size_t>(j)];
       const int nj = joint_j.dof();
-      if (nj == 0) continue;
-      data.M.block(joint_j.q_index(), qi, nj, ni) = data.S_J[j].leftCols(nj).transpose() * F.leftCols(ni);
-      data.M.block(qi, joint_j.q_index(), ni, nj) = data.M.block(joint_j.q_index(), qi, nj, ni).transpose();
+      const int qj = joint_j.q_index();
+      for (int r = 0; r < nj; ++r)
+        for (int c = 0; c < ni; ++c) data.M(qj + r, qi + c) = data.M(qi + c, qj + r) = data.S_J[j].col(r).dot(F.col(c));
     }
   }
   return data.M;

@@ -4,16 +4,63 @@
 
 #include "stance/model/data.hpp"
 
+#include <cstring>
+#include <type_traits>
+
 namespace stance {
 namespace detail {
 
+/// Whether two scalars are the same bits (value and, for dual numbers, derivatives): the joint cache
+/// reuses a result only for exactly the inputs that produced it.
+template <class S> bool same_bits(const S& a, const S& b) {
+  if constexpr (std::is_arithmetic_v<S>) {
+    return std::memcmp(&a, &b, sizeof(S)) == 0;
+  } else {
+    if (!same_bits(a.value(), b.value()) || a.derivatives().size() != b.derivatives().size()) return false;
+    for (Eigen::Index i = 0; i < a.derivatives().size(); ++i)
+      if (!same_bits(a.derivatives()(i), b.derivatives()(i))) return false;
+    return true;
+  }
+}
+
+/// S x for the first `n` columns of a motion subspace and a joint vector x (n ≤ 6), as a sum of
+/// fixed-size columns: cheaper than Eigen's dynamic-size product for these sizes.
+template <class S, class X> Motion<S> subspace_times(const Matrix6<S>& S_J, int n, const X& x) {
+  Motion<S> out = Motion<S>::Zero();
+  for (int k = 0; k < n; ++k) out += S_J.col(k) * S(x(k));
+  return out;
+}
+
 /// Joint i's transform, S and c in body i's axes. X_BM is constant, so the bias maps like S.
+/// Served from the joint cache of `data` when q (and u, or u = 0) repeat the joint's last evaluation.
 template <class S, class Q>
 void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::MatrixBase<Q>& q, const VectorN<S>& u_joint) {
   const Joint<S>& joint = model.joints()[static_cast<std::size_t>(i)];
   const int n = joint.dof();
+  const int first = joint.q_index();
+  if (data.joint_cache_model != static_cast<const void*>(&model)) {
+    data.clear_joint_cache();
+    data.joint_cache_model = &model;
+  }
+  const std::size_t slot = static_cast<std::size_t>(i);
+  if (data.joint_cached[slot]) {
+    bool same_q = true, zero_u = true, same_u = true;
+    for (int k = 0; k < n; ++k) {
+      same_q = same_q && same_bits(S(q(first + k)), data.joint_q(first + k));
+      zero_u = zero_u && same_bits(u_joint(k), S(0));
+      same_u = same_u && same_bits(u_joint(k), data.joint_u(first + k));
+    }
+    if (same_q && (zero_u || same_u)) {
+      if (zero_u) {
+        data.c_J[i].setZero();
+      } else {
+        data.c_J[i] = data.joint_c[slot];
+      }
+      return;
+    }
+  }
   JointMotion<S> jm;
-  joint_motion(joint, q.segment(joint.q_index(), n), u_joint, jm);
+  joint_motion(joint, q.segment(first, n), u_joint, jm);
   if (joint.child_frame_is_body_frame()) {
     data.X_PB[i] = joint.X_PF() * jm.X_FM;
     data.S_J[i].leftCols(n) = jm.S_M.leftCols(n);
@@ -24,6 +71,12 @@ void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::Matr
     for (int k = 0; k < n; ++k) data.S_J[i].col(k) = X_BM.act_motion(jm.S_M.col(k));
     data.c_J[i] = X_BM.act_motion(jm.c_M);
   }
+  for (int k = 0; k < n; ++k) {
+    data.joint_q(first + k) = S(q(first + k));
+    data.joint_u(first + k) = u_joint(k);
+  }
+  data.joint_c[slot] = data.c_J[i];
+  data.joint_cached[slot] = 1;
 }
 
 }  // namespace detail
@@ -52,7 +105,7 @@ void forward_kinematics(const Model<S>& model, Data<S>& data, const Eigen::Matri
     const VectorN<S> u_joint = u.segment(joint.q_index(), joint.dof());
     detail::update_joint(model, data, i, q, u_joint);
     const std::size_t parent = static_cast<std::size_t>(model.body(i).parent);
-    const Motion<S> v_J = data.S_J[i].leftCols(joint.dof()) * u_joint;
+    const Motion<S> v_J = detail::subspace_times(data.S_J[i], joint.dof(), u_joint);
     data.X_GB[i] = data.X_GB[parent] * data.X_PB[i];
     data.v[i] = data.X_PB[i].inverse_act_motion(data.v[parent]) + v_J;
     data.a_bias[i] = data.X_PB[i].inverse_act_motion(data.a_bias[parent]) + data.c_J[i] + cross_motion(data.v[i], v_J);

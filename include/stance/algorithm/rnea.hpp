@@ -21,17 +21,17 @@ const VectorX<S>& rnea_pass(const Model<S>& model, Data<S>& data, const Eigen::M
     const VectorN<S> u_joint = u.segment(joint.q_index(), n);
     update_joint(model, data, i, q, u_joint);
     const std::size_t parent = static_cast<std::size_t>(model.body(i).parent);
-    const Motion<S> v_J = data.S_J[i].leftCols(n) * u_joint;
+    const Motion<S> v_J = subspace_times(data.S_J[i], n, u_joint);
     data.X_GB[i] = data.X_GB[parent] * data.X_PB[i];
     data.v[i] = data.X_PB[i].inverse_act_motion(data.v[parent]) + v_J;
-    data.a[i] = data.X_PB[i].inverse_act_motion(data.a[parent]) + data.S_J[i].leftCols(n) * qdd.segment(joint.q_index(), n) +
+    data.a[i] = data.X_PB[i].inverse_act_motion(data.a[parent]) + subspace_times(data.S_J[i], n, qdd.segment(joint.q_index(), n)) +
                 data.c_J[i] + cross_motion(data.v[i], v_J);
     const Inertia<S>& I = model.body(i).inertia;
     data.f[i] = I * data.a[i] + cross_force(data.v[i], I * data.v[i]);
   }
   for (int i = model.num_bodies() - 1; i > 0; --i) {
     const Joint<S>& joint = model.joints()[static_cast<std::size_t>(i)];
-    data.tau.segment(joint.q_index(), joint.dof()) = data.S_J[i].leftCols(joint.dof()).transpose() * data.f[i];
+    for (int k = 0; k < joint.dof(); ++k) data.tau(joint.q_index() + k) = data.S_J[i].col(k).dot(data.f[i]);
     const int parent = model.body(i).parent;
     if (parent > 0) data.f[parent] += data.X_PB[i].act_force(data.f[i]);
   }

@@ -4,6 +4,9 @@
 
 #include "stance/model/model.hpp"
 
+#include <algorithm>
+#include <vector>
+
 namespace stance {
 
 template <class S> struct Data {
@@ -14,7 +17,9 @@ template <class S> struct Data {
         U(nb(model), Matrix6<S>::Zero()), D_inv(nb(model), Matrix6<S>::Zero()), u_A(nb(model), Vector6<S>::Zero()),
         subtree_mass(nb(model), S(0)), subtree_first_moment_G(nb(model), Vector3<S>::Zero()),
         M(MatrixX<S>::Zero(model.nv(), model.nv())), tau(VectorX<S>::Zero(model.nv())),
-        qdd(VectorX<S>::Zero(model.nv())), G(VectorX<S>::Zero(model.nv())), V(VectorX<S>::Zero(model.nv())) {}
+        qdd(VectorX<S>::Zero(model.nv())), G(VectorX<S>::Zero(model.nv())), V(VectorX<S>::Zero(model.nv())),
+        joint_q(VectorX<S>::Zero(model.nq())), joint_u(VectorX<S>::Zero(model.nv())), joint_c(nb(model), Motion<S>::Zero()),
+        joint_cached(nb(model), 0) {}
 
   // Kinematics (forward_kinematics), body-fixed quantities in body axes about the body origin.
   std::vector<Transform<S>> X_PB;   ///< pose of body i in its parent
@@ -39,6 +44,21 @@ template <class S> struct Data {
   VectorX<S> qdd;   ///< generalized accelerations (ABA)
   VectorX<S> G;     ///< generalized gravity force G(q)
   VectorX<S> V;     ///< generalized velocity force V(q, u) = −(Coriolis, centrifugal, gyroscopic)
+
+  // The joint cache of forward kinematics (detail::update_joint). The joint functions (trigonometry,
+  // splines) are the dearest part of every pass, and one frame of an analysis runs several passes at
+  // the same q: forward_kinematics(q, u), then crba(q), gravity_force(q) and velocity_force(q, u), each
+  // of which starts with its own pass. A joint whose coordinates equal (bitwise) those of its last
+  // evaluation keeps X_PB and S_J, and its bias c_J is 0 for zero speeds or the stored one for the
+  // same speeds. Only update_joint writes X_PB, S_J, c_J and these members.
+  const void* joint_cache_model = nullptr;   ///< the model the cache was filled for
+  VectorX<S> joint_q;                        ///< coordinates of each joint's last evaluation
+  VectorX<S> joint_u;                        ///< speeds of each joint's last evaluation
+  std::vector<Motion<S>> joint_c;            ///< the bias c_J of that evaluation
+  std::vector<unsigned char> joint_cached;   ///< whether joint i has been evaluated
+
+  /// Forgets the joint cache (the next pass evaluates every joint).
+  void clear_joint_cache() { std::fill(joint_cached.begin(), joint_cached.end(), 0); }
 
  private:
   static std::size_t nb(const Model<S>& model) { return static_cast<std::size_t>(model.num_bodies()); }

@@ -105,25 +105,29 @@ void lower_transpose_solve(const Eigen::MatrixBase<DL>& L, const Eigen::MatrixBa
   }
 }
 
-/// Unblocked Cholesky of one diagonal tile, lower triangle in place (the upper one is not read).
-/// `offset` is the tile's first row in the whole matrix, for the error message.
+/// Unblocked Cholesky of one diagonal tile, lower triangle in place (the upper one is neither read nor
+/// written). `offset` is the tile's first row in the whole matrix, for the error message.
+/// Left-looking by columns: column c is updated by axpys with the columns before it,
+/// A(c:, c) −= A(c, p) A(c:, p), which run down contiguous memory in column-major storage, then
+/// scaled by its pivot. Plain loops: at these sizes Eigen's dynamic-size kernels cost more in dispatch
+/// than in arithmetic.
 template <class D> void cholesky_tile(const Eigen::MatrixBase<D>& A_out, Eigen::Index offset, const char* where) {
   D& A = solver_output(A_out);
   using std::sqrt;
   using Scalar = typename D::Scalar;
   const Eigen::Index b = A.rows();
   for (Eigen::Index c = 0; c < b; ++c) {
-    Scalar d = A(c, c);
-    if (c > 0) d -= A.row(c).head(c).squaredNorm();
+    for (Eigen::Index p = 0; p < c; ++p) {
+      const Scalar s = A.coeff(c, p);
+      for (Eigen::Index i = c; i < b; ++i) A.coeffRef(i, c) -= A.coeff(i, p) * s;
+    }
+    const Scalar d = A.coeff(c, c);
     // `!(d > 0)` also rejects NaN.
     require(scalar_value(d) > 0.0, where, ": M is not positive definite (Cholesky pivot of coordinate ", offset + c,
             " is ", scalar_value(d), ")");
-    d = sqrt(d);
-    A(c, c) = d;
-    const Eigen::Index rest = b - c - 1;
-    if (rest == 0) continue;
-    if (c > 0) A.col(c).tail(rest).noalias() -= A.block(c + 1, 0, rest, c) * A.row(c).head(c).transpose();
-    A.col(c).tail(rest) /= d;
+    const Scalar root = sqrt(d);
+    A.coeffRef(c, c) = root;
+    for (Eigen::Index i = c + 1; i < b; ++i) A.coeffRef(i, c) /= root;
   }
 }
 
@@ -133,6 +137,12 @@ template <class D> void cholesky_tile(const Eigen::MatrixBase<D>& A_out, Eigen::
 template <class D> void cholesky_in_place(const Eigen::MatrixBase<D>& A_out, const char* where) {
   D& A = solver_output(A_out);
   const Eigen::Index n = A.rows();
+  // Up to two tiles (a gait model's 30–60 coordinates) the unblocked kernel on the whole matrix is
+  // faster than the tiled products; it needs no workspace either.
+  if (n <= 2 * kSolverTile) {
+    cholesky_tile(A, 0, where);
+    return;
+  }
   for (Eigen::Index j = 0; j < n; j += kSolverTile) {
     const Eigen::Index nj = tile_size(j, n);
     for (Eigen::Index p = 0; p < j; p += kSolverTile)
@@ -150,6 +160,10 @@ template <class D> void cholesky_in_place(const Eigen::MatrixBase<D>& A_out, con
 }
 
 template <class D> void check_finite_matrix(const Eigen::MatrixBase<D>& X, const char* where, const char* what) {
+  // The vectorized test first; the entry-by-entry loop only finds the entry to name.
+  if constexpr (std::is_arithmetic_v<typename D::Scalar>) {
+    if (X.allFinite()) return;
+  }
   for (Eigen::Index j = 0; j < X.cols(); ++j)
     for (Eigen::Index i = 0; i < X.rows(); ++i)
       require(is_finite(X(i, j)), where, ": ", what, "(", i, ", ", j, ") is not finite (", scalar_value(X(i, j)), ")");
