@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Tables and the scaling plot of BENCHMARKS.md from stance_bench's JSON output.
 
 Usage:
@@ -26,7 +26,10 @@ def medians(path):
             continue
         name = b.get("run_name", b["name"])
         entry = dict(b)
-        entry["us"] = b["real_time"] * UNIT[b.get("time_unit", "ns")]
+        # CPU time for one-thread benchmarks (less disturbed by other load on a shared machine), wall
+        # time for those that time several threads (UseRealTime).
+        key = "real_time" if "real_time" in name else "cpu_time"
+        entry["us"] = b[key] * UNIT[b.get("time_unit", "ns")]
         out[name] = entry
     return data.get("context", {}), out
 
@@ -89,7 +92,8 @@ def main():
             rows = []
             for n, b in sorted(((n, b) for n, b in m.items() if n.startswith(prefix + "/")),
                                key=lambda nb: float(nb[0].split(":")[-1])):
-                rows.append([n, str(int(b.get(extra, 0))) if extra else str(int(b.get("contributors", b.get("contacts", 0)))), fmt(b["us"]),
+                size = b.get(extra, 0) if extra else b.get("contacts", b.get("contributors", 0))
+                rows.append([n, str(int(size)), fmt(b["us"]),
                              f"{b['flop_rate'] / peak:.1%}" if "flop_rate" in b and peak else "–"])
             table(rows, ["benchmark", extra or "size", "median µs", "of GEMM peak"])
 
