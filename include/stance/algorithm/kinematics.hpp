@@ -38,9 +38,9 @@ void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::Matr
   const Joint<S>& joint = model.joints()[static_cast<std::size_t>(i)];
   const int n = joint.dof();
   const int first = joint.q_index();
-  if (data.joint_cache_model != static_cast<const void*>(&model)) {
+  if (data.joint_cache_model != model.identity()) {
     data.clear_joint_cache();
-    data.joint_cache_model = &model;
+    data.joint_cache_model = model.identity();
   }
   const std::size_t slot = static_cast<std::size_t>(i);
   if (data.joint_cached[slot]) {

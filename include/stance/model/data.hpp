@@ -5,6 +5,7 @@
 #include "stance/model/model.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <vector>
 
 namespace stance {
@@ -51,7 +52,7 @@ template <class S> struct Data {
   // of which starts with its own pass. A joint whose coordinates equal (bitwise) those of its last
   // evaluation keeps X_PB and S_J, and its bias c_J is 0 for zero speeds or the stored one for the
   // same speeds. Only update_joint writes X_PB, S_J, c_J and these members.
-  const void* joint_cache_model = nullptr;   ///< the model the cache was filled for
+  std::uint64_t joint_cache_model = 0;       ///< Model::identity of the model the cache was filled for
   VectorX<S> joint_q;                        ///< coordinates of each joint's last evaluation
   VectorX<S> joint_u;                        ///< speeds of each joint's last evaluation
   std::vector<Motion<S>> joint_c;            ///< the bias c_J of that evaluation

@@ -7,6 +7,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <atomic>
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -40,6 +42,14 @@ template <class S> struct MassProperties {
 };
 
 template <class S> class ModelBuilder;
+
+namespace detail {
+/// A process-wide counter of built models (Model::identity), safe to call from any thread.
+inline std::uint64_t next_model_identity() {
+  static std::atomic<std::uint64_t> counter{0};
+  return ++counter;
+}
+}  // namespace detail
 
 template <class S> class Model {
  public:
@@ -89,10 +99,16 @@ template <class S> class Model {
               "' is not finite (", scalar_value(x(i)), ")");
   }
 
+  /// An identity of the built content: every `ModelBuilder::build` and `cast` makes a new one, copies
+  /// keep it (a model is immutable, so equal ids mean equal content). `Data`'s joint cache keys on it,
+  /// so that a Data used with another model never serves that model's joints from the first's.
+  std::uint64_t identity() const { return identity_; }
+
   /// The same model in another scalar type (e.g. an autodiff scalar). Derivatives are not carried
   /// over: the parameters become constants of the new scalar.
   template <class S2> Model<S2> cast() const {
     Model<S2> out;
+    out.identity_ = detail::next_model_identity();
     out.name_ = name_;
     for (const Body<S>& b : bodies_) {
       Body<S2> c;
@@ -136,6 +152,7 @@ template <class S> class Model {
     return it->second;
   }
 
+  std::uint64_t identity_ = 0;  ///< 0 until built
   std::string name_;
   std::vector<Body<S>> bodies_;
   std::vector<Joint<S>> joints_;
@@ -229,7 +246,9 @@ template <class S> class ModelBuilder {
       require(!(scalar_value(c.range_min) > scalar_value(c.range_max)), "coordinate '", c.name, "': range [",
               scalar_value(c.range_min), ", ", scalar_value(c.range_max), "] is empty");
     }
-    return model_;
+    Model<S> out = model_;
+    out.identity_ = detail::next_model_identity();
+    return out;
   }
 
  private:
