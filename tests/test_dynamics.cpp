@@ -7,6 +7,8 @@
 #include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
 
+#include <limits>
+
 using namespace stance;
 using stance::testing::relative_error;
 
@@ -78,6 +80,75 @@ TEMPLATE_LIST_TEST_CASE("RNEA(q, u, ABA(q, u, tau)) = tau and M qdd = tau + G + 
     const VectorX<S> rhs = tau + gravity_force(model, data, q) + velocity_force(model, data, q, u);
     CHECK(relative_error(M * qdd, rhs) < tol);
   }
+}
+
+TEMPLATE_LIST_TEST_CASE("One sweep gives the M, G, V and kinematics of crba, gravity_force, velocity_force and FK",
+                        "[crba][rnea]", stance::testing::Scalars) {
+  using S = TestType;
+  for (std::uint64_t seed = 60; seed < 75; ++seed) {
+    const Model<S> model = stance::testing::random_tree(seed, std::is_same_v<S, float> ? 15 : 40).template cast<S>();
+    Data<S> fused(model), separate(model);
+    stance::testing::Rng rng(seed);
+    const int n = model.nv();
+    const VectorX<S> q = rng.vector(n).cast<S>(), u = rng.vector(n).cast<S>();
+    INFO("seed " << seed << ", " << n << " dof");
+    mass_matrix_and_bias_forces(model, fused, q, u);
+    // Different summation orders (composites against the RNEA's body forces): rounding level.
+    const double tol = stance::testing::algebra_tolerance<S>();
+    CHECK(relative_error(fused.M, crba(model, separate, q)) == 0.0);  // the same kernel on the same composites
+    CHECK(relative_error(fused.G, gravity_force(model, separate, q)) < tol);
+    CHECK(relative_error(fused.V, velocity_force(model, separate, q, u)) < tol);
+    forward_kinematics(model, separate, q, u);
+    for (int i = 1; i < model.num_bodies(); ++i) {
+      const std::size_t b = static_cast<std::size_t>(i);
+      CHECK(relative_error(fused.X_GB[b].p, separate.X_GB[b].p) == 0.0);
+      CHECK(relative_error(fused.v[b], separate.v[b]) == 0.0);
+      CHECK(relative_error(fused.a_bias[b], separate.a_bias[b]) == 0.0);
+    }
+  }
+  // Bad input is refused, naming the coordinate.
+  const Model<S> model = stance::testing::random_tree(3, 12).template cast<S>();
+  Data<S> data(model);
+  const VectorX<S> q = VectorX<S>::Zero(model.nv());
+  VectorX<S> u = VectorX<S>::Zero(model.nv());
+  u(0) = S(std::numeric_limits<double>::quiet_NaN());
+  CHECK_THROWS_WITH(mass_matrix_and_bias_forces(model, data, q, u), Catch::Contains(model.coordinate(0).name));
+  CHECK_THROWS_AS(mass_matrix_and_bias_forces(model, data, VectorX<S>::Zero(model.nv() + 1), u), std::invalid_argument);
+}
+
+TEST_CASE("Data's joint cache never serves one model's joints to another", "[kinematics][cache]") {
+  // Two models of the same shape (one pin, same sizes) whose joints differ: a Data filled by the first
+  // and then used with the second (or with a copy of the first, which may share its storage) must give
+  // each model's own kinematics, at the very same q.
+  auto pendulum = [](const Eigen::Vector3d& axis) {
+    ModelBuilder<double> builder("pendulum");
+    builder.add_body("arm", "ground", Joint<double>::pin("hinge", "angle", axis),
+                     MassProperties<double>(2.0, Eigen::Vector3d(0.0, -0.5, 0.0), 0.1 * Eigen::Matrix3d::Identity()));
+    return builder.build();
+  };
+  const Model<double> about_z = pendulum(Eigen::Vector3d::UnitZ()), about_x = pendulum(Eigen::Vector3d::UnitX());
+  CHECK(about_z.identity() != about_x.identity());
+  const Model<double> copy = about_z;
+  CHECK(copy.identity() == about_z.identity());
+  const Eigen::VectorXd q = Eigen::VectorXd::Constant(1, 0.7), u = Eigen::VectorXd::Constant(1, 1.3);
+  Data<double> shared(about_z), fresh_x(about_x);
+  forward_kinematics(about_z, shared, q, u);
+  forward_kinematics(about_x, shared, q, u);
+  forward_kinematics(about_x, fresh_x, q, u);
+  CHECK(relative_error(shared.X_GB[1].R, fresh_x.X_GB[1].R) == 0.0);
+  CHECK(relative_error(shared.a_bias[1], fresh_x.a_bias[1]) == 0.0);
+  CHECK(relative_error(crba(about_x, shared, q), crba(about_x, fresh_x, q)) == 0.0);
+  CHECK(relative_error(gravity_force(about_x, shared, q), gravity_force(about_x, fresh_x, q)) == 0.0);
+  // The same object given other content (assignment: same address, so a cache keyed on the model's
+  // address would serve the old joints).
+  Model<double> reused = about_z;
+  Data<double> reused_data(reused);
+  forward_kinematics(reused, reused_data, q, u);
+  reused = about_x;
+  forward_kinematics(reused, reused_data, q, u);
+  CHECK(relative_error(reused_data.X_GB[1].R, fresh_x.X_GB[1].R) == 0.0);
+  // A model cast to another scalar is another model too.
+  CHECK(about_z.cast<double>().identity() != about_z.identity());
 }
 
 TEST_CASE("dE/dt = u·tau for a gravity-free tree (autodiff along the motion)", "[aba][energy][autodiff]") {

@@ -4,6 +4,7 @@
 #include "stance/algorithm/aba.hpp"
 #include "stance/algorithm/center_of_mass.hpp"
 #include "stance/algorithm/crba.hpp"
+#include "stance/algorithm/dynamics_terms.hpp"
 #include "stance/algorithm/energy.hpp"
 #include "stance/algorithm/jacobian.hpp"
 #include "stance/algorithm/kinematics.hpp"

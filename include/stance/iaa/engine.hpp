@@ -20,10 +20,9 @@
 ///    Not applicable (NaN) for models without such a root (a fixed base carries unknown reactions).
 
 #include "stance/algorithm/center_of_mass.hpp"
-#include "stance/algorithm/crba.hpp"
+#include "stance/algorithm/dynamics_terms.hpp"
 #include "stance/algorithm/jacobian.hpp"
 #include "stance/algorithm/kinematics.hpp"
-#include "stance/algorithm/rnea.hpp"
 #include "stance/contact/contact_set.hpp"
 
 #include <Eigen/LU>
@@ -124,8 +123,9 @@ template <class S> class Engine {
         require(is_finite(F_actuators(i, j)), "iaa::Engine::analyze: force of actuator '", names_[std::size_t(j + 1)],
                 "' on coordinate '", model_.coordinate(static_cast<int>(i)).name, "' is not finite");
 
-    // Everything that reads the kinematics of (q, u) first: crba and the RNEA passes overwrite them.
-    forward_kinematics(model_, data_, q, u);
+    // Kinematics of (q, u), M, G and V in one forward pass and one backward sweep; nothing below
+    // overwrites the kinematics.
+    mass_matrix_and_bias_forces(model_, data_, q, u);
     contacts_.prepare(data_, inputs, q, u);
     center_of_mass_jacobian(model_, data_, J_com_);
     const Vector3<S> com_jdotu = center_of_mass_jdotu(model_, data_);
@@ -135,11 +135,11 @@ template <class S> class Engine {
       frame_jacobian(model_, data_, body, p_cm, J_body_[b]);
       Jdotu_body_[b] = frame_jdotu(model_, data_, body, p_cm);
     }
-    const MatrixX<S>& M = crba(model_, data_, q);
+    const MatrixX<S>& M = data_.M;
     auto total = F_.col(0);
     F_.middleCols(1, a) = F_actuators;
-    F_.col(k - 2) = gravity_force(model_, data_, q);
-    F_.col(k - 1) = velocity_force(model_, data_, q, u);
+    F_.col(k - 2) = data_.G;
+    F_.col(k - 1) = data_.V;
     total = F_.rightCols(k - 1).rowwise().sum();
 
     contacts_.settle(M, total);
