@@ -341,7 +341,7 @@ template <class S> class ContactSet {
           break;
         }
         assemble();
-        factor(M);
+        factor(M, /*mass_factored=*/true);
       }
     }
     return activation_;
@@ -476,7 +476,9 @@ template <class S> class ContactSet {
     activation_.rows = m;
   }
 
-  template <class DM> void factor(const Eigen::MatrixBase<DM>& M) {
+  /// Factors the frame's solve with the assembled rows. `mass_factored`: the hard solver already holds
+  /// this M's factor from an earlier pass of the same frame, and only the rows' part is redone.
+  template <class DM> void factor(const Eigen::MatrixBase<DM>& M, bool mass_factored = false) {
     activation_.weighted = weighted_mode_;
     if (weighted_mode_) {
       weighted_.factor(M, C_.topRows(m_), w_.head(m_));
@@ -491,7 +493,8 @@ template <class S> class ContactSet {
       require(false, "ContactSet: contacts ", who, " have ", m_, " active rows, more than the model's ", model_.nv(),
               " degrees of freedom; use the weighted least-squares solve for redundant contact points");
     }
-    hard_.factor(M, C_.topRows(m_));
+    if (!mass_factored) hard_.factor_mass(M);
+    hard_.factor_rows(C_.topRows(m_));
     activation_.rank = hard_.rank();
     activation_.schur_condition = hard_.schur_condition();
   }

@@ -255,22 +255,42 @@ template <class S> class ConstrainedSolver {
   double schur_condition() const { return schur_condition_; }
 
   /// Factors M (Cholesky; only its lower triangle is read, as by Eigen's LLT) and the Schur complement
-  /// S = C M⁻¹ Cᵀ of the rows C (m × n). Call once per frame, before the solves.
+  /// S = C M⁻¹ Cᵀ of the rows C (m × n). Call once per frame, before the solves: `factor_mass` then
+  /// `factor_rows`.
   /// @throws std::invalid_argument for wrong sizes, m > max_rows, m > n, non-finite entries in M or C,
   ///         or an M that is not positive definite; the solver is then left unfactored.
   template <class DM, class DC> void factor(const Eigen::MatrixBase<DM>& M, const Eigen::MatrixBase<DC>& C) {
+    factor_mass(M);
+    factor_rows(C);
+  }
+
+  /// The first half of `factor`: the Cholesky factor of M alone. An active set that changes within a
+  /// frame (contact::ContactSet::settle) then re-factors only the rows' part, `factor_rows`, whose cost
+  /// is O(m n²) instead of the n³/3 of M's factor.
+  /// @throws std::invalid_argument as `factor` does for M; the solver is then left unfactored.
+  template <class DM> void factor_mass(const Eigen::MatrixBase<DM>& M) {
     static constexpr const char* where = "ConstrainedSolver::factor";
     factored_ = false;
+    mass_factored_ = false;
     detail::check_size(M, n_, n_, where, "M", "n x n");
+    detail::check_finite_matrix(M, where, "M");
+    L_ = M.template cast<S>();
+    detail::cholesky_in_place(L_, where);
+    mass_factored_ = true;
+  }
+
+  /// The second half of `factor`: the rows C (m × n) with the M of the last `factor_mass`.
+  /// @throws std::invalid_argument as `factor` does for C, or if M is not factored; the solver is then
+  ///         left unfactored (M's factor is kept).
+  template <class DC> void factor_rows(const Eigen::MatrixBase<DC>& C) {
+    static constexpr const char* where = "ConstrainedSolver::factor";
+    factored_ = false;
+    require(mass_factored_, where, ": M is not factored (factor_mass() has not succeeded)");
     require(C.cols() == n_, where, ": C is ", C.rows(), " x ", C.cols(), ", expected m x n with n = ", n_);
     require(C.rows() <= max_rows_, where, ": C has ", C.rows(), " rows, more than max_rows = ", max_rows_);
     require(C.rows() <= n_, where, ": C has ", C.rows(), " rows, more than the n = ", n_, " degrees of freedom");
-    detail::check_finite_matrix(M, where, "M");
     detail::check_finite_matrix(C, where, "C");
     const int m = static_cast<int>(C.rows());
-
-    L_ = M.template cast<S>();
-    detail::cholesky_in_place(L_, where);
 
     // W = L⁻¹Cᵀ in Y's storage, S = WᵀW (exactly symmetric: the upper triangle mirrors the lower), then
     // Y = L⁻ᵀW = M⁻¹Cᵀ in place.
@@ -516,6 +536,7 @@ template <class S> class ConstrainedSolver {
   int max_rows_ = 0;
   double rank_tolerance_ = 0.0;
   bool factored_ = false;
+  bool mass_factored_ = false;  ///< L_ holds the Cholesky factor of the last factor_mass
   int m_ = 0;
   int r_ = 0;
   double schur_condition_ = 1.0;
