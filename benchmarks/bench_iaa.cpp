@@ -11,6 +11,7 @@
 #include <benchmark/benchmark.h>
 
 #include <stance/algorithm/crba.hpp>
+#include <stance/algorithm/dynamics_terms.hpp>
 #include <stance/algorithm/kinematics.hpp>
 #include <stance/algorithm/rnea.hpp>
 #include <stance/solver/constrained_solver.hpp>
@@ -31,6 +32,7 @@ void frame_counters(benchmark::State& state, const stance::iaa::Engine<double>& 
   state.counters["nv"] = t.model.nv();
   state.counters["contributors"] = engine.columns();
   state.counters["rows"] = m;
+  state.counters["passes"] = engine.contacts().activation().passes;
   const double flops = stance::bench::iaa_frame_flops(t.model, m, engine.columns(), qdd);
   state.counters["flops"] = flops;
   state.counters["flop_rate"] = benchmark::Counter(flops, benchmark::Counter::kIsIterationInvariantRate);
@@ -114,7 +116,8 @@ void BM_IaaTrial(benchmark::State& state) {
 }
 
 /// Cost against the number of contributors k (total, k − 3 columns, gravity, velocity): the running
-/// frame's columns repeated cyclically.
+/// frame's columns repeated cyclically, the last one replaced by the remainder that keeps "total" the
+/// inverse-dynamics total, so that every k has the frame's real active rows.
 void BM_IaaFrameContributors(benchmark::State& state) {
   const RunningTrial& t = running_trial();
   const int k = static_cast<int>(state.range(0));
@@ -126,6 +129,9 @@ void BM_IaaFrameContributors(benchmark::State& state) {
     names.push_back("column" + std::to_string(j));
     for (int i = 0; i < 2; ++i) F[i].col(j) = frames[i]->F.col(j % frames[i]->F.cols());
   }
+  // (k = 3 has no columns: "total" is gravity and velocity alone, and its rows may differ.)
+  if (a > 0)
+    for (int i = 0; i < 2; ++i) F[i].col(a - 1) = frames[i]->tau - F[i].leftCols(a - 1).rowwise().sum();
   stance::iaa::Engine<double> engine(t.model, t.contacts, names, t.options);
   engine.analyze(frames[0]->q, frames[0]->u, frames[0]->inputs, F[0]);
   int i = 0;
@@ -240,7 +246,19 @@ void BM_RunningGravityAndVelocityForces(benchmark::State& state) {
   }
 }
 
-/// Contact kinematics and rows at the CoPs, activation (from the measured loads) and factor.
+/// Kinematics, M, G and V in one forward pass and one backward sweep (what the engine runs).
+void BM_RunningDynamicsTerms(benchmark::State& state) {
+  Pieces& p = pieces();
+  for (auto _ : state) {
+    const RunningFrame& x = p.next();
+    stance::mass_matrix_and_bias_forces(p.t.model, p.data, x.q, x.u);
+    benchmark::DoNotOptimize(p.data.M.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+/// Contact kinematics and rows at the CoPs, activation (the paper's policy: a solve of "total", and
+/// a re-factor of the rows if the decision changes) and factor.
 void BM_RunningRowsAndSettle(benchmark::State& state) {
   Pieces& p = pieces();
   stance::forward_kinematics(p.t.model, p.data, p.f.q, p.f.u);
@@ -250,6 +268,7 @@ void BM_RunningRowsAndSettle(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   state.counters["rows"] = p.contacts.rows();
+  state.counters["passes"] = p.contacts.activation().passes;
 }
 
 /// Cholesky of M alone (a factor with no rows).
@@ -274,7 +293,7 @@ void BM_RunningFactorMassAndSchur(benchmark::State& state) {
   state.counters["rows"] = static_cast<double>(p.C.rows());
 }
 
-/// λ of all 124 columns (no q̈).
+/// λ of all 125 columns (no q̈).
 void BM_RunningLambdaSolve(benchmark::State& state) {
   Pieces& p = pieces();
   for (auto _ : state) {
@@ -285,7 +304,7 @@ void BM_RunningLambdaSolve(benchmark::State& state) {
   state.counters["columns"] = static_cast<double>(p.F.cols());
 }
 
-/// λ and q̈ of all 124 columns.
+/// λ and q̈ of all 125 columns.
 void BM_RunningQddSolve(benchmark::State& state) {
   Pieces& p = pieces();
   for (auto _ : state) {
@@ -306,6 +325,7 @@ BENCHMARK(BM_IaaFrameContacts)->ArgName("contacts")->DenseRange(1, 4);
 BENCHMARK(BM_RunningForwardKinematics);
 BENCHMARK(BM_RunningCrba);
 BENCHMARK(BM_RunningGravityAndVelocityForces);
+BENCHMARK(BM_RunningDynamicsTerms);
 BENCHMARK(BM_RunningRowsAndSettle);
 BENCHMARK(BM_RunningFactorMass);
 BENCHMARK(BM_RunningFactorMassAndSchur);

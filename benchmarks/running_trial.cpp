@@ -4,6 +4,7 @@
 
 #include <stance/iaa/actuator_forces.hpp>
 #include <stance/iaa/ground_reactions.hpp>
+#include <stance/iaa/inverse_dynamics.hpp>
 #include <stance/iaa/trial.hpp>
 #include <stance/io/actuators.hpp>
 #include <stance/io/controls.hpp>
@@ -11,12 +12,17 @@
 #include <stance/io/storage.hpp>
 
 #include <cmath>
+#include <memory>
+#include <stdexcept>
 #include <random>
 
 namespace stance::bench {
 namespace {
 
 const std::string kDir = std::string(STANCE_DATA_DIR) + "/running_hamner2010_subject02_iaa/";
+// The demo's window of the trial (scripts/demo): right stance, flight, left stance, flight.
+constexpr double kTimeBegin = 0.72, kTimeEnd = 1.42;
+constexpr double kBenchmarkTime = 0.85;  ///< s, mid left stance
 
 /// Coordinates a muscle of one side may span, as groups of neighbouring joints.
 std::vector<std::vector<std::string>> spans(const std::string& side) {
@@ -38,7 +44,7 @@ std::vector<std::vector<std::string>> spans(const std::string& side) {
 RunningTrial* load() {
   auto* t = new RunningTrial;
   t->model_file = kDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim";
-  t->states_file = kDir + "subject02_running_CMC_states_at_IAA_times.sto";
+  t->coordinates_file = kDir + "subject02_running_arms_ik.mot";
   t->grf_file = kDir + "subject02_grf_HiFreq.xml";
   t->actuator_file = kDir + "gait2392_CMC_Actuators_232.xml";
   t->controls_file = kDir + "subject02_running_CMC_controls.xml";
@@ -60,7 +66,8 @@ RunningTrial* load() {
     const auto groups = spans(side);
     const std::size_t g = static_cast<std::size_t>(uniform(rng) * static_cast<double>(groups.size())) % groups.size();
     for (const std::string& c : groups[g]) {
-      const double arm = (0.01 + 0.05 * uniform(rng)) * (uniform(rng) < 0.5 ? -1.0 : 1.0);
+      const double magnitude = 0.01 + 0.05 * uniform(rng);
+      const double arm = uniform(rng) < 0.5 ? -magnitude : magnitude;
       t->moment_arms(model.coordinate_index(c), j) = arm;
     }
     t->max_force(j) = 200.0 + 1800.0 * uniform(rng);
@@ -70,11 +77,21 @@ RunningTrial* load() {
   const io::ControlSet controls = io::read_controls(t->controls_file);
   const io::ActuatorSet set = io::read_actuators(t->actuator_file);
   const iaa::ActuatorForces actuators(model, set.actuators, set.file, &controls);
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(t->grf_file, model);
-  const iaa::TrialKinematics kin = iaa::kinematics_from_states(model, io::read_storage(t->states_file));
+  const auto loads = std::make_shared<const iaa::GroundReactions>(iaa::GroundReactions::read(t->grf_file, model));
+
+  // Inverse dynamics as the demo runs it (IK, OpenSim's 15 Hz low-pass, quintic splines, the measured
+  // ground reactions on the feet): q, u and the generalized forces that, with gravity, velocity and
+  // the measured loads, produce the measured motion.
+  iaa::InverseDynamicsOptions id_options;
+  id_options.time_begin = kTimeBegin;
+  id_options.time_end = kTimeEnd;
+  id_options.lowpass_cutoff_hz = 15.0;
+  id_options.ground_reactions = loads;
+  const iaa::InverseDynamicsResult id = iaa::run_inverse_dynamics(model, io::read_storage(t->coordinates_file), id_options);
 
   t->columns = t->muscles;
   for (const std::string& a : actuators.names()) t->columns.push_back(a);
+  t->columns.push_back("inverse_dynamics_remainder");
   const contact::ActivationParameters p{15.0, 0.65, 0.01};
   t->contacts = {contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r", p),
                  contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l", p)};
@@ -84,35 +101,41 @@ RunningTrial* load() {
   iaa::Engine<double> engine(model, t->contacts, t->columns, t->options);
   Data<double> data(model);
   Eigen::MatrixXd F_act;
+  const Eigen::Index columns = static_cast<Eigen::Index>(t->columns.size());
   double best = 1e300;
-  for (Eigen::Index r = 0; r < kin.q.rows(); ++r) {
+  for (Eigen::Index r = 0; r < id.num_frames(); ++r) {
     RunningFrame f;
     f.row = r;
-    f.time = kin.time[static_cast<std::size_t>(r)];
-    f.q = kin.q.row(r).transpose();
-    f.u = kin.u.row(r).transpose();
+    f.time = id.times[static_cast<std::size_t>(r)];
+    f.q = id.q.row(r).transpose();
+    f.u = id.u.row(r).transpose();
+    f.tau = id.generalized_forces.row(r).transpose();
     f.inputs.resize(2);
     for (std::size_t c = 0; c < 2; ++c) {
-      const iaa::ExternalWrench<double> w = loads.wrench(c, f.time);
+      const iaa::ExternalWrench<double> w = loads->wrench(c, f.time);
       f.inputs[c].cop_G = w.p_GoP_G;
       f.inputs[c].force_G = w.force_G;
     }
-    f.F.setZero(n, static_cast<Eigen::Index>(t->columns.size()));
+    f.F.setZero(n, columns);
     t->muscle_forces(f.time, f.F.leftCols(nm));
     forward_kinematics(model, data, f.q);
     actuators.forces(data, f.time, F_act);
-    f.F.rightCols(F_act.cols()) = F_act;
+    f.F.middleCols(nm, F_act.cols()) = F_act;
+    f.F.col(columns - 1) = f.tau - f.F.leftCols(columns - 1).rowwise().sum();
     engine.analyze(f.q, f.u, f.inputs, f.F);
-    const bool left_loaded = engine.contacts().activation().contacts[1].loaded;
+    const contact::FrameActivation& activation = engine.contacts().activation();
+    f.active_rows = activation.rows;
     t->all.push_back(f);
-    if (left_loaded) {
-      if (std::abs(f.time - 0.85) < best) {
-        best = std::abs(f.time - 0.85);
+    if (activation.contacts[1].loaded && !activation.contacts[0].loaded) {
+      if (std::abs(f.time - kBenchmarkTime) < best) {
+        best = std::abs(f.time - kBenchmarkTime);
         t->frame = t->stance.size();
       }
       t->stance.push_back(f);
     }
   }
+  if (t->stance.size() < 2) throw std::runtime_error("running_trial: fewer than two left-stance frames in " + t->coordinates_file);
+  if (t->frame + 1 >= t->stance.size()) t->frame = t->stance.size() - 2;
   return t;
 }
 

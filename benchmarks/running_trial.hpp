@@ -1,11 +1,11 @@
 #pragma once
 // The running trial of data/running_hamner2010_subject02_iaa (OpenSim's own IAA regression inputs) as
-// the IAA benchmarks use it: the 37-coordinate model loaded from its .osim, the CMC states at the IAA
-// times, the measured ground reactions, one Rolling contact per foot with the setup's parameters
-// (threshold 15 N, μ = 0.65, r = 0.01 m) and the paper's activation policy (stance-iaa's default:
-// rows from the measured load; OpenSim's policy, which tests the simulated total reaction, switches
-// every row off here because the synthetic muscle forces below make "total" meaningless), and 121
-// generalized-force columns per frame (the engine adds total, gravity and velocity: 124 contributors):
+// the IAA benchmarks use it: the 37-coordinate model loaded from its .osim; q, u and the joint moments
+// from inverse dynamics on the IK coordinates (iaa::run_inverse_dynamics with OpenSim's 15 Hz low-pass,
+// 0.72–1.42 s, as scripts/demo runs it); the measured ground reactions; one Rolling contact per foot
+// with the setup's parameters (threshold 15 N, μ = 0.65, r = 0.01 m) and the paper's activation policy
+// (stance-iaa's default). 122 generalized-force columns per frame (the engine adds total, gravity and
+// velocity: 125 contributors):
 //  - 92 SYNTHETIC muscle columns R·f: stance has no muscle geometry, so each of the model's 92
 //    muscles gets a seeded constant moment-arm column R (1–6 nonzero coordinates among the joints a
 //    muscle of its side can span: hip, knee, ankle/subtalar, mtp, lumbar; 1–6 cm) and a seeded force
@@ -13,6 +13,10 @@
 //    real; the values are not a muscle model.
 //  - the 29 actuators of gait2392_CMC_Actuators_232.xml driven by the CMC controls
 //    (iaa::ActuatorForces: residuals, reserves, arm actuators).
+//  - `inverse_dynamics_remainder`: the inverse-dynamics generalized forces minus the other columns, so
+//    that "total" is the real one and the activation policy decides the rows a real analysis of this
+//    frame has (its tests read the simulated total reaction; with synthetic totals they switched the
+//    friction and twist rows off).
 // Everything is read and precomputed once (`running_trial()`); the timed loops only run engines.
 //
 // Defined in running_trial.cpp, the one translation unit that reads the files. This header only
@@ -35,21 +39,23 @@ struct RunningFrame {
   double time = 0.0;  ///< s
   Eigen::VectorXd q, u;
   std::vector<contact::ContactInput> inputs;  ///< right foot, left foot
-  Eigen::MatrixXd F;  ///< n × 121: the 92 synthetic muscle columns, then the 29 actuator columns
+  Eigen::VectorXd tau;  ///< n, the inverse-dynamics generalized forces (N·m, N)
+  Eigen::MatrixXd F;    ///< n × 122: the 92 synthetic muscle columns, the 29 actuators, the remainder
+  int active_rows = 0;  ///< rows the engine enforces at this frame
 };
 
 struct RunningTrial {
   Model<double> model;
   std::vector<contact::Contact<double>> contacts;  ///< Rolling on calcn_r, calcn_l
   iaa::EngineOptions options;                      ///< paper policy; compute_qdd false
-  std::vector<std::string> columns;                ///< 92 muscle names, then the 29 actuator names
+  std::vector<std::string> columns;                ///< 92 muscle names, the 29 actuator names, the remainder
   std::vector<std::string> muscles;                ///< the model's muscles, in file order
   Eigen::MatrixXd moment_arms;                     ///< n × 92, synthetic (see the file comment)
   Eigen::VectorXd max_force, phase;                ///< per muscle: N, rad
-  std::vector<RunningFrame> all;                   ///< every row of the states file
-  std::vector<RunningFrame> stance;                ///< the rows whose left foot the engine found loaded
+  std::vector<RunningFrame> all;                   ///< every inverse-dynamics frame, 0.72–1.42 s
+  std::vector<RunningFrame> stance;                ///< the frames with the left foot alone loaded
   std::size_t frame = 0;                           ///< the index in `stance` of the frame nearest 0.85 s
-  std::string states_file, grf_file, actuator_file, controls_file, model_file;
+  std::string coordinates_file, grf_file, actuator_file, controls_file, model_file;
 
   const RunningFrame& benchmark_frame() const { return stance[frame]; }
   /// Synthetic muscle generalized forces R·f(t) into the first 92 columns of F (n × ≥ 92).
