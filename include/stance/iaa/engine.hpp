@@ -20,7 +20,8 @@
 ///    Not applicable (NaN) for models without such a root (a fixed base carries unknown reactions).
 ///
 /// Numerical safeguards, every frame (nothing here is silent):
-///  - M is checked before any solve: a non-finite entry, or a Cholesky pivot ≤ τ_M · max diag(M)
+///  - M is checked on its Cholesky factor, before any contributor is solved: a non-finite entry, or a
+///    Cholesky pivot ≤ τ_M · max diag(M)
 ///    (a zero-mass or nearly massless chain below a joint, a massless body on a free joint), throws
 ///    std::invalid_argument naming the coordinate and the body its joint moves (`mass_pivot_tolerance`);
 ///  - the active rows' count, numerical rank and conditioning are reported (`FrameResult::rows`, `rank`,
@@ -32,10 +33,9 @@
 ///    contact or body.
 
 #include "stance/algorithm/center_of_mass.hpp"
-#include "stance/algorithm/crba.hpp"
+#include "stance/algorithm/dynamics_terms.hpp"
 #include "stance/algorithm/jacobian.hpp"
 #include "stance/algorithm/kinematics.hpp"
-#include "stance/algorithm/rnea.hpp"
 #include "stance/contact/contact_set.hpp"
 
 #include <Eigen/LU>
@@ -201,8 +201,9 @@ template <class S> class Engine {
         require(is_finite(F_actuators(i, j)), "iaa::Engine::analyze: force of actuator '", names_[std::size_t(j + 1)],
                 "' on coordinate '", model_.coordinate(static_cast<int>(i)).name, "' is not finite");
 
-    // Everything that reads the kinematics of (q, u) first: crba and the RNEA passes overwrite them.
-    forward_kinematics(model_, data_, q, u);
+    // Kinematics of (q, u), M, G and V in one forward pass and one backward sweep; nothing below
+    // overwrites the kinematics.
+    mass_matrix_and_bias_forces(model_, data_, q, u);
     contacts_.prepare(data_, inputs, q, u);
     center_of_mass_jacobian(model_, data_, J_com_);
     const Vector3<S> com_jdotu = center_of_mass_jdotu(model_, data_);
@@ -213,15 +214,25 @@ template <class S> class Engine {
       Jdotu_body_[b] = frame_jdotu(model_, data_, body, p_cm);
     }
     check_contact_geometry();
-    const MatrixX<S>& M = crba(model_, data_, q);
-    check_mass_matrix(M);
+    const MatrixX<S>& M = data_.M;
+    // The hard solve factors M itself, so its pivots are checked on that factor (check_mass_pivots)
+    // and M is factored here only to name the culprit when the solver refuses it: one Cholesky per
+    // frame, not two. The weighted solve's factor is internal to it: M is checked up front.
+    const bool hard = !contacts_.weighted();
+    if (!hard) check_mass_matrix(M);
     auto total = F_.col(0);
     F_.middleCols(1, a) = F_actuators;
-    F_.col(k - 2) = gravity_force(model_, data_, q);
-    F_.col(k - 1) = velocity_force(model_, data_, q, u);
+    F_.col(k - 2) = data_.G;
+    F_.col(k - 1) = data_.V;
     total = F_.rightCols(k - 1).rowwise().sum();
 
-    contacts_.settle(M, total);
+    try {
+      contacts_.settle(M, total);
+    } catch (const std::invalid_argument&) {
+      if (hard) check_mass_matrix(M);  // throws naming the coordinate if M is what the solver refused
+      throw;
+    }
+    if (hard) check_mass_pivots(M);
     const int m = contacts_.rows();
     report_rank();
     auto B = B_.topRows(m);
@@ -325,6 +336,22 @@ template <class S> class Engine {
         L(i, c) = x / root;
       }
     }
+    result_.mass_pivot_ratio = n > 0 ? smallest / largest : 1.0;
+  }
+
+  /// The check of `check_mass_matrix` on the hard solver's own Cholesky factor of M (pivot c is
+  /// L(c, c)²): when a pivot is too small, `check_mass_matrix` refactors M to name the coordinate.
+  void check_mass_pivots(const MatrixX<S>& M) {
+    const int n = model_.nv();
+    double largest = 0.0;
+    for (int i = 0; i < n; ++i) largest = std::max(largest, scalar_value(M(i, i)));
+    const auto& L = contacts_.hard_solver().mass_factor().nestedExpression();
+    double smallest = largest;
+    for (int c = 0; c < n; ++c) {
+      const double root = scalar_value(L(c, c));
+      smallest = std::min(smallest, root * root);
+    }
+    if (!(smallest > mass_tolerance_ * largest)) check_mass_matrix(M);
     result_.mass_pivot_ratio = n > 0 ? smallest / largest : 1.0;
   }
 

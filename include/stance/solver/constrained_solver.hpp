@@ -105,25 +105,29 @@ void lower_transpose_solve(const Eigen::MatrixBase<DL>& L, const Eigen::MatrixBa
   }
 }
 
-/// Unblocked Cholesky of one diagonal tile, lower triangle in place (the upper one is not read).
-/// `offset` is the tile's first row in the whole matrix, for the error message.
+/// Unblocked Cholesky of one diagonal tile, lower triangle in place (the upper one is neither read nor
+/// written). `offset` is the tile's first row in the whole matrix, for the error message.
+/// Left-looking by columns: column c is updated by axpys with the columns before it,
+/// A(c:, c) −= A(c, p) A(c:, p), which run down contiguous memory in column-major storage, then
+/// scaled by its pivot. Plain loops: at these sizes Eigen's dynamic-size kernels cost more in dispatch
+/// than in arithmetic.
 template <class D> void cholesky_tile(const Eigen::MatrixBase<D>& A_out, Eigen::Index offset, const char* where) {
   D& A = solver_output(A_out);
   using std::sqrt;
   using Scalar = typename D::Scalar;
   const Eigen::Index b = A.rows();
   for (Eigen::Index c = 0; c < b; ++c) {
-    Scalar d = A(c, c);
-    if (c > 0) d -= A.row(c).head(c).squaredNorm();
+    for (Eigen::Index p = 0; p < c; ++p) {
+      const Scalar s = A.coeff(c, p);
+      for (Eigen::Index i = c; i < b; ++i) A.coeffRef(i, c) -= A.coeff(i, p) * s;
+    }
+    const Scalar d = A.coeff(c, c);
     // `!(d > 0)` also rejects NaN.
     require(scalar_value(d) > 0.0, where, ": M is not positive definite (Cholesky pivot of coordinate ", offset + c,
             " is ", scalar_value(d), ")");
-    d = sqrt(d);
-    A(c, c) = d;
-    const Eigen::Index rest = b - c - 1;
-    if (rest == 0) continue;
-    if (c > 0) A.col(c).tail(rest).noalias() -= A.block(c + 1, 0, rest, c) * A.row(c).head(c).transpose();
-    A.col(c).tail(rest) /= d;
+    const Scalar root = sqrt(d);
+    A.coeffRef(c, c) = root;
+    for (Eigen::Index i = c + 1; i < b; ++i) A.coeffRef(i, c) /= root;
   }
 }
 
@@ -133,6 +137,12 @@ template <class D> void cholesky_tile(const Eigen::MatrixBase<D>& A_out, Eigen::
 template <class D> void cholesky_in_place(const Eigen::MatrixBase<D>& A_out, const char* where) {
   D& A = solver_output(A_out);
   const Eigen::Index n = A.rows();
+  // Up to two tiles (a gait model's 30–60 coordinates) the unblocked kernel on the whole matrix is
+  // faster than the tiled products; it needs no workspace either.
+  if (n <= 2 * kSolverTile) {
+    cholesky_tile(A, 0, where);
+    return;
+  }
   for (Eigen::Index j = 0; j < n; j += kSolverTile) {
     const Eigen::Index nj = tile_size(j, n);
     for (Eigen::Index p = 0; p < j; p += kSolverTile)
@@ -150,6 +160,10 @@ template <class D> void cholesky_in_place(const Eigen::MatrixBase<D>& A_out, con
 }
 
 template <class D> void check_finite_matrix(const Eigen::MatrixBase<D>& X, const char* where, const char* what) {
+  // The vectorized test first; the entry-by-entry loop only finds the entry to name.
+  if constexpr (std::is_arithmetic_v<typename D::Scalar>) {
+    if (X.allFinite()) return;
+  }
   for (Eigen::Index j = 0; j < X.cols(); ++j)
     for (Eigen::Index i = 0; i < X.rows(); ++i)
       require(is_finite(X(i, j)), where, ": ", what, "(", i, ", ", j, ") is not finite (", scalar_value(X(i, j)), ")");
@@ -241,22 +255,42 @@ template <class S> class ConstrainedSolver {
   double schur_condition() const { return schur_condition_; }
 
   /// Factors M (Cholesky; only its lower triangle is read, as by Eigen's LLT) and the Schur complement
-  /// S = C M⁻¹ Cᵀ of the rows C (m × n). Call once per frame, before the solves.
+  /// S = C M⁻¹ Cᵀ of the rows C (m × n). Call once per frame, before the solves: `factor_mass` then
+  /// `factor_rows`.
   /// @throws std::invalid_argument for wrong sizes, m > max_rows, m > n, non-finite entries in M or C,
   ///         or an M that is not positive definite; the solver is then left unfactored.
   template <class DM, class DC> void factor(const Eigen::MatrixBase<DM>& M, const Eigen::MatrixBase<DC>& C) {
+    factor_mass(M);
+    factor_rows(C);
+  }
+
+  /// The first half of `factor`: the Cholesky factor of M alone. An active set that changes within a
+  /// frame (contact::ContactSet::settle) then re-factors only the rows' part, `factor_rows`, whose cost
+  /// is O(m n²) instead of the n³/3 of M's factor.
+  /// @throws std::invalid_argument as `factor` does for M; the solver is then left unfactored.
+  template <class DM> void factor_mass(const Eigen::MatrixBase<DM>& M) {
     static constexpr const char* where = "ConstrainedSolver::factor";
     factored_ = false;
+    mass_factored_ = false;
     detail::check_size(M, n_, n_, where, "M", "n x n");
+    detail::check_finite_matrix(M, where, "M");
+    L_ = M.template cast<S>();
+    detail::cholesky_in_place(L_, where);
+    mass_factored_ = true;
+  }
+
+  /// The second half of `factor`: the rows C (m × n) with the M of the last `factor_mass`.
+  /// @throws std::invalid_argument as `factor` does for C, or if M is not factored; the solver is then
+  ///         left unfactored (M's factor is kept).
+  template <class DC> void factor_rows(const Eigen::MatrixBase<DC>& C) {
+    static constexpr const char* where = "ConstrainedSolver::factor";
+    factored_ = false;
+    require(mass_factored_, where, ": M is not factored (factor_mass() has not succeeded)");
     require(C.cols() == n_, where, ": C is ", C.rows(), " x ", C.cols(), ", expected m x n with n = ", n_);
     require(C.rows() <= max_rows_, where, ": C has ", C.rows(), " rows, more than max_rows = ", max_rows_);
     require(C.rows() <= n_, where, ": C has ", C.rows(), " rows, more than the n = ", n_, " degrees of freedom");
-    detail::check_finite_matrix(M, where, "M");
     detail::check_finite_matrix(C, where, "C");
     const int m = static_cast<int>(C.rows());
-
-    L_ = M.template cast<S>();
-    detail::cholesky_in_place(L_, where);
 
     // W = L⁻¹Cᵀ in Y's storage, S = WᵀW (exactly symmetric: the upper triangle mirrors the lower), then
     // Y = L⁻ᵀW = M⁻¹Cᵀ in place.
@@ -502,6 +536,7 @@ template <class S> class ConstrainedSolver {
   int max_rows_ = 0;
   double rank_tolerance_ = 0.0;
   bool factored_ = false;
+  bool mass_factored_ = false;  ///< L_ holds the Cholesky factor of the last factor_mass
   int m_ = 0;
   int r_ = 0;
   double schur_condition_ = 1.0;
