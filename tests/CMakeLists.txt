@@ -31,12 +31,7 @@ if(STANCE_SANITIZE_SUBSET)
   add_executable(stance_solver_tests main.cpp test_constrained_solver.cpp)
   target_link_libraries(stance_solver_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
   target_include_directories(stance_solver_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
-  # One float instantiation is left out: tests/support's random problems call the generator twice in
-  # one argument list, whose order of evaluation differs between GCC and clang, so clang builds
-  # another tree problem, on which the float solve misses the test's ε·κ tolerance (5.2e-3 against
-  # 4.4e-3 at κ = 2217). A tolerance question, not a sanitizer report; the other instantiations run.
-  add_test(NAME stance_solver_tests COMMAND stance_solver_tests
-           "~All columns at once equal single-column solves and the dense KKT solve - stance::testing::Scalars - 1")
+  add_test(NAME stance_solver_tests COMMAND stance_solver_tests)
 endif()
 
 # Cross-check against Simbody (Debian's libsimbody-dev), a separate executable so that the main tests

@@ -82,13 +82,19 @@ template <class S> Solution<S> solve_all(ConstrainedSolver<S>& solver, const Pro
   return out;
 }
 
-/// Tolerance for comparing the solver in S with double-precision references: `algebra_tolerance` (1e-10
-/// in double, 2e-3 in float), times κ/1e3 for a problem of condition number κ > 1e3. Both sides are
-/// backward-stable solves, whose forward errors are bounded by about ε κ: 2e-16 κ ≤ 1e-10 κ/1e3 leaves a
-/// factor 500, and the errors measured are far below the bound (≤ 1e-12 in double with κ(KKT) up to
-/// 2e6, because κ of the KKT matrix, whose blocks have different units, overstates the sensitivity).
-template <class S> double solve_tolerance(double condition) {
-  return stance::testing::algebra_tolerance<S>() * std::max(1.0, condition / 1e3);
+/// Tolerance for comparing the solver in S with double-precision references on an n-coordinate
+/// problem of condition number κ: the larger of `algebra_tolerance` (1e-10 in double, 2e-3 in float)
+/// times max(1, κ/1e3) and n ε κ. Both sides are backward-stable solves, whose relative forward errors
+/// are bounded by c(n) ε κ with c(n) of order n (Higham, Accuracy and Stability, §7.1, §10.1): n ε κ is
+/// that bound with c(n) = n. In double it is far below the first term (29 · 2.2e-16 · 2217 = 1.4e-11
+/// against 2.2e-10), and the errors measured there are far below both (≤ 1e-12 with κ(KKT) up to 2e6,
+/// because κ of the KKT matrix, whose blocks have different units, overstates the sensitivity). In
+/// float the bound is reached: a 29-coordinate tree problem with κ = 2217 has error 5.2e-3, above
+/// 2e-3 · κ/1e3 = 4.4e-3 and below n ε κ = 7.7e-3.
+template <class S> double solve_tolerance(double condition, Eigen::Index n) {
+  const double epsilon = stance::detail::value_epsilon<S>();
+  return std::max(stance::testing::algebra_tolerance<S>() * std::max(1.0, condition / 1e3),
+                  static_cast<double>(n) * epsilon * condition);
 }
 
 }  // namespace
@@ -114,7 +120,7 @@ TEMPLATE_LIST_TEST_CASE("All columns at once equal single-column solves and the 
     CHECK(solver.schur_condition() >= 1.0);
 
     // Against KKT: both solves are backward stable, so they agree to about ε κ(KKT).
-    const double tol = solve_tolerance<S>(ref.condition);
+    const double tol = solve_tolerance<S>(ref.condition, P.n());
     CHECK(relative_error(all.qdd, ref.qdd) < tol);
     CHECK(relative_error(all.lambda, ref.lambda) < tol);
 
@@ -268,7 +274,7 @@ TEMPLATE_LIST_TEST_CASE("Redundant rows: unique q̈, minimum-norm λ, the rank r
     // Against the exact solution of the independent rows (double KKT): comparing with a float solve of
     // them would add that solve's own rounding.
     const Reference ref = dense_kkt(R);
-    const double t = solve_tolerance<S>(ref.condition);
+    const double t = solve_tolerance<S>(ref.condition, P.n());
     CHECK(relative_error(sol.qdd.topRows(6), qdd0.topRows(6)) < t);
     CHECK(relative_error(sol.qdd, ref.qdd) < t);
     const Eigen::MatrixXd Schur = P.C * P.M.llt().solve(P.C.transpose());
@@ -300,7 +306,7 @@ TEMPLATE_LIST_TEST_CASE("Redundant rows: unique q̈, minimum-norm λ, the rank r
       const Solution<S> sol = solve_all(solver, P);
       CHECK(solver.rank() == rank);
       const Reference ref = dense_kkt(R);
-      const double t = solve_tolerance<S>(ref.condition);
+      const double t = solve_tolerance<S>(ref.condition, P.n());
       CHECK(relative_error(sol.qdd, ref.qdd) < t);
       // The generalized reaction Cᵀλ is unique; λ itself is the minimum-norm one.
       CHECK(relative_error(values(sol.lambda).transpose() * P.C, ref.lambda.transpose() * R.C) < t);
@@ -324,7 +330,7 @@ TEMPLATE_LIST_TEST_CASE("No constraint rows: q̈ = M⁻¹F", "[solver]", stance:
   CHECK(sol.lambda.rows() == 0);
   const Eigen::MatrixXd expected = P.M.llt().solve(P.F);
   const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::NoQRPreconditioner>(P.M).singularValues();
-  CHECK(relative_error(sol.qdd, expected) < solve_tolerance<S>(sv(0) / sv(sv.size() - 1)));
+  CHECK(relative_error(sol.qdd, expected) < solve_tolerance<S>(sv(0) / sv(sv.size() - 1), P.n()));
 }
 
 TEMPLATE_LIST_TEST_CASE("Helper maps: Y = M⁻¹Cᵀ, M⁻¹X, G M⁻¹ and outputs G q̈ without q̈", "[solver]",
@@ -334,7 +340,7 @@ TEMPLATE_LIST_TEST_CASE("Helper maps: Y = M⁻¹Cᵀ, M⁻¹X, G M⁻¹ and outp
   const Eigen::Index n = P.n(), m = P.m(), k = P.k();
   ConstrainedSolver<S> solver(static_cast<int>(n), static_cast<int>(m));
   const Solution<S> sol = solve_all(solver, P);
-  const double tol = solve_tolerance<S>(dense_kkt(P).condition);
+  const double tol = solve_tolerance<S>(dense_kkt(P).condition, n);
   const Eigen::LLT<Eigen::MatrixXd> llt(P.M);
   CHECK(relative_error(solver.minv_ct(), llt.solve(P.C.transpose())) < tol);
   const Eigen::MatrixXd L = values(MatrixX<S>(solver.mass_factor()));
