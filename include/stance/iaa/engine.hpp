@@ -345,10 +345,10 @@ template <class S> class Engine {
     const int n = model_.nv();
     double largest = 0.0;
     for (int i = 0; i < n; ++i) largest = std::max(largest, scalar_value(M(i, i)));
-    const auto& L = contacts_.hard_solver().mass_factor().nestedExpression();
+    const auto L = contacts_.hard_solver().mass_factor();
     double smallest = largest;
     for (int c = 0; c < n; ++c) {
-      const double root = scalar_value(L(c, c));
+      const double root = scalar_value(L.coeff(c, c));
       smallest = std::min(smallest, root * root);
     }
     if (!(smallest > mass_tolerance_ * largest)) check_mass_matrix(M);
