@@ -12,7 +12,6 @@ add_executable(stance_tests main.cpp
   test_dynamics.cpp
   test_model_errors.cpp
   test_constrained_solver.cpp
-  test_weighted_solver.cpp
   test_contact_set.cpp
   test_iaa_engine.cpp
   test_contact_primitives.cpp
@@ -104,9 +103,10 @@ if(TARGET stance::osim)
   target_compile_definitions(stance_trial_checks_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   add_test(NAME stance_trial_checks_tests COMMAND stance_trial_checks_tests)
 
-  # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs) on
-  # the real models and trials; it counts heap allocations with its own operator new.
-  add_executable(stance_numerics_tests main.cpp test_iaa_numerics.cpp)
+  # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs) and
+  # the weighted least-squares solver, on the real models and trials too (hence here, with the
+  # readers); it counts heap allocations with its own operator new.
+  add_executable(stance_numerics_tests main.cpp test_iaa_numerics.cpp test_weighted_solver.cpp)
   target_link_libraries(stance_numerics_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_numerics_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_numerics_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
