@@ -4,6 +4,8 @@
 // the flag that gave them (exit code 1).
 
 #include <stance/contact/contact_set.hpp>
+#include <stance/iaa/inverse_dynamics.hpp>
+#include <stance/iaa/trial.hpp>
 #include <stance/io/file_error.hpp>
 
 #include <algorithm>
@@ -184,6 +186,22 @@ inline contact::Contact<double> make_contact(const std::string& kind, const std:
     return C::multi_point_model(name, body, contact::MultiPointParameters::gait2392(left), p);
   }
   throw UsageError("unknown contact model '" + kind + "'");
+}
+
+/// Inverse dynamics from the `--q`, `--u` and `--udot` tables (all three, used as given: no
+/// `--lowpass`), the frames in `options`' time range, which must lie within the q table's.
+/// @throws UsageError for a missing table or `--lowpass`; the readers' and run_inverse_dynamics's
+///         exceptions, and iaa::require_time_range's for a range outside the q table.
+inline iaa::InverseDynamicsResult inverse_dynamics_from_tables(const CommandLine& a, const Model<double>& model,
+                                                               const iaa::InverseDynamicsOptions& options) {
+  for (const char* f : {"--q", "--u", "--udot"}) {
+    if (!a.has(f)) throw UsageError(std::string("--q, --u and --udot go together: ") + f + " is missing");
+    require_file(a.get(f), f);
+  }
+  if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates (the q, u, u̇ tables are used as given)");
+  const io::Table q = io::read_storage(a.get("--q"));
+  iaa::require_time_range(q.time, options.time_begin, options.time_end, q.file);
+  return iaa::run_inverse_dynamics(model, q, io::read_storage(a.get("--u")), io::read_storage(a.get("--udot")), options);
 }
 
 }  // namespace stance::tool

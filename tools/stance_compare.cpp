@@ -307,14 +307,7 @@ inline int compare(const std::vector<std::string>& args, std::ostream& out, std:
     const bool tables = a.has("--q") || a.has("--u") || a.has("--udot");
     if (tables == a.has("--coordinates")) throw UsageError("give either --coordinates or all of --q, --u and --udot");
     if (tables) {
-      for (const char* f : {"--q", "--u", "--udot"}) {
-        if (!a.has(f)) throw UsageError(std::string("--q, --u and --udot go together: ") + f + " is missing");
-        require_file(a.get(f), f);
-      }
-      if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates (the q, u, u̇ tables are used as given)");
-      const io::Table q = io::read_storage(a.get("--q"));
-      iaa::require_time_range(q.time, id_options.time_begin, id_options.time_end, q.file);
-      id = iaa::run_inverse_dynamics(model, q, io::read_storage(a.get("--u")), io::read_storage(a.get("--udot")), id_options);
+      id = inverse_dynamics_from_tables(a, model, id_options);
     } else {
       require_file(a.get("--coordinates"), "--coordinates");
       id_options.lowpass_cutoff_hz = parse_number(a, "--lowpass", -1.0);

@@ -298,15 +298,8 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
       id_options.time_end = t1;
       id_options.ground_reactions = loads;
       if (tables) {
-        for (const char* f : {"--q", "--u", "--udot"}) {
-          if (!a.has(f)) throw UsageError(std::string("--q, --u and --udot go together: ") + f + " is missing");
-          require_file(a.get(f), f);
-        }
-        if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates (the q, u, u̇ tables are used as given)");
-        const io::Table q = io::read_storage(a.get("--q"));
-        iaa::require_time_range(q.time, t0, t1, q.file);
-        id = iaa::run_inverse_dynamics(model, q, io::read_storage(a.get("--u")), io::read_storage(a.get("--udot")), id_options);
-        kinematics.file = q.file;
+        id = inverse_dynamics_from_tables(a, model, id_options);
+        kinematics.file = a.get("--q");
       } else {
         require_file(coordinates_file, a.has("--coordinates") ? "--coordinates" : "the setup's <coordinates_file>");
         if (setup && setup->lowpass_cutoff_frequency_for_coordinates && *setup->lowpass_cutoff_frequency_for_coordinates > 0.0)
