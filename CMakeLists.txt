@@ -62,7 +62,8 @@ if(STANCE_INSTALL)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/stance.pc DESTINATION ${CMAKE_INSTALL_DATADIR}/pkgconfig)
 endif()
 
-if(STANCE_BUILD_TOOLS)
+# The tests run the tools' code in-process (tools/programs.hpp): the folder is needed for either.
+if(STANCE_BUILD_TOOLS OR STANCE_BUILD_TESTS)
   add_subdirectory(tools)
 endif()
 if(STANCE_BUILD_TESTS)

@@ -4,7 +4,10 @@ find_package(Threads REQUIRED)
 # The tests check results, never timings: -O1 keeps them fast to run and halves the build time of the
 # Release configuration's -O3 on CI's two cores (options given here come after the build type's).
 add_compile_options(-O1)
-add_executable(stance_tests main.cpp
+# Catch2's session, compiled once for every test executable (Catch2's header is heavy).
+add_library(stance_test_main OBJECT main.cpp)
+target_link_libraries(stance_test_main PRIVATE Catch2::Catch2 stance_dev_warnings)
+add_executable(stance_tests $<TARGET_OBJECTS:stance_test_main>
   test_spatial.cpp
   test_coordinate_function.cpp
   test_joint.cpp
@@ -27,7 +30,7 @@ add_test(NAME stance_tests COMMAND stance_tests)
 # built in a folder configured with STANCE_SANITIZE_SUBSET=ON; stance_tests runs them everywhere.
 option(STANCE_SANITIZE_SUBSET "Build stance_solver_tests, scripts/sanitize's subset of stance_tests" OFF)
 if(STANCE_SANITIZE_SUBSET)
-  add_executable(stance_solver_tests main.cpp test_constrained_solver.cpp)
+  add_executable(stance_solver_tests $<TARGET_OBJECTS:stance_test_main> test_constrained_solver.cpp)
   target_link_libraries(stance_solver_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
   target_include_directories(stance_solver_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   add_test(NAME stance_solver_tests COMMAND stance_solver_tests)
@@ -37,7 +40,7 @@ endif()
 # do not depend on it.
 find_package(Simbody QUIET)
 if(Simbody_FOUND)
-  add_executable(stance_simbody_tests main.cpp test_simbody.cpp test_simbody_contact.cpp)
+  add_executable(stance_simbody_tests $<TARGET_OBJECTS:stance_test_main> test_simbody.cpp test_simbody_contact.cpp)
   target_link_libraries(stance_simbody_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings
     ${Simbody_LIBRARIES})
   target_include_directories(stance_simbody_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -78,7 +81,7 @@ target_compile_options(stance_allocation_tests PRIVATE -Wno-mismatched-new-delet
 # Readers of OpenSim files (.sto/.mot tables, .osim models, ExternalLoads, controls, actuators), run on
 # the real trials bundled in data/.
 if(TARGET stance::osim)
-  add_executable(stance_io_tests main.cpp
+  add_executable(stance_io_tests $<TARGET_OBJECTS:stance_test_main>
     test_io_storage.cpp
     test_io_osim.cpp
     test_io_xml_sets.cpp
@@ -90,15 +93,15 @@ if(TARGET stance::osim)
   target_compile_definitions(stance_io_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   add_test(NAME stance_io_tests COMMAND stance_io_tests)
 
-  # Trials through the IAA engine and the stance-iaa command (its code in-process, then the binary).
-  add_executable(stance_iaa_trial_tests main.cpp test_iaa_trial.cpp)
-  target_link_libraries(stance_iaa_trial_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
+  # Trials through the IAA engine and the stance-iaa command (in-process, tools/programs.hpp, then the binary).
+  add_executable(stance_iaa_trial_tests $<TARGET_OBJECTS:stance_test_main> test_iaa_trial.cpp)
+  target_link_libraries(stance_iaa_trial_tests PRIVATE stance::osim stance_tool_programs Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_iaa_trial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_iaa_trial_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   add_test(NAME stance_iaa_trial_tests COMMAND stance_iaa_trial_tests)
-  # The sanity checks of every trial run and robust trial input (both commands compiled in).
-  add_executable(stance_trial_checks_tests main.cpp test_trial_checks.cpp)
-  target_link_libraries(stance_trial_checks_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
+  # The sanity checks of every trial run and robust trial input (both commands in-process).
+  add_executable(stance_trial_checks_tests $<TARGET_OBJECTS:stance_test_main> test_trial_checks.cpp)
+  target_link_libraries(stance_trial_checks_tests PRIVATE stance::osim stance_tool_programs Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_trial_checks_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_trial_checks_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   add_test(NAME stance_trial_checks_tests COMMAND stance_trial_checks_tests)
@@ -106,7 +109,7 @@ if(TARGET stance::osim)
   # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs) and
   # the weighted least-squares solver, on the real models and trials too (hence here, with the
   # readers); it counts heap allocations with its own operator new.
-  add_executable(stance_numerics_tests main.cpp test_iaa_numerics.cpp test_weighted_solver.cpp)
+  add_executable(stance_numerics_tests $<TARGET_OBJECTS:stance_test_main> test_iaa_numerics.cpp test_weighted_solver.cpp)
   target_link_libraries(stance_numerics_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_numerics_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_numerics_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -115,9 +118,9 @@ if(TARGET stance::osim)
   target_compile_options(stance_numerics_tests PRIVATE -Wno-mismatched-new-delete)
   add_test(NAME stance_numerics_tests COMMAND stance_numerics_tests)
 
-  # Couplers and muscle contributors (the tool's code in-process too, hence its own executable).
-  add_executable(stance_iaa_muscle_tests main.cpp test_iaa_muscles.cpp)
-  target_link_libraries(stance_iaa_muscle_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
+  # Couplers and muscle contributors (the tool in-process too).
+  add_executable(stance_iaa_muscle_tests $<TARGET_OBJECTS:stance_test_main> test_iaa_muscles.cpp)
+  target_link_libraries(stance_iaa_muscle_tests PRIVATE stance::osim stance_tool_programs Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_iaa_muscle_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_iaa_muscle_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   add_test(NAME stance_iaa_muscle_tests COMMAND stance_iaa_muscle_tests)

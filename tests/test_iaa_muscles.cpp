@@ -3,10 +3,21 @@
 // and muscle contributors from MuscleAnalysis moment arms × muscle forces (against OpenSim's own
 // per-muscle moments, and through a whole right stance of the Rajagopal running trial).
 //
-// The tool's source is compiled into this test (without its main), as in test_iaa_trial.cpp.
+// The command runs in-process (tools/programs.hpp), as in test_iaa_trial.cpp.
 
-#define STANCE_IAA_NO_MAIN
-#include "../tools/stance_iaa.cpp"
+#include <stance/iaa/actuator_forces.hpp>
+#include <stance/iaa/ground_reactions.hpp>
+#include <stance/iaa/inverse_dynamics.hpp>
+#include <stance/iaa/muscles.hpp>
+#include <stance/iaa/outputs.hpp>
+#include <stance/iaa/trial.hpp>
+#include <stance/io/actuators.hpp>
+#include <stance/io/analyze_setup.hpp>
+#include <stance/io/controls.hpp>
+#include <stance/io/osim.hpp>
+#include <stance/io/storage.hpp>
+
+#include "programs.hpp"
 
 #include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
@@ -335,7 +346,7 @@ TEST_CASE("Rajagopal running, right stance: soleus, vasti and gastrocnemius cont
 TEST_CASE("stance-iaa with --forces and --moment-arms-dir: groups, the coordinates with moment arms", "[iaa][muscles][tool]") {
   const std::filesystem::path out = scratch("tool");
   std::ostringstream o, e;
-  const int code = tool::run({"--model", kRun + "subject01_RRA_Adjusted.osim", "--states", kRun + "cmc_states.sto", "--loads",
+  const int code = tool::stance_iaa({"--model", kRun + "subject01_RRA_Adjusted.osim", "--states", kRun + "cmc_states.sto", "--loads",
                               kRun + "externalLoads_run.xml", "--forces", kRun + "cmc_MuscleAnalysis_TendonForce.sto",
                               "--moment-arms-dir", kRun, "--group", "soleus=soleus_r", "--group",
                               "vasti=vasmed_r,vasint_r,vaslat_r", "--group", "gastrocnemius=gasmed_r,gaslat_r", "--t0",
@@ -346,7 +357,7 @@ TEST_CASE("stance-iaa with --forces and --moment-arms-dir: groups, the coordinat
   CHECK_THAT(o.str(), Catch::Contains("hip_flexion_r, knee_angle_r, ankle_angle_r"));
   CHECK_THAT(o.str(), Catch::Contains("patellofemoral_knee_angle_r_con"));
   std::ostringstream o2, e2;
-  CHECK(tool::run({"--model", kRun + "subject01_RRA_Adjusted.osim", "--states", kRun + "cmc_states.sto", "--forces",
+  CHECK(tool::stance_iaa({"--model", kRun + "subject01_RRA_Adjusted.osim", "--states", kRun + "cmc_states.sto", "--forces",
                    kRun + "cmc_MuscleAnalysis_TendonForce.sto"},
                   o2, e2) == 2);
   CHECK_THAT(e2.str(), Catch::Contains("--moment-arms-dir"));

@@ -3,11 +3,21 @@
 // trial's invariants, thread-count independence, actuator columns against finite differences of the
 // kinematics, OpenSim's frame selection, and the command's messages for bad input.
 //
-// The tool's source is compiled into this test (without its main) so that every check runs the same
-// code as the command, in-process.
+// The command runs in-process (tools/programs.hpp): every check runs the same code as the binary.
 
-#define STANCE_IAA_NO_MAIN
-#include "../tools/stance_iaa.cpp"
+#include <stance/iaa/actuator_forces.hpp>
+#include <stance/iaa/ground_reactions.hpp>
+#include <stance/iaa/inverse_dynamics.hpp>
+#include <stance/iaa/muscles.hpp>
+#include <stance/iaa/outputs.hpp>
+#include <stance/iaa/trial.hpp>
+#include <stance/io/actuators.hpp>
+#include <stance/io/analyze_setup.hpp>
+#include <stance/io/controls.hpp>
+#include <stance/io/osim.hpp>
+#include <stance/io/storage.hpp>
+
+#include "programs.hpp"
 
 #include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
@@ -38,7 +48,7 @@ struct RunResult {
 RunResult run_tool(const std::vector<std::string>& args) {
   std::ostringstream out, err;
   RunResult r;
-  r.code = tool::run(args, out, err);
+  r.code = tool::stance_iaa(args, out, err);
   r.out = out.str();
   r.err = err.str();
   return r;

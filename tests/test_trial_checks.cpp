@@ -3,13 +3,22 @@
 // strict mode in the library and in both commands, ground reaction gaps, sampling rates finer and
 // coarser than the kinematics, and time ranges outside the data.
 //
-// Both commands' sources are compiled in (without their main) so that their summaries and exit codes
-// are checked in-process.
+// Both commands run in-process (tools/programs.hpp) so that their summaries and exit codes are
+// checked without a subprocess.
 
-#define STANCE_IAA_NO_MAIN
-#include "../tools/stance_iaa.cpp"
-#define STANCE_COMPARE_NO_MAIN
-#include "../tools/stance_compare.cpp"
+#include <stance/iaa/actuator_forces.hpp>
+#include <stance/iaa/ground_reactions.hpp>
+#include <stance/iaa/inverse_dynamics.hpp>
+#include <stance/iaa/muscles.hpp>
+#include <stance/iaa/outputs.hpp>
+#include <stance/iaa/trial.hpp>
+#include <stance/io/actuators.hpp>
+#include <stance/io/analyze_setup.hpp>
+#include <stance/io/controls.hpp>
+#include <stance/io/osim.hpp>
+#include <stance/io/storage.hpp>
+
+#include "programs.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -85,7 +94,7 @@ struct RunResult {
 RunResult run_iaa(const std::vector<std::string>& args) {
   std::ostringstream out, err;
   RunResult r;
-  r.code = tool::run(args, out, err);
+  r.code = tool::stance_iaa(args, out, err);
   r.out = out.str();
   r.err = err.str();
   return r;
@@ -94,7 +103,7 @@ RunResult run_iaa(const std::vector<std::string>& args) {
 RunResult run_compare(const std::vector<std::string>& args) {
   std::ostringstream out, err;
   RunResult r;
-  r.code = tool::compare(args, out, err);
+  r.code = tool::stance_compare(args, out, err);
   r.out = out.str();
   r.err = err.str();
   return r;

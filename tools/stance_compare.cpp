@@ -7,8 +7,6 @@
 //
 // Exit codes: 0 success; 1 a file or the analysis failed (the message names the file, line and
 // column where one exists); 2 a bad command line.
-//
-// Built with STANCE_COMPARE_NO_MAIN defined, this file provides `stance::tool::compare` without `main`.
 
 #include <stance/algorithm/center_of_mass.hpp>
 #include <stance/algorithm/kinematics.hpp>
@@ -22,6 +20,7 @@
 #include <stance/io/storage.hpp>
 
 #include "command_line.hpp"
+#include "programs.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -36,6 +35,7 @@
 #include <vector>
 
 namespace stance::tool {
+namespace {
 
 inline const char* kCompareUsage = R"(stance-compare: contact models compared on one trial (stance)
 
@@ -271,7 +271,9 @@ inline void write_csv_files(const std::string& directory, const std::string& nam
   }
 }
 
-inline int compare(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+}  // namespace
+
+int stance_compare(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   return run_command("stance-compare", err, [&]() -> int {
     const CommandLine a = CommandLine::parse(args, kCompareFlags);
     if (a.on("--help") || args.empty()) {
@@ -549,9 +551,3 @@ inline int compare(const std::vector<std::string>& args, std::ostream& out, std:
 
 }  // namespace stance::tool
 
-#ifndef STANCE_COMPARE_NO_MAIN
-int main(int argc, char** argv) {
-  std::vector<std::string> args(argv + 1, argv + argc);
-  return stance::tool::compare(args, std::cout, std::cerr);
-}
-#endif

@@ -4,9 +4,6 @@
 //
 // Exit codes: 0 success; 1 a file or the analysis failed (the message names the file, line and
 // column where one exists); 2 a bad command line (unknown flag, missing or bad value).
-//
-// Built with STANCE_IAA_NO_MAIN defined, this file provides `stance::tool::run` without `main`, so
-// that tests can run the tool in-process.
 
 #include <stance/iaa/actuator_forces.hpp>
 #include <stance/iaa/ground_reactions.hpp>
@@ -21,6 +18,7 @@
 #include <stance/io/storage.hpp>
 
 #include "command_line.hpp"
+#include "programs.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -39,6 +37,7 @@
 #include <vector>
 
 namespace stance::tool {
+namespace {
 
 inline const char* kUsage = R"(stance-iaa: induced acceleration analysis (stance)
 
@@ -180,7 +179,9 @@ inline io::Table states_table(const Model<double>& model, const iaa::TrialKinema
   return table;
 }
 
-inline int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+}  // namespace
+
+int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   return run_command("stance-iaa", err, [&]() -> int {
     const CommandLine a = CommandLine::parse(args, kFlags);
     if (a.on("--help") || args.empty()) {
@@ -615,9 +616,3 @@ inline int run(const std::vector<std::string>& args, std::ostream& out, std::ost
 
 }  // namespace stance::tool
 
-#ifndef STANCE_IAA_NO_MAIN
-int main(int argc, char** argv) {
-  std::vector<std::string> args(argv + 1, argv + argc);
-  return stance::tool::run(args, std::cout, std::cerr);
-}
-#endif

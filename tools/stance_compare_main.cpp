@@ -1,0 +1,5 @@
+#include "programs.hpp"
+
+#include <iostream>
+
+int main(int argc, char** argv) { return stance::tool::stance_compare({argv + 1, argv + argc}, std::cout, std::cerr); }
