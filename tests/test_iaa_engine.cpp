@@ -142,6 +142,9 @@ TEST_CASE("Stance on both feet: superposition and the two-way mass centre hold; 
     CHECK(b.com_two_way < 1e-10);
     CHECK(relative_error(a.com, b.com) < 1e-10);
     for (std::size_t i = 0; i < a.bodies.size(); ++i) CHECK(relative_error(a.bodies[i], b.bodies[i]) < 1e-9);
+    // The λ path forms C M⁻¹ F in one product with the output rows (Engine::solve_outputs_from_multipliers),
+    // the full path inside the solver: the same multipliers up to rounding.
+    for (std::size_t c = 0; c < a.reactions.size(); ++c) CHECK(relative_error(a.reactions[c], b.reactions[c]) < 1e-10);
     // The welded foot does not rotate in any column (its α rows hold, bias included).
     CHECK(a.bodies[2].topRows(3).cwiseAbs().maxCoeff() < 1e-9);
   }

@@ -496,6 +496,18 @@ TEMPLATE_LIST_TEST_CASE("The checks compile and hold in every scalar: two Welds,
   CHECK(r.mass_pivot_ratio > engine.mass_pivot_tolerance());
   CHECK(r.contacts[0].cop_distance < 0.1);
   CHECK_FALSE(r.contacts[1].far);
+  // The λ path (no q̈; Engine::solve_outputs_from_multipliers) gives the same outputs in every scalar.
+  iaa::EngineOptions lambda_only;
+  lambda_only.compute_qdd = false;
+  lambda_only.bodies = {"pelvis"};
+  iaa::Engine<S> fast(model, {Contact<S>::template at_cop<contact::Weld>("heel", "calcn_r"),
+                              Contact<S>::template at_cop<contact::Weld>("ball", "calcn_r")},
+                      {"a"}, lambda_only);
+  const iaa::FrameResult<S>& f = fast.analyze(qs, us, {loaded_at(heel), loaded_at(ball)}, F);
+  CHECK(f.rank == 6);
+  const double tolerance = stance::testing::algebra_tolerance<S>();
+  CHECK(relative_error(f.com, r.com) < tolerance);
+  for (std::size_t c = 0; c < r.reactions.size(); ++c) CHECK(relative_error(f.reactions[c], r.reactions[c]) < tolerance);
   MatrixX<S> huge = F;
   huge(model.coordinate_index("mtp_angle_r"), 0) = S(std::numeric_limits<float>::max());
   huge(model.coordinate_index("mtp_angle_l"), 0) = S(std::numeric_limits<float>::max());

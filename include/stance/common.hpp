@@ -36,6 +36,25 @@ template <class S> double scalar_value(const S& x) {
 
 template <class S> bool is_finite(const S& x) { return std::isfinite(scalar_value(x)); }
 
+/// Whether every entry of X is finite (values; an AD scalar's derivatives are not looked at).
+/// For the built-in types one vectorized, branch-free pass: x · 0 is 0 for a finite x and NaN for
+/// ±∞ or NaN, so the sum of all of them is NaN exactly when an entry is not finite (Eigen's
+/// allFinite() stops at the first bad entry, which keeps it a scalar loop: measured 5× slower on
+/// the 37 × 125 actuator columns of an IAA frame). Needs IEEE arithmetic (no -ffast-math).
+template <class D> bool all_finite(const Eigen::MatrixBase<D>& X) {
+  using Scalar = typename D::Scalar;
+  if constexpr (std::is_arithmetic_v<Scalar>) {
+    if (X.size() == 0) return true;
+    const Scalar zeros = (X.array() * Scalar(0)).sum();
+    return zeros == zeros;
+  } else {
+    for (Eigen::Index j = 0; j < X.cols(); ++j)
+      for (Eigen::Index i = 0; i < X.rows(); ++i)
+        if (!is_finite(X.coeff(i, j))) return false;
+    return true;
+  }
+}
+
 /// Converts a scalar to another scalar type, dropping derivatives (used by `Model::cast`).
 template <class To, class From> To scalar_cast(const From& x) {
   if constexpr (std::is_same_v<To, From>) {

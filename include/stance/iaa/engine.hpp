@@ -40,10 +40,12 @@
 
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace stance::iaa {
@@ -153,8 +155,11 @@ template <class S> class Engine {
     B_.setZero(contacts_.max_rows(), k);
     lambda_.setZero(contacts_.max_rows(), k);
     J_com_.setZero(3, n);
-    A_com_.setZero(3, n);
-    A_com_lambda_.setZero(3, contacts_.max_rows());
+    const int outputs = 3 + 6 * static_cast<int>(bodies_.size());
+    output_maps_.setZero(contacts_.max_rows() + outputs, n);
+    projections_.setZero(contacts_.max_rows() + outputs, k);
+    output_lambda_maps_.setZero(outputs, contacts_.max_rows());
+    superposition_sum_.setZero(std::max(n, 6));
     J_body_.assign(bodies_.size(), Eigen::Matrix<S, 6, Eigen::Dynamic>::Zero(6, n));
     Jdotu_body_.assign(bodies_.size(), Vector6<S>::Zero());
     result_.qdd.setZero(n, k);
@@ -196,10 +201,11 @@ template <class S> class Engine {
     model_.check_coordinates(u, "iaa::Engine::analyze", "u");
     require(F_actuators.rows() == n && F_actuators.cols() == a, "iaa::Engine::analyze: actuator forces are ",
             F_actuators.rows(), " x ", F_actuators.cols(), ", expected ", n, " x ", a);
-    for (Eigen::Index j = 0; j < F_actuators.cols(); ++j)
-      for (Eigen::Index i = 0; i < n; ++i)
-        require(is_finite(F_actuators(i, j)), "iaa::Engine::analyze: force of actuator '", names_[std::size_t(j + 1)],
-                "' on coordinate '", model_.coordinate(static_cast<int>(i)).name, "' is not finite");
+    if (!all_finite(F_actuators))
+      for (Eigen::Index j = 0; j < F_actuators.cols(); ++j)
+        for (Eigen::Index i = 0; i < n; ++i)
+          require(is_finite(F_actuators(i, j)), "iaa::Engine::analyze: force of actuator '", names_[std::size_t(j + 1)],
+                  "' on coordinate '", model_.coordinate(static_cast<int>(i)).name, "' is not finite");
 
     // Kinematics of (q, u), M, G and V in one forward pass and one backward sweep; nothing below
     // overwrites the kinematics.
@@ -247,21 +253,7 @@ template <class S> class Engine {
       result_.com.noalias() = J_com_ * result_.qdd;
       for (std::size_t b = 0; b < bodies_.size(); ++b) result_.bodies[b].noalias() = J_body_[b] * result_.qdd;
     } else {
-      contacts_.solve_multipliers(F_, B, lambda);
-      // z = G q̈ = (G M⁻¹) F + (G M⁻¹ Cᵀ) λ for every output G (DESIGN §6).
-      const ConstrainedSolver<S>& solver = contacts_.hard_solver();
-      auto A_lambda = A_com_lambda_.leftCols(m);
-      solver.output_maps(J_com_, A_com_, A_lambda);
-      result_.com.noalias() = A_com_ * F_;
-      result_.com.noalias() += A_lambda * lambda;
-      for (std::size_t b = 0; b < bodies_.size(); ++b) {
-        // Through the mass centre's maps by rows: three rows at a time keep the workspaces 3 × n.
-        for (int half = 0; half < 2; ++half) {
-          solver.output_maps(J_body_[b].middleRows(3 * half, 3), A_com_, A_lambda);
-          result_.bodies[b].middleRows(3 * half, 3).noalias() = A_com_ * F_;
-          result_.bodies[b].middleRows(3 * half, 3).noalias() += A_lambda * lambda;
-        }
-      }
+      solve_outputs_from_multipliers(B, lambda);
     }
     // The velocity-dependent acceleration terms belong to the columns with the measured u.
     for (int j : {0, k - 1}) {
@@ -280,6 +272,36 @@ template <class S> class Engine {
   double mass_pivot_tolerance() const { return mass_tolerance_; }
 
  private:
+  /// The hard solve without q̈ (DESIGN §6): every output z = G q̈ = (G M⁻¹) F + (G M⁻¹ Cᵀ) λ, and
+  /// λ = S_r⁺ (B − C M⁻¹ F). The rows C M⁻¹ = Yᵀ, J_com M⁻¹ and each output body's J M⁻¹ are stacked
+  /// into one matrix, so that a single product with F (its n × k columns packed once) gives the
+  /// multipliers' right-hand sides and every output's force part together; λ then needs only S_r⁺.
+  template <class DB, class DL> void solve_outputs_from_multipliers(const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DL>& lambda_out) {
+    DL& lambda = stance::detail::solver_output(lambda_out);
+    const ConstrainedSolver<S>& solver = contacts_.hard_solver();
+    const int m = solver.rows(), outputs = 3 + 6 * static_cast<int>(bodies_.size());
+    auto maps = output_maps_.topRows(m + outputs);
+    maps.topRows(m) = solver.minv_ct().transpose();
+    auto output_rows = maps.bottomRows(outputs);
+    output_rows.topRows(3) = J_com_;
+    for (std::size_t b = 0; b < bodies_.size(); ++b) output_rows.middleRows(3 + 6 * static_cast<int>(b), 6) = J_body_[b];
+    // (G M⁻¹)ᵀ = M⁻¹ Gᵀ, M being symmetric.
+    solver.apply_mass_inverse(output_rows.transpose());
+    auto Z = projections_.topRows(m + outputs);
+    Z.setZero();
+    stance::detail::add_product<false>(Z, maps, F_);
+    lambda = B - Z.topRows(m);
+    solver.apply_schur_pseudo_inverse(lambda);
+    // G M⁻¹ Cᵀ = (G M⁻¹) Cᵀ, then z = (G M⁻¹ F) + (G M⁻¹ Cᵀ) λ.
+    auto A_lambda = output_lambda_maps_.leftCols(m);
+    A_lambda.setZero();
+    stance::detail::add_product<false>(A_lambda, output_rows, contacts_.active_rows().transpose());
+    auto outputs_of_forces = Z.bottomRows(outputs);
+    stance::detail::add_product<false>(outputs_of_forces, A_lambda, lambda);
+    result_.com = outputs_of_forces.topRows(3);
+    for (std::size_t b = 0; b < bodies_.size(); ++b) result_.bodies[b] = outputs_of_forces.middleRows(3 + 6 * static_cast<int>(b), 6);
+  }
+
   /// "coordinate 'c' (joint 'j' of body 'b')" for the messages.
   std::string describe_coordinate(int i) const {
     const Coordinate<S>& c = model_.coordinate(i);
@@ -412,6 +434,11 @@ template <class S> class Engine {
   /// velocity before total, which is their sum: the message then names the source), and per
   /// contributor λ, q̈, the reactions, the mass centre and the bodies.
   template <class DL> void check_finite_outputs(const Eigen::MatrixBase<DL>& lambda, bool with_qdd) const {
+    // One vectorized test of everything first; the loops below only find the entry to name.
+    bool finite = all_finite(lambda) && all_finite(result_.com) && (!with_qdd || all_finite(result_.qdd));
+    for (const auto& R : result_.reactions) finite = finite && all_finite(R);
+    for (const auto& X : result_.bodies) finite = finite && all_finite(X);
+    if (finite) return;
     const int k = columns();
     static const char* const kAxis[3] = {"x", "y", "z"};
     for (int step = 0; step < k; ++step) {
@@ -480,14 +507,25 @@ template <class S> class Engine {
 
   void check_invariants(bool with_qdd) {
     const int k = columns();
-    auto residual = [k](const auto& X) {
-      double worst = 0.0;
-      for (Eigen::Index i = 0; i < X.rows(); ++i) {
-        S others = S(0);
-        for (int j = 1; j < k; ++j) others += X(i, j);
-        worst = std::max(worst, std::abs(scalar_value(X(i, 0) - others)));
+    // Column by column (contiguous, vectorized; fixed-size for the 3- and 6-row outputs); each row's
+    // sum runs over j = 1, 2, … in order.
+    auto residual = [this, k](const auto& X) {
+      using Rows = std::decay_t<decltype(X)>;
+      constexpr int kRows = Rows::RowsAtCompileTime;
+      auto worst_of = [&X, k](auto& others) {
+        others.setZero();
+        for (int j = 1; j < k; ++j) others += X.col(j);
+        double worst = 0.0;
+        for (Eigen::Index i = 0; i < X.rows(); ++i) worst = std::max(worst, std::abs(scalar_value(X(i, 0) - others(i))));
+        return worst;
+      };
+      if constexpr (kRows != Eigen::Dynamic) {
+        Eigen::Matrix<S, kRows, 1> others;
+        return worst_of(others);
+      } else {
+        auto others = superposition_sum_.head(X.rows());
+        return worst_of(others);
       }
-      return worst;
     };
     result_.superposition_qdd = with_qdd ? residual(result_.qdd) : 0.0;
     result_.superposition_com = residual(result_.com);
@@ -510,11 +548,15 @@ template <class S> class Engine {
         root_force(i) = f;
       }
       Eigen::Vector3d force = root_inverse_ * root_force;
-      for (const auto& R : result_.reactions)
-        for (int i = 0; i < 3; ++i) force(i) += scalar_value(R(3 + i, j));
-      for (int i = 0; i < 3; ++i) worst = std::max(worst, std::abs(scalar_value(result_.com(i, j)) - force(i) / mass));
+      for (const auto& R : result_.reactions) force += values3(R.col(j).template tail<3>());
+      worst = std::max(worst, (values3(result_.com.col(j)) - force / mass).cwiseAbs().maxCoeff());
     }
     result_.com_two_way = worst;
+  }
+
+  /// The values of a 3-vector of S as doubles (a copy for double itself, which the compiler elides).
+  template <class D> static Eigen::Vector3d values3(const Eigen::MatrixBase<D>& x) {
+    return Eigen::Vector3d(scalar_value(x(0)), scalar_value(x(1)), scalar_value(x(2)));
   }
 
   const Model<S>& model_;
@@ -525,7 +567,11 @@ template <class S> class Engine {
   std::vector<std::string> names_;
   std::vector<int> bodies_;
   MatrixX<S> F_, B_, lambda_;
-  Eigen::Matrix<S, 3, Eigen::Dynamic> J_com_, A_com_, A_com_lambda_;
+  Eigen::Matrix<S, 3, Eigen::Dynamic> J_com_;
+  /// The λ path's workspaces: stacked rows [C M⁻¹; J_com M⁻¹; J_body M⁻¹ …] ((max rows + 3 + 6 · bodies)
+  /// × n), their product with F, and the output rows' G M⁻¹ Cᵀ ((3 + 6 · bodies) × max rows).
+  MatrixX<S> output_maps_, projections_, output_lambda_maps_;
+  VectorX<S> superposition_sum_;  ///< check_invariants: Σ of the contributors other than total, max(n, 6)
   std::vector<Eigen::Matrix<S, 6, Eigen::Dynamic>> J_body_;
   std::vector<Vector6<S>> Jdotu_body_;
   FrameResult<S> result_;

@@ -48,17 +48,25 @@ template <class S> constexpr double value_epsilon() {
   }
 }
 
-/// X += A B (kSubtract: X −= A B), tiled in all three dimensions. X must not overlap A or B.
+/// The depth below which Eigen's products use no cache blocking (see kSolverTile): a product whose
+/// depth is below it runs as one call, so that e.g. depth 37 (a gait model's n) is not split into
+/// 32 + 5, two packings of both operands for one product (iaa::Engine's λ path multiplies F by
+/// stacked rows of depth n every frame).
+inline constexpr Eigen::Index kSolverUnsplitDepth = 48;
+
+/// X += A B (kSubtract: X −= A B), tiled in all three dimensions (the depth only from
+/// kSolverUnsplitDepth on). X must not overlap A or B.
 template <bool kSubtract, class DX, class DA, class DB>
 void add_product(const Eigen::MatrixBase<DX>& X_out, const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B) {
   DX& X = solver_output(X_out);
   const Eigen::Index rows = X.rows(), cols = X.cols(), depth = A.cols();
+  const Eigen::Index depth_tile = depth < kSolverUnsplitDepth ? depth : kSolverTile;
   for (Eigen::Index j = 0; j < cols; j += kSolverTile) {
     const Eigen::Index nj = tile_size(j, cols);
     for (Eigen::Index i = 0; i < rows; i += kSolverTile) {
       const Eigen::Index ni = tile_size(i, rows);
-      for (Eigen::Index p = 0; p < depth; p += kSolverTile) {
-        const Eigen::Index np = tile_size(p, depth);
+      for (Eigen::Index p = 0; p < depth; p += depth_tile) {
+        const Eigen::Index np = std::min(depth_tile, depth - p);
         if constexpr (kSubtract) {
           X.block(i, j, ni, nj).noalias() -= A.block(i, p, ni, np) * B.block(p, j, np, nj);
         } else {
@@ -162,7 +170,7 @@ template <class D> void cholesky_in_place(const Eigen::MatrixBase<D>& A_out, con
 template <class D> void check_finite_matrix(const Eigen::MatrixBase<D>& X, const char* where, const char* what) {
   // The vectorized test first; the entry-by-entry loop only finds the entry to name.
   if constexpr (std::is_arithmetic_v<typename D::Scalar>) {
-    if (X.allFinite()) return;
+    if (all_finite(X)) return;
   }
   for (Eigen::Index j = 0; j < X.cols(); ++j)
     for (Eigen::Index i = 0; i < X.rows(); ++i)
@@ -412,6 +420,27 @@ template <class S> class ConstrainedSolver {
     detail::add_product<false>(GY, G, minv_ct());
   }
 
+  /// X ← S_r⁺ X in place (X m × k): the multipliers λ = S_r⁺ (B − C M⁻¹ F) of right-hand sides whose
+  /// projection B − C M⁻¹ F the caller has formed itself, e.g. as B − Yᵀ F with `minv_ct()` in one
+  /// product with other output rows (iaa::Engine). The same operations as `solve_multipliers` after
+  /// its product.
+  /// @throws std::invalid_argument if the solver is not factored or X does not have m rows.
+  template <class DX> void apply_schur_pseudo_inverse(const Eigen::MatrixBase<DX>& X_inout) const {
+    static constexpr const char* where = "ConstrainedSolver::apply_schur_pseudo_inverse";
+    check_factored(where);
+    check_scalar<DX>();
+    DX& X = detail::solver_output(X_inout);
+    require(X.rows() == m_, where, ": X has ", X.rows(), " rows, expected m = ", m_);
+    if (r_ == 0) {  // also m = 0; S_r = 0 and S_r⁺ = 0
+      X.setZero();
+      return;
+    }
+    for (Eigen::Index c = 0; c < X.cols(); c += detail::kSolverTile) {
+      auto block = X.middleCols(c, detail::tile_size(c, X.cols()));
+      pseudo_inverse_in_place(block);
+    }
+  }
+
  private:
   template <class D> static constexpr void check_scalar() {
     static_assert(std::is_same_v<typename D::Scalar, S>, "ConstrainedSolver: every argument must have the solver's scalar");
@@ -503,6 +532,11 @@ template <class S> class ConstrainedSolver {
     }
     Lam = B;
     detail::add_product<true>(Lam, minv_ct().transpose(), F);
+    pseudo_inverse_in_place(Lam);
+  }
+
+  /// X ← S_r⁺ X for one block of at most kSolverTile columns (r > 0).
+  template <class DX> void pseudo_inverse_in_place(DX& Lam) const {
     // Pᵀ: the row swaps of the pivoting, in order.
     for (int j = 0; j < r_; ++j) {
       const int p = swaps_[static_cast<std::size_t>(j)];
