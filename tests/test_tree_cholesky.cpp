@@ -1,0 +1,125 @@
+// The tree-sparse M = Lᵀ L factorization (solver/tree_cholesky.hpp) against dense references: the
+// product Lᵀ L, the sparsity of L, M⁻¹X from Eigen's dense Cholesky, and the Schur complement of rows.
+
+#include "support/random_model.hpp"
+#include "support/scalars.hpp"
+#include "support/solver_problems.hpp"
+
+#include <reference_gait_model.hpp>
+#include <stance/solver/tree_cholesky.hpp>
+
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
+#include <catch2/catch.hpp>
+
+using namespace stance;
+using stance::testing::relative_error;
+
+namespace {
+
+/// Whether j lies on the path from coordinate i up to the root (i itself included).
+template <class S> bool on_path(const TreeCholesky<S>& tree, int i, int j) {
+  for (int k = i; k >= 0; k = tree.parent(k))
+    if (k == j) return true;
+  return false;
+}
+
+}  // namespace
+
+TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and M⁻¹X equals the dense solve", "[solver][tree]",
+                        stance::testing::Scalars) {
+  using S = TestType;
+  for (std::uint64_t seed = 300; seed < 316; ++seed) {
+    const Model<S> model = stance::testing::random_tree(seed, std::is_same_v<S, float> ? 15 : 40).template cast<S>();
+    Data<S> data(model);
+    stance::testing::Rng rng(seed);
+    const int n = model.nv();
+    INFO("seed " << seed << ", " << n << " dof");
+    const VectorX<S> q = rng.vector(n).cast<S>();
+    const MatrixX<S> M = crba(model, data, q);
+    TreeCholesky<S> tree(model);
+    tree.factor(M);
+    const MatrixX<S>& L = tree.factor_matrix();
+    const double tol = stance::testing::algebra_tolerance<S>();
+    // No fill-in: M's zeros (coordinates on different branches) are L's zeros, exactly.
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        if (j > i) CHECK(scalar_value(L(i, j)) == 0.0);  // lower triangular
+        if (j < i && !on_path(tree, i, j)) {
+          CHECK(scalar_value(L(i, j)) == 0.0);
+          CHECK(scalar_value(M(i, j)) == 0.0);
+        }
+      }
+    CHECK(relative_error(MatrixX<S>(L.transpose() * L), M) < tol);
+
+    // Against Eigen's dense Cholesky in double on the same M (the scalar's rounding of M included).
+    Eigen::MatrixXd Md(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) Md(i, j) = scalar_value(M(i, j));
+    const Eigen::MatrixXd B = stance::testing::random_matrix(rng, n, 7, 10.0);
+    const Eigen::MatrixXd expected = Md.llt().solve(B);
+    MatrixX<S> X = B.cast<S>();
+    tree.solve_in_place(X);
+    // Relative to the solution's scale, times κ(M) for the solve's sensitivity.
+    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Md).singularValues();
+    const double kappa = sv(0) / sv(sv.size() - 1);
+    double worst = 0.0;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < 7; ++j) worst = std::max(worst, std::abs(scalar_value(X(i, j)) - expected(i, j)));
+    CHECK(worst <= tol * std::max(1.0, kappa / 1e3) * std::max(1.0, expected.cwiseAbs().maxCoeff()));
+
+    // Schur complement of random rows: WᵀW with W = L⁻ᵀ Cᵀ equals C M⁻¹ Cᵀ.
+    const Eigen::MatrixXd C = stance::testing::random_matrix(rng, 4, n, 1.0);
+    MatrixX<S> W = C.transpose().cast<S>();
+    tree.solve_transpose_in_place(W);
+    const Eigen::MatrixXd schur = C * Md.llt().solve(C.transpose());
+    MatrixX<S> WtW = W.transpose() * W;
+    double schur_error = 0.0;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) schur_error = std::max(schur_error, std::abs(scalar_value(WtW(i, j)) - schur(i, j)));
+    CHECK(schur_error <= tol * std::max(1.0, kappa / 1e3) * std::max(1.0, schur.cwiseAbs().maxCoeff()));
+  }
+}
+
+TEST_CASE("Tree-sparse Cholesky on the reference gait model: the coordinate tree follows the bodies", "[solver][tree]") {
+  const Model<double> model = stance::examples::make_reference_gait_model();
+  TreeCholesky<double> tree(model);
+  // The root's six coordinates form a chain from −1; every other coordinate hangs below them.
+  CHECK(tree.parent(0) == -1);
+  for (int i = 1; i < 6; ++i) CHECK(tree.parent(i) == i - 1);
+  long path_products = 0;
+  for (int b = 1; b < model.num_bodies(); ++b) {
+    const Joint<double>& joint = model.joints()[static_cast<std::size_t>(b)];
+    // The depth from the bodies: the coordinates of every ancestor joint, then this joint's up to k.
+    int above = 0;
+    for (int a = model.body(b).parent; a > 0; a = model.body(a).parent) above += model.joints()[static_cast<std::size_t>(a)].dof();
+    for (int k = 0; k < joint.dof(); ++k) {
+      const int i = joint.q_index() + k;
+      int depth = 0;
+      for (int c = i; c >= 0; c = tree.parent(c)) {
+        CHECK(tree.parent(c) < c);  // parents first
+        ++depth;
+      }
+      CHECK(depth == above + k + 1);
+      path_products += depth * (depth + 1) / 2;
+    }
+  }
+  // The factor's multiply-adds (Σ d(d + 1)/2 over coordinates) against a dense Cholesky's n³/6.
+  const double n = model.nv();
+  INFO("tree factor " << path_products << " against dense " << n * n * n / 6.0);
+  CHECK(static_cast<double>(path_products) < n * n * n / 6.0 / 2.0);
+}
+
+TEST_CASE("Tree-sparse Cholesky refuses a matrix that is not positive definite, naming the coordinate", "[solver][tree]") {
+  const Model<double> model = stance::testing::random_tree(5, 20);
+  Data<double> data(model);
+  Eigen::MatrixXd M = crba(model, data, Eigen::VectorXd::Zero(model.nv()));
+  const int last = model.nv() - 1;
+  M(last, last) = -1.0;
+  TreeCholesky<double> tree(model);
+  CHECK_THROWS_WITH(tree.factor(M), Catch::Contains("pivot of coordinate " + std::to_string(last)));
+  CHECK_FALSE(tree.factored());
+  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(model.nv(), 1);
+  CHECK_THROWS_WITH(tree.solve_in_place(X), Catch::Contains("factor() has not succeeded"));
+  CHECK_THROWS_WITH(tree.factor(Eigen::MatrixXd::Identity(3, 3)), Catch::Contains("expected"));
+}
