@@ -15,6 +15,7 @@ add_executable(stance_tests $<TARGET_OBJECTS:stance_test_main>
   test_dynamics.cpp
   test_model_errors.cpp
   test_constrained_solver.cpp
+  test_tree_cholesky.cpp
   test_contact_set.cpp
   test_iaa_engine.cpp
   test_contact_primitives.cpp

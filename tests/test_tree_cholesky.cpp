@@ -1,16 +1,20 @@
-// The tree-sparse M = Lᵀ L factorization (solver/tree_cholesky.hpp) against dense references: the
-// product Lᵀ L, the sparsity of L, M⁻¹X from Eigen's dense Cholesky, and the Schur complement of rows.
+// The coordinate tree and the tree-sparse M = Lᵀ L factorization (solver/tree_cholesky.hpp) against
+// dense references: the product Lᵀ L, the sparsity of L, M⁻¹X from Eigen's dense Cholesky through the
+// solver's dense triangular kernels, and the Schur complement of rows.
 
 #include "support/random_model.hpp"
 #include "support/scalars.hpp"
 #include "support/solver_problems.hpp"
 
 #include <reference_gait_model.hpp>
+#include <stance/solver/constrained_solver.hpp>
 #include <stance/solver/tree_cholesky.hpp>
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 #include <catch2/catch.hpp>
+
+#include <limits>
 
 using namespace stance;
 using stance::testing::relative_error;
@@ -18,10 +22,19 @@ using stance::testing::relative_error;
 namespace {
 
 /// Whether j lies on the path from coordinate i up to the root (i itself included).
-template <class S> bool on_path(const TreeCholesky<S>& tree, int i, int j) {
+bool on_path(const CoordinateTree& tree, int i, int j) {
   for (int k = i; k >= 0; k = tree.parent(k))
     if (k == j) return true;
   return false;
+}
+
+/// L with M = Lᵀ L: M's diagonal and path entries copied into a zero matrix, then factored in place.
+template <class S> MatrixX<S> tree_factor(const CoordinateTree& tree, const MatrixX<S>& M) {
+  MatrixX<S> L = MatrixX<S>::Zero(M.rows(), M.cols());
+  for (int i = 0; i < tree.size(); ++i)
+    for (int j = i; j >= 0; j = tree.parent(j)) L(i, j) = M(i, j);
+  detail::tree_cholesky_in_place(tree, L, "test");
+  return L;
 }
 
 }  // namespace
@@ -37,9 +50,9 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
     INFO("seed " << seed << ", " << n << " dof");
     const VectorX<S> q = rng.vector(n).cast<S>();
     const MatrixX<S> M = crba(model, data, q);
-    TreeCholesky<S> tree(model);
-    tree.factor(M);
-    const MatrixX<S>& L = tree.factor_matrix();
+    const CoordinateTree tree(model);
+    REQUIRE(tree.size() == n);
+    const MatrixX<S> L = tree_factor(tree, M);
     const double tol = stance::testing::algebra_tolerance<S>();
     // No fill-in: M's zeros (coordinates on different branches) are L's zeros, exactly.
     for (int i = 0; i < n; ++i)
@@ -52,14 +65,16 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
       }
     CHECK(relative_error(MatrixX<S>(L.transpose() * L), M) < tol);
 
-    // Against Eigen's dense Cholesky in double on the same M (the scalar's rounding of M included).
+// Against Eigen's dense Cholesky in double on the same M (the scalar's rounding of M included).
     Eigen::MatrixXd Md(n, n);
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) Md(i, j) = scalar_value(M(i, j));
     const Eigen::MatrixXd B = stance::testing::random_matrix(rng, n, 7, 10.0);
     const Eigen::MatrixXd expected = Md.llt().solve(B);
+    // M⁻¹ = L⁻¹ L⁻ᵀ with the solver's dense kernels, which read L's zeros too.
     MatrixX<S> X = B.cast<S>();
-    tree.solve_in_place(X);
+    detail::lower_transpose_solve(L, X);
+    detail::lower_solve(L, X);
     // Relative to the solution's scale, times κ(M) for the solve's sensitivity.
     const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Md).singularValues();
     const double kappa = sv(0) / sv(sv.size() - 1);
@@ -71,7 +86,7 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
     // Schur complement of random rows: WᵀW with W = L⁻ᵀ Cᵀ equals C M⁻¹ Cᵀ.
     const Eigen::MatrixXd C = stance::testing::random_matrix(rng, 4, n, 1.0);
     MatrixX<S> W = C.transpose().cast<S>();
-    tree.solve_transpose_in_place(W);
+    detail::lower_transpose_solve(L, W);
     const Eigen::MatrixXd schur = C * Md.llt().solve(C.transpose());
     MatrixX<S> WtW = W.transpose() * W;
     double schur_error = 0.0;
@@ -83,7 +98,8 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
 
 TEST_CASE("Tree-sparse Cholesky on the reference gait model: the coordinate tree follows the bodies", "[solver][tree]") {
   const Model<double> model = stance::examples::make_reference_gait_model();
-  TreeCholesky<double> tree(model);
+  const CoordinateTree tree(model);
+  REQUIRE(tree.size() == model.nv());
   // The root's six coordinates form a chain from −1; every other coordinate hangs below them.
   CHECK(tree.parent(0) == -1);
   for (int i = 1; i < 6; ++i) CHECK(tree.parent(i) == i - 1);
@@ -98,28 +114,48 @@ TEST_CASE("Tree-sparse Cholesky on the reference gait model: the coordinate tree
       int depth = 0;
       for (int c = i; c >= 0; c = tree.parent(c)) {
         CHECK(tree.parent(c) < c);  // parents first
+        if (c != i) CHECK(tree.ancestors(i)[depth - 1] == c);  // the stored path, nearest first
         ++depth;
       }
       CHECK(depth == above + k + 1);
+      CHECK(tree.depth(i) == depth);
       path_products += depth * (depth + 1) / 2;
     }
   }
   // The factor's multiply-adds (Σ d(d + 1)/2 over coordinates) against a dense Cholesky's n³/6.
   const double n = model.nv();
   INFO("tree factor " << path_products << " against dense " << n * n * n / 6.0);
+  CHECK(tree.factor_cost() == static_cast<double>(path_products));
   CHECK(static_cast<double>(path_products) < n * n * n / 6.0 / 2.0);
 }
 
 TEST_CASE("Tree-sparse Cholesky refuses a matrix that is not positive definite, naming the coordinate", "[solver][tree]") {
   const Model<double> model = stance::testing::random_tree(5, 20);
   Data<double> data(model);
-  Eigen::MatrixXd M = crba(model, data, Eigen::VectorXd::Zero(model.nv()));
+  const Eigen::MatrixXd M = crba(model, data, Eigen::VectorXd::Zero(model.nv()));
+  const CoordinateTree tree(model);
   const int last = model.nv() - 1;
-  M(last, last) = -1.0;
-  TreeCholesky<double> tree(model);
-  CHECK_THROWS_WITH(tree.factor(M), Catch::Contains("pivot of coordinate " + std::to_string(last)));
-  CHECK_FALSE(tree.factored());
-  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(model.nv(), 1);
-  CHECK_THROWS_WITH(tree.solve_in_place(X), Catch::Contains("factor() has not succeeded"));
-  CHECK_THROWS_WITH(tree.factor(Eigen::MatrixXd::Identity(3, 3)), Catch::Contains("expected"));
+  // The elimination runs from the last coordinate up: the last pivot is M's own diagonal entry.
+  Eigen::MatrixXd bad = M;
+  bad(last, last) = -1.0;
+  CHECK_THROWS_WITH(tree_factor(tree, bad), Catch::Contains("test: M is not positive definite") &&
+                                                Catch::Contains("pivot of coordinate " + std::to_string(last) + " is -1"));
+  bad = M;
+  bad(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(tree_factor(tree, bad), Catch::Contains("pivot of coordinate 0 is nan"));
+}
+
+TEST_CASE("Coordinate tree: parents must come first", "[solver][tree]") {
+  CHECK(CoordinateTree().size() == 0);
+  CHECK(CoordinateTree().factor_cost() == 0.0);
+  const CoordinateTree chain({-1, 0, 1});
+  CHECK(chain.depth(2) == 3);
+  CHECK(chain.factor_cost() == 1.0 + 3.0 + 6.0);
+  const CoordinateTree fork({-1, 0, 0, 2});
+  CHECK(fork.depth(1) == 2);
+  CHECK(fork.depth(3) == 3);
+  CHECK(fork.ancestors(3)[0] == 2);
+  CHECK(fork.ancestors(3)[1] == 0);
+  CHECK_THROWS_WITH(CoordinateTree({-1, 1}), Catch::Contains("parent of coordinate 1 is 1, expected a value in [-1, 1)"));
+  CHECK_THROWS_WITH(CoordinateTree({-2}), Catch::Contains("parent of coordinate 0 is -2"));
 }

@@ -1,5 +1,6 @@
 #pragma once
-/// Tree-sparse factorization of the joint-space mass matrix, M = Lᵀ L (RBDA §6.5, Table 6.3).
+/// The coordinate tree of a model and the tree-sparse factorization of its joint-space mass matrix,
+/// M = Lᵀ L (RBDA §6.5, Table 6.3), that `ConstrainedSolver` uses when it knows the tree.
 ///
 /// M_ij ≠ 0 only when coordinates i and j lie on one path to the root (the motion of coordinate j
 /// moves the bodies of coordinate i or the other way round). Number the coordinates parents first, and
@@ -7,111 +8,130 @@
 /// the nearest ancestor joint that has coordinates (−1 at the root). Then M's nonzeros below the
 /// diagonal in row i are exactly the columns λ(i), λ(λ(i)), …, and the factorization M = Lᵀ L with L
 /// lower triangular, computed from the last coordinate up, fills in nothing: L has M's sparsity. Its
-/// cost is Σᵢ dᵢ² / 2 multiply-adds (dᵢ = the depth of coordinate i) instead of the n³/6 of a dense
-/// Cholesky, and every solve with L costs Σᵢ dᵢ instead of n²/2. For the 37-coordinate running model
-/// (a 6-dof pelvis; lumbar, shoulders, elbows, forearms and wrists to depth 16; legs to depth 13) that
-/// is Σ dᵢ(dᵢ + 1)/2 = 2265 against n³/6 = 8442 for the factor (3.7×) and 367 against 684 per solve
-/// with L (1.9×).
+/// cost is Σᵢ dᵢ(dᵢ + 1)/2 multiply-adds (dᵢ = the depth of coordinate i, 1 at the root) instead of
+/// the n³/6 of a dense Cholesky. For the 37-coordinate running model (a 6-dof pelvis; lumbar,
+/// shoulders, elbows, forearms and wrists to depth 16; legs to depth 13) that is 2265 against 8442.
 ///
 /// Note the order: M = Lᵀ L, not L Lᵀ. So M⁻¹ = L⁻¹ L⁻ᵀ, and for rows C the Schur complement
-/// C M⁻¹ Cᵀ = WᵀW with W = L⁻ᵀ Cᵀ.
-///
-/// Allocation: the constructor allocates the n × n factor; `factor` and the solves allocate nothing.
+/// C M⁻¹ Cᵀ = WᵀW with W = L⁻ᵀ Cᵀ. The solves with L stay dense (solver/constrained_solver.hpp's blocked
+/// kernels read L's zeros too): only the factorization is sparse.
 
 #include "stance/model/model.hpp"
 
 #include <cmath>
+#include <cstddef>
+#include <utility>
 #include <vector>
 
 namespace stance {
 
-template <class S> class TreeCholesky {
+/// The coordinate tree λ (see the file comment) with, for each coordinate, the list of its ancestors
+/// nearest first (the path that the factorization walks). Copyable; allocates only when constructed.
+class CoordinateTree {
  public:
-  /// The coordinate tree of `model` (λ above); the model itself is not kept.
-  explicit TreeCholesky(const Model<S>& model) : n_(model.nv()), lambda_(static_cast<std::size_t>(model.nv()), -1) {
-    std::vector<int> last_of_body(static_cast<std::size_t>(model.num_bodies()), -1);
-    for (int b = 1; b < model.num_bodies(); ++b) {
-      const Joint<S>& joint = model.joints()[static_cast<std::size_t>(b)];
-      int above = last_of_body[static_cast<std::size_t>(model.body(b).parent)];
-      for (int k = 0; k < joint.dof(); ++k) {
-        const int i = joint.q_index() + k;
-        lambda_[static_cast<std::size_t>(i)] = above;
-        above = i;
-      }
-      last_of_body[static_cast<std::size_t>(b)] = above;
+  /// The empty tree (no coordinates).
+  CoordinateTree() : start_(1, 0) {}
+
+  /// From λ: parent[i] is the coordinate just above i, −1 at the root.
+  /// @throws std::invalid_argument naming i if parent[i] is not in [−1, i) (coordinates must be
+  ///         numbered parents first).
+  explicit CoordinateTree(std::vector<int> parent) : parent_(std::move(parent)) {
+    const int n = size();
+    for (int i = 0; i < n; ++i)
+      require(parent_[std::size_t(i)] >= -1 && parent_[std::size_t(i)] < i, "CoordinateTree: parent of coordinate ", i,
+              " is ", parent_[std::size_t(i)], ", expected a value in [-1, ", i, ")");
+    start_.assign(std::size_t(n) + 1, 0);
+    for (int i = 0; i < n; ++i) {
+      const int p = parent_[std::size_t(i)];
+      // i's ancestors: its parent, then the parent's ancestors.
+      const int above = p < 0 ? 0 : 1 + (start_[std::size_t(p) + 1] - start_[std::size_t(p)]);
+      start_[std::size_t(i) + 1] = start_[std::size_t(i)] + above;
     }
-    L_.setZero(n_, n_);
-  }
-
-  int size() const { return n_; }
-  /// λ(i): the coordinate just above coordinate i in the tree, −1 at the root.
-  int parent(int i) const { return lambda_[static_cast<std::size_t>(i)]; }
-
-  /// Factors M (only the entries M_ij with j on the path above i, and the diagonal, are read).
-  /// @throws std::invalid_argument naming the coordinate index if a pivot is not positive (M is not
-  ///         positive definite) or M has the wrong size; the factor is then unusable.
-  template <class DM> void factor(const Eigen::MatrixBase<DM>& M) {
-    using std::sqrt;
-    require(M.rows() == n_ && M.cols() == n_, "TreeCholesky::factor: M is ", M.rows(), " x ", M.cols(), ", expected ",
-            n_, " x ", n_);
-    factored_ = false;
-    for (int i = 0; i < n_; ++i) {
-      L_(i, i) = M(i, i);
-      for (int j = parent(i); j >= 0; j = parent(j)) L_(i, j) = M(i, j);
-    }
-    for (int k = n_ - 1; k >= 0; --k) {
-      // `!(pivot > 0)` also rejects NaN.
-      require(scalar_value(L_(k, k)) > 0.0, "TreeCholesky::factor: M is not positive definite (pivot of coordinate ", k,
-              " is ", scalar_value(L_(k, k)), ")");
-      const S root = sqrt(L_(k, k));
-      L_(k, k) = root;
-      for (int i = parent(k); i >= 0; i = parent(i)) L_(k, i) /= root;
-      for (int i = parent(k); i >= 0; i = parent(i))
-        for (int j = i; j >= 0; j = parent(j)) L_(i, j) -= L_(k, i) * L_(k, j);
-    }
-    factored_ = true;
-  }
-
-  bool factored() const { return factored_; }
-  /// L (lower triangular, M = Lᵀ L); entries off the tree paths are zero.
-  const MatrixX<S>& factor_matrix() const { return L_; }
-
-  /// X ← L⁻ᵀ X (n × k): the back substitution of Lᵀ Y = X, from the last coordinate up.
-  template <class DX> void solve_transpose_in_place(const Eigen::MatrixBase<DX>& X_out) const {
-    DX& X = const_cast<DX&>(X_out.derived());
-    check(X.rows(), "solve_transpose_in_place");
-    for (int i = n_ - 1; i >= 0; --i) {
-      X.row(i) /= L_(i, i);
-      for (int j = parent(i); j >= 0; j = parent(j)) X.row(j) -= L_(i, j) * X.row(i);
+    path_.resize(std::size_t(start_[std::size_t(n)]));
+    for (int i = 0; i < n; ++i) {
+      int at = start_[std::size_t(i)];
+      for (int j = parent_[std::size_t(i)]; j >= 0; j = parent_[std::size_t(j)]) path_[std::size_t(at++)] = j;
     }
   }
 
-  /// X ← L⁻¹ X (n × k): the forward substitution of L Y = X, from the root down.
-  template <class DX> void solve_in_place_lower(const Eigen::MatrixBase<DX>& X_out) const {
-    DX& X = const_cast<DX&>(X_out.derived());
-    check(X.rows(), "solve_in_place_lower");
-    for (int i = 0; i < n_; ++i) {
-      for (int j = parent(i); j >= 0; j = parent(j)) X.row(i) -= L_(i, j) * X.row(j);
-      X.row(i) /= L_(i, i);
-    }
-  }
+  /// The coordinate tree of `model` (its joints' coordinates in the model's order, which numbers
+  /// parents first); the model itself is not kept.
+  template <class S> explicit CoordinateTree(const Model<S>& model) : CoordinateTree(parents_of(model)) {}
 
-  /// X ← M⁻¹ X = L⁻¹ L⁻ᵀ X (n × k).
-  template <class DX> void solve_in_place(const Eigen::MatrixBase<DX>& X) const {
-    solve_transpose_in_place(X);
-    solve_in_place_lower(X);
+  /// n, the number of coordinates.
+  int size() const { return static_cast<int>(parent_.size()); }
+  /// λ(i): the coordinate just above coordinate i, −1 at the root.
+  int parent(int i) const { return parent_[std::size_t(i)]; }
+  /// λ for every coordinate.
+  const std::vector<int>& parents() const { return parent_; }
+  /// The ancestors of coordinate i, nearest first: λ(i), λ(λ(i)), … (depth(i) − 1 of them).
+  const int* ancestors(int i) const { return path_.data() + start_[std::size_t(i)]; }
+  /// dᵢ: the number of coordinates on the path from i to the root, i included.
+  int depth(int i) const { return 1 + start_[std::size_t(i) + 1] - start_[std::size_t(i)]; }
+  /// Σᵢ dᵢ(dᵢ + 1)/2: the multiply-adds (and square roots) of the tree factorization.
+  double factor_cost() const {
+    double cost = 0.0;
+    for (int i = 0; i < size(); ++i) cost += 0.5 * depth(i) * (depth(i) + 1.0);
+    return cost;
   }
 
  private:
-  void check(Eigen::Index rows, const char* what) const {
-    require(factored_, "TreeCholesky::", what, ": factor() has not succeeded");
-    require(rows == n_, "TreeCholesky::", what, ": X has ", rows, " rows, expected ", n_);
+  template <class S> static std::vector<int> parents_of(const Model<S>& model) {
+    std::vector<int> parent(std::size_t(model.nv()), -1);
+    // The last coordinate of each body's joint, or of its nearest ancestor with coordinates.
+    std::vector<int> last_of_body(std::size_t(model.num_bodies()), -1);
+    for (int b = 1; b < model.num_bodies(); ++b) {
+      const Joint<S>& joint = model.joints()[std::size_t(b)];
+      int above = last_of_body[std::size_t(model.body(b).parent)];
+      for (int k = 0; k < joint.dof(); ++k) {
+        const int i = joint.q_index() + k;
+        parent[std::size_t(i)] = above;
+        above = i;
+      }
+      last_of_body[std::size_t(b)] = above;
+    }
+    return parent;
   }
 
-  int n_ = 0;
-  std::vector<int> lambda_;
-  MatrixX<S> L_;
-  bool factored_ = false;
+  std::vector<int> parent_;
+  std::vector<int> start_;  ///< the ancestors of i are path_[start_[i], start_[i + 1])
+  std::vector<int> path_;
 };
 
+namespace detail {
+
+/// The tree factorization A = Lᵀ L in place (see the file comment): on entry the diagonal of A and
+/// the entries A(i, j), j an ancestor of i, hold M's; they are overwritten with L's. No other entry is
+/// read or written: the caller keeps A's other entries of the lower triangle zero, and L is then the
+/// whole lower triangle of A. From the last coordinate up, the pivot of coordinate k is what is left
+/// of M(k, k) after the elimination of the coordinates below k (L(k, k)²): a different pivot sequence
+/// from a dense L Lᵀ (coordinates from the first), but equally positive exactly when M is positive
+/// definite. `where` begins the error message.
+/// @throws std::invalid_argument naming the coordinate if a pivot is not positive (or NaN); A is then
+///         partly overwritten.
+template <class D>
+void tree_cholesky_in_place(const CoordinateTree& tree, const Eigen::MatrixBase<D>& A_out, const char* where) {
+  using std::sqrt;
+  using Scalar = typename D::Scalar;
+  D& A = const_cast<D&>(A_out.derived());
+  for (int k = tree.size() - 1; k >= 0; --k) {
+    const Scalar d = A.coeff(k, k);
+    // `!(d > 0)` also rejects NaN.
+    require(scalar_value(d) > 0.0, where, ": M is not positive definite (tree Cholesky pivot of coordinate ", k, " is ",
+            scalar_value(d), ")");
+    const Scalar root = sqrt(d);
+    A.coeffRef(k, k) = root;
+    const int* path = tree.ancestors(k);
+    const int above = tree.depth(k) - 1;
+    for (int p = 0; p < above; ++p) A.coeffRef(k, path[p]) /= root;
+    // The entries of the ancestors' rows on their own paths, which are path[p..] for path[p].
+    for (int p = 0; p < above; ++p) {
+      const int i = path[p];
+      const Scalar s = A.coeff(k, i);
+      for (int q = p; q < above; ++q) A.coeffRef(i, path[q]) -= s * A.coeff(k, path[q]);
+    }
+  }
+}
+
+}  // namespace detail
 }  // namespace stance
