@@ -13,6 +13,7 @@
 #include <Eigen/SVD>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <limits>
 
 using namespace stance;
@@ -359,6 +360,109 @@ TEMPLATE_LIST_TEST_CASE("Helper maps: Y = M⁻¹Cᵀ, M⁻¹X, G M⁻¹ and outp
   const MatrixX<S> z = GMinv * P.F.cast<S>() + GY * sol.lambda;
   CHECK(relative_error(z, MatrixX<S>(G * sol.qdd)) < tol);
   CHECK(z.cols() == k);
+}
+
+TEMPLATE_LIST_TEST_CASE("The tree factor M = LᵀL gives the dense factor's λ, q̈, maps and rank; a chain stays dense",
+                        "[solver][tree]", stance::testing::Scalars) {
+  using S = TestType;
+  int tree_factored = 0;
+  for (std::uint64_t seed = 820; seed < 830; ++seed) {
+    // tree_problem's model: the same seed gives the same random tree.
+    const Model<double> model = stance::testing::random_tree(seed, 30);
+    const CoordinateTree tree(model);
+    Problem P = tree_problem(seed, 1 + static_cast<int>(seed % 3), 20);
+    // A duplicated row: rank r = m − 1, so the redundant-row path is compared too.
+    P.C.conservativeResize(P.m() + 1, Eigen::NoChange);
+    P.C.row(P.m() - 1) = P.C.row(0);
+    P.B.conservativeResize(P.B.rows() + 1, Eigen::NoChange);
+    P.B.row(P.B.rows() - 1) = P.B.row(0);
+    const Eigen::Index n = P.n(), m = P.m();
+    INFO("seed " << seed << ", n = " << n << ", m = " << m << ", tree cost " << tree.factor_cost() << ", n³/6 = "
+                 << double(n) * double(n) * double(n) / 6.0);
+    ConstrainedSolver<S> sparse(tree, static_cast<int>(m)), dense(static_cast<int>(n), static_cast<int>(m));
+    CHECK(sparse.dof() == n);
+    CHECK_FALSE(dense.tree_factor());
+    // The documented rule decides.
+    CHECK(sparse.tree_factor() ==
+          (tree.factor_cost() * ConstrainedSolver<S>::kTreeFactorMargin <= double(n) * double(n) * double(n) / 6.0));
+    if (!sparse.tree_factor()) continue;
+    ++tree_factored;
+    const Solution<S> a = solve_all(sparse, P), b = solve_all(dense, P);
+    // Two backward-stable factorizations of M differ by about ε κ(M) relative to the solution's norm:
+    // 1e-12 in double up to κ(M) = 1e3, then proportionally (these random trees reach κ(M) = 4e5;
+    // measured ≤ 4e-12 there); in float and for dual numbers the file's tolerance with κ(M).
+    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::NoQRPreconditioner>(P.M).singularValues();
+    const double kappa = sv(0) / sv(n - 1);
+    const double tol = std::is_same_v<S, double> ? 1e-12 * std::max(1.0, kappa / 1e3) : solve_tolerance<S>(kappa, n);
+    INFO("κ(M) = " << kappa);
+    const auto differ = [](const auto& x, const auto& y) {
+      return (values(x) - values(y)).norm() / std::max(1.0, values(y).norm());
+    };
+    CHECK(sparse.rank() == m - 1);
+    CHECK(sparse.rank() == dense.rank());
+    CHECK(differ(a.lambda, b.lambda) < tol);
+    CHECK(differ(a.qdd, b.qdd) < tol);
+    CHECK(differ(sparse.minv_ct(), dense.minv_ct()) < tol);
+    // M = LᵀL, and L is zero off the tree's paths, where M is (no fill-in).
+    const MatrixX<S> L = sparse.mass_factor();
+    const MatrixX<S> M = P.M.cast<S>();
+    CHECK(relative_error(MatrixX<S>(L.transpose() * L), M) < stance::testing::algebra_tolerance<S>());
+    for (int i = 0; i < n; ++i) {
+      const int* path = tree.ancestors(i);
+      for (int j = 0; j < i; ++j)
+        if (std::find(path, path + tree.depth(i) - 1, j) == path + tree.depth(i) - 1) {
+          CHECK(P.M(i, j) == 0.0);
+          CHECK(scalar_value(L(i, j)) == 0.0);
+        }
+    }
+
+    MatrixX<S> X = P.F.cast<S>(), Xd = X;
+    sparse.apply_mass_inverse(X);
+    dense.apply_mass_inverse(Xd);
+    CHECK(differ(X, Xd) < tol);
+    Rng rng(seed);
+    const MatrixX<S> G = random_matrix(rng, 3, n).cast<S>();
+    MatrixX<S> A(3, n), AY(3, m), Ad(3, n), AYd(3, m);
+    sparse.output_maps(G, A, AY);
+    dense.output_maps(G, Ad, AYd);
+    CHECK(differ(A, Ad) < tol);
+    CHECK(differ(AY, AYd) < tol);
+    // factor_rows alone on the kept M factor (ContactSet::settle's re-factor).
+    sparse.factor_rows(P.C.topRows(m - 1).cast<S>());
+    dense.factor_rows(P.C.topRows(m - 1).cast<S>());
+    CHECK(sparse.rank() == m - 1);
+    CHECK(differ(sparse.minv_ct(), dense.minv_ct()) < tol);
+  }
+  CHECK(tree_factored >= 5);
+
+  // A chain does the dense factor's multiply-adds: the blocked dense factor is kept, whatever n.
+  for (int n : {30, 200}) {
+    std::vector<int> parent(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = i - 1;
+    CHECK_FALSE(ConstrainedSolver<S>(CoordinateTree(parent), 3).tree_factor());
+  }
+}
+
+TEST_CASE("The tree factor refuses a non-finite or indefinite M, naming the coordinate", "[solver][tree]") {
+  using Catch::Contains;
+  const Problem P = tree_problem(821, 1, 2);
+  const CoordinateTree tree(stance::testing::random_tree(821, 30));
+  ConstrainedSolver<double> solver(tree, 3);
+  REQUIRE(solver.tree_factor());
+  const int last = static_cast<int>(P.n()) - 1;
+  Eigen::MatrixXd M = P.M;
+  M(last, last) = -1.0;
+  CHECK_THROWS_WITH(solver.factor(M, P.C), Contains("ConstrainedSolver::factor: M is not positive definite") &&
+                                               Contains("pivot of coordinate " + std::to_string(last) + " is -1"));
+  CHECK_FALSE(solver.factored());
+  // Non-finite entries are refused first, off the tree's paths too (a path entry would also fail a pivot).
+  M = P.M;
+  M(last, last) = -1.0;
+  M(0, last) = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(solver.factor(M, P.C), Contains("M(0, " + std::to_string(last) + ") is not finite"));
+  // A good factor after a failed one.
+  solver.factor(P.M, P.C);
+  CHECK(solver.factored());
 }
 
 TEST_CASE("A non-finite entry of F or B stays in its own column", "[solver]") {

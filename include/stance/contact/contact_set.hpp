@@ -125,14 +125,16 @@ struct FrameActivation {
 
 template <class S> class ContactSet {
  public:
-  /// `couplers` are the model rows (coordinate couplers), always on.
+  /// `couplers` are the model rows (coordinate couplers), always on. The hard solver is given the
+  /// model's coordinate tree, so it factors M along the tree when that is cheaper (see
+  /// ConstrainedSolver::tree_factor); the weighted solver keeps its dense factor of M.
   /// @throws std::invalid_argument naming the contact for an unknown body, ground as the foot,
   ///         invalid activation or model parameters, duplicated names, or max_passes < 1; naming the
   ///         coupler for an unknown coordinate or a coordinate coupled to itself.
   ContactSet(const Model<S>& model, std::vector<Contact<S>> contacts, const ContactSetOptions& options = {},
              const std::vector<CoordinateCoupling>& couplers = {})
       : model_(model), contacts_(std::move(contacts)), options_(options),
-        hard_(model.nv(), count_rows(contacts_) + static_cast<int>(couplers.size())),
+        hard_(CoordinateTree(model), count_rows(contacts_) + static_cast<int>(couplers.size())),
         weighted_(model.nv(), std::min(count_rows(contacts_) + static_cast<int>(couplers.size()), 64), options.least_squares) {
     require(options.max_passes >= 1, "ContactSet: max_passes must be >= 1, got ", options.max_passes);
     const int n = model.nv();

@@ -13,8 +13,14 @@
 /// symmetric-pivoted Cholesky factor of S that reveals its numerical rank. Per right-hand-side matrix,
 /// λ needs only Y (C M⁻¹ F = Yᵀ F, one m × n × k product) and the factor of S; q̈ adds two triangular
 /// solves with L and one n × m × k product.
+///
+/// Given the model's coordinate tree, the solver may factor M = Lᵀ L instead, in the tree-sparse order
+/// of solver/tree_cholesky.hpp (about a quarter of the dense work for a gait model); then W = L⁻ᵀCᵀ,
+/// Y = L⁻¹W and M⁻¹X = L⁻¹(L⁻ᵀX): the same dense triangular solves in the other order, and everything
+/// downstream of M's factor (S, its pivoted factor, λ, q̈) is computed as before.
 
 #include "stance/common.hpp"
+#include "stance/solver/tree_cholesky.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -218,32 +224,55 @@ template <class D> void check_size(const Eigen::MatrixBase<D>& X, Eigen::Index r
 /// Units: SI throughout (DESIGN §2). A row of C gives a point's acceleration (m/s²) or an angular
 /// acceleration (rad/s²) along its direction, B is in the same unit, and λ is the matching force (N)
 /// or moment (N·m); q̈ is in m/s² or rad/s² per coordinate.
+///
+/// M's factor. Constructed with n alone, the solver factors M = L Lᵀ densely (blocked, left-looking).
+/// Constructed with the coordinate tree, it factors M = Lᵀ L along the tree (tree_cholesky.hpp) when
+/// that saves enough work (see `kTreeFactorMargin`; `tree_factor()` says which); it then reads only
+/// M's diagonal and its entries M(i, j) with j an ancestor of i, so M must be the mass matrix of that
+/// tree (crba's zeros elsewhere). Either way M's lower triangle is all that is read.
 template <class S> class ConstrainedSolver {
  public:
   using Scalar = S;
 
+  /// The tree factor is chosen when its multiply-adds, CoordinateTree::factor_cost() = Σ dᵢ(dᵢ + 1)/2,
+  /// times this margin are at most the dense factor's n³/6: a tree multiply-add (indexed, strided)
+  /// costs more than a dense one (contiguous). Measured on chains, where both kernels do the same
+  /// multiply-adds (BM_FactorChain in benchmarks/bench_iaa.cpp; -O3, one core): the tree kernel takes
+  /// 2.6× the dense time at n = 37 and 2.3–3.0× at n = 64, so 3 keeps the dense factor wherever the
+  /// tree would not be faster, and the 37-coordinate gait models (reference and running: 8442 / 2265 =
+  /// 3.7) factor along their tree (factor_mass 4.3 → 2.9 µs). Above 64 coordinates the dense factor is blocked and the ratio grows
+  /// (4.8–7× for a 200-chain): a large tree needs paths much shorter than n to gain.
+  static constexpr double kTreeFactorMargin = 3.0;
+
   /// The default relative rank tolerance for S: ε^(3/4) of its value type (see the class comment).
   static double default_rank_tolerance() { return std::pow(detail::value_epsilon<S>(), 0.75); }
 
-  /// Allocates every workspace for `n` coordinates and at most `max_rows` constraint rows.
+  /// Allocates every workspace for `n` coordinates and at most `max_rows` constraint rows; M is
+  /// factored densely (M = L Lᵀ).
   /// @throws std::invalid_argument if n or max_rows is negative, or if rank_tolerance is not in [0, 1).
   ConstrainedSolver(int n, int max_rows, double rank_tolerance = default_rank_tolerance())
       : n_(n), max_rows_(max_rows), rank_tolerance_(rank_tolerance) {
-    require(n >= 0, "ConstrainedSolver: n is ", n, ", expected n >= 0");
-    require(max_rows >= 0, "ConstrainedSolver: max_rows is ", max_rows, ", expected max_rows >= 0");
-    require(rank_tolerance >= 0.0 && rank_tolerance < 1.0, "ConstrainedSolver: rank_tolerance is ", rank_tolerance,
-            ", expected a value in [0, 1)");
-    L_.setZero(n, n);
-    Y_.setZero(n, max_rows);
-    R_.setZero(max_rows, max_rows);
-    Nt_.setZero(max_rows, max_rows);
-    H_.setZero(max_rows, max_rows);
-    swaps_.assign(static_cast<std::size_t>(max_rows), 0);
+    allocate();
+  }
+
+  /// As the (n, max_rows) constructor for the n = tree.size() coordinates of `tree` (e.g.
+  /// `CoordinateTree(model)`), and M is factored along the tree (M = Lᵀ L) when Σ dᵢ(dᵢ + 1)/2 ·
+  /// kTreeFactorMargin ≤ n³/6 (a gait model), densely otherwise (a long chain).
+  /// @throws std::invalid_argument as the (n, max_rows) constructor.
+  ConstrainedSolver(const CoordinateTree& tree, int max_rows, double rank_tolerance = default_rank_tolerance())
+      : ConstrainedSolver(tree.size(), max_rows, rank_tolerance) {
+    const double n = tree.size();
+    if (n > 0 && tree.factor_cost() * kTreeFactorMargin <= n * n * n / 6.0) {
+      tree_ = tree;
+      tree_factor_ = true;
+    }
   }
 
   int dof() const { return n_; }
   int max_rows() const { return max_rows_; }
   double rank_tolerance() const { return rank_tolerance_; }
+  /// Whether M is factored along the coordinate tree (M = Lᵀ L) rather than densely (M = L Lᵀ).
+  bool tree_factor() const { return tree_factor_; }
   /// Whether the last `factor` call succeeded (solves require it).
   bool factored() const { return factored_; }
   /// m, the number of constraint rows of the last factorization.
@@ -266,16 +295,27 @@ template <class S> class ConstrainedSolver {
 
   /// The first half of `factor`: the Cholesky factor of M alone. An active set that changes within a
   /// frame (contact::ContactSet::settle) then re-factors only the rows' part, `factor_rows`, whose cost
-  /// is O(m n²) instead of the n³/3 of M's factor.
-  /// @throws std::invalid_argument as `factor` does for M; the solver is then left unfactored.
+  /// is O(m n²) instead of the n³/6 of M's dense factor.
+  /// @throws std::invalid_argument as `factor` does for M (the message names `ConstrainedSolver::factor`
+  ///         and, for a non-positive pivot, the coordinate); the solver is then left unfactored.
   template <class DM> void factor_mass(const Eigen::MatrixBase<DM>& M) {
     static constexpr const char* where = "ConstrainedSolver::factor";
     factored_ = false;
     mass_factored_ = false;
     detail::check_size(M, n_, n_, where, "M", "n x n");
     detail::check_finite_matrix(M, where, "M");
-    L_ = M.template cast<S>();
-    detail::cholesky_in_place(L_, where);
+    if (tree_factor_) {
+      // Only the tree's entries: L_'s others are zero since construction and never written.
+      for (int i = 0; i < n_; ++i) {
+        L_(i, i) = static_cast<S>(M(i, i));
+        const int* path = tree_.ancestors(i);
+        for (int p = 0, above = tree_.depth(i) - 1; p < above; ++p) L_(i, path[p]) = static_cast<S>(M(i, path[p]));
+      }
+      detail::tree_cholesky_in_place(tree_, L_, where);
+    } else {
+      L_ = M.template cast<S>();
+      detail::cholesky_in_place(L_, where);
+    }
     mass_factored_ = true;
   }
 
@@ -292,17 +332,17 @@ template <class S> class ConstrainedSolver {
     detail::check_finite_matrix(C, where, "C");
     const int m = static_cast<int>(C.rows());
 
-    // W = L⁻¹Cᵀ in Y's storage, S = WᵀW (exactly symmetric: the upper triangle mirrors the lower), then
-    // Y = L⁻ᵀW = M⁻¹Cᵀ in place.
+    // W = K⁻¹Cᵀ (M = K Kᵀ) in Y's storage, S = WᵀW (exactly symmetric: the upper triangle mirrors the
+    // lower), then Y = K⁻ᵀW = M⁻¹Cᵀ in place.
     auto Y = Y_.leftCols(m);
     Y = C.transpose().template cast<S>();
-    detail::lower_solve(L_, Y);
+    solve_half(Y);
     auto A = R_.topLeftCorner(m, m);
     A.setZero();
     detail::add_product<false>(A, Y.transpose(), Y);
     for (int j = 0; j < m; ++j)
       for (int i = 0; i < j; ++i) A(i, j) = A(j, i);
-    detail::lower_transpose_solve(L_, Y);
+    solve_other_half(Y);
 
     factor_schur(m);
     m_ = m;
@@ -351,8 +391,8 @@ template <class S> class ConstrainedSolver {
       Q = F.middleCols(c, w);
       // The same operations as solve_multipliers, on a copy of F: λ is identical in both paths.
       multipliers_in_place(Q, B.middleCols(c, w), Lam);
-      detail::lower_solve(L_, Q);
-      detail::lower_transpose_solve(L_, Q);
+      solve_half(Q);
+      solve_other_half(Q);
       detail::add_product<false>(Q, Y, Lam);
     }
   }
@@ -361,7 +401,11 @@ template <class S> class ConstrainedSolver {
   /// q̈ = M⁻¹F + Yλ and C M⁻¹ F = YᵀF.
   Eigen::Block<const MatrixX<S>> minv_ct() const { return Eigen::Block<const MatrixX<S>>(Y_, 0, 0, n_, m_); }
 
-  /// The Cholesky factor L of M = L Lᵀ (lower triangular n × n; only valid after `factor`).
+  /// The Cholesky factor L of M (lower triangular n × n; only valid after `factor`): M = L Lᵀ, or
+  /// M = Lᵀ L when `tree_factor()`. Either way L(c, c)² is the pivot of coordinate c and all pivots are
+  /// positive exactly when M is positive definite, a small one flagging a nearly singular M; in the
+  /// tree order pivot c is that of the reverse elimination (from the last coordinate up), so the
+  /// values differ from a dense factor's.
   auto mass_factor() const { return L_.template triangularView<Eigen::Lower>(); }
 
   /// X ← M⁻¹ X in place for X with n rows and any number of columns.
@@ -374,8 +418,8 @@ template <class S> class ConstrainedSolver {
     require(X.rows() == n_, where, ": X has ", X.rows(), " rows, expected n = ", n_);
     for (Eigen::Index c = 0; c < X.cols(); c += detail::kSolverTile) {
       const Eigen::Index w = detail::tile_size(c, X.cols());
-      detail::lower_solve(L_, X.middleCols(c, w));
-      detail::lower_transpose_solve(L_, X.middleCols(c, w));
+      solve_half(X.middleCols(c, w));
+      solve_other_half(X.middleCols(c, w));
     }
   }
 
@@ -413,6 +457,38 @@ template <class S> class ConstrainedSolver {
   }
 
  private:
+  void allocate() {
+    require(n_ >= 0, "ConstrainedSolver: n is ", n_, ", expected n >= 0");
+    require(max_rows_ >= 0, "ConstrainedSolver: max_rows is ", max_rows_, ", expected max_rows >= 0");
+    require(rank_tolerance_ >= 0.0 && rank_tolerance_ < 1.0, "ConstrainedSolver: rank_tolerance is ", rank_tolerance_,
+            ", expected a value in [0, 1)");
+    L_.setZero(n_, n_);
+    Y_.setZero(n_, max_rows_);
+    R_.setZero(max_rows_, max_rows_);
+    Nt_.setZero(max_rows_, max_rows_);
+    H_.setZero(max_rows_, max_rows_);
+    swaps_.assign(static_cast<std::size_t>(max_rows_), 0);
+  }
+
+  /// X ← K⁻¹X for M = K Kᵀ: K = L (dense factor) or K = Lᵀ (tree factor). Then M⁻¹X = K⁻ᵀ(K⁻¹X) and
+  /// C M⁻¹ Cᵀ = WᵀW with W = K⁻¹Cᵀ.
+  template <class DX> void solve_half(const Eigen::MatrixBase<DX>& X) const {
+    if (tree_factor_) {
+      detail::lower_transpose_solve(L_, X);
+    } else {
+      detail::lower_solve(L_, X);
+    }
+  }
+
+  /// X ← K⁻ᵀX (see solve_half).
+  template <class DX> void solve_other_half(const Eigen::MatrixBase<DX>& X) const {
+    if (tree_factor_) {
+      detail::lower_solve(L_, X);
+    } else {
+      detail::lower_transpose_solve(L_, X);
+    }
+  }
+
   template <class D> static constexpr void check_scalar() {
     static_assert(std::is_same_v<typename D::Scalar, S>, "ConstrainedSolver: every argument must have the solver's scalar");
   }
@@ -535,6 +611,8 @@ template <class S> class ConstrainedSolver {
   int n_ = 0;
   int max_rows_ = 0;
   double rank_tolerance_ = 0.0;
+  bool tree_factor_ = false;   ///< M = Lᵀ L along tree_ (else M = L Lᵀ, dense)
+  CoordinateTree tree_;        ///< the coordinate tree when tree_factor_, else empty
   bool factored_ = false;
   bool mass_factored_ = false;  ///< L_ holds the Cholesky factor of the last factor_mass
   int m_ = 0;
