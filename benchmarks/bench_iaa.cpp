@@ -271,26 +271,62 @@ void BM_RunningRowsAndSettle(benchmark::State& state) {
   state.counters["passes"] = p.contacts.activation().passes;
 }
 
-/// Cholesky of M alone (a factor with no rows).
+/// The solver for the running model: the dense factor (M = L Lᵀ) for tree = 0, the model's coordinate
+/// tree (M = Lᵀ L, tree_cholesky.hpp) for tree = 1.
+stance::ConstrainedSolver<double> running_solver(const Pieces& p, bool tree, int rows) {
+  if (tree) return stance::ConstrainedSolver<double>(stance::CoordinateTree(p.t.model), rows);
+  return stance::ConstrainedSolver<double>(p.t.model.nv(), rows);
+}
+
+/// Cholesky of M alone (a factor with no rows), dense (tree:0) and along the tree (tree:1).
 void BM_RunningFactorMass(benchmark::State& state) {
   Pieces& p = pieces();
-  stance::ConstrainedSolver<double> solver(p.t.model.nv(), 0);
+  stance::ConstrainedSolver<double> solver = running_solver(p, state.range(0) != 0, 0);
   const Eigen::MatrixXd none(0, p.t.model.nv());
   for (auto _ : state) {
     solver.factor(p.M, none);
     benchmark::ClobberMemory();
   }
+  state.counters["tree_factor"] = solver.tree_factor() ? 1.0 : 0.0;
 }
 
-/// Cholesky of M, Y = M⁻¹Cᵀ, the Schur complement S = C M⁻¹ Cᵀ and its pivoted Cholesky.
+/// Cholesky of M, Y = M⁻¹Cᵀ, the Schur complement S = C M⁻¹ Cᵀ and its pivoted Cholesky, dense
+/// (tree:0) and along the tree (tree:1).
 void BM_RunningFactorMassAndSchur(benchmark::State& state) {
   Pieces& p = pieces();
-  stance::ConstrainedSolver<double> solver(p.t.model.nv(), static_cast<int>(p.C.rows()));
+  stance::ConstrainedSolver<double> solver = running_solver(p, state.range(0) != 0, static_cast<int>(p.C.rows()));
   for (auto _ : state) {
     solver.factor(p.M, p.C);
     benchmark::ClobberMemory();
   }
   state.counters["rows"] = static_cast<double>(p.C.rows());
+  state.counters["tree_factor"] = solver.tree_factor() ? 1.0 : 0.0;
+}
+
+/// The two factor kernels on an n-coordinate chain, where both do the same n³/6 multiply-adds (M is
+/// dense): copy of M's lower triangle and detail::cholesky_in_place (tree:0) or
+/// detail::tree_cholesky_in_place (tree:1). Their time ratio is the tree kernel's cost per
+/// multiply-add relative to the dense one's: what ConstrainedSolver::kTreeFactorMargin must cover.
+void BM_FactorChain(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const bool tree = state.range(1) != 0;
+  std::vector<int> parent(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = i - 1;
+  const stance::CoordinateTree chain(parent);
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Random(n, n);
+  const Eigen::MatrixXd M = A * A.transpose() + double(n) * Eigen::MatrixXd::Identity(n, n);
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
+  for (auto _ : state) {
+    L.triangularView<Eigen::Lower>() = M;
+    if (tree) {
+      stance::detail::tree_cholesky_in_place(chain, L, "BM_FactorChain");
+    } else {
+      stance::detail::cholesky_in_place(L, "BM_FactorChain");
+    }
+    benchmark::DoNotOptimize(L.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["madds"] = chain.factor_cost();
 }
 
 /// λ of all 125 columns (no q̈).
@@ -327,7 +363,8 @@ BENCHMARK(BM_RunningCrba);
 BENCHMARK(BM_RunningGravityAndVelocityForces);
 BENCHMARK(BM_RunningDynamicsTerms);
 BENCHMARK(BM_RunningRowsAndSettle);
-BENCHMARK(BM_RunningFactorMass);
-BENCHMARK(BM_RunningFactorMassAndSchur);
+BENCHMARK(BM_RunningFactorMass)->ArgName("tree")->Arg(0)->Arg(1);
+BENCHMARK(BM_RunningFactorMassAndSchur)->ArgName("tree")->Arg(0)->Arg(1);
+BENCHMARK(BM_FactorChain)->ArgNames({"n", "tree"})->ArgsProduct({{37, 64, 200}, {0, 1}});
 BENCHMARK(BM_RunningLambdaSolve);
 BENCHMARK(BM_RunningQddSolve);
