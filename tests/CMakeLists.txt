@@ -82,17 +82,23 @@ target_compile_options(stance_allocation_tests PRIVATE -Wno-mismatched-new-delet
 # Readers of OpenSim files (.sto/.mot tables, .osim models, ExternalLoads, controls, actuators), run on
 # the real trials bundled in data/.
 if(TARGET stance::osim)
-  add_executable(stance_io_tests $<TARGET_OBJECTS:stance_test_main>
-    test_io_storage.cpp
-    test_io_osim.cpp
-    test_io_xml_sets.cpp
-    test_signal.cpp
-    test_inverse_dynamics.cpp
-    test_io_fuzz_regressions.cpp)
-  target_link_libraries(stance_io_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings)
-  target_include_directories(stance_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
-  target_compile_definitions(stance_io_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-  add_test(NAME stance_io_tests COMMAND stance_io_tests)
+  # The readers, the fuzz regressions and signal processing: also scripts/sanitize's CI subset
+  # (stance_io_reader_tests), which leaves out test_inverse_dynamics.cpp (numerics on the readers'
+  # output, and the heaviest file).
+  set(STANCE_IO_READER_TESTS test_io_storage.cpp test_io_osim.cpp test_io_xml_sets.cpp test_signal.cpp
+      test_io_fuzz_regressions.cpp)
+  add_executable(stance_io_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_IO_READER_TESTS} test_inverse_dynamics.cpp)
+  set(STANCE_IO_TEST_TARGETS stance_io_tests)
+  if(STANCE_SANITIZE_SUBSET)
+    add_executable(stance_io_reader_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_IO_READER_TESTS})
+    list(APPEND STANCE_IO_TEST_TARGETS stance_io_reader_tests)
+  endif()
+  foreach(target IN LISTS STANCE_IO_TEST_TARGETS)
+    target_link_libraries(${target} PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings)
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
+    target_compile_definitions(${target} PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+    add_test(NAME ${target} COMMAND ${target})
+  endforeach()
 
   # Trials through the IAA engine and the stance-iaa command (in-process, tools/programs.hpp, then the binary).
   add_executable(stance_iaa_trial_tests $<TARGET_OBJECTS:stance_test_main> test_iaa_trial.cpp)
