@@ -39,8 +39,9 @@ template <class S> bool is_finite(const S& x) { return std::isfinite(scalar_valu
 /// Whether every entry of X is finite (values; an AD scalar's derivatives are not looked at).
 /// For the built-in types one vectorized, branch-free pass: x · 0 is 0 for a finite x and NaN for
 /// ±∞ or NaN, so the sum of all of them is NaN exactly when an entry is not finite (Eigen's
-/// allFinite() stops at the first bad entry, which keeps it a scalar loop: measured 5× slower on
-/// the 37 × 125 actuator columns of an IAA frame). Needs IEEE arithmetic (no -ffast-math).
+/// allFinite() stops at the first bad entry, which keeps it a scalar loop: perf put it at 35 % of
+/// iaa::Engine::analyze's own time, on the 37 × 122 actuator columns). Needs IEEE arithmetic (no
+/// -ffast-math).
 template <class D> bool all_finite(const Eigen::MatrixBase<D>& X) {
   using Scalar = typename D::Scalar;
   if constexpr (std::is_arithmetic_v<Scalar>) {
