@@ -321,7 +321,7 @@ void BM_FactorChain(benchmark::State& state) {
     if (tree) {
       stance::detail::tree_cholesky_in_place(chain, L, "BM_FactorChain");
     } else {
-      stance::detail::cholesky_in_place(L, "BM_FactorChain");
+      stance::detail::cholesky_in_place<double>(L, "BM_FactorChain");
     }
     benchmark::DoNotOptimize(L.data());
     benchmark::ClobberMemory();

@@ -73,8 +73,8 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
     const Eigen::MatrixXd expected = Md.llt().solve(B);
     // M⁻¹ = L⁻¹ L⁻ᵀ with the solver's dense kernels, which read L's zeros too.
     MatrixX<S> X = B.cast<S>();
-    detail::lower_transpose_solve(L, X);
-    detail::lower_solve(L, X);
+    detail::lower_transpose_solve<S>(L, X);
+    detail::lower_solve<S>(L, X);
     // Relative to the solution's scale, times κ(M) for the solve's sensitivity.
     const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Md).singularValues();
     const double kappa = sv(0) / sv(sv.size() - 1);
@@ -86,7 +86,7 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
     // Schur complement of random rows: WᵀW with W = L⁻ᵀ Cᵀ equals C M⁻¹ Cᵀ.
     const Eigen::MatrixXd C = stance::testing::random_matrix(rng, 4, n, 1.0);
     MatrixX<S> W = C.transpose().cast<S>();
-    detail::lower_transpose_solve(L, W);
+    detail::lower_transpose_solve<S>(L, W);
     const Eigen::MatrixXd schur = C * Md.llt().solve(C.transpose());
     MatrixX<S> WtW = W.transpose() * W;
     double schur_error = 0.0;

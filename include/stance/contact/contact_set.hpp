@@ -313,8 +313,7 @@ template <class S> class ContactSet {
   /// contributor then shares.
   /// @throws std::invalid_argument for wrong sizes, non-finite input, or more active hard rows than
   ///         degrees of freedom (naming the contacts and their rows).
-  template <class DM, class DF>
-  const FrameActivation& settle(const Eigen::MatrixBase<DM>& M, const Eigen::MatrixBase<DF>& F_total) {
+  const FrameActivation& settle(const ConstMatrixRef<S>& M, const ConstVectorRef<S>& F_total) {
     require(F_total.size() == model_.nv(), "ContactSet::settle: F_total has size ", F_total.size(), ", expected ",
             model_.nv());
     F_total_.col(0) = F_total;
@@ -367,17 +366,14 @@ template <class S> class ContactSet {
   }
 
   /// λ (m × k) of every column: generalized forces F (n × k) and biases B (m × k).
-  template <class DF, class DB, class DL>
-  void solve_multipliers(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DL>& lambda) const {
+  void solve_multipliers(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, MatrixRef<S> lambda) const {
     if (weighted_mode_)
       weighted_.solve_multipliers(F, B, lambda);
     else
       hard_.solve_multipliers(F, B, lambda);
   }
   /// λ (m × k) and q̈ (n × k) of every column.
-  template <class DF, class DB, class DL, class DQ>
-  void solve(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DL>& lambda,
-             const Eigen::MatrixBase<DQ>& qdd) const {
+  void solve(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, MatrixRef<S> lambda, MatrixRef<S> qdd) const {
     if (weighted_mode_)
       weighted_.solve(F, B, lambda, qdd);
     else
@@ -388,9 +384,7 @@ template <class S> class ContactSet {
 
   /// The reaction wrench of contact c on its foot at its CoP, ground axes, [M; F] (N·m, N), for every
   /// column of the multipliers λ (m × k), into `wrench` (6 × k). Zero for a contact with no active row.
-  template <class DL, class DW>
-  void reaction(int c, const Eigen::MatrixBase<DL>& lambda, const Eigen::MatrixBase<DW>& wrench_out) const {
-    DW& wrench = const_cast<DW&>(wrench_out.derived());
+  void reaction(int c, const ConstMatrixRef<S>& lambda, MatrixRef<S> wrench) const {
     require(c >= 0 && c < static_cast<int>(contacts_.size()), "ContactSet::reaction: contact index ", c, " out of range");
     require(lambda.rows() == m_ && wrench.rows() == 6 && wrench.cols() == lambda.cols(), "ContactSet::reaction: λ is ",
             lambda.rows(), " x ", lambda.cols(), " and the output ", wrench.rows(), " x ", wrench.cols(),
@@ -490,7 +484,7 @@ template <class S> class ContactSet {
 
   /// Factors the frame's solve with the assembled rows. `mass_factored`: the hard solver already holds
   /// this M's factor from an earlier pass of the same frame, and only the rows' part is redone.
-  template <class DM> void factor(const Eigen::MatrixBase<DM>& M, bool mass_factored = false) {
+  void factor(const ConstMatrixRef<S>& M, bool mass_factored = false) {
     activation_.weighted = weighted_mode_;
     if (weighted_mode_) {
       // The couplers' rows (the last ones) are holonomic model constraints: held exactly, not weighted.

@@ -276,8 +276,7 @@ template <class S> class Engine {
   /// λ = S_r⁺ (B − C M⁻¹ F). The rows C M⁻¹ = Yᵀ, J_com M⁻¹ and each output body's J M⁻¹ are stacked
   /// into one matrix, so that a single product with F (its n × k columns packed once) gives the
   /// multipliers' right-hand sides and every output's force part together; λ then needs only S_r⁺.
-  template <class DB, class DL> void solve_outputs_from_multipliers(const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DL>& lambda_out) {
-    DL& lambda = stance::detail::solver_output(lambda_out);
+  void solve_outputs_from_multipliers(const ConstMatrixRef<S>& B, MatrixRef<S> lambda) {
     const ConstrainedSolver<S>& solver = contacts_.hard_solver();
     const int m = solver.rows(), outputs = 3 + 6 * static_cast<int>(bodies_.size());
     auto maps = output_maps_.topRows(m + outputs);
@@ -285,8 +284,7 @@ template <class S> class Engine {
     auto output_rows = maps.bottomRows(outputs);
     output_rows.topRows(3) = J_com_;
     for (std::size_t b = 0; b < bodies_.size(); ++b) output_rows.middleRows(3 + 6 * static_cast<int>(b), 6) = J_body_[b];
-    // (G M⁻¹)ᵀ = M⁻¹ Gᵀ, M being symmetric.
-    solver.apply_mass_inverse(output_rows.transpose());
+    solver.right_apply_mass_inverse(output_rows, output_rows);
     auto Z = projections_.topRows(m + outputs);
     Z.setZero();
     stance::detail::add_product<false>(Z, maps, F_);
@@ -394,7 +392,7 @@ template <class S> class Engine {
     auto V = rank_Y_.leftCols(m);
     V = contacts_.active_rows().transpose();
     for (int i = 0; i < m; ++i) V.col(i) *= contacts_.row_weights()(i);
-    stance::detail::lower_solve(L_mass_, V);
+    stance::detail::lower_solve<S>(L_mass_, V);
     auto A = rank_S_.topLeftCorner(m, m);
     A.setZero();
     stance::detail::add_product<false>(A, V.transpose(), V);

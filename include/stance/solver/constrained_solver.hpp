@@ -30,6 +30,21 @@
 #include <vector>
 
 namespace stance {
+
+/// The solvers' matrix arguments: a column-major matrix, block or map of scalar S whose columns are
+/// contiguous (inner stride 1), by reference (Eigen::Ref). Every solver function and kernel takes
+/// these rather than a template on the caller's expression type, so that each is compiled once per
+/// scalar: templates on the expression type instantiated Eigen's product and triangular-solve front
+/// ends anew for every distinct block type of every call site (GCC 12 spent 55 s of CPU on one
+/// WeightedConstrainedSolver instantiation, most of it in overload resolution).
+/// A `ConstMatrixRef` bound to anything else (another scalar is refused at compile time; a row-major
+/// or general expression) is evaluated by Eigen into a temporary, which allocates: pass matrices and
+/// blocks. A `MatrixRef` (an output) binds only to column-major storage of S.
+template <class S> using MatrixRef = Eigen::Ref<MatrixX<S>, 0, Eigen::OuterStride<>>;
+template <class S> using ConstMatrixRef = Eigen::Ref<const MatrixX<S>, 0, Eigen::OuterStride<>>;
+/// A contiguous vector of S (a vector or a segment of one), read-only.
+template <class S> using ConstVectorRef = Eigen::Ref<const VectorX<S>>;
+
 namespace detail {
 
 /// Edge of the square tiles of every blocked kernel below. Each Eigen product and triangular solve that
@@ -60,12 +75,34 @@ template <class S> constexpr double value_epsilon() {
 /// stacked rows of depth n every frame).
 inline constexpr Eigen::Index kSolverUnsplitDepth = 48;
 
-/// X += A B (kSubtract: X −= A B), tiled in all three dimensions (the depth only from
-/// kSolverUnsplitDepth on). X must not overlap A or B.
-template <bool kSubtract, class DX, class DA, class DB>
-void add_product(const Eigen::MatrixBase<DX>& X_out, const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B) {
-  DX& X = solver_output(X_out);
-  const Eigen::Index rows = X.rows(), cols = X.cols(), depth = A.cols();
+/// A factor of a product: column-major storage (a matrix, block or map of S with contiguous columns)
+/// and whether the product uses its transpose. A row-major operand with contiguous rows, such as the
+/// transpose of a block, is the transpose of the column-major view of its own storage, so both kinds
+/// reach the one compiled kernel without a copy.
+template <class S> struct Operand {
+  Eigen::Map<const MatrixX<S>, 0, Eigen::OuterStride<>> stored;
+  bool transposed;
+};
+
+/// The Operand of a direct-access expression X with unit inner stride.
+template <class D> Operand<typename D::Scalar> operand(const Eigen::MatrixBase<D>& X) {
+  using Scalar = typename D::Scalar;
+  static_assert(bool(D::Flags & Eigen::DirectAccessBit) && int(D::InnerStrideAtCompileTime) == 1,
+                "stance solver kernels: an operand must be a matrix or a block with contiguous rows or columns");
+  using Stored = Eigen::Map<const MatrixX<Scalar>, 0, Eigen::OuterStride<>>;
+  const Eigen::Index stride = std::max<Eigen::Index>(X.outerStride(), 1);
+  if constexpr (bool(D::IsRowMajor)) {
+    return {Stored(X.derived().data(), X.cols(), X.rows(), Eigen::OuterStride<>(stride)), true};
+  } else {
+    return {Stored(X.derived().data(), X.rows(), X.cols(), Eigen::OuterStride<>(stride)), false};
+  }
+}
+
+/// X ± A B on one tile triple (kTransposeA/B: the stored factor's transpose), as one Eigen product.
+template <bool kSubtract, bool kTransposeA, bool kTransposeB, class S>
+void multiply_add_tiles(MatrixRef<S> X, const Operand<S>& A, const Operand<S>& B) {
+  const Eigen::Index rows = X.rows(), cols = X.cols();
+  const Eigen::Index depth = kTransposeA ? A.stored.rows() : A.stored.cols();
   const Eigen::Index depth_tile = depth < kSolverUnsplitDepth ? depth : kSolverTile;
   for (Eigen::Index j = 0; j < cols; j += kSolverTile) {
     const Eigen::Index nj = tile_size(j, cols);
@@ -73,20 +110,58 @@ void add_product(const Eigen::MatrixBase<DX>& X_out, const Eigen::MatrixBase<DA>
       const Eigen::Index ni = tile_size(i, rows);
       for (Eigen::Index p = 0; p < depth; p += depth_tile) {
         const Eigen::Index np = std::min(depth_tile, depth - p);
+        auto x = X.block(i, j, ni, nj);
+        const auto a = [&] {
+          if constexpr (kTransposeA) {
+            return A.stored.block(p, i, np, ni).transpose();
+          } else {
+            return A.stored.block(i, p, ni, np);
+          }
+        }();
+        const auto b = [&] {
+          if constexpr (kTransposeB) {
+            return B.stored.block(j, p, nj, np).transpose();
+          } else {
+            return B.stored.block(p, j, np, nj);
+          }
+        }();
         if constexpr (kSubtract) {
-          X.block(i, j, ni, nj).noalias() -= A.block(i, p, ni, np) * B.block(p, j, np, nj);
+          x.noalias() -= a * b;
         } else {
-          X.block(i, j, ni, nj).noalias() += A.block(i, p, ni, np) * B.block(p, j, np, nj);
+          x.noalias() += a * b;
         }
       }
     }
   }
 }
 
+/// X += A B (kSubtract: X −= A B) for the operands' four transposition cases, tiled in all three
+/// dimensions (the depth only from kSolverUnsplitDepth on).
+template <bool kSubtract, class S> void multiply_add(MatrixRef<S> X, const Operand<S>& A, const Operand<S>& B) {
+  if (A.transposed) {
+    if (B.transposed) {
+      multiply_add_tiles<kSubtract, true, true>(X, A, B);
+    } else {
+      multiply_add_tiles<kSubtract, true, false>(X, A, B);
+    }
+  } else if (B.transposed) {
+    multiply_add_tiles<kSubtract, false, true>(X, A, B);
+  } else {
+    multiply_add_tiles<kSubtract, false, false>(X, A, B);
+  }
+}
+
+/// X += A B (kSubtract: X −= A B) for column-major X and any A, B with contiguous rows or columns
+/// (e.g. `Y.transpose()`). X must not overlap A or B.
+template <bool kSubtract, class DX, class DA, class DB>
+void add_product(const Eigen::MatrixBase<DX>& X, const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B) {
+  using S = typename DX::Scalar;
+  multiply_add<kSubtract, S>(MatrixRef<S>(solver_output(X)), operand(A), operand(B));
+}
+
 /// X ← L⁻¹ X for L lower triangular (its strict upper triangle is not read): blocked forward
 /// substitution, one tile row of X at a time.
-template <class DL, class DX> void lower_solve(const Eigen::MatrixBase<DL>& L, const Eigen::MatrixBase<DX>& X_out) {
-  DX& X = solver_output(X_out);
+template <class S> void lower_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
   const Eigen::Index n = L.rows(), cols = X.cols();
   for (Eigen::Index j = 0; j < cols; j += kSolverTile) {
     const Eigen::Index nj = tile_size(j, cols);
@@ -100,9 +175,7 @@ template <class DL, class DX> void lower_solve(const Eigen::MatrixBase<DL>& L, c
 }
 
 /// X ← L⁻ᵀ X for L lower triangular: blocked back substitution with the transposed tiles of L.
-template <class DL, class DX>
-void lower_transpose_solve(const Eigen::MatrixBase<DL>& L, const Eigen::MatrixBase<DX>& X_out) {
-  DX& X = solver_output(X_out);
+template <class S> void lower_transpose_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
   const Eigen::Index n = L.rows(), cols = X.cols();
   if (n == 0) return;
   const Eigen::Index last = ((n - 1) / kSolverTile) * kSolverTile;
@@ -119,27 +192,61 @@ void lower_transpose_solve(const Eigen::MatrixBase<DL>& L, const Eigen::MatrixBa
   }
 }
 
+/// X ← X L⁻ᵀ for L lower triangular (X p × n): the tiles of X's columns from the first, each
+/// Z_j = (X_j − Σ_{p<j} Z_p L_jpᵀ) L_jj⁻ᵀ.
+template <class S> void right_lower_transpose_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
+  const Eigen::Index n = L.rows(), rows = X.rows();
+  for (Eigen::Index i = 0; i < rows; i += kSolverTile) {
+    const Eigen::Index ni = tile_size(i, rows);
+    for (Eigen::Index j = 0; j < n; j += kSolverTile) {
+      const Eigen::Index nj = tile_size(j, n);
+      for (Eigen::Index p = 0; p < j; p += kSolverTile)
+        X.block(i, j, ni, nj).noalias() -= X.block(i, p, ni, kSolverTile) * L.block(j, p, nj, kSolverTile).transpose();
+      L.block(j, j, nj, nj).transpose().template triangularView<Eigen::Upper>().template solveInPlace<Eigen::OnTheRight>(
+          X.block(i, j, ni, nj));
+    }
+  }
+}
+
+/// X ← X L⁻¹ for L lower triangular (X p × n): the tiles of X's columns from the last, each
+/// Z_j = (X_j − Σ_{p>j} Z_p L_pj) L_jj⁻¹.
+template <class S> void right_lower_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
+  const Eigen::Index n = L.rows(), rows = X.rows();
+  if (n == 0) return;
+  const Eigen::Index last = ((n - 1) / kSolverTile) * kSolverTile;
+  for (Eigen::Index i = 0; i < rows; i += kSolverTile) {
+    const Eigen::Index ni = tile_size(i, rows);
+    for (Eigen::Index j = last; j >= 0; j -= kSolverTile) {
+      const Eigen::Index nj = tile_size(j, n);
+      for (Eigen::Index p = j + nj; p < n; p += kSolverTile) {
+        const Eigen::Index np = tile_size(p, n);
+        X.block(i, j, ni, nj).noalias() -= X.block(i, p, ni, np) * L.block(p, j, np, nj);
+      }
+      L.block(j, j, nj, nj).template triangularView<Eigen::Lower>().template solveInPlace<Eigen::OnTheRight>(
+          X.block(i, j, ni, nj));
+    }
+  }
+}
+
 /// Unblocked Cholesky of one diagonal tile, lower triangle in place (the upper one is neither read nor
 /// written). `offset` is the tile's first row in the whole matrix, for the error message.
 /// Left-looking by columns: column c is updated by axpys with the columns before it,
 /// A(c:, c) −= A(c, p) A(c:, p), which run down contiguous memory in column-major storage, then
 /// scaled by its pivot. Plain loops: at these sizes Eigen's dynamic-size kernels cost more in dispatch
 /// than in arithmetic.
-template <class D> void cholesky_tile(const Eigen::MatrixBase<D>& A_out, Eigen::Index offset, const char* where) {
-  D& A = solver_output(A_out);
+template <class S> void cholesky_tile(MatrixRef<S> A, Eigen::Index offset, const char* where) {
   using std::sqrt;
-  using Scalar = typename D::Scalar;
   const Eigen::Index b = A.rows();
   for (Eigen::Index c = 0; c < b; ++c) {
     for (Eigen::Index p = 0; p < c; ++p) {
-      const Scalar s = A.coeff(c, p);
+      const S s = A.coeff(c, p);
       for (Eigen::Index i = c; i < b; ++i) A.coeffRef(i, c) -= A.coeff(i, p) * s;
     }
-    const Scalar d = A.coeff(c, c);
+    const S d = A.coeff(c, c);
     // `!(d > 0)` also rejects NaN.
     require(scalar_value(d) > 0.0, where, ": M is not positive definite (Cholesky pivot of coordinate ", offset + c,
             " is ", scalar_value(d), ")");
-    const Scalar root = sqrt(d);
+    const S root = sqrt(d);
     A.coeffRef(c, c) = root;
     for (Eigen::Index i = c + 1; i < b; ++i) A.coeffRef(i, c) /= root;
   }
@@ -148,20 +255,19 @@ template <class D> void cholesky_tile(const Eigen::MatrixBase<D>& A_out, Eigen::
 /// Left-looking blocked Cholesky A = L Lᵀ in place on the lower triangle of A (the strict upper
 /// triangle is overwritten with scratch values and must not be read afterwards).
 /// @throws std::invalid_argument if a pivot is not positive.
-template <class D> void cholesky_in_place(const Eigen::MatrixBase<D>& A_out, const char* where) {
-  D& A = solver_output(A_out);
+template <class S> void cholesky_in_place(MatrixRef<S> A, const char* where) {
   const Eigen::Index n = A.rows();
   // Up to two tiles (a gait model's 30–60 coordinates) the unblocked kernel on the whole matrix is
   // faster than the tiled products; it needs no workspace either.
   if (n <= 2 * kSolverTile) {
-    cholesky_tile(A, 0, where);
+    cholesky_tile<S>(A, 0, where);
     return;
   }
   for (Eigen::Index j = 0; j < n; j += kSolverTile) {
     const Eigen::Index nj = tile_size(j, n);
     for (Eigen::Index p = 0; p < j; p += kSolverTile)
       A.block(j, j, nj, nj).noalias() -= A.block(j, p, nj, kSolverTile) * A.block(j, p, nj, kSolverTile).transpose();
-    cholesky_tile(A.block(j, j, nj, nj), j, where);
+    cholesky_tile<S>(A.block(j, j, nj, nj), j, where);
     for (Eigen::Index i = j + nj; i < n; i += kSolverTile) {
       const Eigen::Index ni = tile_size(i, n);
       for (Eigen::Index p = 0; p < j; p += kSolverTile)
@@ -173,9 +279,9 @@ template <class D> void cholesky_in_place(const Eigen::MatrixBase<D>& A_out, con
   }
 }
 
-template <class D> void check_finite_matrix(const Eigen::MatrixBase<D>& X, const char* where, const char* what) {
+template <class S> void check_finite_matrix(const ConstMatrixRef<S>& X, const char* where, const char* what) {
   // The vectorized test first; the entry-by-entry loop only finds the entry to name.
-  if constexpr (std::is_arithmetic_v<typename D::Scalar>) {
+  if constexpr (std::is_arithmetic_v<S>) {
     if (all_finite(X)) return;
   }
   for (Eigen::Index j = 0; j < X.cols(); ++j)
@@ -183,10 +289,15 @@ template <class D> void check_finite_matrix(const Eigen::MatrixBase<D>& X, const
       require(is_finite(X(i, j)), where, ": ", what, "(", i, ", ", j, ") is not finite (", scalar_value(X(i, j)), ")");
 }
 
+inline void check_size(Eigen::Index rows_got, Eigen::Index cols_got, Eigen::Index rows, Eigen::Index cols, const char* where,
+                       const char* what, const char* expected) {
+  require(rows_got == rows && cols_got == cols, where, ": ", what, " is ", rows_got, " x ", cols_got, ", expected ",
+          expected, " = ", rows, " x ", cols);
+}
+
 template <class D> void check_size(const Eigen::MatrixBase<D>& X, Eigen::Index rows, Eigen::Index cols, const char* where,
                                    const char* what, const char* expected) {
-  require(X.rows() == rows && X.cols() == cols, where, ": ", what, " is ", X.rows(), " x ", X.cols(), ", expected ",
-          expected, " = ", rows, " x ", cols);
+  check_size(X.rows(), X.cols(), rows, cols, where, what, expected);
 }
 
 }  // namespace detail
@@ -296,7 +407,7 @@ template <class S> class ConstrainedSolver {
   /// `factor_rows`.
   /// @throws std::invalid_argument for wrong sizes, m > max_rows, m > n, non-finite entries in M or C,
   ///         or an M that is not positive definite; the solver is then left unfactored.
-  template <class DM, class DC> void factor(const Eigen::MatrixBase<DM>& M, const Eigen::MatrixBase<DC>& C) {
+  void factor(const ConstMatrixRef<S>& M, const ConstMatrixRef<S>& C) {
     factor_mass(M);
     factor_rows(C);
   }
@@ -306,23 +417,23 @@ template <class S> class ConstrainedSolver {
   /// is O(m n²) instead of the n³/6 of M's dense factor.
   /// @throws std::invalid_argument as `factor` does for M (the message names `ConstrainedSolver::factor`
   ///         and, for a non-positive pivot, the coordinate); the solver is then left unfactored.
-  template <class DM> void factor_mass(const Eigen::MatrixBase<DM>& M) {
+  void factor_mass(const ConstMatrixRef<S>& M) {
     static constexpr const char* where = "ConstrainedSolver::factor";
     factored_ = false;
     mass_factored_ = false;
     detail::check_size(M, n_, n_, where, "M", "n x n");
-    detail::check_finite_matrix(M, where, "M");
+    detail::check_finite_matrix<S>(M, where, "M");
     if (tree_factor_) {
       // Only the tree's entries: L_'s others are zero since construction and never written.
       for (int i = 0; i < n_; ++i) {
-        L_(i, i) = static_cast<S>(M(i, i));
+        L_(i, i) = M(i, i);
         const int* path = tree_.ancestors(i);
-        for (int p = 0, above = tree_.depth(i) - 1; p < above; ++p) L_(i, path[p]) = static_cast<S>(M(i, path[p]));
+        for (int p = 0, above = tree_.depth(i) - 1; p < above; ++p) L_(i, path[p]) = M(i, path[p]);
       }
       detail::tree_cholesky_in_place(tree_, L_, where);
     } else {
-      L_ = M.template cast<S>();
-      detail::cholesky_in_place(L_, where);
+      L_ = M;
+      detail::cholesky_in_place<S>(L_, where);
     }
     mass_factored_ = true;
   }
@@ -330,20 +441,20 @@ template <class S> class ConstrainedSolver {
   /// The second half of `factor`: the rows C (m × n) with the M of the last `factor_mass`.
   /// @throws std::invalid_argument as `factor` does for C, or if M is not factored; the solver is then
   ///         left unfactored (M's factor is kept).
-  template <class DC> void factor_rows(const Eigen::MatrixBase<DC>& C) {
+  void factor_rows(const ConstMatrixRef<S>& C) {
     static constexpr const char* where = "ConstrainedSolver::factor";
     factored_ = false;
     require(mass_factored_, where, ": M is not factored (factor_mass() has not succeeded)");
     require(C.cols() == n_, where, ": C is ", C.rows(), " x ", C.cols(), ", expected m x n with n = ", n_);
     require(C.rows() <= max_rows_, where, ": C has ", C.rows(), " rows, more than max_rows = ", max_rows_);
     require(C.rows() <= n_, where, ": C has ", C.rows(), " rows, more than the n = ", n_, " degrees of freedom");
-    detail::check_finite_matrix(C, where, "C");
+    detail::check_finite_matrix<S>(C, where, "C");
     const int m = static_cast<int>(C.rows());
 
     // W = K⁻¹Cᵀ (M = K Kᵀ) in Y's storage, S = WᵀW (exactly symmetric: the upper triangle mirrors the
     // lower), then Y = K⁻ᵀW = M⁻¹Cᵀ in place.
     auto Y = Y_.leftCols(m);
-    Y = C.transpose().template cast<S>();
+    Y = C.transpose();
     solve_half(Y);
     auto A = R_.topLeftCorner(m, m);
     A.setZero();
@@ -361,13 +472,9 @@ template <class S> class ConstrainedSolver {
   /// forming q̈. `lambda_out` must be m × k; it may be the same matrix as B.
   /// @throws std::invalid_argument if the solver is not factored or a size is wrong. Non-finite entries
   ///         of F or B are not checked: they stay in their own columns.
-  template <class DF, class DB, class DL>
-  void solve_multipliers(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B,
-                         const Eigen::MatrixBase<DL>& lambda_out) const {
+  void solve_multipliers(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, MatrixRef<S> lambda) const {
     static constexpr const char* where = "ConstrainedSolver::solve_multipliers";
     check_rhs(F, B, where);
-    check_scalar<DL>();
-    DL& lambda = detail::solver_output(lambda_out);
     detail::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
     const Eigen::Index k = F.cols();
     for (Eigen::Index c = 0; c < k; c += detail::kSolverTile) {
@@ -379,15 +486,9 @@ template <class S> class ConstrainedSolver {
   /// The multipliers λ (m × k) and the accelerations q̈ = M⁻¹(F + Cᵀλ) (n × k) of every column.
   /// `qdd_out` may be the same matrix as F and `lambda_out` the same as B.
   /// @throws std::invalid_argument if the solver is not factored or a size is wrong.
-  template <class DF, class DB, class DL, class DQ>
-  void solve(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DL>& lambda_out,
-             const Eigen::MatrixBase<DQ>& qdd_out) const {
+  void solve(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, MatrixRef<S> lambda, MatrixRef<S> qdd) const {
     static constexpr const char* where = "ConstrainedSolver::solve";
     check_rhs(F, B, where);
-    check_scalar<DL>();
-    check_scalar<DQ>();
-    DL& lambda = detail::solver_output(lambda_out);
-    DQ& qdd = detail::solver_output(qdd_out);
     detail::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
     detail::check_size(qdd, n_, F.cols(), where, "qdd_out", "n x k");
     const Eigen::Index k = F.cols();
@@ -418,11 +519,9 @@ template <class S> class ConstrainedSolver {
 
   /// X ← M⁻¹ X in place for X with n rows and any number of columns.
   /// @throws std::invalid_argument if the solver is not factored or X has the wrong number of rows.
-  template <class DX> void apply_mass_inverse(const Eigen::MatrixBase<DX>& X_inout) const {
+  void apply_mass_inverse(MatrixRef<S> X) const {
     static constexpr const char* where = "ConstrainedSolver::apply_mass_inverse";
     check_factored(where);
-    check_scalar<DX>();
-    DX& X = detail::solver_output(X_inout);
     require(X.rows() == n_, where, ": X has ", X.rows(), " rows, expected n = ", n_);
     for (Eigen::Index c = 0; c < X.cols(); c += detail::kSolverTile) {
       const Eigen::Index w = detail::tile_size(c, X.cols());
@@ -434,34 +533,32 @@ template <class S> class ConstrainedSolver {
   /// G M⁻¹ (p × n) for a small matrix G (p × n), e.g. the rows of an output such as a mass-centre
   /// Jacobian. `GMinv_out` may be the same matrix as G.
   /// @throws std::invalid_argument if the solver is not factored or a size is wrong.
-  template <class DG, class DO>
-  void right_apply_mass_inverse(const Eigen::MatrixBase<DG>& G, const Eigen::MatrixBase<DO>& GMinv_out) const {
+  void right_apply_mass_inverse(const ConstMatrixRef<S>& G, MatrixRef<S> GMinv_out) const {
     static constexpr const char* where = "ConstrainedSolver::right_apply_mass_inverse";
     check_factored(where);
-    check_scalar<DG>();
-    check_scalar<DO>();
     require(G.cols() == n_, where, ": G is ", G.rows(), " x ", G.cols(), ", expected p x n with n = ", n_);
-    DO& out = detail::solver_output(GMinv_out);
-    detail::check_size(out, G.rows(), n_, where, "GMinv_out", "p x n");
-    out = G;
-    // (G M⁻¹)ᵀ = M⁻¹ Gᵀ, M being symmetric.
-    apply_mass_inverse(out.transpose());
+    detail::check_size(GMinv_out, G.rows(), n_, where, "GMinv_out", "p x n");
+    GMinv_out = G;
+    // G M⁻¹ = G K⁻ᵀ K⁻¹ for M = K Kᵀ (see solve_half): the two right-hand solves in that order.
+    if (tree_factor_) {
+      detail::right_lower_solve<S>(L_, GMinv_out);
+      detail::right_lower_transpose_solve<S>(L_, GMinv_out);
+    } else {
+      detail::right_lower_transpose_solve<S>(L_, GMinv_out);
+      detail::right_lower_solve<S>(L_, GMinv_out);
+    }
   }
 
   /// For an output z = G q̈ (G p × n), the two maps A = G M⁻¹ (p × n) and A_λ = G M⁻¹ Cᵀ = G Y (p × m),
   /// so that z = A F + A_λ λ for every column without forming q̈ (DESIGN §6: contributions that need
   /// only λ do not pay for q̈).
   /// @throws std::invalid_argument if the solver is not factored or a size is wrong.
-  template <class DG, class DA, class DAL>
-  void output_maps(const Eigen::MatrixBase<DG>& G, const Eigen::MatrixBase<DA>& GMinv_out,
-                   const Eigen::MatrixBase<DAL>& GY_out) const {
+  void output_maps(const ConstMatrixRef<S>& G, MatrixRef<S> GMinv_out, MatrixRef<S> GY_out) const {
     static constexpr const char* where = "ConstrainedSolver::output_maps";
     right_apply_mass_inverse(G, GMinv_out);
-    check_scalar<DAL>();
-    DAL& GY = detail::solver_output(GY_out);
-    detail::check_size(GY, G.rows(), m_, where, "GY_out", "p x m");
-    GY.setZero();
-    detail::add_product<false>(GY, G, minv_ct());
+    detail::check_size(GY_out, G.rows(), m_, where, "GY_out", "p x m");
+    GY_out.setZero();
+    detail::add_product<false>(GY_out, G, minv_ct());
   }
 
   /// X ← S_r⁺ X in place (X m × k): the multipliers λ = S_r⁺ (B − C M⁻¹ F) of right-hand sides whose
@@ -469,20 +566,16 @@ template <class S> class ConstrainedSolver {
   /// product with other output rows (iaa::Engine). The same operations as `solve_multipliers` after
   /// its product.
   /// @throws std::invalid_argument if the solver is not factored or X does not have m rows.
-  template <class DX> void apply_schur_pseudo_inverse(const Eigen::MatrixBase<DX>& X_inout) const {
+  void apply_schur_pseudo_inverse(MatrixRef<S> X) const {
     static constexpr const char* where = "ConstrainedSolver::apply_schur_pseudo_inverse";
     check_factored(where);
-    check_scalar<DX>();
-    DX& X = detail::solver_output(X_inout);
     require(X.rows() == m_, where, ": X has ", X.rows(), " rows, expected m = ", m_);
     if (r_ == 0) {  // also m = 0; S_r = 0 and S_r⁺ = 0
       X.setZero();
       return;
     }
-    for (Eigen::Index c = 0; c < X.cols(); c += detail::kSolverTile) {
-      auto block = X.middleCols(c, detail::tile_size(c, X.cols()));
-      pseudo_inverse_in_place(block);
-    }
+    for (Eigen::Index c = 0; c < X.cols(); c += detail::kSolverTile)
+      pseudo_inverse_in_place(X.middleCols(c, detail::tile_size(c, X.cols())));
   }
 
  private:
@@ -501,36 +594,29 @@ template <class S> class ConstrainedSolver {
 
   /// X ← K⁻¹X for M = K Kᵀ: K = L (dense factor) or K = Lᵀ (tree factor). Then M⁻¹X = K⁻ᵀ(K⁻¹X) and
   /// C M⁻¹ Cᵀ = WᵀW with W = K⁻¹Cᵀ.
-  template <class DX> void solve_half(const Eigen::MatrixBase<DX>& X) const {
+  void solve_half(MatrixRef<S> X) const {
     if (tree_factor_) {
-      detail::lower_transpose_solve(L_, X);
+      detail::lower_transpose_solve<S>(L_, X);
     } else {
-      detail::lower_solve(L_, X);
+      detail::lower_solve<S>(L_, X);
     }
   }
 
   /// X ← K⁻ᵀX (see solve_half).
-  template <class DX> void solve_other_half(const Eigen::MatrixBase<DX>& X) const {
+  void solve_other_half(MatrixRef<S> X) const {
     if (tree_factor_) {
-      detail::lower_solve(L_, X);
+      detail::lower_solve<S>(L_, X);
     } else {
-      detail::lower_transpose_solve(L_, X);
+      detail::lower_transpose_solve<S>(L_, X);
     }
-  }
-
-  template <class D> static constexpr void check_scalar() {
-    static_assert(std::is_same_v<typename D::Scalar, S>, "ConstrainedSolver: every argument must have the solver's scalar");
   }
 
   void check_factored(const char* where) const {
     require(factored_, where, ": factor() has not succeeded since construction (or its last call threw)");
   }
 
-  template <class DF, class DB>
-  void check_rhs(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, const char* where) const {
+  void check_rhs(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, const char* where) const {
     check_factored(where);
-    check_scalar<DF>();
-    check_scalar<DB>();
     require(F.rows() == n_, where, ": F is ", F.rows(), " x ", F.cols(), ", expected n x k with n = ", n_);
     detail::check_size(B, m_, F.cols(), where, "B", "m x k (k = columns of F)");
   }
@@ -577,31 +663,28 @@ template <class S> class ConstrainedSolver {
     if (r > 0 && d > 0) {
       auto Nt = Nt_.topLeftCorner(r, d);
       Nt = A.block(r, 0, d, r).transpose();
-      detail::lower_transpose_solve(A.topLeftCorner(r, r), Nt);
+      detail::lower_transpose_solve<S>(A.topLeftCorner(r, r), Nt);
       auto H = H_.topLeftCorner(d, d);
       H.setIdentity();
       detail::add_product<false>(H, Nt.transpose(), Nt);
       // H ≥ I: cannot fail.
-      detail::cholesky_in_place(H, "ConstrainedSolver::factor (redundant rows)");
+      detail::cholesky_in_place<S>(H, "ConstrainedSolver::factor (redundant rows)");
     }
   }
 
   /// X ← (EᵀE)⁻¹ X for the top r rows X1 of a permuted block, using the bottom d rows X2 as scratch.
-  template <class D1, class D2> void apply_inverse_gram(D1& X1, D2& X2) const {
+  void apply_inverse_gram(MatrixRef<S> X1, MatrixRef<S> X2) const {
     const auto Nt = Nt_.topLeftCorner(r_, m_ - r_);
     const auto LH = H_.topLeftCorner(m_ - r_, m_ - r_);
     X2.setZero();
     detail::add_product<false>(X2, Nt.transpose(), X1);
-    detail::lower_solve(LH, X2);
-    detail::lower_transpose_solve(LH, X2);
+    detail::lower_solve<S>(LH, X2);
+    detail::lower_transpose_solve<S>(LH, X2);
     detail::add_product<true>(X1, Nt, X2);
   }
 
   /// Lam ← S_r⁺ (B − Yᵀ F) for one block of at most kSolverTile columns, in place in Lam.
-  template <class DF, class DB, class DL>
-  void multipliers_in_place(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B,
-                            const Eigen::MatrixBase<DL>& Lam_out) const {
-    DL& Lam = detail::solver_output(Lam_out);
+  void multipliers_in_place(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, MatrixRef<S> Lam) const {
     if (r_ == 0) {  // also m = 0; S_r = 0 and S_r⁺ = 0
       Lam.setZero();
       return;
@@ -612,7 +695,7 @@ template <class S> class ConstrainedSolver {
   }
 
   /// X ← S_r⁺ X for one block of at most kSolverTile columns (r > 0).
-  template <class DX> void pseudo_inverse_in_place(DX& Lam) const {
+  void pseudo_inverse_in_place(MatrixRef<S> Lam) const {
     // Pᵀ: the row swaps of the pivoting, in order.
     for (int j = 0; j < r_; ++j) {
       const int p = swaps_[static_cast<std::size_t>(j)];
@@ -627,8 +710,8 @@ template <class S> class ConstrainedSolver {
       detail::add_product<false>(X1, Nt, X2);  // Eᵀ x̂ = x̂1 + Nt x̂2
       apply_inverse_gram(X1, X2);
     }
-    detail::lower_solve(R11, X1);
-    detail::lower_transpose_solve(R11, X1);
+    detail::lower_solve<S>(R11, X1);
+    detail::lower_transpose_solve<S>(R11, X1);
     if (d > 0) {
       const auto Nt = Nt_.topLeftCorner(r_, d);
       apply_inverse_gram(X1, X2);

@@ -138,9 +138,7 @@ template <class S> class WeightedConstrainedSolver {
   /// @throws std::invalid_argument for wrong sizes, m > max_rows, equality_rows outside [0, m] or > n,
   ///         non-finite entries, a weight outside [0, 1] or an equality row's weight other than 1 (the
   ///         message names the row) or an M that is not positive definite.
-  template <class DM, class DC, class DW>
-  void factor(const Eigen::MatrixBase<DM>& M, const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DW>& w,
-              int equality_rows = 0) {
+  void factor(const ConstMatrixRef<S>& M, const ConstMatrixRef<S>& C, const ConstVectorRef<S>& w, int equality_rows = 0) {
     static constexpr const char* where = "WeightedConstrainedSolver::factor";
     factored_ = false;
     detail::check_size(M, n_, n_, where, "M", "n x n");
@@ -156,29 +154,29 @@ template <class S> class WeightedConstrainedSolver {
       require(wi >= 0.0 && wi <= 1.0, where, ": weight of row ", i, " is ", wi, ", expected a value in [0, 1]");
       require(i < ms || wi == 1.0, where, ": weight of row ", i, " is ", wi, ", but it is an equality row (weight 1)");
     }
-    detail::check_finite_matrix(M, where, "M");
-    detail::check_finite_matrix(C, where, "C");
+    detail::check_finite_matrix<S>(M, where, "M");
+    detail::check_finite_matrix<S>(C, where, "C");
     const S wE2 = S(weights_.equations * weights_.equations);
     const S wC2 = S(weights_.constraints * weights_.constraints);
     const S wR2 = S(weights_.regularization * weights_.regularization);
 
     // The equality rows' hard solve: M = L Lᵀ, M⁻¹Hᵀ and the rank-revealing factor of S_H.
     equality_.factor(M, C.bottomRows(equality_rows));
-    for (int i = 0; i < m; ++i) w_(i) = S(w(i));
+    for (int i = 0; i < m; ++i) w_(i) = w(i);
 
     // d_i = c_i M⁻¹ c_iᵀ, the rows' own scales, and the scaled weights N W (0 for a zero row).
     auto Ct = Ct_.leftCols(ms);
-    Ct = C.topRows(ms).transpose().template cast<S>();
+    Ct = C.topRows(ms).transpose();
     equality_.apply_mass_inverse(Ct);
     for (int i = 0; i < ms; ++i) {
       S d = S(0);
-      for (int j = 0; j < n_; ++j) d += S(C(i, j)) * Ct(j, i);
+      for (int j = 0; j < n_; ++j) d += C(i, j) * Ct(j, i);
       using std::sqrt;
       nw_(i) = scalar_value(d) > 0.0 ? S(w_(i) / sqrt(d)) : S(0);
     }
     // Cᵀ W N, then Y (accelerations of unit scaled soft forces with the equality rows held) and
     // U = −S_H⁺ H M⁻¹ Cᵀ W N, as the hard solve of the equality rows with no bias.
-    for (int i = 0; i < ms; ++i) Ct.col(i) = C.row(i).transpose().template cast<S>() * nw_(i);
+    for (int i = 0; i < ms; ++i) Ct.col(i) = C.row(i).transpose() * nw_(i);
     auto Y = Y_.leftCols(ms);
     auto U = U_.topLeftCorner(equality_rows, ms);
     U.setZero();
@@ -195,12 +193,12 @@ template <class S> class WeightedConstrainedSolver {
     K = S_m;
     K *= wC2;
     K.diagonal().array() += wE2;
-    detail::cholesky_in_place(K, where);
+    detail::cholesky_in_place<S>(K, where);
     auto T = T_.topLeftCorner(ms, ms);
     T.setIdentity();
     T *= -wC2;
-    detail::lower_solve(K, T);
-    detail::lower_transpose_solve(K, T);
+    detail::lower_solve<S>(K, T);
+    detail::lower_transpose_solve<S>(K, T);
     symmetrize(T);
 
     // A = Ŝ Q Ŝ + w_R² I = −w_E² Ŝ T Ŝ + w_R² I, then P = A⁻¹ Ŝ Q = −w_E² A⁻¹ Ŝ T.
@@ -213,10 +211,10 @@ template <class S> class WeightedConstrainedSolver {
     A *= -wE2;
     A.diagonal().array() += wR2;
     symmetrize(A);
-    detail::cholesky_in_place(A, where);
+    detail::cholesky_in_place<S>(A, where);
     P *= -wE2;
-    detail::lower_solve(A, P);
-    detail::lower_transpose_solve(A, P);
+    detail::lower_solve<S>(A, P);
+    detail::lower_transpose_solve<S>(A, P);
 
     // E = (I + T Ŝ) P − T in K's storage (its factor is no longer needed), then G = Y E.
     auto E = K;
@@ -236,12 +234,9 @@ template <class S> class WeightedConstrainedSolver {
 
   /// The multipliers (m × k) of every column of F (n × k) and B (m × k), without forming q̈: the soft
   /// rows' reactions W λ, then the equality rows' μ.
-  template <class DF, class DB, class DL>
-  void solve_multipliers(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B,
-                         const Eigen::MatrixBase<DL>& lambda_out) const {
+  void solve_multipliers(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, MatrixRef<S> lambda) const {
     static constexpr const char* where = "WeightedConstrainedSolver::solve_multipliers";
     check_rhs(F, B, where);
-    DL& lambda = detail::solver_output(lambda_out);
     detail::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
     const int ms = m_ - h_;
     for (Eigen::Index c = 0; c < F.cols(); c += detail::kSolverTile) {
@@ -259,13 +254,9 @@ template <class S> class WeightedConstrainedSolver {
 
   /// The multipliers (m × k, as `solve_multipliers`) and q̈ (n × k) of every column. `qdd_out` may be
   /// the same matrix as F.
-  template <class DF, class DB, class DL, class DQ>
-  void solve(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DL>& lambda_out,
-             const Eigen::MatrixBase<DQ>& qdd_out) const {
+  void solve(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, MatrixRef<S> lambda, MatrixRef<S> qdd) const {
     static constexpr const char* where = "WeightedConstrainedSolver::solve";
     check_rhs(F, B, where);
-    DL& lambda = detail::solver_output(lambda_out);
-    DQ& qdd = detail::solver_output(qdd_out);
     detail::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
     detail::check_size(qdd, n_, F.cols(), where, "qdd_out", "n x k");
     const int ms = m_ - h_;
@@ -286,24 +277,19 @@ template <class S> class WeightedConstrainedSolver {
   }
 
  private:
-  template <class D> static void symmetrize(D& X) {
+  static void symmetrize(MatrixRef<S> X) {
     for (Eigen::Index j = 0; j < X.cols(); ++j)
       for (Eigen::Index i = 0; i < j; ++i) X(i, j) = X(j, i);
   }
 
-  template <class DF, class DB>
-  void check_rhs(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, const char* where) const {
+  void check_rhs(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, const char* where) const {
     require(factored_, where, ": factor() has not succeeded since construction (or its last call threw)");
-    static_assert(std::is_same_v<typename DF::Scalar, S> && std::is_same_v<typename DB::Scalar, S>,
-                  "WeightedConstrainedSolver: every argument must have the solver's scalar");
     require(F.rows() == n_, where, ": F is ", F.rows(), " x ", F.cols(), ", expected n x k with n = ", n_);
     detail::check_size(B, m_, F.cols(), where, "B", "m x k (k = columns of F)");
   }
 
   /// R ← N W B_soft − Yᵀ F + Uᵀ B_equality for one tile of columns.
-  template <class DF, class DB, class DR>
-  void residual(const Eigen::MatrixBase<DF>& F, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DR>& R_out) const {
-    DR& R = detail::solver_output(R_out);
+  void residual(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, MatrixRef<S> R) const {
     const int ms = m_ - h_;
     R = nw_.head(ms).asDiagonal() * B.topRows(ms);
     detail::add_product<true>(R, Y_.leftCols(ms).transpose(), F);
@@ -311,7 +297,7 @@ template <class S> class WeightedConstrainedSolver {
   }
 
   /// From r and μ₀: λ̃ = P r, μ = μ₀ + U λ̃, and the reactions W N λ̃.
-  template <class DS, class DM> void finish(DS& Soft, DM& Mu) const {
+  void finish(MatrixRef<S> Soft, MatrixRef<S> Mu) const {
     const int ms = m_ - h_;
     apply_P(Soft);
     detail::add_product<false>(Mu, U_.topLeftCorner(h_, ms), Soft);
@@ -319,7 +305,7 @@ template <class S> class WeightedConstrainedSolver {
   }
 
   /// X ← P X, column by column through a copy on the stack (m ≤ kMaxRows).
-  template <class DX> void apply_P(DX& X) const {
+  void apply_P(MatrixRef<S> X) const {
     const int ms = m_ - h_;
     Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxRows, 1> x(ms);
     for (Eigen::Index j = 0; j < X.cols(); ++j) {
