@@ -188,14 +188,15 @@ template <class S> class Engine {
   bool has_two_way_check() const { return root_ok_; }
 
   /// Analyses one frame. `F_actuators` (n × number of actuators) holds the actuators' generalized
-  /// forces at this frame, `inputs` the measured reaction of each contact.
+  /// forces at this frame, `inputs` the measured reaction of each contact. Pass q and u as contiguous
+  /// vectors (a vector or a segment) and F_actuators as a matrix or a block: anything else, e.g. a
+  /// row of a matrix, is copied by Eigen into a temporary, which allocates (see ConstMatrixRef).
   /// @throws std::invalid_argument for wrong sizes or non-finite input, naming the coordinate/contact;
   ///         for a non-finite or (near-)singular M, naming the coordinate and the body its joint moves;
   ///         for any non-finite output, naming the quantity, the contributor and the row, coordinate,
   ///         contact or body (see the file comment).
-  template <class DQ, class DU, class DA>
-  const FrameResult<S>& analyze(const Eigen::MatrixBase<DQ>& q, const Eigen::MatrixBase<DU>& u,
-                                const std::vector<contact::ContactInput>& inputs, const Eigen::MatrixBase<DA>& F_actuators) {
+  const FrameResult<S>& analyze(const ConstVectorRef<S>& q, const ConstVectorRef<S>& u,
+                                const std::vector<contact::ContactInput>& inputs, const ConstMatrixRef<S>& F_actuators) {
     const int n = model_.nv(), k = columns(), a = static_cast<int>(actuators_);
     model_.check_coordinates(q, "iaa::Engine::analyze", "q");
     model_.check_coordinates(u, "iaa::Engine::analyze", "u");
