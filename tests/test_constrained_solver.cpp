@@ -360,6 +360,12 @@ TEMPLATE_LIST_TEST_CASE("Helper maps: Y = M⁻¹Cᵀ, M⁻¹X, G M⁻¹ and outp
   const MatrixX<S> z = GMinv * P.F.cast<S>() + GY * sol.lambda;
   CHECK(relative_error(z, MatrixX<S>(G * sol.qdd)) < tol);
   CHECK(z.cols() == k);
+
+  // More rows than one tile of the right-hand solves (40 > 32), in place (G and G M⁻¹ one matrix).
+  MatrixX<S> G40 = random_matrix(rng, 40, n).cast<S>();
+  const Eigen::MatrixXd expected = llt.solve(values(G40).transpose()).transpose();
+  solver.right_apply_mass_inverse(G40, G40);
+  CHECK(relative_error(G40, expected) < tol);
 }
 
 TEMPLATE_LIST_TEST_CASE("The tree factor M = LᵀL gives the dense factor's λ, q̈, maps and rank; a chain stays dense",
