@@ -65,8 +65,9 @@ void BM_IaaFrame(benchmark::State& state) { run_frame(state, false); }
 /// The same with q̈ of every contributor (n × 124) and the mass centre from it.
 void BM_IaaFrameWithQdd(benchmark::State& state) { run_frame(state, true); }
 
-/// Every stance frame of the file, frames split between `threads` workers by stride, each worker with
-/// its own Engine (as iaa::analyze_trial does). The inputs (q, u, loads, columns) are precomputed. The
+/// Every stance frame of the file, frames taken by `threads` workers from one shared counter (the
+/// next frame to whichever worker is free), each worker with its own Engine, as iaa::analyze_trial
+/// does. The inputs (q, u, loads, columns) are precomputed. The
 /// second worker is a thread started once per benchmark run and woken per iteration.
 void BM_IaaTrial(benchmark::State& state) {
   const RunningTrial& t = running_trial();
@@ -75,15 +76,19 @@ void BM_IaaTrial(benchmark::State& state) {
   for (int w = 0; w < threads; ++w)
     engines.push_back(std::make_unique<stance::iaa::Engine<double>>(t.model, t.contacts, t.columns, t.options));
   std::atomic<double> sink{0.0};
+  std::atomic<std::size_t> next{0};
   auto work = [&](int w) {
     double s = 0.0;
-    for (std::size_t i = static_cast<std::size_t>(w); i < t.stance.size(); i += static_cast<std::size_t>(threads)) {
+    for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < t.stance.size();) {
       const RunningFrame& f = t.stance[i];
       s += engines[static_cast<std::size_t>(w)]->analyze(f.q, f.u, f.inputs, f.F).com(0, 0);
     }
     sink.store(s, std::memory_order_relaxed);
   };
-  work(0);  // warm-up
+  for (int w = 0; w < threads; ++w) {  // warm-up: every engine once through the frames
+    next.store(0);
+    work(w);
+  }
   std::atomic<long> go{0}, finished{0};
   std::atomic<bool> stop{false};
   std::vector<std::thread> helpers;
@@ -102,6 +107,7 @@ void BM_IaaTrial(benchmark::State& state) {
   long iteration = 0;
   for (auto _ : state) {
     ++iteration;
+    next.store(0, std::memory_order_relaxed);
     go.store(iteration, std::memory_order_release);
     work(0);
     while (finished.load(std::memory_order_acquire) < iteration * (threads - 1)) std::this_thread::yield();

@@ -46,6 +46,14 @@ template <class D> bool all_finite(const Eigen::MatrixBase<D>& X) {
   using Scalar = typename D::Scalar;
   if constexpr (std::is_arithmetic_v<Scalar>) {
     if (X.size() == 0) return true;
+    if constexpr (bool(D::Flags & Eigen::DirectAccessBit) && !bool(D::Flags & Eigen::LinearAccessBit)) {
+      // A strided view (a block, an Eigen::Ref) whose columns happen to be adjacent is one array:
+      // summed in one pass rather than column by column.
+      if (X.innerStride() == 1 && X.outerStride() == X.innerSize()) {
+        const Scalar zeros = (Eigen::Map<const Eigen::Array<Scalar, Eigen::Dynamic, 1>>(X.derived().data(), X.size()) * Scalar(0)).sum();
+        return zeros == zeros;
+      }
+    }
     const Scalar zeros = (X.array() * Scalar(0)).sum();
     return zeros == zeros;
   } else {

@@ -384,7 +384,7 @@ template <class S> class ContactSet {
 
   /// The reaction wrench of contact c on its foot at its CoP, ground axes, [M; F] (N·m, N), for every
   /// column of the multipliers λ (m × k), into `wrench` (6 × k). Zero for a contact with no active row.
-  void reaction(int c, const ConstMatrixRef<S>& lambda, MatrixRef<S> wrench) const {
+  void reaction(int c, const ConstMatrixRef<S>& lambda, Eigen::Ref<Eigen::Matrix<S, 6, Eigen::Dynamic>> wrench) const {
     require(c >= 0 && c < static_cast<int>(contacts_.size()), "ContactSet::reaction: contact index ", c, " out of range");
     require(lambda.rows() == m_ && wrench.rows() == 6 && wrench.cols() == lambda.cols(), "ContactSet::reaction: λ is ",
             lambda.rows(), " x ", lambda.cols(), " and the output ", wrench.rows(), " x ", wrench.cols(),

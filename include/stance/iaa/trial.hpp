@@ -13,8 +13,9 @@
 ///  - the i-th ground reaction source is the measured load of the i-th contact, which decides whether
 ///    the contact is enforced (the engine's activation, `contact::ContactSet`).
 ///
-/// Frames are independent: each thread owns its Engine and Data and writes only its frames' slots, so
-/// the results are bitwise identical for any number of threads.
+/// Frames are independent: each thread owns its Engine and Data, takes the next frame not yet taken
+/// and writes only that frame's slot, so the results are bitwise identical for any number of threads
+/// and any order in which the frames are taken.
 ///
 /// Every run ends with physical sanity checks (`TrialChecks`, `evaluate_checks`): the superposition
 /// and two-way mass-centre residuals, the gravity contribution in flight against the model's gravity,
@@ -713,16 +714,19 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
   const int threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(options.threads), std::max<std::size_t>(frames, 1)));
   std::vector<std::exception_ptr> errors(frames);
   std::atomic<std::size_t> done{0};
+  // The next frame goes to whichever worker is free: frames differ in cost (one or two loaded feet,
+  // a second activation pass), so a fixed split would leave a worker idle at the end.
+  std::atomic<std::size_t> next{0};
   std::mutex print;
   const bool show = options.progress && isatty(fileno(stderr)) == 1;
 
-  auto work = [&](int worker) {
+  auto work = [&]() {
     Engine<double> engine(model, contacts, column_names, options.engine);
     Data<double> data(model);
     Eigen::MatrixXd F(model.nv(), n_extra + n_act);
     Eigen::MatrixXd F_act;
     std::vector<contact::ContactInput> inputs(nc);
-    for (std::size_t i = static_cast<std::size_t>(worker); i < frames; i += static_cast<std::size_t>(threads)) {
+    for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < frames;) {
       TrialFrame& frame = out.frames[i];
       try {
         const Eigen::Index r = rows[i];
@@ -772,10 +776,10 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
 
   const auto start = std::chrono::steady_clock::now();
   if (threads <= 1) {
-    work(0);
+    work();
   } else {
     std::vector<std::thread> pool;
-    for (int w = 0; w < threads; ++w) pool.emplace_back(work, w);
+    for (int w = 0; w < threads; ++w) pool.emplace_back(work);
     for (std::thread& t : pool) t.join();
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
