@@ -159,73 +159,71 @@ void add_product(const Eigen::MatrixBase<DX>& X, const Eigen::MatrixBase<DA>& A,
   multiply_add<kSubtract, S>(MatrixRef<S>(solver_output(X)), operand(A), operand(B));
 }
 
-/// X ← L⁻¹ X for L lower triangular (its strict upper triangle is not read): blocked forward
-/// substitution, one tile row of X at a time.
-template <class S> void lower_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
-  const Eigen::Index n = L.rows(), cols = X.cols();
+/// Tile (i, j) of the n × k operand Z of a triangular solve, for Z = X (kTransposed false) or Z = Xᵀ
+/// (kTransposed true: X is k × n and its tiles are taken transposed).
+template <bool kTransposed, class S>
+auto solve_tile(MatrixRef<S>& X, Eigen::Index i, Eigen::Index j, Eigen::Index ni, Eigen::Index nj) {
+  if constexpr (kTransposed) {
+    return X.block(j, i, nj, ni).transpose();
+  } else {
+    return X.block(i, j, ni, nj);
+  }
+}
+
+/// Z ← L⁻¹ Z for L lower triangular (its strict upper triangle is not read) and Z = X or Z = Xᵀ (see
+/// solve_tile): blocked forward substitution, one tile row of Z at a time.
+template <bool kTransposed, class S> void lower_solve_tiles(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
+  const Eigen::Index n = L.rows(), cols = kTransposed ? X.rows() : X.cols();
   for (Eigen::Index j = 0; j < cols; j += kSolverTile) {
     const Eigen::Index nj = tile_size(j, cols);
     for (Eigen::Index i = 0; i < n; i += kSolverTile) {
       const Eigen::Index ni = tile_size(i, n);
+      auto Z_ij = solve_tile<kTransposed, S>(X, i, j, ni, nj);
       for (Eigen::Index p = 0; p < i; p += kSolverTile)
-        X.block(i, j, ni, nj).noalias() -= L.block(i, p, ni, kSolverTile) * X.block(p, j, kSolverTile, nj);
-      L.block(i, i, ni, ni).template triangularView<Eigen::Lower>().solveInPlace(X.block(i, j, ni, nj));
+        Z_ij.noalias() -= L.block(i, p, ni, kSolverTile) * solve_tile<kTransposed, S>(X, p, j, kSolverTile, nj);
+      L.block(i, i, ni, ni).template triangularView<Eigen::Lower>().solveInPlace(Z_ij);
     }
   }
 }
 
-/// X ← L⁻ᵀ X for L lower triangular: blocked back substitution with the transposed tiles of L.
-template <class S> void lower_transpose_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
-  const Eigen::Index n = L.rows(), cols = X.cols();
+/// Z ← L⁻ᵀ Z for L lower triangular and Z = X or Xᵀ: blocked back substitution with the transposed
+/// tiles of L.
+template <bool kTransposed, class S> void lower_transpose_solve_tiles(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
+  const Eigen::Index n = L.rows(), cols = kTransposed ? X.rows() : X.cols();
   if (n == 0) return;
   const Eigen::Index last = ((n - 1) / kSolverTile) * kSolverTile;
   for (Eigen::Index j = 0; j < cols; j += kSolverTile) {
     const Eigen::Index nj = tile_size(j, cols);
     for (Eigen::Index i = last; i >= 0; i -= kSolverTile) {
       const Eigen::Index ni = tile_size(i, n);
+      auto Z_ij = solve_tile<kTransposed, S>(X, i, j, ni, nj);
       for (Eigen::Index p = i + ni; p < n; p += kSolverTile) {
         const Eigen::Index np = tile_size(p, n);
-        X.block(i, j, ni, nj).noalias() -= L.block(p, i, np, ni).transpose() * X.block(p, j, np, nj);
+        Z_ij.noalias() -= L.block(p, i, np, ni).transpose() * solve_tile<kTransposed, S>(X, p, j, np, nj);
       }
-      L.block(i, i, ni, ni).transpose().template triangularView<Eigen::Upper>().solveInPlace(X.block(i, j, ni, nj));
+      L.block(i, i, ni, ni).transpose().template triangularView<Eigen::Upper>().solveInPlace(Z_ij);
     }
   }
 }
 
-/// X ← X L⁻ᵀ for L lower triangular (X p × n): the tiles of X's columns from the first, each
-/// Z_j = (X_j − Σ_{p<j} Z_p L_jpᵀ) L_jj⁻ᵀ.
+/// X ← L⁻¹ X for L lower triangular (n × n) and X n × k.
+template <class S> void lower_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) { lower_solve_tiles<false, S>(L, X); }
+
+/// X ← L⁻ᵀ X for L lower triangular and X n × k.
+template <class S> void lower_transpose_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
+  lower_transpose_solve_tiles<false, S>(L, X);
+}
+
+/// X ← X L⁻ᵀ for L lower triangular and X p × n: Xᵀ ← L⁻¹ Xᵀ, the forward substitution on X's
+/// transposed tiles (X stays column-major).
 template <class S> void right_lower_transpose_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
-  const Eigen::Index n = L.rows(), rows = X.rows();
-  for (Eigen::Index i = 0; i < rows; i += kSolverTile) {
-    const Eigen::Index ni = tile_size(i, rows);
-    for (Eigen::Index j = 0; j < n; j += kSolverTile) {
-      const Eigen::Index nj = tile_size(j, n);
-      for (Eigen::Index p = 0; p < j; p += kSolverTile)
-        X.block(i, j, ni, nj).noalias() -= X.block(i, p, ni, kSolverTile) * L.block(j, p, nj, kSolverTile).transpose();
-      L.block(j, j, nj, nj).transpose().template triangularView<Eigen::Upper>().template solveInPlace<Eigen::OnTheRight>(
-          X.block(i, j, ni, nj));
-    }
-  }
+  lower_solve_tiles<true, S>(L, X);
 }
 
-/// X ← X L⁻¹ for L lower triangular (X p × n): the tiles of X's columns from the last, each
-/// Z_j = (X_j − Σ_{p>j} Z_p L_pj) L_jj⁻¹.
+/// X ← X L⁻¹ for L lower triangular and X p × n: Xᵀ ← L⁻ᵀ Xᵀ, the back substitution on X's
+/// transposed tiles.
 template <class S> void right_lower_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
-  const Eigen::Index n = L.rows(), rows = X.rows();
-  if (n == 0) return;
-  const Eigen::Index last = ((n - 1) / kSolverTile) * kSolverTile;
-  for (Eigen::Index i = 0; i < rows; i += kSolverTile) {
-    const Eigen::Index ni = tile_size(i, rows);
-    for (Eigen::Index j = last; j >= 0; j -= kSolverTile) {
-      const Eigen::Index nj = tile_size(j, n);
-      for (Eigen::Index p = j + nj; p < n; p += kSolverTile) {
-        const Eigen::Index np = tile_size(p, n);
-        X.block(i, j, ni, nj).noalias() -= X.block(i, p, ni, np) * L.block(p, j, np, nj);
-      }
-      L.block(j, j, nj, nj).template triangularView<Eigen::Lower>().template solveInPlace<Eigen::OnTheRight>(
-          X.block(i, j, ni, nj));
-    }
-  }
+  lower_transpose_solve_tiles<true, S>(L, X);
 }
 
 /// Unblocked Cholesky of one diagonal tile, lower triangle in place (the upper one is neither read nor
