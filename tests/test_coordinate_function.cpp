@@ -44,6 +44,31 @@ TEST_CASE("constant, linear, polynomial and multiplier functions", "[function]")
   CHECK(m.evaluate(2.0).second == Approx(3.0 * p.evaluate(2.0).second).epsilon(1e-15));
 }
 
+TEST_CASE("only f(x) = x takes the identity shortcut, with the values of the general path", "[function]") {
+  CHECK(CoordinateFunction<double>::identity().is_identity());
+  CHECK(CoordinateFunction<double>::linear(1.0, 0.0).is_identity());
+  CHECK_FALSE(CoordinateFunction<double>::linear(1.0, 1e-300).is_identity());
+  CHECK_FALSE(CoordinateFunction<double>::linear(1.0 + 1e-16 * 4, 0.0).is_identity());
+  CHECK_FALSE(CoordinateFunction<double>::multiplier(2.0, CoordinateFunction<double>::identity()).is_identity());
+  CHECK_FALSE(CoordinateFunction<double>::polynomial({1.0, 0.0}).is_identity());  // same f, not the Linear kind
+  // 0.5 · (2x): the scaled path, not the shortcut, although its values are those of x.
+  const auto halved = CoordinateFunction<double>::multiplier(0.5, CoordinateFunction<double>::linear(2.0, 0.0));
+  CHECK_FALSE(halved.is_identity());
+  // A slope that carries a sensitivity is not the constant 1: the shortcut would drop its derivative.
+  AutoDiff1 slope(1.0, Eigen::Matrix<double, 1, 1>(1.0));
+  const auto sensitive = CoordinateFunction<AutoDiff1>::linear(slope, AutoDiff1(0.0));
+  CHECK_FALSE(sensitive.is_identity());
+  CHECK(sensitive.evaluate(AutoDiff1(3.0)).value.derivatives()(0) == 3.0);  // d(slope·x)/d slope = x
+  CHECK(sensitive.cast<double>().is_identity());  // the cast drops the derivative
+  for (double x : {-2.5, -0.0, 0.0, 1e-300, 0.7, 3.0}) {
+    const FunctionValue<double> v = CoordinateFunction<double>::identity().evaluate(x);
+    CHECK(v.value == x);
+    CHECK(v.first == 1.0);
+    CHECK(v.second == 0.0);
+    CHECK(halved.evaluate(x).value == x);
+  }
+}
+
 TEST_CASE("SimmSpline reproduces a cubic exactly and interpolates its knots", "[function][spline]") {
   // The Forsythe-Malcolm-Moler end conditions match the third derivative of the cubics through the
   // end knots, so any cubic is reproduced exactly on unevenly spaced knots.

@@ -94,3 +94,27 @@ TEST_CASE("a pin joint rotates about its axis by q", "[joint]") {
   CHECK((jm.S_M.col(0).head<3>() - axis).norm() < 1e-15);  // the axis is fixed in M as well
   CHECK(jm.c_M.norm() < 1e-15);
 }
+
+TEST_CASE("a parent frame without rotation composes X_PF X_FM X_MB like a rotated one", "[joint]") {
+  // update_joint forms X_PF X_FM as a translation of X_FM when F is unrotated: against the transform
+  // product written out, for random joints of every kind.
+  for (JointKind kind : stance::testing::all_joint_kinds()) {
+    stance::testing::Rng rng(901 + static_cast<std::uint64_t>(kind));
+    const Joint<double> joint = stance::testing::random_joint(rng, kind, "j");
+    const MassProperties<double> mass = stance::testing::random_mass(rng);
+    const Transform<double> X_PF = Transform<double>::translation(rng.vector(0.5)), X_BM = rng.transform();
+    ModelBuilder<double> builder("unrotated_parent_frame");
+    builder.add_body("body", "ground", joint, mass, X_PF, X_BM);
+    const Model<double> model = builder.build();
+    REQUIRE(model.joints()[1].parent_frame_is_unrotated());
+    Data<double> data(model);
+    const Eigen::VectorXd q = rng.vector(model.nv(), 2.0);
+    forward_kinematics(model, data, q);
+    JointMotion<double> jm;
+    joint_motion(model.joints()[1], q, Eigen::VectorXd::Zero(model.nv()), jm);
+    const Transform<double> expected = X_PF * jm.X_FM * X_BM.inverse();
+    INFO(to_string(kind) << " joint");
+    CHECK((data.X_PB[1].R - expected.R).norm() < 1e-15);
+    CHECK((data.X_PB[1].p - expected.p).norm() < 1e-15);
+  }
+}

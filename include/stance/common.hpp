@@ -64,6 +64,19 @@ template <class D> bool all_finite(const Eigen::MatrixBase<D>& X) {
   }
 }
 
+/// Whether x is exactly the constant c: its value equals c and, for an autodiff scalar, every
+/// derivative is zero (a coefficient carrying a sensitivity is not a constant).
+template <class S> bool is_exactly(const S& x, double c) {
+  if constexpr (std::is_arithmetic_v<S>) {
+    return static_cast<double>(x) == c;
+  } else {
+    if (!is_exactly(x.value(), c)) return false;
+    for (Eigen::Index i = 0; i < x.derivatives().size(); ++i)
+      if (!is_exactly(x.derivatives()(i), 0.0)) return false;
+    return true;
+  }
+}
+
 /// Converts a scalar to another scalar type, dropping derivatives (used by `Model::cast`).
 template <class To, class From> To scalar_cast(const From& x) {
   if constexpr (std::is_same_v<To, From>) {

@@ -141,7 +141,7 @@ inline FunctionBasedLayout function_based_layout(const Joint<double>& joint) {
 
   FunctionBasedLayout out;
   out.X_FFs = stance::Transform<double>::rotation(R_pre);
-  out.X_MMs = stance::Transform<double>::rotation(R_post.transpose());
+  out.X_MMs.R = R_post.transpose();
   std::vector<int> perm(static_cast<std::size_t>(dof));
   int offset = 0;
   bool found = false;

@@ -61,12 +61,15 @@ void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::Matr
   }
   JointMotion<S> jm;
   joint_motion(joint, q.segment(first, n), u_joint, jm);
+  // X_PF X_FM, as a translation when F is unrotated (the same bits: the identity product is exact).
+  const Transform<S> X_PM = joint.parent_frame_is_unrotated() ? Transform<S>(jm.X_FM.R, joint.X_PF().p + jm.X_FM.p)
+                                                               : joint.X_PF() * jm.X_FM;
   if (joint.child_frame_is_body_frame()) {
-    data.X_PB[i] = joint.X_PF() * jm.X_FM;
+    data.X_PB[i] = X_PM;
     data.S_J[i].leftCols(n) = jm.S_M.leftCols(n);
     data.c_J[i] = jm.c_M;
   } else {
-    data.X_PB[i] = joint.X_PF() * jm.X_FM * joint.X_MB();
+    data.X_PB[i] = X_PM * joint.X_MB();
     const Transform<S>& X_BM = joint.X_BM();
     for (int k = 0; k < n; ++k) data.S_J[i].col(k) = X_BM.act_motion(jm.S_M.col(k));
     data.c_J[i] = X_BM.act_motion(jm.c_M);

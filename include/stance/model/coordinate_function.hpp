@@ -54,6 +54,7 @@ template <class S> class CoordinateFunction {
   /// OpenSim's MultiplierFunction: scale × inner.
   static CoordinateFunction multiplier(const S& scale, CoordinateFunction inner) {
     inner.scale_ = inner.scale_ * scale;
+    inner.note_identity();
     return inner;
   }
 
@@ -65,7 +66,11 @@ template <class S> class CoordinateFunction {
   /// True when f does not depend on its argument.
   bool is_constant() const { return kind_ == FunctionKind::Constant; }
 
+  /// True for f(x) = x, the function of every axis of the standard joints.
+  bool is_identity() const { return identity_; }
+
   FunctionValue<S> evaluate(const S& x) const {
+    if (identity_) return {x, S(1), S(0)};  // the common case, without the switch and the scaling
     FunctionValue<S> out = evaluate_unscaled(x);
     out.value *= scale_;
     out.first *= scale_;
@@ -84,6 +89,7 @@ template <class S> class CoordinateFunction {
     out.b_ = cast_all<S2>(b_);
     out.c_ = cast_all<S2>(c_);
     out.d_ = cast_all<S2>(d_);
+    out.note_identity();
     return out;
   }
 
@@ -93,6 +99,13 @@ template <class S> class CoordinateFunction {
   CoordinateFunction(FunctionKind kind, std::vector<S> coefficients)
       : kind_(kind), coefficients_(std::move(coefficients)) {
     for (const S& c : coefficients_) require(is_finite(c), "coordinate function: coefficient is not finite");
+    note_identity();
+  }
+
+  void note_identity() {
+    // Exactly 1·x + 0 and unscaled, so that the shortcut returns the same bits as the general path.
+    identity_ = kind_ == FunctionKind::Linear && is_exactly(coefficients_[0], 1.0) && is_exactly(coefficients_[1], 0.0) &&
+                is_exactly(scale_, 1.0);
   }
 
   template <class S2> static std::vector<S2> cast_all(const std::vector<S>& v) {
@@ -215,6 +228,7 @@ template <class S> class CoordinateFunction {
   S scale_ = S(1);
   std::vector<S> coefficients_{S(0)};
   std::vector<S> x_, y_, b_, c_, d_;
+  bool identity_ = false;
 };
 
 }  // namespace stance

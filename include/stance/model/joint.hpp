@@ -124,6 +124,9 @@ template <class S> class Joint {
   /// True when the child-side frame is the body frame (common in OpenSim 2.x/3.x models), so that
   /// kinematics can skip a transform product.
   bool child_frame_is_body_frame() const { return child_frame_is_body_frame_; }
+  /// True when F's axes are the parent body's (OpenSim models mostly give the parent frame a location
+  /// only), so that X_PF X_FM is a translation of X_FM rather than a transform product.
+  bool parent_frame_is_unrotated() const { return parent_frame_is_unrotated_; }
 
   /// Whether coordinate `k` of this joint drives a rotation axis.
   bool drives_rotation(int k) const {
@@ -145,6 +148,7 @@ template <class S> class Joint {
     out.X_BM_ = X_BM_.template cast<S2>();
     out.X_MB_ = X_MB_.template cast<S2>();
     out.child_frame_is_body_frame_ = child_frame_is_body_frame_;
+    out.parent_frame_is_unrotated_ = parent_frame_is_unrotated_;
     return out;
   }
 
@@ -182,6 +186,7 @@ template <class S> class Joint {
   int q_index_ = 0;
   Transform<S> X_PF_, X_BM_, X_MB_;
   bool child_frame_is_body_frame_ = true;
+  bool parent_frame_is_unrotated_ = true;
 
  public:
   /// How joint_motion treats each rotation axis; precomputed so that the per-frame kernel touches only
@@ -229,54 +234,76 @@ template <class S> struct JointMotion {
   Motion<S> c_M;
 };
 
-/// Evaluates the SpatialTransform. With e_i the i-th rotation axis in F after the previous rotations,
-/// ω_F = Σ e_i θ̇_i and α_F = Σ e_i θ̈_i + Σ (ω_{<i} × e_i) θ̇_i; then ω_M = Rᵀω_F, dω_M/dt = Rᵀα_F and
-/// dv_M/dt = Rᵀp̈ − ω_M × v_M, whose q̈-free parts form c_M.
+/// Evaluates the SpatialTransform X_FM = (R₀ R₁ R₂, p), where R_i turns by f_i(q) about axis a_i of the
+/// frame already turned by R₀⋯R_{i−1}, and p = Σ t_j f_j(q) along the F-side axes t_j.
+///
+/// Everything is formed in M's axes, where the kernel needs the fewest products. Axis i, seen from M,
+/// is s_i = (R_{i+1} ⋯ R₂)ᵀ a_i (R_i leaves its own axis fixed), so that one backward sweep over the
+/// axes gives every s_i and Rᵀ together, with no product at all for a single rotation. Then
+///   ω_M = Σ s_i ḟ_i,   v_M = Rᵀ Σ t_j ḟ_j,   with ḟ = f'(q) u;
+///   Ṡu: angular Σ s_i f_i'' u² + Σ_i ω_{<i} × s_i ḟ_i (ω_{<i} = Σ_{j<i} s_j ḟ_j: each axis is carried
+///   by the rotations before it), linear Rᵀ Σ t_j f_j'' u² − ω_M × v_M (dv_M/dt = Rᵀ p̈ − ω_M × v_M).
+/// The bias is skipped when u = 0, as in the position-only kinematics.
 template <class S, class Q, class U>
 void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, const Eigen::MatrixBase<U>& u_joint,
                   JointMotion<S>& out) {
   using Mode = typename Joint<S>::RotationMode;
   const auto& axes = joint.transform().axes;
-  Matrix3<S> R = Matrix3<S>::Identity();
-  Vector3<S> w_F = Vector3<S>::Zero(), alpha_bias_F = Vector3<S>::Zero();
-  Eigen::Matrix<S, 3, 6> Jw = Eigen::Matrix<S, 3, 6>::Zero(), Jv = Eigen::Matrix<S, 3, 6>::Zero();
-  for (int i = 0; i < 3; ++i) {
+  const int n = joint.dof();
+  out.S_M.leftCols(n).setZero();
+
+  std::array<FunctionValue<S>, 3> f;
+  std::array<Vector3<S>, 3> s;
+  Matrix3<S> Rt = Matrix3<S>::Identity();  // (R_i ⋯ R₂)ᵀ during the sweep, Rᵀ after it
+  bool rotated = false;
+  for (int i = 2; i >= 0; --i) {
     const Mode mode = joint.rotation_mode(i);
     if (mode == Mode::Skip) continue;
-    if (mode == Mode::Constant) {  // a fixed rotation: no velocity
-      R = R * joint.constant_rotation(i);
-      continue;
-    }
     const TransformAxis<S>& ax = axes[static_cast<std::size_t>(i)];
-    const int k = ax.coordinate;
-    const FunctionValue<S> f = ax.function.evaluate(q_joint(k));
-    const S rate = f.first * u_joint(k);
-    const Vector3<S> e = R * ax.axis;
-    alpha_bias_F += e * (f.second * u_joint(k) * u_joint(k)) + cross(w_F, e) * rate;
-    w_F += e * rate;
-    Jw.col(k) += e * f.first;
-    R = R * axis_angle_rotation<S>(ax.axis, f.value);
+    if (mode == Mode::Constant) {
+      Rt = rotated ? Matrix3<S>(Rt * joint.constant_rotation(i).transpose()) : Matrix3<S>(joint.constant_rotation(i).transpose());
+    } else {
+      f[static_cast<std::size_t>(i)] = ax.function.evaluate(q_joint(ax.coordinate));
+      const Vector3<S> s_i = rotated ? Vector3<S>(Rt * ax.axis) : ax.axis;
+      s[static_cast<std::size_t>(i)] = s_i;
+      out.S_M.template block<3, 1>(0, ax.coordinate) += s_i * f[static_cast<std::size_t>(i)].first;
+      const Matrix3<S> R_i = axis_angle_rotation<S>(ax.axis, f[static_cast<std::size_t>(i)].value);
+      Rt = rotated ? Matrix3<S>(Rt * R_i.transpose()) : Matrix3<S>(R_i.transpose());
+    }
+    rotated = true;
   }
-  Vector3<S> p_F = joint.constant_translation(), v_F = Vector3<S>::Zero(), a_bias_F = Vector3<S>::Zero();
+
+  Vector3<S> p_F = joint.constant_translation(), p_dd_bias_F = Vector3<S>::Zero();
   for (int j = 0; j < joint.num_driven_translations(); ++j) {
     const TransformAxis<S>& ax = axes[static_cast<std::size_t>(joint.driven_translation(j))];
     const int k = ax.coordinate;
-    const FunctionValue<S> f = ax.function.evaluate(q_joint(k));
-    p_F += ax.axis * f.value;
-    v_F += ax.axis * (f.first * u_joint(k));
-    a_bias_F += ax.axis * (f.second * u_joint(k) * u_joint(k));
-    Jv.col(k) += ax.axis * f.first;
+    const FunctionValue<S> ft = ax.function.evaluate(q_joint(k));
+    p_F += ax.axis * ft.value;
+    out.S_M.template block<3, 1>(3, k) += (rotated ? Vector3<S>(Rt * ax.axis) : ax.axis) * ft.first;
+    p_dd_bias_F += ax.axis * (ft.second * u_joint(k) * u_joint(k));
   }
-  const Matrix3<S> Rt = R.transpose();
-  out.X_FM = Transform<S>(R, p_F);
-  for (int k = 0; k < joint.dof(); ++k) {  // columns past the joint's dof are not used
-    out.S_M.template block<3, 1>(0, k) = Rt * Jw.col(k);
-    out.S_M.template block<3, 1>(3, k) = Rt * Jv.col(k);
+  out.X_FM.R = Rt.transpose();  // the identity when no axis rotates
+  out.X_FM.p = p_F;
+
+  bool moving = false;
+  for (int k = 0; k < n; ++k) moving = moving || u_joint(k) != S(0);
+  if (!moving) {
+    out.c_M.setZero();
+    return;
   }
-  const Vector3<S> w_M = Rt * w_F;
-  const Vector3<S> v_M = Rt * v_F;
-  out.c_M.template head<3>() = Rt * alpha_bias_F;
-  out.c_M.template tail<3>() = Rt * a_bias_F - cross(w_M, v_M);
+  Vector3<S> w_M = Vector3<S>::Zero(), alpha_bias_M = Vector3<S>::Zero();
+  for (int i = 0; i < 3; ++i) {
+    if (joint.rotation_mode(i) != Mode::Driven) continue;
+    const std::size_t a = static_cast<std::size_t>(i);
+    const S u_k = u_joint(axes[a].coordinate);
+    const S rate = f[a].first * u_k;
+    alpha_bias_M += s[a] * (f[a].second * u_k * u_k) + cross(w_M, s[a]) * rate;
+    w_M += s[a] * rate;
+  }
+  Vector3<S> v_M = Vector3<S>::Zero();
+  for (int k = 0; k < n; ++k) v_M += out.S_M.template block<3, 1>(3, k) * S(u_joint(k));
+  out.c_M.template head<3>() = alpha_bias_M;
+  out.c_M.template tail<3>() = (rotated ? Vector3<S>(Rt * p_dd_bias_F) : p_dd_bias_F) - cross(w_M, v_M);
 }
 
 }  // namespace stance

@@ -213,6 +213,7 @@ template <class S> class ModelBuilder {
     joint.X_BM_ = X_BM;
     joint.X_MB_ = X_BM.inverse();
     joint.child_frame_is_body_frame_ = X_BM.is_identity();
+    joint.parent_frame_is_unrotated_ = X_PF.R == Matrix3<S>::Identity();
     for (int k = 0; k < joint.dof(); ++k) {
       const std::string& cname = joint.coordinate_names()[static_cast<std::size_t>(k)];
       require(!cname.empty(), "joint '", joint.name(), "': coordinate ", k, " has no name");

@@ -39,15 +39,20 @@ template <class S> struct Inertia {
     return f;
   }
 
-  /// The same inertia expressed in A's frame, given this frame's pose X_AB in A.
+  /// The same inertia expressed in A's frame, given this frame's pose X_AB in A (RBDA Eq. 2.66 with
+  /// the first moment): with h' = R h and p = p_AoBo, I_Ao = R I_o Rᵀ − [h']×[p]× − [p]×[h']× − m [p]×².
+  /// By [a]×[b]× = b aᵀ − (a·b) 1 the shift is a symmetric rank-2 term, −(p gᵀ + g pᵀ) + 2 (g·p) 1
+  /// with g = h' + m p / 2: a few dozen flops instead of three 3×3 products.
   Inertia expressed_in_parent(const Transform<S>& X_AB) const {
     Inertia out;
     out.mass = mass;
+    const Vector3<S>& p = X_AB.p;
     const Vector3<S> Rh = X_AB.R * h;
-    out.h = Rh + mass * X_AB.p;
-    const Matrix3<S> P = skew(X_AB.p);
-    const Matrix3<S> H = skew(Rh);
-    out.I_o = X_AB.R * I_o * X_AB.R.transpose() - H * P - P * H - mass * (P * P);
+    out.h = Rh + mass * p;
+    const Vector3<S> g = Rh + (mass / S(2)) * p;
+    const Matrix3<S> shift = p * g.transpose();
+    out.I_o = X_AB.R * I_o * X_AB.R.transpose() - shift - shift.transpose();
+    out.I_o.diagonal().array() += S(2) * g.dot(p);
     return out;
   }
 

@@ -21,7 +21,12 @@ template <class S> struct Transform {
 
   /// X_AB * X_BC = X_AC.
   Transform operator*(const Transform& X_BC) const { return Transform(R * X_BC.R, R * X_BC.p + p); }
-  Transform inverse() const { return Transform(R.transpose(), -(R.transpose() * p)); }
+  Transform inverse() const {
+    Transform out;
+    out.R = R.transpose();
+    out.p = -(out.R * p);
+    return out;
+  }
 
   /// p_AoQ_A from p_BoQ_B.
   template <class D> Vector3<S> apply(const Eigen::MatrixBase<D>& p_BoQ_B) const { return R * p_BoQ_B + p; }
