@@ -23,15 +23,15 @@ inline FlopCount iaa_frame_flop_parts(const Model<double>& model, int m, int k, 
   const double n = model.nv(), M = m, K = k;
   FlopCount f;
   // Per body: FK 200 (joint transform ~60, pose composition 63, velocity and bias 80); RNEA 330 per
-  // pass (inertia times motion 72, force transforms 66, cross products 30, ...); CRBA: composite
-  // inertia to the parent 120, Ic·S 66 per dof, then per ancestor joint j a force transform (33 per
-  // dof) and S_jᵀF (12·d_j per dof); mass-centre Jacobian 2·3·depth-dof per body.
+  // pass (inertia times motion 72, force transforms 66, cross products 30, ...); CRBA in ground axes:
+  // body inertia to ground 120, S to ground 33 per dof, Ic·S 66 per dof, then per ancestor joint j
+  // S_jᵀF (12·d_j per dof); mass-centre Jacobian 2·3·depth-dof per body.
   for (int i = 1; i < model.num_bodies(); ++i) {
     const double di = model.joints()[static_cast<std::size_t>(i)].dof();
-    f.kinematics += 200.0 + 2.0 * 330.0 + 120.0 + 66.0 * di + 2.0 * di * di;
+    f.kinematics += 200.0 + 2.0 * 330.0 + 120.0 + (33.0 + 66.0) * di + 2.0 * di * di;
     for (int j = model.body(i).parent; j > 0; j = model.body(j).parent) {
       const double dj = model.joints()[static_cast<std::size_t>(j)].dof();
-      f.kinematics += 33.0 * di + 12.0 * di * dj + 6.0 * dj;
+      f.kinematics += 12.0 * di * dj + 6.0 * dj;
     }
   }
   f.factor = n * n * n / 3.0 + 2.0 * M * n * n + 2.0 * M * M * n + M * M * M / 3.0;

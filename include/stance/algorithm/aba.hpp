@@ -72,10 +72,14 @@ void aba_articulate(Data<S>& data, int i, int n, const Eigen::MatrixBase<T>& tau
   auto u_A = data.u_A[i].template head<N>(n);
   U.noalias() = data.IA[i] * S_i;
   const JointMatrix<S, N> D = S_i.transpose() * U;
-  if (n == 1) {
+  if constexpr (N == 1) {
     D_inv(0, 0) = S(1) / D(0, 0);
   } else {
-    spd_inverse<S, N>(D, n, D_inv);
+    if (n == 1) {  // a 1-dof joint of the dynamic size (autodiff)
+      D_inv(0, 0) = S(1) / D(0, 0);
+    } else {
+      spd_inverse<S, N>(D, n, D_inv);
+    }
   }
   u_A = tau_joint - S_i.transpose() * data.pA[i];
   const Eigen::Matrix<S, 6, N, 0, 6, (N == Eigen::Dynamic ? 6 : N)> U_D_inv = U * D_inv;
