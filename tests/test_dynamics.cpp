@@ -63,6 +63,38 @@ TEMPLATE_LIST_TEST_CASE("CRBA is symmetric positive definite and its columns are
   }
 }
 
+TEST_CASE("CRBA leaves each subtree's composite inertia in ground axes about the ground origin", "[crba]") {
+  // Against the parallel-axis theorem body by body: a subtree's mass Σ m_b, first moment Σ m_b c_b and
+  // inertia about Go Σ (R_b I_b R_bᵀ + m_b (|c_b|² 1 − c_b c_bᵀ)), c_b the mass centre in ground.
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    const Model<double> model = stance::testing::random_tree(seed);
+    Data<double> data(model);
+    stance::testing::Rng rng(seed + 100);
+    crba(model, data, rng.vector(model.nv()));
+    for (int i = 1; i < model.num_bodies(); ++i) {
+      double mass = 0.0;
+      Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d I_Go = Eigen::Matrix3d::Zero();
+      for (int b = 1; b < model.num_bodies(); ++b) {
+        int a = b;
+        while (a > 0 && a != i) a = model.body(a).parent;
+        if (a != i) continue;  // b is not in i's subtree
+        const Body<double>& body = model.body(b);
+        const Eigen::Matrix3d& R = data.X_GB[b].R;
+        const Eigen::Vector3d c = data.X_GB[b].apply(body.p_BoBcm_B);
+        mass += body.mass;
+        first_moment += body.mass * c;
+        I_Go += R * body.I_Bcm_B * R.transpose() + body.mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+      }
+      INFO("seed " << seed << ", body " << i);
+      // Tolerance: sums of a few tens of rounded products, O(10 ε) relative.
+      CHECK(data.Ic[i].mass == Approx(mass).epsilon(1e-14));
+      CHECK(relative_error(data.Ic[i].h, first_moment) < 1e-13);
+      CHECK(relative_error(data.Ic[i].I_o, I_Go) < 1e-13);
+    }
+  }
+}
+
 TEMPLATE_LIST_TEST_CASE("RNEA(q, u, ABA(q, u, tau)) = tau and M qdd = tau + G + V", "[aba][rnea]", stance::testing::Scalars) {
   using S = TestType;
   for (std::uint64_t seed = 20; seed < 40; ++seed) {
