@@ -13,13 +13,19 @@ namespace {
 
 /// A model with one body hanging from ground by `joint`, so that data.X_PB[1] is the joint's
 /// parent-to-body transform X_PF·X_FM(q)·X_MB.
-Model<double> single_joint_model(const Joint<double>& joint, stance::testing::Rng& rng) {
+Model<double> single_joint_model(const Joint<double>& joint, const MassProperties<double>& mass,
+                                 const Transform<double>& X_PF, const Transform<double>& X_BM) {
   ModelBuilder<double> builder("single_joint");
+  builder.add_body("body", "ground", joint, mass, X_PF, X_BM);
+  return builder.build();
+}
+
+/// The same with random mass properties and joint frames.
+Model<double> single_joint_model(const Joint<double>& joint, stance::testing::Rng& rng) {
   // One draw per statement: the order of evaluating arguments is unspecified.
   const MassProperties<double> mass = stance::testing::random_mass(rng);
   const Transform<double> X_PF = rng.transform(), X_BM = rng.transform();
-  builder.add_body("body", "ground", joint, mass, X_PF, X_BM);
-  return builder.build();
+  return single_joint_model(joint, mass, X_PF, X_BM);
 }
 
 /// (ω, v) in body axes of the body whose pose in its parent is X(t), from the derivatives of X:
@@ -103,9 +109,7 @@ TEST_CASE("a parent frame without rotation composes X_PF X_FM X_MB like a rotate
     const Joint<double> joint = stance::testing::random_joint(rng, kind, "j");
     const MassProperties<double> mass = stance::testing::random_mass(rng);
     const Transform<double> X_PF = Transform<double>::translation(rng.vector(0.5)), X_BM = rng.transform();
-    ModelBuilder<double> builder("unrotated_parent_frame");
-    builder.add_body("body", "ground", joint, mass, X_PF, X_BM);
-    const Model<double> model = builder.build();
+    const Model<double> model = single_joint_model(joint, mass, X_PF, X_BM);
     REQUIRE(model.joints()[1].parent_frame_is_unrotated());
     Data<double> data(model);
     const Eigen::VectorXd q = rng.vector(model.nv(), 2.0);

@@ -26,8 +26,11 @@ template <class S, class F> void with_joint_size(int n, F&& f) {
   }
 }
 
-/// An N × N (N ≤ 6 or Dynamic) matrix that never allocates.
-template <class S, int N> using JointMatrix = Eigen::Matrix<S, N, N, 0, (N == Eigen::Dynamic ? 6 : N), (N == Eigen::Dynamic ? 6 : N)>;
+/// The storage bound of a joint-sized dimension N (N ≤ 6 or Dynamic): blocks of it never allocate.
+template <int N> constexpr int kMaxJointSize = N == Eigen::Dynamic ? 6 : N;
+
+/// An N × N joint-sized matrix.
+template <class S, int N> using JointMatrix = Eigen::Matrix<S, N, N, 0, kMaxJointSize<N>, kMaxJointSize<N>>;
 
 /// D⁻¹ of the small symmetric positive-definite D = Sᵀ Iᴬ S (n ≤ 6) by Cholesky: D = L Lᵀ, W = L⁻¹,
 /// D⁻¹ = Wᵀ W. Plain loops: unrolled for a fixed n, and much cheaper to compile than Eigen's
@@ -72,17 +75,13 @@ void aba_articulate(Data<S>& data, int i, int n, const Eigen::MatrixBase<T>& tau
   auto u_A = data.u_A[i].template head<N>(n);
   U.noalias() = data.IA[i] * S_i;
   const JointMatrix<S, N> D = S_i.transpose() * U;
-  if constexpr (N == 1) {
+  if (N == 1 || n == 1) {  // n == 1 with N == Dynamic: a 1-dof joint of an autodiff scalar
     D_inv(0, 0) = S(1) / D(0, 0);
   } else {
-    if (n == 1) {  // a 1-dof joint of the dynamic size (autodiff)
-      D_inv(0, 0) = S(1) / D(0, 0);
-    } else {
-      spd_inverse<S, N>(D, n, D_inv);
-    }
+    spd_inverse<S, N>(D, n, D_inv);
   }
   u_A = tau_joint - S_i.transpose() * data.pA[i];
-  const Eigen::Matrix<S, 6, N, 0, 6, (N == Eigen::Dynamic ? 6 : N)> U_D_inv = U * D_inv;
+  const Eigen::Matrix<S, 6, N, 0, 6, kMaxJointSize<N>> U_D_inv = U * D_inv;
   Ia.noalias() -= U_D_inv * U.transpose();
   pa += Ia * data.a[i] + U_D_inv * u_A;
 }
@@ -90,7 +89,7 @@ void aba_articulate(Data<S>& data, int i, int n, const Eigen::MatrixBase<T>& tau
 /// ABA pass 3 at joint i of n = N dof: q̈_i = D⁻¹ (u − Uᵀ a') and a_i = a' + S q̈_i, with a' the
 /// parent's acceleration carried into body i plus c_i.
 template <int N, class S> void aba_accelerate(Data<S>& data, int i, int n, int q_index, Motion<S>& a) {
-  const Eigen::Matrix<S, N, 1, 0, (N == Eigen::Dynamic ? 6 : N), 1> qdd_i =
+  const Eigen::Matrix<S, N, 1, 0, kMaxJointSize<N>, 1> qdd_i =
       data.D_inv[i].template topLeftCorner<N, N>(n, n) *
       (data.u_A[i].template head<N>(n) - data.U[i].template leftCols<N>(n).transpose() * a);
   data.qdd.template segment<N>(q_index, n) = qdd_i;
