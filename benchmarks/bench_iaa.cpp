@@ -310,9 +310,9 @@ void BM_RunningFactorMassAndSchur(benchmark::State& state) {
 }
 
 /// The two factor kernels on an n-coordinate chain, where both do the same n³/6 multiply-adds (M is
-/// dense): copy of M's lower triangle and detail::cholesky_in_place (tree:0) or
-/// detail::tree_cholesky_in_place (tree:1). Their time ratio is the tree kernel's cost per
-/// multiply-add relative to the dense one's: what ConstrainedSolver::kTreeFactorMargin must cover.
+/// dense): copy of M's lower triangle and detail::cholesky_in_place (tree:0) or TreeFactor::factor,
+/// which gathers M's entries into its packed rows (tree:1). Their time ratio is the tree kernel's cost
+/// per multiply-add relative to the dense one's: what ConstrainedSolver::kTreeFactorMargin must cover.
 void BM_FactorChain(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const bool tree = state.range(1) != 0;
@@ -322,11 +322,13 @@ void BM_FactorChain(benchmark::State& state) {
   const Eigen::MatrixXd A = Eigen::MatrixXd::Random(n, n);
   const Eigen::MatrixXd M = A * A.transpose() + double(n) * Eigen::MatrixXd::Identity(n, n);
   Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
+  stance::TreeFactor<double> factor(chain);
   for (auto _ : state) {
-    L.triangularView<Eigen::Lower>() = M;
     if (tree) {
-      stance::detail::tree_cholesky_in_place(chain, L, "BM_FactorChain");
+      factor.factor(M, "BM_FactorChain");
+      benchmark::DoNotOptimize(factor.row_entries(0));
     } else {
+      L.triangularView<Eigen::Lower>() = M;
       stance::detail::cholesky_in_place<double>(L, "BM_FactorChain");
     }
     benchmark::DoNotOptimize(L.data());

@@ -1,6 +1,6 @@
 // The coordinate tree and the tree-sparse M = Lᵀ L factorization (solver/tree_cholesky.hpp) against
 // dense references: the product Lᵀ L, the sparsity of L, M⁻¹X from Eigen's dense Cholesky through the
-// solver's dense triangular kernels, and the Schur complement of rows.
+// solver's dense triangular kernels and through the packed solves, and the Schur complement of rows.
 
 #include "support/random_model.hpp"
 #include "support/scalars.hpp"
@@ -28,12 +28,10 @@ bool on_path(const CoordinateTree& tree, int i, int j) {
   return false;
 }
 
-/// L with M = Lᵀ L: M's diagonal and path entries copied into a zero matrix, then factored in place.
-template <class S> MatrixX<S> tree_factor(const CoordinateTree& tree, const MatrixX<S>& M) {
-  MatrixX<S> L = MatrixX<S>::Zero(M.rows(), M.cols());
-  for (int i = 0; i < tree.size(); ++i)
-    for (int j = i; j >= 0; j = tree.parent(j)) L(i, j) = M(i, j);
-  detail::tree_cholesky_in_place(tree, L, "test");
+/// L with M = Lᵀ L from the packed factor, as a dense lower triangle (zeros elsewhere).
+template <class S> MatrixX<S> dense_factor(const TreeFactor<S>& factor) {
+  MatrixX<S> L = MatrixX<S>::Zero(factor.size(), factor.size());
+  factor.copy_to(L);
   return L;
 }
 
@@ -52,7 +50,14 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
     const MatrixX<S> M = crba(model, data, q);
     const CoordinateTree tree(model);
     REQUIRE(tree.size() == n);
-    const MatrixX<S> L = tree_factor(tree, M);
+    TreeFactor<S> factor(tree);
+    // Only M's tree entries are read: the others may hold anything.
+    MatrixX<S> M_read = M;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        if (!on_path(tree, i, j) && !on_path(tree, j, i)) M_read(i, j) = S(std::numeric_limits<double>::quiet_NaN());
+    factor.factor(M_read, "test");
+    const MatrixX<S> L = dense_factor(factor);
     const double tol = stance::testing::algebra_tolerance<S>();
     // No fill-in: M's zeros (coordinates on different branches) are L's zeros, exactly.
     for (int i = 0; i < n; ++i)
@@ -82,6 +87,25 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < 7; ++j) worst = std::max(worst, std::abs(scalar_value(X(i, j)) - expected(i, j)));
     CHECK(worst <= tol * std::max(1.0, kappa / 1e3) * std::max(1.0, expected.cwiseAbs().maxCoeff()));
+    // The packed solves against the dense kernels on the same L: the same substitutions, with
+    // 1/L(k, k) multiplied instead of divided and L's zeros skipped, so rounding only.
+    MatrixX<S> P = B.cast<S>();
+    factor.transpose_solve(P);
+    MatrixX<S> D = B.cast<S>();
+    detail::lower_transpose_solve<S>(L, D);
+    CHECK(relative_error(P, D) < tol);
+    factor.solve(P);
+    CHECK(relative_error(P, X) < tol * std::max(1.0, kappa / 1e3));
+    // Right-hand solves on 5 rows: X L⁻¹ and X L⁻ᵀ against the dense right-hand kernels.
+    const Eigen::MatrixXd G = stance::testing::random_matrix(rng, 5, n, 3.0);
+    MatrixX<S> R = G.cast<S>(), Rd = G.cast<S>();
+    factor.right_solve(R);
+    detail::right_lower_solve<S>(L, Rd);
+    CHECK(relative_error(R, Rd) < tol);
+    MatrixX<S> T = G.cast<S>(), Td = G.cast<S>();
+    factor.right_transpose_solve(T);
+    detail::right_lower_transpose_solve<S>(L, Td);
+    CHECK(relative_error(T, Td) < tol);
 
     // Schur complement of random rows: WᵀW with W = L⁻ᵀ Cᵀ equals C M⁻¹ Cᵀ.
     const Eigen::MatrixXd C = stance::testing::random_matrix(rng, 4, n, 1.0);
@@ -135,14 +159,16 @@ TEST_CASE("Tree-sparse Cholesky refuses a matrix that is not positive definite, 
   const Eigen::MatrixXd M = crba(model, data, Eigen::VectorXd::Zero(model.nv()));
   const CoordinateTree tree(model);
   const int last = model.nv() - 1;
+  TreeFactor<double> factor(tree);
+  auto tree_factor = [&factor](const Eigen::MatrixXd& A) { factor.factor(A, "test"); };
   // The elimination runs from the last coordinate up: the last pivot is M's own diagonal entry.
   Eigen::MatrixXd bad = M;
   bad(last, last) = -1.0;
-  CHECK_THROWS_WITH(tree_factor(tree, bad), Catch::Contains("test: M is not positive definite") &&
+  CHECK_THROWS_WITH(tree_factor(bad), Catch::Contains("test: M is not positive definite") &&
                                                 Catch::Contains("pivot of coordinate " + std::to_string(last) + " is -1"));
   bad = M;
   bad(0, 0) = std::numeric_limits<double>::quiet_NaN();
-  CHECK_THROWS_WITH(tree_factor(tree, bad), Catch::Contains("pivot of coordinate 0 is nan"));
+  CHECK_THROWS_WITH(tree_factor(bad), Catch::Contains("pivot of coordinate 0 is nan"));
 }
 
 TEST_CASE("Coordinate tree: parents must come first", "[solver][tree]") {

@@ -24,6 +24,20 @@ template <class S> using Matrix6N = Eigen::Matrix<S, 6, Eigen::Dynamic, 0, 6, 6>
 template <class S> using MatrixNN = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
 template <class S> using VectorN = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, 6, 1>;
 
+/// The solvers' matrix arguments: a column-major matrix, block or map of scalar S whose columns are
+/// contiguous (inner stride 1), by reference (Eigen::Ref). Every solver function and kernel takes
+/// these rather than a template on the caller's expression type, so that each is compiled once per
+/// scalar: templates on the expression type instantiated Eigen's product and triangular-solve front
+/// ends anew for every distinct block type of every call site (GCC 12 spent 55 s of CPU on one
+/// WeightedConstrainedSolver instantiation, most of it in overload resolution).
+/// A `ConstMatrixRef` bound to anything else (another scalar is refused at compile time; a row-major
+/// or general expression) is evaluated by Eigen into a temporary, which allocates: pass matrices and
+/// blocks. A `MatrixRef` (an output) binds only to column-major storage of S.
+template <class S> using MatrixRef = Eigen::Ref<MatrixX<S>, 0, Eigen::OuterStride<>>;
+template <class S> using ConstMatrixRef = Eigen::Ref<const MatrixX<S>, 0, Eigen::OuterStride<>>;
+/// A contiguous vector of S (a vector or a segment of one), read-only.
+template <class S> using ConstVectorRef = Eigen::Ref<const VectorX<S>>;
+
 /// The plain `double` value of a scalar: itself for arithmetic types, the (recursive) value of an
 /// autodiff scalar otherwise. Used for checks and branches that must not depend on derivatives.
 template <class S> double scalar_value(const S& x) {

@@ -16,8 +16,9 @@
 ///
 /// Given the model's coordinate tree, the solver may factor M = Lᵀ L instead, in the tree-sparse order
 /// of solver/tree_cholesky.hpp (about a quarter of the dense work for a gait model); then W = L⁻ᵀCᵀ,
-/// Y = L⁻¹W and M⁻¹X = L⁻¹(L⁻ᵀX): the same dense triangular solves in the other order, and everything
-/// downstream of M's factor (S, its pivoted factor, λ, q̈) is computed as before.
+/// Y = L⁻¹W and M⁻¹X = L⁻¹(L⁻ᵀX), the triangular solves on L's packed tree rows (`TreeFactor`, which
+/// touch its nonzeros only), and everything downstream of M's factor (S, its pivoted factor, λ, q̈)
+/// is computed as before.
 
 #include "stance/common.hpp"
 #include "stance/solver/tree_cholesky.hpp"
@@ -31,19 +32,6 @@
 
 namespace stance {
 
-/// The solvers' matrix arguments: a column-major matrix, block or map of scalar S whose columns are
-/// contiguous (inner stride 1), by reference (Eigen::Ref). Every solver function and kernel takes
-/// these rather than a template on the caller's expression type, so that each is compiled once per
-/// scalar: templates on the expression type instantiated Eigen's product and triangular-solve front
-/// ends anew for every distinct block type of every call site (GCC 12 spent 55 s of CPU on one
-/// WeightedConstrainedSolver instantiation, most of it in overload resolution).
-/// A `ConstMatrixRef` bound to anything else (another scalar is refused at compile time; a row-major
-/// or general expression) is evaluated by Eigen into a temporary, which allocates: pass matrices and
-/// blocks. A `MatrixRef` (an output) binds only to column-major storage of S.
-template <class S> using MatrixRef = Eigen::Ref<MatrixX<S>, 0, Eigen::OuterStride<>>;
-template <class S> using ConstMatrixRef = Eigen::Ref<const MatrixX<S>, 0, Eigen::OuterStride<>>;
-/// A contiguous vector of S (a vector or a segment of one), read-only.
-template <class S> using ConstVectorRef = Eigen::Ref<const VectorX<S>>;
 
 namespace detail {
 
@@ -352,14 +340,15 @@ template <class S> class ConstrainedSolver {
   using Scalar = S;
 
   /// The tree factor is chosen when its multiply-adds, CoordinateTree::factor_cost() = Σ dᵢ(dᵢ + 1)/2,
-  /// times this margin are at most the dense factor's n³/6: a tree multiply-add (indexed, strided)
-  /// costs more than a dense one (contiguous). Measured on chains, where both kernels do the same
-  /// multiply-adds (BM_FactorChain in benchmarks/bench_iaa.cpp; -O3, one core): the tree kernel takes
-  /// 2.6× the dense time at n = 37 and 2.3–3.0× at n = 64, so 3 keeps the dense factor wherever the
-  /// tree would not be faster, and the 37-coordinate gait models (reference and running: 8442 / 2265 =
-  /// 3.7) factor along their tree (factor_mass 4.3 → 2.9 µs). Above 64 coordinates the dense factor is blocked and the ratio grows
-  /// (4.8–7× for a 200-chain): a large tree needs paths much shorter than n to gain.
-  static constexpr double kTreeFactorMargin = 3.0;
+  /// times this margin are at most the dense factor's n³/6: a tree multiply-add (short axpys along
+  /// the paths) costs more than a dense one (blocked products). Measured on chains, where both kernels
+  /// do the same multiply-adds (BM_FactorChain in benchmarks/bench_iaa.cpp; -O3, one core): the packed
+  /// tree kernel takes 1.06× the dense time at n = 37, 1.04–1.06× at n = 64 and 1.86× at n = 200,
+  /// where the dense factor is blocked. So 2 keeps the dense factor wherever the tree would not be
+  /// faster, and the 37-coordinate gait models (reference and running: 8442 / 2265 = 3.7) factor
+  /// along their tree. (The tree's solves, touching L's nonzeros only, gain besides: for the running
+  /// model's M, M⁻¹ on 4 columns takes a third of the dense kernels' time, on 125 columns 0.6×.)
+  static constexpr double kTreeFactorMargin = 2.0;
 
   /// The default relative rank tolerance for S: ε^(3/4) of its value type (see the class comment).
   static double default_rank_tolerance() { return std::pow(detail::value_epsilon<S>(), 0.75); }
@@ -380,7 +369,7 @@ template <class S> class ConstrainedSolver {
       : ConstrainedSolver(tree.size(), max_rows, rank_tolerance) {
     const double n = tree.size();
     if (n > 0 && tree.factor_cost() * kTreeFactorMargin <= n * n * n / 6.0) {
-      tree_ = tree;
+      tree_ = TreeFactor<S>(tree);
       tree_factor_ = true;
     }
   }
@@ -422,13 +411,9 @@ template <class S> class ConstrainedSolver {
     detail::check_size(M, n_, n_, where, "M", "n x n");
     detail::check_finite_matrix<S>(M, where, "M");
     if (tree_factor_) {
-      // Only the tree's entries: L_'s others are zero since construction and never written.
-      for (int i = 0; i < n_; ++i) {
-        L_(i, i) = M(i, i);
-        const int* path = tree_.ancestors(i);
-        for (int p = 0, above = tree_.depth(i) - 1; p < above; ++p) L_(i, path[p]) = M(i, path[p]);
-      }
-      detail::tree_cholesky_in_place(tree_, L_, where);
+      tree_.factor(M, where);
+      // For mass_factor(): only the tree's entries, L_'s others are zero since construction.
+      tree_.copy_to(L_);
     } else {
       L_ = M;
       detail::cholesky_in_place<S>(L_, where);
@@ -539,8 +524,8 @@ template <class S> class ConstrainedSolver {
     GMinv_out = G;
     // G M⁻¹ = G K⁻ᵀ K⁻¹ for M = K Kᵀ (see solve_half): the two right-hand solves in that order.
     if (tree_factor_) {
-      detail::right_lower_solve<S>(L_, GMinv_out);
-      detail::right_lower_transpose_solve<S>(L_, GMinv_out);
+      tree_.right_solve(GMinv_out);
+      tree_.right_transpose_solve(GMinv_out);
     } else {
       detail::right_lower_transpose_solve<S>(L_, GMinv_out);
       detail::right_lower_solve<S>(L_, GMinv_out);
@@ -594,7 +579,7 @@ template <class S> class ConstrainedSolver {
   /// C M⁻¹ Cᵀ = WᵀW with W = K⁻¹Cᵀ.
   void solve_half(MatrixRef<S> X) const {
     if (tree_factor_) {
-      detail::lower_transpose_solve<S>(L_, X);
+      tree_.transpose_solve(X);
     } else {
       detail::lower_solve<S>(L_, X);
     }
@@ -603,7 +588,7 @@ template <class S> class ConstrainedSolver {
   /// X ← K⁻ᵀX (see solve_half).
   void solve_other_half(MatrixRef<S> X) const {
     if (tree_factor_) {
-      detail::lower_solve<S>(L_, X);
+      tree_.solve(X);
     } else {
       detail::lower_transpose_solve<S>(L_, X);
     }
@@ -727,7 +712,7 @@ template <class S> class ConstrainedSolver {
   int max_rows_ = 0;
   double rank_tolerance_ = 0.0;
   bool tree_factor_ = false;   ///< M = Lᵀ L along tree_ (else M = L Lᵀ, dense)
-  CoordinateTree tree_;        ///< the coordinate tree when tree_factor_, else empty
+  TreeFactor<S> tree_;         ///< M's factor in the tree's packed rows when tree_factor_, else empty
   bool factored_ = false;
   bool mass_factored_ = false;  ///< L_ holds the Cholesky factor of the last factor_mass
   int m_ = 0;

@@ -13,13 +13,14 @@
 /// shoulders, elbows, forearms and wrists to depth 16; legs to depth 13) that is 2265 against 8442.
 ///
 /// Note the order: M = Lᵀ L, not L Lᵀ. So M⁻¹ = L⁻¹ L⁻ᵀ, and for rows C the Schur complement
-/// C M⁻¹ Cᵀ = WᵀW with W = L⁻ᵀ Cᵀ. The solves with L stay dense (solver/constrained_solver.hpp's blocked
-/// kernels read L's zeros too): only the factorization is sparse.
+/// C M⁻¹ Cᵀ = WᵀW with W = L⁻ᵀ Cᵀ. `TreeFactor` holds L in packed rows and solves with it too, touching
+/// only its nonzeros (RBDA §6.5).
 
 #include "stance/model/model.hpp"
 
 #include <cmath>
 #include <cstddef>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -98,40 +99,213 @@ class CoordinateTree {
   std::vector<int> path_;
 };
 
-namespace detail {
+/// The tree factor L of M = Lᵀ L (see the file comment), stored by rows along the tree: row k holds
+/// L(k, a) for the ancestors a of k in increasing order, then L(k, k).
+/// Why this layout: the ancestors of k form one chain to the root, numbered parents first, so the
+/// ancestors of k's q-th ancestor are k's first q, in the same order: row a's entries are a prefix of
+/// row k's. Every update of the factorization is then a contiguous axpy. And a path mostly climbs
+/// consecutive coordinates (a joint's own, then its parent joint's), so it splits into a few runs of
+/// consecutive coordinates (at most 3 on a gait model: the limb, the trunk, the pelvis), which the
+/// loops walk without an index lookup per entry. Only L's Σ dᵢ nonzeros are touched, against the
+/// dense triangle's n²/2 with its zeros. (The factorization on a dense column-major matrix walked its rows, strided, at
+/// 2 GFLOP/s; the packed one runs at the dense kernel's speed per multiply-add.)
+///
+/// Allocation: the constructor allocates; `factor` and the solves allocate nothing.
+template <class S> class TreeFactor {
+ public:
+  TreeFactor() = default;
+  explicit TreeFactor(const CoordinateTree& tree) : tree_(tree) {
+    const int n = tree.size();
+    row_.assign(std::size_t(n) + 1, 0);
+    run_.assign(std::size_t(n) + 1, 0);
+    for (int k = 0; k < n; ++k) {
+      row_[std::size_t(k) + 1] = row_[std::size_t(k)] + tree.depth(k);
+      // The ancestors in increasing order, split where they stop being consecutive.
+      const int above = tree.depth(k) - 1;
+      const int* path = tree.ancestors(k);  // nearest first, i.e. decreasing
+      for (int e = 0; e < above; ++e) {
+        const int c = path[above - 1 - e];
+        if (e == 0 || c != runs_.back().coordinate + runs_.back().length) {
+          runs_.push_back({c, e, 1});
+        } else {
+          ++runs_.back().length;
+        }
+      }
+      run_[std::size_t(k) + 1] = static_cast<int>(runs_.size());
+    }
+    L_.resize(std::size_t(row_[std::size_t(n)]));
+    inverse_diagonal_.resize(std::size_t(n));
+  }
 
-/// The tree factorization A = Lᵀ L in place (see the file comment): on entry the diagonal of A and
-/// the entries A(i, j), j an ancestor of i, hold M's; they are overwritten with L's. No other entry is
-/// read or written: the caller keeps A's other entries of the lower triangle zero, and L is then the
-/// whole lower triangle of A. From the last coordinate up, the pivot of coordinate k is what is left
-/// of M(k, k) after the elimination of the coordinates below k (L(k, k)²): a different pivot sequence
-/// from a dense L Lᵀ (coordinates from the first), but equally positive exactly when M is positive
-/// definite. `where` begins the error message.
-/// @throws std::invalid_argument naming the coordinate if a pivot is not positive (or NaN); A is then
-///         partly overwritten.
-template <class D>
-void tree_cholesky_in_place(const CoordinateTree& tree, const Eigen::MatrixBase<D>& A_out, const char* where) {
-  using std::sqrt;
-  using Scalar = typename D::Scalar;
-  D& A = const_cast<D&>(A_out.derived());
-  for (int k = tree.size() - 1; k >= 0; --k) {
-    const Scalar d = A.coeff(k, k);
-    // `!(d > 0)` also rejects NaN.
-    require(scalar_value(d) > 0.0, where, ": M is not positive definite (tree Cholesky pivot of coordinate ", k, " is ",
-            scalar_value(d), ")");
-    const Scalar root = sqrt(d);
-    A.coeffRef(k, k) = root;
-    const int* path = tree.ancestors(k);
-    const int above = tree.depth(k) - 1;
-    for (int p = 0; p < above; ++p) A.coeffRef(k, path[p]) /= root;
-    // The entries of the ancestors' rows on their own paths, which are path[p..] for path[p].
-    for (int p = 0; p < above; ++p) {
-      const int i = path[p];
-      const Scalar s = A.coeff(k, i);
-      for (int q = p; q < above; ++q) A.coeffRef(i, path[q]) -= s * A.coeff(k, path[q]);
+  const CoordinateTree& tree() const { return tree_; }
+  int size() const { return tree_.size(); }
+
+  /// Factors M = Lᵀ L (only M's diagonal and its entries M(i, a), a an ancestor of i, are read, i.e.
+  /// part of its lower triangle). From the last coordinate up, the pivot of coordinate k is what is
+  /// left of M(k, k) after the elimination of the coordinates below k (L(k, k)²): a different pivot
+  /// sequence from a dense L Lᵀ, but equally positive exactly when M is positive definite. `where`
+  /// begins the error message.
+  /// @throws std::invalid_argument naming the coordinate if a pivot is not positive (or NaN); the
+  ///         factor is then invalid.
+  void factor(const ConstMatrixRef<S>& M, const char* where) {
+    using std::sqrt;
+    const int n = size();
+    require(M.rows() == n && M.cols() == n, where, ": M is ", M.rows(), " x ", M.cols(), ", expected ", n, " x ", n);
+    for (int k = 0; k < n; ++k) {
+      S* r = row(k);
+      for (const Run& run : runs(k))
+        for (int t = 0; t < run.length; ++t) r[run.entry + t] = M(k, run.coordinate + t);
+      r[tree_.depth(k) - 1] = M(k, k);
+    }
+    for (int k = n - 1; k >= 0; --k) {
+      S* r = row(k);
+      const int above = tree_.depth(k) - 1;
+      const S d = r[above];
+      // `!(d > 0)` also rejects NaN.
+      require(scalar_value(d) > 0.0, where, ": M is not positive definite (tree Cholesky pivot of coordinate ", k, " is ",
+              scalar_value(d), ")");
+      const S root = sqrt(d);
+      r[above] = root;
+      inverse_diagonal_[std::size_t(k)] = S(1) / root;
+      for (int q = 0; q < above; ++q) r[q] /= root;
+      // Row a of the q-th ancestor: L(a, ·) over k's first q ancestors, then its diagonal.
+      int q = 0;
+      for (const Run& run : runs(k))
+        for (int t = 0; t < run.length; ++t, ++q) {
+          S* a = row(run.coordinate + t);
+          const S s = r[q];
+          for (int e = 0; e <= q; ++e) a[e] -= s * r[e];
+        }
     }
   }
-}
 
-}  // namespace detail
+  /// L(k, k), and the row's entries: L(k, a) for the ancestors a of k in increasing order, then
+  /// L(k, k) (tree().depth(k) entries).
+  const S& diagonal(int k) const { return L_[std::size_t(row_[std::size_t(k) + 1]) - 1]; }
+  const S* row_entries(int k) const { return L_.data() + row_[std::size_t(k)]; }
+
+  /// Writes L's nonzeros into the lower triangle of the n × n matrix L_out; its other entries are
+  /// left as they are (zero them once: the tree's positions are the same every time).
+  void copy_to(MatrixRef<S> L_out) const {
+    for (int k = 0; k < size(); ++k) {
+      const S* r = row_entries(k);
+      for (const Run& run : runs(k))
+        for (int t = 0; t < run.length; ++t) L_out(k, run.coordinate + t) = r[run.entry + t];
+      L_out(k, k) = diagonal(k);
+    }
+  }
+
+  /// X ← L⁻ᵀ X (X n × c): Lᵀ is upper triangular with L(k, a) above the diagonal in column k, so from
+  /// the last coordinate up, x_k is final once its descendants are eliminated, then removed from its
+  /// ancestors' entries.
+  void transpose_solve(MatrixRef<S> X) const {
+    for_vector_blocks(X.data(), X.cols(), X.outerStride(), 1, [this](auto block, S* const* x, Eigen::Index stride) {
+      transpose_solve_block<decltype(block)::value>(x, stride);
+    });
+  }
+
+  /// X ← L⁻¹ X (X n × c): forward substitution, row k of L against its ancestors' solved entries.
+  void solve(MatrixRef<S> X) const {
+    for_vector_blocks(X.data(), X.cols(), X.outerStride(), 1, [this](auto block, S* const* x, Eigen::Index stride) {
+      solve_block<decltype(block)::value>(x, stride);
+    });
+  }
+
+  /// X ← X L⁻¹ (X p × n): (X L⁻¹)ᵀ = L⁻ᵀ Xᵀ, transpose_solve on X's rows.
+  void right_solve(MatrixRef<S> X) const {
+    for_vector_blocks(X.data(), X.rows(), 1, X.outerStride(), [this](auto block, S* const* x, Eigen::Index stride) {
+      transpose_solve_block<decltype(block)::value>(x, stride);
+    });
+  }
+
+  /// X ← X L⁻ᵀ (X p × n): (X L⁻ᵀ)ᵀ = L⁻¹ Xᵀ, solve on X's rows.
+  void right_transpose_solve(MatrixRef<S> X) const {
+    for_vector_blocks(X.data(), X.rows(), 1, X.outerStride(), [this](auto block, S* const* x, Eigen::Index stride) {
+      solve_block<decltype(block)::value>(x, stride);
+    });
+  }
+
+ private:
+  /// The solves run on kBlock vectors at once (columns of X, or rows for the right-hand solves), each
+  /// given by its first entry and the stride between its coordinates: kBlock independent chains of
+  /// multiply-adds where one vector alone would wait on the latency of each (a forward substitution's
+  /// dot products are serial sums).
+  static constexpr int kBlock = 4;
+
+  /// Calls kernel(std::integral_constant<int, B>, pointers, stride) for the `count` vectors starting
+  /// at `data` and `vector_step` apart, kBlock at a time and then the rest in one call.
+  template <class Kernel>
+  static void for_vector_blocks(S* data, Eigen::Index count, Eigen::Index vector_step, Eigen::Index stride, Kernel kernel) {
+    S* x[kBlock];
+    Eigen::Index v = 0;
+    for (; v + kBlock <= count; v += kBlock) {
+      for (int b = 0; b < kBlock; ++b) x[b] = data + (v + b) * vector_step;
+      kernel(std::integral_constant<int, kBlock>(), x, stride);
+    }
+    const Eigen::Index rest = count - v;
+    for (int b = 0; b < rest; ++b) x[b] = data + (v + b) * vector_step;
+    static_assert(kBlock == 4, "the rest below takes 1 to 3 vectors");
+    if (rest == 3) kernel(std::integral_constant<int, 3>(), x, stride);
+    if (rest == 2) kernel(std::integral_constant<int, 2>(), x, stride);
+    if (rest == 1) kernel(std::integral_constant<int, 1>(), x, stride);
+  }
+
+  /// x_b ← L⁻ᵀ x_b for B vectors (entry c of vector b at x[b][c · stride]).
+  template <int B> void transpose_solve_block(S* const* x, Eigen::Index stride) const {
+    for (int k = size() - 1; k >= 0; --k) {
+      const S* r = row_entries(k);
+      const S inverse = inverse_diagonal_[std::size_t(k)];
+      S xk[B];
+      for (int b = 0; b < B; ++b) {
+        xk[b] = x[b][k * stride] * inverse;
+        x[b][k * stride] = xk[b];
+      }
+      for (const Run& run : runs(k))
+        for (int t = 0; t < run.length; ++t) {
+          const S l = r[run.entry + t];
+          const Eigen::Index c = (run.coordinate + t) * stride;
+          for (int b = 0; b < B; ++b) x[b][c] -= l * xk[b];
+        }
+    }
+  }
+
+  /// x_b ← L⁻¹ x_b for B vectors.
+  template <int B> void solve_block(S* const* x, Eigen::Index stride) const {
+    for (int k = 0; k < size(); ++k) {
+      const S* r = row_entries(k);
+      S sum[B];
+      for (int b = 0; b < B; ++b) sum[b] = x[b][k * stride];
+      for (const Run& run : runs(k))
+        for (int t = 0; t < run.length; ++t) {
+          const S l = r[run.entry + t];
+          const Eigen::Index c = (run.coordinate + t) * stride;
+          for (int b = 0; b < B; ++b) sum[b] -= l * x[b][c];
+        }
+      const S inverse = inverse_diagonal_[std::size_t(k)];
+      for (int b = 0; b < B; ++b) x[b][k * stride] = sum[b] * inverse;
+    }
+  }
+
+  /// Ancestors coordinate … coordinate + length − 1 of a row, at entries entry … entry + length − 1.
+  struct Run {
+    int coordinate, entry, length;
+  };
+  struct Runs {
+    const Run *first, *last;
+    const Run* begin() const { return first; }
+    const Run* end() const { return last; }
+  };
+  Runs runs(int k) const {
+    return {runs_.data() + run_[std::size_t(k)], runs_.data() + run_[std::size_t(k) + 1]};
+  }
+  S* row(int k) { return L_.data() + row_[std::size_t(k)]; }
+
+  CoordinateTree tree_;
+  std::vector<int> row_;   ///< row k of L is L_[row_[k], row_[k + 1])
+  std::vector<int> run_;   ///< row k's runs are runs_[run_[k], run_[k + 1])
+  std::vector<Run> runs_;
+  std::vector<S> L_;
+  std::vector<S> inverse_diagonal_;  ///< 1 / L(k, k), for the solves
+};
+
 }  // namespace stance
