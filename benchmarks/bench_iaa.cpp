@@ -26,14 +26,19 @@ using stance::bench::running_trial;
 using stance::bench::RunningFrame;
 using stance::bench::RunningTrial;
 
-void frame_counters(benchmark::State& state, const stance::iaa::Engine<double>& engine, bool qdd) {
+/// `F_actuators`: the actuator columns of the counted frame (their nonzeros are counted; the total,
+/// gravity and velocity columns are dense).
+void frame_counters(benchmark::State& state, const stance::iaa::Engine<double>& engine, bool qdd,
+                    const Eigen::MatrixXd& F_actuators) {
   const RunningTrial& t = running_trial();
   const int m = engine.contacts().rows();
+  const double nonzeros = static_cast<double>((F_actuators.array() != 0.0).count()) + 3.0 * t.model.nv();
+  state.counters["nonzeros"] = nonzeros;
   state.counters["nv"] = t.model.nv();
   state.counters["contributors"] = engine.columns();
   state.counters["rows"] = m;
   state.counters["passes"] = engine.contacts().activation().passes;
-  const double flops = stance::bench::iaa_frame_flops(t.model, m, engine.columns(), qdd);
+  const double flops = stance::bench::iaa_frame_flops(t.model, m, engine.columns(), qdd, nonzeros);
   state.counters["flops"] = flops;
   state.counters["flop_rate"] = benchmark::Counter(flops, benchmark::Counter::kIsIterationInvariantRate);
 }
@@ -54,7 +59,7 @@ void run_frame(benchmark::State& state, bool qdd) {
     benchmark::ClobberMemory();
     i = 1 - i;
   }
-  frame_counters(state, engine, qdd);
+  frame_counters(state, engine, qdd, f.F);
   state.counters["time_s"] = f.time;
 }
 
@@ -147,7 +152,7 @@ void BM_IaaFrameContributors(benchmark::State& state) {
     benchmark::ClobberMemory();
     i = 1 - i;
   }
-  frame_counters(state, engine, false);
+  frame_counters(state, engine, false, F[0]);
 }
 
 /// Cost against the number of contacts: Rolling on calcn_l, calcn_r, toes_l, toes_r, all rows on,
@@ -179,7 +184,7 @@ void BM_IaaFrameContacts(benchmark::State& state) {
     benchmark::ClobberMemory();
     k = 1 - k;
   }
-  frame_counters(state, engine, false);
+  frame_counters(state, engine, false, f.F);
   state.counters["contacts"] = c;
 }
 

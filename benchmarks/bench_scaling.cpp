@@ -84,7 +84,7 @@ template <class S> void run_tree(benchmark::State& state, TreeFrame<S>& f, const
     second = !second;
   }
   const int m = f.engine->contacts().rows();
-  const double flops = stance::bench::iaa_frame_flops(model, m, f.k, false, 1);
+  const double flops = stance::bench::iaa_frame_flops(model, m, f.k, false, double(model.nv()) * f.k, 1);  // dense columns
   state.counters["nv"] = model.nv();
   state.counters["bodies"] = model.num_bodies() - 1;
   state.counters["rows"] = m;

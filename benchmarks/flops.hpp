@@ -1,13 +1,18 @@
 #pragma once
 // Analytic floating-point operation count of one IAA frame (iaa::Engine::analyze, hard solve, no
 // output bodies), from the sizes of its algorithms: n coordinates, m active rows, k contributor
-// columns, c contacts, the tree's joints. An add and a multiply count as two flops (an FMA as two).
+// columns with z nonzero entries in all (the λ path multiplies those only; the q̈ path all n k),
+// c contacts, the tree's joints, and M's factor: along the coordinate tree when the solver chooses it
+// (2 Σ dᵢ(dᵢ + 1)/2 flops, and 2P + n per triangular solve of a vector, P = Σ (dᵢ − 1) the nonzeros
+// of L below its diagonal), dense otherwise (n³/3, and n² per solve). An add and a multiply count as two flops (an FMA as two).
 // Dense algebra is counted to leading order exactly; the recursive algorithms per body from the
 // operation counts of their spatial algebra (documented in BENCHMARKS.md). It counts the work the
 // algorithm needs once: a second forward-kinematics pass or a second factorization the current code
 // may do is not counted, so the fraction of the flop limit is, if anything, understated.
 
 #include <stance/model/model.hpp>
+#include <stance/solver/constrained_solver.hpp>
+#include <stance/solver/tree_cholesky.hpp>
 
 namespace stance::bench {
 
@@ -19,8 +24,15 @@ struct FlopCount {
   double total() const { return kinematics + factor + solve + outputs; }
 };
 
-inline FlopCount iaa_frame_flop_parts(const Model<double>& model, int m, int k, int contacts, bool qdd) {
+/// `nonzeros`: the entries of the n × k contributor columns that are not zero (n k when dense).
+inline FlopCount iaa_frame_flop_parts(const Model<double>& model, int m, int k, int contacts, bool qdd, double nonzeros) {
   const double n = model.nv(), M = m, K = k;
+  const CoordinateTree tree(model);
+  const bool tree_factor = tree.factor_cost() * ConstrainedSolver<double>::kTreeFactorMargin <= n * n * n / 6.0;
+  double below_diagonal = 0.0;
+  for (int i = 0; i < tree.size(); ++i) below_diagonal += tree.depth(i) - 1;
+  const double triangular_solve = tree_factor ? 2.0 * below_diagonal + n : n * n;  // one vector
+  const double Z = qdd ? n * K : nonzeros;
   FlopCount f;
   // Per body: FK 200 (joint transform ~60, pose composition 63, velocity and bias 80); RNEA 330 per
   // pass (inertia times motion 72, force transforms 66, cross products 30, ...); CRBA in ground axes:
@@ -34,20 +46,21 @@ inline FlopCount iaa_frame_flop_parts(const Model<double>& model, int m, int k, 
       f.kinematics += 12.0 * di * dj + 6.0 * dj;
     }
   }
-  f.factor = n * n * n / 3.0 + 2.0 * M * n * n + 2.0 * M * M * n + M * M * M / 3.0;
-  f.solve = 2.0 * M * n * K + 2.0 * M * M * K;
+  f.factor = (tree_factor ? 2.0 * tree.factor_cost() : n * n * n / 3.0) + 2.0 * M * triangular_solve + 2.0 * M * M * n +
+             M * M * M / 3.0;
+  f.solve = 2.0 * M * Z + 2.0 * M * M * K;
   if (qdd) {
-    f.solve += 2.0 * n * n * K + 2.0 * n * M * K;  // q̈ = M⁻¹F + Yλ: two triangular solves, one product
-    f.outputs += 6.0 * n * K;                      // mass centre J_com q̈
+    f.solve += 2.0 * triangular_solve * K + 2.0 * n * M * K;  // q̈ = M⁻¹F + Yλ: two triangular solves, one product
+    f.outputs += 6.0 * n * K;                                 // mass centre J_com q̈
   } else {
-    f.outputs += 6.0 * n * n + 6.0 * n * M + 6.0 * n * K + 6.0 * M * K;  // A = J M⁻¹, J Y; A F + A_λ λ
+    f.outputs += 6.0 * triangular_solve + 6.0 * n * M + 6.0 * Z + 6.0 * M * K;  // A = J M⁻¹, J Y; A F + A_λ λ
   }
   f.outputs += n * (K - 2.0) + 12.0 * M * K + (3.0 + 6.0 * contacts) * K + (qdd ? n * K : 0.0);
   return f;
 }
 
-inline double iaa_frame_flops(const Model<double>& model, int m, int k, bool qdd, int contacts = 2) {
-  return iaa_frame_flop_parts(model, m, k, contacts, qdd).total();
+inline double iaa_frame_flops(const Model<double>& model, int m, int k, bool qdd, double nonzeros, int contacts = 2) {
+  return iaa_frame_flop_parts(model, m, k, contacts, qdd, nonzeros).total();
 }
 
 }  // namespace stance::bench

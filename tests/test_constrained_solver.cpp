@@ -7,6 +7,7 @@
 #include "support/solver_problems.hpp"
 
 #include <stance/solver/constrained_solver.hpp>
+#include <stance/solver/sparse_columns.hpp>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -598,4 +599,104 @@ TEST_CASE("Derivatives propagate through the factorization and the solves", "[so
     CHECK(relative_error(derivatives(qdd), dx.topRows(n)) < tol);
     CHECK(relative_error(derivatives(lambda), dlambda_expected) < tol);
   }
+}
+
+TEMPLATE_LIST_TEST_CASE("SparseColumns: the products over the nonzero entries equal the dense products", "[solver][sparse]",
+                        stance::testing::Scalars) {
+  using S = TestType;
+  Rng rng(41);
+  const int n = 37, k = 20, p = 7;
+  // Columns of every kind: empty, one entry, a few (a muscle's R·f), dense, an entry at the first
+  // and at the last row.
+  MatrixX<S> F = MatrixX<S>::Zero(n, k);
+  for (int j = 1; j < k; ++j) {
+    const int count = j % 5 == 0 ? n : 1 + j % 6;
+    for (int e = 0; e < count; ++e) F(count == n ? e : (7 * j + 11 * e) % n, j) = S(rng.uniform(-50.0, 50.0));
+  }
+  F(0, 3) = S(2.5);
+  F(n - 1, 4) = S(-1.5);
+  const MatrixX<S> A = random_matrix(rng, p, n).unaryExpr([](double x) { return S(x); });
+  SparseColumns<S> columns(n, k);
+  for (int j = 0; j < k; ++j) CHECK(columns.set_column(j, F.col(j)));
+  int expected_nonzeros = 0;
+  for (int j = 0; j < k; ++j)
+    for (int i = 0; i < n; ++i) expected_nonzeros += scalar_value(F(i, j)) != 0.0 ? 1 : 0;
+  CHECK(columns.nonzeros() == expected_nonzeros);
+  CHECK(columns.count(0) == 0);
+  MatrixX<S> Z = MatrixX<S>::Constant(p, k, S(1)), expected = Z;
+  expected.noalias() += A * F;
+  columns.multiply_add(Z, A);
+  // The same products summed in another order: rounding only (entries ~1e2 × sums of 37 terms).
+  CHECK(relative_error(Z, expected) < stance::testing::algebra_tolerance<S>());
+  VectorX<S> sum = VectorX<S>::Zero(n);
+  columns.add_column_sum(sum, 2, k - 2);
+  CHECK(relative_error(sum, VectorX<S>(F.rightCols(k - 2).rowwise().sum())) < stance::testing::algebra_tolerance<S>());
+  // Fewer columns of Z than stored: only those.
+  MatrixX<S> Z3 = MatrixX<S>::Zero(p, 3);
+  columns.multiply_add(Z3, A);
+  CHECK(relative_error(Z3, MatrixX<S>(A * F.leftCols(3))) < stance::testing::algebra_tolerance<S>());
+
+  // clear() empties every column; a non-finite entry is stored and reported.
+  columns.clear();
+  CHECK(columns.nonzeros() == 0);
+  VectorX<S> bad = F.col(1);
+  bad(5) = S(std::numeric_limits<double>::infinity());
+  CHECK_FALSE(columns.set_column(1, bad));
+  CHECK(columns.count(1) == static_cast<int>((bad.array() != S(0)).count()));
+  // A column keeps its rows while its nonzeros stay in them (stored zeros included), and finds them
+  // anew when an entry outside turns nonzero, a NaN included.
+  VectorX<S> x = VectorX<S>::Zero(n);
+  x(3) = S(1);
+  x(9) = S(2);
+  x(20) = S(3);
+  REQUIRE(columns.set_column(2, x));
+  CHECK(columns.count(2) == 3);
+  x(9) = S(0);
+  x(20) = S(-4);
+  REQUIRE(columns.set_column(2, x));
+  CHECK(columns.count(2) == 3);
+  CHECK(scalar_value(columns.values(2)[1]) == 0.0);
+  CHECK(scalar_value(columns.values(2)[2]) == -4.0);
+  MatrixX<S> z = MatrixX<S>::Zero(p, 3), z_expected = MatrixX<S>::Zero(p, 3);
+  z_expected.col(2) = A * x;
+  columns.clear();
+  REQUIRE(columns.set_column(2, x));  // after clear: x's own two nonzeros
+  CHECK(columns.count(2) == 2);
+  x(30) = S(5);
+  REQUIRE(columns.set_column(2, x));
+  CHECK(columns.count(2) == 3);
+  CHECK(columns.row_indices(2)[2] == 30);
+  z_expected.col(2) = A * x;
+  columns.multiply_add(z, A);
+  CHECK(relative_error(z, z_expected) < stance::testing::algebra_tolerance<S>());
+  x(31) = S(std::numeric_limits<double>::quiet_NaN());
+  CHECK_FALSE(columns.set_column(2, x));
+  x(31) = S(0);
+  x(3) = S(std::numeric_limits<double>::quiet_NaN());  // inside the pattern
+  CHECK_FALSE(columns.set_column(2, x));
+  CHECK_THROWS_WITH(columns.set_column(0, VectorX<S>::Zero(n + 1)), Catch::Contains("expected 37"));
+  CHECK_THROWS_WITH(columns.set_column(k, F.col(0)), Catch::Contains("column 20 is not in [0, 20)"));
+}
+
+TEST_CASE("SparseColumns keeps an autodiff entry whose value is zero but whose derivative is not", "[solver][sparse]") {
+  using AD = stance::AutoDiff1;
+  const int n = 4;
+  VectorX<AD> x = VectorX<AD>::Zero(n);
+  x(1) = AD(0.0, Eigen::Matrix<double, 1, 1>(3.0));  // 0 in value, d/dp = 3
+  x(2) = AD(2.0, Eigen::Matrix<double, 1, 1>(0.0));
+  SparseColumns<AD> columns(n, 1);
+  REQUIRE(columns.set_column(0, x));
+  CHECK(columns.count(0) == 2);
+  MatrixX<AD> A(2, n), Z = MatrixX<AD>::Zero(2, 1);
+  for (int i = 0; i < n; ++i) {
+    A(0, i) = AD(1.0 + i, Eigen::Matrix<double, 1, 1>(0.0));
+    A(1, i) = AD(-2.0 * i, Eigen::Matrix<double, 1, 1>(1.0));
+  }
+  columns.multiply_add(Z, A);
+  const MatrixX<AD> expected = A * x;
+  for (int r = 0; r < 2; ++r) {
+    CHECK(Z(r, 0).value() == Approx(expected(r, 0).value()).epsilon(1e-15));
+    CHECK(Z(r, 0).derivatives()(0) == Approx(expected(r, 0).derivatives()(0)).epsilon(1e-15));
+  }
+  CHECK(Z(0, 0).derivatives()(0) == Approx(2.0 * 3.0));  // A(0, 1) · dx₁ = 2 · 3
 }

@@ -11,6 +11,8 @@
 #include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
 
+#include <limits>
+
 using namespace stance;
 using stance::testing::relative_error;
 
@@ -148,6 +150,57 @@ TEST_CASE("Stance on both feet: superposition and the two-way mass centre hold; 
     // The welded foot does not rotate in any column (its α rows hold, bias included).
     CHECK(a.bodies[2].topRows(3).cwiseAbs().maxCoeff() < 1e-9);
   }
+}
+
+TEST_CASE("The λ path multiplies only the columns' nonzeros, whose rows may change from frame to frame", "[iaa][sparse]") {
+  const Model<double> model = stance::examples::make_reference_gait_model();
+  const Eigen::VectorXd q = stance::examples::reference_gait_pose();
+  stance::testing::Rng rng(19);
+  const Eigen::VectorXd u = rng.vector(model.nv(), 1.0);
+  const int n = model.nv(), actuators = 6;
+  std::vector<std::string> names;
+  for (int j = 0; j < actuators; ++j) names.push_back("a" + std::to_string(j));
+  const std::vector<contact::ContactInput> inputs = stance_inputs(model, q, 700.0);
+  iaa::EngineOptions with_qdd, lambda_only;
+  with_qdd.bodies = lambda_only.bodies = {"pelvis", "toes_r"};
+  lambda_only.compute_qdd = false;
+  auto contacts = [] {
+    return std::vector<contact::Contact<double>>{contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
+                                                 contact::Contact<double>::at_cop<contact::Point>("left", "calcn_l")};
+  };
+  iaa::Engine<double> full(model, contacts(), names, with_qdd), fast(model, contacts(), names, lambda_only);
+  // Frame by frame, column j's nonzeros: a muscle-like few rows, then more rows (outside the first
+  // ones), then fewer (inside), then none, then all; column 0 stays dense, column 5 empty.
+  const std::vector<std::vector<int>> patterns[4] = {
+      {{}, {7, 8}, {9}, {13, 14, 15}, {20}, {}},
+      {{}, {7, 8, 30}, {2, 9}, {13}, {20, 21, 22}, {}},
+      {{}, {8}, {}, {13, 14, 15, 16}, {21}, {}},
+      {{}, {}, {9}, {0, 1, 2, 3, 4, 5}, {20}, {}}};
+  for (int frame = 0; frame < 4; ++frame) {
+    Eigen::MatrixXd tau = Eigen::MatrixXd::Zero(n, actuators);
+    tau.col(0) = rng.vector(n, 30.0);
+    for (int j = 1; j < actuators; ++j)
+      for (int i : patterns[frame][static_cast<std::size_t>(j)]) tau(i, j) = rng.uniform(-80.0, 80.0);
+    if (frame == 3) tau.col(4) = rng.vector(n, 5.0);
+    const iaa::FrameResult<double> a = full.analyze(q, u, inputs, tau);
+    const iaa::FrameResult<double>& b = fast.analyze(q, u, inputs, tau);
+    CAPTURE(frame, fast.contacts().rows());
+    REQUIRE(fast.contacts().rows() >= 4);
+    // The same solve, products summed in other orders: rounding only (as in the test above).
+    CHECK(relative_error(a.com, b.com) < 1e-10);
+    for (std::size_t i = 0; i < a.bodies.size(); ++i) CHECK(relative_error(a.bodies[i], b.bodies[i]) < 1e-9);
+    for (std::size_t c = 0; c < a.reactions.size(); ++c) CHECK(relative_error(a.reactions[c], b.reactions[c]) < 1e-10);
+    CHECK(b.superposition_com < 1e-10);
+    CHECK(b.superposition_reaction < 1e-8);
+    CHECK(b.com_two_way < 1e-10);
+    // The empty column contributes nothing at all.
+    CHECK(b.com.col(6).norm() == 0.0);
+  }
+  // A NaN where a column stored nothing before is still found and named.
+  Eigen::MatrixXd tau = Eigen::MatrixXd::Zero(n, actuators);
+  tau(33, 5) = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(fast.analyze(q, u, inputs, tau), Catch::Contains("force of actuator 'a5'") &&
+                                                         Catch::Contains("'" + model.coordinate(33).name + "'"));
 }
 
 TEST_CASE("Engine bad input names the problem", "[iaa]") {

@@ -37,6 +37,7 @@
 #include "stance/algorithm/jacobian.hpp"
 #include "stance/algorithm/kinematics.hpp"
 #include "stance/contact/contact_set.hpp"
+#include "stance/solver/sparse_columns.hpp"
 
 #include <Eigen/LU>
 
@@ -152,6 +153,7 @@ template <class S> class Engine {
       bodies_.push_back(index);
     }
     F_.setZero(n, k);
+    columns_ = SparseColumns<S>(n, k);
     B_.setZero(contacts_.max_rows(), k);
     lambda_.setZero(contacts_.max_rows(), k);
     J_com_.setZero(3, n);
@@ -202,7 +204,10 @@ template <class S> class Engine {
     model_.check_coordinates(u, "iaa::Engine::analyze", "u");
     require(F_actuators.rows() == n && F_actuators.cols() == a, "iaa::Engine::analyze: actuator forces are ",
             F_actuators.rows(), " x ", F_actuators.cols(), ", expected ", n, " x ", a);
-    if (!all_finite(F_actuators))
+    // The λ path multiplies only the nonzero entries of sparse columns (SparseColumns): they are
+    // gathered here, in the pass over F that checks it is finite.
+    const bool form_qdd = options_.compute_qdd || contacts_.weighted();
+    if (!(form_qdd ? all_finite(F_actuators) : gather_actuator_columns(F_actuators)))
       for (Eigen::Index j = 0; j < F_actuators.cols(); ++j)
         for (Eigen::Index i = 0; i < n; ++i)
           require(is_finite(F_actuators(i, j)), "iaa::Engine::analyze: force of actuator '", names_[std::size_t(j + 1)],
@@ -228,10 +233,22 @@ template <class S> class Engine {
     const bool hard = !contacts_.weighted();
     if (!hard) check_mass_matrix(M);
     auto total = F_.col(0);
-    F_.middleCols(1, a) = F_actuators;
     F_.col(k - 2) = data_.G;
     F_.col(k - 1) = data_.V;
-    total = F_.rightCols(k - 1).rowwise().sum();
+    sparse_product_ = !form_qdd && actuator_entries_ <= kSparseDensity * n * a;
+    if (!sparse_product_) {
+      F_.middleCols(1, a) = F_actuators;
+      total = F_.rightCols(k - 1).rowwise().sum();
+    } else {
+      // The same sum, column by column in order; F_ keeps only the total, gravity and velocity columns.
+      total.setZero();
+      columns_.add_column_sum(total, 1, a);
+      total += F_.col(k - 2);
+      total += F_.col(k - 1);
+      columns_.set_column(0, total);
+      columns_.set_column(k - 2, F_.col(k - 2));
+      columns_.set_column(k - 1, F_.col(k - 1));
+    }
 
     try {
       contacts_.settle(M, total);
@@ -248,7 +265,6 @@ template <class S> class Engine {
     B.col(k - 1) = contacts_.bias();
     auto lambda = lambda_.topRows(m);
 
-    const bool form_qdd = options_.compute_qdd || contacts_.weighted();
     if (form_qdd) {
       contacts_.solve(F_, B, lambda, result_.qdd);
       result_.com.noalias() = J_com_ * result_.qdd;
@@ -264,7 +280,7 @@ template <class S> class Engine {
     for (std::size_t c = 0; c < result_.reactions.size(); ++c) contacts_.reaction(static_cast<int>(c), lambda, result_.reactions[c]);
 
     check_finite_outputs(lambda, form_qdd);
-    check_invariants(form_qdd);
+    check_invariants(form_qdd, F_actuators);
     return result_;
   }
 
@@ -275,8 +291,9 @@ template <class S> class Engine {
  private:
   /// The hard solve without q̈ (DESIGN §6): every output z = G q̈ = (G M⁻¹) F + (G M⁻¹ Cᵀ) λ, and
   /// λ = S_r⁺ (B − C M⁻¹ F). The rows C M⁻¹ = Yᵀ, J_com M⁻¹ and each output body's J M⁻¹ are stacked
-  /// into one matrix, so that a single product with F (its n × k columns packed once) gives the
-  /// multipliers' right-hand sides and every output's force part together; λ then needs only S_r⁺.
+  /// into one matrix, so that a single product with F gives the multipliers' right-hand sides and
+  /// every output's force part together; λ then needs only S_r⁺. The product runs over F's nonzero
+  /// entries (columns_, gathered in analyze): the running trial's 125 columns hold 474 of 4625.
   void solve_outputs_from_multipliers(const ConstMatrixRef<S>& B, MatrixRef<S> lambda) {
     const ConstrainedSolver<S>& solver = contacts_.hard_solver();
     const int m = solver.rows(), outputs = 3 + 6 * static_cast<int>(bodies_.size());
@@ -288,7 +305,11 @@ template <class S> class Engine {
     solver.right_apply_mass_inverse(output_rows, output_rows);
     auto Z = projections_.topRows(m + outputs);
     Z.setZero();
-    stance::detail::add_product<false>(Z, maps, F_);
+    if (sparse_product_) {
+      columns_.multiply_add(Z, maps);
+    } else {
+      stance::detail::add_product<false>(Z, maps, F_);
+    }
     lambda = B - Z.topRows(m);
     solver.apply_schur_pseudo_inverse(lambda);
     // G M⁻¹ Cᵀ = (G M⁻¹) Cᵀ, then z = (G M⁻¹ F) + (G M⁻¹ Cᵀ) λ.
@@ -504,7 +525,21 @@ template <class S> class Engine {
     root_ok_ = true;
   }
 
-  void check_invariants(bool with_qdd) {
+  /// The actuator columns into columns_ (1 … a): their nonzero entries, in the rows each column
+  /// stored in earlier frames when it still fits them (SparseColumns::set_column), and their count
+  /// in actuator_entries_.
+  /// @returns whether every entry is finite.
+  bool gather_actuator_columns(const ConstMatrixRef<S>& F_actuators) {
+    bool finite = true;
+    actuator_entries_ = 0;
+    for (Eigen::Index j = 0; j < F_actuators.cols(); ++j) {
+      finite = columns_.set_column(static_cast<int>(j) + 1, F_actuators.col(j)) && finite;
+      actuator_entries_ += columns_.count(static_cast<int>(j) + 1);
+    }
+    return finite;
+  }
+
+  void check_invariants(bool with_qdd, const ConstMatrixRef<S>& F_actuators) {
     const int k = columns();
     // Column by column (contiguous, vectorized; fixed-size for the 3- and 6-row outputs); each row's
     // sum runs over j = 1, 2, … in order.
@@ -542,7 +577,8 @@ template <class S> class Engine {
       for (int i = 0; i < 3; ++i) {
         const int c = root_coordinates_[i];
         // The velocity terms V are inertial, not external: drop them from "total" and "velocity".
-        double f = scalar_value(F_(c, j));
+        // F_ holds the actuator columns only when q̈ is formed (analyze).
+        double f = scalar_value(j >= 1 && j <= static_cast<int>(actuators_) ? F_actuators(c, j - 1) : F_(c, j));
         if (j == 0 || j == k - 1) f -= scalar_value(F_(c, k - 1));
         root_force(i) = f;
       }
@@ -565,7 +601,18 @@ template <class S> class Engine {
   std::size_t actuators_ = 0;
   std::vector<std::string> names_;
   std::vector<int> bodies_;
+  /// The λ path multiplies F's nonzero entries alone (columns_) when at most this fraction of the
+  /// actuator columns' entries is nonzero. Why a quarter: per entry the blocked dense product is
+  /// faster, and columns of random dense forces (the scaling benchmarks) ran 16–30 % slower through
+  /// columns_; the running trial's actuator columns are 8 % nonzero (363 of 4477), and there the
+  /// sparse product took the frame from 28 to 26 µs.
+  static constexpr double kSparseDensity = 0.25;
+  /// F = [total, actuators, gravity, velocity] (n × k); with the sparse product only its total,
+  /// gravity and velocity columns are written, and columns_ holds the nonzero entries of all k.
   MatrixX<S> F_, B_, lambda_;
+  SparseColumns<S> columns_;
+  bool sparse_product_ = false;  ///< this frame's λ path multiplies columns_ (else F_)
+  int actuator_entries_ = 0;     ///< entries stored in columns_ for the actuator columns
   Eigen::Matrix<S, 3, Eigen::Dynamic> J_com_;
   /// The λ path's workspaces: stacked rows [C M⁻¹; J_com M⁻¹; J_body M⁻¹ …] ((max rows + 3 + 6 · bodies)
   /// × n), their product with F, and the output rows' G M⁻¹ Cᵀ ((3 + 6 · bodies) × max rows).

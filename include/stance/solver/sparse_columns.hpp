@@ -1,0 +1,179 @@
+#pragma once
+/// The nonzero entries of the columns of a generalized-force matrix F (n × k), found by scanning each
+/// frame's dense columns, so that products A F (A dense p × n) cost p multiply-adds per nonzero.
+///
+/// Why: in an induced acceleration analysis most contributor columns are sparse. A muscle's
+/// generalized force R·f is nonzero only on the 1–6 coordinates it spans, a coordinate actuator's on
+/// one coordinate: the running model's 121 actuator columns hold ~400 of their 37 × 121 = 4477
+/// entries. iaa::Engine's λ path multiplies F by the stacked rows [C M⁻¹; J_com M⁻¹; …] every frame,
+/// which as a dense product is most of the frame's per-column work.
+///
+/// The pattern is found again every frame, from the values themselves: nothing has to be declared,
+/// and no entry of F can be dropped silently (a pattern declared once would have to be re-checked
+/// every frame anyway, by the same scan). An entry is kept unless it is exactly zero, derivatives
+/// included (`is_exactly(x, 0.0)`): an autodiff entry whose value is 0 but whose derivatives are not
+/// is kept, so derivatives of the products are exact.
+
+#include "stance/solver/constrained_solver.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+#include <vector>
+
+namespace stance {
+
+template <class S> class SparseColumns {
+ public:
+  SparseColumns() = default;
+
+  /// Storage for columns of `rows` entries, at most `max_cols` of them: every workspace is allocated
+  /// here (room for every entry of every column), `set_column` and the products allocate nothing.
+  /// @throws std::invalid_argument if rows or max_cols is negative.
+  SparseColumns(int rows, int max_cols) : rows_(rows) {
+    require(rows >= 0 && max_cols >= 0, "SparseColumns: rows ", rows, " and max_cols ", max_cols, " must be >= 0");
+    count_.assign(static_cast<std::size_t>(max_cols), 0);
+    index_.resize(static_cast<std::size_t>(rows) * static_cast<std::size_t>(max_cols));
+    value_.resize(index_.size());
+    if constexpr (kBitTest) outside_.assign(index_.size(), kMagnitudeBits);
+  }
+
+  int rows() const { return rows_; }
+  int max_cols() const { return static_cast<int>(count_.size()); }
+  /// Stored entries in all columns.
+  int nonzeros() const {
+    int total = 0;
+    for (int c : count_) total += c;
+    return total;
+  }
+
+  /// Every column becomes empty (an all-zero column) and forgets its pattern.
+  void clear() {
+    std::fill(count_.begin(), count_.end(), 0);
+    if constexpr (kBitTest) std::fill(outside_.begin(), outside_.end(), kMagnitudeBits);
+  }
+
+  /// Column j becomes x. The column keeps the rows it stored before (its pattern) when every entry of
+  /// x that is not exactly zero lies in them: the stored rows are then x's values at those rows, some
+  /// possibly zero. Otherwise the pattern is found anew: x's entries that are not exactly zero. So a
+  /// column whose nonzeros stay in one set of rows from call to call (a muscle's R·f over a trial)
+  /// costs a gather of the stored rows and one branch-free test that the others are zero, rather than
+  /// a data-dependent branch per entry (that scan took 4 µs of a 26 µs frame, in mispredictions).
+  /// @returns whether every stored entry is finite (a zero is): false still leaves the column
+  ///          complete, so the caller can find and name the bad entry in x itself.
+  /// @throws std::invalid_argument if x does not have `rows()` entries or j is out of range.
+  bool set_column(int j, const ConstVectorRef<S>& x) {
+    require(x.size() == rows_, "SparseColumns::set_column: the column has ", x.size(), " entries, expected ", rows_);
+    require(j >= 0 && j < max_cols(), "SparseColumns::set_column: column ", j, " is not in [0, ", max_cols(), ")");
+    const std::size_t column = static_cast<std::size_t>(j);
+    int* index = index_.data() + column * static_cast<std::size_t>(rows_);
+    S* value = value_.data() + column * static_cast<std::size_t>(rows_);
+    const S* data = x.data();
+    const int stored = count_[column];
+    if (stored == rows_) {  // a dense column: nothing outside, the rows are 0 … n − 1
+      std::copy(data, data + rows_, value);
+      return all_finite(x);
+    }
+    bool finite = true;
+    for (int e = 0; e < stored; ++e) {
+      const S& v = data[index[e]];
+      value[e] = v;
+      finite = finite && is_finite(v);
+    }
+    // A NaN or an infinity outside the pattern is not zero, so it forces the scan, which tests it.
+    if (zero_outside_pattern(data, j)) return finite;
+    int used = 0;
+    finite = true;
+    for (int i = 0; i < rows_; ++i) {
+      const S& v = data[i];
+      if (is_exactly(v, 0.0)) continue;
+      index[used] = i;
+      value[used] = v;
+      ++used;
+      finite = finite && is_finite(v);
+    }
+    count_[column] = used;
+    if constexpr (kBitTest) {
+      Bits* outside = outside_.data() + column * static_cast<std::size_t>(rows_);
+      std::fill(outside, outside + rows_, kMagnitudeBits);
+      for (int e = 0; e < used; ++e) outside[index[e]] = 0;
+    }
+    return finite;
+  }
+
+  /// The stored entries of column j: `count(j)` row indices (increasing) and values.
+  int count(int j) const { return count_[static_cast<std::size_t>(j)]; }
+  const int* row_indices(int j) const { return index_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(rows_); }
+  const S* values(int j) const { return value_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(rows_); }
+
+  /// Z += A X for the first Z.cols() columns X of this matrix: A is p × rows(), Z p × (≤ max_cols).
+  /// Column j of Z gains A(:, i) x_ij for each stored entry (i, x_ij), in the order of i.
+  /// @throws std::invalid_argument for mismatched sizes.
+  void multiply_add(MatrixRef<S> Z, const ConstMatrixRef<S>& A) const {
+    require(A.cols() == rows_ && Z.rows() == A.rows() && Z.cols() <= max_cols(), "SparseColumns::multiply_add: Z is ",
+            Z.rows(), " x ", Z.cols(), " and A ", A.rows(), " x ", A.cols(), ", expected p x (<= ", max_cols(),
+            ") and p x ", rows_);
+    const Eigen::Index p = A.rows();
+    for (Eigen::Index j = 0; j < Z.cols(); ++j) {
+      S* z = Z.col(j).data();
+      const int* index = row_indices(static_cast<int>(j));
+      const S* value = values(static_cast<int>(j));
+      for (int e = 0, count_j = count(static_cast<int>(j)); e < count_j; ++e) {
+        const S* a = A.col(index[e]).data();
+        const S x = value[e];
+        for (Eigen::Index r = 0; r < p; ++r) z[r] += a[r] * x;
+      }
+    }
+  }
+
+  /// y += Σ_j X(:, j) over the columns j in [first, first + cols): the row sums of those columns, added
+  /// column by column in order.
+  /// @throws std::invalid_argument for mismatched sizes.
+  void add_column_sum(Eigen::Ref<VectorX<S>> y, int first, int cols) const {
+    require(y.size() == rows_ && first >= 0 && cols >= 0 && first + cols <= max_cols(),
+            "SparseColumns::add_column_sum: y has ", y.size(), " entries (expected ", rows_, "), columns [", first, ", ",
+            first + cols, ") of ", max_cols());
+    for (int j = first; j < first + cols; ++j) {
+      const int* index = row_indices(j);
+      const S* value = values(j);
+      for (int e = 0, count_j = count(j); e < count_j; ++e) y(index[e]) += value[e];
+    }
+  }
+
+ private:
+  /// For float and double, the pattern test is an OR of the entries' bits outside the pattern
+  /// (sign bit masked, so −0 is zero), which compilers vectorize; the count of a comparison they do
+  /// not. Autodiff scalars compare value and derivatives (is_exactly).
+  static constexpr bool kBitTest = std::is_floating_point_v<S> && (sizeof(S) == 4 || sizeof(S) == 8);
+  using Bits = std::conditional_t<sizeof(S) == 4, std::uint32_t, std::uint64_t>;
+  static constexpr Bits kMagnitudeBits = ~Bits(0) >> 1;
+
+  /// Whether every entry of column j's x outside its stored rows is exactly zero.
+  bool zero_outside_pattern(const S* data, int j) const {
+    if constexpr (kBitTest) {
+      const Bits* outside = outside_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(rows_);
+      Bits any = 0;
+      for (int i = 0; i < rows_; ++i) {
+        Bits b;
+        std::memcpy(&b, data + i, sizeof(Bits));
+        any |= b & outside[i];
+      }
+      return any == 0;
+    } else {
+      int nonzero = 0, in_pattern = 0;
+      for (int i = 0; i < rows_; ++i) nonzero += is_exactly(data[i], 0.0) ? 0 : 1;
+      const int* index = row_indices(j);
+      for (int e = 0; e < count(j); ++e) in_pattern += is_exactly(data[index[e]], 0.0) ? 0 : 1;
+      return nonzero == in_pattern;
+    }
+  }
+
+  int rows_ = 0;
+  std::vector<int> count_;  ///< stored entries of column j, at index_/value_[j · rows_ …)
+  std::vector<int> index_;  ///< row of each stored entry, increasing within a column
+  std::vector<S> value_;
+  std::vector<Bits> outside_;  ///< float/double: the magnitude bits at the rows outside each pattern, 0 inside
+};
+
+}  // namespace stance
