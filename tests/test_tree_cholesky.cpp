@@ -96,6 +96,14 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
     CHECK(relative_error(P, D) < tol);
     factor.solve(P);
     CHECK(relative_error(P, X) < tol * std::max(1.0, kappa / 1e3));
+    // Sparse right-hand sides (a muscle's R·f: a few rows, here the last coordinates), whose zero
+    // rows the transposed solve skips: the same result as the dense kernels.
+    MatrixX<S> Z = MatrixX<S>::Zero(n, 6);
+    for (int j = 0; j < 6; ++j) Z(n - 1 - (j % 3), j) = S(1.0 + j);
+    MatrixX<S> Zd = Z;
+    factor.transpose_solve(Z);
+    detail::lower_transpose_solve<S>(L, Zd);
+    CHECK(relative_error(Z, Zd) < tol);
     // Right-hand solves on 5 rows: X L⁻¹ and X L⁻ᵀ against the dense right-hand kernels.
     const Eigen::MatrixXd G = stance::testing::random_matrix(rng, 5, n, 3.0);
     MatrixX<S> R = G.cast<S>(), Rd = G.cast<S>();

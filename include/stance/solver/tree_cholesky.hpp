@@ -256,10 +256,15 @@ template <class S> class TreeFactor {
       const S* r = row_entries(k);
       const S inverse = inverse_diagonal_[std::size_t(k)];
       S xk[B];
+      bool zero = true;
       for (int b = 0; b < B; ++b) {
         xk[b] = x[b][k * stride] * inverse;
         x[b][k * stride] = xk[b];
+        zero = zero && is_exactly(xk[b], 0.0);
       }
+      // Nothing to remove from the ancestors: a sparse right-hand side (a muscle's R·f) stays zero
+      // below the coordinates it acts on, so most of its rows are skipped.
+      if (zero) continue;
       for (const Run& run : runs(k))
         for (int t = 0; t < run.length; ++t) {
           const S l = r[run.entry + t];
