@@ -577,7 +577,7 @@ template <class S> class Engine {
       for (int i = 0; i < 3; ++i) {
         const int c = root_coordinates_[i];
         // The velocity terms V are inertial, not external: drop them from "total" and "velocity".
-        // F_ holds the actuator columns only when q̈ is formed (analyze).
+        // F_ holds the actuator columns only when the product is dense (analyze).
         double f = scalar_value(j >= 1 && j <= static_cast<int>(actuators_) ? F_actuators(c, j - 1) : F_(c, j));
         if (j == 0 || j == k - 1) f -= scalar_value(F_(c, k - 1));
         root_force(i) = f;
