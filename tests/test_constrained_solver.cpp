@@ -700,3 +700,27 @@ TEST_CASE("SparseColumns keeps an autodiff entry whose value is zero but whose d
   }
   CHECK(Z(0, 0).derivatives()(0) == Approx(2.0 * 3.0));  // A(0, 1) · dx₁ = 2 · 3
 }
+
+TEMPLATE_LIST_TEST_CASE("Triangular kernels agree with Eigen, from order 1 to tiled orders", "[solver]",
+                        stance::testing::Scalars) {
+  using S = TestType;
+  Rng rng(57);
+  for (int n : {1, 2, 4, 7, 8, 9, 33}) {
+    CAPTURE(n);
+    // A well-conditioned lower triangle: unit-size diagonal, small off-diagonal entries.
+    Eigen::MatrixXd L = random_matrix(rng, n, n, 0.3).triangularView<Eigen::Lower>();
+    L.diagonal().array() = 1.0 + random_matrix(rng, n, 1, 0.5).array().abs();
+    L.triangularView<Eigen::StrictlyUpper>().setConstant(std::numeric_limits<double>::quiet_NaN());  // never read
+    const Eigen::MatrixXd X = random_matrix(rng, n, 37, 5.0);
+    const Eigen::MatrixXd L_lower = L.triangularView<Eigen::Lower>();
+    const Eigen::MatrixXd forward = L_lower.triangularView<Eigen::Lower>().solve(X);
+    const Eigen::MatrixXd backward = L_lower.transpose().triangularView<Eigen::Upper>().solve(X);
+    const MatrixX<S> Ls = L.unaryExpr([](double x) { return S(x); });
+    MatrixX<S> A = X.unaryExpr([](double x) { return S(x); }), B = A;
+    detail::lower_solve<S>(Ls, A);
+    detail::lower_transpose_solve<S>(Ls, B);
+    // Condition of these triangles ≲ 10: rounding only.
+    CHECK(relative_error(A, forward) < stance::testing::algebra_tolerance<S>());
+    CHECK(relative_error(B, backward) < stance::testing::algebra_tolerance<S>());
+  }
+}
