@@ -631,6 +631,11 @@ TEMPLATE_LIST_TEST_CASE("SparseColumns: the products over the nonzero entries eq
   VectorX<S> sum = VectorX<S>::Zero(n);
   columns.add_column_sum(sum, 2, k - 2);
   CHECK(relative_error(sum, VectorX<S>(F.rightCols(k - 2).rowwise().sum())) < stance::testing::algebra_tolerance<S>());
+  // 20 rows (an engine with output bodies): the same products.
+  const MatrixX<S> A20 = random_matrix(rng, 20, n).unaryExpr([](double x) { return S(x); });
+  MatrixX<S> Z20 = MatrixX<S>::Zero(20, k);
+  columns.multiply_add(Z20, A20);
+  CHECK(relative_error(Z20, MatrixX<S>(A20 * F)) < stance::testing::algebra_tolerance<S>());
   // Fewer columns of Z than stored: only those.
   MatrixX<S> Z3 = MatrixX<S>::Zero(p, 3);
   columns.multiply_add(Z3, A);
