@@ -1,16 +1,16 @@
 #pragma once
-/// The nonzero entries of the columns of a generalized-force matrix F (n × k), found by scanning each
-/// frame's dense columns, so that products A F (A dense p × n) cost p multiply-adds per nonzero.
+/// The nonzero entries of the columns of a generalized-force matrix F (n × k), taken from each frame's
+/// dense columns, so that products A F (A dense p × n) cost p multiply-adds per nonzero.
 ///
 /// Why: in an induced acceleration analysis most contributor columns are sparse. A muscle's
 /// generalized force R·f is nonzero only on the 1–6 coordinates it spans, a coordinate actuator's on
-/// one coordinate: the running model's 121 actuator columns hold ~400 of their 37 × 121 = 4477
+/// one coordinate: the running trial's 121 actuator columns hold 363 of their 37 × 121 = 4477
 /// entries. iaa::Engine's λ path multiplies F by the stacked rows [C M⁻¹; J_com M⁻¹; …] every frame,
 /// which as a dense product is most of the frame's per-column work.
 ///
-/// The pattern is found again every frame, from the values themselves: nothing has to be declared,
-/// and no entry of F can be dropped silently (a pattern declared once would have to be re-checked
-/// every frame anyway, by the same scan). An entry is kept unless it is exactly zero, derivatives
+/// The pattern comes from the values themselves and is checked every frame (`set_column`): nothing
+/// has to be declared, and no entry of F can be dropped silently (a pattern declared once would have
+/// to be checked every frame anyway). An entry is kept unless it is exactly zero, derivatives
 /// included (`is_exactly(x, 0.0)`): an autodiff entry whose value is 0 but whose derivatives are not
 /// is kept, so derivatives of the products are exact.
 
