@@ -4,7 +4,8 @@
 // columns with z nonzero entries in all (the λ path multiplies those only; the q̈ path all n k),
 // c contacts, the tree's joints, and M's factor: along the coordinate tree when the solver chooses it
 // (2 Σ dᵢ(dᵢ + 1)/2 flops, and 2P + n per triangular solve of a vector, P = Σ (dᵢ − 1) the nonzeros
-// of L below its diagonal), dense otherwise (n³/3, and n² per solve). An add and a multiply count as two flops (an FMA as two).
+// of L below its diagonal), dense otherwise (n³/3, and n² per solve). An add and a multiply count as
+// two flops (an FMA as two).
 // Dense algebra is counted to leading order exactly; the recursive algorithms per body from the
 // operation counts of their spatial algebra (documented in BENCHMARKS.md). It counts the work the
 // algorithm needs once: a second forward-kinematics pass or a second factorization the current code
@@ -28,7 +29,7 @@ struct FlopCount {
 inline FlopCount iaa_frame_flop_parts(const Model<double>& model, int m, int k, int contacts, bool qdd, double nonzeros) {
   const double n = model.nv(), M = m, K = k;
   const CoordinateTree tree(model);
-  const bool tree_factor = tree.factor_cost() * ConstrainedSolver<double>::kTreeFactorMargin <= n * n * n / 6.0;
+  const bool tree_factor = ConstrainedSolver<double>(tree, 0).tree_factor();  // the solver's own choice
   double below_diagonal = 0.0;
   for (int i = 0; i < tree.size(); ++i) below_diagonal += tree.depth(i) - 1;
   const double triangular_solve = tree_factor ? 2.0 * below_diagonal + n : n * n;  // one vector

@@ -32,7 +32,6 @@
 
 namespace stance {
 
-
 namespace detail {
 
 /// Edge of the square tiles of every blocked kernel below. Each Eigen product and triangular solve that

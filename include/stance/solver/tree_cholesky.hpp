@@ -107,8 +107,8 @@ class CoordinateTree {
 /// consecutive coordinates (a joint's own, then its parent joint's), so it splits into a few runs of
 /// consecutive coordinates (at most 3 on a gait model: the limb, the trunk, the pelvis), which the
 /// loops walk without an index lookup per entry. Only L's Σ dᵢ nonzeros are touched, against the
-/// dense triangle's n²/2 with its zeros. (The factorization on a dense column-major matrix walked its rows, strided, at
-/// 2 GFLOP/s; the packed one runs at the dense kernel's speed per multiply-add.)
+/// dense triangle's n²/2 with its zeros. (The factorization on a dense column-major matrix walked its
+/// rows, strided, at 2 GFLOP/s; the packed one runs at the dense kernel's speed per multiply-add.)
 ///
 /// Allocation: the constructor allocates; `factor` and the solves allocate nothing.
 template <class S> class TreeFactor {
