@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <limits>
 
 using namespace stance;
@@ -59,6 +60,36 @@ TEMPLATE_LIST_TEST_CASE("CRBA is symmetric positive definite and its columns are
     for (int j = 0; j < n; ++j) {
       const VectorX<S> column = rnea(model, data, q, zero, VectorX<S>::Unit(n, j)) - gravity_only;
       CHECK(relative_error(column, Md.col(j)) < stance::testing::algebra_tolerance<S>());
+    }
+  }
+}
+
+TEST_CASE("Model::path_runs are the coordinates of a body's joint and of the joints above it, as maximal runs",
+          "[crba][model]") {
+  // The mass-matrix sweep writes column q of M at exactly these rows: a missing coordinate would
+  // leave an entry of M unset, an extra one would write where M must stay zero.
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    const Model<double> model = stance::testing::random_tree(seed);
+    CHECK(model.path_runs(0).size() == 0);
+    for (int i = 1; i < model.num_bodies(); ++i) {
+      std::vector<int> expected;
+      for (int b = i; b > 0; b = model.body(b).parent) {
+        const Joint<double>& joint = model.joints()[std::size_t(b)];
+        for (int k = 0; k < joint.dof(); ++k) expected.push_back(joint.q_index() + k);
+      }
+      std::sort(expected.begin(), expected.end());
+      std::vector<int> listed;
+      int previous_end = -2;
+      for (const CoordinateRun& run : model.path_runs(i)) {
+        INFO("seed " << seed << ", body " << i << ", run at " << run.first);
+        CHECK(run.count > 0);
+        CHECK(run.first != previous_end);  // maximal: a run never starts where the previous one ends
+        CHECK(run.first > previous_end);
+        for (int c = run.first; c < run.first + run.count; ++c) listed.push_back(c);
+        previous_end = run.first + run.count;
+      }
+      INFO("seed " << seed << ", body " << i);
+      CHECK(listed == expected);
     }
   }
 }

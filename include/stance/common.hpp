@@ -20,6 +20,8 @@ template <class S> using VectorX = Eigen::Matrix<S, Eigen::Dynamic, 1>;
 template <class S> using MatrixX = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
 /// 6 × (joint dof) motion subspace, stored on the stack: a joint has at most six coordinates.
 template <class S> using Matrix6N = Eigen::Matrix<S, 6, Eigen::Dynamic, 0, 6, 6>;
+/// (coordinates) × 6: a 6-vector per coordinate, stored as a row.
+template <class S> using MatrixX6 = Eigen::Matrix<S, Eigen::Dynamic, 6>;
 /// (joint dof) × (joint dof), stack storage.
 template <class S> using MatrixNN = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
 template <class S> using VectorN = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, 6, 1>;

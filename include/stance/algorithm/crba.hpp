@@ -3,41 +3,49 @@
 
 #include "stance/algorithm/kinematics.hpp"
 
+#include <algorithm>
+
 namespace stance {
 
 namespace detail {
 
 /// Body i's joint motion subspace and body inertia in ground axes about the ground origin, the one
-/// frame that the mass-matrix sweep works in (data.S_G[i], data.Ic[i] before summing the subtree).
+/// frame that the mass-matrix sweep works in (the rows of data.S_G for joint i's coordinates, and
+/// data.Ic[i] before summing the subtree).
 template <class S> void crba_ground_terms(const Model<S>& model, Data<S>& data, int i) {
-  const int n = model.joints()[static_cast<std::size_t>(i)].dof();
-  for (int k = 0; k < n; ++k) data.S_G[i].col(k) = data.X_GB[i].act_motion(data.S_J[i].col(k));
+  const Joint<S>& joint = model.joints()[static_cast<std::size_t>(i)];
+  for (int k = 0; k < joint.dof(); ++k)
+    data.S_G.row(joint.q_index() + k) = data.X_GB[i].act_motion(data.S_J[i].col(k)).transpose();
   data.Ic[i] = model.body(i).inertia.expressed_in_parent(data.X_GB[i]);
 }
 
-/// Body i's blocks of M from its composite inertia data.Ic[i] (complete: its subtree already summed):
-/// M(j, i) = S_jᵀ Ic_i S_i for joint i and every ancestor joint j (RBDA Table 6.2). With S and Ic in
-/// ground axes (crba_ground_terms), F = Ic_i S_i is the same force for every ancestor, so the walk up
-/// the chain is dot products only, where body axes would move F across every joint on the way (a
-/// force transform per column per ancestor). Both triangles are written.
-template <class S> void crba_body_blocks(const Model<S>& model, Data<S>& data, int i) {
-  const Joint<S>& joint_i = model.joints()[static_cast<std::size_t>(i)];
-  const int ni = joint_i.dof();
-  const int qi = joint_i.q_index();
-  if (ni == 0) return;
-  // The products are written as fixed-size 6-vector dot products: the joint sizes are only known at
-  // run time, and Eigen's dynamic-size kernels cost more in dispatch than these few flops.
-  Matrix6<S> F;
-  for (int k = 0; k < ni; ++k) F.col(k) = data.Ic[i] * data.S_G[i].col(k);
-  // Upper triangle mirrored, so that M is symmetric to the last bit.
-  for (int r = 0; r < ni; ++r)
-    for (int c = r; c < ni; ++c) data.M(qi + r, qi + c) = data.M(qi + c, qi + r) = data.S_G[i].col(r).dot(F.col(c));
-  for (int j = model.body(i).parent; j > 0; j = model.body(j).parent) {
-    const Joint<S>& joint_j = model.joints()[static_cast<std::size_t>(j)];
-    const int nj = joint_j.dof();
-    const int qj = joint_j.q_index();
-    for (int r = 0; r < nj; ++r)
-      for (int c = 0; c < ni; ++c) data.M(qj + r, qi + c) = data.M(qi + c, qj + r) = data.S_G[j].col(r).dot(F.col(c));
+/// Body i's columns of M from its composite inertia data.Ic[i] (complete: its subtree already
+/// summed): M(a, q) = S_aᵀ Ic_i S_q for q a coordinate of joint i and a = q or a coordinate above it
+/// (RBDA Table 6.2). With S and Ic in ground axes (crba_ground_terms), f = Ic_i S_q is the same force
+/// for every ancestor, so the walk up the tree is one product per entry, with no force transform
+/// across the joints on the way. The entries M(a, q) of one path run are consecutive in column q and
+/// S_G holds each coordinate's axis as a row, so a run is six contiguous multiply-adds per entry that
+/// vectorize over the run, instead of a six-term dot product (a horizontal sum) per entry. The lower
+/// triangle is the upper one mirrored, so M is symmetric to the last bit.
+template <class S> void crba_body_columns(const Model<S>& model, Data<S>& data, int i) {
+  const Joint<S>& joint = model.joints()[static_cast<std::size_t>(i)];
+  const int n = joint.dof();
+  if (n == 0) return;
+  const CoordinateRuns runs = model.path_runs(i);
+  const S* s = data.S_G.data();
+  const Eigen::Index stride = data.S_G.rows();
+  for (int c = 0; c < n; ++c) {
+    const int q = joint.q_index() + c;
+    const Force<S> f = data.Ic[i] * data.S_G.row(q).transpose();
+    S* column = &data.M(0, q);
+    for (const CoordinateRun& run : runs) {
+      // Joint i's own coordinates end the last run: column q stops at the diagonal.
+      const int last = std::min(run.first + run.count, q + 1);
+      for (int a = run.first; a < last; ++a)
+        column[a] = s[a] * f(0) + s[a + stride] * f(1) + s[a + 2 * stride] * f(2) + s[a + 3 * stride] * f(3) +
+                    s[a + 4 * stride] * f(4) + s[a + 5 * stride] * f(5);
+      for (int a = run.first; a < last; ++a) data.M(q, a) = column[a];
+    }
   }
 }
 
@@ -54,7 +62,7 @@ template <class S, class Q> const MatrixX<S>& crba(const Model<S>& model, Data<S
   for (int i = model.num_bodies() - 1; i > 0; --i) {
     const int parent = model.body(i).parent;
     if (parent > 0) data.Ic[parent] += data.Ic[i];
-    detail::crba_body_blocks(model, data, i);
+    detail::crba_body_columns(model, data, i);
   }
   return data.M;
 }

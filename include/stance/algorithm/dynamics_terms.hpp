@@ -41,11 +41,11 @@ void mass_matrix_and_bias_forces(const Model<S>& model, Data<S>& data, const Eig
       data.Ic[parent] += data.Ic[i];
       data.f[parent] += data.X_PB[i].act_force(data.f[i]);
     }
-    detail::crba_body_blocks(model, data, i);
+    detail::crba_body_columns(model, data, i);
     const Force<S> f_g = data.Ic[i] * a_g;
     const Joint<S>& joint = model.joints()[static_cast<std::size_t>(i)];
     for (int k = 0; k < joint.dof(); ++k) {
-      data.G(joint.q_index() + k) = data.S_G[i].col(k).dot(f_g);
+      data.G(joint.q_index() + k) = f_g.dot(data.S_G.row(joint.q_index() + k).transpose());
       data.V(joint.q_index() + k) = -data.S_J[i].col(k).dot(data.f[i]);
     }
   }

@@ -12,7 +12,7 @@ namespace stance {
 
 template <class S> struct Data {
   explicit Data(const Model<S>& model)
-      : X_PB(nb(model)), X_GB(nb(model)), S_J(nb(model), Matrix6<S>::Zero()), S_G(nb(model), Matrix6<S>::Zero()), c_J(nb(model), Motion<S>::Zero()),
+      : X_PB(nb(model)), X_GB(nb(model)), S_J(nb(model), Matrix6<S>::Zero()), S_G(MatrixX6<S>::Zero(model.nv(), 6)), c_J(nb(model), Motion<S>::Zero()),
         v(nb(model), Motion<S>::Zero()), a_bias(nb(model), Motion<S>::Zero()), a(nb(model), Motion<S>::Zero()),
         f(nb(model), Force<S>::Zero()), Ic(nb(model)), IA(nb(model), Matrix6<S>::Zero()), pA(nb(model), Force<S>::Zero()),
         U(nb(model), Matrix6<S>::Zero()), D_inv(nb(model), Matrix6<S>::Zero()), u_A(nb(model), Vector6<S>::Zero()),
@@ -26,7 +26,9 @@ template <class S> struct Data {
   std::vector<Transform<S>> X_PB;   ///< pose of body i in its parent
   std::vector<Transform<S>> X_GB;   ///< pose of body i in ground
   std::vector<Matrix6<S>> S_J;      ///< joint motion subspace of joint i in body i (first dof columns)
-  std::vector<Matrix6<S>> S_G;      ///< the same in ground axes about the ground origin (CRBA)
+  /// The same in ground axes about the ground origin, one row per coordinate: row q is the motion
+  /// axis of coordinate q (CRBA). Rows, so that each component of consecutive coordinates is contiguous.
+  MatrixX6<S> S_G;
   std::vector<Motion<S>> c_J;       ///< joint bias Ṡu of joint i in body i
   std::vector<Motion<S>> v;         ///< spatial velocity of body i in ground, in body axes
   std::vector<Motion<S>> a_bias;    ///< spatial acceleration of body i when q̈ = 0 (no gravity)

@@ -43,6 +43,25 @@ template <class S> struct MassProperties {
 
 template <class S> class ModelBuilder;
 
+/// A run of consecutive coordinates, first … first + count − 1.
+struct CoordinateRun {
+  int first = 0;
+  int count = 0;
+};
+
+/// A body's path runs (Model::path_runs): a view into the model, valid while the model lives.
+class CoordinateRuns {
+ public:
+  CoordinateRuns(const CoordinateRun* first, const CoordinateRun* last) : first_(first), last_(last) {}
+  const CoordinateRun* begin() const { return first_; }
+  const CoordinateRun* end() const { return last_; }
+  int size() const { return static_cast<int>(last_ - first_); }
+
+ private:
+  const CoordinateRun* first_;
+  const CoordinateRun* last_;
+};
+
 namespace detail {
 /// A process-wide counter of built models (Model::identity), safe to call from any thread.
 inline std::uint64_t next_model_identity() {
@@ -67,6 +86,15 @@ template <class S> class Model {
   const std::vector<Joint<S>>& joints() const { return joints_; }
   const std::vector<Coordinate<S>>& coordinates() const { return coordinates_; }
   const Coordinate<S>& coordinate(int i) const { return coordinates_.at(static_cast<std::size_t>(i)); }
+  /// The coordinates of body i's joint and of every joint above it, in increasing order, as maximal
+  /// runs of consecutive coordinates (joint i's own, when it has any, end the last run). These are the
+  /// rows where column q of M can be nonzero on or above the diagonal, for q a coordinate of joint i; a
+  /// gait model's paths have at most three runs (limb, trunk, pelvis): the mass-matrix sweep walks
+  /// them as contiguous segments instead of joint by joint.
+  CoordinateRuns path_runs(int i) const {
+    const std::size_t b = static_cast<std::size_t>(i);
+    return {path_runs_.data() + path_start_[b], path_runs_.data() + path_start_[b + 1]};
+  }
   /// Gravitational acceleration in ground (m/s²), default (0, −9.80665, 0).
   const Vector3<S>& gravity() const { return gravity_; }
   const S& total_mass() const { return total_mass_; }
@@ -136,6 +164,8 @@ template <class S> class Model {
     }
     for (int i = 0; i < 3; ++i) out.gravity_(i) = scalar_cast<S2>(gravity_(i));
     out.total_mass_ = scalar_cast<S2>(total_mass_);
+    out.path_runs_ = path_runs_;
+    out.path_start_ = path_start_;
     out.body_by_name_ = body_by_name_;
     out.coordinate_by_name_ = coordinate_by_name_;
     out.joint_by_name_ = joint_by_name_;
@@ -159,6 +189,8 @@ template <class S> class Model {
   std::vector<Coordinate<S>> coordinates_;
   Vector3<S> gravity_ = Vector3<S>(S(0), S(-9.80665), S(0));
   S total_mass_ = S(0);
+  std::vector<CoordinateRun> path_runs_;  ///< body i's are path_runs_[path_start_[i], path_start_[i + 1])
+  std::vector<int> path_start_{0, 0};     ///< ground's path is empty
   std::map<std::string, int> body_by_name_, coordinate_by_name_, joint_by_name_;
 };
 
@@ -228,6 +260,7 @@ template <class S> class ModelBuilder {
     }
     model_.body_by_name_[name] = index;
     model_.joint_by_name_[joint.name()] = index;
+    append_path_runs(body.parent, joint.q_index(), joint.dof());
     model_.bodies_.push_back(body);
     model_.joints_.push_back(std::move(joint));
     model_.total_mass_ += body.mass;
@@ -253,6 +286,27 @@ template <class S> class ModelBuilder {
   }
 
  private:
+  /// The new body's path runs: its parent's, then its joint's coordinates, merged into the last run
+  /// when they follow it.
+  void append_path_runs(int parent, int first, int count) {
+    std::vector<CoordinateRun>& runs = model_.path_runs_;
+    const std::size_t p = static_cast<std::size_t>(parent);
+    for (int r = model_.path_start_[p]; r < model_.path_start_[p + 1]; ++r) {
+      const CoordinateRun run = runs[std::size_t(r)];  // a copy: push_back may reallocate
+      runs.push_back(run);
+    }
+    if (count > 0) {
+      const bool follows = static_cast<int>(runs.size()) > model_.path_start_.back() &&
+                           runs.back().first + runs.back().count == first;
+      if (follows) {
+        runs.back().count += count;
+      } else {
+        runs.push_back({first, count});
+      }
+    }
+    model_.path_start_.push_back(static_cast<int>(runs.size()));
+  }
+
   static void check_transform(const std::string& body, const char* what, const Transform<S>& X) {
     bool finite = true;
     for (int i = 0; i < 3; ++i) {
