@@ -110,11 +110,28 @@ template <class... Parts> std::string concat(const Parts&... parts) {
   return out.str();
 }
 
+// The throwing half of `require`, kept out of line and marked cold, so that a check in a hot loop
+// costs a compare and a not-taken branch instead of a call with every message part as an argument.
+#if defined(__GNUC__) || defined(__clang__)
+#define STANCE_COLD __attribute__((noinline, cold))
+#define STANCE_UNLIKELY(x) __builtin_expect(!!(x), 0)
+#elif defined(_MSC_VER)
+#define STANCE_COLD __declspec(noinline)
+#define STANCE_UNLIKELY(x) (x)
+#else
+#define STANCE_COLD
+#define STANCE_UNLIKELY(x) (x)
+#endif
+
+template <class... Parts> [[noreturn]] STANCE_COLD void fail(const Parts&... parts) {
+  throw std::invalid_argument(concat(parts...));
+}
+
 }  // namespace detail
 
 /// Throws `std::invalid_argument` with a message built from `parts` when `condition` is false.
-template <class... Parts> void require(bool condition, const Parts&... parts) {
-  if (!condition) throw std::invalid_argument(detail::concat(parts...));
+template <class... Parts> inline void require(bool condition, const Parts&... parts) {
+  if (STANCE_UNLIKELY(!condition)) detail::fail(parts...);
 }
 
 /// Checks the size and finiteness of an input vector; the message names the algorithm, the argument
