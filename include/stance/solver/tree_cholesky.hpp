@@ -165,9 +165,11 @@ template <class S> class TreeFactor {
       require(scalar_value(d) > 0.0, where, ": M is not positive definite (tree Cholesky pivot of coordinate ", k, " is ",
               scalar_value(d), ")");
       const S root = sqrt(d);
+      const S inverse = S(1) / root;
       r[above] = root;
-      inverse_diagonal_[std::size_t(k)] = S(1) / root;
-      for (int q = 0; q < above; ++q) r[q] /= root;
+      inverse_diagonal_[std::size_t(k)] = inverse;
+      // One division per coordinate, not one per entry: the divisions were a quarter of the factor.
+      for (int q = 0; q < above; ++q) r[q] *= inverse;
       // Row a of the q-th ancestor: L(a, ·) over k's first q ancestors, then its diagonal.
       int q = 0;
       for (const Run& run : runs(k))
