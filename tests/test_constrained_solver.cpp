@@ -318,6 +318,59 @@ TEMPLATE_LIST_TEST_CASE("Redundant rows: unique q̈, minimum-norm λ, the rank r
   }
 }
 
+TEMPLATE_LIST_TEST_CASE("S_r⁺ by the register kernels (up to 8 independent rows) and by the tiled solves is the SVD "
+                        "pseudo-inverse",
+                        "[solver]", stance::testing::Scalars) {
+  // Up to 8 rows with none redundant the solver substitutes column by column in registers; with a
+  // redundant row, or more rows, it takes the tiled solves. Every entry point, against the SVD in
+  // double; the redundant variant has an inconsistent bias (minimum-norm least-squares λ).
+  using S = TestType;
+  for (const int m : {1, 2, 4, 8, 9, 12}) {
+    for (const bool redundant : {false, true}) {
+      if (redundant && m < 3) continue;
+      const int n = 30;
+      Problem P = random_problem(910 + static_cast<std::uint64_t>(m), n, m, 9);
+      if (redundant) {
+        P.C.row(m - 1) = 0.6 * P.C.row(0) - 1.1 * P.C.row(1);
+        P.B.row(m - 1) = 0.6 * P.B.row(0) - 1.1 * P.B.row(1) + 0.3 * Eigen::RowVectorXd::Ones(P.k());
+      }
+      const int rank = redundant ? m - 1 : m;
+      const Eigen::MatrixXd Schur = P.C * P.M.llt().solve(P.C.transpose());
+      const Eigen::MatrixXd rhs = P.B - P.C * P.M.llt().solve(P.F);
+      const Eigen::MatrixXd expected = pinv(Schur) * rhs;
+      const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Schur).singularValues();
+      const double tol = solve_tolerance<S>(sv(0) / sv(rank - 1), n);
+      INFO(m << " rows, rank " << rank << ", condition of the kept part " << sv(0) / sv(rank - 1));
+
+      ConstrainedSolver<S> solver(n, m);
+      const Solution<S> sol = solve_all(solver, P);
+      CHECK(solver.rank() == rank);
+      CHECK(relative_error(sol.lambda, expected) < tol);
+      if (!redundant) CHECK(relative_error(sol.qdd, dense_kkt(P).qdd) < tol);
+      MatrixX<S> lambda(m, P.k());
+      solver.solve_multipliers(P.F.cast<S>(), P.B.cast<S>(), lambda);
+      CHECK(relative_error(lambda, expected) < tol);
+      MatrixX<S> X = rhs.cast<S>();
+      solver.apply_schur_pseudo_inverse(X);
+      CHECK(relative_error(X, expected) < tol);
+    }
+  }
+}
+
+TEMPLATE_LIST_TEST_CASE("The narrow product equals Eigen's, for depths 1 to kNarrowDepth", "[solver]",
+                        stance::testing::Scalars) {
+  using S = TestType;
+  Rng rng(930);
+  for (int p = 1; p <= static_cast<int>(stance::detail::kNarrowDepth); ++p) {
+    INFO("depth " << p);
+    const MatrixX<S> A = random_matrix(rng, 9, p).cast<S>(), B = random_matrix(rng, p, 11).cast<S>();
+    const MatrixX<S> X0 = random_matrix(rng, 9, 11).cast<S>();
+    MatrixX<S> X = X0;
+    stance::detail::add_narrow_product<S>(X, A, B);
+    CHECK(relative_error(X, (X0 + A * B).eval()) < stance::testing::algebra_tolerance<S>());
+  }
+}
+
 TEMPLATE_LIST_TEST_CASE("No constraint rows: q̈ = M⁻¹F", "[solver]", stance::testing::Scalars) {
   using S = TestType;
   const Problem P = tree_problem(600, 1, 20);

@@ -146,6 +146,58 @@ void add_product(const Eigen::MatrixBase<DX>& X, const Eigen::MatrixBase<DA>& A,
   multiply_add<kSubtract, S>(MatrixRef<S>(solver_output(X)), operand(A), operand(B));
 }
 
+/// Depths up to this take `add_narrow_product` instead of a general product.
+inline constexpr Eigen::Index kNarrowDepth = 16;
+
+/// The kernel of add_narrow_product on raw column-major storage; P > 0 fixes the depth p.
+template <int P, class S>
+void add_narrow_columns(int p_runtime, Eigen::Index rows, Eigen::Index cols, S* X, Eigen::Index ldx, const S* A,
+                        Eigen::Index lda, const S* B, Eigen::Index ldb) {
+  const int p = P > 0 ? P : p_runtime;
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    S* out = X + j * ldx;
+    const S* b = B + j * ldb;
+    if constexpr (P > 0) {
+      // One pass over the column, the p terms of each entry summed in registers.
+      S factor[P];
+      for (int l = 0; l < P; ++l) factor[l] = b[l];
+      for (Eigen::Index i = 0; i < rows; ++i) {
+        S sum = out[i];
+        for (int l = 0; l < P; ++l) sum += A[i + l * lda] * factor[l];
+        out[i] = sum;
+      }
+    } else {
+      for (int l = 0; l < p; ++l) {
+        const S factor = b[l];
+        const S* column = A + l * lda;
+        for (Eigen::Index i = 0; i < rows; ++i) out[i] += column[i] * factor;
+      }
+    }
+  }
+}
+
+/// X += A B for A with at most kNarrowDepth columns (r × p, B p × k; e.g. the outputs' maps times the
+/// multipliers of k contributors): each column of X a sum of A's columns, on raw storage. Eigen's
+/// general product packs both operands before it starts, which at p = 4 and k = 125 costs more than
+/// the multiply-adds. Depths up to 6 are compiled with p fixed.
+template <class S> void add_narrow_product(MatrixRef<S> X, const ConstMatrixRef<S>& A, const ConstMatrixRef<S>& B) {
+  const int p = static_cast<int>(A.cols());
+  const Eigen::Index rows = X.rows(), k = X.cols(), ldx = X.outerStride(), lda = A.outerStride(), ldb = B.outerStride();
+  S* x = X.data();
+  const S* a = A.data();
+  const S* b = B.data();
+  switch (p) {
+    case 0: return;
+    case 1: return add_narrow_columns<1>(p, rows, k, x, ldx, a, lda, b, ldb);
+    case 2: return add_narrow_columns<2>(p, rows, k, x, ldx, a, lda, b, ldb);
+    case 3: return add_narrow_columns<3>(p, rows, k, x, ldx, a, lda, b, ldb);
+    case 4: return add_narrow_columns<4>(p, rows, k, x, ldx, a, lda, b, ldb);
+    case 5: return add_narrow_columns<5>(p, rows, k, x, ldx, a, lda, b, ldb);
+    case 6: return add_narrow_columns<6>(p, rows, k, x, ldx, a, lda, b, ldb);
+    default: return add_narrow_columns<0>(p, rows, k, x, ldx, a, lda, b, ldb);
+  }
+}
+
 /// Tile (i, j) of the n × k operand Z of a triangular solve, for Z = X (kTransposed false) or Z = Xᵀ
 /// (kTransposed true: X is k × n and its tiles are taken transposed).
 template <bool kTransposed, class S>
@@ -556,6 +608,7 @@ template <class S> class ConstrainedSolver {
       X.setZero();
       return;
     }
+    if (apply_full_rank_inverse(X)) return;
     for (Eigen::Index c = 0; c < X.cols(); c += detail::kSolverTile)
       pseudo_inverse_in_place(X.middleCols(c, detail::tile_size(c, X.cols())));
   }
@@ -571,6 +624,8 @@ template <class S> class ConstrainedSolver {
     R_.setZero(max_rows_, max_rows_);
     Nt_.setZero(max_rows_, max_rows_);
     H_.setZero(max_rows_, max_rows_);
+    order_.assign(static_cast<std::size_t>(max_rows_), 0);
+    inverse_pivot_.assign(static_cast<std::size_t>(max_rows_), S(0));
     swaps_.assign(static_cast<std::size_t>(max_rows_), 0);
   }
 
@@ -641,6 +696,9 @@ template <class S> class ConstrainedSolver {
     }
     r_ = r;
     schur_condition_ = r > 0 ? largest / smallest : 1.0;
+    for (int i = 0; i < m; ++i) order_[std::size_t(i)] = i;
+    for (int j = 0; j < r; ++j) std::swap(order_[std::size_t(j)], order_[std::size_t(swaps_[std::size_t(j)])]);
+    for (int i = 0; i < r; ++i) inverse_pivot_[std::size_t(i)] = S(1) / A(i, i);
     const int d = m - r;
     if (r > 0 && d > 0) {
       auto Nt = Nt_.topLeftCorner(r, d);
@@ -673,7 +731,57 @@ template <class S> class ConstrainedSolver {
     }
     Lam = B;
     detail::add_product<true>(Lam, minv_ct().transpose(), F);
-    pseudo_inverse_in_place(Lam);
+    if (!apply_full_rank_inverse(Lam)) pseudo_inverse_in_place(Lam);
+  }
+
+  /// X ← S⁻¹ X when no row is redundant (r = m) and m ≤ kRegisterRows, column by column with the
+  /// column in registers: the pivoting's permutation, the forward and the back substitution with
+  /// S's factor (Π S Πᵀ = L Lᵀ), by the reciprocals of its diagonal, then the permutation undone.
+  /// Eigen's triangular solves pack L and X first, which at m = 4 and k = 125 costs more than the
+  /// multiply-adds. Substitution and not a formed S⁺: with S⁺ as a matrix the residual S λ − x grows by
+  /// κ(S), and q̈ = M⁻¹(F + Cᵀλ) with it (tried: in float, q̈ on the redundant-row tests was off by 1.3
+  /// against a bound of 0.5). Returns false, leaving X as it is, when the case does not apply.
+  bool apply_full_rank_inverse(MatrixRef<S> X) const {
+    if (r_ != m_ || m_ == 0 || m_ > kRegisterRows) return false;
+    switch (m_) {
+      case 1: full_rank_inverse_columns<1>(X); break;
+      case 2: full_rank_inverse_columns<2>(X); break;
+      case 3: full_rank_inverse_columns<3>(X); break;
+      case 4: full_rank_inverse_columns<4>(X); break;
+      case 5: full_rank_inverse_columns<5>(X); break;
+      case 6: full_rank_inverse_columns<6>(X); break;
+      case 7: full_rank_inverse_columns<7>(X); break;
+      default: full_rank_inverse_columns<8>(X); break;
+    }
+    return true;
+  }
+
+  template <int P> void full_rank_inverse_columns(MatrixRef<S> X) const {
+    // The factor, the reciprocals and the order as locals: the compiler then knows that the stores
+    // into X change none of them, and keeps them in registers across the columns.
+    S L[P][P] = {}, inverse[P] = {};
+    int order[P];
+    for (int i = 0; i < P; ++i) {
+      order[i] = order_[std::size_t(i)];
+      inverse[i] = inverse_pivot_[std::size_t(i)];
+      for (int l = 0; l < i; ++l) L[i][l] = R_(i, l);
+    }
+    for (Eigen::Index j = 0; j < X.cols(); ++j) {
+      S* column = X.data() + j * X.outerStride();
+      S x[P];
+      for (int i = 0; i < P; ++i) x[i] = column[order[i]];
+      for (int i = 0; i < P; ++i) {
+        S sum = x[i];
+        for (int l = 0; l < i; ++l) sum -= L[i][l] * x[l];
+        x[i] = sum * inverse[i];
+      }
+      for (int i = P - 1; i >= 0; --i) {
+        S sum = x[i];
+        for (int l = i + 1; l < P; ++l) sum -= L[l][i] * x[l];
+        x[i] = sum * inverse[i];
+      }
+      for (int i = 0; i < P; ++i) column[order[i]] = x[i];
+    }
   }
 
   /// X ← S_r⁺ X for one block of at most kSolverTile columns (r > 0).
@@ -707,6 +815,9 @@ template <class S> class ConstrainedSolver {
     }
   }
 
+  /// Orders up to this take apply_full_rank_inverse.
+  static constexpr int kRegisterRows = 8;
+
   int n_ = 0;
   int max_rows_ = 0;
   double rank_tolerance_ = 0.0;
@@ -722,6 +833,8 @@ template <class S> class ConstrainedSolver {
   MatrixX<S> R_;   ///< S, then its pivoted Cholesky factor (lower trapezoid m × r), max_rows²
   MatrixX<S> Nt_;  ///< R11⁻ᵀR21ᵀ, r × (m − r)
   MatrixX<S> H_;   ///< Cholesky factor of I + NtᵀNt, (m − r)²
+  std::vector<int> order_;        ///< row i of the pivoted S is row order_[i] of S (the swaps composed)
+  std::vector<S> inverse_pivot_;  ///< 1 / L(i, i) of the pivoted factor, i < r
   std::vector<int> swaps_;  ///< pivot j was swapped with row swaps_[j], j < r
 };
 
