@@ -389,13 +389,23 @@ template <class S> class ContactSet {
     require(lambda.rows() == m_ && wrench.rows() == 6 && wrench.cols() == lambda.cols(), "ContactSet::reaction: λ is ",
             lambda.rows(), " x ", lambda.cols(), " and the output ", wrench.rows(), " x ", wrench.cols(),
             ", expected m x k and 6 x k with m = ", m_);
-    wrench.setZero();
     const int first = first_candidate_[static_cast<std::size_t>(c)];
     const int last = first + contacts_[static_cast<std::size_t>(c)].max_rows();
-    for (int r = 0; r < m_; ++r) {
+    // The contact's active rows are consecutive (assemble lists them contact by contact).
+    auto owns = [&](int r) {
       const int candidate = active_[static_cast<std::size_t>(r)];
-      if (candidate < first || candidate >= last) continue;
-      for (Eigen::Index j = 0; j < lambda.cols(); ++j) wrench.col(j) += candidate_D_.col(candidate) * lambda(r, j);
+      return candidate >= first && candidate < last;
+    };
+    int begin = 0;
+    while (begin < m_ && !owns(begin)) ++begin;
+    int end = begin;
+    while (end < m_ && owns(end)) ++end;
+    // Column by column, each wrench summed in registers over the rows and stored once (row by row,
+    // every row re-read and re-stored all k wrenches).
+    for (Eigen::Index j = 0; j < lambda.cols(); ++j) {
+      Vector6<S> w = Vector6<S>::Zero();
+      for (int r = begin; r < end; ++r) w += candidate_D_.col(active_[static_cast<std::size_t>(r)]) * lambda(r, j);
+      wrench.col(j) = w;
     }
   }
 
