@@ -1,7 +1,8 @@
 #pragma once
 // Analytic floating-point operation count of one IAA frame (iaa::Engine::analyze, hard solve, no
 // output bodies), from the sizes of its algorithms: n coordinates, m active rows, k contributor
-// columns with z nonzero entries in all (the λ path multiplies those only; the q̈ path all n k),
+// columns with z nonzero entries in all (the multipliers and outputs multiply those only; q̈, when
+// asked, adds M⁻¹ of all n k entries),
 // c contacts, the tree's joints, and M's factor: along the coordinate tree when the solver chooses it
 // (2 Σ dᵢ(dᵢ + 1)/2 flops, and 2P + n per triangular solve of a vector, P = Σ (dᵢ − 1) the nonzeros
 // of L below its diagonal), dense otherwise (n³/3, and n² per solve). An add and a multiply count as
@@ -33,7 +34,7 @@ inline FlopCount iaa_frame_flop_parts(const Model<double>& model, int m, int k, 
   double below_diagonal = 0.0;
   for (int i = 0; i < tree.size(); ++i) below_diagonal += tree.depth(i) - 1;
   const double triangular_solve = tree_factor ? 2.0 * below_diagonal + n : n * n;  // one vector
-  const double Z = qdd ? n * K : nonzeros;
+  const double Z = nonzeros;  // the hard solve's product, with q̈ or without (Engine::analyze)
   FlopCount f;
   // Per body: FK 200 (joint transform ~60, pose composition 63, velocity and bias 80); RNEA 330 per
   // pass (inertia times motion 72, force transforms 66, cross products 30, ...); CRBA in ground axes:
@@ -50,12 +51,8 @@ inline FlopCount iaa_frame_flop_parts(const Model<double>& model, int m, int k, 
   f.factor = (tree_factor ? 2.0 * tree.factor_cost() : n * n * n / 3.0) + 2.0 * M * triangular_solve + 2.0 * M * M * n +
              M * M * M / 3.0;
   f.solve = 2.0 * M * Z + 2.0 * M * M * K;
-  if (qdd) {
-    f.solve += 2.0 * triangular_solve * K + 2.0 * n * M * K;  // q̈ = M⁻¹F + Yλ: two triangular solves, one product
-    f.outputs += 6.0 * n * K;                                 // mass centre J_com q̈
-  } else {
-    f.outputs += 6.0 * triangular_solve + 6.0 * n * M + 6.0 * Z + 6.0 * M * K;  // A = J M⁻¹, J Y; A F + A_λ λ
-  }
+  f.outputs += 6.0 * triangular_solve + 6.0 * n * M + 6.0 * Z + 6.0 * M * K;  // A = J M⁻¹, J Y; A F + A_λ λ
+  if (qdd) f.solve += 2.0 * triangular_solve * K + 2.0 * n * M * K;  // q̈ = M⁻¹F + Yλ: two triangular solves, one product
   f.outputs += n * (K - 2.0) + 12.0 * M * K + (3.0 + 6.0 * contacts) * K + (qdd ? n * K : 0.0);
   return f;
 }

@@ -149,6 +149,23 @@ TEST_CASE("Stance on both feet: superposition and the two-way mass centre hold; 
     for (std::size_t c = 0; c < a.reactions.size(); ++c) CHECK(relative_error(a.reactions[c], b.reactions[c]) < 1e-10);
     // The welded foot does not rotate in any column (its α rows hold, bias included).
     CHECK(a.bodies[2].topRows(3).cwiseAbs().maxCoeff() < 1e-9);
+    // Both engines take the multipliers and the outputs from the λ path; q̈ is then M⁻¹F + Yλ
+    // (Engine::form_accelerations). Against what q̈ must satisfy, formed here apart from the engine:
+    // the active rows, C q̈ = b in the columns with the measured speeds (total, velocity) and 0 in the
+    // others, and the mass-centre output, J_com q̈ (+ J̇u in those two columns).
+    const Eigen::Index k = a.qdd.cols();
+    Eigen::MatrixXd bias = Eigen::MatrixXd::Zero(full.contacts().rows(), k);
+    bias.col(0) = bias.col(k - 1) = full.contacts().bias();
+    CHECK(relative_error((full.contacts().active_rows() * a.qdd).eval(), bias) < 1e-10);
+    Data<double> data(model);
+    forward_kinematics(model, data, q, u);
+    Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, model.nv());
+    center_of_mass_jacobian(model, data, J);
+    Eigen::MatrixXd com = J * a.qdd;
+    const Eigen::Vector3d jdotu = center_of_mass_jdotu(model, data);
+    com.col(0) += jdotu;
+    com.col(k - 1) += jdotu;
+    CHECK(relative_error(com, a.com) < 1e-10);
   }
 }
 

@@ -53,8 +53,9 @@ namespace stance::iaa {
 
 struct EngineOptions {
   contact::ContactSetOptions contacts;
-  /// q̈ of every contributor. Without it the hard solve gives the mass-centre and body outputs from
-  /// the multipliers alone (DESIGN §6); the weighted solve always forms q̈.
+  /// q̈ of every contributor. The hard solve gives the multipliers and the mass-centre and body
+  /// outputs without q̈ either way (DESIGN §6); this adds q̈ = M⁻¹F + Yλ. The weighted solve always
+  /// forms q̈ and takes the outputs from it.
   bool compute_qdd = true;
   /// Bodies whose mass-centre accelerations are reported.
   std::vector<std::string> bodies;
@@ -204,10 +205,11 @@ template <class S> class Engine {
     model_.check_coordinates(u, "iaa::Engine::analyze", "u");
     require(F_actuators.rows() == n && F_actuators.cols() == a, "iaa::Engine::analyze: actuator forces are ",
             F_actuators.rows(), " x ", F_actuators.cols(), ", expected ", n, " x ", a);
-    // The λ path multiplies only the nonzero entries of sparse columns (SparseColumns): they are
-    // gathered here, in the pass over F that checks it is finite.
-    const bool form_qdd = options_.compute_qdd || contacts_.weighted();
-    if (!(form_qdd ? all_finite(F_actuators) : gather_actuator_columns(F_actuators)))
+    // The hard solve multiplies only the nonzero entries of sparse columns (SparseColumns), with q̈
+    // or without: they are gathered here, in the pass over F that checks it is finite.
+    const bool weighted = contacts_.weighted();
+    const bool form_qdd = options_.compute_qdd || weighted;
+    if (!(weighted ? all_finite(F_actuators) : gather_actuator_columns(F_actuators)))
       for (Eigen::Index j = 0; j < F_actuators.cols(); ++j)
         for (Eigen::Index i = 0; i < n; ++i)
           require(is_finite(F_actuators(i, j)), "iaa::Engine::analyze: force of actuator '", names_[std::size_t(j + 1)],
@@ -235,9 +237,10 @@ template <class S> class Engine {
     auto total = F_.col(0);
     F_.col(k - 2) = data_.G;
     F_.col(k - 1) = data_.V;
-    sparse_product_ = !form_qdd && actuator_entries_ <= kSparseDensity * n * a;
+    sparse_product_ = !weighted && actuator_entries_ <= kSparseDensity * n * a;
+    // q̈ = M⁻¹(F + Cᵀλ) needs F's columns whole, as the dense product does.
+    if (form_qdd || !sparse_product_) F_.middleCols(1, a) = F_actuators;
     if (!sparse_product_) {
-      F_.middleCols(1, a) = F_actuators;
       total = F_.rightCols(k - 1).rowwise().sum();
     } else {
       // The same sum, column by column in order; F_ keeps only the total, gravity and velocity columns.
@@ -265,12 +268,13 @@ template <class S> class Engine {
     B.col(k - 1) = contacts_.bias();
     auto lambda = lambda_.topRows(m);
 
-    if (form_qdd) {
+    if (weighted) {
       contacts_.solve(F_, B, lambda, result_.qdd);
       result_.com.noalias() = J_com_ * result_.qdd;
       for (std::size_t b = 0; b < bodies_.size(); ++b) result_.bodies[b].noalias() = J_body_[b] * result_.qdd;
     } else {
       solve_outputs_from_multipliers(B, lambda);
+      if (form_qdd) form_accelerations(lambda);
     }
     // The velocity-dependent acceleration terms belong to the columns with the measured u.
     for (int j : {0, k - 1}) {
@@ -317,9 +321,29 @@ template <class S> class Engine {
     A_lambda.setZero();
     stance::detail::add_product<false>(A_lambda, output_rows, contacts_.active_rows().transpose());
     auto outputs_of_forces = Z.bottomRows(outputs);
-    stance::detail::add_product<false>(outputs_of_forces, A_lambda, lambda);
+    if (m <= stance::detail::kNarrowDepth) {
+      stance::detail::add_narrow_product<S>(outputs_of_forces, A_lambda, lambda);
+    } else {
+      stance::detail::add_product<false>(outputs_of_forces, A_lambda, lambda);
+    }
     result_.com = outputs_of_forces.topRows(3);
     for (std::size_t b = 0; b < bodies_.size(); ++b) result_.bodies[b] = outputs_of_forces.middleRows(3 + 6 * static_cast<int>(b), 6);
+  }
+
+  /// q̈ = M⁻¹F + Yλ (Y = M⁻¹Cᵀ) of every column, from the λ of solve_outputs_from_multipliers: the
+  /// hard solver's own q̈ (ConstrainedSolver::solve) would form λ again from the dense Yᵀ F, and the
+  /// outputs from J q̈, two dense products that the λ path has already replaced by its sparse one.
+  /// The same algebra, so q̈ and the outputs agree to rounding (tests/test_iaa_engine.cpp).
+  void form_accelerations(const ConstMatrixRef<S>& lambda) {
+    const ConstrainedSolver<S>& solver = contacts_.hard_solver();
+    result_.qdd = F_;
+    solver.apply_mass_inverse(result_.qdd);
+    if (solver.rows() == 0) return;
+    if (solver.rows() <= stance::detail::kNarrowDepth) {
+      stance::detail::add_narrow_product<S>(result_.qdd, solver.minv_ct(), lambda);
+    } else {
+      stance::detail::add_product<false>(result_.qdd, solver.minv_ct(), lambda);
+    }
   }
 
   /// "coordinate 'c' (joint 'j' of body 'b')" for the messages.
@@ -577,7 +601,7 @@ template <class S> class Engine {
       for (int i = 0; i < 3; ++i) {
         const int c = root_coordinates_[i];
         // The velocity terms V are inertial, not external: drop them from "total" and "velocity".
-        // F_ holds the actuator columns only when the product is dense (analyze).
+        // F_ holds the actuator columns only when the product is dense or q̈ is formed (analyze).
         double f = scalar_value(j >= 1 && j <= static_cast<int>(actuators_) ? F_actuators(c, j - 1) : F_(c, j));
         if (j == 0 || j == k - 1) f -= scalar_value(F_(c, k - 1));
         root_force(i) = f;
