@@ -293,7 +293,8 @@ template <class S> class Engine {
   double mass_pivot_tolerance() const { return mass_tolerance_; }
 
  private:
-  /// The hard solve without q̈ (DESIGN §6): every output z = G q̈ = (G M⁻¹) F + (G M⁻¹ Cᵀ) λ, and
+  /// The hard solve's multipliers and outputs, without q̈ (DESIGN §6; form_accelerations adds q̈ when
+  /// asked): every output z = G q̈ = (G M⁻¹) F + (G M⁻¹ Cᵀ) λ, and
   /// λ = S_r⁺ (B − C M⁻¹ F). The rows C M⁻¹ = Yᵀ, J_com M⁻¹ and each output body's J M⁻¹ are stacked
   /// into one matrix, so that a single product with F gives the multipliers' right-hand sides and
   /// every output's force part together; λ then needs only S_r⁺. The product runs over F's nonzero
