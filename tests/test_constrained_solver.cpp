@@ -357,11 +357,12 @@ TEMPLATE_LIST_TEST_CASE("S_r⁺ by the register kernels (up to 8 independent row
   }
 }
 
-TEMPLATE_LIST_TEST_CASE("The narrow product equals Eigen's, for depths 1 to kNarrowDepth", "[solver]",
+TEMPLATE_LIST_TEST_CASE("The narrow product equals Eigen's, at depths 1 to kNarrowDepth and beyond", "[solver]",
                         stance::testing::Scalars) {
+  // Beyond kNarrowDepth it hands over to the general product.
   using S = TestType;
   Rng rng(930);
-  for (int p = 1; p <= static_cast<int>(stance::detail::kNarrowDepth); ++p) {
+  for (int p = 1; p <= static_cast<int>(stance::detail::kNarrowDepth) + 3; ++p) {
     INFO("depth " << p);
     const MatrixX<S> A = random_matrix(rng, 9, p).cast<S>(), B = random_matrix(rng, p, 11).cast<S>();
     const MatrixX<S> X0 = random_matrix(rng, 9, 11).cast<S>();

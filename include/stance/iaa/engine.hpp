@@ -322,11 +322,7 @@ template <class S> class Engine {
     A_lambda.setZero();
     stance::detail::add_product<false>(A_lambda, output_rows, contacts_.active_rows().transpose());
     auto outputs_of_forces = Z.bottomRows(outputs);
-    if (m <= stance::detail::kNarrowDepth) {
-      stance::detail::add_narrow_product<S>(outputs_of_forces, A_lambda, lambda);
-    } else {
-      stance::detail::add_product<false>(outputs_of_forces, A_lambda, lambda);
-    }
+    stance::detail::add_narrow_product<S>(outputs_of_forces, A_lambda, lambda);
     result_.com = outputs_of_forces.topRows(3);
     for (std::size_t b = 0; b < bodies_.size(); ++b) result_.bodies[b] = outputs_of_forces.middleRows(3 + 6 * static_cast<int>(b), 6);
   }
@@ -339,12 +335,7 @@ template <class S> class Engine {
     const ConstrainedSolver<S>& solver = contacts_.hard_solver();
     result_.qdd = F_;
     solver.apply_mass_inverse(result_.qdd);
-    if (solver.rows() == 0) return;
-    if (solver.rows() <= stance::detail::kNarrowDepth) {
-      stance::detail::add_narrow_product<S>(result_.qdd, solver.minv_ct(), lambda);
-    } else {
-      stance::detail::add_product<false>(result_.qdd, solver.minv_ct(), lambda);
-    }
+    stance::detail::add_narrow_product<S>(result_.qdd, solver.minv_ct(), lambda);
   }
 
   /// "coordinate 'c' (joint 'j' of body 'b')" for the messages.

@@ -146,7 +146,7 @@ void add_product(const Eigen::MatrixBase<DX>& X, const Eigen::MatrixBase<DA>& A,
   multiply_add<kSubtract, S>(MatrixRef<S>(solver_output(X)), operand(A), operand(B));
 }
 
-/// Depths up to this take `add_narrow_product` instead of a general product.
+/// Depths up to this take add_narrow_product's own loops instead of a general product.
 inline constexpr Eigen::Index kNarrowDepth = 16;
 
 /// The kernel of add_narrow_product on raw column-major storage; P > 0 fixes the depth p.
@@ -179,8 +179,10 @@ void add_narrow_columns(int p_runtime, Eigen::Index rows, Eigen::Index cols, S* 
 /// X += A B for A with at most kNarrowDepth columns (r × p, B p × k; e.g. the outputs' maps times the
 /// multipliers of k contributors): each column of X a sum of A's columns, on raw storage. Eigen's
 /// general product packs both operands before it starts, which at p = 4 and k = 125 costs more than
-/// the multiply-adds. Depths up to 6 are compiled with p fixed.
+/// the multiply-adds. Depths up to 6 are compiled with p fixed; beyond kNarrowDepth it is the general
+/// product, so that callers need not choose.
 template <class S> void add_narrow_product(MatrixRef<S> X, const ConstMatrixRef<S>& A, const ConstMatrixRef<S>& B) {
+  if (A.cols() > kNarrowDepth) return add_product<false>(X, A, B);
   const int p = static_cast<int>(A.cols());
   const Eigen::Index rows = X.rows(), k = X.cols(), ldx = X.outerStride(), lda = A.outerStride(), ldb = B.outerStride();
   S* x = X.data();
