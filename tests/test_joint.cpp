@@ -66,9 +66,31 @@ TEST_CASE("joint S(q) and Su-dot equal autodiff derivatives of the joint transfo
         const VectorX<AutoDiff1> u_ad = u.cast<AutoDiff1>();
         const Eigen::Matrix<double, 6, 1> expected = derivatives(data_ad.S_J[1].leftCols(n) * u_ad);
         CHECK(relative_error(data.c_J[1], expected) < 1e-12);
+        // A joint classed bias-free (joint_motion then skips the bias) must have Ṡu = 0 by autodiff.
+        if (model.joints()[1].bias_is_zero()) CHECK(expected.norm() == 0.0);
       }
     }
   }
+}
+
+TEST_CASE("pins, sliders and 1-dof CustomJoints with f(q) = q are classed bias-free, others not", "[joint]") {
+  CHECK(Joint<double>::pin("p", "q", Eigen::Vector3d(0.3, -0.2, 0.9)).bias_is_zero());
+  CHECK(Joint<double>::slider("s", "q").bias_is_zero());
+  CHECK(Joint<double>::weld("w").bias_is_zero());
+  CHECK_FALSE(Joint<double>::universal("u", {"a", "b"}).bias_is_zero());
+  CHECK_FALSE(Joint<double>::ball("b", {"a", "b", "c"}).bias_is_zero());
+  CHECK_FALSE(Joint<double>::planar("p", {"a", "b", "c"}).bias_is_zero());
+  // A knee: one rotation with f(q) = q and translations along splines of q.
+  SpatialTransform<double> knee;
+  knee.axes[0].coordinate = 0;
+  knee.axes[0].function = CoordinateFunction<double>::identity();
+  knee.axes[3].coordinate = 0;
+  knee.axes[3].function = CoordinateFunction<double>::natural_cubic_spline({-2.0, 0.0, 1.0, 2.0}, {0.0, 0.01, 0.0, 0.02});
+  CHECK_FALSE(Joint<double>::custom("knee", knee, {"q"}).bias_is_zero());
+  knee.axes[3].function = CoordinateFunction<double>::linear(0.01, 0.0);
+  CHECK_FALSE(Joint<double>::custom("knee", knee, {"q"}).bias_is_zero());  // ω × v
+  knee.axes[3].coordinate = -1;
+  CHECK(Joint<double>::custom("ankle", knee, {"q"}).bias_is_zero());
 }
 
 TEST_CASE("joint kinds have OpenSim's coordinate counts and kinds", "[joint]") {

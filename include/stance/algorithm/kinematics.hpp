@@ -33,8 +33,8 @@ template <class S, class X> Motion<S> subspace_times(const Matrix6<S>& S_J, int 
 
 /// Joint i's transform, S and c in body i's axes. X_BM is constant, so the bias maps like S.
 /// Served from the joint cache of `data` when q (and u, or u = 0) repeat the joint's last evaluation.
-template <class S, class Q>
-void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::MatrixBase<Q>& q, const VectorN<S>& u_joint) {
+template <class S, class Q, class U>
+void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::MatrixBase<Q>& q, const Eigen::MatrixBase<U>& u_joint) {
   const Joint<S>& joint = model.joints()[static_cast<std::size_t>(i)];
   const int n = joint.dof();
   const int first = joint.q_index();
@@ -47,8 +47,8 @@ void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::Matr
     bool same_q = true, zero_u = true, same_u = true;
     for (int k = 0; k < n; ++k) {
       same_q = same_q && same_bits(S(q(first + k)), data.joint_q(first + k));
-      zero_u = zero_u && same_bits(u_joint(k), S(0));
-      same_u = same_u && same_bits(u_joint(k), data.joint_u(first + k));
+      zero_u = zero_u && same_bits(S(u_joint(k)), S(0));
+      same_u = same_u && same_bits(S(u_joint(k)), data.joint_u(first + k));
     }
     if (same_q && (zero_u || same_u)) {
       if (zero_u) {
@@ -61,22 +61,29 @@ void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::Matr
   }
   JointMotion<S> jm;
   joint_motion(joint, q.segment(first, n), u_joint, jm);
-  // X_PF X_FM, as a translation when F is unrotated (the same bits: the identity product is exact).
-  const Transform<S> X_PM = joint.parent_frame_is_unrotated() ? Transform<S>(jm.X_FM.R, joint.X_PF().p + jm.X_FM.p)
-                                                               : joint.X_PF() * jm.X_FM;
+  // X_PF X_FM, as a translation when F is unrotated (the same bits: the identity product is exact),
+  // written in place when M is the body frame.
+  Transform<S>& X_PB = data.X_PB[i];
   if (joint.child_frame_is_body_frame()) {
-    data.X_PB[i] = X_PM;
+    if (joint.parent_frame_is_unrotated()) {
+      X_PB.R = jm.X_FM.R;
+      X_PB.p = joint.X_PF().p + jm.X_FM.p;
+    } else {
+      joint.X_PF().compose_into(jm.X_FM, X_PB);
+    }
     data.S_J[i].leftCols(n) = jm.S_M.leftCols(n);
     data.c_J[i] = jm.c_M;
   } else {
-    data.X_PB[i] = X_PM * joint.X_MB();
+    const Transform<S> X_PM = joint.parent_frame_is_unrotated() ? Transform<S>(jm.X_FM.R, joint.X_PF().p + jm.X_FM.p)
+                                                                 : joint.X_PF() * jm.X_FM;
+    X_PM.compose_into(joint.X_MB(), X_PB);
     const Transform<S>& X_BM = joint.X_BM();
     for (int k = 0; k < n; ++k) data.S_J[i].col(k) = X_BM.act_motion(jm.S_M.col(k));
     data.c_J[i] = X_BM.act_motion(jm.c_M);
   }
   for (int k = 0; k < n; ++k) {
     data.joint_q(first + k) = S(q(first + k));
-    data.joint_u(first + k) = u_joint(k);
+    data.joint_u(first + k) = S(u_joint(k));
   }
   data.joint_c[slot] = data.c_J[i];
   data.joint_cached[slot] = 1;
@@ -87,10 +94,10 @@ void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::Matr
 /// Poses only: data.X_PB, data.X_GB and the motion subspaces data.S_J at q (u taken as zero).
 template <class S, class Q> void forward_kinematics(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q) {
   model.check_coordinates(q, "forward_kinematics", "q");
+  const Vector6<S> zero_speeds = Vector6<S>::Zero();
   for (int i = 1; i < model.num_bodies(); ++i) {
-    const VectorN<S> u_joint = VectorN<S>::Zero(model.joints()[static_cast<std::size_t>(i)].dof());
-    detail::update_joint(model, data, i, q, u_joint);
-    data.X_GB[i] = data.X_GB[static_cast<std::size_t>(model.body(i).parent)] * data.X_PB[i];
+    detail::update_joint(model, data, i, q, zero_speeds);
+    data.X_GB[static_cast<std::size_t>(model.body(i).parent)].compose_into(data.X_PB[i], data.X_GB[i]);
     data.v[i].setZero();
     data.a_bias[i].setZero();
   }
@@ -105,13 +112,24 @@ void forward_kinematics(const Model<S>& model, Data<S>& data, const Eigen::Matri
   model.check_coordinates(u, "forward_kinematics", "u");
   for (int i = 1; i < model.num_bodies(); ++i) {
     const Joint<S>& joint = model.joints()[static_cast<std::size_t>(i)];
-    const VectorN<S> u_joint = u.segment(joint.q_index(), joint.dof());
+    const auto u_joint = u.segment(joint.q_index(), joint.dof());
     detail::update_joint(model, data, i, q, u_joint);
     const std::size_t parent = static_cast<std::size_t>(model.body(i).parent);
     const Motion<S> v_J = detail::subspace_times(data.S_J[i], joint.dof(), u_joint);
-    data.X_GB[i] = data.X_GB[parent] * data.X_PB[i];
-    data.v[i] = data.X_PB[i].inverse_act_motion(data.v[parent]) + v_J;
-    data.a_bias[i] = data.X_PB[i].inverse_act_motion(data.a_bias[parent]) + data.c_J[i] + cross_motion(data.v[i], v_J);
+    data.X_GB[parent].compose_into(data.X_PB[i], data.X_GB[i]);
+    // By 3-vector halves, as the products by R produce them: 6-wide sums read the pair (2, 3) across
+    // the halves' separate stores, which misses store forwarding.
+    const Transform<S>& X = data.X_PB[i];
+    const Vector3<S> w_J = v_J.template head<3>(), v_J_linear = v_J.template tail<3>();
+    const Vector3<S> w = X.R.transpose() * data.v[parent].template head<3>() + w_J;
+    const Vector3<S> v = X.R.transpose() * (data.v[parent].template tail<3>() - cross(X.p, data.v[parent].template head<3>())) + v_J_linear;
+    const Motion<S>& a_parent = data.a_bias[parent];
+    const Motion<S>& c = data.c_J[i];
+    data.a_bias[i].template head<3>() = X.R.transpose() * a_parent.template head<3>() + c.template head<3>() + cross(w, w_J);
+    data.a_bias[i].template tail<3>() = X.R.transpose() * (a_parent.template tail<3>() - cross(X.p, a_parent.template head<3>())) +
+                                        c.template tail<3>() + cross(w, v_J_linear) + cross(v, w_J);
+    data.v[i].template head<3>() = w;
+    data.v[i].template tail<3>() = v;
   }
 }
 

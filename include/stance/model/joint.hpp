@@ -199,16 +199,26 @@ template <class S> class Joint {
   /// Indices (3..5) of the translation axes driven by a coordinate, `num_driven_translations()` of them.
   int driven_translation(int j) const { return driven_translations_[static_cast<std::size_t>(j)]; }
   int num_driven_translations() const { return num_driven_translations_; }
+  /// True when Ṡu = 0 at every state, so that joint_motion skips the bias: at most one driven
+  /// rotation and no driven translation, or translations only, every driven function linear. Then the
+  /// angular bias has neither f'' terms nor the cross terms of a rotation carried by an earlier one,
+  /// and the linear bias neither f'' terms nor ω × v. Most OpenSim joints (pins, 1-dof CustomJoints
+  /// with f(q) = q) are of this kind.
+  bool bias_is_zero() const { return bias_is_zero_; }
 
  private:
   void plan_axes() {
     constant_translation_.setZero();
     num_driven_translations_ = 0;
+    int driven_rotations = 0;
+    bool driven_functions_are_linear = true;
     for (int i = 0; i < 6; ++i) {
       const TransformAxis<S>& ax = transform_.axes[static_cast<std::size_t>(i)];
       const S value = ax.function(S(0));
+      if (ax.coordinate >= 0) driven_functions_are_linear = driven_functions_are_linear && ax.function.kind() == FunctionKind::Linear;
       if (i < 3) {
         RotationMode& mode = rotation_mode_[static_cast<std::size_t>(i)];
+        if (ax.coordinate >= 0) ++driven_rotations;
         mode = ax.coordinate >= 0 ? RotationMode::Driven : scalar_value(value) != 0.0 ? RotationMode::Constant : RotationMode::Skip;
         if (mode == RotationMode::Constant) constant_rotation_[static_cast<std::size_t>(i)] = axis_angle_rotation<S>(ax.axis, value);
       } else if (ax.coordinate >= 0) {
@@ -217,6 +227,7 @@ template <class S> class Joint {
         constant_translation_ += ax.axis * value;
       }
     }
+    bias_is_zero_ = driven_functions_are_linear && (driven_rotations == 0 || (driven_rotations == 1 && num_driven_translations_ == 0));
   }
 
   std::array<RotationMode, 3> rotation_mode_{};
@@ -224,7 +235,41 @@ template <class S> class Joint {
   Vector3<S> constant_translation_ = Vector3<S>::Zero();
   std::array<int, 3> driven_translations_{};
   int num_driven_translations_ = 0;
+  bool bias_is_zero_ = false;
 };
+
+namespace detail {
+
+/// R(a, θ)ᵀ = c 1 − s [a]× + (1 − c) a aᵀ (Rodrigues' formula, transposed), written straight into the
+/// result: the sweep below would otherwise copy a returned matrix, and those copies were a third of
+/// its cost.
+template <class S> Matrix3<S> axis_angle_rotation_transpose(const Vector3<S>& a, const S& angle) {
+  using std::cos;
+  using std::sin;
+  const S c = cos(angle), s = sin(angle), t = S(1) - c;
+  Matrix3<S> Rt;
+  Rt << t * a(0) * a(0) + c, t * a(0) * a(1) + s * a(2), t * a(0) * a(2) - s * a(1),  //
+      t * a(1) * a(0) - s * a(2), t * a(1) * a(1) + c, t * a(1) * a(2) + s * a(0),    //
+      t * a(2) * a(0) + s * a(1), t * a(2) * a(1) - s * a(0), t * a(2) * a(2) + c;
+  return Rt;
+}
+
+/// Rt ← Rt R(a, θ)ᵀ in place, given Rt_a = Rt a. Row r of the product is (R(a, θ) r)ᵀ, which by
+/// Rodrigues' formula is c r + s (a × r) + (1 − c)(a · r) a, and a · r is entry r of Rt a: no rotation
+/// matrix is formed and no temporary is copied.
+template <class S> void turn_rows(Matrix3<S>& Rt, const Vector3<S>& a, const Vector3<S>& Rt_a, const S& angle) {
+  using std::cos;
+  using std::sin;
+  const S c = cos(angle), s = sin(angle), t = S(1) - c;
+  for (int r = 0; r < 3; ++r) {
+    const S x = Rt(r, 0), y = Rt(r, 1), z = Rt(r, 2), w = t * Rt_a(r);
+    Rt(r, 0) = c * x + s * (a(1) * z - a(2) * y) + w * a(0);
+    Rt(r, 1) = c * y + s * (a(2) * x - a(0) * z) + w * a(1);
+    Rt(r, 2) = c * z + s * (a(0) * y - a(1) * x) + w * a(2);
+  }
+}
+
+}  // namespace detail
 
 /// The joint's transform X_FM, its motion subspace S_M (6 × dof, in M's axes about Mo) and bias
 /// c_M = Ṡ_M u (the apparent derivative in M, RBDA §4.4) at coordinates q and speeds u = q̇.
@@ -243,7 +288,8 @@ template <class S> struct JointMotion {
 ///   ω_M = Σ s_i ḟ_i,   v_M = Rᵀ Σ t_j ḟ_j,   with ḟ = f'(q) u;
 ///   Ṡu: angular Σ s_i f_i'' u² + Σ_i ω_{<i} × s_i ḟ_i (ω_{<i} = Σ_{j<i} s_j ḟ_j: each axis is carried
 ///   by the rotations before it), linear Rᵀ Σ t_j f_j'' u² − ω_M × v_M (dv_M/dt = Rᵀ p̈ − ω_M × v_M).
-/// The bias is skipped when u = 0, as in the position-only kinematics.
+/// The bias is skipped when u = 0, as in the position-only kinematics, and for joints whose bias is
+/// identically zero (Joint::bias_is_zero).
 template <class S, class Q, class U>
 void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, const Eigen::MatrixBase<U>& u_joint,
                   JointMotion<S>& out) {
@@ -254,21 +300,29 @@ void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, co
 
   std::array<FunctionValue<S>, 3> f;
   std::array<Vector3<S>, 3> s;
-  Matrix3<S> Rt = Matrix3<S>::Identity();  // (R_i ⋯ R₂)ᵀ during the sweep, Rᵀ after it
+  Matrix3<S> Rt;  // (R_i ⋯ R₂)ᵀ during the sweep, Rᵀ after it
   bool rotated = false;
   for (int i = 2; i >= 0; --i) {
     const Mode mode = joint.rotation_mode(i);
     if (mode == Mode::Skip) continue;
     const TransformAxis<S>& ax = axes[static_cast<std::size_t>(i)];
     if (mode == Mode::Constant) {
-      Rt = rotated ? Matrix3<S>(Rt * joint.constant_rotation(i).transpose()) : Matrix3<S>(joint.constant_rotation(i).transpose());
+      if (rotated) {
+        const Matrix3<S> turned = Rt * joint.constant_rotation(i).transpose();
+        Rt = turned;
+      } else {
+        Rt = joint.constant_rotation(i).transpose();
+      }
     } else {
-      f[static_cast<std::size_t>(i)] = ax.function.evaluate(q_joint(ax.coordinate));
-      const Vector3<S> s_i = rotated ? Vector3<S>(Rt * ax.axis) : ax.axis;
-      s[static_cast<std::size_t>(i)] = s_i;
-      out.S_M.template block<3, 1>(0, ax.coordinate) += s_i * f[static_cast<std::size_t>(i)].first;
-      const Matrix3<S> R_i = axis_angle_rotation<S>(ax.axis, f[static_cast<std::size_t>(i)].value);
-      Rt = rotated ? Matrix3<S>(Rt * R_i.transpose()) : Matrix3<S>(R_i.transpose());
+      const std::size_t a = static_cast<std::size_t>(i);
+      f[a] = ax.function.evaluate(q_joint(ax.coordinate));
+      s[a] = rotated ? Vector3<S>(Rt * ax.axis) : ax.axis;
+      out.S_M.template block<3, 1>(0, ax.coordinate) += s[a] * f[a].first;
+      if (rotated) {
+        detail::turn_rows(Rt, ax.axis, s[a], f[a].value);
+      } else {
+        Rt = detail::axis_angle_rotation_transpose(ax.axis, f[a].value);
+      }
     }
     rotated = true;
   }
@@ -282,12 +336,16 @@ void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, co
     out.S_M.template block<3, 1>(3, k) += (rotated ? Vector3<S>(Rt * ax.axis) : ax.axis) * ft.first;
     p_dd_bias_F += ax.axis * (ft.second * u_joint(k) * u_joint(k));
   }
-  out.X_FM.R = Rt.transpose();  // the identity when no axis rotates
+  if (rotated) {
+    out.X_FM.R = Rt.transpose();
+  } else {
+    out.X_FM.R.setIdentity();
+  }
   out.X_FM.p = p_F;
 
   bool moving = false;
   for (int k = 0; k < n; ++k) moving = moving || u_joint(k) != S(0);
-  if (!moving) {
+  if (!moving || joint.bias_is_zero()) {
     out.c_M.setZero();
     return;
   }

@@ -30,7 +30,7 @@ template <class S> struct Inertia {
   }
 
   /// Momentum f = I v of a body moving with spatial velocity v (same frame).
-  template <class D> Force<S> operator*(const Eigen::MatrixBase<D>& v) const {
+  template <class D> STANCE_INLINE Force<S> operator*(const Eigen::MatrixBase<D>& v) const {
     Force<S> f;
     const Vector3<S> w = v.template head<3>();
     const Vector3<S> lin = v.template tail<3>();

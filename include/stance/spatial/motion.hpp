@@ -19,13 +19,13 @@ template <class D> Matrix3<typename D::Scalar> skew(const Eigen::MatrixBase<D>& 
 
 /// a × b for 3-vectors. Written out rather than Eigen's `cross`, whose SIMD path for float loads four
 /// lanes from three-element blocks (and makes GCC 12 warn about it).
-template <class D1, class D2> Vector3<typename D1::Scalar> cross(const Eigen::MatrixBase<D1>& a, const Eigen::MatrixBase<D2>& b) {
+template <class D1, class D2> STANCE_INLINE Vector3<typename D1::Scalar> cross(const Eigen::MatrixBase<D1>& a, const Eigen::MatrixBase<D2>& b) {
   return Vector3<typename D1::Scalar>(a(1) * b(2) - a(2) * b(1), a(2) * b(0) - a(0) * b(2), a(0) * b(1) - a(1) * b(0));
 }
 
 /// Motion cross product `v ×ₘ m` (RBDA Eq. 2.31): the rate of change of m moving with velocity v.
 template <class D1, class D2>
-Motion<typename D1::Scalar> cross_motion(const Eigen::MatrixBase<D1>& v, const Eigen::MatrixBase<D2>& m) {
+STANCE_INLINE Motion<typename D1::Scalar> cross_motion(const Eigen::MatrixBase<D1>& v, const Eigen::MatrixBase<D2>& m) {
   using S = typename D1::Scalar;
   const Vector3<S> w = v.template head<3>();
   Motion<S> out;
@@ -36,7 +36,7 @@ Motion<typename D1::Scalar> cross_motion(const Eigen::MatrixBase<D1>& v, const E
 
 /// Force cross product `v ×* f` (RBDA Eq. 2.32) = −(v ×ₘ)ᵀ f.
 template <class D1, class D2>
-Force<typename D1::Scalar> cross_force(const Eigen::MatrixBase<D1>& v, const Eigen::MatrixBase<D2>& f) {
+STANCE_INLINE Force<typename D1::Scalar> cross_force(const Eigen::MatrixBase<D1>& v, const Eigen::MatrixBase<D2>& f) {
   using S = typename D1::Scalar;
   const Vector3<S> w = v.template head<3>();
   Force<S> out;

@@ -21,6 +21,12 @@ template <class S> struct Transform {
 
   /// X_AB * X_BC = X_AC.
   Transform operator*(const Transform& X_BC) const { return Transform(R * X_BC.R, R * X_BC.p + p); }
+  /// out = this * X_BC, written in place (out must be neither operand): no temporary transform.
+  void compose_into(const Transform& X_BC, Transform& out) const {
+    out.R.noalias() = R * X_BC.R;
+    out.p.noalias() = R * X_BC.p;
+    out.p += p;
+  }
   Transform inverse() const {
     Transform out;
     out.R = R.transpose();
@@ -32,27 +38,27 @@ template <class S> struct Transform {
   template <class D> Vector3<S> apply(const Eigen::MatrixBase<D>& p_BoQ_B) const { return R * p_BoQ_B + p; }
 
   /// A motion expressed in B (about Bo) re-expressed in A (about Ao).
-  template <class D> Motion<S> act_motion(const Eigen::MatrixBase<D>& m_B) const {
+  template <class D> STANCE_INLINE Motion<S> act_motion(const Eigen::MatrixBase<D>& m_B) const {
     Motion<S> m_A;
     m_A.template head<3>() = R * m_B.template head<3>();
     m_A.template tail<3>() = R * m_B.template tail<3>() + cross(p, m_A.template head<3>());
     return m_A;
   }
   /// A motion expressed in A re-expressed in B (inverse of act_motion).
-  template <class D> Motion<S> inverse_act_motion(const Eigen::MatrixBase<D>& m_A) const {
+  template <class D> STANCE_INLINE Motion<S> inverse_act_motion(const Eigen::MatrixBase<D>& m_A) const {
     Motion<S> m_B;
     m_B.template head<3>() = R.transpose() * m_A.template head<3>();
     m_B.template tail<3>() = R.transpose() * (m_A.template tail<3>() - cross(p, m_A.template head<3>()));
     return m_B;
   }
   /// A force expressed in B (moment about Bo) re-expressed in A (moment about Ao).
-  template <class D> Force<S> act_force(const Eigen::MatrixBase<D>& f_B) const {
+  template <class D> STANCE_INLINE Force<S> act_force(const Eigen::MatrixBase<D>& f_B) const {
     Force<S> f_A;
     f_A.template tail<3>() = R * f_B.template tail<3>();
     f_A.template head<3>() = R * f_B.template head<3>() + cross(p, f_A.template tail<3>());
     return f_A;
   }
-  template <class D> Force<S> inverse_act_force(const Eigen::MatrixBase<D>& f_A) const {
+  template <class D> STANCE_INLINE Force<S> inverse_act_force(const Eigen::MatrixBase<D>& f_A) const {
     Force<S> f_B;
     f_B.template tail<3>() = R.transpose() * f_A.template tail<3>();
     f_B.template head<3>() = R.transpose() * (f_A.template head<3>() - cross(p, f_A.template tail<3>()));
