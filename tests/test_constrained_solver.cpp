@@ -694,6 +694,21 @@ TEMPLATE_LIST_TEST_CASE("SparseColumns: the products over the nonzero entries eq
   MatrixX<S> Z3 = MatrixX<S>::Zero(p, 3);
   columns.multiply_add(Z3, A);
   CHECK(relative_error(Z3, MatrixX<S>(A * F.leftCols(3))) < stance::testing::algebra_tolerance<S>());
+  // multiply (Z = A X) at every row count, in registers (p ≤ kRegisterRows) and beyond: the dense
+  // product up to rounding, and multiply_add's bits onto a zero Z, whatever Z held before.
+  for (int rows = 1; rows <= SparseColumns<S>::kRegisterRows + 2; ++rows) {
+    INFO("p = " << rows);
+    const MatrixX<S> Ap = random_matrix(rng, rows, n).unaryExpr([](double x) { return S(x); });
+    MatrixX<S> product = MatrixX<S>::Constant(rows, k, S(7)), accumulated = MatrixX<S>::Zero(rows, k);
+    columns.multiply(product, Ap);
+    columns.multiply_add(accumulated, Ap);
+    CHECK(relative_error(product, MatrixX<S>(Ap * F)) < stance::testing::algebra_tolerance<S>());
+    CHECK((product.array() == accumulated.array()).all());
+    MatrixX<S> first = MatrixX<S>::Constant(rows, 4, S(7));
+    columns.multiply(first, Ap);
+    CHECK((first.array() == accumulated.leftCols(4).array()).all());
+  }
+  CHECK_THROWS_WITH(columns.multiply(Z3, A20), Catch::Contains("SparseColumns::multiply: Z is 7 x 3 and A 20 x 37"));
 
   // clear() empties every column; a non-finite entry is stored and reported.
   columns.clear();

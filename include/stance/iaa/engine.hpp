@@ -262,8 +262,9 @@ template <class S> class Engine {
     if (hard) check_mass_pivots(M);
     const int m = contacts_.rows();
     report_rank();
+    // B_ is zero from configure on, but for columns 0 and k − 1, which every frame overwrites (and
+    // rows from m on are not read), so it needs no zeroing pass.
     auto B = B_.topRows(m);
-    B.setZero();
     B.col(0) = contacts_.bias();
     B.col(k - 1) = contacts_.bias();
     auto lambda = lambda_.topRows(m);
@@ -309,10 +310,10 @@ template <class S> class Engine {
     for (std::size_t b = 0; b < bodies_.size(); ++b) output_rows.middleRows(3 + 6 * static_cast<int>(b), 6) = J_body_[b];
     solver.right_apply_mass_inverse(output_rows, output_rows);
     auto Z = projections_.topRows(m + outputs);
-    Z.setZero();
     if (sparse_product_) {
-      columns_.multiply_add(Z, maps);
+      columns_.multiply(Z, maps);
     } else {
+      Z.setZero();
       stance::detail::add_product<false>(Z, maps, F_);
     }
     lambda = B - Z.topRows(m);
@@ -403,10 +404,10 @@ template <class S> class Engine {
     const int n = model_.nv();
     double largest = 0.0;
     for (int i = 0; i < n; ++i) largest = std::max(largest, scalar_value(M(i, i)));
-    const auto L = contacts_.hard_solver().mass_factor();
+    const ConstrainedSolver<S>& solver = contacts_.hard_solver();
     double smallest = largest;
     for (int c = 0; c < n; ++c) {
-      const double root = scalar_value(L.coeff(c, c));
+      const double root = scalar_value(solver.mass_factor_diagonal(c));
       smallest = std::min(smallest, root * root);
     }
     if (!(smallest > mass_tolerance_ * largest)) check_mass_matrix(M);

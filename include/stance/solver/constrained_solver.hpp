@@ -465,8 +465,6 @@ template <class S> class ConstrainedSolver {
     detail::check_finite_matrix<S>(M, where, "M");
     if (tree_factor_) {
       tree_.factor(M, where);
-      // For mass_factor(): only the tree's entries, L_'s others are zero since construction.
-      tree_.copy_to(L_);
     } else {
       L_ = M;
       detail::cholesky_in_place<S>(L_, where);
@@ -551,7 +549,16 @@ template <class S> class ConstrainedSolver {
   /// positive exactly when M is positive definite, a small one flagging a nearly singular M; in the
   /// tree order pivot c is that of the reverse elimination (from the last coordinate up), so the
   /// values differ from a dense factor's.
-  auto mass_factor() const { return L_.template triangularView<Eigen::Lower>(); }
+  /// A dense copy, for inspection (it allocates): the tree factor is kept only in its packed rows,
+  /// and the solver's own check needs only the diagonal (mass_factor_diagonal).
+  MatrixX<S> mass_factor() const {
+    if (!tree_factor_) return L_.template triangularView<Eigen::Lower>();
+    MatrixX<S> L = MatrixX<S>::Zero(n_, n_);
+    tree_.copy_to(L);
+    return L;
+  }
+  /// L(c, c) of mass_factor(), without the copy.
+  const S& mass_factor_diagonal(int c) const { return tree_factor_ ? tree_.diagonal(c) : L_(c, c); }
 
   /// X ← M⁻¹ X in place for X with n rows and any number of columns.
   /// @throws std::invalid_argument if the solver is not factored or X has the wrong number of rows.

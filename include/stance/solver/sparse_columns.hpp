@@ -127,6 +127,31 @@ template <class S> class SparseColumns {
     }
   }
 
+  /// Z = A X for the first Z.cols() columns X of this matrix: the sums of multiply_add onto a zero Z,
+  /// in the same order (the same bits). For p ≤ kRegisterRows each column of Z is summed in
+  /// registers and stored once: multiply_add's axpys into memory chain every nonzero's loads on the
+  /// previous one's stores to the same column, and Z needs no zeroing pass first.
+  /// @throws std::invalid_argument for mismatched sizes.
+  void multiply(MatrixRef<S> Z, const ConstMatrixRef<S>& A) const {
+    require(A.cols() == rows_ && Z.rows() == A.rows() && Z.cols() <= max_cols(), "SparseColumns::multiply: Z is ", Z.rows(),
+            " x ", Z.cols(), " and A ", A.rows(), " x ", A.cols(), ", expected p x (<= ", max_cols(), ") and p x ", rows_);
+    switch (A.rows()) {
+      case 1: return multiply_in_registers<1>(Z, A);
+      case 2: return multiply_in_registers<2>(Z, A);
+      case 3: return multiply_in_registers<3>(Z, A);
+      case 4: return multiply_in_registers<4>(Z, A);
+      case 5: return multiply_in_registers<5>(Z, A);
+      case 6: return multiply_in_registers<6>(Z, A);
+      case 7: return multiply_in_registers<7>(Z, A);
+      case 8: return multiply_in_registers<8>(Z, A);
+      default:
+        Z.setZero();
+        multiply_add(Z, A);
+    }
+  }
+  /// The largest p that `multiply` sums in registers.
+  static constexpr int kRegisterRows = 8;
+
   /// y += Σ_j X(:, j) over the columns j in [first, first + cols): the row sums of those columns, added
   /// column by column in order.
   /// @throws std::invalid_argument for mismatched sizes.
@@ -148,6 +173,23 @@ template <class S> class SparseColumns {
   static constexpr bool kBitTest = std::is_floating_point_v<S> && (sizeof(S) == 4 || sizeof(S) == 8);
   using Bits = std::conditional_t<sizeof(S) == 4, std::uint32_t, std::uint64_t>;
   static constexpr Bits kMagnitudeBits = ~Bits(0) >> 1;
+
+  template <int P> void multiply_in_registers(MatrixRef<S> Z, const ConstMatrixRef<S>& A) const {
+    static_assert(P <= kRegisterRows, "P rows in registers");
+    for (Eigen::Index j = 0; j < Z.cols(); ++j) {
+      S z[P];
+      for (int r = 0; r < P; ++r) z[r] = S(0);
+      const int* index = row_indices(static_cast<int>(j));
+      const S* value = values(static_cast<int>(j));
+      for (int e = 0, count_j = count(static_cast<int>(j)); e < count_j; ++e) {
+        const S* a = A.col(index[e]).data();
+        const S x = value[e];
+        for (int r = 0; r < P; ++r) z[r] += a[r] * x;
+      }
+      S* out = Z.col(j).data();
+      for (int r = 0; r < P; ++r) out[r] = z[r];
+    }
+  }
 
   /// Whether every entry of column j's x outside its stored rows is exactly zero.
   bool zero_outside_pattern(const S* data, int j) const {
