@@ -75,11 +75,12 @@ template <class S> class SparseColumns {
       std::copy(data, data + rows_, value);
       return all_finite(x);
     }
+    // `&`, not `&&`: no branch per entry (the short-circuit one was a fifth of set_column's time).
     bool finite = true;
     for (int e = 0; e < stored; ++e) {
       const S& v = data[index[e]];
       value[e] = v;
-      finite = finite && is_finite(v);
+      finite = finite & is_finite(v);
     }
     // A NaN or an infinity outside the pattern is not zero, so it forces the scan, which tests it.
     if (zero_outside_pattern(data, j)) return finite;

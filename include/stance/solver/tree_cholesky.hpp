@@ -164,20 +164,25 @@ template <class S> class TreeFactor {
       // `!(d > 0)` also rejects NaN.
       require(scalar_value(d) > 0.0, where, ": M is not positive definite (tree Cholesky pivot of coordinate ", k, " is ",
               scalar_value(d), ")");
+      // Row a of the q-th ancestor loses L(k, a) L(k, ·) over k's first q ancestors and its diagonal,
+      // = r_q r_e / d with r still unscaled. So the updates, through which the next pivot waits for
+      // this one (a joint's coordinates and a limb's joints form chains), wait only for 1/d; the
+      // square root and its reciprocal, which scale the row for storage, are off that chain (they
+      // were a sixth of the factor, in latency).
+      const S inverse_d = S(1) / d;
+      int q = 0;
+      for (const Run& run : runs(k))
+        for (int t = 0; t < run.length; ++t, ++q) {
+          S* a = row(run.coordinate + t);
+          const S s = r[q] * inverse_d;
+          for (int e = 0; e <= q; ++e) a[e] -= s * r[e];
+        }
       const S root = sqrt(d);
       const S inverse = S(1) / root;
       r[above] = root;
       inverse_diagonal_[std::size_t(k)] = inverse;
       // One division per coordinate, not one per entry: the divisions were a quarter of the factor.
-      for (int q = 0; q < above; ++q) r[q] *= inverse;
-      // Row a of the q-th ancestor: L(a, ·) over k's first q ancestors, then its diagonal.
-      int q = 0;
-      for (const Run& run : runs(k))
-        for (int t = 0; t < run.length; ++t, ++q) {
-          S* a = row(run.coordinate + t);
-          const S s = r[q];
-          for (int e = 0; e <= q; ++e) a[e] -= s * r[e];
-        }
+      for (int e = 0; e < above; ++e) r[e] *= inverse;
     }
   }
 
