@@ -587,7 +587,8 @@ template <class S> class Engine {
       result_.com_two_way = std::numeric_limits<double>::quiet_NaN();
       return;
     }
-    const double mass = scalar_value(model_.total_mass());
+    // One division, not one per column (they were a fifth of this check).
+    const double inverse_mass = 1.0 / scalar_value(model_.total_mass());
     double worst = 0.0;
     for (int j = 0; j < k; ++j) {
       Eigen::Vector3d root_force;
@@ -601,7 +602,7 @@ template <class S> class Engine {
       }
       Eigen::Vector3d force = root_inverse_ * root_force;
       for (const auto& R : result_.reactions) force += values3(R.col(j).template tail<3>());
-      worst = std::max(worst, (values3(result_.com.col(j)) - force / mass).cwiseAbs().maxCoeff());
+      worst = std::max(worst, (values3(result_.com.col(j)) - force * inverse_mass).cwiseAbs().maxCoeff());
     }
     result_.com_two_way = worst;
   }
