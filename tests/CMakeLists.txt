@@ -4,6 +4,9 @@ find_package(Threads REQUIRED)
 # The tests check results, never timings: -O1 keeps them fast to run and halves the build time of the
 # Release configuration's -O3 on CI's two cores (options given here come after the build type's).
 add_compile_options(-O1)
+# The spatial operations' forced inlining is a run-time optimization that costs compile time
+# (common.hpp, STANCE_INLINE) and changes no result: the tests leave inlining to the compiler.
+add_compile_definitions(STANCE_NO_FORCE_INLINE)
 # Catch2's session, compiled once for every test executable (Catch2's header is heavy).
 add_library(stance_test_main OBJECT main.cpp)
 target_link_libraries(stance_test_main PRIVATE Catch2::Catch2 stance_dev_warnings)

@@ -112,21 +112,30 @@ template <class... Parts> std::string concat(const Parts&... parts) {
 
 // The throwing half of `require`, kept out of line and marked cold, so that a check in a hot loop
 // costs a compare and a not-taken branch instead of a call with every message part as an argument.
-// STANCE_INLINE marks the small spatial-algebra operations (a few dozen flops on 6-vectors): out of
-// line, GCC returns their result through memory, written as two 3-vector halves and read back as
-// 2-wide pairs, and the pair that straddles the halves misses store forwarding (~12 cycles) on every
-// call; inlined, the vectors stay in registers.
 #if defined(__GNUC__) || defined(__clang__)
 #define STANCE_COLD __attribute__((noinline, cold))
 #define STANCE_UNLIKELY(x) __builtin_expect(!!(x), 0)
-#define STANCE_INLINE inline __attribute__((always_inline))
 #elif defined(_MSC_VER)
 #define STANCE_COLD __declspec(noinline)
 #define STANCE_UNLIKELY(x) (x)
-#define STANCE_INLINE __forceinline
 #else
 #define STANCE_COLD
 #define STANCE_UNLIKELY(x) (x)
+#endif
+
+// STANCE_INLINE marks the small spatial-algebra operations (a few dozen flops on 6-vectors): out of
+// line, GCC returns their result through memory, written as two 3-vector halves and read back as
+// 2-wide pairs, and the pair that straddles the halves misses store forwarding (~12 cycles) on every
+// call; inlined, the vectors stay in registers (the Jacobians ran 2x faster). Forcing it costs
+// compile time (+25 % on tests/test_dynamics.cpp at -O3): define STANCE_NO_FORCE_INLINE to leave
+// the choice to the compiler, as the tests do (inlining changes no result).
+#if defined(STANCE_NO_FORCE_INLINE)
+#define STANCE_INLINE inline
+#elif defined(__GNUC__) || defined(__clang__)
+#define STANCE_INLINE inline __attribute__((always_inline))
+#elif defined(_MSC_VER)
+#define STANCE_INLINE __forceinline
+#else
 #define STANCE_INLINE inline
 #endif
 
