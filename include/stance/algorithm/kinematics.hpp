@@ -61,21 +61,20 @@ void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::Matr
   }
   JointMotion<S> jm;
   joint_motion(joint, q.segment(first, n), u_joint, jm);
-  // X_PF X_FM, as a translation when F is unrotated (the same bits: the identity product is exact),
-  // written in place when M is the body frame.
+  // X_PM = X_PF X_FM in place, as a translation when F is unrotated (the same bits: the identity
+  // product is exact); then X_PB = X_PM X_MB unless M is the body frame.
   Transform<S>& X_PB = data.X_PB[i];
+  if (joint.parent_frame_is_unrotated()) {
+    X_PB.R = jm.X_FM.R;
+    X_PB.p = joint.X_PF().p + jm.X_FM.p;
+  } else {
+    joint.X_PF().compose_into(jm.X_FM, X_PB);
+  }
   if (joint.child_frame_is_body_frame()) {
-    if (joint.parent_frame_is_unrotated()) {
-      X_PB.R = jm.X_FM.R;
-      X_PB.p = joint.X_PF().p + jm.X_FM.p;
-    } else {
-      joint.X_PF().compose_into(jm.X_FM, X_PB);
-    }
     data.S_J[i].leftCols(n) = jm.S_M.leftCols(n);
     data.c_J[i] = jm.c_M;
   } else {
-    const Transform<S> X_PM = joint.parent_frame_is_unrotated() ? Transform<S>(jm.X_FM.R, joint.X_PF().p + jm.X_FM.p)
-                                                                 : joint.X_PF() * jm.X_FM;
+    const Transform<S> X_PM = X_PB;
     X_PM.compose_into(joint.X_MB(), X_PB);
     const Transform<S>& X_BM = joint.X_BM();
     for (int k = 0; k < n; ++k) data.S_J[i].col(k) = X_BM.act_motion(jm.S_M.col(k));

@@ -240,20 +240,6 @@ template <class S> class Joint {
 
 namespace detail {
 
-/// R(a, θ)ᵀ = c 1 − s [a]× + (1 − c) a aᵀ (Rodrigues' formula, transposed), written straight into the
-/// result: the sweep below would otherwise copy a returned matrix, and those copies were a third of
-/// its cost.
-template <class S> Matrix3<S> axis_angle_rotation_transpose(const Vector3<S>& a, const S& angle) {
-  using std::cos;
-  using std::sin;
-  const S c = cos(angle), s = sin(angle), t = S(1) - c;
-  Matrix3<S> Rt;
-  Rt << t * a(0) * a(0) + c, t * a(0) * a(1) + s * a(2), t * a(0) * a(2) - s * a(1),  //
-      t * a(1) * a(0) - s * a(2), t * a(1) * a(1) + c, t * a(1) * a(2) + s * a(0),    //
-      t * a(2) * a(0) + s * a(1), t * a(2) * a(1) - s * a(0), t * a(2) * a(2) + c;
-  return Rt;
-}
-
 /// Rt ← Rt R(a, θ)ᵀ in place, given Rt_a = Rt a. Row r of the product is (R(a, θ) r)ᵀ, which by
 /// Rodrigues' formula is c r + s (a × r) + (1 − c)(a · r) a, and a · r is entry r of Rt a: no rotation
 /// matrix is formed and no temporary is copied.
@@ -321,7 +307,7 @@ void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, co
       if (rotated) {
         detail::turn_rows(Rt, ax.axis, s[a], f[a].value);
       } else {
-        Rt = detail::axis_angle_rotation_transpose(ax.axis, f[a].value);
+        Rt = axis_angle_rotation<S>(ax.axis, f[a].value).transpose();
       }
     }
     rotated = true;
