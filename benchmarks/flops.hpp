@@ -2,7 +2,7 @@
 // Analytic floating-point operation count of one IAA frame (iaa::Engine::analyze, hard solve, no
 // output bodies), from the sizes of its algorithms: n coordinates, m active rows, k contributor
 // columns with z nonzero entries in all (the multipliers and outputs multiply those only; q̈, when
-// asked, adds M⁻¹ of all n k entries),
+// asked, adds M⁻¹ times them),
 // c contacts, the tree's joints, and M's factor: along the coordinate tree when the solver chooses it
 // (2 Σ dᵢ(dᵢ + 1)/2 flops, and 2P + n per triangular solve of a vector, P = Σ (dᵢ − 1) the nonzeros
 // of L below its diagonal), dense otherwise (n³/3, and n² per solve). An add and a multiply count as
@@ -52,7 +52,10 @@ inline FlopCount iaa_frame_flop_parts(const Model<double>& model, int m, int k, 
              M * M * M / 3.0;
   f.solve = 2.0 * M * Z + 2.0 * M * M * K;
   f.outputs += 6.0 * triangular_solve + 6.0 * n * M + 6.0 * Z + 6.0 * M * K;  // A = J M⁻¹, J Y; A F + A_λ λ
-  if (qdd) f.solve += 2.0 * triangular_solve * K + 2.0 * n * M * K;  // q̈ = M⁻¹F + Yλ: two triangular solves, one product
+  // q̈ = M⁻¹F + Yλ. With sparse columns (z < n k) the engine forms M⁻¹ (two triangular solves of
+  // each of n columns) and multiplies it by the nonzeros; dense columns get two solves each.
+  const bool sparse = Z < n * K;
+  if (qdd) f.solve += (sparse ? 2.0 * triangular_solve * n + 2.0 * n * Z : 2.0 * triangular_solve * K) + 2.0 * n * M * K;
   f.outputs += n * (K - 2.0) + 12.0 * M * K + (3.0 + 6.0 * contacts) * K + (qdd ? n * K : 0.0);
   return f;
 }

@@ -405,6 +405,9 @@ TEMPLATE_LIST_TEST_CASE("Helper maps: Y = M⁻¹Cᵀ, M⁻¹X, G M⁻¹ and outp
   MatrixX<S> X = P.F.cast<S>();
   solver.apply_mass_inverse(X);
   CHECK(relative_error(X, llt.solve(P.F)) < tol);
+  MatrixX<S> Minv(n, n);
+  solver.mass_inverse(Minv);
+  CHECK(relative_error(Minv, Eigen::MatrixXd(llt.solve(Eigen::MatrixXd::Identity(n, n)))) < tol);
 
   // A mass-centre-like output: 3 rows.
   Rng rng(701);
@@ -481,6 +484,12 @@ TEMPLATE_LIST_TEST_CASE("The tree factor M = LᵀL gives the dense factor's λ, 
     sparse.apply_mass_inverse(X);
     dense.apply_mass_inverse(Xd);
     CHECK(differ(X, Xd) < tol);
+    // M⁻¹ itself, and M⁻¹F as its product with F: the engine's q̈ with sparse columns.
+    MatrixX<S> Minv(n, n), Minvd(n, n);
+    sparse.mass_inverse(Minv);
+    dense.mass_inverse(Minvd);
+    CHECK(differ(Minv, Minvd) < tol);
+    CHECK(differ(MatrixX<S>(Minv * P.F.cast<S>()), X) < tol);
     Rng rng(seed);
     const MatrixX<S> G = random_matrix(rng, 3, n).cast<S>();
     MatrixX<S> A(3, n), AY(3, m), Ad(3, n), AYd(3, m);
@@ -588,6 +597,8 @@ TEST_CASE("Bad input throws with messages that name the problem", "[solver]") {
   CHECK_THROWS_WITH(solver.solve_multipliers(P.F, P.B, lambda_bad), Contains("lambda_out is 3 x 5"));
   Eigen::MatrixXd X_bad(7, 2), G(2, 8), G_bad(2, 7), GMinv(2, 8), GY_bad(2, 4);
   CHECK_THROWS_WITH(solver.apply_mass_inverse(X_bad), Contains("X has 7 rows, expected n = 8"));
+  Eigen::MatrixXd Minv_bad(8, 7);
+  CHECK_THROWS_WITH(solver.mass_inverse(Minv_bad), Contains("Minv_out is 8 x 7, expected n x n = 8 x 8"));
   CHECK_THROWS_WITH(solver.right_apply_mass_inverse(G_bad, GMinv), Contains("G is 2 x 7, expected p x n with n = 8"));
   CHECK_THROWS_WITH(solver.output_maps(G.setOnes(), GMinv, GY_bad), Contains("GY_out is 2 x 4, expected p x m = 2 x 3"));
   CHECK_NOTHROW(solver.solve(P.F, P.B, lambda, qdd));

@@ -96,6 +96,17 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
     CHECK(relative_error(P, D) < tol);
     factor.solve(P);
     CHECK(relative_error(P, X) < tol * std::max(1.0, kappa / 1e3));
+    // M⁻¹ itself, by the row-wise substitutions of `inverse`: the dense kernels' L⁻¹ L⁻ᵀ on the
+    // identity (the same sums, in another order, so rounding times κ(M)), exactly symmetric.
+    MatrixX<S> Minv(n, n), Minv_dense = MatrixX<S>::Identity(n, n);
+    factor.inverse(Minv);
+    detail::lower_transpose_solve<S>(L, Minv_dense);
+    detail::lower_solve<S>(L, Minv_dense);
+    CHECK(relative_error(Minv, Minv_dense) < tol * std::max(1.0, kappa / 1e3));
+    CHECK((values(Minv).array() == values(MatrixX<S>(Minv.transpose())).array()).all());
+    CHECK(relative_error(MatrixX<S>(Minv * M), MatrixX<S>(MatrixX<S>::Identity(n, n))) < tol * std::max(1.0, kappa / 1e3));
+    MatrixX<S> Minv_bad(n, n + 1);
+    CHECK_THROWS_WITH(factor.inverse(Minv_bad), Catch::Contains("TreeFactor::inverse: X is"));
     // Sparse right-hand sides (a muscle's R·f: a few rows, here the last coordinates), whose zero
     // rows the transposed solve skips: the same result as the dense kernels.
     MatrixX<S> Z = MatrixX<S>::Zero(n, 6);

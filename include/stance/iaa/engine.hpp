@@ -176,6 +176,7 @@ template <class S> class Engine {
     require(mass_tolerance_ >= 0.0 && mass_tolerance_ < 1.0, "iaa::Engine: mass_pivot_tolerance is ", mass_tolerance_,
             ", expected a value in [0, 1)");
     L_mass_.setZero(n, n);
+    mass_inverse_.setZero(n, n);
     if (contacts_.weighted()) {
       rank_Y_.setZero(n, contacts_.max_rows());
       rank_S_.setZero(contacts_.max_rows(), contacts_.max_rows());
@@ -238,8 +239,9 @@ template <class S> class Engine {
     F_.col(k - 2) = data_.G;
     F_.col(k - 1) = data_.V;
     sparse_product_ = !weighted && actuator_entries_ <= kSparseDensity * n * a;
-    // q̈ = M⁻¹(F + Cᵀλ) needs F's columns whole, as the dense product does.
-    if (form_qdd || !sparse_product_) F_.middleCols(1, a) = F_actuators;
+    // The dense product and the weighted solve need F's actuator columns whole; the sparse product
+    // and q̈ after it (form_accelerations) read columns_ alone.
+    if (!sparse_product_) F_.middleCols(1, a) = F_actuators;
     if (!sparse_product_) {
       total = F_.rightCols(k - 1).rowwise().sum();
     } else {
@@ -332,10 +334,19 @@ template <class S> class Engine {
   /// hard solver's own q̈ (ConstrainedSolver::solve) would form λ again from the dense Yᵀ F, and the
   /// outputs from J q̈, two dense products that the λ path has already replaced by its sparse one.
   /// The same algebra, so q̈ and the outputs agree to rounding (tests/test_iaa_engine.cpp).
+  /// With sparse columns, M⁻¹F is M⁻¹ (formed once: n columns) times F's nonzeros, one contiguous
+  /// axpy of M⁻¹'s column per nonzero. Two triangular solves per column walk the tree in short
+  /// dependent updates instead, and the second fills every coordinate: on the running trial
+  /// (125 columns, 474 nonzeros of 4625) they took 37 µs of the frame's 56 (BM_RunningQddSolve).
   void form_accelerations(const ConstMatrixRef<S>& lambda) {
     const ConstrainedSolver<S>& solver = contacts_.hard_solver();
-    result_.qdd = F_;
-    solver.apply_mass_inverse(result_.qdd);
+    if (sparse_product_) {
+      solver.mass_inverse(mass_inverse_);
+      columns_.multiply(result_.qdd, mass_inverse_);
+    } else {
+      result_.qdd = F_;
+      solver.apply_mass_inverse(result_.qdd);
+    }
     stance::detail::add_narrow_product<S>(result_.qdd, solver.minv_ct(), lambda);
   }
 
@@ -640,6 +651,7 @@ template <class S> class Engine {
   std::vector<Vector6<S>> Jdotu_body_;
   FrameResult<S> result_;
   MatrixX<S> L_mass_;          ///< Cholesky factor of M (check_mass_matrix), n × n
+  MatrixX<S> mass_inverse_;    ///< M⁻¹ for q̈ with sparse columns (form_accelerations), n × n
   MatrixX<S> rank_Y_, rank_S_;  ///< weighted solve: L⁻¹(WC)ᵀ and Ŝ for report_rank
   double mass_tolerance_ = 0.0;
   bool root_ok_ = false;

@@ -573,6 +573,24 @@ template <class S> class ConstrainedSolver {
     }
   }
 
+  /// M⁻¹ itself (n × n, both triangles) into `Minv_out`: TreeFactor::inverse with the tree factor,
+  /// else M⁻¹ applied to the identity's columns by the blocked dense solves. For many
+  /// sparse right-hand sides F, M⁻¹F is then one product over F's nonzeros (SparseColumns) in
+  /// contiguous axpys, where `apply_mass_inverse` would run two triangular solves per column, each a
+  /// chain of short dependent updates (iaa::Engine's q̈: 125 columns, 474 nonzeros of 4625).
+  /// @throws std::invalid_argument if the solver is not factored or Minv_out is not n × n.
+  void mass_inverse(MatrixRef<S> Minv_out) const {
+    static constexpr const char* where = "ConstrainedSolver::mass_inverse";
+    check_factored(where);
+    detail::check_size(Minv_out, n_, n_, where, "Minv_out", "n x n");
+    if (tree_factor_) {
+      tree_.inverse(Minv_out);
+    } else {
+      Minv_out.setIdentity();
+      apply_mass_inverse(Minv_out);
+    }
+  }
+
   /// G M⁻¹ (p × n) for a small matrix G (p × n), e.g. the rows of an output such as a mass-centre
   /// Jacobian. `GMinv_out` may be the same matrix as G.
   /// @throws std::invalid_argument if the solver is not factored or a size is wrong.

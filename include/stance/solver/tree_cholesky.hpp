@@ -18,6 +18,7 @@
 
 #include "stance/model/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <type_traits>
@@ -133,6 +134,12 @@ template <class S> class TreeFactor {
       }
       run_[std::size_t(k) + 1] = static_cast<int>(runs_.size());
     }
+    subtree_end_.resize(std::size_t(n));
+    for (int k = 0; k < n; ++k) subtree_end_[std::size_t(k)] = k + 1;
+    for (int k = n - 1; k >= 0; --k) {  // children after parents: each k is final before its parent reads it
+      const int p = tree.parent(k);
+      if (p >= 0) subtree_end_[std::size_t(p)] = std::max(subtree_end_[std::size_t(p)], subtree_end_[std::size_t(k)]);
+    }
     L_.resize(std::size_t(row_[std::size_t(n)]));
     inverse_diagonal_.resize(std::size_t(n));
   }
@@ -200,6 +207,53 @@ template <class S> class TreeFactor {
         for (int t = 0; t < run.length; ++t) L_out(k, run.coordinate + t) = r[run.entry + t];
       L_out(k, k) = diagonal(k);
     }
+  }
+
+  /// M⁻¹ = L⁻¹ L⁻ᵀ (n × n, both triangles, exactly symmetric) into X.
+  /// Why not the solves on the identity's columns: those work down one column at a time, each
+  /// update a scalar multiply-add (4 columns side by side, strided), and the second solve fills
+  /// every coordinate. Here both substitutions run on rows, over the identity's columns at once:
+  /// V = L⁻ᵀ, then M⁻¹ = L⁻¹ V, each update L(k, a) times a contiguous stretch of a row. Row k of V
+  /// is nonzero only at k and its descendants (columns k … subtree_end(k) − 1), and of M⁻¹ = L⁻¹V
+  /// only the part right of the diagonal is formed (the rest is its mirror). Rows of X's
+  /// transpose are its columns, contiguous: the rows are formed there, and since M⁻¹ is
+  /// symmetric, X's lower triangle is M⁻¹'s, mirrored into the upper one at the end.
+  /// @throws std::invalid_argument if X is not n × n.
+  void inverse(MatrixRef<S> X) const {
+    const int n = size();
+    require(X.rows() == n && X.cols() == n, "TreeFactor::inverse: X is ", X.rows(), " x ", X.cols(), ", expected ", n, " x ",
+            n);
+    X.setIdentity();
+    // V = L⁻ᵀ, from the last row up: row k is final once its descendants have been removed from it;
+    // then it is removed from its ancestors' rows. Row a of the transpose from column j on is
+    // &X(j, a).
+    for (int k = n - 1; k >= 0; --k) {
+      S* v = &X(k, k);
+      const int length = subtree_end_[std::size_t(k)] - k;
+      const S inverse = inverse_diagonal_[std::size_t(k)];
+      for (int j = 0; j < length; ++j) v[j] *= inverse;
+      const S* r = row_entries(k);
+      for (const Run& run : runs(k))
+        for (int t = 0; t < run.length; ++t) {
+          const S l = r[run.entry + t];
+          S* v_a = &X(k, run.coordinate + t);
+          for (int j = 0; j < length; ++j) v_a[j] -= l * v[j];
+        }
+    }
+    // M⁻¹ = L⁻¹ V, from the first row down, from the diagonal on: row k needs its ancestors' rows
+    // (a < k) from column k on, which they have. kChunk columns at a time are summed over all the
+    // ancestors in registers and stored once: axpys into the row would wait, ancestor after
+    // ancestor, on the previous one's stores.
+    for (int k = 0; k < n; ++k) {
+      const int length = n - k;
+      const S* r = row_entries(k);
+      const S inverse = inverse_diagonal_[std::size_t(k)];
+      int j = 0;
+      for (; j + kChunk <= length; j += kChunk) substitute_chunk<kChunk>(X, k, k + j, r, inverse);
+      for (; j < length; ++j) substitute_chunk<1>(X, k, k + j, r, inverse);
+    }
+    for (int k = 0; k < n; ++k)
+      for (int j = k + 1; j < n; ++j) X(k, j) = X(j, k);
   }
 
   /// X ← L⁻ᵀ X (X n × c): Lᵀ is upper triangular with L(k, a) above the diagonal in column k, so from
@@ -298,6 +352,24 @@ template <class S> class TreeFactor {
     }
   }
 
+  /// inverse(): columns per register sum of its second substitution.
+  static constexpr int kChunk = 8;
+
+  /// inverse()'s second substitution on the entries j … j + W − 1 of row k (of X's transpose):
+  /// x ← (x − Σₐ L(k, a) x_a) / L(k, k) over k's ancestors a, in registers.
+  template <int W> void substitute_chunk(MatrixRef<S> X, int k, int j, const S* r, const S& inverse) const {
+    S sum[W];
+    S* x = &X(j, k);
+    for (int b = 0; b < W; ++b) sum[b] = x[b];
+    for (const Run& run : runs(k))
+      for (int t = 0; t < run.length; ++t) {
+        const S l = r[run.entry + t];
+        const S* x_a = &X(j, run.coordinate + t);
+        for (int b = 0; b < W; ++b) sum[b] -= l * x_a[b];
+      }
+    for (int b = 0; b < W; ++b) x[b] = sum[b] * inverse;
+  }
+
   /// Ancestors coordinate … coordinate + length − 1 of a row, at entries entry … entry + length − 1.
   struct Run {
     int coordinate, entry, length;
@@ -318,6 +390,9 @@ template <class S> class TreeFactor {
   std::vector<Run> runs_;
   std::vector<S> L_;
   std::vector<S> inverse_diagonal_;  ///< 1 / L(k, k), for the solves
+  /// One past the last descendant of k (k + 1 for a leaf): k's descendants lie in [k, subtree_end_[k]),
+  /// with other coordinates too when the numbering does not keep subtrees together.
+  std::vector<int> subtree_end_;
 };
 
 }  // namespace stance
