@@ -9,6 +9,7 @@
 #include <stance/iaa/engine.hpp>
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <catch2/catch.hpp>
 
 #include <limits>
@@ -212,6 +213,26 @@ TEST_CASE("The λ path multiplies only the columns' nonzeros, whose rows may cha
     CHECK(b.com_two_way < 1e-10);
     // The empty column contributes nothing at all.
     CHECK(b.com.col(6).norm() == 0.0);
+    // q̈ with sparse columns (M⁻¹ times their nonzeros, Engine::form_accelerations) against what it
+    // must satisfy, formed here apart from the engine: C q̈ = b (b in the total and velocity
+    // columns, 0 in the others) and M q̈ − F in the range of Cᵀ (forces of the rows alone), for
+    // F = [total, τ, G, V] (G, V as DESIGN §7 defines the contributors).
+    const Eigen::Index k = a.qdd.cols();
+    Data<double> data(model);
+    mass_matrix_and_bias_forces(model, data, q, u);
+    Eigen::MatrixXd F(n, k);
+    F.middleCols(1, actuators) = tau;
+    F.col(k - 2) = data.G;
+    F.col(k - 1) = data.V;
+    F.col(0) = F.rightCols(k - 1).rowwise().sum();
+    const Eigen::MatrixXd C = full.contacts().active_rows();
+    Eigen::MatrixXd bias = Eigen::MatrixXd::Zero(C.rows(), k);
+    bias.col(0) = bias.col(k - 1) = full.contacts().bias();
+    CHECK(relative_error((C * a.qdd).eval(), bias) < 1e-10);
+    const Eigen::MatrixXd residual = data.M * a.qdd - F;
+    const Eigen::MatrixXd row_forces = C.transpose() * C.transpose().colPivHouseholderQr().solve(residual);
+    CHECK((residual - row_forces).norm() < 1e-10 * F.norm());
+    CHECK(a.superposition_qdd < 1e-9);
   }
   // A NaN where a column stored nothing before is still found and named.
   Eigen::MatrixXd tau = Eigen::MatrixXd::Zero(n, actuators);
