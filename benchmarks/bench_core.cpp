@@ -25,10 +25,11 @@ template <class S> struct Problem {
   stance::Vector3<S> p_calcn;  ///< a point of calcn_r: its mass centre, body frame
   Eigen::Matrix<S, 3, Eigen::Dynamic> J;
 
-  explicit Problem(stance::Model<S> m)
-      : model(std::move(m)), data(model), calcn_r(model.body_index("calcn_r")),
+  /// `pose` is q (q2 is a small step from it); `point_body` the body of the point Jacobian.
+  Problem(stance::Model<S> m, const Eigen::VectorXd& pose, const std::string& point_body)
+      : model(std::move(m)), data(model), calcn_r(model.body_index(point_body)),
         p_calcn(model.body(calcn_r).p_BoBcm_B), J(3, model.nv()) {
-    q = stance::examples::reference_gait_pose().cast<S>();
+    q = pose.cast<S>();
     std::mt19937_64 rng(20100901);
     std::uniform_real_distribution<double> uniform(-1.0, 1.0);
     auto random = [&] {
@@ -50,10 +51,68 @@ template <class S> struct Problem {
   }
 };
 
-/// The fixture of scalar S, built on first use and shared by all benchmarks of that scalar.
-template <class S> Problem<S>& problem() {
-  static Problem<S> p(stance::examples::make_reference_gait_model().cast<S>());
-  return p;
+/// A free-floating humanoid of single-axis revolute joints, 29 dof on 24 bodies: pelvis (free),
+/// per leg hip yaw, roll and pitch, knee, ankle pitch and roll; a torso yaw; per arm shoulder
+/// pitch, roll and yaw, elbow, wrist. The kind of model the class figures in issue 2 were measured
+/// on (a leading library, a 29-dof humanoid), to separate what the algorithms cost from what the
+/// gait model's CustomJoints cost (three rotations each, the knees' spline translations). Masses
+/// and lengths are round figures of an adult; each revolute joint that is not the limb segment's
+/// last has a light link (0.3–0.5 kg), as in a URDF humanoid.
+stance::Model<double> make_revolute_humanoid() {
+  using stance::Joint;
+  using V = Eigen::Vector3d;
+  stance::ModelBuilder<double> builder("revolute_humanoid");
+  builder.set_gravity(V(0, 0, -9.81));
+  auto mass = [](double m, const V& com, double radius) {  // a point mass spread to a small sphere
+    const double I = 0.4 * m * radius * radius;
+    return stance::MassProperties<double>::from_moments(m, com, I, I, I, 0.0, 0.0, 0.0);
+  };
+  auto at = [](const V& p) { return stance::Transform<double>::translation(p); };
+  builder.add_body("pelvis", "ground", Joint<double>::free("root", {"rx", "ry", "rz", "tx", "ty", "tz"}),
+                   mass(10.0, V(0, 0, 0.05), 0.12));
+  for (const char* side : {"l", "r"}) {
+    const std::string s(side);
+    const double y = s == "l" ? 0.09 : -0.09;
+    auto pin = [&](const std::string& joint, const V& axis) { return Joint<double>::pin(joint + "_" + s, joint + "_" + s, axis); };
+    builder.add_body("hip_yaw_link_" + s, "pelvis", pin("hip_yaw", V::UnitZ()), mass(0.5, V(0, 0, -0.02), 0.04), at(V(0, y, -0.05)));
+    builder.add_body("hip_roll_link_" + s, "hip_yaw_link_" + s, pin("hip_roll", V::UnitX()), mass(0.5, V(0, 0, -0.02), 0.04));
+    builder.add_body("thigh_" + s, "hip_roll_link_" + s, pin("hip_pitch", V::UnitY()), mass(7.0, V(0, 0, -0.18), 0.08));
+    builder.add_body("shank_" + s, "thigh_" + s, pin("knee", V::UnitY()), mass(3.5, V(0, 0, -0.18), 0.05), at(V(0, 0, -0.42)));
+    builder.add_body("ankle_link_" + s, "shank_" + s, pin("ankle_pitch", V::UnitY()), mass(0.3, V(0, 0, 0), 0.03), at(V(0, 0, -0.40)));
+    builder.add_body("foot_" + s, "ankle_link_" + s, pin("ankle_roll", V::UnitX()), mass(1.2, V(0.05, 0, -0.04), 0.05));
+    builder.add_body("shoulder_pitch_link_" + s, "pelvis", pin("shoulder_pitch", V::UnitY()), mass(0.3, V(0, 0, 0), 0.03),
+                     at(V(0, 2.0 * y, 0.50)));
+    builder.add_body("shoulder_roll_link_" + s, "shoulder_pitch_link_" + s, pin("shoulder_roll", V::UnitX()), mass(0.3, V(0, 0, 0), 0.03));
+    builder.add_body("upper_arm_" + s, "shoulder_roll_link_" + s, pin("shoulder_yaw", V::UnitZ()), mass(2.0, V(0, 0, -0.14), 0.04));
+    builder.add_body("forearm_" + s, "upper_arm_" + s, pin("elbow", V::UnitY()), mass(1.2, V(0, 0, -0.12), 0.03), at(V(0, 0, -0.28)));
+    builder.add_body("hand_" + s, "forearm_" + s, pin("wrist", V::UnitZ()), mass(0.5, V(0, 0, -0.06), 0.03), at(V(0, 0, -0.26)));
+  }
+  builder.add_body("torso", "pelvis", Joint<double>::pin("torso_yaw", "torso_yaw", V::UnitZ()), mass(25.0, V(0, 0, 0.25), 0.15),
+                   at(V(0, 0, 0.10)));
+  return builder.build();
+}
+
+enum class Fixture { Gait, Humanoid };
+
+/// The fixture of scalar S on the 37-dof reference gait model (Gait) or the 29-dof revolute
+/// humanoid, built on first use and shared by all benchmarks of that scalar and model.
+template <class S, Fixture kModel = Fixture::Gait> Problem<S>& problem() {
+  if constexpr (kModel == Fixture::Gait) {
+    static Problem<S> p(stance::examples::make_reference_gait_model().cast<S>(), stance::examples::reference_gait_pose(),
+                        "calcn_r");
+    return p;
+  } else {
+    static Problem<S> p = [] {
+      const stance::Model<double> model = make_revolute_humanoid();
+      std::mt19937_64 rng(29);
+      std::uniform_real_distribution<double> angle(-0.5, 0.5);
+      Eigen::VectorXd q(model.nv());
+      for (int i = 0; i < model.nv(); ++i) q(i) = angle(rng);
+      q(5) += 0.95;  // pelvis height
+      return Problem<S>(model.cast<S>(), q, "foot_r");
+    }();
+    return p;
+  }
 }
 
 template <class S> void set_counters(benchmark::State& state, const Problem<S>& p) {
@@ -61,8 +120,8 @@ template <class S> void set_counters(benchmark::State& state, const Problem<S>& 
   state.counters["bodies"] = p.model.num_bodies() - 1;
 }
 
-template <class S> void BM_ForwardKinematics(benchmark::State& state) {
-  Problem<S>& p = problem<S>();
+template <class S, Fixture kModel = Fixture::Gait> void BM_ForwardKinematics(benchmark::State& state) {
+  Problem<S>& p = problem<S, kModel>();
   for (auto _ : state) {
     stance::forward_kinematics(p.model, p.data, p.next_q());
     benchmark::DoNotOptimize(p.data.X_GB.data());
@@ -71,8 +130,8 @@ template <class S> void BM_ForwardKinematics(benchmark::State& state) {
   set_counters(state, p);
 }
 
-template <class S> void BM_ForwardKinematicsVelocity(benchmark::State& state) {
-  Problem<S>& p = problem<S>();
+template <class S, Fixture kModel = Fixture::Gait> void BM_ForwardKinematicsVelocity(benchmark::State& state) {
+  Problem<S>& p = problem<S, kModel>();
   for (auto _ : state) {
     benchmark::DoNotOptimize(p.u.data());
     stance::forward_kinematics(p.model, p.data, p.next_q(), p.u);
@@ -82,8 +141,8 @@ template <class S> void BM_ForwardKinematicsVelocity(benchmark::State& state) {
   set_counters(state, p);
 }
 
-template <class S> void BM_Crba(benchmark::State& state) {
-  Problem<S>& p = problem<S>();
+template <class S, Fixture kModel = Fixture::Gait> void BM_Crba(benchmark::State& state) {
+  Problem<S>& p = problem<S, kModel>();
   for (auto _ : state) {
     benchmark::DoNotOptimize(stance::crba(p.model, p.data, p.next_q()).data());
     benchmark::ClobberMemory();
@@ -91,8 +150,8 @@ template <class S> void BM_Crba(benchmark::State& state) {
   set_counters(state, p);
 }
 
-template <class S> void BM_Rnea(benchmark::State& state) {
-  Problem<S>& p = problem<S>();
+template <class S, Fixture kModel = Fixture::Gait> void BM_Rnea(benchmark::State& state) {
+  Problem<S>& p = problem<S, kModel>();
   for (auto _ : state) {
     benchmark::DoNotOptimize(p.u.data());
     benchmark::DoNotOptimize(p.qdd.data());
@@ -102,8 +161,8 @@ template <class S> void BM_Rnea(benchmark::State& state) {
   set_counters(state, p);
 }
 
-template <class S> void BM_Aba(benchmark::State& state) {
-  Problem<S>& p = problem<S>();
+template <class S, Fixture kModel = Fixture::Gait> void BM_Aba(benchmark::State& state) {
+  Problem<S>& p = problem<S, kModel>();
   for (auto _ : state) {
     benchmark::DoNotOptimize(p.u.data());
     benchmark::DoNotOptimize(p.tau.data());
@@ -263,6 +322,12 @@ template <class S> void BM_Solve124OneFactorPerColumn(benchmark::State& state) {
   state.counters["columns"] = ContactFrame<S>::kColumns;
 }
 
+// The same algorithms on the 29-dof revolute humanoid (make_revolute_humanoid), double.
+BENCHMARK_TEMPLATE(BM_ForwardKinematics, double, Fixture::Humanoid)->Name("BM_HumanoidForwardKinematics");
+BENCHMARK_TEMPLATE(BM_ForwardKinematicsVelocity, double, Fixture::Humanoid)->Name("BM_HumanoidForwardKinematicsVelocity");
+BENCHMARK_TEMPLATE(BM_Crba, double, Fixture::Humanoid)->Name("BM_HumanoidCrba");
+BENCHMARK_TEMPLATE(BM_Rnea, double, Fixture::Humanoid)->Name("BM_HumanoidRnea");
+BENCHMARK_TEMPLATE(BM_Aba, double, Fixture::Humanoid)->Name("BM_HumanoidAba");
 BENCHMARK_TEMPLATE(BM_ForwardKinematics, double);
 BENCHMARK_TEMPLATE(BM_ForwardKinematics, float);
 BENCHMARK_TEMPLATE(BM_ForwardKinematicsVelocity, double);
