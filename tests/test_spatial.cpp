@@ -5,6 +5,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <limits>
+
 using namespace stance;
 using stance::testing::relative_error;
 
@@ -64,5 +66,39 @@ TEST_CASE("spatial inertia: matrix form, momentum and change of frame", "[spatia
     Eigen::Matrix<double, 6, 6> Ia = Eigen::Matrix<double, 6, 6>::Random();
     Ia = (Ia * Ia.transpose()).eval();
     CHECK(relative_error(X_AB.inertia_to_parent(Ia), X.transpose() * Ia * X) < 1e-13);
+  }
+}
+
+TEMPLATE_TEST_CASE("all_finite finds a NaN or an infinity anywhere, in any layout", "[common]", float, double) {
+  using S = TestType;
+  using Matrix = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+  const S bad[] = {std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity(), -std::numeric_limits<S>::infinity()};
+  // Sizes around the 8 lanes of detail::finite_values and its remainder, whole matrices, blocks of
+  // a larger matrix (columns not adjacent), a Ref, rows (strided) and expressions.
+  for (int rows : {1, 3, 7, 8, 9, 17, 37}) {
+    const int cols = 5;
+    Matrix X = Matrix::Constant(rows, cols, S(1.5));
+    X(0, 0) = std::numeric_limits<S>::max();  // finite extremes stay finite
+    X(rows - 1, cols - 1) = -std::numeric_limits<S>::denorm_min();
+    CHECK(stance::all_finite(X));
+    CHECK(stance::all_finite(X.block(0, 1, rows, 3)));
+    CHECK(stance::all_finite(Eigen::Ref<const Matrix>(X)));
+    CHECK(stance::all_finite(X * S(0.5)));
+    for (const S b : bad)
+      for (int i = 0; i < rows; ++i)
+        for (int j = 0; j < cols; ++j) {
+          Matrix Y = X;
+          Y(i, j) = b;
+          CAPTURE(rows, i, j);
+          CHECK_FALSE(stance::all_finite(Y));
+          CHECK_FALSE(stance::all_finite(Y.col(j)));
+          CHECK_FALSE(stance::all_finite(Y.row(i)));
+          CHECK(stance::all_finite(Y.col((j + 1) % cols)));  // another column
+          CHECK(stance::all_finite(Y.middleCols(0, j)));  // the columns before j
+          if (i > 0) CHECK(stance::all_finite(Y.block(0, j, i, cols - j)));  // the rows above i
+          CHECK_FALSE(stance::all_finite(Y.block(i, 0, rows - i, j + 1)));
+          CHECK_FALSE(stance::all_finite(Eigen::Ref<const Matrix>(Y.block(0, 0, rows, j + 1))));
+          CHECK_FALSE(stance::all_finite(Y * S(0.5)));
+        }
   }
 }

@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -52,22 +54,58 @@ template <class S> double scalar_value(const S& x) {
 
 template <class S> bool is_finite(const S& x) { return std::isfinite(scalar_value(x)); }
 
+namespace detail {
+
+/// Whether the n values at x are all finite, for float and double: x − x is +0 for a finite x and
+/// NaN for ±∞ or NaN, so the OR of the bits of all those differences is zero exactly when every
+/// value is finite. kLanes independent ORs, which compilers vectorize, with no chain of dependent
+/// floating-point adds (the sum of x · 0 that this replaced waited on each add's latency). Needs
+/// IEEE arithmetic (no -ffast-math).
+template <class Scalar> bool finite_values(const Scalar* x, Eigen::Index n) {
+  static_assert(sizeof(Scalar) == 4 || sizeof(Scalar) == 8, "float or double");
+  using Bits = std::conditional_t<sizeof(Scalar) == 4, std::uint32_t, std::uint64_t>;
+  constexpr int kLanes = 8;
+  Bits any[kLanes] = {};
+  Eigen::Index i = 0;
+  for (; i + kLanes <= n; i += kLanes)
+    for (int b = 0; b < kLanes; ++b) {
+      const Scalar difference = x[i + b] - x[i + b];
+      Bits bits;
+      std::memcpy(&bits, &difference, sizeof(Bits));
+      any[b] |= bits;
+    }
+  for (int b = 0; i < n; ++i, ++b) {
+    const Scalar difference = x[i] - x[i];
+    Bits bits;
+    std::memcpy(&bits, &difference, sizeof(Bits));
+    any[b] |= bits;
+  }
+  Bits all = 0;
+  for (int b = 0; b < kLanes; ++b) all |= any[b];
+  return all == 0;
+}
+
+}  // namespace detail
+
 /// Whether every entry of X is finite (values; an AD scalar's derivatives are not looked at).
-/// For the built-in types one vectorized, branch-free pass: x · 0 is 0 for a finite x and NaN for
-/// ±∞ or NaN, so the sum of all of them is NaN exactly when an entry is not finite (Eigen's
-/// allFinite() stops at the first bad entry, which keeps it a scalar loop: perf put it at 35 % of
-/// iaa::Engine::analyze's own time, on the 37 × 122 actuator columns). Needs IEEE arithmetic (no
-/// -ffast-math).
+/// For float and double stored in memory (a matrix, a block, an Eigen::Ref), one branch-free pass
+/// per contiguous run of entries (detail::finite_values): Eigen's allFinite() stops at the first
+/// bad entry, which keeps it a scalar loop (perf put it at 35 % of iaa::Engine::analyze's own time,
+/// on the 37 × 122 actuator columns). Other expressions: the sum of x · 0, which is NaN exactly
+/// when an entry is not finite. Needs IEEE arithmetic (no -ffast-math).
 template <class D> bool all_finite(const Eigen::MatrixBase<D>& X) {
   using Scalar = typename D::Scalar;
   if constexpr (std::is_arithmetic_v<Scalar>) {
     if (X.size() == 0) return true;
-    if constexpr (bool(D::Flags & Eigen::DirectAccessBit) && !bool(D::Flags & Eigen::LinearAccessBit)) {
-      // A strided view (a block, an Eigen::Ref) whose columns happen to be adjacent is one array:
-      // summed in one pass rather than column by column.
-      if (X.innerStride() == 1 && X.outerStride() == X.innerSize()) {
-        const Scalar zeros = (Eigen::Map<const Eigen::Array<Scalar, Eigen::Dynamic, 1>>(X.derived().data(), X.size()) * Scalar(0)).sum();
-        return zeros == zeros;
+    if constexpr (std::is_floating_point_v<Scalar> && (sizeof(Scalar) == 4 || sizeof(Scalar) == 8) &&
+                  bool(D::Flags & Eigen::DirectAccessBit)) {
+      if (X.innerStride() == 1) {
+        const Scalar* data = X.derived().data();
+        // Columns that happen to be adjacent (a whole matrix, a Ref on one) are one array.
+        if (X.outerSize() == 1 || X.outerStride() == X.innerSize()) return detail::finite_values(data, X.size());
+        for (Eigen::Index j = 0; j < X.outerSize(); ++j)
+          if (!detail::finite_values(data + j * X.outerStride(), X.innerSize())) return false;
+        return true;
       }
     }
     const Scalar zeros = (X.array() * Scalar(0)).sum();
