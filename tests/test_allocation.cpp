@@ -181,15 +181,24 @@ TEST_CASE("a contact-set frame allocates nothing after construction, hard and we
 
 namespace {
 /// One IAA frame (both feet Rolling, OpenSim's activation policy, 121 + 3 contributors), with and
-/// without q̈, at two states in turn, after a warm-up at each.
-void check_engine_frames(const stance::Model<double>& model, const Eigen::VectorXd& q0) {
+/// without q̈, at two states in turn, after a warm-up at each. The actuator columns are dense, or
+/// sparse (1–6 nonzeros each, muscle-like, in rows that differ between the two states): the sparse
+/// product, and q̈ by M⁻¹ times the nonzeros.
+void check_engine_frames(const stance::Model<double>& model, const Eigen::VectorXd& q0, bool sparse) {
   using namespace stance;
   const int n = model.nv(), a = 121;
   stance::testing::Rng rng(11);
   const Eigen::VectorXd q[2] = {q0, q0 + rng.vector(n, 0.02)};
   const Eigen::VectorXd u[2] = {rng.vector(n), rng.vector(n)};
-  Eigen::MatrixXd F(n, a);
-  for (int j = 0; j < a; ++j) F.col(j) = rng.vector(n, 30.0);
+  Eigen::MatrixXd F_of[2] = {Eigen::MatrixXd::Zero(n, a), Eigen::MatrixXd::Zero(n, a)};
+  for (int s = 0; s < 2; ++s)
+    for (int j = 0; j < a; ++j) {
+      if (!sparse) {
+        F_of[s].col(j) = rng.vector(n, 30.0);
+        continue;
+      }
+      for (int t = 0; t <= j % 6; ++t) F_of[s]((5 * j + 3 * s + 7 * t) % n, j) = rng.uniform(-30.0, 30.0);
+    }
   Data<double> data(model);
   forward_kinematics(model, data, q0);
   std::vector<contact::ContactInput> inputs(2);
@@ -210,12 +219,12 @@ void check_engine_frames(const stance::Model<double>& model, const Eigen::Vector
                                names, options);
     int which = 0;
     auto frame = [&] {
-      engine.analyze(q[which], u[which], inputs, F);
+      engine.analyze(q[which], u[which], inputs, F_of[which]);
       which = 1 - which;
     };
     frame();
     frame();  // warm-up at both states
-    CAPTURE(model.name(), with_qdd, engine.contacts().rows());
+    CAPTURE(model.name(), sparse, with_qdd, engine.contacts().rows());
     CHECK(engine.contacts().rows() > 0);
     CHECK(count_allocations([&] {
             frame();
@@ -226,7 +235,7 @@ void check_engine_frames(const stance::Model<double>& model, const Eigen::Vector
 }  // namespace
 
 TEST_CASE("an IAA engine frame allocates nothing after construction", "[allocation][iaa]") {
-  check_engine_frames(stance::examples::make_reference_gait_model(), stance::examples::reference_gait_pose());
+  for (bool sparse : {false, true}) check_engine_frames(stance::examples::make_reference_gait_model(), stance::examples::reference_gait_pose(), sparse);
 #ifdef STANCE_ALLOCATION_LOADED_MODEL
   const stance::Model<double> loaded =
       stance::io::read_osim(std::string(STANCE_DATA_DIR) + "/running_hamner2010_subject02_iaa/subject02_running_RRA_cycle02_sim02_07_v232.osim")
@@ -234,7 +243,7 @@ TEST_CASE("an IAA engine frame allocates nothing after construction", "[allocati
   Eigen::VectorXd q0 = Eigen::VectorXd::Zero(loaded.nq());
   q0(loaded.coordinate_index("pelvis_ty")) = 0.95;
   q0(loaded.coordinate_index("knee_angle_l")) = -0.3;
-  check_engine_frames(loaded, q0);
+  for (bool sparse : {false, true}) check_engine_frames(loaded, q0, sparse);
 #endif
 }
 

@@ -175,7 +175,11 @@ TEST_CASE("The λ path multiplies only the columns' nonzeros, whose rows may cha
   const Eigen::VectorXd q = stance::examples::reference_gait_pose();
   stance::testing::Rng rng(19);
   const Eigen::VectorXd u = rng.vector(model.nv(), 1.0);
-  const int n = model.nv(), actuators = 6;
+  // Without extra columns k = 9 < n, and q̈ solves F's columns; with 34 single-coordinate columns
+  // (reserve-like) k = 43 ≥ n, and q̈ is M⁻¹ times the nonzeros (Engine::form_accelerations).
+  const int extra = GENERATE(0, 34);
+  CAPTURE(extra);
+  const int n = model.nv(), actuators = 6 + extra;
   std::vector<std::string> names;
   for (int j = 0; j < actuators; ++j) names.push_back("a" + std::to_string(j));
   const std::vector<contact::ContactInput> inputs = stance_inputs(model, q, 700.0);
@@ -197,9 +201,10 @@ TEST_CASE("The λ path multiplies only the columns' nonzeros, whose rows may cha
   for (int frame = 0; frame < 4; ++frame) {
     Eigen::MatrixXd tau = Eigen::MatrixXd::Zero(n, actuators);
     tau.col(0) = rng.vector(n, 30.0);
-    for (int j = 1; j < actuators; ++j)
+    for (int j = 1; j < 6; ++j)
       for (int i : patterns[frame][static_cast<std::size_t>(j)]) tau(i, j) = rng.uniform(-80.0, 80.0);
     if (frame == 3) tau.col(4) = rng.vector(n, 5.0);
+    for (int j = 6; j < actuators; ++j) tau((3 * j + frame) % n, j) = rng.uniform(-50.0, 50.0);
     const iaa::FrameResult<double> a = full.analyze(q, u, inputs, tau);
     const iaa::FrameResult<double>& b = fast.analyze(q, u, inputs, tau);
     CAPTURE(frame, fast.contacts().rows());

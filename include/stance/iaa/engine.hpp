@@ -239,9 +239,10 @@ template <class S> class Engine {
     F_.col(k - 2) = data_.G;
     F_.col(k - 1) = data_.V;
     sparse_product_ = !weighted && actuator_entries_ <= kSparseDensity * n * a;
-    // The dense product and the weighted solve need F's actuator columns whole; the sparse product
-    // and q̈ after it (form_accelerations) read columns_ alone.
-    if (!sparse_product_) F_.middleCols(1, a) = F_actuators;
+    qdd_by_inverse_ = form_qdd && sparse_product_ && k >= n;
+    // The dense product, the weighted solve and q̈ by solves need F's actuator columns whole; the
+    // sparse product and q̈ by M⁻¹ (form_accelerations) read columns_ alone.
+    if (!sparse_product_ || (form_qdd && !qdd_by_inverse_)) F_.middleCols(1, a) = F_actuators;
     if (!sparse_product_) {
       total = F_.rightCols(k - 1).rowwise().sum();
     } else {
@@ -334,13 +335,15 @@ template <class S> class Engine {
   /// hard solver's own q̈ (ConstrainedSolver::solve) would form λ again from the dense Yᵀ F, and the
   /// outputs from J q̈, two dense products that the λ path has already replaced by its sparse one.
   /// The same algebra, so q̈ and the outputs agree to rounding (tests/test_iaa_engine.cpp).
-  /// With sparse columns, M⁻¹F is M⁻¹ (formed once: n columns) times F's nonzeros, one contiguous
-  /// axpy of M⁻¹'s column per nonzero. Two triangular solves per column walk the tree in short
-  /// dependent updates instead, and the second fills every coordinate: on the running trial
-  /// (125 columns, 474 nonzeros of 4625) they took 37 µs of the frame's 56 (BM_RunningQddSolve).
+  /// With sparse columns that outnumber the coordinates (qdd_by_inverse_), M⁻¹F is M⁻¹ (formed
+  /// once, as n columns) times F's nonzeros, one contiguous axpy of M⁻¹'s column per nonzero. Two
+  /// triangular solves per column walk the tree in short dependent updates instead, and the second
+  /// fills every coordinate: on the running trial (125 columns, 474 nonzeros of 4625) they took 37 µs
+  /// of the frame's 56 (BM_RunningQddSolve). With fewer columns than coordinates the solves of the
+  /// columns cost less than forming M⁻¹, and are kept.
   void form_accelerations(const ConstMatrixRef<S>& lambda) {
     const ConstrainedSolver<S>& solver = contacts_.hard_solver();
-    if (sparse_product_) {
+    if (qdd_by_inverse_) {
       solver.mass_inverse(mass_inverse_);
       columns_.multiply(result_.qdd, mass_inverse_);
     } else {
@@ -641,6 +644,7 @@ template <class S> class Engine {
   MatrixX<S> F_, B_, lambda_;
   SparseColumns<S> columns_;
   bool sparse_product_ = false;  ///< this frame's λ path multiplies columns_ (else F_)
+  bool qdd_by_inverse_ = false;  ///< this frame's q̈ is M⁻¹ times columns_ (else solves of F_'s columns)
   int actuator_entries_ = 0;     ///< entries stored in columns_ for the actuator columns
   Eigen::Matrix<S, 3, Eigen::Dynamic> J_com_;
   /// The λ path's workspaces: stacked rows [C M⁻¹; J_com M⁻¹; J_body M⁻¹ …] ((max rows + 3 + 6 · bodies)
