@@ -424,6 +424,7 @@ template <class S> class ConstrainedSolver {
     if (n > 0 && tree.factor_cost() * kTreeFactorMargin <= n * n * n / 6.0) {
       tree_ = TreeFactor<S>(tree);
       tree_factor_ = true;
+      L_.resize(0, 0);  // the dense factor's storage, unused along the tree
     }
   }
 
@@ -855,7 +856,7 @@ template <class S> class ConstrainedSolver {
   int m_ = 0;
   int r_ = 0;
   double schur_condition_ = 1.0;
-  MatrixX<S> L_;   ///< Cholesky factor of M (lower triangle), n × n
+  MatrixX<S> L_;   ///< dense Cholesky factor of M (lower triangle), n × n; 0 × 0 with the tree factor
   MatrixX<S> Y_;   ///< M⁻¹Cᵀ in the first m columns, n × max_rows
   MatrixX<S> R_;   ///< S, then its pivoted Cholesky factor (lower trapezoid m × r), max_rows²
   MatrixX<S> Nt_;  ///< R11⁻ᵀR21ᵀ, r × (m − r)

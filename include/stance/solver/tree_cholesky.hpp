@@ -182,7 +182,7 @@ template <class S> class TreeFactor {
         for (int t = 0; t < run.length; ++t, ++q) {
           S* a = row(run.coordinate + t);
           const S s = r[q] * inverse_d;
-          for (int e = 0; e <= q; ++e) a[e] -= s * r[e];
+          subtract_scaled(a, r, s, q + 1);
         }
       const S root = sqrt(d);
       const S inverse = S(1) / root;
@@ -237,7 +237,7 @@ template <class S> class TreeFactor {
         for (int t = 0; t < run.length; ++t) {
           const S l = r[run.entry + t];
           S* v_a = &X(k, run.coordinate + t);
-          for (int j = 0; j < length; ++j) v_a[j] -= l * v[j];
+          subtract_scaled(v_a, v, l, length);
         }
     }
     // M⁻¹ = L⁻¹ V, from the first row down, from the diagonal on: row k needs its ancestors' rows
@@ -350,6 +350,13 @@ template <class S> class TreeFactor {
       const S inverse = inverse_diagonal_[std::size_t(k)];
       for (int b = 0; b < B; ++b) x[b][k * stride] = sum[b] * inverse;
     }
+  }
+
+  /// a[0 … count) −= s · r[0 … count) for two rows of L (or of inverse()'s X) that do not overlap.
+  /// `__restrict` lets the compiler vectorize without a run-time overlap test, which the short
+  /// rows (a few entries each) would pay on every call.
+  static void subtract_scaled(S* __restrict a, const S* __restrict r, const S& s, int count) {
+    for (int e = 0; e < count; ++e) a[e] -= s * r[e];
   }
 
   /// inverse(): columns per register sum of its second substitution.
