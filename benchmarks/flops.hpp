@@ -52,10 +52,11 @@ inline FlopCount iaa_frame_flop_parts(const Model<double>& model, int m, int k, 
              M * M * M / 3.0;
   f.solve = 2.0 * M * Z + 2.0 * M * M * K;
   f.outputs += 6.0 * triangular_solve + 6.0 * n * M + 6.0 * Z + 6.0 * M * K;  // A = J M⁻¹, J Y; A F + A_λ λ
-  // q̈ = M⁻¹F + Yλ. With sparse columns (z < n k) the engine forms M⁻¹ (two triangular solves of
-  // each of n columns) and multiplies it by the nonzeros; dense columns get two solves each.
-  const bool sparse = Z < n * K;
-  if (qdd) f.solve += (sparse ? 2.0 * triangular_solve * n + 2.0 * n * Z : 2.0 * triangular_solve * K) + 2.0 * n * M * K;
+  // q̈ = M⁻¹F + Yλ. With sparse columns (z < n k) that outnumber the coordinates (k ≥ n) the engine
+  // forms M⁻¹ (counted as two triangular solves of each of n columns) and multiplies it by the
+  // nonzeros (Engine::form_accelerations); otherwise each column gets two solves.
+  const bool by_inverse = Z < n * K && K >= n;
+  if (qdd) f.solve += (by_inverse ? 2.0 * triangular_solve * n + 2.0 * n * Z : 2.0 * triangular_solve * K) + 2.0 * n * M * K;
   f.outputs += n * (K - 2.0) + 12.0 * M * K + (3.0 + 6.0 * contacts) * K + (qdd ? n * K : 0.0);
   return f;
 }
