@@ -56,16 +56,6 @@ using stance::testing::to_eigen;
 using stance::testing::to_simtk;
 using stance::testing::to_simtk_rotation;
 
-/// Worst relative error per compared quantity, over everything a test case compared.
-struct Worst {
-  std::map<std::string, double> error;
-  void record(const std::string& what, double e) { error[what] = std::max(error[what], e); }
-  void print(const char* title) const {
-    std::printf("%s: worst relative error per quantity\n", title);
-    for (const auto& [what, e] : error) std::printf("  %-44s %.3e\n", what.c_str(), e);
-  }
-};
-
 // Central differences of the station velocity along (q ± h u, u) give J̇u with an O(h²) truncation
 // error (~1e-10 here) and ~1e-16/h rounding: 1e-6 relative leaves a wide margin and still catches
 // any wrong term.
@@ -75,7 +65,7 @@ void cross_check(bool native, const char* title) {
   constexpr int kTrees = 64;
   constexpr int kStatesPerTree = 3;
   const auto start = std::chrono::steady_clock::now();
-  Worst worst;
+  stance::testing::WorstErrors worst;
   std::map<JointKind, int> kinds;
   std::map<std::string, int> mobilizers;
   int total_dof = 0, fully_compared = 0;

@@ -166,20 +166,11 @@ Eigen::VectorXd stance_in_simbody_multiplier_order(Kind kind, const Eigen::Vecto
   return out;
 }
 
-struct Worst {
-  std::map<std::string, double> error;
-  void record(const std::string& what, double e) { error[what] = std::max(error[what], e); }
-  void print(const char* title) const {
-    std::printf("%s: worst relative error per quantity\n", title);
-    for (const auto& [what, e] : error) std::printf("  %-52s %.3e\n", what.c_str(), e);
-  }
-};
-
 template <class ContactModel> void cross_check_contact(Kind kind, const char* title) {
   constexpr int kRows = ContactModel::kRows;
   constexpr int kTrees = 24;
   constexpr int kStatesPerTree = 3;
-  Worst worst;
+  stance::testing::WorstErrors worst;
   int trees = 0, states = 0, skipped_trees = 0, skipped_states = 0, total_dof = 0;
   for (int seed = 1; trees < kTrees && seed <= 400; ++seed) {
     const Model<double> model = stance::testing::random_tree(static_cast<std::uint64_t>(seed), 40);

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <map>
 #include <stdexcept>
@@ -428,6 +429,17 @@ class SimbodyTree {
   std::map<std::string, int> counts_;
   int inexact_joints_ = 0;
   SimTK::State state_;
+};
+
+/// Worst relative error per compared quantity, over everything a test case compared (printed so
+/// that a run shows the margin to each tolerance, not only pass or fail).
+struct WorstErrors {
+  std::map<std::string, double> error;
+  void record(const std::string& what, double e) { error[what] = std::max(error[what], e); }
+  void print(const char* title) const {
+    std::printf("%s: worst relative error per quantity\n", title);
+    for (const auto& [what, e] : error) std::printf("  %-52s %.3e\n", what.c_str(), e);
+  }
 };
 
 }  // namespace stance::testing
