@@ -763,6 +763,67 @@ TEMPLATE_LIST_TEST_CASE("SparseColumns: the products over the nonzero entries eq
   CHECK_THROWS_WITH(columns.set_column(k, F.col(0)), Catch::Contains("column 20 is not in [0, 20)"));
 }
 
+TEMPLATE_LIST_TEST_CASE("SparseColumns::set_columns stores what set_column stores, column by column", "[solver][sparse]",
+                        stance::testing::Scalars) {
+  using S = TestType;
+  Rng rng(43);
+  const int n = 37, k = 12, first = 2;
+  // Frames as an engine sees them: patterns found (frame 0), values moving inside them, some to
+  // zero (frame 1), an entry outside a pattern turning nonzero (2), a NaN inside a pattern (3), an
+  // infinity outside one (4), then values inside the patterns again (5). Column 4 is dense.
+  MatrixX<S> F = MatrixX<S>::Zero(n, k);
+  for (int j = 0; j < k; ++j) {
+    const int count = j == 4 ? n : 1 + j % 6;
+    for (int e = 0; e < count; ++e) F(count == n ? e : (5 * j + 13 * e) % n, j) = S(rng.uniform(-50.0, 50.0));
+  }
+  std::vector<MatrixX<S>> frames(6, F);
+  frames[1] = F * S(0.5);
+  frames[1]((5 * 7) % n, 7) = S(0);  // inside column 7's pattern
+  frames[2] = frames[1];
+  frames[2](36, 9) = S(3);
+  frames[3] = frames[2] * S(2);
+  frames[3]((5 * 3) % n, 3) = S(std::numeric_limits<double>::quiet_NaN());
+  frames[4] = frames[2];
+  frames[4](35, 1) = S(std::numeric_limits<double>::infinity());
+  frames[5] = frames[4];
+  frames[5](35, 1) = S(0);
+  frames[5] *= S(-1);
+  auto same = [](const S& a, const S& b) {
+    const double x = scalar_value(a), y = scalar_value(b);
+    return x == y || (std::isnan(x) && std::isnan(y));
+  };
+  // Contiguous columns (the batched test) and a block of a taller matrix (column by column).
+  for (bool contiguous : {true, false}) {
+    CAPTURE(contiguous);
+    SparseColumns<S> one_by_one(n, first + k), batched(n, first + k);
+    MatrixX<S> tall = MatrixX<S>::Zero(n + 3, k);
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+      CAPTURE(f);
+      bool expected = true;
+      for (int j = 0; j < k; ++j) expected = one_by_one.set_column(first + j, frames[f].col(j)) && expected;
+      tall.topRows(n) = frames[f];
+      const bool got = contiguous ? batched.set_columns(first, frames[f]) : batched.set_columns(first, tall.topRows(n));
+      CHECK(got == expected);
+      CHECK(got == (f != 3 && f != 4));
+      for (int j = first; j < first + k; ++j) {
+        REQUIRE(batched.count(j) == one_by_one.count(j));
+        for (int e = 0; e < batched.count(j); ++e) {
+          CHECK(batched.row_indices(j)[e] == one_by_one.row_indices(j)[e]);
+          CHECK(same(batched.values(j)[e], one_by_one.values(j)[e]));
+        }
+      }
+      // The stored entries are the frame's columns: the product with the identity gives them back.
+      const MatrixX<S> I = MatrixX<S>::Identity(n, n);
+      MatrixX<S> back = MatrixX<S>::Zero(n, first + k);
+      batched.multiply_add(back, I);
+      if (got) CHECK((back.rightCols(k).array() == frames[f].array()).all());
+    }
+  }
+  SparseColumns<S> columns(n, first + k);
+  CHECK_THROWS_WITH(columns.set_columns(0, MatrixX<S>::Zero(n + 1, 2)), Catch::Contains("have 38 entries, expected 37"));
+  CHECK_THROWS_WITH(columns.set_columns(first + 1, F), Catch::Contains("columns [3, 15) are not in [0, 14)"));
+}
+
 TEST_CASE("SparseColumns keeps an autodiff entry whose value is zero but whose derivative is not", "[solver][sparse]") {
   using AD = stance::AutoDiff1;
   const int n = 4;

@@ -557,16 +557,13 @@ template <class S> class Engine {
   }
 
   /// The actuator columns into columns_ (1 … a): their nonzero entries, in the rows each column
-  /// stored in earlier frames when it still fits them (SparseColumns::set_column), and their count
+  /// stored in earlier frames when it still fits them (SparseColumns::set_columns), and their count
   /// in actuator_entries_.
   /// @returns whether every entry is finite.
   bool gather_actuator_columns(const ConstMatrixRef<S>& F_actuators) {
-    bool finite = true;
+    const bool finite = columns_.set_columns(1, F_actuators);
     actuator_entries_ = 0;
-    for (Eigen::Index j = 0; j < F_actuators.cols(); ++j) {
-      finite = columns_.set_column(static_cast<int>(j) + 1, F_actuators.col(j)) && finite;
-      actuator_entries_ += columns_.count(static_cast<int>(j) + 1);
-    }
+    for (Eigen::Index j = 0; j < F_actuators.cols(); ++j) actuator_entries_ += columns_.count(static_cast<int>(j) + 1);
     return finite;
   }
 

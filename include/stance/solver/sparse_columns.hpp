@@ -103,6 +103,42 @@ template <class S> class SparseColumns {
     return finite;
   }
 
+  /// Columns first … first + X.cols() − 1 become X's columns: the same stored entries and the same
+  /// result as `set_column` on each column in turn, for less. When X is contiguous (its columns
+  /// back to back, as an engine's actuator forces are) the test that every entry outside the stored
+  /// patterns is zero runs once over all of X, the patterns' masks being stored back to back too:
+  /// one loop over n·k entries, which vectorizes, instead of k calls whose fixed costs (checks, loop
+  /// set-up and the horizontal OR of each short column) were most of their time. Only when an entry
+  /// outside a pattern is not zero (the first frame, or a moment arm that turned nonzero, or a
+  /// non-finite entry) is each column set on its own.
+  /// @returns whether every stored entry is finite (see set_column).
+  /// @throws std::invalid_argument if X does not have `rows()` rows or the columns are out of range.
+  bool set_columns(int first, const ConstMatrixRef<S>& X) {
+    require(X.rows() == rows_, "SparseColumns::set_columns: the columns have ", X.rows(), " entries, expected ", rows_);
+    require(first >= 0 && first + X.cols() <= max_cols(), "SparseColumns::set_columns: columns [", first, ", ",
+            first + X.cols(), ") are not in [0, ", max_cols(), ")");
+    const int cols = static_cast<int>(X.cols());
+    bool batched = false;
+    if constexpr (kBitTest) batched = X.outerStride() == rows_ && zero_outside_patterns(X.data(), first, cols);
+    if (!batched) {
+      bool finite = true;
+      for (int j = 0; j < cols; ++j) finite = set_column(first + j, X.col(j)) && finite;
+      return finite;
+    }
+    bool finite = true;
+    for (int j = 0; j < cols; ++j) {
+      const std::size_t column = static_cast<std::size_t>(first + j);
+      const int* index = index_.data() + column * static_cast<std::size_t>(rows_);
+      S* value = value_.data() + column * static_cast<std::size_t>(rows_);
+      const S* data = X.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(rows_);
+      for (int e = 0, stored = count_[column]; e < stored; ++e) {
+        value[e] = data[index[e]];
+        finite = finite & is_finite(value[e]);
+      }
+    }
+    return finite;
+  }
+
   /// The stored entries of column j: `count(j)` row indices (increasing) and values.
   int count(int j) const { return count_[static_cast<std::size_t>(j)]; }
   const int* row_indices(int j) const { return index_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(rows_); }
@@ -210,6 +246,21 @@ template <class S> class SparseColumns {
       for (int e = 0; e < count(j); ++e) in_pattern += is_exactly(data[index[e]], 0.0) ? 0 : 1;
       return nonzero == in_pattern;
     }
+  }
+
+  /// zero_outside_pattern for the columns first … first + cols − 1 of a contiguous block at `data`
+  /// (float and double): their masks are contiguous as well, so this is one AND-OR over both, the
+  /// loop that compilers vectorize (an integer OR reduction), without a horizontal step per column.
+  bool zero_outside_patterns(const S* data, int first, int cols) const {
+    const Bits* outside = outside_.data() + static_cast<std::size_t>(first) * static_cast<std::size_t>(rows_);
+    const std::size_t size = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows_);
+    Bits any = 0;
+    for (std::size_t i = 0; i < size; ++i) {
+      Bits b;
+      std::memcpy(&b, data + i, sizeof(Bits));
+      any |= b & outside[i];
+    }
+    return any == 0;
   }
 
   int rows_ = 0;
