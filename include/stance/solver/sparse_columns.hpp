@@ -75,13 +75,7 @@ template <class S> class SparseColumns {
       std::copy(data, data + rows_, value);
       return all_finite(x);
     }
-    // `&`, not `&&`: no branch per entry (the short-circuit one was a fifth of set_column's time).
-    bool finite = true;
-    for (int e = 0; e < stored; ++e) {
-      const S& v = data[index[e]];
-      value[e] = v;
-      finite = finite & is_finite(v);
-    }
+    bool finite = gather_pattern(j, data);
     // A NaN or an infinity outside the pattern is not zero, so it forces the scan, which tests it.
     if (zero_outside_pattern(data, j)) return finite;
     int used = 0;
@@ -126,16 +120,7 @@ template <class S> class SparseColumns {
       return finite;
     }
     bool finite = true;
-    for (int j = 0; j < cols; ++j) {
-      const std::size_t column = static_cast<std::size_t>(first + j);
-      const int* index = index_.data() + column * static_cast<std::size_t>(rows_);
-      S* value = value_.data() + column * static_cast<std::size_t>(rows_);
-      const S* data = X.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(rows_);
-      for (int e = 0, stored = count_[column]; e < stored; ++e) {
-        value[e] = data[index[e]];
-        finite = finite & is_finite(value[e]);
-      }
-    }
+    for (int j = 0; j < cols; ++j) finite = gather_pattern(first + j, X.col(j).data()) && finite;
     return finite;
   }
 
@@ -228,17 +213,26 @@ template <class S> class SparseColumns {
     }
   }
 
+  /// Column j's values at its stored rows, read from its new entries `data`.
+  /// @returns whether they are all finite.
+  bool gather_pattern(int j, const S* data) {
+    const std::size_t offset = static_cast<std::size_t>(j) * static_cast<std::size_t>(rows_);
+    const int* index = index_.data() + offset;
+    S* value = value_.data() + offset;
+    // `&`, not `&&`: no branch per entry (the short-circuit one was a fifth of set_column's time).
+    bool finite = true;
+    for (int e = 0, stored = count_[static_cast<std::size_t>(j)]; e < stored; ++e) {
+      const S& v = data[index[e]];
+      value[e] = v;
+      finite = finite & is_finite(v);
+    }
+    return finite;
+  }
+
   /// Whether every entry of column j's x outside its stored rows is exactly zero.
   bool zero_outside_pattern(const S* data, int j) const {
     if constexpr (kBitTest) {
-      const Bits* outside = outside_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(rows_);
-      Bits any = 0;
-      for (int i = 0; i < rows_; ++i) {
-        Bits b;
-        std::memcpy(&b, data + i, sizeof(Bits));
-        any |= b & outside[i];
-      }
-      return any == 0;
+      return zero_outside_patterns(data, j, 1);
     } else {
       int nonzero = 0, in_pattern = 0;
       for (int i = 0; i < rows_; ++i) nonzero += is_exactly(data[i], 0.0) ? 0 : 1;
