@@ -17,7 +17,7 @@
 #include <stance/io/osim.hpp>
 #include <stance/io/storage.hpp>
 
-#include "programs.hpp"
+#include "support/tool_runs.hpp"
 
 #include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
@@ -27,10 +27,11 @@
 #include <sstream>
 
 using namespace stance;
+using stance::testing::kGravity;
+using stance::testing::scratch_folder;
 
 namespace {
 
-constexpr double kG = 9.80665;
 const std::string kRun = std::string(STANCE_DATA_DIR) + "/running_rajagopal2016_subject01/";
 
 /// Two 1 kg point masses at the ends of two 0.5 m links, pins about Z, hanging along −Y at q = 0.
@@ -41,13 +42,6 @@ Model<double> double_pendulum() {
   builder.add_body("link2", "link1", Joint<double>::pin("pin2", "q2"), point,
                    Transform<double>(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, -0.5, 0)));
   return builder.build();
-}
-
-std::filesystem::path scratch(const std::string& name) {
-  const std::filesystem::path p = std::filesystem::temp_directory_path() / ("stance_iaa_muscles_" + name);
-  std::filesystem::remove_all(p);
-  std::filesystem::create_directories(p);
-  return p;
 }
 
 void write(const std::filesystem::path& p, const std::string& text) { std::ofstream(p) << text; }
@@ -84,7 +78,7 @@ TEST_CASE("Coupler q2 = f(q1) on a double pendulum: every contributor's q̈ in c
   Eigen::Matrix2d M;
   M << (3 + 2 * c) * l * l, (1 + c) * l * l, (1 + c) * l * l, l * l;
   const Eigen::Vector2d V(l * l * s * (2 * u1 * u2 + u2 * u2), -l * l * s * u1 * u1);
-  const Eigen::Vector2d G(-kG * l * (2 * std::sin(q1) + std::sin(q1 + q2)), -kG * l * std::sin(q1 + q2));
+  const Eigen::Vector2d G(-kGravity * l * (2 * std::sin(q1) + std::sin(q1 + q2)), -kGravity * l * std::sin(q1 + q2));
   const Eigen::Vector2d N(1.0, f1);
   auto expected = [&](const Eigen::Vector2d& F, bool with_bias) {
     const Eigen::Vector2d d(0.0, with_bias ? f2 * u1 * u1 : 0.0);
@@ -271,7 +265,7 @@ TEST_CASE("Muscle groups: columns, the rest in other_muscles, and the Actuation_
 
 TEST_CASE("Muscle inputs: bad directories and tables are named", "[iaa][muscles]") {
   const Model<double> model = double_pendulum();
-  const std::filesystem::path dir = scratch("bad");
+  const std::filesystem::path dir = scratch_folder("iaa_muscles_bad");
   const std::string forces = (dir / "f_TendonForce.sto").string();
   write(forces, sto("TendonForce", "time\tm1\tm2", "0.0\t10\t20\n1.0\t30\t40\n"));
   CHECK_THROWS_WITH(iaa::MuscleForces(model, forces, (dir / "none").string()), Catch::Contains("none"));
@@ -344,7 +338,7 @@ TEST_CASE("Rajagopal running, right stance: soleus, vasti and gastrocnemius cont
 }
 
 TEST_CASE("stance-iaa with --forces and --moment-arms-dir: groups, the coordinates with moment arms", "[iaa][muscles][tool]") {
-  const std::filesystem::path out = scratch("tool");
+  const std::filesystem::path out = scratch_folder("iaa_muscles_tool");
   std::ostringstream o, e;
   const int code = tool::stance_iaa({"--model", kRun + "subject01_RRA_Adjusted.osim", "--states", kRun + "cmc_states.sto", "--loads",
                               kRun + "externalLoads_run.xml", "--forces", kRun + "cmc_MuscleAnalysis_TendonForce.sto",

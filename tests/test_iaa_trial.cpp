@@ -17,7 +17,7 @@
 #include <stance/io/osim.hpp>
 #include <stance/io/storage.hpp>
 
-#include "programs.hpp"
+#include "support/tool_runs.hpp"
 
 #include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
@@ -27,32 +27,13 @@
 #include <sstream>
 
 using namespace stance;
+using stance::testing::kIaaDir;
+using stance::testing::kGravity;
+using stance::testing::run_stance_iaa;
+using stance::testing::scratch_folder;
+using stance::testing::ToolRun;
 
 namespace {
-
-const std::string kDir = std::string(STANCE_DATA_DIR) + "/running_hamner2010_subject02_iaa/";
-constexpr double kG = 9.80665;  // the models' <gravity>
-
-std::filesystem::path scratch(const std::string& name) {
-  const std::filesystem::path p = std::filesystem::temp_directory_path() / ("stance_iaa_trial_" + name);
-  std::filesystem::remove_all(p);
-  std::filesystem::create_directories(p);
-  return p;
-}
-
-struct RunResult {
-  int code = 0;
-  std::string out, err;
-};
-
-RunResult run_tool(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  RunResult r;
-  r.code = tool::stance_iaa(args, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
-}
 
 /// The double pendulum of the IAA set at row i of its states: two 1 kg point masses on 0.5 m links
 /// (PROVENANCE), q1 absolute, q2 relative. Lagrange's equations: M = l² [[3 + 2c, 1 + c], [1 + c, 1]],
@@ -71,19 +52,19 @@ Pendulum pendulum_at(const io::Table& states, Eigen::Index i) {
   Pendulum p;
   p.M << (3 + 2 * c) * l * l, (1 + c) * l * l, (1 + c) * l * l, l * l;
   p.V = Eigen::Vector2d(l * l * s * (2 * u1 * u2 + u2 * u2), -l * l * s * u1 * u1);
-  p.G = Eigen::Vector2d(-kG * l * (2 * std::sin(a) + std::sin(a + b)), -kG * l * std::sin(a + b));
+  p.G = Eigen::Vector2d(-kGravity * l * (2 * std::sin(a) + std::sin(a + b)), -kGravity * l * std::sin(a + b));
   return p;
 }
 
 }  // namespace
 
 TEST_CASE("stance-iaa on the double pendulum reproduces the closed-form contributions", "[iaa][tool]") {
-  const std::filesystem::path out = scratch("pendulum");
-  const RunResult r = run_tool({"--setup", kDir + "double_pendulum_Setup_IAA.xml", "--out", out.string()});
+  const std::filesystem::path out = scratch_folder("iaa_trial_pendulum");
+  const ToolRun r = run_stance_iaa({"--setup", kIaaDir + "double_pendulum_Setup_IAA.xml", "--out", out.string()});
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
 
-  const io::Table states = io::read_storage(kDir + "double_pendulum_states.sto");
+  const io::Table states = io::read_storage(kIaaDir + "double_pendulum_states.sto");
   const io::Table q1 = io::read_storage((out / "double_pendulum_InducedAccelerations_q1.sto").string());
   const io::Table q2 = io::read_storage((out / "double_pendulum_InducedAccelerations_q2.sto").string());
   // The setup analyses every row (step_interval 1, 0–2 s covers the file); in_degrees is false.
@@ -115,20 +96,20 @@ TEST_CASE("stance-iaa on the double pendulum reproduces the closed-form contribu
 TEST_CASE("stance-iaa --contributors joint-moments on the double pendulum: each moment's closed form", "[iaa][tool]") {
   // Joint moments that vary linearly in time (so that the tool's linear interpolation is exact),
   // written as an inverse-dynamics storage: τ1 = 0.75 + 0.3 t, τ2 = 0.5 − 0.2 t (N·m).
-  const std::filesystem::path out = scratch("pendulum_moments");
+  const std::filesystem::path out = scratch_folder("iaa_trial_pendulum_moments");
   const std::string moments = (out / "moments.sto").string();
   {
     std::ofstream f(moments);
     f << "Inverse Dynamics Generalized Forces\nversion=1\nnRows=3\nnColumns=3\ninDegrees=no\nendheader\n"
       << "time\tq1_moment\tq2_moment\n0\t0.75\t0.5\n1\t1.05\t0.3\n2\t1.35\t0.1\n";
   }
-  const RunResult r = run_tool({"--model", kDir + "double_pendulum.osim", "--states", kDir + "double_pendulum_states.sto",
-                                "--contributors", "joint-moments", "--forces", moments, "--report-coordinates", "all",
-                                "--in-degrees", "no", "--out", out.string()});
+  const ToolRun r = run_stance_iaa({"--model", kIaaDir + "double_pendulum.osim", "--states", kIaaDir + "double_pendulum_states.sto",
+                                    "--contributors", "joint-moments", "--forces", moments, "--report-coordinates", "all",
+                                    "--in-degrees", "no", "--out", out.string()});
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   CHECK(r.out.find("joint moments") != std::string::npos);
-  const io::Table states = io::read_storage(kDir + "double_pendulum_states.sto");
+  const io::Table states = io::read_storage(kIaaDir + "double_pendulum_states.sto");
   const io::Table q1 = io::read_storage((out / "stance_InducedAccelerations_q1.sto").string());
   const io::Table q2 = io::read_storage((out / "stance_InducedAccelerations_q2.sto").string());
   REQUIRE(q1.rows() == states.rows());
@@ -153,10 +134,10 @@ TEST_CASE("stance-iaa --contributors joint-moments on the double pendulum: each 
 }
 
 TEST_CASE("stance-iaa on the running set: 36 frames, gravity is g in flight, invariants hold", "[iaa][tool]") {
-  const std::filesystem::path out = scratch("running");
-  const RunResult r = run_tool({"--setup", kDir + "subject02_Setup_IAA_02_232.xml", "--states",
-                                kDir + "subject02_running_CMC_states_at_IAA_times.sto", "--step-interval", "1", "--policy",
-                                "opensim", "--out", out.string()});
+  const std::filesystem::path out = scratch_folder("iaa_trial_running");
+  const ToolRun r = run_stance_iaa({"--setup", kIaaDir + "subject02_Setup_IAA_02_232.xml", "--states",
+                                    kIaaDir + "subject02_running_CMC_states_at_IAA_times.sto", "--step-interval", "1", "--policy",
+                                    "opensim", "--out", out.string()});
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   CHECK(r.out.find("frames: 36") != std::string::npos);
@@ -174,7 +155,7 @@ TEST_CASE("stance-iaa on the running set: 36 frames, gravity is g in flight, inv
     ++flight;
     CAPTURE(t);
     CHECK(std::abs(com.values(i, com.column("gravity_X"))) < 1e-9);
-    CHECK(std::abs(com.values(i, com.column("gravity_Y")) + kG) < 1e-9);
+    CHECK(std::abs(com.values(i, com.column("gravity_Y")) + kGravity) < 1e-9);
     CHECK(std::abs(com.values(i, com.column("gravity_Z"))) < 1e-9);
   }
   CHECK(flight == 4);  // 0.74, 0.74575, 1.016109375, 1.02
@@ -190,14 +171,14 @@ TEST_CASE("stance-iaa on the running set: 36 frames, gravity is g in flight, inv
 }
 
 TEST_CASE("analyze_trial on the running set: residuals, and bitwise identical with 1 and 2 threads", "[iaa][trial]") {
-  const io::OsimModel osim = io::read_osim(kDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
+  const io::OsimModel osim = io::read_osim(kIaaDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
   const Model<double>& model = osim.model;
   const iaa::TrialKinematics kin =
-      iaa::kinematics_from_states(model, io::read_storage(kDir + "subject02_running_CMC_states_at_IAA_times.sto"));
+      iaa::kinematics_from_states(model, io::read_storage(kIaaDir + "subject02_running_CMC_states_at_IAA_times.sto"));
   REQUIRE(kin.time.size() == 36);
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(kDir + "subject02_grf_HiFreq.xml", model);
-  const io::ActuatorSet set = io::read_actuators(kDir + "gait2392_CMC_Actuators_232.xml");
-  const io::ControlSet controls = io::read_controls(kDir + "subject02_running_CMC_controls.xml");
+  const iaa::GroundReactions loads = iaa::GroundReactions::read(kIaaDir + "subject02_grf_HiFreq.xml", model);
+  const io::ActuatorSet set = io::read_actuators(kIaaDir + "gait2392_CMC_Actuators_232.xml");
+  const io::ControlSet controls = io::read_controls(kIaaDir + "subject02_running_CMC_controls.xml");
   const iaa::ActuatorForces actuators(model, set.actuators, set.file, &controls);
   CHECK(actuators.size() == 29);  // 6 residuals + 13 reserves + 10 arm actuators in the file
   CHECK(actuators.missing_controls().empty());
@@ -240,12 +221,12 @@ TEST_CASE("analyze_trial on the running set: residuals, and bitwise identical wi
 }
 
 TEST_CASE("Actuator columns equal the virtual work of their force, by finite differences", "[iaa][actuators]") {
-  const io::OsimModel osim = io::read_osim(kDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
+  const io::OsimModel osim = io::read_osim(kIaaDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
   const Model<double>& model = osim.model;
-  const io::ActuatorSet set = io::read_actuators(kDir + "gait2392_CMC_Actuators_232.xml");
-  const io::ControlSet controls = io::read_controls(kDir + "subject02_running_CMC_controls.xml");
+  const io::ActuatorSet set = io::read_actuators(kIaaDir + "gait2392_CMC_Actuators_232.xml");
+  const io::ControlSet controls = io::read_controls(kIaaDir + "subject02_running_CMC_controls.xml");
   const iaa::ActuatorForces actuators(model, set.actuators, set.file, &controls);
-  const io::Table states = io::read_storage(kDir + "subject02_running_CMC_states_at_IAA_times.sto");
+  const io::Table states = io::read_storage(kIaaDir + "subject02_running_CMC_states_at_IAA_times.sto");
   const Eigen::VectorXd q = io::coordinates_from_table(model, states, io::StateKind::Value).row(10).transpose();
 
   Data<double> data(model);
@@ -292,7 +273,7 @@ TEST_CASE("Frame selection follows OpenSim: first and last rows always, others o
 }
 
 TEST_CASE("Speeds from a coordinates table are spline derivatives", "[iaa][trial]") {
-  const io::OsimModel osim = io::read_osim(kDir + "double_pendulum.osim");
+  const io::OsimModel osim = io::read_osim(kIaaDir + "double_pendulum.osim");
   io::Table table;
   table.labels = {"q1", "q2"};
   table.in_degrees = false;
@@ -320,7 +301,7 @@ TEST_CASE("stance-iaa rejects bad flags with exit code 2 and names them", "[iaa]
     std::vector<std::string> args;
     std::string mentions;
   };
-  const std::string setup = kDir + "double_pendulum_Setup_IAA.xml";
+  const std::string setup = kIaaDir + "double_pendulum_Setup_IAA.xml";
   const std::vector<Case> cases = {
       {{"--bogus"}, "--bogus"},
       {{"--setup"}, "--setup needs a value"},
@@ -333,15 +314,15 @@ TEST_CASE("stance-iaa rejects bad flags with exit code 2 and names them", "[iaa]
       {{"--setup", setup, "--report-coordinates", "knee"}, "'knee'"},
       {{"--setup", setup, "--states", "a.sto", "--coordinates", "b.mot"}, "not both"},
       {{"--setup", setup, "--forces", "f.sto"}, "--moment-arms-dir"},
-      {{"--model", kDir + "double_pendulum.osim"}, "no kinematics"},
+      {{"--model", kIaaDir + "double_pendulum.osim"}, "no kinematics"},
   };
   for (const Case& c : cases) {
-    const RunResult r = run_tool(c.args);
+    const ToolRun r = run_stance_iaa(c.args);
     CAPTURE(c.args, r.err);
     CHECK(r.code == 2);
     CHECK(r.err.find(c.mentions) != std::string::npos);
   }
-  const RunResult help = run_tool({"--help"});
+  const ToolRun help = run_stance_iaa({"--help"});
   CHECK(help.code == 0);
   for (const char* flag : {"--setup", "--states", "--coordinates", "--step-interval", "--out", "--policy", "--all-rows-on",
                            "--threads", "--model", "--loads", "--contact", "--threshold", "--mu", "--radius", "--contributors",
@@ -350,13 +331,13 @@ TEST_CASE("stance-iaa rejects bad flags with exit code 2 and names them", "[iaa]
 }
 
 TEST_CASE("stance-iaa names missing and malformed files", "[iaa][tool]") {
-  const std::filesystem::path dir = scratch("bad_files");
+  const std::filesystem::path dir = scratch_folder("iaa_trial_bad_files");
   // A setup whose states file is not bundled (the 13 MB CMC states, PROVENANCE): the message names it.
-  RunResult r = run_tool({"--setup", kDir + "subject02_Setup_IAA_02_232.xml", "--out", dir.string()});
+  ToolRun r = run_stance_iaa({"--setup", kIaaDir + "subject02_Setup_IAA_02_232.xml", "--out", dir.string()});
   CHECK(r.code == 1);
   CHECK(r.err.find("subject02_running_CMC_states.sto") != std::string::npos);
 
-  r = run_tool({"--setup", (dir / "missing_setup.xml").string()});
+  r = run_stance_iaa({"--setup", (dir / "missing_setup.xml").string()});
   CHECK(r.code == 1);
   CHECK(r.err.find("missing_setup.xml") != std::string::npos);
 
@@ -365,14 +346,14 @@ TEST_CASE("stance-iaa names missing and malformed files", "[iaa][tool]") {
   std::ofstream(bad) << "<?xml version=\"1.0\"?>\n<OpenSimDocument Version=\"20302\">\n<AnalyzeTool name=\"x\">\n"
                         "<AnalysisSet><objects><InducedAccelerations name=\"IA\">\n<step_interval> abc </step_interval>\n"
                         "</InducedAccelerations></objects></AnalysisSet>\n</AnalyzeTool>\n</OpenSimDocument>\n";
-  r = run_tool({"--setup", bad.string()});
+  r = run_stance_iaa({"--setup", bad.string()});
   CHECK(r.code == 1);
   CHECK(r.err.find("bad_setup.xml:5") != std::string::npos);
 
   // A states file with a malformed row (line 7): named with its line.
   const std::filesystem::path states = dir / "bad_states.sto";
   std::ofstream(states) << "bad\nversion=1\nnRows=2\nnColumns=5\nendheader\ntime\tq1\tq2\tq1_u\tq2_u\n0\t0\t0\t0\n";
-  r = run_tool({"--setup", kDir + "double_pendulum_Setup_IAA.xml", "--states", states.string(), "--out", dir.string()});
+  r = run_stance_iaa({"--setup", kIaaDir + "double_pendulum_Setup_IAA.xml", "--states", states.string(), "--out", dir.string()});
   CHECK(r.code == 1);
   CHECK(r.err.find("bad_states.sto:7") != std::string::npos);
 }

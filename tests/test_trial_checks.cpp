@@ -18,7 +18,7 @@
 #include <stance/io/osim.hpp>
 #include <stance/io/storage.hpp>
 
-#include "programs.hpp"
+#include "support/tool_runs.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -28,22 +28,20 @@
 #include <sstream>
 
 using namespace stance;
+using stance::testing::kIaaDir;
+using stance::testing::run_stance_compare;
+using stance::testing::run_stance_iaa;
+using stance::testing::scratch_folder;
+using stance::testing::ToolRun;
 
 namespace {
 
-const std::string kDir = std::string(STANCE_DATA_DIR) + "/running_hamner2010_subject02_iaa/";
 const std::string kV4 = std::string(STANCE_DATA_DIR) + "/running_hamner2010_subject02_v4/";
-const std::string kModel = kDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim";
-const std::string kStates = kDir + "subject02_running_CMC_states_at_IAA_times.sto";
-const std::string kLoads = kDir + "subject02_grf_HiFreq.xml";
-const std::string kGrf = kDir + "subject02_grf_HiFreq.mot";
-
-std::filesystem::path scratch(const std::string& name) {
-  const std::filesystem::path p = std::filesystem::temp_directory_path() / ("stance_trial_checks_" + name);
-  std::filesystem::remove_all(p);
-  std::filesystem::create_directories(p);
-  return p;
-}
+const std::string kModel = kIaaDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim";
+const std::string kStates = kIaaDir + "subject02_running_CMC_states_at_IAA_times.sto";
+const std::string kLoads = kIaaDir + "subject02_grf_HiFreq.xml";
+const std::string kGrf = kIaaDir + "subject02_grf_HiFreq.mot";
+const std::string kArmsIk = kIaaDir + "subject02_running_arms_ik.mot";
 
 std::string slurp(const std::string& path) {
   std::ifstream f(path);
@@ -85,29 +83,6 @@ struct Running {
     return iaa::analyze_trial(osim.model, kin, iaa::select_frames(kin.time, 0.74, 1.02, 1), contacts, &loads, nullptr, options);
   }
 };
-
-struct RunResult {
-  int code = 0;
-  std::string out, err;
-};
-
-RunResult run_iaa(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  RunResult r;
-  r.code = tool::stance_iaa(args, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
-}
-
-RunResult run_compare(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  RunResult r;
-  r.code = tool::stance_compare(args, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
-}
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
@@ -298,7 +273,7 @@ TEST_CASE("strict_checks makes analyze_trial throw the failed check's name, time
 }
 
 TEST_CASE("Mislabelled plates: the CoP check fails, and --strict makes both commands exit 1", "[iaa][checks][tool]") {
-  const std::filesystem::path dir = scratch("swapped");
+  const std::filesystem::path dir = scratch_folder("trial_checks_swapped");
   const std::string swapped = swapped_loads(dir);
   const Running r;
   const iaa::GroundReactions loads = iaa::GroundReactions::read(swapped, r.osim.model);
@@ -315,17 +290,17 @@ TEST_CASE("Mislabelled plates: the CoP check fails, and --strict makes both comm
     const std::size_t at = text.find(start);
     return at == std::string::npos ? std::string() : text.substr(at, text.find('\n', at) - at);
   };
-  const std::vector<std::string> args = {"--setup", kDir + "subject02_Setup_IAA_02_232.xml", "--states", kStates, "--loads",
+  const std::vector<std::string> args = {"--setup", kIaaDir + "subject02_Setup_IAA_02_232.xml", "--states", kStates, "--loads",
                                          swapped, "--step-interval", "1"};
   std::vector<std::string> plain_args = args, strict_args = args;
   plain_args.insert(plain_args.end(), {"--out", (dir / "plain").string()});
   strict_args.insert(strict_args.end(), {"--out", (dir / "strict").string(), "--strict"});
-  const RunResult plain = run_iaa(plain_args);
+  const ToolRun plain = run_stance_iaa(plain_args);
   CHECK(plain.code == 0);  // reported, not an error
   CHECK(contains(line_of(plain.out, "check cop_on_foot(right_foot_contact): "), "FAILED"));
   CHECK(contains(plain.out, "checks: FAILED (--strict makes this an error)"));
   CHECK(std::filesystem::exists(dir / "plain" / "subject02_running_arms_InducedAccelerations_center_of_mass.sto"));
-  const RunResult s = run_iaa(strict_args);
+  const ToolRun s = run_stance_iaa(strict_args);
   CHECK(s.code == 1);
   CHECK(contains(s.err, "stance-iaa: trial check '"));
   CHECK(contains(s.err, "' failed: "));
@@ -333,23 +308,23 @@ TEST_CASE("Mislabelled plates: the CoP check fails, and --strict makes both comm
   CHECK(contains(line_of(s.out, "check cop_on_foot(right_foot_contact): "), "FAILED"));
   CHECK_FALSE(std::filesystem::exists(dir / "strict" / "subject02_running_arms_InducedAccelerations_center_of_mass.sto"));
 
-  const std::vector<std::string> cargs = {"--model", kModel, "--loads", swapped, "--coordinates", kDir + "subject02_running_arms_ik.mot",
+  const std::vector<std::string> cargs = {"--model", kModel, "--loads", swapped, "--coordinates", kArmsIk,
                                           "--lowpass", "15", "--t0", "0.72", "--t1", "1.42", "--models", "rolling"};
-  RunResult c = run_compare(cargs);
+  ToolRun c = run_stance_compare(cargs);
   CHECK(c.code == 0);
   CHECK(contains(c.out, "## checks"));
   CHECK(contains(line_of(c.out, "rolling: check cop_on_foot(calcn_r): "), "FAILED"));
   std::vector<std::string> cstrict = cargs;
   cstrict.push_back("--strict");
-  c = run_compare(cstrict);
+  c = run_stance_compare(cstrict);
   CHECK(c.code == 1);
   CHECK(contains(c.err, "stance-compare: contact model rolling: trial check '"));
 }
 
 TEST_CASE("Both commands print the checks and document --strict", "[iaa][checks][tool]") {
-  const std::filesystem::path dir = scratch("summary");
-  RunResult r = run_iaa({"--setup", kDir + "subject02_Setup_IAA_02_232.xml", "--states", kStates, "--step-interval", "1",
-                         "--strict", "--out", dir.string()});
+  const std::filesystem::path dir = scratch_folder("trial_checks_summary");
+  ToolRun r = run_stance_iaa({"--setup", kIaaDir + "subject02_Setup_IAA_02_232.xml", "--states", kStates, "--step-interval", "1",
+                              "--strict", "--out", dir.string()});
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   for (const char* line : {"check superposition_qdd: ", "check superposition_com: ", "check superposition_reactions: ",
@@ -361,13 +336,13 @@ TEST_CASE("Both commands print the checks and document --strict", "[iaa][checks]
   const std::string header = slurp((dir / "subject02_running_arms_InducedAccelerations_center_of_mass.sto").string());
   CHECK(contains(header, "check gravity_in_flight"));
   CHECK(contains(header, "sampling: kinematics 36 rows"));
-  CHECK(contains(run_iaa({"--help"}).out, "--strict"));
-  CHECK(contains(run_compare({"--help"}).out, "--strict"));
+  CHECK(contains(run_stance_iaa({"--help"}).out, "--strict"));
+  CHECK(contains(run_stance_compare({"--help"}).out, "--strict"));
 
   // Weighted least squares (SinglePoint) satisfies the equations of motion in the least-squares
   // sense only: its frames have their own two-way check, and the hard frames keep theirs.
-  r = run_compare({"--model", kModel, "--loads", kLoads, "--coordinates", kDir + "subject02_running_arms_ik.mot", "--lowpass", "15",
-                   "--t0", "0.72", "--t1", "1.42", "--models", "rolling,singlepoint", "--strict"});
+  r = run_stance_compare({"--model", kModel, "--loads", kLoads, "--coordinates", kArmsIk, "--lowpass", "15",
+                          "--t0", "0.72", "--t1", "1.42", "--models", "rolling,singlepoint", "--strict"});
   INFO(r.out << r.err);
   CHECK(r.code == 0);
   CHECK(contains(r.out, "singlepoint: check com_two_way_weighted: "));
@@ -377,7 +352,7 @@ TEST_CASE("Both commands print the checks and document --strict", "[iaa][checks]
 }
 
 TEST_CASE("Ground reaction gaps: NaN in a used column is an error naming the file, the column and the time", "[iaa][robust]") {
-  const std::filesystem::path dir = scratch("gaps");
+  const std::filesystem::path dir = scratch_folder("trial_checks_gaps");
   const Model<double> model = io::read_osim(kModel).model;
   const io::ExternalLoads loads = io::read_external_loads(kLoads);
   io::Table grf = io::read_storage(kGrf);
@@ -426,8 +401,8 @@ TEST_CASE("Ground reaction gaps: NaN in a used column is an error naming the fil
     CHECK(contains(e.what(), "at time " + stance::detail::concat(grf.time[200])));
   }
   // The command says so too, with exit code 1.
-  const RunResult r = run_iaa({"--setup", kDir + "subject02_Setup_IAA_02_232.xml", "--states", kStates, "--loads",
-                               (dir / "gap_grf.xml").string(), "--out", dir.string()});
+  const ToolRun r = run_stance_iaa({"--setup", kIaaDir + "subject02_Setup_IAA_02_232.xml", "--states", kStates, "--loads",
+                                    (dir / "gap_grf.xml").string(), "--out", dir.string()});
   CHECK(r.code == 1);
   CHECK(contains(r.err, "gap_grf.mot"));
   CHECK(contains(r.err, "'ground_force_px'"));
@@ -507,14 +482,15 @@ TEST_CASE("Time ranges outside the data are errors naming the requested and the 
   CHECK_THROWS_AS(iaa::require_time_range(t, std::nan(""), 0.9, "x.sto"), std::invalid_argument);
 
   // The command: --t0 before the states' first row (0.74 s, PROVENANCE) is exit code 1, not a clamp.
-  const std::filesystem::path dir = scratch("ranges");
-  RunResult r = run_iaa({"--setup", kDir + "subject02_Setup_IAA_02_232.xml", "--states", kStates, "--t0", "0.5", "--out", dir.string()});
+  const std::filesystem::path dir = scratch_folder("trial_checks_ranges");
+  ToolRun r = run_stance_iaa(
+      {"--setup", kIaaDir + "subject02_Setup_IAA_02_232.xml", "--states", kStates, "--t0", "0.5", "--out", dir.string()});
   CHECK(r.code == 1);
   CHECK(contains(r.err, "subject02_running_CMC_states_at_IAA_times.sto"));
   CHECK(contains(r.err, "[0.5, 1.02] s"));
   CHECK(contains(r.err, "[0.74, 1.02] s"));
-  r = run_compare({"--model", kModel, "--loads", kLoads, "--coordinates", kDir + "subject02_running_arms_ik.mot", "--t0", "0.72",
-                   "--t1", "12", "--models", "rolling"});
+  r = run_stance_compare({"--model", kModel, "--loads", kLoads, "--coordinates", kArmsIk, "--t0", "0.72",
+                          "--t1", "12", "--models", "rolling"});
   CHECK(r.code == 1);
   CHECK(contains(r.err, "subject02_running_arms_ik.mot"));
   CHECK(contains(r.err, "[0, 9.983] s"));  // PROVENANCE: IK 0–9.983 s
@@ -522,7 +498,7 @@ TEST_CASE("Time ranges outside the data are errors naming the requested and the 
   // Frames outside the ground reaction data (0.70–1.43 s): the IK table covers 0–9.983 s.
   const Model<double> model = io::read_osim(kModel).model;
   const iaa::GroundReactions loads = iaa::GroundReactions::read(kLoads, model);
-  const iaa::TrialKinematics kin = iaa::kinematics_from_coordinates(model, io::read_storage(kDir + "subject02_running_arms_ik.mot"));
+  const iaa::TrialKinematics kin = iaa::kinematics_from_coordinates(model, io::read_storage(kArmsIk));
   const std::vector<contact::Contact<double>> contacts = {contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
                                                           contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l")};
   iaa::TrialOptions options;
@@ -536,8 +512,8 @@ TEST_CASE("Time ranges outside the data are errors naming the requested and the 
     CHECK(contains(e.what(), "subject02_running_arms_ik.mot"));
     CHECK(contains(e.what(), "the first at t = 0.5 s"));
   }
-  r = run_iaa({"--model", kModel, "--coordinates", kDir + "subject02_running_arms_ik.mot", "--loads", kLoads, "--t0", "0.5", "--t1",
-               "1.0", "--out", dir.string()});
+  r = run_stance_iaa({"--model", kModel, "--coordinates", kArmsIk, "--loads", kLoads, "--t0", "0.5", "--t1",
+                      "1.0", "--out", dir.string()});
   CHECK(r.code == 1);
   CHECK(contains(r.err, "outside the ground reaction data's time range [0.7, 1.43] s"));
 }
