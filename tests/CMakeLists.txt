@@ -10,6 +10,29 @@ add_compile_definitions(STANCE_NO_FORCE_INLINE)
 # Catch2's session, compiled once for every test executable (Catch2's header is heavy).
 add_library(stance_test_main OBJECT main.cpp)
 target_link_libraries(stance_test_main PRIVATE Catch2::Catch2 stance_dev_warnings)
+
+# A test file's compile time is mostly the templates it instantiates, and the same instantiations
+# recur across files: the solvers, ContactSet and the engine in float and autodiff, the engine and the
+# trial pipeline in double. Files that share them are compiled as one unity source per group
+# (stance_unity_group), which instantiates them once: 1321 s of CPU for every object of CI's build
+# before, about 900 s after (BENCHMARKS.md, "CI's compile time"). OFF compiles every file on its own,
+# which rebuilds less after an edit to one test file.
+option(STANCE_UNITY_TESTS "Compile the test files that instantiate the same templates as one source per group" ON)
+# stance_unity_group(<target> <group> <sources>...): <sources> of <target> compiled as one unity source.
+function(stance_unity_group target group)
+  if(CMAKE_VERSION VERSION_LESS 3.18)  # UNITY_BUILD_MODE GROUP
+    return()
+  endif()
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ${STANCE_UNITY_TESTS} UNITY_BUILD_MODE GROUP)
+  set_source_files_properties(${ARGN} PROPERTIES UNITY_GROUP ${group})
+endfunction()
+
+# ContactSet's tests instantiate it in every scalar, as the engine's numerics tests do: they share
+# their unity source (below) when the readers are built, and are part of stance_tests otherwise.
+set(STANCE_CONTACT_SET_TEST)
+if(NOT TARGET stance::osim)
+  set(STANCE_CONTACT_SET_TEST test_contact_set.cpp)
+endif()
 add_executable(stance_tests $<TARGET_OBJECTS:stance_test_main>
   test_spatial.cpp
   test_coordinate_function.cpp
@@ -19,7 +42,7 @@ add_executable(stance_tests $<TARGET_OBJECTS:stance_test_main>
   test_model_errors.cpp
   test_constrained_solver.cpp
   test_tree_cholesky.cpp
-  test_contact_set.cpp
+  ${STANCE_CONTACT_SET_TEST}
   test_iaa_engine.cpp
   test_contact_primitives.cpp
   test_contact_activation.cpp
@@ -27,6 +50,11 @@ add_executable(stance_tests $<TARGET_OBJECTS:stance_test_main>
   test_reference_gait_model.cpp)
 target_link_libraries(stance_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
 target_include_directories(stance_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
+stance_unity_group(stance_tests model test_spatial.cpp test_coordinate_function.cpp test_joint.cpp test_jacobian.cpp
+  test_dynamics.cpp test_model_errors.cpp test_reference_gait_model.cpp)
+stance_unity_group(stance_tests solvers test_constrained_solver.cpp test_tree_cholesky.cpp)
+stance_unity_group(stance_tests contacts test_iaa_engine.cpp test_contact_primitives.cpp test_contact_activation.cpp
+  test_contact_physics.cpp)
 add_test(NAME stance_tests COMMAND stance_tests)
 
 # scripts/sanitize's CI subset: the solver tests of stance_tests in an executable of their own, so that
@@ -103,23 +131,23 @@ if(TARGET stance::osim)
     add_test(NAME ${target} COMMAND ${target})
   endforeach()
 
-  # Trials through the IAA engine and the stance-iaa command (in-process, tools/programs.hpp, then the binary).
-  add_executable(stance_iaa_trial_tests $<TARGET_OBJECTS:stance_test_main> test_iaa_trial.cpp)
+  # Whole trials, in-process (tools/programs.hpp) and through the binaries: trials through the IAA
+  # engine and the stance-iaa command (test_iaa_trial), the sanity checks of every trial run and robust
+  # trial input (test_trial_checks), couplers and muscle contributors (test_iaa_muscles).
+  set(STANCE_TRIAL_TESTS test_iaa_trial.cpp test_trial_checks.cpp test_iaa_muscles.cpp)
+  add_executable(stance_iaa_trial_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_TRIAL_TESTS})
   target_link_libraries(stance_iaa_trial_tests PRIVATE stance::osim stance_tool_programs Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_iaa_trial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_iaa_trial_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  stance_unity_group(stance_iaa_trial_tests trials ${STANCE_TRIAL_TESTS})
   add_test(NAME stance_iaa_trial_tests COMMAND stance_iaa_trial_tests)
-  # The sanity checks of every trial run and robust trial input (both commands in-process).
-  add_executable(stance_trial_checks_tests $<TARGET_OBJECTS:stance_test_main> test_trial_checks.cpp)
-  target_link_libraries(stance_trial_checks_tests PRIVATE stance::osim stance_tool_programs Catch2::Catch2 stance_dev_warnings Threads::Threads)
-  target_include_directories(stance_trial_checks_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
-  target_compile_definitions(stance_trial_checks_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-  add_test(NAME stance_trial_checks_tests COMMAND stance_trial_checks_tests)
 
   # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs) and
   # the weighted least-squares solver, on the real models and trials too (hence here, with the
   # readers); it counts heap allocations with its own operator new.
-  add_executable(stance_numerics_tests $<TARGET_OBJECTS:stance_test_main> test_iaa_numerics.cpp test_weighted_solver.cpp)
+  set(STANCE_NUMERICS_TESTS test_iaa_numerics.cpp test_weighted_solver.cpp test_contact_set.cpp)
+  add_executable(stance_numerics_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_NUMERICS_TESTS})
+  stance_unity_group(stance_numerics_tests numerics ${STANCE_NUMERICS_TESTS})
   target_link_libraries(stance_numerics_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_numerics_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_numerics_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -128,12 +156,6 @@ if(TARGET stance::osim)
   target_compile_options(stance_numerics_tests PRIVATE -Wno-mismatched-new-delete)
   add_test(NAME stance_numerics_tests COMMAND stance_numerics_tests)
 
-  # Couplers and muscle contributors (the tool in-process too).
-  add_executable(stance_iaa_muscle_tests $<TARGET_OBJECTS:stance_test_main> test_iaa_muscles.cpp)
-  target_link_libraries(stance_iaa_muscle_tests PRIVATE stance::osim stance_tool_programs Catch2::Catch2 stance_dev_warnings Threads::Threads)
-  target_include_directories(stance_iaa_muscle_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
-  target_compile_definitions(stance_iaa_muscle_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-  add_test(NAME stance_iaa_muscle_tests COMMAND stance_iaa_muscle_tests)
   if(TARGET stance_compare)
     # The papers' findings on the demo's trials (stance-compare's tables and CSV files, the plots).
     # Debian's python3 first: it is the one python3-matplotlib installs into.

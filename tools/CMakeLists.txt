@@ -4,6 +4,9 @@ if(TARGET stance::osim)
   # The programs' code (tools/programs.hpp), compiled once for the executables and the tests that run
   # it in-process; not installed.
   add_library(stance_tool_programs STATIC stance_iaa.cpp stance_compare.cpp)
+  # One unity source: both programs instantiate the same trial pipeline, which then compiles once
+  # (at -O3, 63 s for both instead of 61 s and 45 s).
+  set_target_properties(stance_tool_programs PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   target_include_directories(stance_tool_programs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(stance_tool_programs PUBLIC stance::osim Threads::Threads)
   if(TARGET stance_dev_warnings)
