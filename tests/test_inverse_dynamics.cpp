@@ -15,6 +15,8 @@
 #include <stance/io/storage.hpp>
 
 #include <Eigen/Dense>
+#include "support/data_files.hpp"
+
 #include <catch2/catch.hpp>
 #include <pugixml.hpp>
 
@@ -36,12 +38,12 @@ using namespace stance;
 using iaa::ExternalWrench;
 using iaa::GrfInterpolation;
 
+using stance::testing::data_path;
+using stance::testing::kPi;
+
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegree = kPi / 180.0;
-
-std::string data_path(const std::string& relative) { return std::string(STANCE_DATA_DIR) + "/" + relative; }
 
 /// The .osim files are parsed once per run.
 const io::OsimModel& osim(const std::string& relative) {

@@ -7,6 +7,8 @@
 #include <stance/io/osim.hpp>
 #include <stance/io/storage.hpp>
 
+#include "support/data_files.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <fstream>
@@ -18,20 +20,14 @@ using namespace stance;
 using namespace stance::io;
 using Catch::Contains;
 
+using stance::testing::data_path;
+using stance::testing::file_text;
+using stance::testing::has_warning;
+
 namespace {
 
-const std::string kData = STANCE_DATA_DIR;
-
-std::string data(const std::string& relative) { return kData + "/" + relative; }
-
-std::string file_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  REQUIRE(in);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 /// Runs `f`, which must throw FileError, and returns its message.
-template <class F> std::string file_error_of(F&& f) {
+template <class F> std::string file_error_message(F&& f) {
   try {
     f();
   } catch (const FileError& e) {
@@ -41,17 +37,11 @@ template <class F> std::string file_error_of(F&& f) {
   return std::string();
 }
 
-bool has_warning(const std::vector<std::string>& warnings, const std::string& part) {
-  for (const std::string& w : warnings)
-    if (w.find(part) != std::string::npos) return true;
-  return false;
-}
-
 }  // namespace
 
 TEST_CASE("the from-memory readers read the data files as the path readers do", "[io][fuzz]") {
   SECTION("storage") {
-    const std::string path = data("walking_gait10dof18musc_subject01/subject01_walk_IK.mot");
+    const std::string path = data_path("walking_gait10dof18musc_subject01/subject01_walk_IK.mot");
     const Table from_file = read_storage(path);
     const Table from_text = read_storage_text(file_text(path), path);
     CHECK(from_text.file == path);
@@ -61,7 +51,7 @@ TEST_CASE("the from-memory readers read the data files as the path readers do", 
     CHECK(from_text.warnings == from_file.warnings);
   }
   SECTION("ExternalLoads") {
-    const std::string path = data("walking_gait10dof18musc_subject01/subject01_walk_grf.xml");
+    const std::string path = data_path("walking_gait10dof18musc_subject01/subject01_walk_grf.xml");
     const ExternalLoads from_file = read_external_loads(path);
     const ExternalLoads from_text = read_external_loads_text(file_text(path), path);
     CHECK(from_text.datafile == from_file.datafile);  // resolved from the folder of `path`, in both
@@ -73,7 +63,7 @@ TEST_CASE("the from-memory readers read the data files as the path readers do", 
     }
   }
   SECTION("osim") {
-    const std::string path = data("running_hamner2010_subject02_iaa/double_pendulum.osim");
+    const std::string path = data_path("running_hamner2010_subject02_iaa/double_pendulum.osim");
     const OsimModel from_file = read_osim(path);
     const OsimModel from_text = read_osim_text(file_text(path), path);
     CHECK(from_text.model.nq() == from_file.model.nq());
@@ -81,11 +71,11 @@ TEST_CASE("the from-memory readers read the data files as the path readers do", 
     CHECK(from_text.report.summary() == from_file.report.summary());
   }
   SECTION("a malformed text is located in the name given") {
-    CHECK_THAT(file_error_of([] { read_storage_text("x\nendheader\n", "memory.sto"); }),
+    CHECK_THAT(file_error_message([] { read_storage_text("x\nendheader\n", "memory.sto"); }),
                Contains("memory.sto:2: no column labels after 'endheader'"));
-    CHECK_THAT(file_error_of([] { read_osim_text("<OpenSimDocument Version=\"40000\">\n<Model>", "memory.osim"); }),
+    CHECK_THAT(file_error_message([] { read_osim_text("<OpenSimDocument Version=\"40000\">\n<Model>", "memory.osim"); }),
                Contains("memory.osim:2:") && Contains("malformed XML"));
-    CHECK_THAT(file_error_of([] { read_external_loads_text("<a/>\n", "memory.xml"); }),
+    CHECK_THAT(file_error_message([] { read_external_loads_text("<a/>\n", "memory.xml"); }),
                Contains("memory.xml:1:1: expected an <ExternalLoads> document, found <a>"));
   }
 }
@@ -118,7 +108,7 @@ TEST_CASE("fuzz regression: a body called 'ground' that is not the ground", "[io
                              "<Body name=\"ground\">" + body + pin("j1", "foo", "q1") + "</Body>\n"
                              "<Body name=\"b2\">" + body + pin("j2", "ground", "q2") + "</Body>\n"
                              "</objects></BodySet></Model></OpenSimDocument>\n";
-    CHECK_THAT(file_error_of([&] { read_osim_text(text, "ground_body.osim"); }),
+    CHECK_THAT(file_error_message([&] { read_osim_text(text, "ground_body.osim"); }),
                Contains("ground_body.osim:3:1: body 'ground' is not the ground of this model (ground is 'foo')"));
   }
   SECTION("4.x: a JointSet") {
@@ -129,7 +119,7 @@ TEST_CASE("fuzz regression: a body called 'ground' that is not the ground", "[io
         "<PinJoint name=\"j1\"><socket_parent_frame>/foo</socket_parent_frame><socket_child_frame>/bodyset/ground"
         "</socket_child_frame><coordinates><Coordinate name=\"q1\"/></coordinates></PinJoint>\n"
         "</objects></JointSet></Model></OpenSimDocument>\n";
-    CHECK_THAT(file_error_of([&] { read_osim_text(text, "ground_body_4x.osim"); }),
+    CHECK_THAT(file_error_message([&] { read_osim_text(text, "ground_body_4x.osim"); }),
                Contains("ground_body_4x.osim:3:1: body 'ground' is not the ground of this model (ground is 'foo')"));
   }
 }

@@ -3,6 +3,8 @@
 // from their PROVENANCE.md; against the hand transcription examples/reference_gait_model.hpp; and on
 // small malformed files, whose errors must name the file and the line.
 
+#include "support/data_files.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <reference_gait_model.hpp>
@@ -23,13 +25,16 @@
 #include <string>
 #include <vector>
 
+using stance::testing::file_text;
+using stance::testing::kData;
+using stance::testing::line_of;
+
 namespace {
 
 namespace fs = std::filesystem;
 using stance::io::OsimModel;
 using stance::io::read_osim;
 
-const std::string kData = STANCE_DATA_DIR;
 const std::string kHamner2x =
     kData + "/running_hamner2010_subject02_iaa/subject02_running_RRA_cycle02_sim02_07_v232.osim";
 const std::string kPendulum = kData + "/running_hamner2010_subject02_iaa/double_pendulum.osim";
@@ -121,13 +126,6 @@ std::string write_file(const std::string& name, const std::string& text) {
   const fs::path p = scratch_dir() / name;
   std::ofstream(p, std::ios::binary) << text;
   return p.string();
-}
-
-/// 1-based line of the first occurrence of `needle` in `text`.
-int line_of(const std::string& text, const std::string& needle) {
-  const std::size_t pos = text.find(needle);
-  REQUIRE(pos != std::string::npos);
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(pos), '\n'));
 }
 
 /// Reads `text` as a file and returns the FileError message; fails the test if nothing is thrown.
@@ -927,12 +925,6 @@ TEST_CASE("osim: other refusals name the file, the line and the culprit", "[io][
 // ---- the Rajagopal toes: an inertia that breaks the triangle inequality ----------------------------
 
 namespace {
-
-std::string file_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  REQUIRE(in);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 /// The six <inertia> numbers of a body of a 4.x file, read with pugixml.
 std::array<double, 6> file_inertia(const std::string& path, const std::string& body) {

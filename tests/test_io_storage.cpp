@@ -5,6 +5,8 @@
 
 #include <stance/io/storage.hpp>
 
+#include "support/data_files.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -21,14 +23,14 @@ using namespace stance;
 using namespace stance::io;
 using Catch::Contains;
 
+using stance::testing::data_path;
+using stance::testing::has_warning;
+using stance::testing::kData;
+using stance::testing::kPi;
+
 namespace {
 
 namespace fs = std::filesystem;
-
-const std::string kData = STANCE_DATA_DIR;
-constexpr double kPi = 3.14159265358979323846;
-
-std::string data(const std::string& relative) { return kData + "/" + relative; }
 
 /// A fresh scratch directory for this test program's temporary files.
 const fs::path& scratch() {
@@ -62,12 +64,6 @@ template <class F> FileError file_error_of(F&& f) {
 FileError read_error(const std::string& name, const std::string& content, const ReadOptions& options = {}) {
   const std::string path = write_temp(name, content);
   return file_error_of([&] { read_storage(path, options); });
-}
-
-bool has_warning(const std::vector<std::string>& warnings, const std::string& part) {
-  for (const std::string& w : warnings)
-    if (w.find(part) != std::string::npos) return true;
-  return false;
 }
 
 const char* const kSmallHeader = "small\nversion=1\nnRows=3\nnColumns=3\ninDegrees=no\nendheader\n";
@@ -114,7 +110,7 @@ TEST_CASE("every .sto and .mot bundled in data/ reads", "[io][storage]") {
 
 TEST_CASE("facts from the PROVENANCE files", "[io][storage]") {
   SECTION("hamner 2.x IK: SIMM header after a version=1-like block, no inDegrees") {
-    const Table t = read_storage(data("running_hamner2010_subject02_iaa/subject02_running_arms_ik.mot"));
+    const Table t = read_storage(data_path("running_hamner2010_subject02_iaa/subject02_running_arms_ik.mot"));
     CHECK(t.rows() == 600);
     CHECK(t.time.front() == 0.0);
     CHECK(t.time.back() == 9.983);
@@ -132,7 +128,7 @@ TEST_CASE("facts from the PROVENANCE files", "[io][storage]") {
     CHECK(first37 == coordinates);
   }
   SECTION("hamner v4 GRF: wrong SIMM header counts are warnings, the rows win") {
-    const Table t = read_storage(data("running_hamner2010_subject02_v4/subject02_running_grf.mot"));
+    const Table t = read_storage(data_path("running_hamner2010_subject02_v4/subject02_running_grf.mot"));
     CHECK(t.rows() == 601);
     CHECK(t.time.front() == 0.0);
     CHECK(t.time.back() == 10.0);
@@ -143,7 +139,7 @@ TEST_CASE("facts from the PROVENANCE files", "[io][storage]") {
     CHECK(t.labels[0] == "pelvis_tx");  // labels padded with spaces in this file
   }
   SECTION("hamner 600 Hz GRF, peak vertical force") {
-    const Table t = read_storage(data("running_hamner2010_subject02_iaa/subject02_grf_HiFreq.mot"));
+    const Table t = read_storage(data_path("running_hamner2010_subject02_iaa/subject02_grf_HiFreq.mot"));
     CHECK(t.rows() == 439);
     CHECK(t.time.front() == 0.7);
     CHECK(t.time.back() == 1.43);
@@ -155,7 +151,7 @@ TEST_CASE("facts from the PROVENANCE files", "[io][storage]") {
     CHECK(peak == Approx(1548.0).margin(1.0));  // PROVENANCE: ≈ 1548 N
   }
   SECTION("rajagopal 1 kHz GRF") {
-    const Table t = read_storage(data("running_rajagopal2016_subject01/subject01_grf.mot"));
+    const Table t = read_storage(data_path("running_rajagopal2016_subject01/subject01_grf.mot"));
     CHECK(t.rows() == 5091);
     CHECK(t.time.front() == 0.23);
     CHECK(t.time.back() == 5.32);
@@ -164,7 +160,7 @@ TEST_CASE("facts from the PROVENANCE files", "[io][storage]") {
     CHECK(peak == Approx(1977.0).margin(1.0));  // PROVENANCE: ~1977 N
   }
   SECTION("hamner CMC states at the IAA times") {
-    const Table t = read_storage(data("running_hamner2010_subject02_iaa/subject02_running_CMC_states_at_IAA_times.sto"));
+    const Table t = read_storage(data_path("running_hamner2010_subject02_iaa/subject02_running_CMC_states_at_IAA_times.sto"));
     CHECK(t.rows() == 36);
     CHECK(t.time.front() == 0.74);
     CHECK(t.time.back() == 1.02);
@@ -175,13 +171,13 @@ TEST_CASE("facts from the PROVENANCE files", "[io][storage]") {
     CHECK(t.name == "subject02_running_CMC_states");
   }
   SECTION("walking gait2392 GRF and IK") {
-    const Table grf = read_storage(data("walking_gait2392_subject01/subject01_walk1_grf.mot"));
+    const Table grf = read_storage(data_path("walking_gait2392_subject01/subject01_walk1_grf.mot"));
     CHECK(grf.rows() == 1501);
     CHECK(grf.time.front() == 0.0);
     CHECK(grf.time.back() == 2.5);
     const double peak = std::max(grf.column_values("ground_force_vy").maxCoeff(), grf.column_values("1_ground_force_vy").maxCoeff());
     CHECK(peak == Approx(810.0).margin(1.0));  // PROVENANCE: ~810 N
-    const Table ik = read_storage(data("walking_gait2392_subject01/subject01_walk1_ik.mot"));
+    const Table ik = read_storage(data_path("walking_gait2392_subject01/subject01_walk1_ik.mot"));
     CHECK(ik.rows() == 211);
     CHECK(ik.time.front() == 0.5);
     CHECK(ik.time.back() == 4.0);
@@ -191,7 +187,7 @@ TEST_CASE("facts from the PROVENANCE files", "[io][storage]") {
 }
 
 TEST_CASE("column lookup names the file and similar labels", "[io][storage]") {
-  const std::string path = data("running_rajagopal2016_subject01/subject01_grf.mot");
+  const std::string path = data_path("running_rajagopal2016_subject01/subject01_grf.mot");
   const Table t = read_storage(path);
   CHECK(t.has("R_ground_force_vy"));
   CHECK(!t.has("r_ground_force_vy"));  // labels are case-sensitive
@@ -207,7 +203,7 @@ TEST_CASE("column lookup names the file and similar labels", "[io][storage]") {
 
 TEST_CASE("coordinates from the 2.x IK file: metres kept, degrees converted", "[io][storage][coordinates]") {
   const Model<double> model = examples::make_reference_gait_model();
-  const Table t = read_storage(data("running_hamner2010_subject02_iaa/subject02_running_arms_ik.mot"));
+  const Table t = read_storage(data_path("running_hamner2010_subject02_iaa/subject02_running_arms_ik.mot"));
   const CoordinateColumns cols = find_coordinate_columns(model, t, StateKind::Value);
   REQUIRE(cols.column.size() == 37);
   for (Eigen::Index c : cols.column) CHECK(c >= 0);
@@ -227,7 +223,7 @@ TEST_CASE("coordinates from the 2.x IK file: metres kept, degrees converted", "[
 
 TEST_CASE("coordinates and speeds from 2.x states (_u labels)", "[io][storage][coordinates]") {
   const Model<double> model = examples::make_reference_gait_model();
-  const Table t = read_storage(data("running_hamner2010_subject02_iaa/subject02_running_CMC_states_at_IAA_times.sto"));
+  const Table t = read_storage(data_path("running_hamner2010_subject02_iaa/subject02_running_CMC_states_at_IAA_times.sto"));
   const Eigen::MatrixXd q = coordinates_from_table(model, t, StateKind::Value);
   const Eigen::MatrixXd u = coordinates_from_table(model, t, StateKind::Speed);
   // First data row of the file (time 0.74), in rad, rad/s and m/s: no conversion.
@@ -255,7 +251,7 @@ TEST_CASE("coordinates and speeds from 2.x states (_u labels)", "[io][storage][c
 TEST_CASE("4.0-beta <joint>/<coord>/value and 4.x /jointset/ labels map to the same coordinates",
           "[io][storage][coordinates]") {
   const Model<double> model = examples::make_reference_gait_model();
-  const Table states = read_storage(data("running_rajagopal2016_subject01/cmc_states.sto"));
+  const Table states = read_storage(data_path("running_rajagopal2016_subject01/cmc_states.sto"));
   const Eigen::MatrixXd q = coordinates_from_table(model, states, StateKind::Value);
   const Eigen::MatrixXd u = coordinates_from_table(model, states, StateKind::Speed);
   REQUIRE(q.rows() == 456);
@@ -268,8 +264,8 @@ TEST_CASE("4.0-beta <joint>/<coord>/value and 4.x /jointset/ labels map to the s
   CHECK(q(0, model.coordinate_index("pelvis_tx")) == 1.02289755);
 
   SECTION("the CMC Kinematics_q/u files (degrees, bare labels) agree at the common time 0.87 s") {
-    const Table kq = read_storage(data("running_rajagopal2016_subject01/cmc_Kinematics_q.sto"));
-    const Table ku = read_storage(data("running_rajagopal2016_subject01/cmc_Kinematics_u.sto"));
+    const Table kq = read_storage(data_path("running_rajagopal2016_subject01/cmc_Kinematics_q.sto"));
+    const Table ku = read_storage(data_path("running_rajagopal2016_subject01/cmc_Kinematics_u.sto"));
     REQUIRE(kq.time[0] == states.time[0]);
     const Eigen::MatrixXd q2 = coordinates_from_table(model, kq, StateKind::Value);
     const Eigen::MatrixXd u2 = coordinates_from_table(model, ku, StateKind::Speed);  // bare labels taken as speeds
@@ -371,7 +367,7 @@ TEST_CASE("a small hand-written 4.x file maps coordinates and muscle states", "[
 TEST_CASE("missing coordinates are listed together; a wrong inDegrees=no is flagged", "[io][storage][coordinates]") {
   const Model<double> model = examples::make_reference_gait_model();
   // gait2392 has no arms: the 14 arm coordinates of the 37-coordinate model are missing.
-  const Table kq = read_storage(data("walking_gait2392_subject01/subject01_walk1_Kinematics_q.sto"));
+  const Table kq = read_storage(data_path("walking_gait2392_subject01/subject01_walk1_Kinematics_q.sto"));
   const FileError e = file_error_of([&] { coordinates_from_table(model, kq, StateKind::Value); });
   CHECK_THAT(e.what(), Contains("subject01_walk1_Kinematics_q.sto") && Contains("14 of the 37") &&
                            Contains("'arm_flex_r'") && Contains("'wrist_dev_l'") && Contains("'pro_sup_l'"));
@@ -393,7 +389,7 @@ TEST_CASE("missing coordinates are listed together; a wrong inDegrees=no is flag
 
 TEST_CASE("write then read is bit-identical", "[io][storage][write]") {
   SECTION("a real table") {
-    const Table t = read_storage(data("running_hamner2010_subject02_iaa/subject02_grf_HiFreq.mot"));
+    const Table t = read_storage(data_path("running_hamner2010_subject02_iaa/subject02_grf_HiFreq.mot"));
     const std::string path = (scratch() / "roundtrip_grf.mot").string();
     write_storage(path, t);
     const Table back = read_storage(path);

@@ -2,6 +2,8 @@
 // Expectations come from the bundled files themselves (text scans, values copied from the XML) and
 // from their PROVENANCE.md, not from the readers' output.
 
+#include "support/data_files.hpp"
+
 #include <catch2/catch.hpp>
 
 #include "stance/io/osim.hpp"
@@ -31,9 +33,11 @@ namespace fs = std::filesystem;
 using namespace stance;
 using namespace stance::io;
 
+using stance::testing::kData;
+using stance::testing::line_of;
+
 namespace {
 
-const std::string kData = STANCE_DATA_DIR;
 const std::string kRun = kData + "/running_hamner2010_subject02_iaa/";
 
 std::string slurp(const std::string& path) {
@@ -58,7 +62,7 @@ std::vector<std::string> names_of(const std::string& text, const std::string& ki
 }
 
 /// Runs `f`, which must throw a FileError, and returns it.
-std::optional<FileError> file_error_of(const std::function<void()>& f) {
+std::optional<FileError> file_error_if_any(const std::function<void()>& f) {
   try {
     f();
   } catch (const FileError& e) {
@@ -87,13 +91,6 @@ struct TempDir {
 };
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
-/// The line (1-based) of the first occurrence of `needle` in `text`.
-int line_of(const std::string& text, const std::string& needle) {
-  const std::size_t p = text.find(needle);
-  REQUIRE(p != std::string::npos);
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(p), '\n'));
-}
 
 /// A small model with named bodies (each on a pin joint from ground) for the model checks.
 Model<double> tiny_model(const std::vector<std::string>& bodies, const std::vector<std::string>& coordinates) {
@@ -270,7 +267,7 @@ TEST_CASE("ExternalLoads: identifier resolution follows OpenSim's prefix rule", 
   CHECK_FALSE(g.has_point());
 
   // The body-expressed point names a body the model must have.
-  const auto e = file_error_of([&] { check_bodies(loads, tiny_model({"foot"}, {"q"})); });
+  const auto e = file_error_if_any([&] { check_bodies(loads, tiny_model({"foot"}, {"q"})); });
   REQUIRE(e);
   CHECK(contains(e->what(), "loads.xml:5:"));
   CHECK(contains(e->what(), "'shank'"));
@@ -294,7 +291,7 @@ TEST_CASE("pendulum controls: Torq1 = 0.75 and Torq2 = 0.5 at any time", "[io][x
     CHECK(t2.value(time) == Approx(0.5).margin(1e-15));
   }
   CHECK(set.try_find("Torq3") == nullptr);
-  const auto e = file_error_of([&] { set.find("Torq3"); });
+  const auto e = file_error_if_any([&] { set.find("Torq3"); });
   REQUIRE(e);
   CHECK(contains(e->what(), "pendulum_controls.xml"));
   CHECK(contains(e->what(), "Torq3"));
@@ -514,11 +511,11 @@ TEST_CASE("other actuator files and model ForceSets", "[io][xml][actuators]") {
 
 TEST_CASE("check_against_model names the actuator's line and the unknown coordinate or body", "[io][xml][actuators]") {
   const ActuatorSet set = read_actuators(kRun + "gait2392_CMC_Actuators_232.xml");
-  const auto e = file_error_of([&] { check_against_model(set, tiny_model({"femur"}, {"hip_flexion_r"})); });
+  const auto e = file_error_if_any([&] { check_against_model(set, tiny_model({"femur"}, {"hip_flexion_r"})); });
   REQUIRE(e);
   CHECK(contains(e->what(), "gait2392_CMC_Actuators_232.xml:6:"));  // FX, the first actuator
   CHECK(contains(e->what(), "'pelvis'"));
-  const auto c = file_error_of([&] { check_against_model(set, tiny_model({"pelvis", "torso"}, {"a", "b"})); });
+  const auto c = file_error_if_any([&] { check_against_model(set, tiny_model({"pelvis", "torso"}, {"a", "b"})); });
   REQUIRE(c);
   CHECK(contains(c->what(), ":93:"));  // hip_flexion_r_reserve
   CHECK(contains(c->what(), "'hip_flexion_r'"));
@@ -734,19 +731,19 @@ TEST_CASE("malformed XML is reported at its line and column", "[io][xml][errors]
   const std::string path = dir.write("broken.xml",
                                      "<?xml version=\"1.0\"?>\n<ExternalLoads name=\"x\">\n  <objects>\n"
                                      "    <ExternalForce name=\"a\">\n  </objects>\n</ExternalLoads>\n");
-  const auto e = file_error_of([&] { read_external_loads(path); });
+  const auto e = file_error_if_any([&] { read_external_loads(path); });
   REQUIRE(e);
   CHECK(contains(e->what(), "broken.xml:5:"));  // the mismatched </objects>
   CHECK(contains(e->what(), "malformed XML"));
   CHECK(e->where().line == 5);
   CHECK(e->where().column > 0);
 
-  const auto missing = file_error_of([&] { read_controls((dir.path / "absent.xml").string()); });
+  const auto missing = file_error_if_any([&] { read_controls((dir.path / "absent.xml").string()); });
   REQUIRE(missing);
   CHECK(contains(missing->what(), "absent.xml"));
 
   const std::string wrong = dir.write("wrong.xml", "<OpenSimDocument Version=\"40000\">\n  <ForceSet/>\n</OpenSimDocument>\n");
-  const auto w = file_error_of([&] { read_external_loads(wrong); });
+  const auto w = file_error_if_any([&] { read_external_loads(wrong); });
   REQUIRE(w);
   CHECK(contains(w->what(), "wrong.xml:2:3:"));
   CHECK(contains(w->what(), "ForceSet"));
@@ -766,7 +763,7 @@ TEST_CASE("an ExternalForce naming a column prefix missing from the table", "[io
   const ExternalLoads loads = read_external_loads(path);
   CHECK(loads.datafile == fs::path(mot).lexically_normal().string());
   const Table t = read_storage(loads.datafile);
-  const auto e = file_error_of([&] { resolve_columns(loads.forces[0], t); });
+  const auto e = file_error_if_any([&] { resolve_columns(loads.forces[0], t); });
   REQUIRE(e);
   CHECK(contains(e->what(), "loads.xml:4:"));
   CHECK(e->where().line == 4);
@@ -777,18 +774,18 @@ TEST_CASE("an ExternalForce naming a column prefix missing from the table", "[io
   // A prefix shared by more than three columns is ambiguous (OpenSim requires exactly three).
   ExternalForceSpec wide = loads.forces[0];
   wide.torque_identifier = "ground_";
-  const auto w = file_error_of([&] { resolve_columns(wide, t); });
+  const auto w = file_error_if_any([&] { resolve_columns(wide, t); });
   REQUIRE(w);
   CHECK(contains(w->what(), "exactly 3"));
 }
 
 TEST_CASE("an ExternalLoads body missing from the model", "[io][xml][errors]") {
   const ExternalLoads loads = read_external_loads(kRun + "subject02_grf_HiFreq.xml");
-  const auto e = file_error_of([&] { check_bodies(loads, tiny_model({"calcn_l"}, {"q"})); });
+  const auto e = file_error_if_any([&] { check_bodies(loads, tiny_model({"calcn_l"}, {"q"})); });
   REQUIRE(e);
   CHECK(contains(e->what(), "subject02_grf_HiFreq.xml:5:"));
   CHECK(contains(e->what(), "'calcn_r'"));
-  const auto l = file_error_of([&] { check_bodies(loads, tiny_model({"calcn_r"}, {"q"})); });
+  const auto l = file_error_if_any([&] { check_bodies(loads, tiny_model({"calcn_r"}, {"q"})); });
   REQUIRE(l);
   CHECK(contains(l->what(), "subject02_grf_HiFreq.xml:23:"));
   CHECK(contains(l->what(), "'calcn_l'"));
@@ -801,17 +798,17 @@ TEST_CASE("bad ExternalForce definitions", "[io][xml][errors]") {
     return dir.write("f.xml", "<ExternalLoads name=\"x\">\n<objects>\n" + force +
                                   "</objects>\n<datafile>d.mot</datafile>\n</ExternalLoads>\n");
   };
-  const auto point_only = file_error_of([&] {
+  const auto point_only = file_error_if_any([&] {
     read_external_loads(loads_with("<ExternalForce name=\"p\"><applied_to_body>a</applied_to_body>"
                                    "<point_identifier>P</point_identifier></ExternalForce>\n"));
   });
   REQUIRE(point_only);
   CHECK(contains(point_only->what(), "f.xml:3:"));
-  const auto no_body = file_error_of(
+  const auto no_body = file_error_if_any(
       [&] { read_external_loads(loads_with("<ExternalForce name=\"p\"><force_identifier>F</force_identifier></ExternalForce>\n")); });
   REQUIRE(no_body);
   CHECK(contains(no_body->what(), "applied_to_body"));
-  const auto other = file_error_of([&] { read_external_loads(loads_with("<PrescribedForce name=\"q\"/>\n")); });
+  const auto other = file_error_if_any([&] { read_external_loads(loads_with("<PrescribedForce name=\"q\"/>\n")); });
   REQUIRE(other);
   CHECK(contains(other->what(), "PrescribedForce"));
 }
@@ -823,7 +820,7 @@ TEST_CASE("controls with a non-numeric node value or unsorted node times", "[io]
                                           "<ControlLinearNode><t>0</t><value>0.5</value></ControlLinearNode>\n"
                                           "<ControlLinearNode><t>1</t>\n<value>abc</value></ControlLinearNode>\n"
                                           "</x_nodes>\n</ControlLinear>\n</objects>\n</ControlSet>\n");
-  const auto v = file_error_of([&] { read_controls(bad_value); });
+  const auto v = file_error_if_any([&] { read_controls(bad_value); });
   REQUIRE(v);
   CHECK(contains(v->what(), "v.xml:7:1:"));
   CHECK(contains(v->what(), "'abc'"));
@@ -835,20 +832,20 @@ TEST_CASE("controls with a non-numeric node value or unsorted node times", "[io]
                                          "<ControlLinearNode><t>1.0</t><value>0.5</value></ControlLinearNode>\n"
                                          "<ControlLinearNode>\n  <t>0.75</t><value>0.5</value></ControlLinearNode>\n"
                                          "</x_nodes>\n</ControlLinear>\n</objects>\n</ControlSet>\n");
-  const auto t = file_error_of([&] { read_controls(unsorted); });
+  const auto t = file_error_if_any([&] { read_controls(unsorted); });
   REQUIRE(t);
   CHECK(contains(t->what(), "t.xml:8:3:"));
   CHECK(contains(t->what(), "0.75"));
 
   const std::string empty = dir.write("e.xml", "<ControlSet>\n<objects>\n<ControlLinear name=\"a\"/>\n</objects>\n</ControlSet>\n");
-  const auto n = file_error_of([&] { read_controls(empty); });
+  const auto n = file_error_if_any([&] { read_controls(empty); });
   REQUIRE(n);
   CHECK(contains(n->what(), "e.xml:3:1:"));
 
   const std::string twice = dir.write("d.xml",
                                       "<ControlSet>\n<objects>\n<ControlLinear name=\"a\"><use_steps>true</use_steps>\n"
                                       "<use_steps>false</use_steps><x_nodes/></ControlLinear>\n</objects>\n</ControlSet>\n");
-  const auto d = file_error_of([&] { read_controls(twice); });
+  const auto d = file_error_if_any([&] { read_controls(twice); });
   REQUIRE(d);
   CHECK(contains(d->what(), "d.xml:4:1:"));
   CHECK(contains(d->what(), "appears twice"));
@@ -861,7 +858,7 @@ TEST_CASE("bad actuator and setup values", "[io][xml][errors]") {
                                     "<CoordinateActuator name=\"c\">\n<coordinate>q</coordinate>\n"
                                     "<optimal_force>lots</optimal_force>\n</CoordinateActuator>\n"
                                     "</objects>\n</ForceSet>\n</OpenSimDocument>\n");
-  const auto a = file_error_of([&] { read_actuators(act); });
+  const auto a = file_error_if_any([&] { read_actuators(act); });
   REQUIRE(a);
   CHECK(contains(a->what(), "a.xml:6:1:"));
   CHECK(contains(a->what(), "'lots'"));
@@ -869,7 +866,7 @@ TEST_CASE("bad actuator and setup values", "[io][xml][errors]") {
   const std::string vec = dir.write("p.xml",
                                     "<ForceSet name=\"f\"><objects>\n<PointActuator name=\"p\"><body>b</body>\n"
                                     "<direction>1 0</direction></PointActuator>\n</objects></ForceSet>\n");
-  const auto p = file_error_of([&] { read_actuators(vec); });
+  const auto p = file_error_if_any([&] { read_actuators(vec); });
   REQUIRE(p);
   CHECK(contains(p->what(), "p.xml:3:1:"));
   CHECK(contains(p->what(), "three finite numbers"));
@@ -878,14 +875,14 @@ TEST_CASE("bad actuator and setup values", "[io][xml][errors]") {
                                       "<AnalyzeTool name=\"t\">\n<AnalysisSet><objects>\n<InducedAccelerations name=\"i\">\n"
                                       "<step_interval>0</step_interval>\n</InducedAccelerations>\n</objects></AnalysisSet>\n"
                                       "</AnalyzeTool>\n");
-  const auto s = file_error_of([&] { read_analyze_setup(setup); });
+  const auto s = file_error_if_any([&] { read_analyze_setup(setup); });
   REQUIRE(s);
   CHECK(contains(s->what(), "s.xml:4:1:"));
   CHECK(contains(s->what(), "step_interval"));
 
   const std::string times = dir.write("u.xml", "<AnalyzeTool name=\"t\">\n<initial_time>2</initial_time>\n"
                                                "<final_time>1</final_time>\n</AnalyzeTool>\n");
-  const auto u = file_error_of([&] { read_analyze_setup(times); });
+  const auto u = file_error_if_any([&] { read_analyze_setup(times); });
   REQUIRE(u);
   CHECK(contains(u->what(), "u.xml:1:1:"));
 }

@@ -9,6 +9,8 @@
 
 #include <Eigen/Dense>
 
+#include "support/data_files.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -25,6 +27,9 @@
 
 using namespace stance::signal;
 
+using stance::testing::data_path;
+using stance::testing::kPi;
+
 namespace {
 
 /// A vector of the given values. (Eigen's comma initializer followed by .finished() and a copy makes
@@ -35,8 +40,6 @@ Eigen::VectorXd vector_of(std::initializer_list<double> values) {
   for (double x : values) v(i++) = x;
   return v;
 }
-
-constexpr double kPi = 3.14159265358979323846;
 
 /// Catch matcher for "the exception message contains every one of these parts".
 template <class Fn> void check_throws_containing(Fn&& fn, std::vector<std::string> parts) {
@@ -54,7 +57,7 @@ template <class Fn> void check_throws_containing(Fn&& fn, std::vector<std::strin
 
 /// A tiny reader for OpenSim .mot/.sto tables (version=1 header, then labels, then numbers), kept
 /// local so this test does not depend on the io layer.
-struct Table {
+struct TimeSeries {
   std::vector<std::string> labels;  // including "time"
   Eigen::VectorXd t;
   Eigen::MatrixXd y;  // columns after time
@@ -67,13 +70,13 @@ struct Table {
   }
 };
 
-Table read_table(const std::string& path) {
+TimeSeries read_time_series(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot open " + path);
   std::string line;
   while (std::getline(in, line) && line.rfind("endheader", 0) != 0) {
   }
-  Table table;
+  TimeSeries table;
   std::getline(in, line);
   std::istringstream header(line);
   for (std::string word; header >> word;) table.labels.push_back(word);
@@ -97,8 +100,6 @@ Table read_table(const std::string& path) {
   }
   return table;
 }
-
-std::string data_path(const std::string& relative) { return std::string(STANCE_DATA_DIR) + "/" + relative; }
 
 double rms(const Eigen::VectorXd& v) { return std::sqrt(v.squaredNorm() / static_cast<double>(v.size())); }
 
@@ -674,8 +675,8 @@ TEST_CASE("InverseDynamicsTool's filtering reproduces OpenSim's ID frame times",
                                  "walking_gait10dof18musc_subject01/subject01_walk_ID.sto", 0.0, 2.5, 151}};
   for (const Case& c : cases) {
     INFO(c.ik);
-    const Table ik = read_table(data_path(c.ik));
-    const Table id = read_table(data_path(c.id));
+    const TimeSeries ik = read_time_series(data_path(c.ik));
+    const TimeSeries id = read_time_series(data_path(c.id));
     REQUIRE(ik.t.size() == c.rows);
     const OpenSimFilteredTable f = opensim_filter_coordinates(ik.t, ik.y, 6.0);
     CHECK(f.pad == c.rows / 2);
@@ -694,8 +695,8 @@ TEST_CASE("InverseDynamicsTool's filtering reproduces OpenSim's ID frame times",
 }
 
 TEST_CASE("IK coordinate speeds against CMC's speeds (gait2392 walk)", "[signal][cubic][gcv][data]") {
-  const Table ik = read_table(data_path("walking_gait2392_subject01/subject01_walk1_ik.mot"));
-  const Table u = read_table(data_path("walking_gait2392_subject01/subject01_walk1_Kinematics_u.sto"));
+  const TimeSeries ik = read_time_series(data_path("walking_gait2392_subject01/subject01_walk1_ik.mot"));
+  const TimeSeries u = read_time_series(data_path("walking_gait2392_subject01/subject01_walk1_Kinematics_u.sto"));
   // PROVENANCE: IK 60 Hz, 0.5–4.0 s, 211 rows, 23 coordinates; CMC kinematics from 0.53 s.
   REQUIRE(ik.t.size() == 211);
   CHECK(ik.t(0) == 0.5);
@@ -727,7 +728,7 @@ TEST_CASE("IK coordinate speeds against CMC's speeds (gait2392 walk)", "[signal]
 TEST_CASE("GRF columns: OpenSim's ExternalForce interpolant and GCV smoothing at 1 kHz",
           "[signal][gcv][data]") {
   // gait2392 PROVENANCE: GRF 600 Hz, 0–2.5 s, 1501 rows; peak vGRF ~810 N.
-  const Table grf = read_table(data_path("walking_gait2392_subject01/subject01_walk1_grf.mot"));
+  const TimeSeries grf = read_time_series(data_path("walking_gait2392_subject01/subject01_walk1_grf.mot"));
   REQUIRE(grf.t.size() == 1501);
   CHECK(grf.t(0) == 0.0);
   CHECK(grf.t(1500) == 2.5);
@@ -753,7 +754,7 @@ TEST_CASE("GRF columns: OpenSim's ExternalForce interpolant and GCV smoothing at
 
   // Rajagopal running PROVENANCE: 1 kHz, 0.23–5.32 s, 5091 rows, peak vGRF ~1977 N. GCV on a 5091-
   // sample column needs the banded solution (a dense one would be 5091² per trial p).
-  const Table run = read_table(data_path("running_rajagopal2016_subject01/subject01_grf.mot"));
+  const TimeSeries run = read_time_series(data_path("running_rajagopal2016_subject01/subject01_grf.mot"));
   REQUIRE(run.t.size() == 5091);
   CHECK(run.t(0) == Approx(0.23));
   CHECK(run.t(5090) == Approx(5.32));
