@@ -17,7 +17,9 @@
 #include <stance/solver/constrained_solver.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <memory>
+#include <string>
 #include <thread>
 
 namespace {
@@ -70,30 +72,13 @@ void BM_IaaFrame(benchmark::State& state) { run_frame(state, false); }
 /// The same with q̈ of every contributor (n × 124) and the mass centre from it.
 void BM_IaaFrameWithQdd(benchmark::State& state) { run_frame(state, true); }
 
-/// Every stance frame of the file, frames taken by `threads` workers from one shared counter (the
-/// next frame to whichever worker is free), each worker with its own Engine, as iaa::analyze_trial
-/// does. The inputs (q, u, loads, columns) are precomputed. The
-/// second worker is a thread started once per benchmark run and woken per iteration.
-void BM_IaaTrial(benchmark::State& state) {
-  const RunningTrial& t = running_trial();
-  const int threads = static_cast<int>(state.range(0));
-  std::vector<std::unique_ptr<stance::iaa::Engine<double>>> engines;
-  for (int w = 0; w < threads; ++w)
-    engines.push_back(std::make_unique<stance::iaa::Engine<double>>(t.model, t.contacts, t.columns, t.options));
-  std::atomic<double> sink{0.0};
-  std::atomic<std::size_t> next{0};
-  auto work = [&](int w) {
-    double s = 0.0;
-    for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < t.stance.size();) {
-      const RunningFrame& f = t.stance[i];
-      s += engines[static_cast<std::size_t>(w)]->analyze(f.q, f.u, f.inputs, f.F).com(0, 0);
-    }
-    sink.store(s, std::memory_order_relaxed);
-  };
-  for (int w = 0; w < threads; ++w) {  // warm-up: every engine once through the frames
-    next.store(0);
-    work(w);
-  }
+/// Runs `work(w)` for w = 0 … threads − 1 once per iteration, after `warm_up(w)` once per worker and
+/// with `before_iteration()` run before any worker starts: worker 0 is the benchmark's own thread, the
+/// others are threads started once per benchmark run and woken per iteration by a spin-wait
+/// (std::this_thread::yield), so that an iteration times the work, not thread creation.
+template <class Work, class WarmUp, class BeforeIteration>
+void on_workers(benchmark::State& state, int threads, Work&& work, WarmUp&& warm_up, BeforeIteration&& before_iteration) {
+  for (int w = 0; w < threads; ++w) warm_up(w);
   std::atomic<long> go{0}, finished{0};
   std::atomic<bool> stop{false};
   std::vector<std::thread> helpers;
@@ -112,18 +97,85 @@ void BM_IaaTrial(benchmark::State& state) {
   long iteration = 0;
   for (auto _ : state) {
     ++iteration;
-    next.store(0, std::memory_order_relaxed);
+    before_iteration();
     go.store(iteration, std::memory_order_release);
     work(0);
     while (finished.load(std::memory_order_acquire) < iteration * (threads - 1)) std::this_thread::yield();
   }
   stop.store(true, std::memory_order_release);
   for (std::thread& h : helpers) h.join();
+}
+
+/// One Engine per worker, as iaa::analyze_trial makes.
+std::vector<std::unique_ptr<stance::iaa::Engine<double>>> engines_for(const RunningTrial& t, int threads) {
+  std::vector<std::unique_ptr<stance::iaa::Engine<double>>> engines;
+  for (int w = 0; w < threads; ++w)
+    engines.push_back(std::make_unique<stance::iaa::Engine<double>>(t.model, t.contacts, t.columns, t.options));
+  return engines;
+}
+
+/// Every stance frame of the file, frames taken by `threads` workers from one shared counter (the
+/// next frame to whichever worker is free), each worker with its own Engine, as iaa::analyze_trial
+/// does. The inputs (q, u, loads, columns) are precomputed.
+void BM_IaaTrial(benchmark::State& state) {
+  const RunningTrial& t = running_trial();
+  const int threads = static_cast<int>(state.range(0));
+  const auto engines = engines_for(t, threads);
+  std::atomic<double> sink{0.0};
+  std::atomic<std::size_t> next{0};
+  auto frames_from_counter = [&](int w) {
+    double s = 0.0;
+    for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < t.stance.size();) {
+      const RunningFrame& f = t.stance[i];
+      s += engines[static_cast<std::size_t>(w)]->analyze(f.q, f.u, f.inputs, f.F).com(0, 0);
+    }
+    sink.store(s, std::memory_order_relaxed);
+  };
+  auto every_frame = [&](int w) {  // warm-up: every engine once through the frames
+    double s = 0.0;
+    for (const RunningFrame& f : t.stance) s += engines[static_cast<std::size_t>(w)]->analyze(f.q, f.u, f.inputs, f.F).com(0, 0);
+    sink.store(s, std::memory_order_relaxed);
+  };
+  on_workers(state, threads, frames_from_counter, every_frame, [&] { next.store(0, std::memory_order_relaxed); });
   benchmark::DoNotOptimize(sink.load());
   state.counters["frames"] = static_cast<double>(t.stance.size());
   state.counters["threads"] = threads;
   state.counters["frames_per_s"] =
       benchmark::Counter(static_cast<double>(t.stance.size()), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+/// Every worker analyzes every stance frame with its own Engine: no work is divided and nothing is
+/// shared but the read-only inputs, so frames_per_s is what `threads` workers reach when none waits
+/// for another, the limit of BM_IaaTrial's speed-up on this machine. `worker<w>_us` is worker w's
+/// mean time for the stance: equal workers mean equal cores; on this VM one vCPU has been seen 1.4×
+/// slower than the other for minutes (BENCHMARKS.md, session 13), which caps BM_IaaTrial's speed-up
+/// at 1 + fast/slow whatever the split.
+void BM_IaaTrialEveryFrame(benchmark::State& state) {
+  const RunningTrial& t = running_trial();
+  const int threads = static_cast<int>(state.range(0));
+  const auto engines = engines_for(t, threads);
+  struct alignas(64) WorkerClock {  // one cache line per worker: no line written by two threads
+    double seconds = 0.0, sink = 0.0;
+    long runs = 0;
+  };
+  std::vector<WorkerClock> clocks(static_cast<std::size_t>(threads));
+  auto every_frame = [&](int w) {
+    WorkerClock& clock = clocks[static_cast<std::size_t>(w)];
+    const auto start = std::chrono::steady_clock::now();
+    for (const RunningFrame& f : t.stance) clock.sink += engines[static_cast<std::size_t>(w)]->analyze(f.q, f.u, f.inputs, f.F).com(0, 0);
+    clock.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ++clock.runs;
+  };
+  on_workers(state, threads, every_frame, every_frame, [] {});
+  for (int w = 0; w < threads; ++w) {
+    const WorkerClock& clock = clocks[static_cast<std::size_t>(w)];
+    benchmark::DoNotOptimize(clock.sink);
+    state.counters["worker" + std::to_string(w) + "_us"] = 1e6 * clock.seconds / static_cast<double>(clock.runs);
+  }
+  const double frames = static_cast<double>(t.stance.size()) * threads;
+  state.counters["frames"] = frames;
+  state.counters["threads"] = threads;
+  state.counters["frames_per_s"] = benchmark::Counter(frames, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 /// Cost against the number of contributors k (total, k − 3 columns, gravity, velocity): the running
@@ -369,6 +421,7 @@ void BM_RunningQddSolve(benchmark::State& state) {
 BENCHMARK(BM_IaaFrame);
 BENCHMARK(BM_IaaFrameWithQdd);
 BENCHMARK(BM_IaaTrial)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime();
+BENCHMARK(BM_IaaTrialEveryFrame)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime();
 BENCHMARK(BM_IaaFrameContributors)->ArgName("k")->Arg(3)->Arg(8)->Arg(16)->Arg(32)->Arg(64)->Arg(124)->Arg(256)->Arg(512)->Arg(1000);
 BENCHMARK(BM_IaaFrameContacts)->ArgName("contacts")->DenseRange(1, 4);
 BENCHMARK(BM_RunningForwardKinematics);

@@ -124,8 +124,10 @@ if(TARGET stance::osim)
     add_executable(stance_io_reader_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_IO_READER_TESTS})
     list(APPEND STANCE_IO_TEST_TARGETS stance_io_reader_tests)
   endif()
+  # One unity source for stance_io_tests; the sanitized subset keeps its files apart, so that its
+  # build, which runs alone in scripts/sanitize, has a file for each core.
+  stance_unity_group(stance_io_tests io ${STANCE_IO_READER_TESTS} test_inverse_dynamics.cpp)
   foreach(target IN LISTS STANCE_IO_TEST_TARGETS)
-    stance_unity_group(${target} io ${STANCE_IO_READER_TESTS} test_inverse_dynamics.cpp)
     target_link_libraries(${target} PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
     target_compile_definitions(${target} PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
