@@ -15,7 +15,7 @@ target_link_libraries(stance_test_main PRIVATE Catch2::Catch2 stance_dev_warning
 # recur across files: the solvers, ContactSet and the engine in float and autodiff, the engine and the
 # trial pipeline in double. Files that share them are compiled as one unity source per group
 # (stance_unity_group), which instantiates them once: 1321 s of CPU for every object of CI's build
-# before, about 900 s after (BENCHMARKS.md, "CI's compile time"). OFF compiles every file on its own,
+# before, about 900 s after (BENCHMARKS.md, session 13). OFF compiles every file on its own,
 # which rebuilds less after an edit to one test file.
 option(STANCE_UNITY_TESTS "Compile the test files that instantiate the same templates as one source per group" ON)
 # stance_unity_group(<target> <group> <sources>...): <sources> of <target> compiled as one unity source.
