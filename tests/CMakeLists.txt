@@ -53,8 +53,8 @@ target_include_directories(stance_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PR
 stance_unity_group(stance_tests model test_spatial.cpp test_coordinate_function.cpp test_joint.cpp test_jacobian.cpp
   test_dynamics.cpp test_model_errors.cpp test_reference_gait_model.cpp)
 stance_unity_group(stance_tests solvers test_constrained_solver.cpp test_tree_cholesky.cpp)
-stance_unity_group(stance_tests contacts test_iaa_engine.cpp test_contact_primitives.cpp test_contact_activation.cpp
-  test_contact_physics.cpp)
+# The contact files (primitives, activation, physics, the engine) instantiate different things: as one
+# unity source they took 75-108 s against 93-99 s apart, no measured gain, so they stay apart.
 add_test(NAME stance_tests COMMAND stance_tests)
 
 # scripts/sanitize's CI subset: the solver tests of stance_tests in an executable of their own, so that
@@ -145,9 +145,9 @@ if(TARGET stance::osim)
   stance_unity_group(stance_iaa_trial_tests trials ${STANCE_TRIAL_TESTS})
   add_test(NAME stance_iaa_trial_tests COMMAND stance_iaa_trial_tests)
 
-  # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs) and
-  # the weighted least-squares solver, on the real models and trials too (hence here, with the
-  # readers); it counts heap allocations with its own operator new.
+  # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs), the
+  # weighted least-squares solver and ContactSet, on the real models and trials too (hence here, with
+  # the readers); it counts heap allocations with its own operator new.
   set(STANCE_NUMERICS_TESTS test_iaa_numerics.cpp test_weighted_solver.cpp test_contact_set.cpp)
   add_executable(stance_numerics_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_NUMERICS_TESTS})
   stance_unity_group(stance_numerics_tests numerics ${STANCE_NUMERICS_TESTS})
