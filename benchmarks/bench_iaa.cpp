@@ -131,12 +131,12 @@ void BM_IaaTrial(benchmark::State& state) {
     }
     sink.store(s, std::memory_order_relaxed);
   };
-  auto every_frame = [&](int w) {  // warm-up: every engine once through the frames
-    double s = 0.0;
-    for (const RunningFrame& f : t.stance) s += engines[static_cast<std::size_t>(w)]->analyze(f.q, f.u, f.inputs, f.F).com(0, 0);
-    sink.store(s, std::memory_order_relaxed);
+  auto reset = [&] { next.store(0, std::memory_order_relaxed); };
+  auto alone_through_all_frames = [&](int w) {  // the warm-up: each engine takes every frame once
+    reset();
+    frames_from_counter(w);
   };
-  on_workers(state, threads, frames_from_counter, every_frame, [&] { next.store(0, std::memory_order_relaxed); });
+  on_workers(state, threads, frames_from_counter, alone_through_all_frames, reset);
   benchmark::DoNotOptimize(sink.load());
   state.counters["frames"] = static_cast<double>(t.stance.size());
   state.counters["threads"] = threads;

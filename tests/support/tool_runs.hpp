@@ -5,6 +5,7 @@
 // compiled as one unity source (tests/CMakeLists.txt), so what they share is defined once, here.
 
 #include "programs.hpp"
+#include "support/data_files.hpp"
 
 #include <filesystem>
 #include <sstream>
@@ -18,7 +19,7 @@ constexpr double kGravity = 9.80665;
 
 /// data/running_hamner2010_subject02_iaa/ (its PROVENANCE): OpenSim's IAA set-up of a running trial
 /// and of a double pendulum.
-inline const std::string kIaaDir = std::string(STANCE_DATA_DIR) + "/running_hamner2010_subject02_iaa/";
+inline const std::string kIaaDir = data_path("running_hamner2010_subject02_iaa/");
 
 /// An empty folder <temp>/stance_<name>, emptied first if an earlier run left it.
 inline std::filesystem::path scratch_folder(const std::string& name) {
