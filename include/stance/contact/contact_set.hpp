@@ -400,6 +400,17 @@ template <class S> class ContactSet {
     while (begin < m_ && !owns(begin)) ++begin;
     int end = begin;
     while (end < m_ && owns(end)) ++end;
+    // The rows' unit wrenches are consecutive candidates when every row of the contact is active (or
+    // a leading run of them): then wrench = D λ is one narrow product, each column summed in registers.
+    bool consecutive = true;
+    for (int r = begin; r < end; ++r) consecutive = consecutive && active_[static_cast<std::size_t>(r)] == active_[static_cast<std::size_t>(begin)] + (r - begin);
+    if (consecutive) {
+      wrench.setZero();
+      if (end > begin)
+        stance::detail::add_narrow_product<S>(wrench, candidate_D_.middleCols(active_[static_cast<std::size_t>(begin)], end - begin),
+                                              lambda.middleRows(begin, end - begin));
+      return;
+    }
     // Column by column, each wrench summed in registers over the rows and stored once (row by row,
     // every row re-read and re-stored all k wrenches).
     for (Eigen::Index j = 0; j < lambda.cols(); ++j) {

@@ -155,14 +155,17 @@ template <class S> class Engine {
     }
     F_.setZero(n, k);
     columns_ = SparseColumns<S>(n, k);
-    B_.setZero(contacts_.max_rows(), k);
-    lambda_.setZero(contacts_.max_rows(), k);
+    if (contacts_.weighted()) {
+      B_.setZero(contacts_.max_rows(), k);
+      lambda_.setZero(contacts_.max_rows(), k);
+    }
+    bias_multipliers_.setZero(contacts_.max_rows());
     J_com_.setZero(3, n);
     const int outputs = 3 + 6 * static_cast<int>(bodies_.size());
     output_maps_.setZero(contacts_.max_rows() + outputs, n);
     projections_.setZero(contacts_.max_rows() + outputs, k);
     output_lambda_maps_.setZero(outputs, contacts_.max_rows());
-    superposition_sum_.setZero(std::max(n, 6));
+    bias_outputs_.setZero(outputs);
     J_body_.assign(bodies_.size(), Eigen::Matrix<S, 6, Eigen::Dynamic>::Zero(6, n));
     Jdotu_body_.assign(bodies_.size(), Vector6<S>::Zero());
     result_.qdd.setZero(n, k);
@@ -265,19 +268,19 @@ template <class S> class Engine {
     if (hard) check_mass_pivots(M);
     const int m = contacts_.rows();
     report_rank();
-    // B_ is zero from configure on, but for columns 0 and k − 1, which every frame overwrites (and
-    // rows from m on are not read), so it needs no zeroing pass.
-    auto B = B_.topRows(m);
-    B.col(0) = contacts_.bias();
-    B.col(k - 1) = contacts_.bias();
-    auto lambda = lambda_.topRows(m);
-
+    // The multipliers: the weighted solver's own, or the first m rows of the hard path's projections.
+    auto lambda = (weighted ? lambda_ : projections_).topRows(m);
     if (weighted) {
+      // B_ is zero from construction on, but for columns 0 and k − 1, which every frame overwrites
+      // (and rows from m on are not read), so it needs no zeroing pass.
+      auto B = B_.topRows(m);
+      B.col(0) = contacts_.bias();
+      B.col(k - 1) = contacts_.bias();
       contacts_.solve(F_, B, lambda, result_.qdd);
       result_.com.noalias() = J_com_ * result_.qdd;
       for (std::size_t b = 0; b < bodies_.size(); ++b) result_.bodies[b].noalias() = J_body_[b] * result_.qdd;
     } else {
-      solve_outputs_from_multipliers(B, lambda);
+      solve_outputs_from_multipliers();
       if (form_qdd) form_accelerations(lambda);
     }
     // The velocity-dependent acceleration terms belong to the columns with the measured u.
@@ -287,8 +290,7 @@ template <class S> class Engine {
     }
     for (std::size_t c = 0; c < result_.reactions.size(); ++c) contacts_.reaction(static_cast<int>(c), lambda, result_.reactions[c]);
 
-    check_finite_outputs(lambda, form_qdd);
-    check_invariants(form_qdd, F_actuators);
+    check_invariants(form_qdd, F_actuators, lambda);
     return result_;
   }
 
@@ -298,20 +300,33 @@ template <class S> class Engine {
 
  private:
   /// The hard solve's multipliers and outputs, without q̈ (DESIGN §6; form_accelerations adds q̈ when
-  /// asked): every output z = G q̈ = (G M⁻¹) F + (G M⁻¹ Cᵀ) λ, and
-  /// λ = S_r⁺ (B − C M⁻¹ F). The rows C M⁻¹ = Yᵀ, J_com M⁻¹ and each output body's J M⁻¹ are stacked
-  /// into one matrix, so that a single product with F gives the multipliers' right-hand sides and
-  /// every output's force part together; λ then needs only S_r⁺. The product runs over F's nonzero
-  /// entries (columns_, gathered in analyze): the running trial's 125 columns hold 474 of 4625.
-  void solve_outputs_from_multipliers(const ConstMatrixRef<S>& B, MatrixRef<S> lambda) {
+  /// asked). Every output is z = G q̈ = (G M⁻¹) F + (G M⁻¹ Cᵀ) λ and λ = S_r⁺ (B − C M⁻¹ F), where B
+  /// is the rows' bias b in the total and velocity columns and zero elsewhere. Both are linear in F,
+  /// so the maps are formed once on the n coordinates instead of being applied to the k columns:
+  ///   W = S_r⁺ C M⁻¹ (m × n),  A_λ = G M⁻¹ Cᵀ (p × m),  A = G M⁻¹ − A_λ W (p × n),
+  /// and then [λ; z] = [−W; A] F for every column at once, plus [β; A_λ β] with β = S_r⁺ b in the two
+  /// columns with the bias. The running trial has n = 37 coordinates and k = 125 contributors, so S_r⁺
+  /// and A_λ act on 37 columns rather than 125, and the one product over F's nonzero entries
+  /// (columns_, gathered in analyze: 474 of 4625 in the running trial) yields λ and every output. S_r⁺
+  /// is applied by substitution (ConstrainedSolver::apply_schur_pseudo_inverse), never formed.
+  /// The multipliers are the first m rows of the result, `projections_`.
+  void solve_outputs_from_multipliers() {
     const ConstrainedSolver<S>& solver = contacts_.hard_solver();
-    const int m = solver.rows(), outputs = 3 + 6 * static_cast<int>(bodies_.size());
+    const int m = solver.rows(), outputs = 3 + 6 * static_cast<int>(bodies_.size()), k = columns();
     auto maps = output_maps_.topRows(m + outputs);
-    maps.topRows(m) = solver.minv_ct().transpose();
-    auto output_rows = maps.bottomRows(outputs);
-    output_rows.topRows(3) = J_com_;
-    for (std::size_t b = 0; b < bodies_.size(); ++b) output_rows.middleRows(3 + 6 * static_cast<int>(b), 6) = J_body_[b];
-    solver.right_apply_mass_inverse(output_rows, output_rows);
+    auto W = maps.topRows(m);
+    W = solver.minv_ct().transpose();
+    solver.apply_schur_pseudo_inverse(W);
+    auto A = maps.bottomRows(outputs);
+    A.topRows(3) = J_com_;
+    for (std::size_t b = 0; b < bodies_.size(); ++b) A.middleRows(3 + 6 * static_cast<int>(b), 6) = J_body_[b];
+    solver.right_apply_mass_inverse(A, A);
+    auto A_lambda = output_lambda_maps_.leftCols(m);
+    A_lambda.setZero();
+    stance::detail::add_product<false>(A_lambda, A, contacts_.active_rows().transpose());
+    // A − A_λ W, then −W: the product below then gives λ itself, with no pass over the k columns.
+    W = -W;
+    stance::detail::add_narrow_product<S>(A, A_lambda, W);
     auto Z = projections_.topRows(m + outputs);
     if (sparse_product_) {
       columns_.multiply(Z, maps);
@@ -319,16 +334,19 @@ template <class S> class Engine {
       Z.setZero();
       stance::detail::add_product<false>(Z, maps, F_);
     }
-    lambda = B - Z.topRows(m);
-    solver.apply_schur_pseudo_inverse(lambda);
-    // G M⁻¹ Cᵀ = (G M⁻¹) Cᵀ, then z = (G M⁻¹ F) + (G M⁻¹ Cᵀ) λ.
-    auto A_lambda = output_lambda_maps_.leftCols(m);
-    A_lambda.setZero();
-    stance::detail::add_product<false>(A_lambda, output_rows, contacts_.active_rows().transpose());
-    auto outputs_of_forces = Z.bottomRows(outputs);
-    stance::detail::add_narrow_product<S>(outputs_of_forces, A_lambda, lambda);
-    result_.com = outputs_of_forces.topRows(3);
-    for (std::size_t b = 0; b < bodies_.size(); ++b) result_.bodies[b] = outputs_of_forces.middleRows(3 + 6 * static_cast<int>(b), 6);
+    auto beta = bias_multipliers_.head(m);
+    beta = contacts_.bias();
+    solver.apply_schur_pseudo_inverse(beta);
+    auto zeta = bias_outputs_.head(outputs);
+    zeta.setZero();
+    stance::detail::add_narrow_product<S>(zeta, A_lambda, beta);
+    for (int j : {0, k - 1}) {
+      Z.col(j).head(m) += beta;
+      Z.col(j).tail(outputs) += zeta;
+    }
+    auto z = Z.bottomRows(outputs);
+    result_.com = z.topRows(3);
+    for (std::size_t b = 0; b < bodies_.size(); ++b) result_.bodies[b] = z.middleRows(3 + 6 * static_cast<int>(b), 6);
   }
 
   /// q̈ = M⁻¹F + Yλ (Y = M⁻¹Cᵀ) of every column, from the λ of solve_outputs_from_multipliers: the
@@ -483,13 +501,9 @@ template <class S> class Engine {
 
   /// Throws for the first non-finite output, contributors in order (the actuators, gravity and
   /// velocity before total, which is their sum: the message then names the source), and per
-  /// contributor λ, q̈, the reactions, the mass centre and the bodies.
+  /// contributor λ, q̈, the reactions, the mass centre and the bodies. Called when check_invariants'
+  /// sums found a non-finite output; returns without throwing if none is (the sums overflowed).
   template <class DL> void check_finite_outputs(const Eigen::MatrixBase<DL>& lambda, bool with_qdd) const {
-    // One vectorized test of everything first; the loops below only find the entry to name.
-    bool finite = all_finite(lambda) && all_finite(result_.com) && (!with_qdd || all_finite(result_.qdd));
-    for (const auto& R : result_.reactions) finite = finite && all_finite(R);
-    for (const auto& X : result_.bodies) finite = finite && all_finite(X);
-    if (finite) return;
     const int k = columns();
     static const char* const kAxis[3] = {"x", "y", "z"};
     for (int step = 0; step < k; ++step) {
@@ -567,32 +581,48 @@ template <class S> class Engine {
     return finite;
   }
 
-  void check_invariants(bool with_qdd, const ConstMatrixRef<S>& F_actuators) {
+  /// The superposition residuals and the two-way mass-centre check (FrameResult), and the outputs'
+  /// finiteness: an output row holds a non-finite entry exactly when its residual, total − Σ others,
+  /// is not finite (∞ and NaN survive every sum: ∞ + x = ∞, ∞ − ∞ = NaN), so the sums that the
+  /// residuals need test every entry too, and only a non-finite residual runs check_finite_outputs'
+  /// search for the entry to name. λ and the bodies' outputs have sums for this alone.
+  template <class DL> void check_invariants(bool with_qdd, const ConstMatrixRef<S>& F_actuators, const Eigen::MatrixBase<DL>& lambda) {
     const int k = columns();
+    bool finite = true;
     // Column by column (contiguous, vectorized; fixed-size for the 3- and 6-row outputs); each row's
     // sum runs over j = 1, 2, … in order.
-    auto residual = [this, k](const auto& X) {
-      using Rows = std::decay_t<decltype(X)>;
-      constexpr int kRows = Rows::RowsAtCompileTime;
-      auto worst_of = [&X, k](auto& others) {
-        others.setZero();
-        for (int j = 1; j < k; ++j) others += X.col(j);
-        double worst = 0.0;
-        for (Eigen::Index i = 0; i < X.rows(); ++i) worst = std::max(worst, std::abs(scalar_value(X(i, 0) - others(i))));
-        return worst;
-      };
-      if constexpr (kRows != Eigen::Dynamic) {
-        Eigen::Matrix<S, kRows, 1> others;
-        return worst_of(others);
-      } else {
-        auto others = superposition_sum_.head(X.rows());
-        return worst_of(others);
+    auto residual = [k, &finite](const auto& X) {
+      // Row blocks of kBlock summed in locals, so that no column's sum waits on the store of the one
+      // before (sums kept in memory, as for λ's dynamic rows, chained every column on store
+      // forwarding: 0.4 µs of the running frame for 4 × 125 multipliers).
+      constexpr Eigen::Index kBlock = 8;
+      double worst = 0.0;
+      for (Eigen::Index first = 0; first < X.rows(); first += kBlock) {
+        const Eigen::Index rows = std::min(kBlock, X.rows() - first);
+        S others[kBlock];
+        for (Eigen::Index i = 0; i < kBlock; ++i) others[i] = S(0);
+        for (int j = 1; j < k; ++j) {
+          const auto column = X.col(j);
+          for (Eigen::Index i = 0; i < rows; ++i) others[i] += column(first + i);
+        }
+        for (Eigen::Index i = 0; i < rows; ++i) {
+          const double d = std::abs(scalar_value(X(first + i, 0) - others[i]));
+          finite = finite && std::isfinite(d);
+          if (!(d <= worst)) worst = d;  // a NaN residual is reported, not skipped
+        }
       }
+      return worst;
     };
     result_.superposition_qdd = with_qdd ? residual(result_.qdd) : 0.0;
     result_.superposition_com = residual(result_.com);
     result_.superposition_reaction = 0.0;
-    for (const auto& R : result_.reactions) result_.superposition_reaction = std::max(result_.superposition_reaction, residual(R));
+    for (const auto& R : result_.reactions) {
+      const double worst = residual(R);
+      if (!(worst <= result_.superposition_reaction)) result_.superposition_reaction = worst;
+    }
+    residual(lambda);
+    for (const auto& X : result_.bodies) residual(X);
+    if (!finite) check_finite_outputs(lambda, with_qdd);
 
     if (!root_ok_) {
       result_.com_two_way = std::numeric_limits<double>::quiet_NaN();
@@ -638,16 +668,20 @@ template <class S> class Engine {
   static constexpr double kSparseDensity = 0.25;
   /// F = [total, actuators, gravity, velocity] (n × k); with the sparse product only its total,
   /// gravity and velocity columns are written, and columns_ holds the nonzero entries of all k.
-  MatrixX<S> F_, B_, lambda_;
+  MatrixX<S> F_;
+  /// The weighted solve's right-hand sides B (max rows × k: the rows' bias in the total and velocity
+  /// columns) and multipliers; empty for the hard solve, which takes the bias as one vector.
+  MatrixX<S> B_, lambda_;
   SparseColumns<S> columns_;
   bool sparse_product_ = false;  ///< this frame's λ path multiplies columns_ (else F_)
   bool qdd_by_inverse_ = false;  ///< this frame's q̈ is M⁻¹ times columns_ (else solves of F_'s columns)
   int actuator_entries_ = 0;     ///< entries stored in columns_ for the actuator columns
   Eigen::Matrix<S, 3, Eigen::Dynamic> J_com_;
-  /// The λ path's workspaces: stacked rows [C M⁻¹; J_com M⁻¹; J_body M⁻¹ …] ((max rows + 3 + 6 · bodies)
-  /// × n), their product with F, and the output rows' G M⁻¹ Cᵀ ((3 + 6 · bodies) × max rows).
+  /// The λ path's workspaces (solve_outputs_from_multipliers): the stacked maps [−W; A] ((max rows +
+  /// 3 + 6 · bodies) × n), their product with F ([λ; outputs], × k), the output rows' A_λ = G M⁻¹ Cᵀ
+  /// ((3 + 6 · bodies) × max rows), and the bias's β = S_r⁺ b and A_λ β.
   MatrixX<S> output_maps_, projections_, output_lambda_maps_;
-  VectorX<S> superposition_sum_;  ///< check_invariants: Σ of the contributors other than total, max(n, 6)
+  VectorX<S> bias_multipliers_, bias_outputs_;
   std::vector<Eigen::Matrix<S, 6, Eigen::Dynamic>> J_body_;
   std::vector<Vector6<S>> Jdotu_body_;
   FrameResult<S> result_;

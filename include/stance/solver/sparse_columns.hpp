@@ -245,16 +245,28 @@ template <class S> class SparseColumns {
   /// zero_outside_pattern for the columns first … first + cols − 1 of a contiguous block at `data`
   /// (float and double): their masks are contiguous as well, so this is one AND-OR over both, the
   /// loop that compilers vectorize (an integer OR reduction), without a horizontal step per column.
+  /// kLanes independent ORs: with one, every vector OR waited on the one before it (a chain of
+  /// n·k / 2 ORs, 1 µs of the running trial's frame for its 37 × 122 actuator entries).
   bool zero_outside_patterns(const S* data, int first, int cols) const {
     const Bits* outside = outside_.data() + static_cast<std::size_t>(first) * static_cast<std::size_t>(rows_);
     const std::size_t size = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows_);
-    Bits any = 0;
-    for (std::size_t i = 0; i < size; ++i) {
+    constexpr std::size_t kLanes = 8;
+    Bits any[kLanes] = {};
+    std::size_t i = 0;
+    for (; i + kLanes <= size; i += kLanes)
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        Bits b;
+        std::memcpy(&b, data + i + l, sizeof(Bits));
+        any[l] |= b & outside[i + l];
+      }
+    for (std::size_t l = 0; i < size; ++i, ++l) {
       Bits b;
       std::memcpy(&b, data + i, sizeof(Bits));
-      any |= b & outside[i];
+      any[l] |= b & outside[i];
     }
-    return any == 0;
+    Bits all = 0;
+    for (std::size_t l = 0; l < kLanes; ++l) all |= any[l];
+    return all == 0;
   }
 
   int rows_ = 0;
