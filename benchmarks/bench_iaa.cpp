@@ -45,7 +45,9 @@ void frame_counters(benchmark::State& state, const stance::iaa::Engine<double>& 
   state.counters["flop_rate"] = benchmark::Counter(flops, benchmark::Counter::kIsIterationInvariantRate);
 }
 
-void run_frame(benchmark::State& state, bool qdd) {
+/// `entries`: the actuator columns passed by their entries (RunningFrame::entries) instead of the
+/// dense matrix.
+void run_frame(benchmark::State& state, bool qdd, bool entries = false) {
   const RunningTrial& t = running_trial();
   stance::iaa::EngineOptions options = t.options;
   options.compute_qdd = qdd;
@@ -56,7 +58,7 @@ void run_frame(benchmark::State& state, bool qdd) {
   int i = 0;
   for (auto _ : state) {
     const RunningFrame& g = *frames[i];
-    const auto& result = engine.analyze(g.q, g.u, g.inputs, g.F);
+    const auto& result = entries ? engine.analyze(g.q, g.u, g.inputs, g.entries) : engine.analyze(g.q, g.u, g.inputs, g.F);
     benchmark::DoNotOptimize(result.com.data());
     benchmark::ClobberMemory();
     i = 1 - i;
@@ -71,6 +73,11 @@ void BM_IaaFrame(benchmark::State& state) { run_frame(state, false); }
 
 /// The same with q̈ of every contributor (n × 124) and the mass centre from it.
 void BM_IaaFrameWithQdd(benchmark::State& state) { run_frame(state, true); }
+
+/// BM_IaaFrame and BM_IaaFrameWithQdd with the actuator columns given by their entries, as a caller
+/// that knows R's pattern passes them: no pass over the dense n × 122 matrix.
+void BM_IaaFrameFromEntries(benchmark::State& state) { run_frame(state, false, true); }
+void BM_IaaFrameWithQddFromEntries(benchmark::State& state) { run_frame(state, true, true); }
 
 /// Runs `work(w)` for w = 0 … threads − 1 once per iteration, after `warm_up(w)` once per worker and
 /// with `before_iteration()` run before any worker starts: worker 0 is the benchmark's own thread, the
@@ -420,6 +427,8 @@ void BM_RunningQddSolve(benchmark::State& state) {
 
 BENCHMARK(BM_IaaFrame);
 BENCHMARK(BM_IaaFrameWithQdd);
+BENCHMARK(BM_IaaFrameFromEntries);
+BENCHMARK(BM_IaaFrameWithQddFromEntries);
 BENCHMARK(BM_IaaTrial)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime();
 BENCHMARK(BM_IaaTrialEveryFrame)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime();
 BENCHMARK(BM_IaaFrameContributors)->ArgName("k")->Arg(3)->Arg(8)->Arg(16)->Arg(32)->Arg(64)->Arg(124)->Arg(256)->Arg(512)->Arg(1000);

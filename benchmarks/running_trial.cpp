@@ -122,6 +122,8 @@ RunningTrial* load() {
     actuators.forces(data, f.time, F_act);
     f.F.middleCols(nm, F_act.cols()) = F_act;
     f.F.col(columns - 1) = f.tau - f.F.leftCols(columns - 1).rowwise().sum();
+    f.entries = SparseColumns<double>(n, static_cast<int>(columns));
+    f.entries.set_columns(0, f.F);
     engine.analyze(f.q, f.u, f.inputs, f.F);
     const contact::FrameActivation& activation = engine.contacts().activation();
     f.active_rows = activation.rows;

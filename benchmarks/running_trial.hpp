@@ -41,6 +41,9 @@ struct RunningFrame {
   std::vector<contact::ContactInput> inputs;  ///< right foot, left foot
   Eigen::VectorXd tau;  ///< n, the inverse-dynamics generalized forces (N·m, N)
   Eigen::MatrixXd F;    ///< n × 122: the 92 synthetic muscle columns, the 29 actuators, the remainder
+  /// F's columns by their entries (iaa::Engine::analyze with SparseColumns): each muscle's rows are
+  /// those of its moment arms, each actuator's its coordinate, the remainder whole; F's nonzeros.
+  SparseColumns<double> entries;
   int active_rows = 0;  ///< rows the engine enforces at this frame
 };
 

@@ -230,6 +230,19 @@ void check_engine_frames(const stance::Model<double>& model, const Eigen::Vector
             frame();
             frame();
           }) == 0);
+    // The actuator columns given by their entries (Engine::analyze with SparseColumns).
+    SparseColumns<double> entries_of[2] = {SparseColumns<double>(n, a), SparseColumns<double>(n, a)};
+    for (int s = 0; s < 2; ++s) entries_of[s].set_columns(0, F_of[s]);
+    auto entries_frame = [&] {
+      engine.analyze(q[which], u[which], inputs, entries_of[which]);
+      which = 1 - which;
+    };
+    entries_frame();
+    entries_frame();
+    CHECK(count_allocations([&] {
+            entries_frame();
+            entries_frame();
+          }) == 0);
   }
 }
 }  // namespace

@@ -824,6 +824,89 @@ TEMPLATE_LIST_TEST_CASE("SparseColumns::set_columns stores what set_column store
   CHECK_THROWS_WITH(columns.set_columns(first + 1, F), Catch::Contains("columns [3, 15) are not in [0, 14)"));
 }
 
+TEMPLATE_LIST_TEST_CASE("SparseColumns::set_entries stores a known pattern, and a dense column set later is tested against it",
+                        "[solver][sparse]", stance::testing::Scalars) {
+  using S = TestType;
+  const int n = 10;
+  const MatrixX<S> I = MatrixX<S>::Identity(n, n);
+  auto dense = [&](const SparseColumns<S>& c, int cols) {
+    MatrixX<S> back = MatrixX<S>::Zero(n, cols);
+    c.multiply_add(back, I);
+    return back;
+  };
+  SparseColumns<S> columns(n, 3);
+  // A pattern with an explicit zero (a moment arm that is zero at this pose).
+  const int rows[3] = {2, 5, 7};
+  const S values[3] = {S(1.5), S(0), S(-3)};
+  CHECK(columns.set_entries(1, 3, rows, values));
+  REQUIRE(columns.count(1) == 3);
+  for (int e = 0; e < 3; ++e) {
+    CHECK(columns.row_indices(1)[e] == rows[e]);
+    CHECK(scalar_value(columns.values(1)[e]) == scalar_value(values[e]));
+  }
+  VectorX<S> expected = VectorX<S>::Zero(n);
+  expected(2) = S(1.5);
+  expected(7) = S(-3);
+  CHECK((dense(columns, 3).col(1).array() == expected.array()).all());
+  CHECK(columns.count(0) == 0);
+
+  // A dense column inside the stored rows keeps them; one outside is found anew.
+  VectorX<S> x = VectorX<S>::Zero(n);
+  x(5) = S(4);
+  CHECK(columns.set_column(1, x));
+  CHECK(columns.count(1) == 3);
+  CHECK((dense(columns, 3).col(1).array() == x.array()).all());
+  // The mask of a column set by entries is rebuilt for those entries: row 4 was inside the pattern
+  // that set_column had stored before set_entries replaced it, and must count as outside now, or
+  // the new entry at row 4 would be dropped.
+  x.setZero();
+  x(4) = S(2);
+  x(8) = S(1);
+  CHECK(columns.set_column(1, x));
+  const int two[1] = {9};
+  const S nine[1] = {S(9)};
+  CHECK(columns.set_entries(1, 1, two, nine));
+  VectorX<S> y = VectorX<S>::Zero(n);
+  y(4) = S(7);
+  CHECK(columns.set_column(1, y));
+  CHECK(columns.count(1) == 1);
+  CHECK((dense(columns, 3).col(1).array() == y.array()).all());
+  // The same through the batched set_columns.
+  CHECK(columns.set_entries(0, 1, two, nine));
+  MatrixX<S> Y = MatrixX<S>::Zero(n, 3);
+  Y(4, 0) = S(-1);
+  Y(3, 2) = S(6);
+  CHECK(columns.set_columns(0, Y));
+  CHECK((dense(columns, 3).array() == Y.array()).all());
+
+  // A non-finite value is stored and reported.
+  const S bad[1] = {S(std::numeric_limits<double>::quiet_NaN())};
+  CHECK_FALSE(columns.set_entries(2, 1, two, bad));
+  CHECK(columns.count(2) == 1);
+  // Copies of another set's columns: the same entries.
+  SparseColumns<S> source(n, 2), copy(n, 4);
+  const int source_rows[2] = {0, 9};
+  const S source_values[2] = {S(2), S(-5)};
+  source.set_entries(0, 2, source_rows, source_values);
+  source.set_entries(1, 1, two, nine);
+  CHECK(copy.set_columns(1, source));
+  CHECK((dense(copy, 4).middleCols(1, 2).array() == dense(source, 2).array()).all());
+  CHECK(copy.count(0) == 0);
+  CHECK(copy.count(3) == 0);
+  source.set_entries(1, 1, two, bad);
+  CHECK_FALSE(copy.set_columns(1, source));
+
+  const int unsorted[2] = {5, 5}, negative[1] = {-1}, beyond[1] = {10};
+  CHECK_THROWS_WITH(columns.set_entries(1, 2, unsorted, values), Catch::Contains("column 1, entry 1: row 5") &&
+                                                                      Catch::Contains("rows must increase"));
+  CHECK_THROWS_WITH(columns.set_entries(1, 1, negative, values), Catch::Contains("column 1, entry 0: row -1 is not in [0, 10)"));
+  CHECK_THROWS_WITH(columns.set_entries(1, 1, beyond, values), Catch::Contains("row 10 is not in [0, 10)"));
+  CHECK_THROWS_WITH(columns.set_entries(1, 11, rows, values), Catch::Contains("column 1 has 11 entries, expected 0"));
+  CHECK_THROWS_WITH(columns.set_entries(3, 1, two, nine), Catch::Contains("column 3 is not in [0, 3)"));
+  CHECK_THROWS_WITH(copy.set_columns(3, source), Catch::Contains("columns [3, 5) are not in [0, 4)"));
+  CHECK_THROWS_WITH(copy.set_columns(0, SparseColumns<S>(n + 1, 1)), Catch::Contains("have 11 entries, expected 10"));
+}
+
 TEST_CASE("SparseColumns keeps an autodiff entry whose value is zero but whose derivative is not", "[solver][sparse]") {
   using AD = stance::AutoDiff1;
   const int n = 4;

@@ -13,6 +13,7 @@
 #include <catch2/catch.hpp>
 
 #include <limits>
+#include <vector>
 
 using namespace stance;
 using stance::testing::relative_error;
@@ -191,6 +192,9 @@ TEST_CASE("The λ path multiplies only the columns' nonzeros, whose rows may cha
                                                  contact::Contact<double>::at_cop<contact::Point>("left", "calcn_l")};
   };
   iaa::Engine<double> full(model, contacts(), names, with_qdd), fast(model, contacts(), names, lambda_only);
+  // The same engines fed the columns' entries (Engine::analyze with SparseColumns).
+  iaa::Engine<double> full_entries(model, contacts(), names, with_qdd), fast_entries(model, contacts(), names, lambda_only);
+  SparseColumns<double> entries(n, actuators);
   // Frame by frame, column j's nonzeros: a muscle-like few rows, then more rows (outside the first
   // ones), then fewer (inside), then none, then all; column 0 stays dense, column 5 empty.
   const std::vector<std::vector<int>> patterns[4] = {
@@ -208,6 +212,27 @@ TEST_CASE("The λ path multiplies only the columns' nonzeros, whose rows may cha
     const iaa::FrameResult<double> a = full.analyze(q, u, inputs, tau);
     const iaa::FrameResult<double>& b = fast.analyze(q, u, inputs, tau);
     CAPTURE(frame, fast.contacts().rows());
+    // Entries given as the caller knows them: column 0 whole, the others at the frame's pattern rows
+    // with, in frame 1, an explicit zero among them. The dense engines store the same entries (some
+    // of them zeros kept from an earlier pattern), summed in the same order: the same values.
+    for (int j = 0; j < actuators; ++j) {
+      std::vector<int> rows;
+      for (int i = 0; i < n; ++i)
+        if (tau(i, j) != 0.0 || (frame == 1 && j == 2 && i == 5)) rows.push_back(i);
+      std::vector<double> values;
+      for (int i : rows) values.push_back(tau(i, j));
+      entries.set_entries(j, static_cast<int>(rows.size()), rows.data(), values.data());
+    }
+    const iaa::FrameResult<double>& a_entries = full_entries.analyze(q, u, inputs, entries);
+    CHECK((a_entries.qdd.array() == a.qdd.array()).all());
+    CHECK((a_entries.com.array() == a.com.array()).all());
+    CHECK(a_entries.com_two_way == a.com_two_way);
+    const iaa::FrameResult<double>& b_entries = fast_entries.analyze(q, u, inputs, entries);
+    CHECK((b_entries.com.array() == b.com.array()).all());
+    for (std::size_t i = 0; i < b.bodies.size(); ++i) CHECK((b_entries.bodies[i].array() == b.bodies[i].array()).all());
+    for (std::size_t c = 0; c < b.reactions.size(); ++c) CHECK((b_entries.reactions[c].array() == b.reactions[c].array()).all());
+    CHECK(b_entries.superposition_com == b.superposition_com);
+    CHECK(b_entries.com_two_way == b.com_two_way);
     REQUIRE(fast.contacts().rows() >= 4);
     // The same solve, products summed in other orders: rounding only (as in the test above).
     CHECK(relative_error(a.com, b.com) < 1e-10);
@@ -244,6 +269,15 @@ TEST_CASE("The λ path multiplies only the columns' nonzeros, whose rows may cha
   tau(33, 5) = std::numeric_limits<double>::quiet_NaN();
   CHECK_THROWS_WITH(fast.analyze(q, u, inputs, tau), Catch::Contains("force of actuator 'a5'") &&
                                                          Catch::Contains("'" + model.coordinate(33).name + "'"));
+  // And among the entries.
+  const int row = 33;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  entries.set_entries(5, 1, &row, &nan);
+  CHECK_THROWS_WITH(fast_entries.analyze(q, u, inputs, entries), Catch::Contains("force of actuator 'a5'") &&
+                                                                     Catch::Contains("'" + model.coordinate(33).name + "'"));
+  CHECK_THROWS_WITH(fast_entries.analyze(q, u, inputs, SparseColumns<double>(n, actuators + 1)),
+                    Catch::Contains("actuator forces are " + std::to_string(n) + " x " + std::to_string(actuators + 1) +
+                                    " sparse columns, expected " + std::to_string(n) + " x " + std::to_string(actuators)));
 }
 
 TEST_CASE("Engine bad input names the problem", "[iaa]") {

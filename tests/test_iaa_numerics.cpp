@@ -508,6 +508,18 @@ TEMPLATE_LIST_TEST_CASE("The checks compile and hold in every scalar: two Welds,
   const double tolerance = stance::testing::algebra_tolerance<S>();
   CHECK(relative_error(f.com, r.com) < tolerance);
   for (std::size_t c = 0; c < r.reactions.size(); ++c) CHECK(relative_error(f.reactions[c], r.reactions[c]) < tolerance);
+  // The actuator given by its one entry: the same entries as the dense column, the same outputs.
+  const Eigen::Matrix<S, 3, Eigen::Dynamic> com = f.com;
+  SparseColumns<S> entries(model.nv(), 1);
+  const int knee = model.coordinate_index("knee_angle_r");
+  const S force = S(20);
+  entries.set_entries(0, 1, &knee, &force);
+  iaa::Engine<S> by_entries(model, {Contact<S>::template at_cop<contact::Weld>("heel", "calcn_r"),
+                                    Contact<S>::template at_cop<contact::Weld>("ball", "calcn_r")},
+                            {"a"}, lambda_only);
+  const iaa::FrameResult<S>& e = by_entries.analyze(qs, us, {loaded_at(heel), loaded_at(ball)}, entries);
+  CHECK(relative_error(e.com, com) <= tolerance);
+  CHECK(e.superposition_com < tolerance);
   MatrixX<S> huge = F;
   huge(model.coordinate_index("mtp_angle_r"), 0) = S(std::numeric_limits<float>::max());
   huge(model.coordinate_index("mtp_angle_l"), 0) = S(std::numeric_limits<float>::max());

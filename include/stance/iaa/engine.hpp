@@ -204,20 +204,82 @@ template <class S> class Engine {
   ///         contact or body (see the file comment).
   const FrameResult<S>& analyze(const ConstVectorRef<S>& q, const ConstVectorRef<S>& u,
                                 const std::vector<contact::ContactInput>& inputs, const ConstMatrixRef<S>& F_actuators) {
-    const int n = model_.nv(), k = columns(), a = static_cast<int>(actuators_);
-    model_.check_coordinates(q, "iaa::Engine::analyze", "q");
-    model_.check_coordinates(u, "iaa::Engine::analyze", "u");
+    const int n = model_.nv(), a = static_cast<int>(actuators_);
+    check_state(q, u);
     require(F_actuators.rows() == n && F_actuators.cols() == a, "iaa::Engine::analyze: actuator forces are ",
             F_actuators.rows(), " x ", F_actuators.cols(), ", expected ", n, " x ", a);
     // The hard solve multiplies only the nonzero entries of sparse columns (SparseColumns), with q̈
     // or without: they are gathered here, in the pass over F that checks it is finite.
     const bool weighted = contacts_.weighted();
-    const bool form_qdd = options_.compute_qdd || weighted;
     if (!(weighted ? all_finite(F_actuators) : gather_actuator_columns(F_actuators)))
       for (Eigen::Index j = 0; j < F_actuators.cols(); ++j)
         for (Eigen::Index i = 0; i < n; ++i)
           require(is_finite(F_actuators(i, j)), "iaa::Engine::analyze: force of actuator '", names_[std::size_t(j + 1)],
                   "' on coordinate '", model_.coordinate(static_cast<int>(i)).name, "' is not finite");
+    choose_products();
+    if (dense_actuators_) F_.middleCols(1, a) = F_actuators;
+    return solve_frame(q, u, inputs);
+  }
+
+  /// The same analysis with the actuators' generalized forces given by their nonzero entries: n rows,
+  /// one column per actuator (SparseColumns::set_entries, e.g. a muscle's R·f on the coordinates it
+  /// spans). Nothing outside the stored entries is read, so the frame skips the pass over the dense
+  /// n × (number of actuators) matrix that `analyze` with a matrix makes to find them (on the running
+  /// trial, 37 × 121 entries for 363 nonzeros). The results are the same as from the dense matrix
+  /// with those entries.
+  /// @throws std::invalid_argument as the other `analyze`.
+  const FrameResult<S>& analyze(const ConstVectorRef<S>& q, const ConstVectorRef<S>& u,
+                                const std::vector<contact::ContactInput>& inputs, const SparseColumns<S>& F_actuators) {
+    const int n = model_.nv(), a = static_cast<int>(actuators_);
+    check_state(q, u);
+    require(F_actuators.rows() == n && F_actuators.max_cols() == a, "iaa::Engine::analyze: actuator forces are ",
+            F_actuators.rows(), " x ", F_actuators.max_cols(), " sparse columns, expected ", n, " x ", a);
+    if (!columns_.set_columns(1, F_actuators))
+      for (int j = 0; j < a; ++j)
+        for (int e = 0; e < F_actuators.count(j); ++e)
+          require(is_finite(F_actuators.values(j)[e]), "iaa::Engine::analyze: force of actuator '", names_[std::size_t(j + 1)],
+                  "' on coordinate '", model_.coordinate(F_actuators.row_indices(j)[e]).name, "' is not finite");
+    count_actuator_entries();
+    choose_products();
+    if (dense_actuators_) {
+      auto F = F_.middleCols(1, a);
+      F.setZero();
+      for (int j = 0; j < a; ++j)
+        for (int e = 0; e < F_actuators.count(j); ++e) F(F_actuators.row_indices(j)[e], j) = F_actuators.values(j)[e];
+    }
+    return solve_frame(q, u, inputs);
+  }
+
+  const FrameResult<S>& result() const { return result_; }
+  /// τ_M of the mass matrix check (EngineOptions::mass_pivot_tolerance or its default).
+  double mass_pivot_tolerance() const { return mass_tolerance_; }
+
+ private:
+  void check_state(const ConstVectorRef<S>& q, const ConstVectorRef<S>& u) const {
+    model_.check_coordinates(q, "iaa::Engine::analyze", "q");
+    model_.check_coordinates(u, "iaa::Engine::analyze", "u");
+  }
+
+  /// Which products this frame runs, from the actuators' stored entries (actuator_entries_): the λ
+  /// path over columns_'s nonzeros or the dense product, q̈ by M⁻¹ or by solves; and so whether F_
+  /// needs the actuator columns whole (dense_actuators_): the dense product, the weighted solve and
+  /// q̈ by solves do, the sparse product and q̈ by M⁻¹ (form_accelerations) read columns_ alone.
+  void choose_products() {
+    const int n = model_.nv(), k = columns(), a = static_cast<int>(actuators_);
+    const bool weighted = contacts_.weighted();
+    const bool form_qdd = options_.compute_qdd || weighted;
+    sparse_product_ = !weighted && actuator_entries_ <= kSparseDensity * n * a;
+    qdd_by_inverse_ = form_qdd && sparse_product_ && k >= n;
+    dense_actuators_ = !sparse_product_ || (form_qdd && !qdd_by_inverse_);
+  }
+
+  /// The frame after its actuator columns are in place (columns_ for the hard solve, and F_'s columns
+  /// 1 … a when dense_actuators_).
+  const FrameResult<S>& solve_frame(const ConstVectorRef<S>& q, const ConstVectorRef<S>& u,
+                                    const std::vector<contact::ContactInput>& inputs) {
+    const int k = columns(), a = static_cast<int>(actuators_);
+    const bool weighted = contacts_.weighted();
+    const bool form_qdd = options_.compute_qdd || weighted;
 
     // Kinematics of (q, u), M, G and V in one forward pass and one backward sweep; nothing below
     // overwrites the kinematics.
@@ -241,11 +303,6 @@ template <class S> class Engine {
     auto total = F_.col(0);
     F_.col(k - 2) = data_.G;
     F_.col(k - 1) = data_.V;
-    sparse_product_ = !weighted && actuator_entries_ <= kSparseDensity * n * a;
-    qdd_by_inverse_ = form_qdd && sparse_product_ && k >= n;
-    // The dense product, the weighted solve and q̈ by solves need F's actuator columns whole; the
-    // sparse product and q̈ by M⁻¹ (form_accelerations) read columns_ alone.
-    if (!sparse_product_ || (form_qdd && !qdd_by_inverse_)) F_.middleCols(1, a) = F_actuators;
     if (!sparse_product_) {
       total = F_.rightCols(k - 1).rowwise().sum();
     } else {
@@ -290,15 +347,10 @@ template <class S> class Engine {
     }
     for (std::size_t c = 0; c < result_.reactions.size(); ++c) contacts_.reaction(static_cast<int>(c), lambda, result_.reactions[c]);
 
-    check_invariants(form_qdd, F_actuators, lambda);
+    check_invariants(form_qdd, lambda);
     return result_;
   }
 
-  const FrameResult<S>& result() const { return result_; }
-  /// τ_M of the mass matrix check (EngineOptions::mass_pivot_tolerance or its default).
-  double mass_pivot_tolerance() const { return mass_tolerance_; }
-
- private:
   /// The hard solve's multipliers and outputs, without q̈ (DESIGN §6; form_accelerations adds q̈ when
   /// asked). Every output is z = G q̈ = (G M⁻¹) F + (G M⁻¹ Cᵀ) λ and λ = S_r⁺ (B − C M⁻¹ F), where B
   /// is the rows' bias b in the total and velocity columns and zero elsewhere. Both are linear in F,
@@ -568,6 +620,10 @@ template <class S> class Engine {
     if (!lu.isInvertible()) return;
     root_inverse_ = lu.inverse();  // F_ext = (Dᵀ)⁻¹ [F at the root translations]
     root_ok_ = true;
+    root_slot_.assign(static_cast<std::size_t>(model_.nv()), -1);
+    for (int i = 0; i < 3; ++i) root_slot_[static_cast<std::size_t>(root_coordinates_[i])] = static_cast<signed char>(i);
+    root_forces_.setZero(3, columns());
+    external_forces_.setZero(3, columns());
   }
 
   /// The actuator columns into columns_ (1 … a): their nonzero entries, in the rows each column
@@ -576,9 +632,35 @@ template <class S> class Engine {
   /// @returns whether every entry is finite.
   bool gather_actuator_columns(const ConstMatrixRef<S>& F_actuators) {
     const bool finite = columns_.set_columns(1, F_actuators);
-    actuator_entries_ = 0;
-    for (Eigen::Index j = 0; j < F_actuators.cols(); ++j) actuator_entries_ += columns_.count(static_cast<int>(j) + 1);
+    count_actuator_entries();
     return finite;
+  }
+
+  void count_actuator_entries() {
+    actuator_entries_ = 0;
+    for (std::size_t j = 0; j < actuators_; ++j) actuator_entries_ += columns_.count(static_cast<int>(j) + 1);
+  }
+
+  /// The generalized forces of every column at the root's translations (root_forces_, 3 × k, in
+  /// check_invariants' doubles): from F_ when it holds the actuator columns, else from columns_'s
+  /// stored entries in one pass over them, each entry's row looked up in root_slot_. (A search of
+  /// each column for each root coordinate mispredicted its exit per column: 1.5 µs of a frame.)
+  void gather_root_forces() {
+    const int k = columns(), a = static_cast<int>(actuators_);
+    for (int j = 0; j < k; ++j) {
+      if (!dense_actuators_ && j >= 1 && j <= a) continue;
+      for (int i = 0; i < 3; ++i) root_forces_(i, j) = scalar_value(F_(root_coordinates_[i], j));
+    }
+    if (dense_actuators_) return;
+    root_forces_.middleCols(1, a).setZero();
+    for (int j = 1; j <= a; ++j) {
+      const int* rows = columns_.row_indices(j);
+      const S* values = columns_.values(j);
+      for (int e = 0, count = columns_.count(j); e < count; ++e) {
+        const int slot = root_slot_[static_cast<std::size_t>(rows[e])];
+        if (slot >= 0) root_forces_(slot, j) = scalar_value(values[e]);
+      }
+    }
   }
 
   /// The superposition residuals and the two-way mass-centre check (FrameResult), and the outputs'
@@ -586,31 +668,18 @@ template <class S> class Engine {
   /// is not finite (∞ and NaN survive every sum: ∞ + x = ∞, ∞ − ∞ = NaN), so the sums that the
   /// residuals need test every entry too, and only a non-finite residual runs check_finite_outputs'
   /// search for the entry to name. λ and the bodies' outputs have sums for this alone.
-  template <class DL> void check_invariants(bool with_qdd, const ConstMatrixRef<S>& F_actuators, const Eigen::MatrixBase<DL>& lambda) {
+  template <class DL> void check_invariants(bool with_qdd, const Eigen::MatrixBase<DL>& lambda) {
     const int k = columns();
     bool finite = true;
     // Column by column (contiguous, vectorized; fixed-size for the 3- and 6-row outputs); each row's
     // sum runs over j = 1, 2, … in order.
     auto residual = [k, &finite](const auto& X) {
-      // Row blocks of kBlock summed in locals, so that no column's sum waits on the store of the one
-      // before (sums kept in memory, as for λ's dynamic rows, chained every column on store
-      // forwarding: 0.4 µs of the running frame for 4 × 125 multipliers).
-      constexpr Eigen::Index kBlock = 8;
       double worst = 0.0;
-      for (Eigen::Index first = 0; first < X.rows(); first += kBlock) {
-        const Eigen::Index rows = std::min(kBlock, X.rows() - first);
-        S others[kBlock];
-        for (Eigen::Index i = 0; i < kBlock; ++i) others[i] = S(0);
-        for (int j = 1; j < k; ++j) {
-          const auto column = X.col(j);
-          for (Eigen::Index i = 0; i < rows; ++i) others[i] += column(first + i);
-        }
-        for (Eigen::Index i = 0; i < rows; ++i) {
-          const double d = std::abs(scalar_value(X(first + i, 0) - others[i]));
-          finite = finite && std::isfinite(d);
-          if (!(d <= worst)) worst = d;  // a NaN residual is reported, not skipped
-        }
-      }
+      Eigen::Index first = 0;
+      for (; first + 8 <= X.rows(); first += 8) block_residual<8>(X, first, k, worst, finite);
+      if (first + 4 <= X.rows()) block_residual<4>(X, first, k, worst, finite), first += 4;
+      if (first + 2 <= X.rows()) block_residual<2>(X, first, k, worst, finite), first += 2;
+      if (first < X.rows()) block_residual<1>(X, first, k, worst, finite);
       return worst;
     };
     result_.superposition_qdd = with_qdd ? residual(result_.qdd) : 0.0;
@@ -630,27 +699,67 @@ template <class S> class Engine {
     }
     // One division, not one per column (they were a fifth of this check).
     const double inverse_mass = 1.0 / scalar_value(model_.total_mass());
-    double worst = 0.0;
-    for (int j = 0; j < k; ++j) {
-      Eigen::Vector3d root_force;
-      for (int i = 0; i < 3; ++i) {
-        const int c = root_coordinates_[i];
-        // The velocity terms V are inertial, not external: drop them from "total" and "velocity".
-        // F_ holds the actuator columns only when the product is dense or q̈ is formed (analyze).
-        double f = scalar_value(j >= 1 && j <= static_cast<int>(actuators_) ? F_actuators(c, j - 1) : F_(c, j));
-        if (j == 0 || j == k - 1) f -= scalar_value(F_(c, k - 1));
-        root_force(i) = f;
-      }
-      Eigen::Vector3d force = root_inverse_ * root_force;
-      for (const auto& R : result_.reactions) force += values3(R.col(j).template tail<3>());
-      worst = std::max(worst, (values3(result_.com.col(j)) - force * inverse_mass).cwiseAbs().maxCoeff());
-    }
-    result_.com_two_way = worst;
+    gather_root_forces();
+    // The velocity terms V are inertial, not external: drop them from "total" and "velocity".
+    const Eigen::Vector3d inertial = root_forces_.col(k - 1);
+    root_forces_.col(0) -= inertial;
+    root_forces_.col(k - 1).setZero();
+    // Every column's external force at once: the root's part, then each contact's reaction force
+    // (one product and whole-matrix sums; per column, the 3 × 3 product was a call of its own).
+    external_forces_.noalias() = root_inverse_.lazyProduct(root_forces_);
+    for (const auto& R : result_.reactions) external_forces_ += values_of(R.template bottomRows<3>());
+    external_forces_ = values_of(result_.com) - external_forces_ * inverse_mass;  // the residuals, m/s²
+    result_.com_two_way = largest_magnitude(external_forces_.data(), external_forces_.size());
   }
 
-  /// The values of a 3-vector of S as doubles (a copy for double itself, which the compiler elides).
-  template <class D> static Eigen::Vector3d values3(const Eigen::MatrixBase<D>& x) {
-    return Eigen::Vector3d(scalar_value(x(0)), scalar_value(x(1)), scalar_value(x(2)));
+  /// max |x_i| over n doubles, NaN if one is NaN, in 8 independent lanes: a single running maximum
+  /// waits on every comparison before the next (0.7 µs for the 3 × 125 two-way residuals of the
+  /// running frame).
+  static double largest_magnitude(const double* x, Eigen::Index n) {
+    constexpr int kLanes = 8;
+    double lane[kLanes] = {};
+    bool nan = false;
+    Eigen::Index i = 0;
+    for (; i + kLanes <= n; i += kLanes)
+      for (int l = 0; l < kLanes; ++l) {
+        const double a = std::abs(x[i + l]);
+        lane[l] = a > lane[l] ? a : lane[l];
+        nan = nan | (a != a);
+      }
+    for (int l = 0; i < n; ++i, ++l) {
+      const double a = std::abs(x[i]);
+      lane[l] = a > lane[l] ? a : lane[l];
+      nan = nan | (a != a);
+    }
+    double largest = 0.0;
+    for (double a : lane) largest = a > largest ? a : largest;
+    return nan ? std::numeric_limits<double>::quiet_NaN() : largest;
+  }
+
+  /// Rows first … first + R − 1 of check_invariants' superposition residual: each row's sum over the
+  /// columns j = 1, 2, … in order, in R locals of a compile-time count, which stay in registers, so
+  /// that no column's sum waits on the store of the one before (sums kept in memory chained every
+  /// column on store forwarding: 0.4 µs of the running frame for 4 × 125 multipliers; partial sums
+  /// over j mod 2 or 4 on top of this were tried and measured no faster). `worst` takes the largest
+  /// |total − Σ others| (a NaN too), `finite` whether all were finite.
+  template <int R, class D>
+  static void block_residual(const Eigen::MatrixBase<D>& X, Eigen::Index first, int k, double& worst, bool& finite) {
+    S others[R];
+    for (int i = 0; i < R; ++i) others[i] = S(0);
+    for (int j = 1; j < k; ++j) {
+      const S* column = X.derived().col(j).data() + first;
+      for (int i = 0; i < R; ++i) others[i] += column[i];
+    }
+    for (int i = 0; i < R; ++i) {
+      const double d = std::abs(scalar_value(X(first + i, 0) - others[i]));
+      finite = finite && std::isfinite(d);
+      if (!(d <= worst)) worst = d;  // a NaN residual is reported, not skipped
+    }
+  }
+
+  /// The values of a matrix of S as doubles, an expression (the identity for double itself).
+  template <class D> static auto values_of(const Eigen::MatrixBase<D>& X) {
+    return X.unaryExpr([](const S& x) { return scalar_value(x); });
   }
 
   const Model<S>& model_;
@@ -675,6 +784,7 @@ template <class S> class Engine {
   SparseColumns<S> columns_;
   bool sparse_product_ = false;  ///< this frame's λ path multiplies columns_ (else F_)
   bool qdd_by_inverse_ = false;  ///< this frame's q̈ is M⁻¹ times columns_ (else solves of F_'s columns)
+  bool dense_actuators_ = true;  ///< this frame's F_ holds the actuator columns (choose_products)
   int actuator_entries_ = 0;     ///< entries stored in columns_ for the actuator columns
   Eigen::Matrix<S, 3, Eigen::Dynamic> J_com_;
   /// The λ path's workspaces (solve_outputs_from_multipliers): the stacked maps [−W; A] ((max rows +
@@ -692,6 +802,9 @@ template <class S> class Engine {
   bool root_ok_ = false;
   Eigen::Matrix3d root_directions_ = Eigen::Matrix3d::Zero(), root_inverse_ = Eigen::Matrix3d::Zero();
   int root_coordinates_[3] = {-1, -1, -1};
+  std::vector<signed char> root_slot_;  ///< per coordinate: its index in root_coordinates_, or −1
+  Eigen::Matrix<double, 3, Eigen::Dynamic> root_forces_;  ///< gather_root_forces, 3 × k
+  Eigen::Matrix<double, 3, Eigen::Dynamic> external_forces_;  ///< check_invariants: each column's, 3 × k
 };
 
 }  // namespace stance::iaa

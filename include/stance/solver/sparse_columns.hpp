@@ -36,7 +36,10 @@ template <class S> class SparseColumns {
     count_.assign(static_cast<std::size_t>(max_cols), 0);
     index_.resize(static_cast<std::size_t>(rows) * static_cast<std::size_t>(max_cols));
     value_.resize(index_.size());
-    if constexpr (kBitTest) outside_.assign(index_.size(), kMagnitudeBits);
+    if constexpr (kBitTest) {
+      outside_.assign(index_.size(), kMagnitudeBits);
+      stale_.assign(count_.size(), 0);
+    }
   }
 
   int rows() const { return rows_; }
@@ -51,7 +54,11 @@ template <class S> class SparseColumns {
   /// Every column becomes empty (an all-zero column) and forgets its pattern.
   void clear() {
     std::fill(count_.begin(), count_.end(), 0);
-    if constexpr (kBitTest) std::fill(outside_.begin(), outside_.end(), kMagnitudeBits);
+    if constexpr (kBitTest) {
+      std::fill(outside_.begin(), outside_.end(), kMagnitudeBits);
+      std::fill(stale_.begin(), stale_.end(), 0);
+      any_stale_ = false;
+    }
   }
 
   /// Column j becomes x. The column keeps the rows it stored before (its pattern) when every entry of
@@ -75,6 +82,7 @@ template <class S> class SparseColumns {
       std::copy(data, data + rows_, value);
       return all_finite(x);
     }
+    refresh_masks(j, 1);
     bool finite = gather_pattern(j, data);
     // A NaN or an infinity outside the pattern is not zero, so it forces the scan, which tests it.
     if (zero_outside_pattern(data, j)) return finite;
@@ -113,6 +121,7 @@ template <class S> class SparseColumns {
             first + X.cols(), ") are not in [0, ", max_cols(), ")");
     const int cols = static_cast<int>(X.cols());
     bool batched = false;
+    refresh_masks(first, cols);
     if constexpr (kBitTest) batched = X.outerStride() == rows_ && zero_outside_patterns(X.data(), first, cols);
     if (!batched) {
       bool finite = true;
@@ -121,6 +130,58 @@ template <class S> class SparseColumns {
     }
     bool finite = true;
     for (int j = 0; j < cols; ++j) finite = gather_pattern(first + j, X.col(j).data()) && finite;
+    return finite;
+  }
+
+  /// Column j becomes the `count` entries (rows[e], values[e]): a column whose pattern the caller
+  /// knows (a muscle's R·f on the coordinates it spans, a coordinate actuator's one row), so that no
+  /// dense column is read and nothing is scanned. Entries may be zero; rows outside them are zero.
+  /// @returns whether every value is finite (the column is stored either way).
+  /// @throws std::invalid_argument if j is out of range, count is not in [0, rows()], or the rows do
+  ///         not increase strictly within [0, rows()) (naming the column and the entry).
+  bool set_entries(int j, int count, const int* rows, const S* values) {
+    require(j >= 0 && j < max_cols(), "SparseColumns::set_entries: column ", j, " is not in [0, ", max_cols(), ")");
+    require(count >= 0 && count <= rows_, "SparseColumns::set_entries: column ", j, " has ", count, " entries, expected 0 … ", rows_);
+    const std::size_t offset = static_cast<std::size_t>(j) * static_cast<std::size_t>(rows_);
+    bool finite = true;
+    for (int e = 0; e < count; ++e) {
+      const int row = rows[e];
+      if (!(row >= 0 && row < rows_ && (e == 0 || row > rows[e - 1])))
+        require(false, "SparseColumns::set_entries: column ", j, ", entry ", e, ": row ", row, " is not in [0, ", rows_,
+                ") or not above the entry before it (rows must increase)");
+      index_[offset + static_cast<std::size_t>(e)] = row;
+      value_[offset + static_cast<std::size_t>(e)] = values[e];
+      finite = finite & is_finite(values[e]);
+    }
+    count_[static_cast<std::size_t>(j)] = count;
+    mark_mask_stale(j);
+    return finite;
+  }
+
+  /// Columns first … first + source.max_cols() − 1 become source's columns (their stored entries).
+  /// @returns whether every stored value is finite.
+  /// @throws std::invalid_argument if source has another number of rows or the columns are out of range.
+  bool set_columns(int first, const SparseColumns& source) {
+    const int cols = source.max_cols();
+    require(source.rows() == rows_, "SparseColumns::set_columns: the columns have ", source.rows(), " entries, expected ", rows_);
+    require(first >= 0 && first + cols <= max_cols(), "SparseColumns::set_columns: columns [", first, ", ", first + cols,
+            ") are not in [0, ", max_cols(), ")");
+    bool finite = true;
+    for (int c = 0; c < cols; ++c) {
+      const std::size_t from = static_cast<std::size_t>(c) * static_cast<std::size_t>(rows_);
+      const std::size_t to = static_cast<std::size_t>(first + c) * static_cast<std::size_t>(rows_);
+      const int count = source.count_[static_cast<std::size_t>(c)];
+      // One loop, not two std::copy_n: a column holds a few entries, and the calls to memmove that
+      // the copies become cost more than the copying.
+      for (int e = 0; e < count; ++e) {
+        const S& v = source.value_[from + static_cast<std::size_t>(e)];
+        index_[to + static_cast<std::size_t>(e)] = source.index_[from + static_cast<std::size_t>(e)];
+        value_[to + static_cast<std::size_t>(e)] = v;
+        finite = finite & is_finite(v);
+      }
+      count_[static_cast<std::size_t>(first + c)] = count;
+      mark_mask_stale(first + c);
+    }
     return finite;
   }
 
@@ -213,6 +274,31 @@ template <class S> class SparseColumns {
     }
   }
 
+  /// set_entries and the copies store no mask (n writes per column, the scan they exist to avoid):
+  /// the column's mask is marked stale and rebuilt only if a dense column is set there later.
+  void mark_mask_stale(int j) {
+    if constexpr (kBitTest) {
+      stale_[static_cast<std::size_t>(j)] = 1;
+      any_stale_ = true;
+    }
+  }
+  void refresh_masks(int first, int cols) {
+    if constexpr (kBitTest) {
+      if (!any_stale_) return;
+      for (int j = first; j < first + cols; ++j) {
+        if (!stale_[static_cast<std::size_t>(j)]) continue;
+        Bits* outside = outside_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(rows_);
+        std::fill(outside, outside + rows_, kMagnitudeBits);
+        const int* index = row_indices(j);
+        for (int e = 0; e < count(j); ++e) outside[index[e]] = 0;
+        stale_[static_cast<std::size_t>(j)] = 0;
+      }
+    } else {
+      (void)first;
+      (void)cols;
+    }
+  }
+
   /// Column j's values at its stored rows, read from its new entries `data`.
   /// @returns whether they are all finite.
   bool gather_pattern(int j, const S* data) {
@@ -274,6 +360,8 @@ template <class S> class SparseColumns {
   std::vector<int> index_;  ///< row of each stored entry, increasing within a column
   std::vector<S> value_;
   std::vector<Bits> outside_;  ///< float/double: the magnitude bits at the rows outside each pattern, 0 inside
+  std::vector<char> stale_;    ///< float/double: column j's mask is not yet rebuilt for its entries
+  bool any_stale_ = false;     ///< some column's mask is stale (a dense set then refreshes them)
 };
 
 }  // namespace stance
