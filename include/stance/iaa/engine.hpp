@@ -737,21 +737,32 @@ template <class S> class Engine {
   }
 
   /// Rows first … first + R − 1 of check_invariants' superposition residual: each row's sum over the
-  /// columns j = 1, 2, … in order, in R locals of a compile-time count, which stay in registers, so
-  /// that no column's sum waits on the store of the one before (sums kept in memory chained every
-  /// column on store forwarding: 0.4 µs of the running frame for 4 × 125 multipliers; partial sums
-  /// over j mod 2 or 4 on top of this were tried and measured no faster). `worst` takes the largest
-  /// |total − Σ others| (a NaN too), `finite` whether all were finite.
+  /// columns j = 1 … k − 1 in P partial sums (over j − 1 mod P; the columns past the last multiple of P
+  /// go to the first), every index a compile-time constant so that all P · R sums stay in registers.
+  /// Why: sums kept in memory chained every column on store forwarding (0.4 µs of the running frame
+  /// for its 4 × 125 multipliers), and one sum per row waits on each add before the next: a block's
+  /// k adds in a row, 13 µs of a 1000-contributor frame over its seven blocks of output rows.
+  /// `worst` takes the largest |total − Σ others| (a NaN too), `finite` whether all were finite.
   template <int R, class D>
   static void block_residual(const Eigen::MatrixBase<D>& X, Eigen::Index first, int k, double& worst, bool& finite) {
-    S others[R];
-    for (int i = 0; i < R; ++i) others[i] = S(0);
-    for (int j = 1; j < k; ++j) {
+    constexpr int P = R >= 8 ? 2 : 4;  // P · R doubles in at most 8 vector registers
+    S partial[P][R];
+    for (int p = 0; p < P; ++p)
+      for (int i = 0; i < R; ++i) partial[p][i] = S(0);
+    int j = 1;
+    for (; j + P <= k; j += P)
+      for (int p = 0; p < P; ++p) {
+        const S* column = X.derived().col(j + p).data() + first;
+        for (int i = 0; i < R; ++i) partial[p][i] += column[i];
+      }
+    for (; j < k; ++j) {
       const S* column = X.derived().col(j).data() + first;
-      for (int i = 0; i < R; ++i) others[i] += column[i];
+      for (int i = 0; i < R; ++i) partial[0][i] += column[i];
     }
     for (int i = 0; i < R; ++i) {
-      const double d = std::abs(scalar_value(X(first + i, 0) - others[i]));
+      S others = partial[0][i];
+      for (int p = 1; p < P; ++p) others += partial[p][i];
+      const double d = std::abs(scalar_value(X(first + i, 0) - others));
       finite = finite && std::isfinite(d);
       if (!(d <= worst)) worst = d;  // a NaN residual is reported, not skipped
     }
