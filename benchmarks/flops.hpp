@@ -50,14 +50,18 @@ inline FlopCount iaa_frame_flop_parts(const Model<double>& model, int m, int k, 
   }
   f.factor = (tree_factor ? 2.0 * tree.factor_cost() : n * n * n / 3.0) + 2.0 * M * triangular_solve + 2.0 * M * M * n +
              M * M * M / 3.0;
-  f.solve = 2.0 * M * Z + 2.0 * M * M * K;
-  f.outputs += 6.0 * triangular_solve + 6.0 * n * M + 6.0 * Z + 6.0 * M * K;  // A = J M⁻¹, J Y; A F + A_λ λ
+  // λ = −W F + β in the product, W = S⁺ C M⁻¹ by substitution on its n columns, β = S⁺ b (session
+  // 14; S⁺ acted on the k columns before, 2 M² K).
+  f.solve = 2.0 * M * Z + 2.0 * M * M * n + 2.0 * M * M;
+  // J M⁻¹ (two solves of 3 rows), A_λ = J M⁻¹ Cᵀ, A = J M⁻¹ − A_λ W, A F, A_λ β.
+  f.outputs += 6.0 * triangular_solve + 12.0 * n * M + 6.0 * Z + 6.0 * M;
   // q̈ = M⁻¹F + Yλ. With sparse columns (z < n k) that outnumber the coordinates (k ≥ n) the engine
   // forms M⁻¹ (counted as two triangular solves of each of n columns) and multiplies it by the
   // nonzeros (Engine::form_accelerations); otherwise each column gets two solves.
   const bool by_inverse = Z < n * K && K >= n;
   if (qdd) f.solve += (by_inverse ? 2.0 * triangular_solve * n + 2.0 * n * Z : 2.0 * triangular_solve * K) + 2.0 * n * M * K;
-  f.outputs += n * (K - 2.0) + 12.0 * M * K + (3.0 + 6.0 * contacts) * K + (qdd ? n * K : 0.0);
+  // The total column, the reactions, the superposition sums (λ's too, session 14).
+  f.outputs += n * (K - 2.0) + 12.0 * M * K + (3.0 + 6.0 * contacts + M) * K + (qdd ? n * K : 0.0);
   return f;
 }
 
