@@ -27,12 +27,13 @@
 #include <sstream>
 
 using namespace stance;
+using stance::testing::data_path;
 using stance::testing::kGravity;
 using stance::testing::scratch_folder;
 
 namespace {
 
-const std::string kRun = std::string(STANCE_DATA_DIR) + "/running_rajagopal2016_subject01/";
+const std::string kRun = data_path("running_rajagopal2016_subject01/");
 
 /// Two 1 kg point masses at the ends of two 0.5 m links, pins about Z, hanging along −Y at q = 0.
 Model<double> double_pendulum() {

@@ -33,6 +33,7 @@ namespace fs = std::filesystem;
 using namespace stance;
 using namespace stance::io;
 
+using stance::testing::contains;
 using stance::testing::kData;
 using stance::testing::line_of;
 
@@ -89,8 +90,6 @@ struct TempDir {
     return p;
   }
 };
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 /// A small model with named bodies (each on a pin joint from ground) for the model checks.
 Model<double> tiny_model(const std::vector<std::string>& bodies, const std::vector<std::string>& coordinates) {

@@ -28,6 +28,8 @@
 #include <sstream>
 
 using namespace stance;
+using stance::testing::contains;
+using stance::testing::data_path;
 using stance::testing::kIaaDir;
 using stance::testing::run_stance_compare;
 using stance::testing::run_stance_iaa;
@@ -36,7 +38,7 @@ using stance::testing::ToolRun;
 
 namespace {
 
-const std::string kV4 = std::string(STANCE_DATA_DIR) + "/running_hamner2010_subject02_v4/";
+const std::string kV4 = data_path("running_hamner2010_subject02_v4/");
 const std::string kModel = kIaaDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim";
 const std::string kStates = kIaaDir + "subject02_running_CMC_states_at_IAA_times.sto";
 const std::string kLoads = kIaaDir + "subject02_grf_HiFreq.xml";
@@ -83,8 +85,6 @@ struct Running {
     return iaa::analyze_trial(osim.model, kin, iaa::select_frames(kin.time, 0.74, 1.02, 1), contacts, &loads, nullptr, options);
   }
 };
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 }  // namespace
 

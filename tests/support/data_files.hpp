@@ -1,7 +1,7 @@
 #pragma once
 // What the tests of the readers and of inverse dynamics share (test_io_*, test_signal,
-// test_inverse_dynamics): the bundled data/ folder, a file's text, where a text's line starts, a
-// warning looked up by part. The files are compiled as one unity source (tests/CMakeLists.txt), so
+// test_inverse_dynamics, and through tool_runs.hpp the trials' tests): the bundled data/ folder, a
+// file's text, where a text's line starts, a part of a text or of a warning. The files are compiled as one unity source (tests/CMakeLists.txt), so
 // what they share is defined once, here.
 
 #include <catch2/catch.hpp>
@@ -36,6 +36,9 @@ inline int line_of(const std::string& text, const std::string& needle) {
   REQUIRE(at != std::string::npos);
   return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
 }
+
+/// Whether `text` contains `part`.
+inline bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 /// Whether one of the warnings contains `part`.
 inline bool has_warning(const std::vector<std::string>& warnings, const std::string& part) {
