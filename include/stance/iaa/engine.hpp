@@ -623,7 +623,7 @@ template <class S> class Engine {
     root_slot_.assign(static_cast<std::size_t>(model_.nv()), -1);
     for (int i = 0; i < 3; ++i) root_slot_[static_cast<std::size_t>(root_coordinates_[i])] = static_cast<signed char>(i);
     root_forces_.setZero(3, columns());
-    external_forces_.setZero(3, columns());
+    two_way_.setZero(3, columns());
   }
 
   /// The actuator columns into columns_ (1 … a): their nonzero entries, in the rows each column
@@ -671,8 +671,7 @@ template <class S> class Engine {
   template <class DL> void check_invariants(bool with_qdd, const Eigen::MatrixBase<DL>& lambda) {
     const int k = columns();
     bool finite = true;
-    // Column by column (contiguous, vectorized; fixed-size for the 3- and 6-row outputs); each row's
-    // sum runs over j = 1, 2, … in order.
+    // By blocks of 8, 4, 2 and 1 rows, each summed over the columns in registers (block_residual).
     auto residual = [k, &finite](const auto& X) {
       double worst = 0.0;
       Eigen::Index first = 0;
@@ -706,10 +705,10 @@ template <class S> class Engine {
     root_forces_.col(k - 1).setZero();
     // Every column's external force at once: the root's part, then each contact's reaction force
     // (one product and whole-matrix sums; per column, the 3 × 3 product was a call of its own).
-    external_forces_.noalias() = root_inverse_.lazyProduct(root_forces_);
-    for (const auto& R : result_.reactions) external_forces_ += values_of(R.template bottomRows<3>());
-    external_forces_ = values_of(result_.com) - external_forces_ * inverse_mass;  // the residuals, m/s²
-    result_.com_two_way = largest_magnitude(external_forces_.data(), external_forces_.size());
+    two_way_.noalias() = root_inverse_.lazyProduct(root_forces_);
+    for (const auto& R : result_.reactions) two_way_ += values_of(R.template bottomRows<3>());
+    two_way_ = values_of(result_.com) - two_way_ * inverse_mass;  // the residuals, m/s²
+    result_.com_two_way = largest_magnitude(two_way_.data(), two_way_.size());
   }
 
   /// max |x_i| over n doubles, NaN if one is NaN, in 8 independent lanes: a single running maximum
@@ -726,9 +725,9 @@ template <class S> class Engine {
         lane[l] = a > lane[l] ? a : lane[l];
         nan = nan | (a != a);
       }
-    for (int l = 0; i < n; ++i, ++l) {
+    for (; i < n; ++i) {
       const double a = std::abs(x[i]);
-      lane[l] = a > lane[l] ? a : lane[l];
+      lane[0] = a > lane[0] ? a : lane[0];
       nan = nan | (a != a);
     }
     double largest = 0.0;
@@ -815,7 +814,8 @@ template <class S> class Engine {
   int root_coordinates_[3] = {-1, -1, -1};
   std::vector<signed char> root_slot_;  ///< per coordinate: its index in root_coordinates_, or −1
   Eigen::Matrix<double, 3, Eigen::Dynamic> root_forces_;  ///< gather_root_forces, 3 × k
-  Eigen::Matrix<double, 3, Eigen::Dynamic> external_forces_;  ///< check_invariants: each column's, 3 × k
+  /// check_invariants, 3 × k: each column's external force (N), then its two-way residual (m/s²).
+  Eigen::Matrix<double, 3, Eigen::Dynamic> two_way_;
 };
 
 }  // namespace stance::iaa
