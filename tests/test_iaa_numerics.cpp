@@ -4,6 +4,7 @@
 // flagged; a non-finite output throws naming the quantity and the contributor. On the reference gait
 // model (examples/), the planar 10-dof model and the running IAA trial bundled in data/.
 
+#include "support/data_files.hpp"
 #include "support/random_model.hpp"
 #include "support/scalars.hpp"
 
@@ -37,7 +38,7 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
-const std::string kRunning = std::string(STANCE_DATA_DIR) + "/running_hamner2010_subject02_iaa/";
+const std::string kRunning = stance::testing::data_path("running_hamner2010_subject02_iaa/");
 
 /// A point in the calcaneus frame of the reference model's foot (under the heel), in ground.
 Eigen::Vector3d foot_point(const Model<double>& model, const Eigen::VectorXd& q, const char* body, const Eigen::Vector3d& p_B) {
@@ -207,10 +208,10 @@ TEST_CASE("MultiPoint with all five points active: 15 rows of rank 6, hard and w
 }
 
 TEST_CASE("Both feet welded on the planar 10-dof model: 12 rows of rank 6", "[iaa][numerics]") {
-  const io::OsimModel osim = io::read_osim(std::string(STANCE_DATA_DIR) + "/walking_gait10dof18musc_subject01/gait10dof18musc.osim");
+  const io::OsimModel osim = io::read_osim(stance::testing::data_path("walking_gait10dof18musc_subject01/gait10dof18musc.osim"));
   const Model<double>& model = osim.model;
   REQUIRE(model.nv() == 10);  // pelvis tilt, tx, ty; hip, knee, ankle per leg; lumbar
-  const io::Table ik = io::read_storage(std::string(STANCE_DATA_DIR) + "/walking_gait10dof18musc_subject01/subject01_walk_IK.mot");
+  const io::Table ik = io::read_storage(stance::testing::data_path("walking_gait10dof18musc_subject01/subject01_walk_IK.mot"));
   const Eigen::MatrixXd qs = io::coordinates_from_table(model, ik, io::StateKind::Value, io::AngleUnits::FromHeader, false, nullptr);
   const Eigen::VectorXd q = qs.row(qs.rows() / 2).transpose();
   stance::testing::Rng rng(3);

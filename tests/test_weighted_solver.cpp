@@ -5,6 +5,7 @@
 // held to rounding, invariance under masses × 10 and under metres → centimetres, the Rajagopal patella
 // couplers under SinglePoint and MultiPoint contacts, and bad input.
 
+#include "support/data_files.hpp"
 #include "support/scalars.hpp"
 #include "support/solver_problems.hpp"
 
@@ -375,7 +376,7 @@ TEST_CASE("Scale-free: metres → centimetres gives the converted q̈ and reacti
 
 TEST_CASE("Rajagopal, SinglePoint and MultiPoint: the patella couplers hold exactly, superposition holds",
           "[weighted][coupler]") {
-  const std::string run = std::string(STANCE_DATA_DIR) + "/running_rajagopal2016_subject01/";
+  const std::string run = stance::testing::data_path("running_rajagopal2016_subject01/");
   const io::OsimModel osim = io::read_osim(run + "subject01_RRA_Adjusted.osim");
   const Model<double>& model = osim.model;
   REQUIRE(osim.couplers.size() == 2);  // PROVENANCE: the two patellofemoral CoordinateCouplerConstraints
