@@ -332,7 +332,8 @@ template <class S> class SparseColumns {
   /// (float and double): their masks are contiguous as well, so this is one AND-OR over both, the
   /// loop that compilers vectorize (an integer OR reduction), without a horizontal step per column.
   /// kLanes independent ORs: with one, every vector OR waited on the one before it (a chain of
-  /// n·k / 2 ORs, 1 µs of the running trial's frame for its 37 × 122 actuator entries).
+  /// n·k / 2 ORs; the loop took about 1 µs of the running trial's frame for its 37 × 121 actuator
+  /// entries). In lanes it is bound by its two loads per entry: 0.65 µs in a loop of calls.
   bool zero_outside_patterns(const S* data, int first, int cols) const {
     const Bits* outside = outside_.data() + static_cast<std::size_t>(first) * static_cast<std::size_t>(rows_);
     const std::size_t size = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows_);
