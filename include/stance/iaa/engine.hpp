@@ -255,6 +255,9 @@ template <class S> class Engine {
   double mass_pivot_tolerance() const { return mass_tolerance_; }
 
  private:
+  /// Whether frames form q̈: when asked, and always for the weighted solve (EngineOptions::compute_qdd).
+  bool forms_qdd() const { return options_.compute_qdd || contacts_.weighted(); }
+
   void check_state(const ConstVectorRef<S>& q, const ConstVectorRef<S>& u) const {
     model_.check_coordinates(q, "iaa::Engine::analyze", "q");
     model_.check_coordinates(u, "iaa::Engine::analyze", "u");
@@ -266,11 +269,9 @@ template <class S> class Engine {
   /// q̈ by solves do, the sparse product and q̈ by M⁻¹ (form_accelerations) read columns_ alone.
   void choose_products() {
     const int n = model_.nv(), k = columns(), a = static_cast<int>(actuators_);
-    const bool weighted = contacts_.weighted();
-    const bool form_qdd = options_.compute_qdd || weighted;
-    sparse_product_ = !weighted && actuator_entries_ <= kSparseDensity * n * a;
-    qdd_by_inverse_ = form_qdd && sparse_product_ && k >= n;
-    dense_actuators_ = !sparse_product_ || (form_qdd && !qdd_by_inverse_);
+    sparse_product_ = !contacts_.weighted() && actuator_entries_ <= kSparseDensity * n * a;
+    qdd_by_inverse_ = forms_qdd() && sparse_product_ && k >= n;
+    dense_actuators_ = !sparse_product_ || (forms_qdd() && !qdd_by_inverse_);
   }
 
   /// The frame after its actuator columns are in place (columns_ for the hard solve, and F_'s columns
@@ -279,7 +280,7 @@ template <class S> class Engine {
                                     const std::vector<contact::ContactInput>& inputs) {
     const int k = columns(), a = static_cast<int>(actuators_);
     const bool weighted = contacts_.weighted();
-    const bool form_qdd = options_.compute_qdd || weighted;
+    const bool form_qdd = forms_qdd();
 
     // Kinematics of (q, u), M, G and V in one forward pass and one backward sweep; nothing below
     // overwrites the kinematics.

@@ -97,11 +97,7 @@ template <class S> class SparseColumns {
       finite = finite && is_finite(v);
     }
     count_[column] = used;
-    if constexpr (kBitTest) {
-      Bits* outside = outside_.data() + column * static_cast<std::size_t>(rows_);
-      std::fill(outside, outside + rows_, kMagnitudeBits);
-      for (int e = 0; e < used; ++e) outside[index[e]] = 0;
-    }
+    write_mask(j);
     return finite;
   }
 
@@ -167,21 +163,7 @@ template <class S> class SparseColumns {
     require(first >= 0 && first + cols <= max_cols(), "SparseColumns::set_columns: columns [", first, ", ", first + cols,
             ") are not in [0, ", max_cols(), ")");
     bool finite = true;
-    for (int c = 0; c < cols; ++c) {
-      const std::size_t from = static_cast<std::size_t>(c) * static_cast<std::size_t>(rows_);
-      const std::size_t to = static_cast<std::size_t>(first + c) * static_cast<std::size_t>(rows_);
-      const int count = source.count_[static_cast<std::size_t>(c)];
-      // One loop, not two std::copy_n: a column holds a few entries, and the calls to memmove that
-      // the copies become cost more than the copying.
-      for (int e = 0; e < count; ++e) {
-        const S& v = source.value_[from + static_cast<std::size_t>(e)];
-        index_[to + static_cast<std::size_t>(e)] = source.index_[from + static_cast<std::size_t>(e)];
-        value_[to + static_cast<std::size_t>(e)] = v;
-        finite = finite & is_finite(v);
-      }
-      count_[static_cast<std::size_t>(first + c)] = count;
-      mark_mask_stale(first + c);
-    }
+    for (int c = 0; c < cols; ++c) finite = set_entries(first + c, source.count(c), source.row_indices(c), source.values(c)) && finite;
     return finite;
   }
 
@@ -285,17 +267,23 @@ template <class S> class SparseColumns {
   void refresh_masks(int first, int cols) {
     if constexpr (kBitTest) {
       if (!any_stale_) return;
-      for (int j = first; j < first + cols; ++j) {
-        if (!stale_[static_cast<std::size_t>(j)]) continue;
-        Bits* outside = outside_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(rows_);
-        std::fill(outside, outside + rows_, kMagnitudeBits);
-        const int* index = row_indices(j);
-        for (int e = 0; e < count(j); ++e) outside[index[e]] = 0;
-        stale_[static_cast<std::size_t>(j)] = 0;
-      }
+      for (int j = first; j < first + cols; ++j)
+        if (stale_[static_cast<std::size_t>(j)]) write_mask(j);
     } else {
       (void)first;
       (void)cols;
+    }
+  }
+  /// Column j's mask from its stored rows: the magnitude bits outside them, 0 at them.
+  void write_mask(int j) {
+    if constexpr (kBitTest) {
+      Bits* outside = outside_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(rows_);
+      std::fill(outside, outside + rows_, kMagnitudeBits);
+      const int* index = row_indices(j);
+      for (int e = 0; e < count(j); ++e) outside[index[e]] = 0;
+      stale_[static_cast<std::size_t>(j)] = 0;
+    } else {
+      (void)j;
     }
   }
 
