@@ -144,3 +144,106 @@ TEST_CASE("a parent frame without rotation composes X_PF X_FM X_MB like a rotate
     CHECK((data.X_PB[1].p - expected.p).norm() < 1e-15);
   }
 }
+
+namespace {
+
+/// A 1-dof CustomJoint that turns about `axis` (in rotation slot `slot`) by `function` and is offset by
+/// constant translations; with `general` it also carries a translation axis driven by its coordinate
+/// through a constant function, which moves nothing but sends it through joint_motion's general sweep.
+Joint<double> turning_custom_joint(const Eigen::Vector3d& axis, int slot, const CoordinateFunction<double>& function,
+                                   bool general) {
+  SpatialTransform<double> st;
+  st.axes[static_cast<std::size_t>(slot)].axis = axis;
+  st.axes[static_cast<std::size_t>(slot)].coordinate = 0;
+  st.axes[static_cast<std::size_t>(slot)].function = function;
+  st.axes[3].function = CoordinateFunction<double>::constant(0.12);
+  st.axes[4].function = CoordinateFunction<double>::constant(-0.31);
+  st.axes[5].function = CoordinateFunction<double>::constant(0.05);
+  if (general) st.axes[5].coordinate = 0;
+  return Joint<double>::custom(general ? "general" : "turning", st, {"q"});
+}
+
+}  // namespace
+
+TEST_CASE("a joint that turns about one axis takes joint_motion's short path, with the general sweep's results",
+          "[joint]") {
+  struct Case {
+    Eigen::Vector3d axis;
+    int elementary;  // expected Joint::elementary_axis
+    double sign;
+  };
+  const std::vector<Case> cases{{Eigen::Vector3d::UnitX(), 0, 1.0},   {Eigen::Vector3d::UnitY(), 1, 1.0},
+                                {Eigen::Vector3d::UnitZ(), 2, 1.0},   {-Eigen::Vector3d::UnitX(), 0, -1.0},
+                                {-Eigen::Vector3d::UnitY(), 1, -1.0}, {-Eigen::Vector3d::UnitZ(), 2, -1.0},
+                                {Eigen::Vector3d(0.3, -0.5, 0.8).normalized(), -1, 1.0}};
+  const std::vector<CoordinateFunction<double>> functions{CoordinateFunction<double>::identity(),
+                                                          CoordinateFunction<double>::linear(1.3, -0.2)};
+  stance::testing::Rng rng(77);
+  for (const Case& c : cases) {
+    for (const CoordinateFunction<double>& function : functions) {
+      for (int slot = 0; slot < 3; ++slot) {
+        const Joint<double> turning = turning_custom_joint(c.axis, slot, function, false);
+        const Joint<double> general = turning_custom_joint(c.axis, slot, function, true);
+        INFO("axis " << c.axis.transpose() << ", slot " << slot << ", slope " << function.evaluate(0.0).first);
+        REQUIRE(turning.turning_axis() == slot);
+        CHECK(turning.elementary_axis() == c.elementary);
+        if (c.elementary >= 0) CHECK(turning.turning_sign() == c.sign);
+        REQUIRE(general.turning_axis() == -1);
+        for (int k = 0; k < 5; ++k) {
+          const Eigen::Matrix<double, 1, 1> q(rng.uniform(-3.0, 3.0)), u(rng.uniform(-3.0, 3.0));
+          JointMotion<double> fast, sweep;
+          joint_motion(turning, q, u, fast);
+          joint_motion(general, q, u, sweep);
+          // The two differ only in rounding: Rodrigues' diagonal (1 − c) + c against the exact 1 of an
+          // elementary rotation, one rounding of ~1e-16 on entries of size ≤ 1.
+          CHECK(relative_error(fast.X_FM.R, sweep.X_FM.R) < 4e-16);
+          CHECK(fast.X_FM.p == sweep.X_FM.p);
+          CHECK(fast.S_M.col(0) == sweep.S_M.col(0));
+          CHECK(fast.c_M.norm() == 0.0);
+          CHECK(sweep.c_M.norm() == 0.0);
+        }
+      }
+    }
+  }
+  // A pin is the same joint: about Y it is elementary, about an oblique axis not, and a constant
+  // rotation or a second rotation rules the short path out.
+  CHECK(Joint<double>::pin("p", "q", Eigen::Vector3d::UnitY()).elementary_axis() == 1);
+  CHECK(Joint<double>::pin("p", "q", Eigen::Vector3d(0, 1, 1e-9)).elementary_axis() == -1);
+  CHECK(Joint<double>::pin("p", "q", Eigen::Vector3d(0, 1, 1e-9)).turning_axis() == 0);
+  CHECK(Joint<double>::universal("u", {"a", "b"}).turning_axis() == -1);
+  SpatialTransform<double> tilted = turning_custom_joint(Eigen::Vector3d::UnitZ(), 2, functions[0], false).transform();
+  tilted.axes[0].function = CoordinateFunction<double>::constant(0.2);
+  CHECK(Joint<double>::custom("tilted", tilted, {"q"}).turning_axis() == -1);
+}
+
+TEST_CASE("forward kinematics composes a pin's elementary rotation like the full transform product", "[joint][kinematics]") {
+  // A chain of pins about ±x, ±y, ±z, each on a translated parent frame (so that X_PB's rotation is
+  // elementary: compose_elementary_into) or on a rotated one (the full product).
+  stance::testing::Rng rng(5);
+  ModelBuilder<double> builder("pins");
+  std::string parent = "ground";
+  for (int i = 0; i < 12; ++i) {
+    const Eigen::Vector3d axis = (i % 2 ? -1.0 : 1.0) * Eigen::Vector3d::Unit(i % 3);
+    const MassProperties<double> mass = stance::testing::random_mass(rng);
+    const Transform<double> X_PF = i % 4 == 3 ? rng.transform() : Transform<double>::translation(rng.vector(0.4));
+    const std::string name = "b" + std::to_string(i);
+    builder.add_body(name, parent, Joint<double>::pin("j" + std::to_string(i), "q" + std::to_string(i), axis), mass, X_PF);
+    parent = name;
+  }
+  const Model<double> model = builder.build();
+  int elementary = 0;
+  for (int i = 1; i < model.num_bodies(); ++i) elementary += model.joints()[static_cast<std::size_t>(i)].elementary_axis_in_parent() >= 0;
+  CHECK(elementary == 9);
+  Data<double> data(model);
+  for (int state = 0; state < 5; ++state) {
+    const Eigen::VectorXd q = rng.vector(model.nv(), 3.0);
+    forward_kinematics(model, data, q);
+    for (int i = 1; i < model.num_bodies(); ++i) {
+      const Transform<double> expected = data.X_GB[static_cast<std::size_t>(model.body(i).parent)] * data.X_PB[static_cast<std::size_t>(i)];
+      INFO("body " << i << ", state " << state);
+      // The same sums, less the products by exact zeros: equal up to the order of two roundings.
+      CHECK(relative_error(data.X_GB[static_cast<std::size_t>(i)].R, expected.R) < 4e-16);
+      CHECK(relative_error(data.X_GB[static_cast<std::size_t>(i)].p, expected.p) < 4e-16);
+    }
+  }
+}

@@ -103,7 +103,15 @@ inline Joint<double> random_joint(Rng& rng, JointKind kind, const std::string& n
   auto c = [&](int k) { return name + "_q" + std::to_string(k); };
   switch (kind) {
     case JointKind::Weld: return Joint<double>::weld(name);
-    case JointKind::Pin: return Joint<double>::pin(name, c(0), rng.unit());
+    case JointKind::Pin: {
+      // About half the pins turn about ±x, ±y or ±z, as a revolute robot's do (the elementary
+      // rotations of Joint::elementary_axis), the others about any axis. The snap reuses the one draw,
+      // so that every later draw, and with it the rest of each tree, stays as it was.
+      Eigen::Vector3d axis = rng.unit();
+      Eigen::Index k = 0;
+      if (axis.cwiseAbs().maxCoeff(&k) > 0.8) axis = (axis(k) > 0 ? 1.0 : -1.0) * Eigen::Vector3d::Unit(k);
+      return Joint<double>::pin(name, c(0), axis);
+    }
     case JointKind::Slider: return Joint<double>::slider(name, c(0), rng.unit());
     case JointKind::Ball: return Joint<double>::ball(name, {c(0), c(1), c(2)});
     case JointKind::Universal: return Joint<double>::universal(name, {c(0), c(1)});

@@ -31,7 +31,35 @@ template <class S, class X> Motion<S> subspace_times(const Matrix6<S>& S_J, int 
   return out;
 }
 
-/// Joint i's transform, S and c in body i's axes. X_BM is constant, so the bias maps like S.
+/// X_PB = X_PF X_FM X_MB, S and c in body axes, for a joint whose F is rotated in the parent or whose
+/// M is not the body frame. X_BM is constant, so the bias maps like S.
+template <class S, class Q, class U>
+void update_framed_joint(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, const Eigen::MatrixBase<U>& u_joint,
+                         Transform<S>& X_PB, Matrix6<S>& S_J, Motion<S>& c_J) {
+  const int n = joint.dof();
+  JointMotion<S> jm;
+  joint_motion(joint, q_joint, u_joint, jm);
+  // X_PM = X_PF X_FM in place, as a translation when F is unrotated (the same bits: the identity
+  // product is exact); then X_PB = X_PM X_MB unless M is the body frame.
+  if (joint.parent_frame_is_unrotated()) {
+    X_PB.R = jm.X_FM.R;
+    X_PB.p = joint.X_PF().p + jm.X_FM.p;
+  } else {
+    joint.X_PF().compose_into(jm.X_FM, X_PB);
+  }
+  if (joint.child_frame_is_body_frame()) {
+    S_J.leftCols(n) = jm.S_M.leftCols(n);
+    c_J = jm.c_M;
+  } else {
+    const Transform<S> X_PM = X_PB;
+    X_PM.compose_into(joint.X_MB(), X_PB);
+    const Transform<S>& X_BM = joint.X_BM();
+    for (int k = 0; k < n; ++k) S_J.col(k) = X_BM.act_motion(jm.S_M.col(k));
+    c_J = X_BM.act_motion(jm.c_M);
+  }
+}
+
+/// Joint i's transform, S and c in body i's axes.
 /// Served from the joint cache of `data` when q (and u, or u = 0) repeat the joint's last evaluation.
 template <class S, class Q, class U>
 void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::MatrixBase<Q>& q, const Eigen::MatrixBase<U>& u_joint) {
@@ -59,26 +87,13 @@ void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::Matr
       return;
     }
   }
-  JointMotion<S> jm;
-  joint_motion(joint, q.segment(first, n), u_joint, jm);
-  // X_PM = X_PF X_FM in place, as a translation when F is unrotated (the same bits: the identity
-  // product is exact); then X_PB = X_PM X_MB unless M is the body frame.
   Transform<S>& X_PB = data.X_PB[i];
-  if (joint.parent_frame_is_unrotated()) {
-    X_PB.R = jm.X_FM.R;
-    X_PB.p = joint.X_PF().p + jm.X_FM.p;
+  if (joint.parent_frame_is_unrotated() && joint.child_frame_is_body_frame()) {
+    // X_PB = X_FM shifted by X_PF's translation, S and c as they come: the joint writes them in place.
+    joint_motion(joint, q.segment(first, n), u_joint, X_PB, data.S_J[i], data.c_J[i]);
+    X_PB.p += joint.X_PF().p;
   } else {
-    joint.X_PF().compose_into(jm.X_FM, X_PB);
-  }
-  if (joint.child_frame_is_body_frame()) {
-    data.S_J[i].leftCols(n) = jm.S_M.leftCols(n);
-    data.c_J[i] = jm.c_M;
-  } else {
-    const Transform<S> X_PM = X_PB;
-    X_PM.compose_into(joint.X_MB(), X_PB);
-    const Transform<S>& X_BM = joint.X_BM();
-    for (int k = 0; k < n; ++k) data.S_J[i].col(k) = X_BM.act_motion(jm.S_M.col(k));
-    data.c_J[i] = X_BM.act_motion(jm.c_M);
+    update_framed_joint(joint, q.segment(first, n), u_joint, X_PB, data.S_J[i], data.c_J[i]);
   }
   for (int k = 0; k < n; ++k) {
     data.joint_q(first + k) = S(q(first + k));
@@ -86,6 +101,18 @@ void update_joint(const Model<S>& model, Data<S>& data, int i, const Eigen::Matr
   }
   data.joint_c[slot] = data.c_J[i];
   data.joint_cached[slot] = 1;
+}
+
+/// data.X_GB[i] = X_G,parent X_PB[i], with the cheaper product when the joint's rotation in the parent
+/// is elementary (Joint::elementary_axis_in_parent).
+template <class S> void compose_body_pose(const Model<S>& model, Data<S>& data, int i) {
+  const std::size_t parent = static_cast<std::size_t>(model.body(i).parent);
+  const int k = model.joints()[static_cast<std::size_t>(i)].elementary_axis_in_parent();
+  if (k >= 0) {
+    data.X_GB[parent].compose_elementary_into(data.X_PB[i], k, data.X_GB[i]);
+  } else {
+    data.X_GB[parent].compose_into(data.X_PB[i], data.X_GB[i]);
+  }
 }
 
 }  // namespace detail
@@ -96,7 +123,7 @@ template <class S, class Q> void forward_kinematics(const Model<S>& model, Data<
   const Vector6<S> zero_speeds = Vector6<S>::Zero();
   for (int i = 1; i < model.num_bodies(); ++i) {
     detail::update_joint(model, data, i, q, zero_speeds);
-    data.X_GB[static_cast<std::size_t>(model.body(i).parent)].compose_into(data.X_PB[i], data.X_GB[i]);
+    detail::compose_body_pose(model, data, i);
     data.v[i].setZero();
     data.a_bias[i].setZero();
   }
@@ -115,7 +142,7 @@ void forward_kinematics(const Model<S>& model, Data<S>& data, const Eigen::Matri
     detail::update_joint(model, data, i, q, u_joint);
     const std::size_t parent = static_cast<std::size_t>(model.body(i).parent);
     const Motion<S> v_J = detail::subspace_times(data.S_J[i], joint.dof(), u_joint);
-    data.X_GB[parent].compose_into(data.X_PB[i], data.X_GB[i]);
+    detail::compose_body_pose(model, data, i);
     // By 3-vector halves, as the products by R produce them: 6-wide sums read the pair (2, 3) across
     // the halves' separate stores, which misses store forwarding.
     const Transform<S>& X = data.X_PB[i];

@@ -22,7 +22,7 @@ const VectorX<S>& rnea_pass(const Model<S>& model, Data<S>& data, const Eigen::M
     update_joint(model, data, i, q, u_joint);
     const std::size_t parent = static_cast<std::size_t>(model.body(i).parent);
     const Motion<S> v_J = subspace_times(data.S_J[i], n, u_joint);
-    data.X_GB[parent].compose_into(data.X_PB[i], data.X_GB[i]);
+    compose_body_pose(model, data, i);
     data.v[i] = data.X_PB[i].inverse_act_motion(data.v[parent]) + v_J;
     data.a[i] = data.X_PB[i].inverse_act_motion(data.a[parent]) + subspace_times(data.S_J[i], n, qdd.segment(joint.q_index(), n)) +
                 data.c_J[i] + cross_motion(data.v[i], v_J);

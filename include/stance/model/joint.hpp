@@ -205,6 +205,21 @@ template <class S> class Joint {
   /// and the linear bias neither f'' terms nor ω × v. Most OpenSim joints (pins, 1-dof CustomJoints
   /// with f(q) = q) are of this kind.
   bool bias_is_zero() const { return bias_is_zero_; }
+  /// The rotation axis (0..2) when the joint only turns about that one axis, by a linear function of
+  /// a coordinate, with no constant rotation and no driven translation (pins; OpenSim's 1-dof
+  /// CustomJoints such as the ankle, subtalar and elbow), else −1. Then X_FM = (R(a, f(q)), p) with
+  /// a constant p, S = [a f'; 0] and Ṡu = 0, which joint_motion forms directly.
+  int turning_axis() const { return turning_axis_; }
+  /// For such a joint whose axis is ±x, ±y or ±z of F, that axis index (0..2), else −1; its rotation
+  /// matrix is then an elementary rotation (elementary_rotation) with the sine's sign `turning_sign()`.
+  int elementary_axis() const { return elementary_axis_; }
+  const S& turning_sign() const { return turning_sign_; }
+  /// The elementary axis when, besides, F is unrotated in the parent and M is the body frame, so that
+  /// the body's rotation in its parent is the elementary rotation itself (a revolute humanoid's pins):
+  /// forward kinematics then composes the pose with 12 products instead of 27. Else −1.
+  int elementary_axis_in_parent() const {
+    return parent_frame_is_unrotated_ && child_frame_is_body_frame_ ? elementary_axis_ : -1;
+  }
 
  private:
   void plan_axes() {
@@ -228,6 +243,27 @@ template <class S> class Joint {
       }
     }
     bias_is_zero_ = driven_functions_are_linear && (driven_rotations == 0 || (driven_rotations == 1 && num_driven_translations_ == 0));
+    plan_turning_axis(driven_rotations, driven_functions_are_linear);
+  }
+
+  void plan_turning_axis(int driven_rotations, bool driven_functions_are_linear) {
+    turning_axis_ = elementary_axis_ = -1;
+    turning_sign_ = S(1);
+    if (driven_rotations != 1 || num_driven_translations_ != 0 || !driven_functions_are_linear) return;
+    for (int i = 0; i < 3; ++i) {
+      const RotationMode mode = rotation_mode_[static_cast<std::size_t>(i)];
+      if (mode == RotationMode::Constant) return;
+      if (mode == RotationMode::Driven) turning_axis_ = i;
+    }
+    // The axis is unit (the constructor normalized it), so ±e_k has exact zeros and an exact ±1.
+    const Vector3<S>& a = transform_.axes[static_cast<std::size_t>(turning_axis_)].axis;
+    for (int k = 0; k < 3; ++k) {
+      const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+      if (!is_exactly(a(k1), 0.0) || !is_exactly(a(k2), 0.0)) continue;
+      if (!is_exactly(a(k), 1.0) && !is_exactly(a(k), -1.0)) continue;
+      elementary_axis_ = k;
+      turning_sign_ = a(k);
+    }
   }
 
   std::array<RotationMode, 3> rotation_mode_{};
@@ -236,6 +272,9 @@ template <class S> class Joint {
   std::array<int, 3> driven_translations_{};
   int num_driven_translations_ = 0;
   bool bias_is_zero_ = false;
+  int turning_axis_ = -1;
+  int elementary_axis_ = -1;
+  S turning_sign_ = S(1);
 };
 
 namespace detail {
@@ -278,11 +317,30 @@ template <class S> struct JointMotion {
 /// identically zero (Joint::bias_is_zero).
 template <class S, class Q, class U>
 void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, const Eigen::MatrixBase<U>& u_joint,
-                  JointMotion<S>& out) {
+                  Transform<S>& X_FM, Matrix6<S>& S_M, Motion<S>& c_M) {
   using Mode = typename Joint<S>::RotationMode;
   const auto& axes = joint.transform().axes;
   const int n = joint.dof();
-  out.S_M.leftCols(n).setZero();
+  S_M.leftCols(n).setZero();
+
+  if (joint.turning_axis() >= 0) {
+    // One axis a, turned by f(q) = slope q + intercept: the general sweep below reduces to this
+    // (s = a, Rᵀ = R(a, f)ᵀ, p = the constant translation, Ṡu = 0).
+    const TransformAxis<S>& ax = axes[static_cast<std::size_t>(joint.turning_axis())];
+    const FunctionValue<S> f = ax.function.evaluate(q_joint(ax.coordinate));
+    S_M.template block<3, 1>(0, ax.coordinate) = ax.axis * f.first;
+    using std::cos;
+    using std::sin;
+    const S cosine = cos(f.value), sine = sin(f.value);
+    if (joint.elementary_axis() >= 0) {
+      set_elementary_rotation<S>(X_FM.R, joint.elementary_axis(), cosine, joint.turning_sign() * sine);
+    } else {
+      set_axis_angle_rotation<S>(X_FM.R, ax.axis, cosine, sine);
+    }
+    X_FM.p = joint.constant_translation();
+    c_M.setZero();
+    return;
+  }
 
   std::array<FunctionValue<S>, 3> f;
   std::array<Vector3<S>, 3> s;
@@ -303,7 +361,7 @@ void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, co
       const std::size_t a = static_cast<std::size_t>(i);
       f[a] = ax.function.evaluate(q_joint(ax.coordinate));
       s[a] = rotated ? Vector3<S>(Rt * ax.axis) : ax.axis;
-      out.S_M.template block<3, 1>(0, ax.coordinate) += s[a] * f[a].first;
+      S_M.template block<3, 1>(0, ax.coordinate) += s[a] * f[a].first;
       if (rotated) {
         detail::turn_rows(Rt, ax.axis, s[a], f[a].value);
       } else {
@@ -319,20 +377,20 @@ void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, co
     const int k = ax.coordinate;
     const FunctionValue<S> ft = ax.function.evaluate(q_joint(k));
     p_F += ax.axis * ft.value;
-    out.S_M.template block<3, 1>(3, k) += (rotated ? Vector3<S>(Rt * ax.axis) : ax.axis) * ft.first;
+    S_M.template block<3, 1>(3, k) += (rotated ? Vector3<S>(Rt * ax.axis) : ax.axis) * ft.first;
     p_dd_bias_F += ax.axis * (ft.second * u_joint(k) * u_joint(k));
   }
   if (rotated) {
-    out.X_FM.R = Rt.transpose();
+    X_FM.R = Rt.transpose();
   } else {
-    out.X_FM.R.setIdentity();
+    X_FM.R.setIdentity();
   }
-  out.X_FM.p = p_F;
+  X_FM.p = p_F;
 
   bool moving = false;
   for (int k = 0; k < n; ++k) moving = moving || u_joint(k) != S(0);
   if (!moving || joint.bias_is_zero()) {
-    out.c_M.setZero();
+    c_M.setZero();
     return;
   }
   Vector3<S> w_M = Vector3<S>::Zero(), alpha_bias_M = Vector3<S>::Zero();
@@ -345,9 +403,17 @@ void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, co
     w_M += s[a] * rate;
   }
   Vector3<S> v_M = Vector3<S>::Zero();
-  for (int k = 0; k < n; ++k) v_M += out.S_M.template block<3, 1>(3, k) * S(u_joint(k));
-  out.c_M.template head<3>() = alpha_bias_M;
-  out.c_M.template tail<3>() = (rotated ? Vector3<S>(Rt * p_dd_bias_F) : p_dd_bias_F) - cross(w_M, v_M);
+  for (int k = 0; k < n; ++k) v_M += S_M.template block<3, 1>(3, k) * S(u_joint(k));
+  c_M.template head<3>() = alpha_bias_M;
+  c_M.template tail<3>() = (rotated ? Vector3<S>(Rt * p_dd_bias_F) : p_dd_bias_F) - cross(w_M, v_M);
+}
+
+
+/// The same into a JointMotion.
+template <class S, class Q, class U>
+void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, const Eigen::MatrixBase<U>& u_joint,
+                  JointMotion<S>& out) {
+  joint_motion(joint, q_joint, u_joint, out.X_FM, out.S_M, out.c_M);
 }
 
 }  // namespace stance

@@ -27,6 +27,17 @@ template <class S> struct Transform {
     out.p.noalias() = R * X_BC.p;
     out.p += p;
   }
+  /// The same when X_BC's rotation is elementary about axis k (elementary_rotation(k, c, s)): column k
+  /// of R is kept and the other two turn in their plane, 12 products instead of 27, the same values.
+  void compose_elementary_into(const Transform& X_BC, int k, Transform& out) const {
+    const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+    const S c = X_BC.R(k1, k1), s = X_BC.R(k2, k1);
+    out.R.col(k) = R.col(k);
+    out.R.col(k1) = c * R.col(k1) + s * R.col(k2);
+    out.R.col(k2) = c * R.col(k2) - s * R.col(k1);
+    out.p.noalias() = R * X_BC.p;
+    out.p += p;
+  }
   Transform inverse() const {
     Transform out;
     out.R = R.transpose();
@@ -105,18 +116,36 @@ template <class S> struct Transform {
   }
 };
 
-/// Rotation by `angle` (rad) about the unit vector `axis`: R = c I + s [a]× + (1 − c) a aᵀ
-/// (Rodrigues' formula).
-template <class S> Matrix3<S> axis_angle_rotation(const Vector3<S>& axis, const S& angle) {
-  using std::cos;
-  using std::sin;
-  const S c = cos(angle), s = sin(angle), t = S(1) - c;
+/// R ← the rotation about the unit vector `axis` with cosine c and sine s of its angle:
+/// R = c I + s [a]× + (1 − c) a aᵀ (Rodrigues' formula). In place, as set_elementary_rotation.
+template <class S> STANCE_INLINE void set_axis_angle_rotation(Matrix3<S>& R, const Vector3<S>& axis, const S& c, const S& s) {
+  const S t = S(1) - c;
   const Vector3<S> ta = t * axis, sa = s * axis;
-  Matrix3<S> R;
   R << ta(0) * axis(0) + c, ta(0) * axis(1) - sa(2), ta(0) * axis(2) + sa(1),  //
       ta(1) * axis(0) + sa(2), ta(1) * axis(1) + c, ta(1) * axis(2) - sa(0),   //
       ta(2) * axis(0) - sa(1), ta(2) * axis(1) + sa(0), ta(2) * axis(2) + c;
+}
+
+/// Rotation by `angle` (rad) about the unit vector `axis` (Rodrigues' formula).
+template <class S> Matrix3<S> axis_angle_rotation(const Vector3<S>& axis, const S& angle) {
+  using std::cos;
+  using std::sin;
+  Matrix3<S> R;
+  set_axis_angle_rotation<S>(R, axis, cos(angle), sin(angle));
   return R;
+}
+
+/// R ← the rotation about coordinate axis k (0 = x, 1 = y, 2 = z) with cosine c and sine s:
+/// Rodrigues' formula for a = e_k, whose other entries are exact zeros and ones. Written in place:
+/// a returned matrix, stored by scalars and copied by pairs, would stall on store forwarding.
+template <class S> STANCE_INLINE void set_elementary_rotation(Matrix3<S>& R, int k, const S& c, const S& s) {
+  const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+  R(k, k) = S(1);
+  R(k, k1) = R(k, k2) = R(k1, k) = R(k2, k) = S(0);
+  R(k1, k1) = c;
+  R(k2, k2) = c;
+  R(k2, k1) = s;
+  R(k1, k2) = -s;
 }
 
 /// Body-fixed X-Y-Z rotation sequence (rad), as OpenSim writes joint frame orientations.
