@@ -62,6 +62,9 @@ TEST_CASE("spatial inertia: matrix form, momentum and change of frame", "[spatia
     const Transform<double> X_AB = rng.transform();
     const Eigen::Matrix<double, 6, 6> X = X_AB.inverse_motion_matrix();
     CHECK(relative_error(I.expressed_in_parent(X_AB).matrix(), X.transpose() * I.matrix() * X) < 1e-13);
+    // Formed as one triangle and mirrored: symmetric to the bit, as composite inertias must stay.
+    const Eigen::Matrix3d I_A = I.expressed_in_parent(X_AB).I_o;
+    CHECK(I_A == I_A.transpose());
     // Any symmetric 6×6 (an articulated inertia is not a rigid-body inertia) transforms the same way.
     Eigen::Matrix<double, 6, 6> Ia = Eigen::Matrix<double, 6, 6>::Random();
     Ia = (Ia * Ia.transpose()).eval();

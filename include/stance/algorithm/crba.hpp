@@ -16,7 +16,7 @@ template <class S> void crba_ground_terms(const Model<S>& model, Data<S>& data, 
   const Joint<S>& joint = model.joints()[static_cast<std::size_t>(i)];
   for (int k = 0; k < joint.dof(); ++k)
     data.S_G.row(joint.q_index() + k) = data.X_GB[i].act_motion(data.S_J[i].col(k)).transpose();
-  data.Ic[i] = model.body(i).inertia.expressed_in_parent(data.X_GB[i]);
+  model.body(i).inertia.express_in_parent(data.X_GB[i], data.Ic[i]);
 }
 
 /// Body i's columns of M from its composite inertia data.Ic[i] (complete: its subtree already

@@ -42,17 +42,31 @@ template <class S> struct Inertia {
   /// The same inertia expressed in A's frame, given this frame's pose X_AB in A (RBDA Eq. 2.66 with
   /// the first moment): with h' = R h and p = p_AoBo, I_Ao = R I_o Rᵀ − [h']×[p]× − [p]×[h']× − m [p]×².
   /// By [a]×[b]× = b aᵀ − (a·b) 1 the shift is a symmetric rank-2 term, −(p gᵀ + g pᵀ) + 2 (g·p) 1
-  /// with g = h' + m p / 2: a few dozen flops instead of three 3×3 products.
-  Inertia expressed_in_parent(const Transform<S>& X_AB) const {
-    Inertia out;
+  /// with g = h' + m p / 2: a few dozen flops instead of three 3×3 products. Only the upper triangle
+  /// of R I_o Rᵀ is formed and mirrored, so the result is symmetric to the last bit.
+  /// Written into `out` (not this inertia): a returned Inertia, stored by scalars and copied by
+  /// pairs, stalls on store forwarding.
+  STANCE_INLINE void express_in_parent(const Transform<S>& X_AB, Inertia& out) const {
     out.mass = mass;
+    const Matrix3<S>& R = X_AB.R;
     const Vector3<S>& p = X_AB.p;
-    const Vector3<S> Rh = X_AB.R * h;
+    const Vector3<S> Rh = R * h;
     out.h = Rh + mass * p;
     const Vector3<S> g = Rh + (mass / S(2)) * p;
-    const Matrix3<S> shift = p * g.transpose();
-    out.I_o = X_AB.R * I_o * X_AB.R.transpose() - shift - shift.transpose();
-    out.I_o.diagonal().array() += S(2) * g.dot(p);
+    const S twice_gp = S(2) * g.dot(p);
+    const Matrix3<S> RI = R * I_o;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = r; c < 3; ++c) {
+        S entry = RI(r, 0) * R(c, 0) + RI(r, 1) * R(c, 1) + RI(r, 2) * R(c, 2) - (p(r) * g(c) + g(r) * p(c));
+        if (r == c) entry += twice_gp;
+        out.I_o(r, c) = entry;
+        out.I_o(c, r) = entry;
+      }
+    }
+  }
+  Inertia expressed_in_parent(const Transform<S>& X_AB) const {
+    Inertia out;
+    express_in_parent(X_AB, out);
     return out;
   }
 
