@@ -211,7 +211,7 @@ template <class S> class Joint {
   /// a constant p, S = [a f'; 0] and Ṡu = 0, which joint_motion forms directly.
   int turning_axis() const { return turning_axis_; }
   /// For such a joint whose axis is ±x, ±y or ±z of F, that axis index (0..2), else −1; its rotation
-  /// matrix is then an elementary rotation (elementary_rotation) with the sine's sign `turning_sign()`.
+  /// matrix is then an elementary rotation (set_elementary_rotation) with the sine's sign `turning_sign()`.
   int elementary_axis() const { return elementary_axis_; }
   const S& turning_sign() const { return turning_sign_; }
   /// The elementary axis when, besides, F is unrotated in the parent and M is the body frame, so that
@@ -333,7 +333,7 @@ void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, co
     using std::sin;
     const S cosine = cos(f.value), sine = sin(f.value);
     if (joint.elementary_axis() >= 0) {
-      set_elementary_rotation<S>(X_FM.R, joint.elementary_axis(), cosine, joint.turning_sign() * sine);
+      set_elementary_rotation(X_FM.R, joint.elementary_axis(), cosine, S(joint.turning_sign() * sine));
     } else {
       set_axis_angle_rotation<S>(X_FM.R, ax.axis, cosine, sine);
     }

@@ -27,10 +27,18 @@ template <class S> struct Transform {
     out.p.noalias() = R * X_BC.p;
     out.p += p;
   }
-  /// The same when X_BC's rotation is elementary about axis k (elementary_rotation(k, c, s)): column k
-  /// of R is kept and the other two turn in their plane, 12 products instead of 27, the same values.
+  /// The same when X_BC's rotation is elementary about axis k (set_elementary_rotation): column k of R
+  /// is kept and the other two turn in their plane, 12 products instead of 27, the same values. With
+  /// k a template argument (run-time column indices measured 10 % slower on the humanoid's FK).
   void compose_elementary_into(const Transform& X_BC, int k, Transform& out) const {
-    const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+    switch (k) {
+      case 0: compose_elementary_into<0>(X_BC, out); break;
+      case 1: compose_elementary_into<1>(X_BC, out); break;
+      default: compose_elementary_into<2>(X_BC, out); break;
+    }
+  }
+  template <int k> STANCE_INLINE void compose_elementary_into(const Transform& X_BC, Transform& out) const {
+    constexpr int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
     const S c = X_BC.R(k1, k1), s = X_BC.R(k2, k1);
     out.R.col(k) = R.col(k);
     out.R.col(k1) = c * R.col(k1) + s * R.col(k2);
@@ -137,15 +145,23 @@ template <class S> Matrix3<S> axis_angle_rotation(const Vector3<S>& axis, const 
 
 /// R ← the rotation about coordinate axis k (0 = x, 1 = y, 2 = z) with cosine c and sine s:
 /// Rodrigues' formula for a = e_k, whose other entries are exact zeros and ones. Written in place:
-/// a returned matrix, stored by scalars and copied by pairs, would stall on store forwarding.
-template <class S> STANCE_INLINE void set_elementary_rotation(Matrix3<S>& R, int k, const S& c, const S& s) {
-  const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+/// a returned matrix, stored by scalars and copied by pairs, would stall on store forwarding. The
+/// axis is a template argument below, as run-time indices of the entries measured slower.
+template <int k, class S> STANCE_INLINE void set_elementary_rotation(Matrix3<S>& R, const S& c, const S& s) {
+  constexpr int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
   R(k, k) = S(1);
   R(k, k1) = R(k, k2) = R(k1, k) = R(k2, k) = S(0);
   R(k1, k1) = c;
   R(k2, k2) = c;
   R(k2, k1) = s;
   R(k1, k2) = -s;
+}
+template <class S> STANCE_INLINE void set_elementary_rotation(Matrix3<S>& R, int k, const S& c, const S& s) {
+  switch (k) {
+    case 0: set_elementary_rotation<0>(R, c, s); break;
+    case 1: set_elementary_rotation<1>(R, c, s); break;
+    default: set_elementary_rotation<2>(R, c, s); break;
+  }
 }
 
 /// Body-fixed X-Y-Z rotation sequence (rad), as OpenSim writes joint frame orientations.
