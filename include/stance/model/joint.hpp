@@ -314,7 +314,9 @@ template <class S> struct JointMotion {
 ///   Ṡu: angular Σ s_i f_i'' u² + Σ_i ω_{<i} × s_i ḟ_i (ω_{<i} = Σ_{j<i} s_j ḟ_j: each axis is carried
 ///   by the rotations before it), linear Rᵀ Σ t_j f_j'' u² − ω_M × v_M (dv_M/dt = Rᵀ p̈ − ω_M × v_M).
 /// The bias is skipped when u = 0, as in the position-only kinematics, and for joints whose bias is
-/// identically zero (Joint::bias_is_zero).
+/// identically zero (Joint::bias_is_zero); a joint that turns about one axis (Joint::turning_axis)
+/// skips the sweep. Writes X_FM, the first dof columns of S_M and c_M (the body's own X_PB, S_J and c_J
+/// when its frames allow: no copy through a temporary).
 template <class S, class Q, class U>
 void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, const Eigen::MatrixBase<U>& u_joint,
                   Transform<S>& X_FM, Matrix6<S>& S_M, Motion<S>& c_M) {
@@ -407,7 +409,6 @@ void joint_motion(const Joint<S>& joint, const Eigen::MatrixBase<Q>& q_joint, co
   c_M.template head<3>() = alpha_bias_M;
   c_M.template tail<3>() = (rotated ? Vector3<S>(Rt * p_dd_bias_F) : p_dd_bias_F) - cross(w_M, v_M);
 }
-
 
 /// The same into a JointMotion.
 template <class S, class Q, class U>
