@@ -213,7 +213,10 @@ template <class S> class Joint {
   /// For such a joint whose axis is ±x, ±y or ±z of F, that axis index (0..2), else −1; its rotation
   /// matrix is then an elementary rotation (set_elementary_rotation) with the sine's sign `turning_sign()`.
   int elementary_axis() const { return elementary_axis_; }
-  const S& turning_sign() const { return turning_sign_; }
+  /// ±1, the axis's component along that coordinate axis (valid when elementary_axis() ≥ 0).
+  const S& turning_sign() const {
+    return transform_.axes[static_cast<std::size_t>(turning_axis_)].axis(elementary_axis_);
+  }
   /// The elementary axis when, besides, F is unrotated in the parent and M is the body frame, so that
   /// the body's rotation in its parent is the elementary rotation itself (a revolute humanoid's pins):
   /// forward kinematics then composes the pose with 12 products instead of 27. Else −1.
@@ -248,7 +251,6 @@ template <class S> class Joint {
 
   void plan_turning_axis(int driven_rotations, bool driven_functions_are_linear) {
     turning_axis_ = elementary_axis_ = -1;
-    turning_sign_ = S(1);
     if (driven_rotations != 1 || num_driven_translations_ != 0 || !driven_functions_are_linear) return;
     for (int i = 0; i < 3; ++i) {
       const RotationMode mode = rotation_mode_[static_cast<std::size_t>(i)];
@@ -262,7 +264,6 @@ template <class S> class Joint {
       if (!is_exactly(a(k1), 0.0) || !is_exactly(a(k2), 0.0)) continue;
       if (!is_exactly(a(k), 1.0) && !is_exactly(a(k), -1.0)) continue;
       elementary_axis_ = k;
-      turning_sign_ = a(k);
     }
   }
 
@@ -274,7 +275,6 @@ template <class S> class Joint {
   bool bias_is_zero_ = false;
   int turning_axis_ = -1;
   int elementary_axis_ = -1;
-  S turning_sign_ = S(1);
 };
 
 namespace detail {
