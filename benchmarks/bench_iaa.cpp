@@ -113,7 +113,7 @@ void on_workers(benchmark::State& state, int threads, Work&& work, WarmUp&& warm
   for (std::thread& h : helpers) h.join();
 }
 
-/// One Engine per worker, as iaa::analyze_trial makes.
+/// One Engine per worker, as trial::analyze_trial makes.
 std::vector<std::unique_ptr<stance::iaa::Engine<double>>> engines_for(const RunningTrial& t, int threads) {
   std::vector<std::unique_ptr<stance::iaa::Engine<double>>> engines;
   for (int w = 0; w < threads; ++w)
@@ -122,7 +122,7 @@ std::vector<std::unique_ptr<stance::iaa::Engine<double>>> engines_for(const Runn
 }
 
 /// Every stance frame of the file, frames taken by `threads` workers from one shared counter (the
-/// next frame to whichever worker is free), each worker with its own Engine, as iaa::analyze_trial
+/// next frame to whichever worker is free), each worker with its own Engine, as trial::analyze_trial
 /// does. The inputs (q, u, loads, columns) are precomputed.
 void BM_IaaTrial(benchmark::State& state) {
   const RunningTrial& t = running_trial();

@@ -2,10 +2,10 @@
 
 #include "running_trial.hpp"
 
-#include <stance/iaa/actuator_forces.hpp>
-#include <stance/iaa/ground_reactions.hpp>
-#include <stance/iaa/inverse_dynamics.hpp>
-#include <stance/iaa/trial.hpp>
+#include <stance/trial/actuator_forces.hpp>
+#include <stance/trial/ground_reactions.hpp>
+#include <stance/trial/inverse_dynamics.hpp>
+#include <stance/trial/analyze.hpp>
 #include <stance/io/actuators.hpp>
 #include <stance/io/controls.hpp>
 #include <stance/io/osim.hpp>
@@ -76,18 +76,18 @@ RunningTrial* load() {
 
   const io::ControlSet controls = io::read_controls(t->controls_file);
   const io::ActuatorSet set = io::read_actuators(t->actuator_file);
-  const iaa::ActuatorForces actuators(model, set.actuators, set.file, &controls);
-  const auto loads = std::make_shared<const iaa::GroundReactions>(iaa::GroundReactions::read(t->grf_file, model));
+  const trial::ActuatorForces actuators(model, set.actuators, set.file, &controls);
+  const auto loads = std::make_shared<const trial::GroundReactions>(trial::GroundReactions::read(t->grf_file, model));
 
   // Inverse dynamics as the demo runs it (IK, OpenSim's 15 Hz low-pass, quintic splines, the measured
   // ground reactions on the feet): q, u and the generalized forces that, with gravity, velocity and
   // the measured loads, produce the measured motion.
-  iaa::InverseDynamicsOptions id_options;
+  trial::InverseDynamicsOptions id_options;
   id_options.time_begin = kTimeBegin;
   id_options.time_end = kTimeEnd;
   id_options.lowpass_cutoff_hz = 15.0;
   id_options.ground_reactions = loads;
-  const iaa::InverseDynamicsResult id = iaa::run_inverse_dynamics(model, io::read_storage(t->coordinates_file), id_options);
+  const trial::InverseDynamicsResult id = trial::run_inverse_dynamics(model, io::read_storage(t->coordinates_file), id_options);
 
   t->columns = t->muscles;
   for (const std::string& a : actuators.names()) t->columns.push_back(a);
@@ -112,7 +112,7 @@ RunningTrial* load() {
     f.tau = id.generalized_forces.row(r).transpose();
     f.inputs.resize(2);
     for (std::size_t c = 0; c < 2; ++c) {
-      const iaa::ExternalWrench<double> w = loads->wrench(c, f.time);
+      const ExternalWrench<double> w = loads->wrench(c, f.time);
       f.inputs[c].cop_G = w.p_GoP_G;
       f.inputs[c].force_G = w.force_G;
     }

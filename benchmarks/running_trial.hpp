@@ -1,7 +1,7 @@
 #pragma once
 // The running trial of data/running_hamner2010_subject02_iaa (OpenSim's own IAA regression inputs) as
 // the IAA benchmarks use it: the 37-coordinate model loaded from its .osim; q, u and the joint moments
-// from inverse dynamics on the IK coordinates (iaa::run_inverse_dynamics with OpenSim's 15 Hz low-pass,
+// from inverse dynamics on the IK coordinates (trial::run_inverse_dynamics with OpenSim's 15 Hz low-pass,
 // 0.72–1.42 s, as scripts/demo runs it); the measured ground reactions; one Rolling contact per foot
 // with the setup's parameters (threshold 15 N, μ = 0.65, r = 0.01 m) and the paper's activation policy
 // (stance-iaa's default). 122 generalized-force columns per frame (the engine adds total, gravity and
@@ -12,7 +12,7 @@
 //    f(t) = f_max (0.2 + 0.8 |sin(ω t + φ)|), f_max 200–2000 N. Only the sparsity and magnitudes look
 //    real; the values are not a muscle model.
 //  - the 29 actuators of gait2392_CMC_Actuators_232.xml driven by the CMC controls
-//    (iaa::ActuatorForces: residuals, reserves, arm actuators).
+//    (trial::ActuatorForces: residuals, reserves, arm actuators).
 //  - `inverse_dynamics_remainder`: the inverse-dynamics generalized forces minus the other columns, so
 //    that "total" is the real one and the activation policy decides the rows a real analysis of this
 //    frame has (its tests read the simulated total reaction; with synthetic totals they switched the

@@ -12,6 +12,7 @@ For all trials together: nrmse.png (001_... Fig. 6). With an angular momentum fi
 002_.../003_... Fig. 6).
 """
 import csv
+import math
 import os
 import sys
 from collections import defaultdict
@@ -25,9 +26,22 @@ COMPONENTS = ["Fx", "Fy", "Fz", "Mx", "My", "Mz"]
 UNITS = {"F": "BW", "M": "N·m/kg"}
 TITLES = {"Fx": "fore-aft force", "Fy": "vertical force", "Fz": "mediolateral force",
           "Mx": "frontal moment", "My": "vertical moment", "Mz": "sagittal moment"}
-STYLE = {"rolling": ("tab:blue", "-"), "point": ("tab:orange", "-"), "weld": ("tab:red", "-"),
-         "ball": ("tab:olive", ":"), "universal": ("tab:green", "-"), "hinge": ("tab:purple", "-"),
-         "footweld": ("tab:brown", ":"), "singlepoint": ("tab:pink", "-"), "multipoint": ("tab:cyan", "-")}
+# Colours by position in the order stance-compare writes the contact models (its --list-models order).
+PALETTE = ["tab:blue", "tab:orange", "tab:red", "tab:olive", "tab:green", "tab:purple", "tab:brown", "tab:pink",
+           "tab:cyan", "tab:gray"]
+
+
+def model_styles(models, series_of):
+    """(colour, line style) per model: a colour by its position, and a dotted line when its series equals
+    an earlier model's (Ball gives Point's answer, FootWeld Weld's), so that both stay visible."""
+    styles, earlier = {}, []
+    for i, m in enumerate(models):
+        series = series_of(m)
+        same = any(len(series) == len(e) and all(math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-9) for a, b in zip(series, e))
+                   for e in earlier)
+        earlier.append(series)
+        styles[m] = (PALETTE[i % len(PALETTE)], ":" if same else "-")
+    return styles
 
 
 def read_csv(path):
@@ -69,12 +83,14 @@ def plot_reactions(directory, trial):
     weight, mass = body_scale(read_csv(os.path.join(directory, f"{trial}_metrics.csv")))
     contact = main_contact(rows)
     models = list(dict.fromkeys(r["model"] for r in rows))
+    styles = model_styles(models, lambda m: [x for comp in COMPONENTS
+                                             for x in stance_series(rows, m, contact, "simulated_" + comp)[1]])
     fig, axes = plt.subplots(2, 3, figsize=(14, 7.5), sharex=True)
     for ax, comp in zip(axes.flat, COMPONENTS):
         scale = weight if comp[0] == "F" else mass
         for m in models:
             p, v = stance_series(rows, m, contact, "simulated_" + comp)
-            color, line = STYLE.get(m, ("black", "-"))
+            color, line = styles[m]
             ax.plot(p, [x / scale for x in v], color=color, linestyle=line, linewidth=1.4, label=m)
         p, v = stance_series(rows, models[0], contact, "measured_" + comp)
         ax.plot(p, [x / scale for x in v], color="0.35", linewidth=5, alpha=0.35, label="measured", zorder=0)
@@ -101,6 +117,9 @@ def plot_contributions(directory, trial):
     shown = [n for n in names if n.startswith("ankle_" + side) or "knee_" + side in n]
     shown += [n for n in ["soleus", "vasti", "gastrocnemius"] if n in names]
     models = list(dict.fromkeys(r["model"] for r in rows))
+    styles = model_styles(models, lambda m: [x for name in shown for col in ("ax", "ay")
+                                             for x in stance_series([r for r in rows if r["contributor"] == name],
+                                                                    m, contact, col)[1]])
     fig, axes = plt.subplots(2, len(shown), figsize=(max(3.6 * len(shown), 9.0), 6.5), sharex=True, squeeze=False)
     for j, name in enumerate(shown):
         sub = [r for r in rows if r["contributor"] == name]
@@ -108,7 +127,7 @@ def plot_contributions(directory, trial):
             ax = axes[i, j]
             for m in models:
                 p, v = stance_series(sub, m, contact, col)
-                color, line = STYLE.get(m, ("black", "-"))
+                color, line = styles[m]
                 ax.plot(p, v, color=color, linestyle=line, linewidth=1.3, label=m)
             ax.axhline(0.0, color="0.6", linewidth=0.8)
             ax.set_title(f"{name}: {label}")

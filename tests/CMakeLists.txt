@@ -47,6 +47,7 @@ add_executable(stance_tests $<TARGET_OBJECTS:stance_test_main>
   test_contact_primitives.cpp
   test_contact_activation.cpp
   test_contact_physics.cpp
+  test_contact_registry.cpp
   test_reference_gait_model.cpp)
 target_link_libraries(stance_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
 target_include_directories(stance_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
@@ -84,6 +85,11 @@ if(Simbody_FOUND)
   target_compile_options(stance_simbody_tests PRIVATE -UNDEBUG)
   add_test(NAME stance_simbody_tests COMMAND stance_simbody_tests)
 endif()
+
+# The include graph of include/stance against its layers (scripts/check_layers.py), and the checker on
+# copies broken on purpose.
+add_test(NAME include_layers
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/layers/test_check_layers.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/include_layers)
 
 # Packaging: a consumer project builds against stance via add_subdirectory, find_package and pkg-config.
 add_test(NAME packaging_consumer

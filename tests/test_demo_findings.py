@@ -81,13 +81,26 @@ def without_timing(text):
     return "\n".join(keep)
 
 
-MODELS = ["rolling", "point", "weld", "ball", "universal", "hinge", "footweld", "singlepoint", "multipoint"]
+# The contact models and how each is solved, from the tool's own registry (stance-compare --list-models).
+MODELS, HARD = [], []
 NOT_FAR_BETTER = {"running_rajagopal2016"}
-HARD = ["rolling", "point", "weld", "ball", "universal", "hinge", "footweld"]
+
+
+def read_models(tool):
+    """Fills MODELS (every contact model) and HARD (those solved as hard constraints) from the tool."""
+    done = subprocess.run([tool, "--list-models"], capture_output=True, text=True, check=True)
+    for line in done.stdout.splitlines():
+        name, solve, _ = line.split("\t", 2)
+        MODELS.append(name)
+        if solve == "hard":
+            HARD.append(name)
+    check(len(MODELS) >= 9 and "rolling" in HARD and "singlepoint" in MODELS and "singlepoint" not in HARD,
+          f"stance-compare --list-models lists the papers' models: {MODELS}")
 
 
 def main(argv):
     tool, data, scratch, plot = argv[1:5]
+    read_models(tool)
     os.makedirs(scratch, exist_ok=True)
     hamner = os.path.join(data, "running_hamner2010_subject02_iaa")
     rajagopal = os.path.join(data, "running_rajagopal2016_subject01")

@@ -5,12 +5,12 @@
 //
 // The command runs in-process (tools/programs.hpp), as in test_iaa_trial.cpp.
 
-#include <stance/iaa/actuator_forces.hpp>
-#include <stance/iaa/ground_reactions.hpp>
-#include <stance/iaa/inverse_dynamics.hpp>
-#include <stance/iaa/muscles.hpp>
-#include <stance/iaa/outputs.hpp>
-#include <stance/iaa/trial.hpp>
+#include <stance/trial/actuator_forces.hpp>
+#include <stance/trial/ground_reactions.hpp>
+#include <stance/trial/inverse_dynamics.hpp>
+#include <stance/trial/muscles.hpp>
+#include <stance/trial/outputs.hpp>
+#include <stance/trial/analyze.hpp>
 #include <stance/io/actuators.hpp>
 #include <stance/io/analyze_setup.hpp>
 #include <stance/io/controls.hpp>
@@ -153,19 +153,19 @@ TEST_CASE("Rajagopal at a CMC stance frame: the patella couplers hold in every c
   const io::OsimModel osim = io::read_osim(kRun + "subject01_RRA_Adjusted.osim");
   const Model<double>& model = osim.model;
   REQUIRE(osim.couplers.size() == 2);
-  const iaa::TrialKinematics kin = iaa::kinematics_from_states(model, io::read_storage(kRun + "cmc_states.sto"));
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(kRun + "externalLoads_run.xml", model);
+  const trial::TrialKinematics kin = trial::kinematics_from_states(model, io::read_storage(kRun + "cmc_states.sto"));
+  const trial::GroundReactions loads = trial::GroundReactions::read(kRun + "externalLoads_run.xml", model);
   const contact::ActivationParameters p{10.0, 0.65, 0.01};
   const std::vector<contact::Contact<double>> contacts = {contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r", p),
                                                           contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l", p)};
   iaa::EngineOptions options;
-  options.couplers = iaa::couplings(osim.couplers);
+  options.couplers = trial::couplings(osim.couplers);
   iaa::Engine<double> engine(model, contacts, {}, options);
   const Eigen::Index row = 200;  // t ≈ 0.984 s, mid right stance (PROVENANCE: 0.868–1.106 s)
   const double t = kin.time[std::size_t(row)];
   std::vector<contact::ContactInput> inputs(2);
   for (std::size_t c = 0; c < 2; ++c) {
-    const iaa::ExternalWrench<double> w = loads.wrench(c, t);
+    const ExternalWrench<double> w = loads.wrench(c, t);
     inputs[c].cop_G = w.p_GoP_G;
     inputs[c].force_G = w.force_G;
   }
@@ -193,7 +193,7 @@ TEST_CASE("Rajagopal at a CMC stance frame: the patella couplers hold in every c
 TEST_CASE("Muscle generalized forces reproduce OpenSim's per-muscle knee moments", "[iaa][muscles]") {
   const io::OsimModel osim = io::read_osim(kRun + "subject01_RRA_Adjusted.osim");
   const Model<double>& model = osim.model;
-  const iaa::MuscleForces muscles(model, kRun + "cmc_MuscleAnalysis_TendonForce.sto", kRun);
+  const trial::MuscleForces muscles(model, kRun + "cmc_MuscleAnalysis_TendonForce.sto", kRun);
   // PROVENANCE: only hip_flexion_r, knee_angle_r and ankle_angle_r have moment arms; 80 muscles.
   CHECK(muscles.coordinates() == std::vector<std::string>{"hip_flexion_r", "knee_angle_r", "ankle_angle_r"});
   REQUIRE(muscles.names().size() == 80);
@@ -230,13 +230,13 @@ TEST_CASE("Muscle generalized forces reproduce OpenSim's per-muscle knee moments
 
 TEST_CASE("Muscle groups: columns, the rest in other_muscles, and the Actuation_force table", "[iaa][muscles]") {
   const Model<double> model = io::read_osim(kRun + "subject01_RRA_Adjusted.osim").model;
-  iaa::MuscleSelection sel;
+  trial::MuscleSelection sel;
   sel.muscles = {"soleus_r"};
   sel.groups = {{"vasti", {"vasmed_r", "vasint_r", "vaslat_r"}}, {"gastrocnemius", {"gasmed_r", "gaslat_r"}}};
-  const iaa::MuscleForces grouped(model, kRun + "cmc_Actuation_force.sto", kRun, sel);
+  const trial::MuscleForces grouped(model, kRun + "cmc_Actuation_force.sto", kRun, sel);
   CHECK(grouped.names() == std::vector<std::string>{"soleus_r", "vasti", "gastrocnemius", "other_muscles"});
   CHECK(grouped.muscles_of(3).size() == 80 - 6);
-  const iaa::MuscleForces each(model, kRun + "cmc_Actuation_force.sto", kRun);
+  const trial::MuscleForces each(model, kRun + "cmc_Actuation_force.sto", kRun);
   const double t = 1.0;  // between rows of the 47-row Actuation_force table
   Eigen::MatrixXd Fg(model.nv(), 4), Fe(model.nv(), 80);
   grouped.forces(t, Fg);
@@ -253,14 +253,14 @@ TEST_CASE("Muscle groups: columns, the rest in other_muscles, and the Actuation_
   } catch (const io::FileError& e) {
     CHECK_THAT(e.what(), Catch::Contains("cmc_Actuation_force.sto") && Catch::Contains("1.2"));
   }
-  iaa::MuscleSelection twice;
+  trial::MuscleSelection twice;
   twice.muscles = {"soleus_r"};
   twice.groups = {{"plantarflexors", {"soleus_r", "gasmed_r"}}};
-  CHECK_THROWS_WITH(iaa::MuscleForces(model, kRun + "cmc_Actuation_force.sto", kRun, twice),
+  CHECK_THROWS_WITH(trial::MuscleForces(model, kRun + "cmc_Actuation_force.sto", kRun, twice),
                     Catch::Contains("'soleus_r'") && Catch::Contains("one column only"));
-  iaa::MuscleSelection unknown;
+  trial::MuscleSelection unknown;
   unknown.muscles = {"biceps_r"};
-  CHECK_THROWS_WITH(iaa::MuscleForces(model, kRun + "cmc_Actuation_force.sto", kRun, unknown),
+  CHECK_THROWS_WITH(trial::MuscleForces(model, kRun + "cmc_Actuation_force.sto", kRun, unknown),
                     Catch::Contains("MomentArm_hip_flexion_r.sto") && Catch::Contains("'biceps_r'"));
 }
 
@@ -269,22 +269,22 @@ TEST_CASE("Muscle inputs: bad directories and tables are named", "[iaa][muscles]
   const std::filesystem::path dir = scratch_folder("iaa_muscles_bad");
   const std::string forces = (dir / "f_TendonForce.sto").string();
   write(forces, sto("TendonForce", "time\tm1\tm2", "0.0\t10\t20\n1.0\t30\t40\n"));
-  CHECK_THROWS_WITH(iaa::MuscleForces(model, forces, (dir / "none").string()), Catch::Contains("none"));
-  CHECK_THROWS_WITH(iaa::MuscleForces(model, forces, dir.string()), Catch::Contains("no moment-arm file"));
+  CHECK_THROWS_WITH(trial::MuscleForces(model, forces, (dir / "none").string()), Catch::Contains("none"));
+  CHECK_THROWS_WITH(trial::MuscleForces(model, forces, dir.string()), Catch::Contains("no moment-arm file"));
   write(dir / "a_MomentArm_q7.sto", sto("MomentArm_q7", "time\tm1\tm2", "0.0\t0.1\t0.2\n1.0\t0.1\t0.2\n"));
-  CHECK_THROWS_WITH(iaa::MuscleForces(model, forces, dir.string()), Catch::Contains("a_MomentArm_q7.sto") && Catch::Contains("'q7'"));
+  CHECK_THROWS_WITH(trial::MuscleForces(model, forces, dir.string()), Catch::Contains("a_MomentArm_q7.sto") && Catch::Contains("'q7'"));
   std::filesystem::remove(dir / "a_MomentArm_q7.sto");
   write(dir / "a_MomentArm_q1.sto", sto("MomentArm_q1", "time\tm1\tm2", "0.0\t0.1\t0.2\n1.0\t0.3\t0.2\n"));
   write(dir / "b_MomentArm_q1.sto", sto("MomentArm_q1", "time\tm1\tm2", "0.0\t0.1\t0.2\n1.0\t0.3\t0.2\n"));
-  CHECK_THROWS_WITH(iaa::MuscleForces(model, forces, dir.string()), Catch::Contains("second moment-arm file"));
+  CHECK_THROWS_WITH(trial::MuscleForces(model, forces, dir.string()), Catch::Contains("second moment-arm file"));
   std::filesystem::remove(dir / "b_MomentArm_q1.sto");
   const std::string short_forces = (dir / "short_TendonForce.sto").string();
   write(short_forces, sto("TendonForce", "time\tm1", "0.0\t10\n1.0\t30\n"));
-  CHECK_THROWS_WITH(iaa::MuscleForces(model, short_forces, dir.string()),
+  CHECK_THROWS_WITH(trial::MuscleForces(model, short_forces, dir.string()),
                     Catch::Contains("short_TendonForce.sto") && Catch::Contains("'m2'"));
 
   // The closed form of the small tables: q1's generalized force R(t) f(t), q2 none.
-  const iaa::MuscleForces ok(model, forces, dir.string());
+  const trial::MuscleForces ok(model, forces, dir.string());
   Eigen::MatrixXd F(2, 2);
   ok.forces(0.5, F);
   CHECK(F(0, 0) == Approx(0.2 * 20.0));
@@ -296,25 +296,24 @@ TEST_CASE("Muscle inputs: bad directories and tables are named", "[iaa][muscles]
 TEST_CASE("Rajagopal running, right stance: soleus, vasti and gastrocnemius contributions", "[iaa][muscles][trial]") {
   const io::OsimModel osim = io::read_osim(kRun + "subject01_RRA_Adjusted.osim");
   const Model<double>& model = osim.model;
-  const iaa::TrialKinematics kin = iaa::kinematics_from_states(model, io::read_storage(kRun + "cmc_states.sto"));
+  const trial::TrialKinematics kin = trial::kinematics_from_states(model, io::read_storage(kRun + "cmc_states.sto"));
   REQUIRE(kin.time.size() == 456);
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(kRun + "externalLoads_run.xml", model);
+  const trial::GroundReactions loads = trial::GroundReactions::read(kRun + "externalLoads_run.xml", model);
   // 20 N: the vertical force of subject01_grf.mot crosses it at 0.868 and 1.106 s, PROVENANCE's times.
   const contact::ActivationParameters p{20.0, 0.65, 0.01};
   const std::vector<contact::Contact<double>> contacts = {contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r", p),
                                                           contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l", p)};
-  iaa::MuscleSelection sel;
+  trial::MuscleSelection sel;
   sel.groups = {{"soleus", {"soleus_r"}},
                 {"vasti", {"vasmed_r", "vasint_r", "vaslat_r"}},
                 {"gastrocnemius", {"gasmed_r", "gaslat_r"}}};
-  const iaa::MuscleForces muscles(model, kRun + "cmc_MuscleAnalysis_TendonForce.sto", kRun, sel);
-  iaa::TrialOptions options;
-  options.engine.couplers = iaa::couplings(osim.couplers);
+  const trial::MuscleForces muscles(model, kRun + "cmc_MuscleAnalysis_TendonForce.sto", kRun, sel);
+  trial::TrialOptions options;
+  options.engine.couplers = trial::couplings(osim.couplers);
   options.extra = muscles.extra();
-  options.progress = false;
   options.threads = 2;
-  const std::vector<Eigen::Index> rows = iaa::select_frames(kin.time, 0.87, 1.13, 1);
-  const iaa::TrialResult r = iaa::analyze_trial(model, kin, rows, contacts, &loads, nullptr, options);
+  const std::vector<Eigen::Index> rows = trial::select_frames(kin.time, 0.87, 1.13, 1);
+  const trial::TrialResult r = trial::analyze_trial(model, kin, rows, contacts, &loads, nullptr, options);
   REQUIRE(r.contributors ==
           std::vector<std::string>{"total", "soleus", "vasti", "gastrocnemius", "other_muscles", "gravity", "velocity"});
   CHECK(r.max_superposition_qdd < 1e-9);
@@ -322,7 +321,7 @@ TEST_CASE("Rajagopal running, right stance: soleus, vasti and gastrocnemius cont
   CHECK(r.max_superposition_reaction < 1e-9);
   CHECK(r.max_com_two_way < 1e-9);
 
-  const iaa::ContactTiming right = iaa::contact_timing(r, 0);
+  const trial::ContactTiming right = trial::contact_timing(r, 0);
   // PROVENANCE: right stance 0.868–1.106 s. The states begin at 0.87 s, in that stance; it ends within
   // one frame (≈ 0.57 ms) of 1.106 s.
   REQUIRE(right.intervals.size() == 1);
@@ -330,7 +329,7 @@ TEST_CASE("Rajagopal running, right stance: soleus, vasti and gastrocnemius cont
   const double frame = (kin.time.back() - kin.time.front()) / double(kin.time.size() - 1);
   CHECK(std::abs(right.last_loaded - 1.106) <= frame);
   bool soleus_forward = false;
-  for (const iaa::TrialFrame& f : r.frames) {
+  for (const trial::TrialFrame& f : r.frames) {
     CAPTURE(f.time);
     for (int j = 1; j <= 3; ++j) CHECK(f.result.com.col(j).allFinite());
     if (f.activation.contacts[0].loaded && f.time > 1.0 && f.time < 1.08) soleus_forward = soleus_forward || f.result.com(1, 1) > 0.0;

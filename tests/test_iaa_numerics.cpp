@@ -9,7 +9,7 @@
 #include "support/scalars.hpp"
 
 #include <reference_gait_model.hpp>
-#include <stance/iaa/trial.hpp>
+#include <stance/trial/analyze.hpp>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -341,9 +341,9 @@ struct RunningFrame {
 /// Row `row` of the running IAA trial's CMC states, with the measured loads of both feet at its time.
 RunningFrame running_frame(Eigen::Index row) {
   RunningFrame f{io::read_osim(kRunning + "subject02_running_RRA_cycle02_sim02_07_v232.osim"), {}, {}, {}, 0.0};
-  const iaa::TrialKinematics kin =
-      iaa::kinematics_from_states(f.osim.model, io::read_storage(kRunning + "subject02_running_CMC_states_at_IAA_times.sto"));
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(kRunning + "subject02_grf_HiFreq.xml", f.osim.model);
+  const trial::TrialKinematics kin =
+      trial::kinematics_from_states(f.osim.model, io::read_storage(kRunning + "subject02_running_CMC_states_at_IAA_times.sto"));
+  const trial::GroundReactions loads = trial::GroundReactions::read(kRunning + "subject02_grf_HiFreq.xml", f.osim.model);
   f.time = kin.time[static_cast<std::size_t>(row)];
   f.q = kin.q.row(row).transpose();
   f.u = kin.u.row(row).transpose();
@@ -447,18 +447,17 @@ TEST_CASE("A non-finite output from finite input throws naming the quantity and 
 TEST_CASE("A non-finite output in a trial names the frame time, the contributor and the quantity", "[iaa][numerics][trial]") {
   const io::OsimModel osim = io::read_osim(kRunning + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
   const Model<double>& model = osim.model;
-  const iaa::TrialKinematics kin =
-      iaa::kinematics_from_states(model, io::read_storage(kRunning + "subject02_running_CMC_states_at_IAA_times.sto"));
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(kRunning + "subject02_grf_HiFreq.xml", model);
-  iaa::TrialOptions options;
-  options.progress = false;
+  const trial::TrialKinematics kin =
+      trial::kinematics_from_states(model, io::read_storage(kRunning + "subject02_running_CMC_states_at_IAA_times.sto"));
+  const trial::GroundReactions loads = trial::GroundReactions::read(kRunning + "subject02_grf_HiFreq.xml", model);
+  trial::TrialOptions options;
   options.engine.contacts.policy = contact::ActivationPolicy::OpenSim;
   const int toes = model.coordinate_index("mtp_angle_l");
   options.extra.names = {"huge"};
   options.extra.forces = [toes](double, Eigen::Index, Eigen::Ref<Eigen::MatrixXd> F) { F(toes, 0) = 1e308; };
   const std::vector<Eigen::Index> rows = {12};
   try {
-    iaa::analyze_trial(model, kin, rows, running_contacts(), &loads, nullptr, options);
+    trial::analyze_trial(model, kin, rows, running_contacts(), &loads, nullptr, options);
     FAIL("expected the overflow to be reported");
   } catch (const std::invalid_argument& e) {
     CHECK_THAT(e.what(), Catch::StartsWith("frame at t = 0.8455 s (row 12)"));
@@ -467,7 +466,7 @@ TEST_CASE("A non-finite output in a trial names the frame time, the contributor 
   }
   // Without the overflow the frame reports its rows, rank and flags.
   options.extra.forces = [toes](double, Eigen::Index, Eigen::Ref<Eigen::MatrixXd> F) { F(toes, 0) = 1.0; };
-  const iaa::TrialResult ok = iaa::analyze_trial(model, kin, rows, running_contacts(), &loads, nullptr, options);
+  const trial::TrialResult ok = trial::analyze_trial(model, kin, rows, running_contacts(), &loads, nullptr, options);
   REQUIRE(ok.frames.size() == 1);
   const iaa::FrameResult<double>& r = ok.frames[0].result;
   CHECK(r.rows == ok.frames[0].activation.rows);

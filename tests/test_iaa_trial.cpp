@@ -5,12 +5,12 @@
 //
 // The command runs in-process (tools/programs.hpp): every check runs the same code as the binary.
 
-#include <stance/iaa/actuator_forces.hpp>
-#include <stance/iaa/ground_reactions.hpp>
-#include <stance/iaa/inverse_dynamics.hpp>
-#include <stance/iaa/muscles.hpp>
-#include <stance/iaa/outputs.hpp>
-#include <stance/iaa/trial.hpp>
+#include <stance/trial/actuator_forces.hpp>
+#include <stance/trial/ground_reactions.hpp>
+#include <stance/trial/inverse_dynamics.hpp>
+#include <stance/trial/muscles.hpp>
+#include <stance/trial/outputs.hpp>
+#include <stance/trial/analyze.hpp>
 #include <stance/io/actuators.hpp>
 #include <stance/io/analyze_setup.hpp>
 #include <stance/io/controls.hpp>
@@ -173,29 +173,28 @@ TEST_CASE("stance-iaa on the running set: 36 frames, gravity is g in flight, inv
 TEST_CASE("analyze_trial on the running set: residuals, and bitwise identical with 1 and 2 threads", "[iaa][trial]") {
   const io::OsimModel osim = io::read_osim(kIaaDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
   const Model<double>& model = osim.model;
-  const iaa::TrialKinematics kin =
-      iaa::kinematics_from_states(model, io::read_storage(kIaaDir + "subject02_running_CMC_states_at_IAA_times.sto"));
+  const trial::TrialKinematics kin =
+      trial::kinematics_from_states(model, io::read_storage(kIaaDir + "subject02_running_CMC_states_at_IAA_times.sto"));
   REQUIRE(kin.time.size() == 36);
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(kIaaDir + "subject02_grf_HiFreq.xml", model);
+  const trial::GroundReactions loads = trial::GroundReactions::read(kIaaDir + "subject02_grf_HiFreq.xml", model);
   const io::ActuatorSet set = io::read_actuators(kIaaDir + "gait2392_CMC_Actuators_232.xml");
   const io::ControlSet controls = io::read_controls(kIaaDir + "subject02_running_CMC_controls.xml");
-  const iaa::ActuatorForces actuators(model, set.actuators, set.file, &controls);
+  const trial::ActuatorForces actuators(model, set.actuators, set.file, &controls);
   CHECK(actuators.size() == 29);  // 6 residuals + 13 reserves + 10 arm actuators in the file
   CHECK(actuators.missing_controls().empty());
   contact::ActivationParameters p{15.0, 0.65, 0.01};  // the setup's threshold, μ and radius
   const std::vector<contact::Contact<double>> contacts = {contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r", p),
                                                           contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l", p)};
-  const std::vector<Eigen::Index> rows = iaa::select_frames(kin.time, 0.74, 1.02, 1);
+  const std::vector<Eigen::Index> rows = trial::select_frames(kin.time, 0.74, 1.02, 1);
   REQUIRE(rows.size() == 36);
 
-  iaa::TrialOptions one;
+  trial::TrialOptions one;
   one.engine.contacts.policy = contact::ActivationPolicy::OpenSim;
   one.engine.bodies = {"pelvis", "calcn_l"};
-  one.progress = false;
-  iaa::TrialOptions two = one;
+  trial::TrialOptions two = one;
   two.threads = 2;
-  const iaa::TrialResult a = iaa::analyze_trial(model, kin, rows, contacts, &loads, &actuators, one);
-  const iaa::TrialResult b = iaa::analyze_trial(model, kin, rows, contacts, &loads, &actuators, two);
+  const trial::TrialResult a = trial::analyze_trial(model, kin, rows, contacts, &loads, &actuators, one);
+  const trial::TrialResult b = trial::analyze_trial(model, kin, rows, contacts, &loads, &actuators, two);
   REQUIRE(a.frames.size() == 36);
   REQUIRE(b.frames.size() == 36);
   CHECK(a.contributors.size() == 32);
@@ -213,7 +212,7 @@ TEST_CASE("analyze_trial on the running set: residuals, and bitwise identical wi
     for (std::size_t k = 0; k < 2; ++k) CHECK(a.frames[i].result.bodies[k] == b.frames[i].result.bodies[k]);
   }
   // Contact timing from the measured load (PROVENANCE: left stance ≈ 0.752–1.010 s, no right stance).
-  const iaa::ContactTiming left = iaa::contact_timing(a, 1), right = iaa::contact_timing(a, 0);
+  const trial::ContactTiming left = trial::contact_timing(a, 1), right = trial::contact_timing(a, 0);
   CHECK(right.loaded_frames == 0);
   REQUIRE(left.intervals.size() == 1);
   CHECK(left.first_loaded > 0.752 - 0.01);
@@ -225,7 +224,7 @@ TEST_CASE("Actuator columns equal the virtual work of their force, by finite dif
   const Model<double>& model = osim.model;
   const io::ActuatorSet set = io::read_actuators(kIaaDir + "gait2392_CMC_Actuators_232.xml");
   const io::ControlSet controls = io::read_controls(kIaaDir + "subject02_running_CMC_controls.xml");
-  const iaa::ActuatorForces actuators(model, set.actuators, set.file, &controls);
+  const trial::ActuatorForces actuators(model, set.actuators, set.file, &controls);
   const io::Table states = io::read_storage(kIaaDir + "subject02_running_CMC_states_at_IAA_times.sto");
   const Eigen::VectorXd q = io::coordinates_from_table(model, states, io::StateKind::Value).row(10).transpose();
 
@@ -266,10 +265,10 @@ TEST_CASE("Frame selection follows OpenSim: first and last rows always, others o
   std::vector<double> t;
   for (int i = 0; i < 10; ++i) t.push_back(0.1 * i);
   // findIndex(0.15) = row 1 (the last row at or before it), findIndex(0.85) = row 8.
-  CHECK(iaa::select_frames(t, 0.15, 0.85, 3) == std::vector<Eigen::Index>{1, 3, 6, 8});
-  CHECK(iaa::select_frames(t, -1.0, 5.0, 4) == std::vector<Eigen::Index>{0, 4, 8, 9});
-  CHECK(iaa::select_frames(t, 0.0, 0.9, 1).size() == 10);
-  CHECK_THROWS_AS(iaa::select_frames(t, 0.0, 0.9, 0), std::invalid_argument);
+  CHECK(trial::select_frames(t, 0.15, 0.85, 3) == std::vector<Eigen::Index>{1, 3, 6, 8});
+  CHECK(trial::select_frames(t, -1.0, 5.0, 4) == std::vector<Eigen::Index>{0, 4, 8, 9});
+  CHECK(trial::select_frames(t, 0.0, 0.9, 1).size() == 10);
+  CHECK_THROWS_AS(trial::select_frames(t, 0.0, 0.9, 0), std::invalid_argument);
 }
 
 TEST_CASE("Speeds from a coordinates table are spline derivatives", "[iaa][trial]") {
@@ -285,8 +284,8 @@ TEST_CASE("Speeds from a coordinates table are spline derivatives", "[iaa][trial
     table.values(i, 0) = std::sin(time);
     table.values(i, 1) = 0.5 * time;
   }
-  const iaa::TrialKinematics k = iaa::kinematics_from_coordinates(osim.model, table);
-  CHECK(k.speeds == iaa::SpeedSource::SplineDerivative);
+  const trial::TrialKinematics k = trial::kinematics_from_coordinates(osim.model, table);
+  CHECK(k.speeds == trial::SpeedSource::SplineDerivative);
   CHECK(k.description.find("spline") != std::string::npos);
   // Away from the ends: the natural end conditions (zero curvature where sin has none) put an error
   // at the end knots that decays by ≈ 2 − √3 per knot; 20 knots in it is below 1e-12.

@@ -1,5 +1,5 @@
-// Inverse dynamics under measured ground reactions (stance/iaa/inverse_dynamics.hpp,
-// stance/iaa/ground_reactions.hpp): closed forms (a pendulum and a free body under known external
+// Inverse dynamics under measured ground reactions (stance/trial/inverse_dynamics.hpp,
+// stance/trial/ground_reactions.hpp): closed forms (a pendulum and a free body under known external
 // forces), consistency with ABA and with M q̈ − G − V − Jᵀw, ground reactions read from the real GRF
 // files, OpenSim's own inverse dynamics output for the gait10dof18musc and gait2392 walking trials,
 // and clear errors for bad input.
@@ -8,9 +8,9 @@
 #include <stance/algorithm/crba.hpp>
 #include <stance/algorithm/jacobian.hpp>
 #include <stance/algorithm/rnea.hpp>
-#include <stance/iaa/ground_reactions.hpp>
-#include <stance/iaa/inverse_dynamics.hpp>
-#include <stance/iaa/metrics.hpp>
+#include <stance/trial/ground_reactions.hpp>
+#include <stance/trial/inverse_dynamics.hpp>
+#include <stance/trial/metrics.hpp>
 #include <stance/io/osim.hpp>
 #include <stance/io/storage.hpp>
 
@@ -35,8 +35,7 @@
 #include <vector>
 
 using namespace stance;
-using iaa::ExternalWrench;
-using iaa::GrfInterpolation;
+using trial::GrfInterpolation;
 
 using stance::testing::data_path;
 using stance::testing::kPi;
@@ -97,7 +96,7 @@ Eigen::VectorXd explicit_generalized_force(const Model<double>& model, const Dat
 /// τ is linear in the bodies' inertias about their mass centres: column 3(b − 1) + k is ∂τ/∂I_kk of
 /// body b (principal moment k, body axes), J_ωᵀ R (E_k α + ω × E_k ω), at every frame of `result`;
 /// row f · (number of labels) + j is frame f, label j of `labels`.
-Eigen::MatrixXd inertia_sensitivity(const Model<double>& model, const iaa::InverseDynamicsResult& result,
+Eigen::MatrixXd inertia_sensitivity(const Model<double>& model, const trial::InverseDynamicsResult& result,
                                     const std::vector<std::string>& labels) {
   Data<double> data(model);
   const Eigen::Index n_labels = static_cast<Eigen::Index>(labels.size());
@@ -129,7 +128,7 @@ struct Comparison {
 };
 
 /// Per reference column: RMS and max of (ours − OpenSim's), RMS of OpenSim's, printed as a table.
-std::vector<Comparison> compare(const iaa::InverseDynamicsResult& ours, const io::Table& reference, const std::string& title) {
+std::vector<Comparison> compare(const trial::InverseDynamicsResult& ours, const io::Table& reference, const std::string& title) {
   std::vector<Comparison> out;
   std::ostringstream table;
   table << "\n" << title << " (" << reference.rows() << " frames): ours - OpenSim\n";
@@ -159,7 +158,7 @@ std::vector<Comparison> compare(const iaa::InverseDynamicsResult& ours, const io
 }
 
 /// The frames of the reference must be ours: same count, same times (printed with 8 decimals).
-void check_same_frames(const iaa::InverseDynamicsResult& ours, const io::Table& reference) {
+void check_same_frames(const trial::InverseDynamicsResult& ours, const io::Table& reference) {
   REQUIRE(ours.num_frames() == reference.rows());
   for (Eigen::Index f = 0; f < reference.rows(); ++f)
     CHECK(ours.times[static_cast<std::size_t>(f)] == Approx(reference.time[static_cast<std::size_t>(f)]).margin(1e-8));
@@ -254,16 +253,16 @@ TEST_CASE("inverse dynamics of a pendulum under an external force and torque equ
   // about the pivot, z = 0.2·(−4) − (−0.9)·3 = 1.9; the torque's z 0.8.
   const double expected = 0.53 * -2.1 + 2.0 * 9.80665 * 0.5 * std::sin(0.7) - (1.9 + 0.8);
   CHECK(pendulum_tau(theta, theta_ddot, {w}) == Approx(expected).epsilon(1e-14));
-  const double tau = iaa::inverse_dynamics(model, data, q, u, qdd, std::vector<ExternalWrench<double>>{w})(0);
+  const double tau = inverse_dynamics(model, data, q, u, qdd, std::vector<ExternalWrench<double>>{w})(0);
   CHECK(tau == Approx(expected).epsilon(1e-13));
   // No external loads: plain RNEA.
-  CHECK(iaa::inverse_dynamics(model, data, q, u, qdd, {})(0) == Approx(expected + 2.7).epsilon(1e-13));
+  CHECK(inverse_dynamics(model, data, q, u, qdd, {})(0) == Approx(expected + 2.7).epsilon(1e-13));
 
   // Only the component along the pin axis matters, and the point enters through (p − pivot) × F:
   // moving the point along F changes nothing.
   ExternalWrench<double> slid = w;
   slid.p_GoP_G += 0.37 * w.force_G;
-  CHECK(iaa::inverse_dynamics(model, data, q, u, qdd, std::vector<ExternalWrench<double>>{slid})(0) ==
+  CHECK(inverse_dynamics(model, data, q, u, qdd, std::vector<ExternalWrench<double>>{slid})(0) ==
         Approx(expected).epsilon(1e-13));
 }
 
@@ -285,7 +284,7 @@ TEST_CASE("inverse dynamics of a free body under a known external force equals N
   w.force_G = Eigen::Vector3d(10.0, 20.0, -5.0);
   w.p_GoP_G = q.tail<3>() + Eigen::Vector3d(0.1, -0.05, 0.2);
   w.torque_G = Eigen::Vector3d(1.0, 2.0, 3.0);
-  const Eigen::VectorXd tau = iaa::inverse_dynamics(model, data, q, u, qdd, std::vector<ExternalWrench<double>>{w});
+  const Eigen::VectorXd tau = inverse_dynamics(model, data, q, u, qdd, std::vector<ExternalWrench<double>>{w});
 
   const Eigen::Vector3d r(0.1, -0.05, 0.2);
   const Eigen::Vector3d moment = r.cross(w.force_G) + w.torque_G;  // (−3.75, 2.5, 3.5) + T
@@ -302,8 +301,8 @@ TEST_CASE("inverse dynamics of a free body under a known external force equals N
   at_origin.p_GoP_G = Eigen::Vector3d(99, 99, 99);  // ignored
   ExternalWrench<double> explicit_origin = w;
   explicit_origin.p_GoP_G = q.tail<3>();
-  const Eigen::VectorXd a = iaa::inverse_dynamics(model, data, q, u, qdd, std::vector<ExternalWrench<double>>{at_origin});
-  const Eigen::VectorXd b = iaa::inverse_dynamics(model, data, q, u, qdd, std::vector<ExternalWrench<double>>{explicit_origin});
+  const Eigen::VectorXd a = inverse_dynamics(model, data, q, u, qdd, std::vector<ExternalWrench<double>>{at_origin});
+  const Eigen::VectorXd b = inverse_dynamics(model, data, q, u, qdd, std::vector<ExternalWrench<double>>{explicit_origin});
   CHECK((a - b).cwiseAbs().maxCoeff() < 1e-13);
   CHECK(a(0) == Approx(0.05 - 1.0));
 }
@@ -322,15 +321,15 @@ TEST_CASE("run_inverse_dynamics on a pendulum trial reproduces the closed form, 
     table.time.push_back(t);
     table.values(r, 0) = 0.2 + 0.5 * t - 0.8 * t * t;
   }
-  iaa::InverseDynamicsOptions options;
+  trial::InverseDynamicsOptions options;
   options.time_begin = 0.2;
   options.time_end = 0.8;
-  const iaa::InverseDynamicsResult result = iaa::run_inverse_dynamics(pendulum(true), table, options);
+  const trial::InverseDynamicsResult result = trial::run_inverse_dynamics(pendulum(true), table, options);
   REQUIRE(result.num_frames() == 13);  // rows 0.20, 0.25, …, 0.80
   CHECK(result.times.front() == Approx(0.2));
   CHECK(result.times.back() == Approx(0.8));
   CHECK(result.labels == std::vector<std::string>{"theta_moment"});
-  CHECK(result.kinematics_source == iaa::KinematicsSource::Splines);
+  CHECK(result.kinematics_source == trial::KinematicsSource::Splines);
   CHECK(result.ground_reactions == "none");
   for (Eigen::Index f = 0; f < result.num_frames(); ++f) {
     const double t = result.times[static_cast<std::size_t>(f)];
@@ -375,7 +374,7 @@ TEST_CASE("one frame of gait2392 under two foot wrenches: Jᵀw, M q̈ − G −
     }
     Eigen::VectorXd JTw = Eigen::VectorXd::Zero(n), JTw_explicit = Eigen::VectorXd::Zero(n);
     for (const ExternalWrench<double>& w : wrenches) {
-      iaa::add_external_generalized_force(model, data, w, JTw);
+      add_external_generalized_force(model, data, w, JTw);
       JTw_explicit += explicit_generalized_force(model, data, w);
     }
     // Both are sums of the same products in another order: rounding of N·m-sized terms.
@@ -385,7 +384,7 @@ TEST_CASE("one frame of gait2392 under two foot wrenches: Jᵀw, M q̈ − G −
     // 1e-10 relative to the largest generalized force involved (ABA and RNEA each round at ~1e-15 of
     // it, amplified by the conditioning of M: light toes and talus give q̈ of order 1e4).
     const Eigen::VectorXd qdd = aba(model, data, q, u, tau_in + JTw);
-    const Eigen::VectorXd tau = iaa::inverse_dynamics(model, data, q, u, qdd, wrenches);
+    const Eigen::VectorXd tau = inverse_dynamics(model, data, q, u, qdd, wrenches);
     const double scale = 1.0 + (tau_in + JTw).cwiseAbs().maxCoeff();
     CHECK((tau - tau_in).cwiseAbs().maxCoeff() < 1e-10 * scale);
 
@@ -395,7 +394,7 @@ TEST_CASE("one frame of gait2392 under two foot wrenches: Jᵀw, M q̈ − G −
     const Eigen::VectorXd V = velocity_force(model, data, q, u);
     forward_kinematics(model, data, q, u);
     const Eigen::VectorXd reference = M * qdd - G - V - JTw_explicit;
-    CHECK((iaa::inverse_dynamics(model, data, q, u, qdd, wrenches) - reference).cwiseAbs().maxCoeff() <
+    CHECK((inverse_dynamics(model, data, q, u, qdd, wrenches) - reference).cwiseAbs().maxCoeff() <
           1e-10 * (1.0 + reference.cwiseAbs().maxCoeff() + (M * qdd).cwiseAbs().maxCoeff()));
   }
 }
@@ -407,7 +406,7 @@ TEST_CASE("ground reactions of the gait2392 walk: bodies, samples, interpolation
   const Model<double>& model = gait2392();
   const std::string xml = data_path("walking_gait2392_subject01/subject01_walk1_grf.xml");
   const io::Table data = io::read_storage(data_path("walking_gait2392_subject01/subject01_walk1_grf.mot"));
-  const iaa::GroundReactions opensim = iaa::GroundReactions::read(xml, model);
+  const trial::GroundReactions opensim = trial::GroundReactions::read(xml, model);
   REQUIRE(opensim.size() == 2);
   // subject01_walk1_grf.xml: ExternalForce_1 on calcn_r (ground_force_*), ExternalForce_2 on calcn_l (1_ground_force_*).
   CHECK(opensim.sources()[0].name == "ExternalForce_1");
@@ -429,16 +428,16 @@ TEST_CASE("ground reactions of the gait2392 walk: bodies, samples, interpolation
   CHECK(right0.torque_G.isApprox(Eigen::Vector3d(0, 13.53783445, 0), 1e-12));
   CHECK_FALSE(right0.at_body_origin);
 
-  iaa::GroundReactionOptions linear_options, cubic_options;
+  trial::GroundReactionOptions linear_options, cubic_options;
   linear_options.interpolation = GrfInterpolation::Linear;
   cubic_options.interpolation = GrfInterpolation::NaturalCubic;
-  const iaa::GroundReactions linear = iaa::GroundReactions::read(xml, model, linear_options);
-  const iaa::GroundReactions cubic = iaa::GroundReactions::read(xml, model, cubic_options);
+  const trial::GroundReactions linear = trial::GroundReactions::read(xml, model, linear_options);
+  const trial::GroundReactions cubic = trial::GroundReactions::read(xml, model, cubic_options);
   const Eigen::Index vy = data.column("ground_force_vy"), left_vy = data.column("1_ground_force_vy");
   const Eigen::Index left_px = data.column("1_ground_force_px"), left_ty = data.column("1_ground_torque_y");
   for (const Eigen::Index r : {Eigen::Index(1), Eigen::Index(600), Eigen::Index(1234), Eigen::Index(1500)}) {
     const double t = data.time[static_cast<std::size_t>(r)];
-    for (const iaa::GroundReactions* g : {&opensim, &linear, &cubic}) {
+    for (const trial::GroundReactions* g : {&opensim, &linear, &cubic}) {
       // Every interpolant passes through the samples.
       const std::vector<ExternalWrench<double>> w = g->at(t);
       CHECK(w[0].force_G.y() == Approx(data.values(r, vy)).margin(1e-9));
@@ -476,10 +475,10 @@ TEST_CASE("ground reactions reproduce straight-line data exactly, and a force wi
   write_file(dir / "no_point.xml", loads_xml("calcn_r", "ground", "ground", "ground_force_v", "grf.mot", false));
   const Model<double>& model = gait10dof();
   for (const GrfInterpolation how : {GrfInterpolation::Linear, GrfInterpolation::NaturalCubic, GrfInterpolation::OpenSim}) {
-    INFO(iaa::to_string(how));
-    iaa::GroundReactionOptions options;
+    INFO(trial::to_string(how));
+    trial::GroundReactionOptions options;
     options.interpolation = how;
-    const iaa::GroundReactions g = iaa::GroundReactions::read((dir / "loads.xml").string(), model, options);
+    const trial::GroundReactions g = trial::GroundReactions::read((dir / "loads.xml").string(), model, options);
     for (const double t : {0.0, 0.05, 0.137, 0.3, 0.4}) {
       const ExternalWrench<double> w = g.wrench(0, t);
       CHECK(w.body == model.body_index("calcn_r"));
@@ -490,14 +489,14 @@ TEST_CASE("ground reactions reproduce straight-line data exactly, and a force wi
         CHECK(w.torque_G(axis) == Approx(line(7 + axis)).margin(1e-11));
       }
     }
-    const iaa::GroundReactions no_point = iaa::GroundReactions::read((dir / "no_point.xml").string(), model, options);
+    const trial::GroundReactions no_point = trial::GroundReactions::read((dir / "no_point.xml").string(), model, options);
     CHECK(no_point.wrench(0, 0.2).at_body_origin);
     CHECK_FALSE(no_point.sources()[0].has_point());
   }
   // Within the extrapolation limit the line is continued.
-  iaa::GroundReactionOptions lenient;
+  trial::GroundReactionOptions lenient;
   lenient.extrapolation_limit = 1e-3;
-  const iaa::GroundReactions g = iaa::GroundReactions::read((dir / "loads.xml").string(), model, lenient);
+  const trial::GroundReactions g = trial::GroundReactions::read((dir / "loads.xml").string(), model, lenient);
   CHECK(g.wrench(0, -5e-4).force_G.x() == Approx(1.0 - 10.0 * 5e-4).margin(1e-10));
   CHECK(g.wrench(0, 0.4 + 5e-4).force_G.x() == Approx(1.0 + 10.0 * (0.4 + 5e-4)).margin(1e-10));
   check_throws<io::FileError>([&] { g.wrench(0, -2e-3); }, {"grf.mot", "[0, 0.4]", "extrapolation limit"});
@@ -518,7 +517,7 @@ TEST_CASE("inverse dynamics of the gait10dof18musc walk matches OpenSim's subjec
     return std::filesystem::path(tool.child_value(element)).filename().string();
   };
   std::istringstream range(tool.child_value("time_range"));
-  iaa::InverseDynamicsOptions options;
+  trial::InverseDynamicsOptions options;
   range >> options.time_begin >> options.time_end;
   options.lowpass_cutoff_hz = std::stod(tool.child_value("lowpass_cutoff_frequency_for_coordinates"));
   options.external_loads_file = folder + file_name("external_loads_file");
@@ -529,7 +528,7 @@ TEST_CASE("inverse dynamics of the gait10dof18musc walk matches OpenSim's subjec
   const io::Table ik = io::read_storage(folder + file_name("coordinates_file"));
   const io::Table reference = io::read_storage(folder + file_name("output_gen_force_file"));
 
-  const iaa::InverseDynamicsResult result = iaa::run_inverse_dynamics(gait10dof(), ik, options);
+  const trial::InverseDynamicsResult result = trial::run_inverse_dynamics(gait10dof(), ik, options);
   INFO(result.kinematics);
   // OpenSim's frames: the padded, resampled grid from −2.5 s in steps of 0.01666666 s; its first
   // frame is the last grid time ≤ 0 (−5e-7 s), 151 frames (nRows of the reference).
@@ -556,7 +555,7 @@ TEST_CASE("inverse dynamics of the gait2392 walk matches OpenSim's InverseDynami
   const std::string folder = data_path("walking_gait2392_subject01/");
   // PROVENANCE.md: subject01_Setup_InverseDynamics.xml (not bundled) used subject01_simbody.osim,
   // subject01_walk1_ik.mot, subject01_walk1_grf.xml and a 6 Hz low-pass; the output covers 0.4–1.6 s.
-  iaa::InverseDynamicsOptions options;
+  trial::InverseDynamicsOptions options;
   options.time_begin = 0.4;
   options.time_end = 1.6;
   options.lowpass_cutoff_hz = 6.0;
@@ -571,7 +570,7 @@ TEST_CASE("inverse dynamics of the gait2392 walk matches OpenSim's InverseDynami
   for (const Coordinate<double>& c : subject.model.coordinates()) CHECK_FALSE(c.locked);
   for (const Coordinate<double>& c : gait10dof().coordinates()) CHECK_FALSE(c.locked);
 
-  const iaa::InverseDynamicsResult as_is = iaa::run_inverse_dynamics(subject.model, ik, options);
+  const trial::InverseDynamicsResult as_is = trial::run_inverse_dynamics(subject.model, ik, options);
   // The reference frames start in the padding: 7 frames before the IK's first row at 0.5 s.
   check_same_frames(as_is, reference);
   CHECK(reference.rows() == 73);
@@ -650,13 +649,13 @@ TEST_CASE("inverse dynamics of the gait2392 walk matches OpenSim's InverseDynami
 
 TEST_CASE("inverse dynamics from q, u, u̇ tables equals the spline driver at the same kinematics, in degrees") {
   const std::string folder = data_path("walking_gait10dof18musc_subject01/");
-  iaa::InverseDynamicsOptions options;
+  trial::InverseDynamicsOptions options;
   options.lowpass_cutoff_hz = 6.0;
   options.time_begin = 0.5;
   options.time_end = 1.5;
   options.external_loads_file = folder + "subject01_walk_grf.xml";
   const Model<double>& model = gait10dof();
-  const iaa::InverseDynamicsResult splines = iaa::run_inverse_dynamics(model, io::read_storage(folder + "subject01_walk_IK.mot"), options);
+  const trial::InverseDynamicsResult splines = trial::run_inverse_dynamics(model, io::read_storage(folder + "subject01_walk_IK.mot"), options);
   REQUIRE(splines.num_frames() == 61);
 
   // Write the spline kinematics as three files in degrees (rotational coordinates only), as CMC does,
@@ -678,11 +677,11 @@ TEST_CASE("inverse dynamics from q, u, u̇ tables equals the spline driver at th
   const io::Table q = io::read_storage((dir / "q.sto").string());
   const io::Table u = io::read_storage((dir / "u.sto").string());
   const io::Table udot = io::read_storage((dir / "udot.sto").string());
-  iaa::InverseDynamicsOptions table_options = options;
+  trial::InverseDynamicsOptions table_options = options;
   table_options.time_begin = -1.0;
   table_options.time_end = 10.0;
-  const iaa::InverseDynamicsResult tables = iaa::run_inverse_dynamics(model, q, u, udot, table_options);
-  CHECK(tables.kinematics_source == iaa::KinematicsSource::Tables);
+  const trial::InverseDynamicsResult tables = trial::run_inverse_dynamics(model, q, u, udot, table_options);
+  CHECK(tables.kinematics_source == trial::KinematicsSource::Tables);
   REQUIRE(tables.num_frames() == splines.num_frames());
   // write_storage prints max_digits10 digits: only the degree round trip rounds.
   CHECK((tables.q - splines.q).cwiseAbs().maxCoeff() < 1e-13);
@@ -692,12 +691,12 @@ TEST_CASE("inverse dynamics from q, u, u̇ tables equals the spline driver at th
   // Misaligned tables are rejected, naming the file.
   io::Table shifted = u;
   shifted.time[10] += 1e-4;
-  check_throws<io::FileError>([&] { iaa::run_inverse_dynamics(model, q, shifted, udot, table_options); },
+  check_throws<io::FileError>([&] { trial::run_inverse_dynamics(model, q, shifted, udot, table_options); },
                               {"u.sto", "row 11", "q.sto"});
   io::Table shorter = udot;
   shorter.time.pop_back();
   shorter.values.conservativeResize(shorter.values.rows() - 1, Eigen::NoChange);
-  check_throws<io::FileError>([&] { iaa::run_inverse_dynamics(model, q, u, shorter, table_options); },
+  check_throws<io::FileError>([&] { trial::run_inverse_dynamics(model, q, u, shorter, table_options); },
                               {"udot.sto", "60 rows", "61"});
   std::filesystem::remove_all(dir);
 }
@@ -707,22 +706,22 @@ TEST_CASE("CMC kinematics tables of gait2392 (wrong inDegrees headers) are read 
   const io::Table q = io::read_storage(folder + "subject01_walk1_Kinematics_q.sto");
   const io::Table u = io::read_storage(folder + "subject01_walk1_Kinematics_u.sto");
   const io::Table udot = io::read_storage(folder + "subject01_walk1_Kinematics_dudt.sto");
-  iaa::InverseDynamicsOptions options;
+  trial::InverseDynamicsOptions options;
   options.angle_units = io::AngleUnits::Degrees;  // PROVENANCE.md: the headers say inDegrees=no, the values are degrees
   options.external_loads_file = folder + "subject01_walk1_grf.xml";
   options.time_begin = 0.6;
   options.time_end = 1.9;
   const Model<double>& model = gait2392();
-  const iaa::InverseDynamicsResult result = iaa::run_inverse_dynamics(model, q, u, udot, options);
+  const trial::InverseDynamicsResult result = trial::run_inverse_dynamics(model, q, u, udot, options);
   // CMC writes 1 kHz rows: 0.600 … 1.900.
   REQUIRE(result.num_frames() == 1301);
   CHECK(result.times.front() == Approx(0.6));
   CHECK(result.times.back() == Approx(1.9));
   // The first data rows of the files (0.53 s), through the tables: a conversion only of rotations.
-  const iaa::InverseDynamicsResult first = [&] {
-    iaa::InverseDynamicsOptions o = options;
+  const trial::InverseDynamicsResult first = [&] {
+    trial::InverseDynamicsOptions o = options;
     o.time_begin = o.time_end = 0.53;
-    return iaa::run_inverse_dynamics(model, q, u, udot, o);
+    return trial::run_inverse_dynamics(model, q, u, udot, o);
   }();
   REQUIRE(first.num_frames() == 1);
   const Eigen::Index tilt = first.column("pelvis_tilt"), tx = first.column("pelvis_tx");
@@ -755,12 +754,12 @@ TEST_CASE("CMC kinematics tables of gait2392 (wrong inDegrees headers) are read 
 
 TEST_CASE("the result writes an OpenSim storage file with OpenSim's labels") {
   const std::string folder = data_path("walking_gait10dof18musc_subject01/");
-  iaa::InverseDynamicsOptions options;
+  trial::InverseDynamicsOptions options;
   options.lowpass_cutoff_hz = 6.0;
   options.time_begin = 0.0;  // walk_Setup_ID.xml; without it the frames would start in the padding at −1.25 s
   options.time_end = 2.5;
   options.external_loads_file = folder + "subject01_walk_grf.xml";
-  const iaa::InverseDynamicsResult result = iaa::run_inverse_dynamics(gait10dof(), io::read_storage(folder + "subject01_walk_IK.mot"), options);
+  const trial::InverseDynamicsResult result = trial::run_inverse_dynamics(gait10dof(), io::read_storage(folder + "subject01_walk_IK.mot"), options);
   const std::filesystem::path dir = scratch_dir("write");
   io::write_storage((dir / "id.sto").string(), result.to_table());
   const io::Table back = io::read_storage((dir / "id.sto").string());
@@ -788,33 +787,33 @@ TEST_CASE("bad ground reaction input is rejected with the file, line and offendi
 
   SECTION("a body the model does not have") {
     const std::string path = xml("missing_body.xml", loads_xml("calcn_x"));
-    check_throws<io::FileError>([&] { iaa::GroundReactions::read(path, model); }, {"missing_body.xml:4:", "calcn_x"});
+    check_throws<io::FileError>([&] { trial::GroundReactions::read(path, model); }, {"missing_body.xml:4:", "calcn_x"});
   }
   SECTION("a force applied to ground") {
     const std::string path = xml("ground.xml", loads_xml("ground"));
-    check_throws<io::FileError>([&] { iaa::GroundReactions::read(path, model); }, {"ground.xml:4:", "applied to ground"});
+    check_throws<io::FileError>([&] { trial::GroundReactions::read(path, model); }, {"ground.xml:4:", "applied to ground"});
   }
   SECTION("a force expressed in a body frame") {
     const std::string path = xml("body_force.xml", loads_xml("calcn_r", "calcn_r"));
-    check_throws<io::FileError>([&] { iaa::GroundReactions::read(path, model); },
+    check_throws<io::FileError>([&] { trial::GroundReactions::read(path, model); },
                                 {"body_force.xml:4:", "expressed in body 'calcn_r'", "only forces expressed in ground"});
   }
   SECTION("a point expressed in a body frame") {
     const std::string path = xml("body_point.xml", loads_xml("calcn_r", "ground", "toes_r"));
-    check_throws<io::FileError>([&] { iaa::GroundReactions::read(path, model); },
+    check_throws<io::FileError>([&] { trial::GroundReactions::read(path, model); },
                                 {"body_point.xml:4:", "point is expressed in body 'toes_r'"});
   }
   SECTION("an identifier that matches no column") {
     const std::string path = xml("identifier.xml", loads_xml("calcn_r", "ground", "ground", "force_v"));
-    check_throws<io::FileError>([&] { iaa::GroundReactions::read(path, model); }, {"identifier.xml:4:", "force_v"});
+    check_throws<io::FileError>([&] { trial::GroundReactions::read(path, model); }, {"identifier.xml:4:", "force_v"});
   }
   SECTION("a non-finite value in a used column") {
     const std::string path = xml("nan.xml", loads_xml("calcn_r", "ground", "ground", "ground_force_v", "nan.mot"));
-    check_throws<io::FileError>([&] { iaa::GroundReactions::read(path, model); },
+    check_throws<io::FileError>([&] { trial::GroundReactions::read(path, model); },
                                 {"nan.mot", "ground_force_py", "time 0.2", "row 3"});
   }
   SECTION("a time outside the data") {
-    const iaa::GroundReactions g = iaa::GroundReactions::read(xml("ok.xml", loads_xml("calcn_r")), model);
+    const trial::GroundReactions g = trial::GroundReactions::read(xml("ok.xml", loads_xml("calcn_r")), model);
     CHECK_NOTHROW(g.at(0.4));
     check_throws<io::FileError>([&] { g.at(0.41); }, {"grf.mot", "time 0.41", "[0, 0.4]", "ok.xml"});
     check_throws<io::FileError>([&] { g.wrench(0, -0.01); }, {"grf.mot", "time -0.01"});
@@ -822,10 +821,10 @@ TEST_CASE("bad ground reaction input is rejected with the file, line and offendi
   }
   SECTION("a trial whose frames reach past the ground reaction data") {
     // The IK runs 0–2.5 s, this GRF file 0–0.4 s: the frames after 0.4 s are refused, naming both.
-    iaa::InverseDynamicsOptions options;
+    trial::InverseDynamicsOptions options;
     options.external_loads_file = xml("short.xml", loads_xml("calcn_r"));
     const io::Table ik = io::read_storage(data_path("walking_gait10dof18musc_subject01/subject01_walk_IK.mot"));
-    check_throws<io::FileError>([&] { iaa::run_inverse_dynamics(model, ik, options); },
+    check_throws<io::FileError>([&] { trial::run_inverse_dynamics(model, ik, options); },
                                 {"grf.mot", "[0, 0.4]", "subject01_walk_IK.mot"});
   }
   std::filesystem::remove_all(dir);
@@ -838,47 +837,47 @@ TEST_CASE("bad arguments are rejected with what is wrong") {
   ExternalWrench<double> w;
   w.body = 1;
   SECTION("wrong sizes") {
-    check_throws<std::invalid_argument>([&] { iaa::inverse_dynamics(model, data, two, one, one, {}); }, {"q", "size 2"});
-    check_throws<std::invalid_argument>([&] { iaa::inverse_dynamics(model, data, one, one, two, {}); }, {"qdd", "size 2"});
+    check_throws<std::invalid_argument>([&] { inverse_dynamics(model, data, two, one, one, {}); }, {"q", "size 2"});
+    check_throws<std::invalid_argument>([&] { inverse_dynamics(model, data, one, one, two, {}); }, {"qdd", "size 2"});
     Eigen::VectorXd tau = Eigen::VectorXd::Zero(3);
     forward_kinematics(model, data, one);
-    check_throws<std::invalid_argument>([&] { iaa::add_external_generalized_force(model, data, w, tau); },
+    check_throws<std::invalid_argument>([&] { add_external_generalized_force(model, data, w, tau); },
                                         {"tau has size 3", "expected 1"});
   }
   SECTION("a wrench on ground, on no body, or not finite") {
     w.body = 0;
-    check_throws<std::invalid_argument>([&] { iaa::inverse_dynamics(model, data, one, one, one, {w}); },
+    check_throws<std::invalid_argument>([&] { inverse_dynamics(model, data, one, one, one, {w}); },
                                         {"external wrench 0", "body index 0"});
     w.body = 7;
-    check_throws<std::invalid_argument>([&] { iaa::inverse_dynamics(model, data, one, one, one, {w}); }, {"body index 7"});
+    check_throws<std::invalid_argument>([&] { inverse_dynamics(model, data, one, one, one, {w}); }, {"body index 7"});
     w.body = 1;
     w.force_G.y() = std::nan("");
-    check_throws<std::invalid_argument>([&] { iaa::inverse_dynamics(model, data, one, one, one, {ExternalWrench<double>{}, w}); },
+    check_throws<std::invalid_argument>([&] { inverse_dynamics(model, data, one, one, one, {ExternalWrench<double>{}, w}); },
                                         {"external wrench 0"});
-    check_throws<std::invalid_argument>([&] { iaa::inverse_dynamics(model, data, one, one, one, {w}); },
+    check_throws<std::invalid_argument>([&] { inverse_dynamics(model, data, one, one, one, {w}); },
                                         {"external wrench 0", "'rod'", "non-finite"});
   }
   SECTION("trial options") {
     const io::Table ik = io::read_storage(data_path("walking_gait10dof18musc_subject01/subject01_walk_IK.mot"));
-    iaa::InverseDynamicsOptions options;
+    trial::InverseDynamicsOptions options;
     options.time_begin = 3.0;
     options.time_end = 4.0;
-    check_throws<std::invalid_argument>([&] { iaa::run_inverse_dynamics(gait10dof(), ik, options); },
+    check_throws<std::invalid_argument>([&] { trial::run_inverse_dynamics(gait10dof(), ik, options); },
                                         {"[3, 4]", "does not overlap", "subject01_walk_IK.mot"});
     options.time_begin = 1.0;
     options.time_end = 0.5;
-    check_throws<std::invalid_argument>([&] { iaa::run_inverse_dynamics(gait10dof(), ik, options); }, {"[1, 0.5]"});
+    check_throws<std::invalid_argument>([&] { trial::run_inverse_dynamics(gait10dof(), ik, options); }, {"[1, 0.5]"});
     options = {};
     options.lowpass_cutoff_hz = 0.0;
-    check_throws<std::invalid_argument>([&] { iaa::run_inverse_dynamics(gait10dof(), ik, options); }, {"cutoff 0 Hz"});
+    check_throws<std::invalid_argument>([&] { trial::run_inverse_dynamics(gait10dof(), ik, options); }, {"cutoff 0 Hz"});
     options.lowpass_cutoff_hz = 40.0;  // above the 30 Hz Nyquist frequency of the 60 Hz IK
-    check_throws<std::invalid_argument>([&] { iaa::run_inverse_dynamics(gait10dof(), ik, options); },
+    check_throws<std::invalid_argument>([&] { trial::run_inverse_dynamics(gait10dof(), ik, options); },
                                         {"subject01_walk_IK.mot", "cutoff 40"});
     options = {};
     options.external_loads_file = data_path("walking_gait10dof18musc_subject01/subject01_walk_grf.xml");
-    options.ground_reactions = std::make_shared<const iaa::GroundReactions>(
-        iaa::GroundReactions::read(options.external_loads_file, gait10dof()));
-    check_throws<std::invalid_argument>([&] { iaa::run_inverse_dynamics(gait10dof(), ik, options); }, {"not both"});
+    options.ground_reactions = std::make_shared<const trial::GroundReactions>(
+        trial::GroundReactions::read(options.external_loads_file, gait10dof()));
+    check_throws<std::invalid_argument>([&] { trial::run_inverse_dynamics(gait10dof(), ik, options); }, {"not both"});
   }
   SECTION("a coordinates table without the model's coordinates") {
     io::Table table;
@@ -886,14 +885,14 @@ TEST_CASE("bad arguments are rejected with what is wrong") {
     table.labels = {"knee"};
     table.time = {0, 1, 2, 3, 4, 5, 6};
     table.values = Eigen::MatrixXd::Zero(7, 1);
-    check_throws<io::FileError>([&] { iaa::run_inverse_dynamics(model, table); }, {"knees.mot", "no column"});
-    iaa::InverseDynamicsOptions strict;
+    check_throws<io::FileError>([&] { trial::run_inverse_dynamics(model, table); }, {"knees.mot", "no column"});
+    trial::InverseDynamicsOptions strict;
     strict.allow_missing_coordinates = false;
-    check_throws<io::FileError>([&] { iaa::run_inverse_dynamics(model, table, strict); }, {"knees.mot", "theta"});
+    check_throws<io::FileError>([&] { trial::run_inverse_dynamics(model, table, strict); }, {"knees.mot", "theta"});
     table.labels = {"theta"};
     table.time = {0, 1, 2};
     table.values = Eigen::MatrixXd::Zero(3, 1);
-    check_throws<io::FileError>([&] { iaa::run_inverse_dynamics(model, table); }, {"knees.mot", "3 row(s)", "at least 6"});
+    check_throws<io::FileError>([&] { trial::run_inverse_dynamics(model, table); }, {"knees.mot", "3 row(s)", "at least 6"});
   }
 }
 
@@ -905,18 +904,18 @@ TEST_CASE("reaction metrics: RMS difference, NRMSE, stance percent and mean cont
   write_file(dir / "grf.mot", grf_mot());
   write_file(dir / "loads.xml", loads_xml("calcn_r"));
   const Model<double>& model = gait10dof();
-  iaa::GroundReactionOptions linear;
+  trial::GroundReactionOptions linear;
   linear.interpolation = GrfInterpolation::Linear;
-  const iaa::GroundReactions loads = iaa::GroundReactions::read((dir / "loads.xml").string(), model, linear);
+  const trial::GroundReactions loads = trial::GroundReactions::read((dir / "loads.xml").string(), model, linear);
   const auto line = [](int column, double t) { return column + 10.0 * column * t; };
 
-  iaa::TrialResult trial;
+  trial::TrialResult trial;
   trial.contacts = {"calcn_r"};
   trial.contributors = {"total", "ankle_r", "gravity", "velocity"};
   const std::vector<double> times = {0.0, 0.1, 0.2, 0.3, 0.4};
   const Eigen::Matrix<double, 6, 1> offset = (Eigen::Matrix<double, 6, 1>() << 1, -2, 3, 0.5, -0.25, 0).finished();
   for (std::size_t i = 0; i < 5; ++i) {
-    iaa::TrialFrame f;
+    trial::TrialFrame f;
     f.time = times[i];
     const bool loaded = i >= 1;
     f.activation.contacts.resize(1);
@@ -934,13 +933,13 @@ TEST_CASE("reaction metrics: RMS difference, NRMSE, stance percent and mean cont
     f.result.com.col(1) = Eigen::Vector3d(static_cast<double>(i), 2.0 * static_cast<double>(i), 0.0);
     trial.frames.push_back(f);
   }
-  const iaa::ReactionComparison c = iaa::compare_reactions(trial, 0, loads);
+  const trial::ReactionComparison c = trial::compare_reactions(trial, 0, loads);
   REQUIRE(c.frames == std::vector<std::size_t>{1, 2, 3, 4});
   const std::vector<double> percent = {0.0, 100.0 / 3.0, 200.0 / 3.0, 100.0};
   for (std::size_t i = 0; i < 4; ++i) CHECK(c.percent[i] == Approx(percent[i]).margin(1e-12));
   CHECK(c.measured(2, 4) == Approx(line(8, 0.3)));  // the free moment's y at 0.3 s
   CHECK(c.cop_B(1, 0) == 0.02);                      // frame 2's CoP on the foot
-  const iaa::ReactionErrors e = iaa::reaction_errors({c});
+  const trial::ReactionErrors e = trial::reaction_errors({c});
   CHECK(e.frames == 4);
   for (int k = 0; k < 6; ++k) {
     CHECK(e.rms_difference(k) == Approx(std::abs(offset(k))).margin(1e-12));
@@ -952,11 +951,11 @@ TEST_CASE("reaction metrics: RMS difference, NRMSE, stance percent and mean cont
   CHECK(e.total_force_nrmse == Approx(std::sqrt(std::pow(1.0 / line(1, 0.4), 2) + std::pow(2.0 / line(2, 0.4), 2) +
                                                 std::pow(3.0 / line(3, 0.4), 2))));
   // Late stance (80–100 %) holds only the last frame: its simulated moment y is line(8, 0.4) − 0.25.
-  const iaa::ReactionErrors late = iaa::reaction_errors({c}, 80.0, 100.0);
+  const trial::ReactionErrors late = trial::reaction_errors({c}, 80.0, 100.0);
   CHECK(late.frames == 1);
   CHECK(late.rms_simulated(4) == Approx(std::abs(line(8, 0.4) - 0.25)));
   // Mean over the loaded frames 1–4 of (i, 2i, 0): (2.5, 5, 0).
-  CHECK((iaa::mean_com_contribution(trial, 0, "ankle_r") - Eigen::Vector3d(2.5, 5.0, 0.0)).norm() < 1e-14);
-  CHECK_THROWS_WITH(iaa::mean_com_contribution(trial, 0, "soleus"), Catch::Contains("no contributor 'soleus'"));
+  CHECK((trial::mean_com_contribution(trial, 0, "ankle_r") - Eigen::Vector3d(2.5, 5.0, 0.0)).norm() < 1e-14);
+  CHECK_THROWS_WITH(trial::mean_com_contribution(trial, 0, "soleus"), Catch::Contains("no contributor 'soleus'"));
   std::filesystem::remove_all(dir);
 }

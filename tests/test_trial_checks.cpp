@@ -1,4 +1,4 @@
-// The sanity checks of every trial run (iaa::TrialChecks) and robust trial input (ISSUE 7 items 4 and
+// The sanity checks of every trial run (trial::TrialChecks) and robust trial input (ISSUE 7 items 4 and
 // 6): checks on the bundled running trial, each check failing when the quantity it watches is broken,
 // strict mode in the library and in both commands, ground reaction gaps, sampling rates finer and
 // coarser than the kinematics, and time ranges outside the data.
@@ -6,12 +6,12 @@
 // Both commands run in-process (tools/programs.hpp) so that their summaries and exit codes are
 // checked without a subprocess.
 
-#include <stance/iaa/actuator_forces.hpp>
-#include <stance/iaa/ground_reactions.hpp>
-#include <stance/iaa/inverse_dynamics.hpp>
-#include <stance/iaa/muscles.hpp>
-#include <stance/iaa/outputs.hpp>
-#include <stance/iaa/trial.hpp>
+#include <stance/trial/actuator_forces.hpp>
+#include <stance/trial/ground_reactions.hpp>
+#include <stance/trial/inverse_dynamics.hpp>
+#include <stance/trial/muscles.hpp>
+#include <stance/trial/outputs.hpp>
+#include <stance/trial/analyze.hpp>
 #include <stance/io/actuators.hpp>
 #include <stance/io/analyze_setup.hpp>
 #include <stance/io/controls.hpp>
@@ -75,14 +75,13 @@ std::string swapped_loads(const std::filesystem::path& dir) {
 
 struct Running {
   io::OsimModel osim = io::read_osim(kModel);
-  iaa::TrialKinematics kin = iaa::kinematics_from_states(osim.model, io::read_storage(kStates));
+  trial::TrialKinematics kin = trial::kinematics_from_states(osim.model, io::read_storage(kStates));
   std::vector<contact::Contact<double>> contacts = {
       contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r", contact::ActivationParameters{15.0, 0.65, 0.01}),
       contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l", contact::ActivationParameters{15.0, 0.65, 0.01})};
 
-  iaa::TrialResult run(const iaa::GroundReactions& loads, iaa::TrialOptions options = {}) const {
-    options.progress = false;
-    return iaa::analyze_trial(osim.model, kin, iaa::select_frames(kin.time, 0.74, 1.02, 1), contacts, &loads, nullptr, options);
+  trial::TrialResult run(const trial::GroundReactions& loads, trial::TrialOptions options = {}) const {
+    return trial::analyze_trial(osim.model, kin, trial::select_frames(kin.time, 0.74, 1.02, 1), contacts, &loads, nullptr, options);
   }
 };
 
@@ -90,13 +89,13 @@ struct Running {
 
 TEST_CASE("Checks on the running trial: the identities hold to rounding, the measured loads are on their feet", "[iaa][checks]") {
   const Running r;
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(kLoads, r.osim.model);
-  const iaa::TrialResult result = r.run(loads);
+  const trial::GroundReactions loads = trial::GroundReactions::read(kLoads, r.osim.model);
+  const trial::TrialResult result = r.run(loads);
   REQUIRE(result.frames.size() == 36);  // PROVENANCE: the 36 times of OpenSim's IAA test
-  const iaa::TrialChecks& checks = result.checks;
+  const trial::TrialChecks& checks = result.checks;
   INFO([&] {
     std::string all;
-    for (const iaa::TrialCheck& c : checks.checks) all += iaa::format_check(c) + "\n";
+    for (const trial::TrialCheck& c : checks.checks) all += trial::format_check(c) + "\n";
     return all;
   }());
   CHECK(checks.passed());
@@ -104,7 +103,7 @@ TEST_CASE("Checks on the running trial: the identities hold to rounding, the mea
   constexpr double kEps = std::numeric_limits<double>::epsilon();
   const double g = r.osim.model.gravity().norm();
   for (const char* name : {"superposition_qdd", "superposition_com", "superposition_reactions", "com_two_way", "gravity_in_flight"}) {
-    const iaa::TrialCheck& c = checks.get(name);
+    const trial::TrialCheck& c = checks.get(name);
     CAPTURE(name);
     CHECK(c.applicable);
     CHECK(c.passed);
@@ -124,12 +123,12 @@ TEST_CASE("Checks on the running trial: the identities hold to rounding, the mea
   // No right stance in 0.74–1.02 s (PROVENANCE): its per-contact checks do not apply.
   CHECK_FALSE(checks.get("reaction_vs_measured(right)").applicable);
   CHECK_FALSE(checks.get("cop_on_foot(right)").applicable);
-  const iaa::TrialCheck& cop = checks.get("cop_on_foot(left)");
+  const trial::TrialCheck& cop = checks.get("cop_on_foot(left)");
   CHECK(cop.applicable);
   CHECK(cop.tolerance == 0.3);
   CHECK(cop.value < 0.3);
   CHECK(contains(cop.detail, "0 of 32 loaded frames"));
-  const iaa::TrialCheck& reaction = checks.get("reaction_vs_measured(left)");
+  const trial::TrialCheck& reaction = checks.get("reaction_vs_measured(left)");
   CHECK(reaction.applicable);
   CHECK(reaction.tolerance == 0.5);
   CHECK(contains(reaction.detail, "of 32 loaded frames"));
@@ -144,12 +143,12 @@ TEST_CASE("Checks on the running trial: the identities hold to rounding, the mea
 TEST_CASE("The CoP distance is the horizontal distance to the nearest body origin of the foot", "[iaa][checks]") {
   const Running r;
   const Model<double>& model = r.osim.model;
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(kLoads, model);
-  const iaa::TrialResult result = r.run(loads);
+  const trial::GroundReactions loads = trial::GroundReactions::read(kLoads, model);
+  const trial::TrialResult result = r.run(loads);
   const int calcn = model.body_index("calcn_l"), toes = model.body_index("toes_l");
   Data<double> data(model);
   int loaded = 0;
-  for (const iaa::TrialFrame& f : result.frames) {
+  for (const trial::TrialFrame& f : result.frames) {
     CAPTURE(f.time);
     REQUIRE(f.cop_distance.size() == 2);
     CHECK(std::isnan(f.cop_distance[0]));  // the right foot is never loaded here
@@ -172,22 +171,22 @@ TEST_CASE("The CoP distance is the horizontal distance to the nearest body origi
 TEST_CASE("Each check fails when the quantity it watches is broken, naming the worst frame", "[iaa][checks]") {
   const Running r;
   const Model<double>& model = r.osim.model;
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(kLoads, model);
-  const iaa::TrialResult good = r.run(loads);
+  const trial::GroundReactions loads = trial::GroundReactions::read(kLoads, model);
+  const trial::TrialResult good = r.run(loads);
   REQUIRE(good.checks.passed());
   const double t5 = good.frames[5].time;
 
   SECTION("superposition") {
-    iaa::TrialResult bad = good;
+    trial::TrialResult bad = good;
     bad.frames[5].result.superposition_com = 1e-6;  // far below anything visible in a plot
-    const iaa::TrialChecks c = iaa::evaluate_checks(model, bad);
+    const trial::TrialChecks c = trial::evaluate_checks(model, bad);
     CHECK_FALSE(c.get("superposition_com").passed);
     CHECK(c.get("superposition_com").worst_time == t5);
     CHECK(c.get("superposition_qdd").passed);
     REQUIRE(c.first_failure() != nullptr);
     CHECK(c.first_failure()->name == "superposition_com");
     try {
-      iaa::require_checks(c);
+      trial::require_checks(c);
       FAIL("require_checks did not throw");
     } catch (const std::runtime_error& e) {
       CHECK(contains(e.what(), "'superposition_com'"));
@@ -196,31 +195,31 @@ TEST_CASE("Each check fails when the quantity it watches is broken, naming the w
     }
   }
   SECTION("two-way mass centre") {
-    iaa::TrialResult bad = good;
+    trial::TrialResult bad = good;
     bad.frames[7].result.com_two_way = 1e-6;
-    const iaa::TrialChecks c = iaa::evaluate_checks(model, bad);
+    const trial::TrialChecks c = trial::evaluate_checks(model, bad);
     CHECK_FALSE(c.get("com_two_way").passed);
     CHECK(c.get("com_two_way").worst_time == good.frames[7].time);
   }
   SECTION("gravity in flight") {
     // Frame 0 (t = 0.74 s) is in flight: its gravity column must be g.
     REQUIRE_FALSE(good.frames[0].activation.contacts[1].loaded);
-    iaa::TrialResult bad = good;
+    trial::TrialResult bad = good;
     const Eigen::Index j = static_cast<Eigen::Index>(std::find(good.contributors.begin(), good.contributors.end(), "gravity") -
                                                      good.contributors.begin());
     bad.frames[0].result.com(1, j) += 1e-6;
-    const iaa::TrialChecks c = iaa::evaluate_checks(model, bad);
+    const trial::TrialChecks c = trial::evaluate_checks(model, bad);
     CHECK_FALSE(c.get("gravity_in_flight").passed);
     CHECK(c.get("gravity_in_flight").worst_time == good.frames[0].time);
     CHECK(c.get("gravity_in_flight").value == Approx(1e-6).epsilon(1e-6));
     // In stance the gravity column is not g (the contact pushes), and is not checked.
-    iaa::TrialResult stance_only = good;
+    trial::TrialResult stance_only = good;
     stance_only.frames[18].result.com(1, j) += 1.0;
-    CHECK(iaa::evaluate_checks(model, stance_only).get("gravity_in_flight").passed);
+    CHECK(trial::evaluate_checks(model, stance_only).get("gravity_in_flight").passed);
   }
   SECTION("reaction against the measured force") {
     // The simulated force set to the measured one: no wrong sign, no difference.
-    iaa::TrialResult same = good, opposite = good;
+    trial::TrialResult same = good, opposite = good;
     double peak = 0.0;
     for (std::size_t i = 0; i < good.frames.size(); ++i) {
       const Eigen::Vector3d& measured = good.frames[i].inputs[1].force_G;
@@ -228,12 +227,12 @@ TEST_CASE("Each check fails when the quantity it watches is broken, naming the w
       opposite.frames[i].result.reactions[1].block<3, 1>(3, 0) = -measured;
       if (good.frames[i].activation.contacts[1].loaded) peak = std::max(peak, measured.norm());
     }
-    const iaa::TrialCheck ok = iaa::evaluate_checks(model, same).get("reaction_vs_measured(left)");
+    const trial::TrialCheck ok = trial::evaluate_checks(model, same).get("reaction_vs_measured(left)");
     CHECK(ok.passed);
     CHECK(ok.value == 0.0);
     CHECK(contains(ok.detail, "RMS 0 N"));
     // Pulling instead of pushing in every loaded frame: a gross mismatch.
-    const iaa::TrialCheck bad = iaa::evaluate_checks(model, opposite).get("reaction_vs_measured(left)");
+    const trial::TrialCheck bad = trial::evaluate_checks(model, opposite).get("reaction_vs_measured(left)");
     CHECK_FALSE(bad.passed);
     CHECK(bad.value == 1.0);
     CHECK(contains(bad.detail, "32 of 32 loaded frames with the wrong vertical sign"));
@@ -244,9 +243,9 @@ TEST_CASE("Each check fails when the quantity it watches is broken, naming the w
     CHECK(peak == Approx(1548).margin(10));
   }
   SECTION("CoP on the foot") {
-    iaa::TrialResult bad = good;
+    trial::TrialResult bad = good;
     bad.frames[18].cop_distance[1] = 0.31;
-    const iaa::TrialCheck c = iaa::evaluate_checks(model, bad).get("cop_on_foot(left)");
+    const trial::TrialCheck c = trial::evaluate_checks(model, bad).get("cop_on_foot(left)");
     CHECK_FALSE(c.passed);
     CHECK(c.value == 0.31);
     CHECK(c.worst_time == good.frames[18].time);
@@ -256,8 +255,8 @@ TEST_CASE("Each check fails when the quantity it watches is broken, naming the w
 
 TEST_CASE("strict_checks makes analyze_trial throw the failed check's name, time and value", "[iaa][checks]") {
   const Running r;
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(kLoads, r.osim.model);
-  iaa::TrialOptions options;
+  const trial::GroundReactions loads = trial::GroundReactions::read(kLoads, r.osim.model);
+  trial::TrialOptions options;
   options.strict_checks = true;
   CHECK_NOTHROW(r.run(loads, options));  // the real trial passes
   // A CoP is never exactly at a body origin: a zero limit fails in every loaded frame.
@@ -276,11 +275,11 @@ TEST_CASE("Mislabelled plates: the CoP check fails, and --strict makes both comm
   const std::filesystem::path dir = scratch_folder("trial_checks_swapped");
   const std::string swapped = swapped_loads(dir);
   const Running r;
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(swapped, r.osim.model);
-  const iaa::TrialResult result = r.run(loads);
+  const trial::GroundReactions loads = trial::GroundReactions::read(swapped, r.osim.model);
+  const trial::TrialResult result = r.run(loads);
   // The left plate's stance now loads the right foot, which is swinging: far from that CoP.
-  const iaa::TrialCheck& cop = result.checks.get("cop_on_foot(right)");
-  CAPTURE(iaa::format_check(cop));
+  const trial::TrialCheck& cop = result.checks.get("cop_on_foot(right)");
+  CAPTURE(trial::format_check(cop));
   CHECK(cop.applicable);
   CHECK_FALSE(cop.passed);
   CHECK(cop.value > 0.3);
@@ -362,7 +361,7 @@ TEST_CASE("Ground reaction gaps: NaN in a used column is an error naming the fil
   io::Table gap = grf;
   gap.values(row, gap.column("1_ground_force_vy")) = std::numeric_limits<double>::quiet_NaN();
   try {
-    iaa::GroundReactions(loads, gap, model);
+    trial::GroundReactions(loads, gap, model);
     FAIL("a NaN in a used column was accepted");
   } catch (const io::FileError& e) {
     CHECK(contains(e.what(), "subject02_grf_HiFreq.mot"));
@@ -393,7 +392,7 @@ TEST_CASE("Ground reaction gaps: NaN in a used column is an error naming the fil
   replace_all(xml, "<datafile>subject02_grf_HiFreq.mot", "<datafile>gap_grf.mot");
   std::ofstream(dir / "gap_grf.xml") << xml;
   try {
-    iaa::GroundReactions::read((dir / "gap_grf.xml").string(), model);
+    trial::GroundReactions::read((dir / "gap_grf.xml").string(), model);
     FAIL("a NaN cell in a used column was accepted");
   } catch (const io::FileError& e) {
     CHECK(contains(e.what(), "gap_grf.mot"));
@@ -412,7 +411,7 @@ TEST_CASE("Ground reaction gaps: NaN in a used column is an error naming the fil
   extra.labels.push_back("2_ground_force_vy");
   extra.values.conservativeResize(Eigen::NoChange, extra.values.cols() + 1);
   extra.values.col(extra.values.cols() - 1).setConstant(std::numeric_limits<double>::quiet_NaN());
-  const iaa::GroundReactions ok(loads, extra, model);
+  const trial::GroundReactions ok(loads, extra, model);
   CHECK(ok.wrench(1, 0.9).force_G.allFinite());
 
   // An empty cell is a short row: the reader names its line.
@@ -435,22 +434,21 @@ TEST_CASE("Ground reactions coarser than the kinematics: 60 Hz GRF with CMC kine
   // PROVENANCE (v4): GRF resampled at 60 Hz, 601 rows over 0–10 s; CMC kinematics 348 rows over
   // 0.73–1.589 s (non-uniform), degrees.
   const Model<double> model = io::read_osim(kV4 + "subject02_RRA_Adjusted.osim").model;
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(kV4 + "External_Loads.xml", model);
+  const trial::GroundReactions loads = trial::GroundReactions::read(kV4 + "External_Loads.xml", model);
   CHECK(loads.rows() == 601);
   CHECK(loads.mean_rate() == Approx(60.0));
-  const iaa::TrialKinematics kin = iaa::kinematics_from_coordinates(model, io::read_storage(kV4 + "subject02_Kinematics_q.sto"));
+  const trial::TrialKinematics kin = trial::kinematics_from_coordinates(model, io::read_storage(kV4 + "subject02_Kinematics_q.sto"));
   REQUIRE(kin.time.size() == 348);
   const std::vector<contact::Contact<double>> contacts = {contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
                                                           contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l")};
-  iaa::TrialOptions options;
-  options.progress = false;
-  const std::vector<Eigen::Index> rows = iaa::select_frames(kin.time, 0.73, 1.589, 4);
-  const iaa::TrialResult result = iaa::analyze_trial(model, kin, rows, contacts, &loads, nullptr, options);
+  trial::TrialOptions options;
+  const std::vector<Eigen::Index> rows = trial::select_frames(kin.time, 0.73, 1.589, 4);
+  const trial::TrialResult result = trial::analyze_trial(model, kin, rows, contacts, &loads, nullptr, options);
   CHECK(result.frames.size() == rows.size());
   CHECK(contains(result.sampling, "kinematics 348 rows over [0.73, 1.589] s"));
   CHECK(contains(result.sampling, "ground reactions 601 rows over [0, 10] s (mean 60 Hz)"));
   for (const char* name : {"superposition_qdd", "superposition_com", "superposition_reactions", "com_two_way", "gravity_in_flight"}) {
-    CAPTURE(name, iaa::format_check(result.checks.get(name)));
+    CAPTURE(name, trial::format_check(result.checks.get(name)));
     CHECK(result.checks.get(name).passed);
   }
   // Between two 60 Hz samples the load is interpolated, not held: 1/3 of the way from one to the next
@@ -464,13 +462,13 @@ TEST_CASE("Ground reactions coarser than the kinematics: 60 Hz GRF with CMC kine
 
 TEST_CASE("Time ranges outside the data are errors naming the requested and the available ranges", "[iaa][robust]") {
   const std::vector<double> t = {0.74, 0.8, 0.9, 1.02};
-  CHECK_NOTHROW(iaa::require_time_range(t, 0.74, 1.02, "x.sto"));
-  CHECK_NOTHROW(iaa::require_time_range(t, 0.74 - 1e-7, 1.02 + 1e-7, "x.sto"));  // within kTimeRangeTolerance
-  CHECK_NOTHROW(iaa::require_time_range(t, -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), "x.sto"));
+  CHECK_NOTHROW(trial::require_time_range(t, 0.74, 1.02, "x.sto"));
+  CHECK_NOTHROW(trial::require_time_range(t, 0.74 - 1e-7, 1.02 + 1e-7, "x.sto"));  // within kTimeRangeTolerance
+  CHECK_NOTHROW(trial::require_time_range(t, -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), "x.sto"));
   for (const auto& [t0, t1] : {std::pair<double, double>{0.5, 1.0}, {0.8, 1.1}, {1.5, 2.0}, {0.0, 0.5}}) {
     CAPTURE(t0, t1);
     try {
-      iaa::require_time_range(t, t0, t1, "x.sto");
+      trial::require_time_range(t, t0, t1, "x.sto");
       FAIL("accepted");
     } catch (const std::invalid_argument& e) {
       CHECK(contains(e.what(), "x.sto"));
@@ -478,8 +476,8 @@ TEST_CASE("Time ranges outside the data are errors naming the requested and the 
       CHECK(contains(e.what(), "[0.74, 1.02] s"));
     }
   }
-  CHECK_THROWS_AS(iaa::require_time_range(t, 1.0, 0.9, "x.sto"), std::invalid_argument);
-  CHECK_THROWS_AS(iaa::require_time_range(t, std::nan(""), 0.9, "x.sto"), std::invalid_argument);
+  CHECK_THROWS_AS(trial::require_time_range(t, 1.0, 0.9, "x.sto"), std::invalid_argument);
+  CHECK_THROWS_AS(trial::require_time_range(t, std::nan(""), 0.9, "x.sto"), std::invalid_argument);
 
   // The command: --t0 before the states' first row (0.74 s, PROVENANCE) is exit code 1, not a clamp.
   const std::filesystem::path dir = scratch_folder("trial_checks_ranges");
@@ -497,14 +495,13 @@ TEST_CASE("Time ranges outside the data are errors naming the requested and the 
 
   // Frames outside the ground reaction data (0.70–1.43 s): the IK table covers 0–9.983 s.
   const Model<double> model = io::read_osim(kModel).model;
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(kLoads, model);
-  const iaa::TrialKinematics kin = iaa::kinematics_from_coordinates(model, io::read_storage(kArmsIk));
+  const trial::GroundReactions loads = trial::GroundReactions::read(kLoads, model);
+  const trial::TrialKinematics kin = trial::kinematics_from_coordinates(model, io::read_storage(kArmsIk));
   const std::vector<contact::Contact<double>> contacts = {contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
                                                           contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l")};
-  iaa::TrialOptions options;
-  options.progress = false;
+  trial::TrialOptions options;
   try {
-    iaa::analyze_trial(model, kin, iaa::select_frames(kin.time, 0.5, 1.0, 1), contacts, &loads, nullptr, options);
+    trial::analyze_trial(model, kin, trial::select_frames(kin.time, 0.5, 1.0, 1), contacts, &loads, nullptr, options);
     FAIL("frames outside the ground reaction data were accepted");
   } catch (const io::FileError& e) {
     CHECK(contains(e.what(), "subject02_grf_HiFreq.mot"));

@@ -12,7 +12,7 @@
 #include <stance/algorithm/kinematics.hpp>
 #include <stance/algorithm/rnea.hpp>
 #include <stance/contact/contact_set.hpp>
-#include <stance/iaa/trial.hpp>
+#include <stance/trial/analyze.hpp>
 #include <stance/solver/weighted_solver.hpp>
 
 #include <Eigen/QR>
@@ -380,14 +380,14 @@ TEST_CASE("Rajagopal, SinglePoint and MultiPoint: the patella couplers hold exac
   const io::OsimModel osim = io::read_osim(run + "subject01_RRA_Adjusted.osim");
   const Model<double>& model = osim.model;
   REQUIRE(osim.couplers.size() == 2);  // PROVENANCE: the two patellofemoral CoordinateCouplerConstraints
-  const std::vector<contact::CoordinateCoupling> couplers = iaa::couplings(osim.couplers);
-  const iaa::TrialKinematics kin = iaa::kinematics_from_states(model, io::read_storage(run + "cmc_states.sto"));
-  const iaa::GroundReactions loads = iaa::GroundReactions::read(run + "externalLoads_run.xml", model);
+  const std::vector<contact::CoordinateCoupling> couplers = trial::couplings(osim.couplers);
+  const trial::TrialKinematics kin = trial::kinematics_from_states(model, io::read_storage(run + "cmc_states.sto"));
+  const trial::GroundReactions loads = trial::GroundReactions::read(run + "externalLoads_run.xml", model);
   const Eigen::Index row = 200;  // t ≈ 0.984 s, mid right stance (PROVENANCE: 0.868–1.106 s)
   const double t = kin.time[std::size_t(row)];
   std::vector<contact::ContactInput> inputs(2);
   for (std::size_t c = 0; c < 2; ++c) {
-    const iaa::ExternalWrench<double> wrench = loads.wrench(c, t);
+    const ExternalWrench<double> wrench = loads.wrench(c, t);
     inputs[c].cop_G = wrench.p_GoP_G;
     inputs[c].force_G = wrench.force_G;
   }

@@ -3,9 +3,9 @@
 // by name. Bad command lines throw UsageError (exit code 2); missing files throw io::FileError naming
 // the flag that gave them (exit code 1).
 
-#include <stance/contact/contact_set.hpp>
-#include <stance/iaa/inverse_dynamics.hpp>
-#include <stance/iaa/trial.hpp>
+#include <stance/contact/registry.hpp>
+#include <stance/trial/inverse_dynamics.hpp>
+#include <stance/trial/analyze.hpp>
 #include <stance/io/file_error.hpp>
 
 #include <algorithm>
@@ -162,46 +162,52 @@ inline void require_file(const std::string& path, const std::string& what) {
 }
 
 /// The contact models by their command-line names, in the order the papers list them.
+/// The names of the contact models (`contact::contact_models()`), in their order.
 inline const std::vector<std::string>& contact_model_names() {
-  static const std::vector<std::string> names = {"rolling", "point", "weld",     "ball",       "universal",
-                                                 "hinge",   "footweld", "singlepoint", "multipoint"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const contact::ContactModelEntry<double>& m : contact::contact_models()) out.emplace_back(m.name);
+    return out;
+  }();
   return names;
 }
 
-/// A contact of the given kind (one of `contact_model_names()`) on `body`. MultiPoint's five points
-/// are gait2392's, mirrored for a body whose name ends in "_l".
+/// `usage` with its "@CONTACT_MODELS@" replaced by the contact models' names joined by `separator`.
+inline std::string with_contact_models(const std::string& usage, const char* separator) {
+  static const std::string token = "@CONTACT_MODELS@";
+  std::string out = usage;
+  for (std::size_t at; (at = out.find(token)) != std::string::npos;) out.replace(at, token.size(), contact::contact_model_list(separator));
+  return out;
+}
+
+/// `--list-models`: one line per contact model, tab-separated: name, "hard" or "weighted", description.
+inline void write_contact_models(std::ostream& out) {
+  for (const contact::ContactModelEntry<double>& m : contact::contact_models())
+    out << m.name << '\t' << (m.solve == contact::Solve::Hard ? "hard" : "weighted") << '\t' << m.description << '\n';
+}
+
+/// A contact of the given kind (one of `contact_model_names()`) on `body`.
 inline contact::Contact<double> make_contact(const std::string& kind, const std::string& name, const std::string& body,
                                              const contact::ActivationParameters& p) {
-  using C = contact::Contact<double>;
-  if (kind == "rolling") return C::at_cop<contact::Rolling>(name, body, p);
-  if (kind == "point") return C::at_cop<contact::Point>(name, body, p);
-  if (kind == "weld") return C::at_cop<contact::Weld>(name, body, p);
-  if (kind == "ball") return C::at_cop<contact::Ball>(name, body, p);
-  if (kind == "universal") return C::at_cop<contact::Universal>(name, body, p);
-  if (kind == "hinge") return C::at_cop<contact::Hinge>(name, body, p);
-  if (kind == "footweld") return C::at_cop<contact::FootWeld>(name, body, p);
-  if (kind == "singlepoint") return C::single_point_model(name, body, contact::SinglePointParameters{}, p);
-  if (kind == "multipoint") {
-    const bool left = body.size() >= 2 && body.compare(body.size() - 2, 2, "_l") == 0;
-    return C::multi_point_model(name, body, contact::MultiPointParameters::gait2392(left), p);
-  }
-  throw UsageError("unknown contact model '" + kind + "'");
+  for (const contact::ContactModelEntry<double>& m : contact::contact_models())
+    if (m.name == kind) return m.make(name, body, p);
+  throw UsageError("unknown contact model '" + kind + "' (known: " + contact::contact_model_list() + ")");
 }
 
 /// Inverse dynamics from the `--q`, `--u` and `--udot` tables (all three, used as given: no
 /// `--lowpass`), the frames in `options`' time range, which must lie within the q table's.
 /// @throws UsageError for a missing table or `--lowpass`; the readers' and run_inverse_dynamics's
-///         exceptions, and iaa::require_time_range's for a range outside the q table.
-inline iaa::InverseDynamicsResult inverse_dynamics_from_tables(const CommandLine& a, const Model<double>& model,
-                                                               const iaa::InverseDynamicsOptions& options) {
+///         exceptions, and trial::require_time_range's for a range outside the q table.
+inline trial::InverseDynamicsResult inverse_dynamics_from_tables(const CommandLine& a, const Model<double>& model,
+                                                               const trial::InverseDynamicsOptions& options) {
   for (const char* f : {"--q", "--u", "--udot"}) {
     if (!a.has(f)) throw UsageError(std::string("--q, --u and --udot go together: ") + f + " is missing");
     require_file(a.get(f), f);
   }
   if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates (the q, u, u̇ tables are used as given)");
   const io::Table q = io::read_storage(a.get("--q"));
-  iaa::require_time_range(q.time, options.time_begin, options.time_end, q.file);
-  return iaa::run_inverse_dynamics(model, q, io::read_storage(a.get("--u")), io::read_storage(a.get("--udot")), options);
+  trial::require_time_range(q.time, options.time_begin, options.time_end, q.file);
+  return trial::run_inverse_dynamics(model, q, io::read_storage(a.get("--u")), io::read_storage(a.get("--udot")), options);
 }
 
 }  // namespace stance::tool

@@ -11,11 +11,11 @@
 #include <stance/algorithm/center_of_mass.hpp>
 #include <stance/algorithm/kinematics.hpp>
 #include <stance/algorithm/momentum.hpp>
-#include <stance/iaa/ground_reactions.hpp>
-#include <stance/iaa/inverse_dynamics.hpp>
-#include <stance/iaa/metrics.hpp>
-#include <stance/iaa/muscles.hpp>
-#include <stance/iaa/trial.hpp>
+#include <stance/trial/ground_reactions.hpp>
+#include <stance/trial/inverse_dynamics.hpp>
+#include <stance/trial/metrics.hpp>
+#include <stance/trial/muscles.hpp>
+#include <stance/trial/analyze.hpp>
 #include <stance/io/osim.hpp>
 #include <stance/io/storage.hpp>
 
@@ -61,8 +61,8 @@ Analysis
   --name NAME           trial name (table titles, CSV file names); default "trial".
   --t0, --t1 S          time range (s); frames are the kinematics rows inside it.
   --step-interval N     every N-th row (default 1).
-  --models LIST         comma-separated contact models (default all): rolling, point, weld, ball,
-                        universal, hinge, footweld, singlepoint, multipoint.
+  --models LIST         comma-separated contact models (default all; --list-models describes them):
+                        @CONTACT_MODELS@.
   --policy paper|opensim  row activation (default paper: 000_…'s friction caps on measured F̂_Y).
   --threshold N         force threshold (N) of every contact (default 5).
   --grf opensim|cubic|linear  GRF interpolation at the frame times (default opensim: GCV splines).
@@ -77,6 +77,7 @@ Analysis
   --out DIR             where the CSV files go (default: none written).
   --strict              exit with code 1 and the failed check's message (contact model, check name,
                         worst frame's time, value, tolerance) when a sanity check fails; no CSV files then.
+  --list-models         the contact models, one per line: name, hard|weighted, description.
 
 Contributors: inverse-dynamics generalized forces grouped by joint (the joint's name; the root joint's
 translations as "residual_forces", its rotations as "residual_moments"), gravity, velocity. With muscle
@@ -102,7 +103,7 @@ inline const FlagSpec kCompareFlags = {
     {"--name", "--model", "--loads", "--coordinates", "--lowpass", "--q", "--u", "--udot", "--t0", "--t1", "--step-interval",
      "--models", "--policy", "--threshold", "--grf", "--muscle-forces", "--moment-arms-dir", "--threads", "--out", "--in-degrees", "--least-squares"},
     {"--group", "--momentum-group"},
-    {"--strict"}};
+    {"--strict", "--list-models"}};
 
 /// Generalized-force columns that sum chosen coordinates of the inverse dynamics.
 struct CoordinateGroups {
@@ -156,10 +157,10 @@ inline std::string group_of(const Model<double>& model, const CoordinateGroups& 
 /// What one contact model gave on the trial.
 struct ModelRun {
   std::string model;
-  iaa::TrialResult joints;                  ///< contributors: joint groups
-  std::optional<iaa::TrialResult> muscles;  ///< contributors: muscle columns + the rest
-  std::vector<iaa::ReactionComparison> comparisons;  ///< per contact
-  iaa::ReactionErrors whole, late;          ///< stance 0–100 % and 80–100 %
+  trial::TrialResult joints;                  ///< contributors: joint groups
+  std::optional<trial::TrialResult> muscles;  ///< contributors: muscle columns + the rest
+  std::vector<trial::ReactionComparison> comparisons;  ///< per contact
+  trial::ReactionErrors whole, late;          ///< stance 0–100 % and 80–100 %
   double seconds = 0.0;
 };
 
@@ -176,7 +177,7 @@ inline std::string side_of(const std::string& body) {
 /// `<name>_angular_momentum.csv` (each group's angular momentum about the vertical axis through the
 /// whole-body mass centre, kg·m²/s, per frame). Numbers with 17 significant digits.
 inline void write_csv_files(const std::string& directory, const std::string& name, const Model<double>& model,
-                            const iaa::TrialKinematics& kinematics, const std::vector<Eigen::Index>& rows,
+                            const trial::TrialKinematics& kinematics, const std::vector<Eigen::Index>& rows,
                             const std::vector<ModelRun>& runs, const std::vector<std::string>& momentum_groups, std::ostream& log) {
   namespace fs = std::filesystem;
   fs::create_directories(directory);
@@ -196,7 +197,7 @@ inline void write_csv_files(const std::string& directory, const std::string& nam
     for (const char* c : components) f << ",measured_" << c;
     f << ",cop_foot_x,cop_foot_y,cop_foot_z\n";
     for (const ModelRun& r : runs)
-      for (const iaa::ReactionComparison& c : r.comparisons)
+      for (const trial::ReactionComparison& c : r.comparisons)
         for (Eigen::Index i = 0; i < c.simulated.rows(); ++i) {
           f << r.model << "," << c.contact << "," << c.time[std::size_t(i)] << "," << c.percent[std::size_t(i)];
           for (int k = 0; k < 6; ++k) f << "," << c.simulated(i, k);
@@ -209,12 +210,12 @@ inline void write_csv_files(const std::string& directory, const std::string& nam
     std::ofstream f = open("_contributions.csv");
     f << "model,contact,time,percent,contributor,ax,ay,az\n";
     for (const ModelRun& r : runs)
-      for (const iaa::ReactionComparison& c : r.comparisons)
+      for (const trial::ReactionComparison& c : r.comparisons)
         for (const bool muscle_run : {false, true}) {
           if (muscle_run && !r.muscles) continue;
-          const iaa::TrialResult* result = muscle_run ? &*r.muscles : &r.joints;
+          const trial::TrialResult* result = muscle_run ? &*r.muscles : &r.joints;
           for (std::size_t i = 0; i < c.frames.size(); ++i) {
-            const iaa::TrialFrame& frame = result->frames[c.frames[i]];
+            const trial::TrialFrame& frame = result->frames[c.frames[i]];
             for (std::size_t j = 0; j < result->contributors.size(); ++j) {
               if (muscle_run && (j == 0 || j + 2 >= result->contributors.size())) continue;  // listed once
               const auto a = frame.result.com.col(static_cast<Eigen::Index>(j));
@@ -234,7 +235,7 @@ inline void write_csv_files(const std::string& directory, const std::string& nam
     f << ",nrmse_total_force,frames,body_weight_N,mass_kg\n";
     const double mass = model.total_mass(), weight = mass * model.gravity().norm();
     for (const ModelRun& r : runs)
-      for (const auto& [window, e] : {std::pair<const char*, const iaa::ReactionErrors*>{"stance", &r.whole}, {"late_stance", &r.late}}) {
+      for (const auto& [window, e] : {std::pair<const char*, const trial::ReactionErrors*>{"stance", &r.whole}, {"late_stance", &r.late}}) {
         f << r.model << "," << window;
         for (const auto* v : {&e->rms_difference, &e->rms_simulated, &e->rms_measured, &e->nrmse})
           for (int k = 0; k < 6; ++k) f << "," << (*v)(k);
@@ -277,8 +278,12 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
   return run_command("stance-compare", err, [&]() -> int {
     const CommandLine a = CommandLine::parse(args, kCompareFlags);
     if (a.on("--help") || args.empty()) {
-      out << kCompareUsage;
+      out << with_contact_models(kCompareUsage, ", ");
       return args.empty() ? 2 : 0;
+    }
+    if (a.on("--list-models")) {
+      write_contact_models(out);
+      return 0;
     }
     const auto clock_start = std::chrono::steady_clock::now();
     const std::string name = a.has("--name") ? a.get("--name") : "trial";
@@ -291,21 +296,21 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     const double mass = model.total_mass(), weight = mass * model.gravity().norm();
 
     const std::string grf = parse_choice(a, "--grf", {"opensim", "cubic", "linear"}, "opensim");
-    iaa::GroundReactionOptions grf_options{grf == "linear"  ? iaa::GrfInterpolation::Linear
-                                           : grf == "cubic" ? iaa::GrfInterpolation::NaturalCubic
-                                                            : iaa::GrfInterpolation::OpenSim,
-                                           iaa::kDefaultGrfExtrapolationLimit};
-    const auto loads = std::make_shared<const iaa::GroundReactions>(iaa::GroundReactions::read(a.get("--loads"), model, grf_options));
+    trial::GroundReactionOptions grf_options{grf == "linear"  ? trial::GrfInterpolation::Linear
+                                           : grf == "cubic" ? trial::GrfInterpolation::NaturalCubic
+                                                            : trial::GrfInterpolation::OpenSim,
+                                           trial::kDefaultGrfExtrapolationLimit};
+    const auto loads = std::make_shared<const trial::GroundReactions>(trial::GroundReactions::read(a.get("--loads"), model, grf_options));
 
     // ---- inverse dynamics: q, u, u̇ and the joint moments at the frames --------------------------
-    iaa::InverseDynamicsOptions id_options;
+    trial::InverseDynamicsOptions id_options;
     id_options.time_begin = parse_number(a, "--t0", -std::numeric_limits<double>::infinity());
     id_options.time_end = parse_number(a, "--t1", std::numeric_limits<double>::infinity());
     if (id_options.time_begin > id_options.time_end) throw UsageError("--t0 is after --t1");
     id_options.ground_reactions = loads;
     if (a.has("--in-degrees"))
       id_options.angle_units = parse_choice(a, "--in-degrees", {"yes", "no"}, "") == "yes" ? io::AngleUnits::Degrees : io::AngleUnits::Radians;
-    iaa::InverseDynamicsResult id;
+    trial::InverseDynamicsResult id;
     const bool tables = a.has("--q") || a.has("--u") || a.has("--udot");
     if (tables == a.has("--coordinates")) throw UsageError("give either --coordinates or all of --q, --u and --udot");
     if (tables) {
@@ -315,21 +320,21 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
       id_options.lowpass_cutoff_hz = parse_number(a, "--lowpass", -1.0);
       if (a.has("--lowpass") && !(id_options.lowpass_cutoff_hz > 0.0)) throw UsageError("--lowpass must be > 0 Hz");
       const io::Table coordinates = io::read_storage(a.get("--coordinates"));
-      iaa::require_time_range(coordinates.time, id_options.time_begin, id_options.time_end, coordinates.file);
-      id = iaa::run_inverse_dynamics(model, coordinates, id_options);
+      trial::require_time_range(coordinates.time, id_options.time_begin, id_options.time_end, coordinates.file);
+      id = trial::run_inverse_dynamics(model, coordinates, id_options);
     }
     const int step = parse_positive_int(a, "--step-interval", 1);
     std::vector<Eigen::Index> rows;
     for (Eigen::Index r = 0; r < id.num_frames(); ++r)
       if (r % step == 0 || r + 1 == id.num_frames()) rows.push_back(r);
-    iaa::TrialKinematics kinematics;
+    trial::TrialKinematics kinematics;
     kinematics.file = tables ? a.get("--q") : a.get("--coordinates");
     kinematics.time = id.times;
     kinematics.q = id.q;
     kinematics.u = id.u;
     kinematics.description = id.kinematics;
-    kinematics.speeds = id.kinematics_source == iaa::KinematicsSource::Tables ? iaa::SpeedSource::StatesTable
-                                                                              : iaa::SpeedSource::SplineDerivative;
+    kinematics.speeds = id.kinematics_source == trial::KinematicsSource::Tables ? trial::SpeedSource::StatesTable
+                                                                              : trial::SpeedSource::SplineDerivative;
 
     // ---- contributors ------------------------------------------------------------------------
     const CoordinateGroups groups = joint_groups(model);
@@ -338,16 +343,16 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
       for (std::size_t k = 0; k < groups.names.size(); ++k)
         for (int i : groups.coordinates[k]) F(i, static_cast<Eigen::Index>(k)) = tau(row, i);
     };
-    std::optional<iaa::MuscleForces> muscles;
+    std::optional<trial::MuscleForces> muscles;
     if (a.has("--muscle-forces") != a.has("--moment-arms-dir"))
       throw UsageError("muscle contributors need both --muscle-forces and --moment-arms-dir");
     if (!a.list("--group").empty() && !a.has("--muscle-forces")) throw UsageError("--group needs --muscle-forces and --moment-arms-dir");
     if (a.has("--muscle-forces")) {
       require_file(a.get("--muscle-forces"), "--muscle-forces");
-      iaa::MuscleSelection selection;
+      trial::MuscleSelection selection;
       for (const std::string& g : a.list("--group")) {
         auto [group, members] = parse_named_list("--group", g);
-        selection.groups.push_back(iaa::MuscleGroup{std::move(group), std::move(members)});
+        selection.groups.push_back(trial::MuscleGroup{std::move(group), std::move(members)});
       }
       muscles.emplace(model, a.get("--muscle-forces"), a.get("--moment-arms-dir"), selection);
     }
@@ -361,11 +366,10 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     contact::ActivationParameters activation;
     activation.force_threshold = parse_number(a, "--threshold", activation.force_threshold);
     if (activation.force_threshold < 0.0) throw UsageError("--threshold must be >= 0 N");
-    iaa::TrialOptions options;
+    trial::TrialOptions options;
     options.threads = parse_positive_int(a, "--threads", 1);
-    options.progress = false;
     options.engine.compute_qdd = false;
-    options.engine.couplers = iaa::couplings(osim.couplers);
+    options.engine.couplers = trial::couplings(osim.couplers);
     const std::string policy = parse_choice(a, "--policy", {"paper", "opensim"}, "paper");
     options.engine.contacts.policy = policy == "opensim" ? contact::ActivationPolicy::OpenSim : contact::ActivationPolicy::Paper;
     if (a.has("--least-squares")) {
@@ -383,16 +387,16 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     for (const std::string& kind : kinds) {
       const auto start = std::chrono::steady_clock::now();
       std::vector<contact::Contact<double>> contacts;
-      for (const iaa::GroundReactionSource& s : loads->sources()) contacts.push_back(make_contact(kind, s.body_name, s.body_name, activation));
+      for (const trial::GroundReactionSource& s : loads->sources()) contacts.push_back(make_contact(kind, s.body_name, s.body_name, activation));
       ModelRun run;
       run.model = kind;
-      iaa::TrialOptions joint_options = options;
-      joint_options.extra = iaa::ExtraColumns{groups.names, group_forces};
-      run.joints = iaa::analyze_trial(model, kinematics, rows, contacts, loads.get(), nullptr, joint_options);
+      trial::TrialOptions joint_options = options;
+      joint_options.extra = trial::ExtraColumns{groups.names, group_forces};
+      run.joints = trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), nullptr, joint_options);
       if (muscles) {
         // The joint moments split into muscle columns and the rest: the same total, hence the same rows.
-        iaa::TrialOptions muscle_options = options;
-        const iaa::MuscleForces* mf = &*muscles;
+        trial::TrialOptions muscle_options = options;
+        const trial::MuscleForces* mf = &*muscles;
         const Eigen::Index nm = static_cast<Eigen::Index>(mf->names().size());
         muscle_options.extra.names = mf->names();
         muscle_options.extra.names.push_back("joint_moments_minus_muscles");
@@ -400,15 +404,15 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
           mf->forces(t, F.leftCols(nm));
           F.col(nm) = tau.row(row).transpose() - F.leftCols(nm).rowwise().sum();
         };
-        run.muscles = iaa::analyze_trial(model, kinematics, rows, contacts, loads.get(), nullptr, muscle_options);
+        run.muscles = trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), nullptr, muscle_options);
       }
-      for (std::size_t c = 0; c < contacts.size(); ++c) run.comparisons.push_back(iaa::compare_reactions(run.joints, c, *loads));
-      run.whole = iaa::reaction_errors(run.comparisons);
-      run.late = iaa::reaction_errors(run.comparisons, 80.0, 100.0);
+      for (std::size_t c = 0; c < contacts.size(); ++c) run.comparisons.push_back(trial::compare_reactions(run.joints, c, *loads));
+      run.whole = trial::reaction_errors(run.comparisons);
+      run.late = trial::reaction_errors(run.comparisons, 80.0, 100.0);
       run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       runs.push_back(std::move(run));
     }
-    const iaa::TrialResult& first = runs.front().joints;
+    const trial::TrialResult& first = runs.front().joints;
 
     // ---- tables --------------------------------------------------------------------------------
     const auto scaled = [&](const Eigen::Matrix<double, 6, 1>& v) {
@@ -435,7 +439,7 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     for (const std::string& g : groups.names) out << " " << g;
     out << "; gravity, velocity)\n";
     for (std::size_t c = 0; c < first.contacts.size(); ++c) {
-      const iaa::ContactTiming t = iaa::contact_timing(first, c);
+      const trial::ContactTiming t = trial::contact_timing(first, c);
       out << "stance of " << first.contacts[c] << ": " << t.loaded_frames << " frames";
       for (const auto& [b, e] : t.intervals) out << " [" << b << ", " << e << "] s";
       out << "\n";
@@ -464,7 +468,7 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     if (!runs.empty()) row("measured", scaled(runs.front().late.rms_measured), 3);
 
     for (std::size_t c = 0; c < first.contacts.size(); ++c) {
-      if (iaa::contact_timing(first, c).loaded_frames == 0) continue;
+      if (trial::contact_timing(first, c).loaded_frames == 0) continue;
       const std::string side = side_of(first.contacts[c]);
       std::vector<std::string> shown;
       for (const char* coordinate : {"ankle_angle_", "knee_angle_"}) {
@@ -489,12 +493,12 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
         Eigen::VectorXd v(2 * static_cast<Eigen::Index>(shown.size() + muscle_columns.size()));
         Eigen::Index k = 0;
         for (const std::string& s : shown) {
-          const Eigen::Vector3d m = iaa::mean_com_contribution(r.joints, c, s);
+          const Eigen::Vector3d m = trial::mean_com_contribution(r.joints, c, s);
           v(k++) = m.x();
           v(k++) = m.y();
         }
         for (const std::string& s : muscle_columns) {
-          const Eigen::Vector3d m = iaa::mean_com_contribution(*r.muscles, c, s);
+          const Eigen::Vector3d m = trial::mean_com_contribution(*r.muscles, c, s);
           v(k++) = m.x();
           v(k++) = m.y();
         }
@@ -517,14 +521,14 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     }
 
     out << "\n## checks: sanity checks of every analysis (name, worst value, tolerance, verdict)\n";
-    const iaa::TrialCheck* failed = nullptr;
+    const trial::TrialCheck* failed = nullptr;
     std::string failed_run;
     for (const ModelRun& r : runs)
       for (const bool muscle_run : {false, true}) {
         if (muscle_run && !r.muscles) continue;
         const std::string label = r.model + (muscle_run ? " (muscles)" : "");
-        for (const iaa::TrialCheck& c : (muscle_run ? *r.muscles : r.joints).checks.checks) {
-          out << label << ": " << iaa::format_check(c) << "\n";
+        for (const trial::TrialCheck& c : (muscle_run ? *r.muscles : r.joints).checks.checks) {
+          out << label << ": " << trial::format_check(c) << "\n";
           if (!c.passed && !failed) {
             failed = &c;
             failed_run = label;
@@ -533,7 +537,7 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
       }
     if (failed) {
       out << "checks: FAILED (--strict makes this an error)\n";
-      if (a.on("--strict")) throw std::runtime_error("contact model " + failed_run + ": " + iaa::check_failure_message(*failed));
+      if (a.on("--strict")) throw std::runtime_error("contact model " + failed_run + ": " + trial::check_failure_message(*failed));
     }
 
     // ---- CSV files -----------------------------------------------------------------------------

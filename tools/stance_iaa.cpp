@@ -1,16 +1,16 @@
 // stance-iaa: induced acceleration analysis of a trial from OpenSim files, driven by an AnalyzeTool
 // setup (as OpenSim's `analyze -S setup.xml` with an InducedAccelerations analysis) or by flags alone.
-// Writes OpenSim-compatible storages (stance/iaa/outputs.hpp) and prints a summary on stdout.
+// Writes OpenSim-compatible storages (stance/trial/outputs.hpp) and prints a summary on stdout.
 //
 // Exit codes: 0 success; 1 a file or the analysis failed (the message names the file, line and
 // column where one exists); 2 a bad command line (unknown flag, missing or bad value).
 
-#include <stance/iaa/actuator_forces.hpp>
-#include <stance/iaa/ground_reactions.hpp>
-#include <stance/iaa/inverse_dynamics.hpp>
-#include <stance/iaa/muscles.hpp>
-#include <stance/iaa/outputs.hpp>
-#include <stance/iaa/trial.hpp>
+#include <stance/trial/actuator_forces.hpp>
+#include <stance/trial/ground_reactions.hpp>
+#include <stance/trial/inverse_dynamics.hpp>
+#include <stance/trial/muscles.hpp>
+#include <stance/trial/outputs.hpp>
+#include <stance/trial/analyze.hpp>
 #include <stance/io/actuators.hpp>
 #include <stance/io/analyze_setup.hpp>
 #include <stance/io/controls.hpp>
@@ -19,6 +19,7 @@
 
 #include "command_line.hpp"
 #include "programs.hpp"
+#include "progress.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -62,8 +63,8 @@ Inputs
   --grf linear|cubic|opensim
                           interpolation of the ground reactions (default opensim: OpenSim's ExternalForce).
 Contacts (without a setup: one contact per ExternalForce, on its body)
-  --contact KIND          rolling|point|weld|ball|universal|hinge|footweld|singlepoint|multipoint
-                          (default: the setup's constraint kinds, else rolling).
+  --contact KIND          @CONTACT_MODELS@
+                          (default: the setup's constraint kinds, else rolling; --list-models describes them).
   --threshold N           force threshold in N (default: the setup's force_threshold, else 5).
   --mu VALUE              friction coefficient (default: the setup's per constraint, else 0.65).
   --radius M              contact radius in m (default: the setup's per constraint, else 0.01).
@@ -108,6 +109,7 @@ Frames and outputs
 Checks
   --strict                exit with code 1 and the failed check's message (name, worst frame's time,
                           value, tolerance) when a sanity check fails; no output files are written then.
+  --list-models           the contact models, one per line: name, hard|weighted, description.
   --help                  this text.
 
 Sanity checks, one summary line each (name, worst value, tolerance, ok/FAILED): superposition of the
@@ -135,7 +137,7 @@ inline const FlagSpec kFlags = {
      "--t1", "--step-interval", "--threads", "--out", "--name", "--report-coordinates", "--bodies", "--in-degrees",
      "--reactions", "--muscles", "--q", "--u", "--udot", "--write-inverse-dynamics", "--write-states"},
     {"--actuators", "--group"},
-    {"--all-rows-on", "--strict"}};
+    {"--all-rows-on", "--strict", "--list-models"}};
 
 /// Joint moments of an inverse dynamics table as generalized-force columns, interpolated linearly.
 struct JointMoments {
@@ -166,8 +168,8 @@ inline JointMoments read_joint_moments(const std::string& path, const Model<doub
 
 /// The q and u of `kinematics` as an OpenSim states storage: columns `<coordinate>` (rad or m) and
 /// `<coordinate>_u` (rad/s or m/s) in the model's order, inDegrees=no, every row; read back by
-/// `iaa::kinematics_from_states` exactly (numbers are written to round-trip).
-inline io::Table states_table(const Model<double>& model, const iaa::TrialKinematics& kinematics) {
+/// `trial::kinematics_from_states` exactly (numbers are written to round-trip).
+inline io::Table states_table(const Model<double>& model, const trial::TrialKinematics& kinematics) {
   io::Table table;
   table.name = "stance-iaa states";
   for (const Coordinate<double>& c : model.coordinates()) table.labels.push_back(c.name);
@@ -185,8 +187,12 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
   return run_command("stance-iaa", err, [&]() -> int {
     const CommandLine a = CommandLine::parse(args, kFlags);
     if (a.on("--help") || args.empty()) {
-      out << kUsage;
+      out << with_contact_models(kUsage, "|");
       return args.empty() ? 2 : 0;
+    }
+    if (a.on("--list-models")) {
+      write_contact_models(out);
+      return 0;
     }
     const auto clock_start = std::chrono::steady_clock::now();
     std::vector<std::string> not_computed, notes;
@@ -244,15 +250,15 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
 
     // ---- ground reactions (before the kinematics: the inverse dynamics needs them) -------------
     const std::string loads_file = a.has("--loads") ? a.get("--loads") : setup ? setup->external_loads_file : "";
-    std::shared_ptr<const iaa::GroundReactions> loads;
-    iaa::GroundReactionOptions grf_options;
+    std::shared_ptr<const trial::GroundReactions> loads;
+    trial::GroundReactionOptions grf_options;
     const std::string grf = parse_choice(a, "--grf", {"linear", "cubic", "opensim"}, "opensim");
-    grf_options.interpolation = grf == "linear" ? iaa::GrfInterpolation::Linear
-                                : grf == "cubic" ? iaa::GrfInterpolation::NaturalCubic
-                                                 : iaa::GrfInterpolation::OpenSim;
+    grf_options.interpolation = grf == "linear" ? trial::GrfInterpolation::Linear
+                                : grf == "cubic" ? trial::GrfInterpolation::NaturalCubic
+                                                 : trial::GrfInterpolation::OpenSim;
     if (!loads_file.empty()) {
       require_file(loads_file, a.has("--loads") ? "--loads" : "the setup's <external_loads_file>");
-      loads = std::make_shared<const iaa::GroundReactions>(iaa::GroundReactions::read(loads_file, model, grf_options));
+      loads = std::make_shared<const trial::GroundReactions>(trial::GroundReactions::read(loads_file, model, grf_options));
     }
     // ---- time range and the moments' source ------------------------------------------------------
     double t0 = parse_number(a, "--t0", setup ? setup->initial_time : -std::numeric_limits<double>::infinity());
@@ -291,10 +297,10 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
     } else if (states_file.empty() && coordinates_file.empty()) {
       throw UsageError("no kinematics: give --states or --coordinates (or a setup with <states_file>/<coordinates_file>)");
     }
-    iaa::TrialKinematics kinematics;
-    std::optional<iaa::InverseDynamicsResult> id;
+    trial::TrialKinematics kinematics;
+    std::optional<trial::InverseDynamicsResult> id;
     if (by_inverse_dynamics) {
-      iaa::InverseDynamicsOptions id_options;
+      trial::InverseDynamicsOptions id_options;
       id_options.time_begin = t0;
       id_options.time_end = t1;
       id_options.ground_reactions = loads;
@@ -310,20 +316,20 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
           if (!(id_options.lowpass_cutoff_hz > 0.0)) throw UsageError("flag --lowpass: must be > 0 Hz");
         }
         const io::Table table = io::read_storage(coordinates_file);
-        iaa::require_time_range(table.time, t0, t1, table.file);
-        id = iaa::run_inverse_dynamics(model, table, id_options);
+        trial::require_time_range(table.time, t0, t1, table.file);
+        id = trial::run_inverse_dynamics(model, table, id_options);
         kinematics.file = table.file;
       }
       kinematics.time = id->times;
       kinematics.q = id->q;
       kinematics.u = id->u;
-      kinematics.speeds = id->kinematics_source == iaa::KinematicsSource::Tables ? iaa::SpeedSource::StatesTable
-                                                                                 : iaa::SpeedSource::SplineDerivative;
+      kinematics.speeds = id->kinematics_source == trial::KinematicsSource::Tables ? trial::SpeedSource::StatesTable
+                                                                                 : trial::SpeedSource::SplineDerivative;
       kinematics.description = "q and u of the inverse dynamics: " + id->kinematics;
       kinematics.warnings = id->warnings;
     } else if (!states_file.empty()) {
       require_file(states_file, a.has("--states") ? "--states" : "the setup's <states_file>");
-      kinematics = iaa::kinematics_from_states(model, io::read_storage(states_file));
+      kinematics = trial::kinematics_from_states(model, io::read_storage(states_file));
       if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates only (states are used as given)");
     } else {
       require_file(coordinates_file, a.has("--coordinates") ? "--coordinates" : "the setup's <coordinates_file>");
@@ -331,7 +337,7 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
       if (setup) cutoff = setup->lowpass_cutoff_frequency_for_coordinates;
       if (a.has("--lowpass")) cutoff = parse_number(a, "--lowpass", 0.0);
       if (cutoff && !(*cutoff > 0.0)) cutoff.reset();
-      kinematics = iaa::kinematics_from_coordinates(model, io::read_storage(coordinates_file), cutoff);
+      kinematics = trial::kinematics_from_coordinates(model, io::read_storage(coordinates_file), cutoff);
     }
 
     const std::string kind_flag = parse_choice(a, "--contact", contact_model_names(), "");
@@ -345,7 +351,7 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
                     iaa_settings->constraints.size(), " constraints but the ExternalLoads ", loads_file, " applies ", ns,
                     " forces; OpenSim pairs the i-th force with the i-th constraint");
       for (std::size_t i = 0; i < ns; ++i) {
-        const iaa::GroundReactionSource& src = loads->sources()[i];
+        const trial::GroundReactionSource& src = loads->sources()[i];
         contact::ActivationParameters p;
         p.force_threshold = threshold;
         std::string kind = kind_flag.empty() ? "rolling" : kind_flag;
@@ -379,12 +385,12 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
     }
 
     // ---- contributors ---------------------------------------------------------------------------
-    std::optional<iaa::ActuatorForces> actuators;
+    std::optional<trial::ActuatorForces> actuators;
     std::optional<JointMoments> moments;
-    std::optional<iaa::MuscleForces> muscle_forces;
+    std::optional<trial::MuscleForces> muscle_forces;
     std::string moments_source;  // where the joint moments came from, for the summary
-    iaa::TrialOptions options;
-    options.engine.couplers = iaa::couplings(osim.couplers);
+    trial::TrialOptions options;
+    options.engine.couplers = trial::couplings(osim.couplers);
     for (const contact::CoordinateCoupling& c : options.engine.couplers)
       notes.push_back("coupler '" + c.name + "': " + c.dependent + " = f(" + c.independent +
                       ") is a constraint row of every contributor (its force is internal, in no reaction)");
@@ -395,11 +401,11 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
         throw UsageError("--muscles and --group need --forces and --moment-arms-dir");
       if (a.has("--forces")) {
         require_file(a.get("--forces"), "--forces");
-        iaa::MuscleSelection selection;
+        trial::MuscleSelection selection;
         if (a.has("--muscles")) selection.muscles = split_list(a.get("--muscles"));
         for (const std::string& g : a.list("--group")) {
           auto [name, members] = parse_named_list("--group", g);
-          selection.groups.push_back(iaa::MuscleGroup{std::move(name), std::move(members)});
+          selection.groups.push_back(trial::MuscleGroup{std::move(name), std::move(members)});
         }
         muscle_forces.emplace(model, a.get("--forces"), a.get("--moment-arms-dir"), selection);
         options.extra = muscle_forces->extra();
@@ -433,7 +439,7 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
         for (Eigen::Index i = 0; i < tau->cols(); ++i) F(i, i) = (*tau)(row, i);
       };
       moments_source = "inverse dynamics of " + kinematics.file + ", " +
-                       (id->kinematics_source == iaa::KinematicsSource::Tables ? std::string("q, u, u̇ tables as given")
+                       (id->kinematics_source == trial::KinematicsSource::Tables ? std::string("q, u, u̇ tables as given")
                         : id->lowpass_cutoff_hz > 0.0 ? stance::detail::concat("low-pass ", id->lowpass_cutoff_hz, " Hz")
                                                       : std::string("no low-pass filter")) +
                        (loads ? ", under the ground reactions above (" : ", with no external loads (") + std::to_string(id->labels.size()) +
@@ -482,6 +488,7 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
     }
     options.engine.contacts.max_passes = parse_positive_int(a, "--max-passes", 1);
     options.threads = parse_positive_int(a, "--threads", 1);
+    options.progress = terminal_progress("stance-iaa");
     const int step = parse_positive_int(a, "--step-interval", iaa_settings ? iaa_settings->step_interval : 1);
 
     std::vector<std::string> body_names;
@@ -528,19 +535,19 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
       for (Eigen::Index r = 0; r < id->num_frames(); ++r)
         if (r % step == 0 || r + 1 == id->num_frames()) rows.push_back(r);
     } else {
-      iaa::require_time_range(kinematics.time, t0, t1, kinematics.file);
-      rows = iaa::select_frames(kinematics.time, t0, t1, step);
+      trial::require_time_range(kinematics.time, t0, t1, kinematics.file);
+      rows = trial::select_frames(kinematics.time, t0, t1, step);
     }
 
     // ---- run and write --------------------------------------------------------------------------
-    const iaa::TrialResult result =
-        iaa::analyze_trial(model, kinematics, rows, contacts, loads.get(), actuators ? &*actuators : nullptr, options);
+    const trial::TrialResult result =
+        trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), actuators ? &*actuators : nullptr, options);
     if (a.on("--strict") && !result.checks.passed()) {
-      for (const iaa::TrialCheck& c : result.checks.checks) out << iaa::format_check(c) << "\n";
-      iaa::require_checks(result.checks);
+      for (const trial::TrialCheck& c : result.checks.checks) out << trial::format_check(c) << "\n";
+      trial::require_checks(result.checks);
     }
 
-    iaa::OutputOptions output;
+    trial::OutputOptions output;
     output.directory = a.has("--out") ? a.get("--out") : setup ? setup->results_directory : ".";
     output.name = a.has("--name") ? a.get("--name") : setup && !setup->name.empty() ? setup->name : "stance";
     output.coordinates = coordinates;
@@ -556,8 +563,8 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
     output.notes.push_back(note("kinematics: " + kinematics.description));
     output.notes.push_back(note(std::string("ground reactions: ") + result.ground_reactions));
     output.notes.push_back(note("sampling: " + result.sampling));
-    for (const iaa::TrialCheck& c : result.checks.checks) output.notes.push_back(note(iaa::format_check(c)));
-    std::vector<std::string> files = iaa::write_iaa_outputs(result, model, output);
+    for (const trial::TrialCheck& c : result.checks.checks) output.notes.push_back(note(trial::format_check(c)));
+    std::vector<std::string> files = trial::write_iaa_outputs(result, model, output);
     if (id && a.has("--write-inverse-dynamics")) {
       io::write_storage(a.get("--write-inverse-dynamics"), id->to_table());
       files.push_back(a.get("--write-inverse-dynamics"));
@@ -575,9 +582,9 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
         << " s, step interval " << step << ")\n";
     out << "kinematics: " << kinematics.description << "\n";
     out << "speeds: "
-        << (id ? (id->kinematics_source == iaa::KinematicsSource::Tables ? "from the --u table, as the inverse dynamics"
+        << (id ? (id->kinematics_source == trial::KinematicsSource::Tables ? "from the --u table, as the inverse dynamics"
                                                                          : "quintic interpolating spline derivative, as the inverse dynamics")
-            : result.speeds == iaa::SpeedSource::StatesTable ? "from the states table"
+            : result.speeds == trial::SpeedSource::StatesTable ? "from the states table"
                                                              : "natural cubic spline derivative")
         << "\n";
     out << "ground reactions: " << result.ground_reactions << (loads ? " of " + loads->data_file() : std::string()) << "\n";
@@ -589,7 +596,7 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
         << (contributors == "actuators" ? "actuators" : "joint moments") << ", gravity, velocity)\n";
     if (!moments_source.empty()) out << "joint moments: " << moments_source << "\n";
     for (std::size_t c = 0; c < contacts.size(); ++c) {
-      const iaa::ContactTiming t = iaa::contact_timing(result, c);
+      const trial::ContactTiming t = trial::contact_timing(result, c);
       out << "contact '" << contacts[c].name << "' on " << contacts[c].body << ": loaded in " << t.loaded_frames << " of "
           << result.frames.size() << " frames";
       for (const auto& [b, e] : t.intervals) out << " [" << b << ", " << e << "] s";
@@ -603,7 +610,7 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
     else
       out << "mass-centre two-way check: not applicable (the model's root does not translate freely)\n";
     out << std::defaultfloat << std::setprecision(4);
-    for (const iaa::TrialCheck& c : result.checks.checks) out << iaa::format_check(c) << "\n";
+    for (const trial::TrialCheck& c : result.checks.checks) out << trial::format_check(c) << "\n";
     if (!result.checks.passed()) out << "checks: FAILED (--strict makes this an error)\n";
     out << "time: " << seconds << " s (" << result.seconds << " s in " << result.threads << " thread(s) for the frames)\n";
     for (const std::string& n : notes) out << "note: " << n << "\n";

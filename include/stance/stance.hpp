@@ -12,6 +12,7 @@
 #include "stance/algorithm/rnea.hpp"
 #include "stance/contact/activation.hpp"
 #include "stance/contact/contact_set.hpp"
+#include "stance/contact/registry.hpp"
 #include "stance/contact/models.hpp"
 #include "stance/model/data.hpp"
 #include "stance/model/model.hpp"

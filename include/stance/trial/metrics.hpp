@@ -8,8 +8,8 @@
 /// Components are ordered [F_x F_y F_z M_x M_y M_z] (N, N·m), ground axes, moments about the CoP —
 /// note the reversed order of the engine's [M; F] reaction blocks.
 
-#include "stance/iaa/ground_reactions.hpp"
-#include "stance/iaa/trial.hpp"
+#include "stance/trial/ground_reactions.hpp"
+#include "stance/trial/analyze.hpp"
 
 #include <Eigen/Core>
 
@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-namespace stance::iaa {
+namespace stance::trial {
 
 /// Simulated and measured reactions of one contact at its loaded frames.
 struct ReactionComparison {
@@ -122,4 +122,4 @@ inline Eigen::Vector3d mean_com_contribution(const TrialResult& result, std::siz
   return n > 0 ? Eigen::Vector3d(sum / n) : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 }
 
-}  // namespace stance::iaa
+}  // namespace stance::trial

@@ -1,7 +1,7 @@
 #pragma once
 /// Inverse dynamics of one frame under external wrenches (measured ground reactions), Eigen only:
 /// `ExternalWrench`, `add_external_generalized_force` (τ += Jᵀ w) and `inverse_dynamics`
-/// (τ = RNEA − Σ Jᵀ w). Kept apart from `stance/iaa/inverse_dynamics.hpp`, whose trial driver reads
+/// (τ = RNEA − Σ Jᵀ w). Kept apart from `stance/trial/inverse_dynamics.hpp`, whose trial driver reads
 /// OpenSim files (pugixml), so that code built on `stance::stance` alone can use the per-frame part.
 
 #include "stance/algorithm/jacobian.hpp"
@@ -9,7 +9,7 @@
 
 #include <vector>
 
-namespace stance::iaa {
+namespace stance {
 
 /// A force applied at a point of a body, plus a free torque, as OpenSim's ExternalForce applies it:
 /// everything in ground axes at the current instant.
@@ -83,4 +83,4 @@ const VectorX<S>& inverse_dynamics(const Model<S>& model, Data<S>& data, const E
   return data.tau;
 }
 
-}  // namespace stance::iaa
+}  // namespace stance

@@ -20,7 +20,7 @@
 ///
 /// Needs pugixml only through the headers it includes: use it through the `stance::osim` target.
 
-#include "stance/iaa/trial.hpp"
+#include "stance/trial/analyze.hpp"
 #include "stance/io/file_error.hpp"
 #include "stance/io/storage.hpp"
 
@@ -31,7 +31,7 @@
 #include <string>
 #include <vector>
 
-namespace stance::iaa {
+namespace stance::trial {
 
 struct OutputOptions {
   std::string directory = ".";  ///< created if missing
@@ -125,7 +125,7 @@ inline std::vector<std::string> write_iaa_outputs(const TrialResult& r, const Mo
     t.labels = r.contributors;
     t.values.resize(rows, k);
     for (Eigen::Index i = 0; i < rows; ++i) {
-      const FrameResult<double>& f = r.frames[static_cast<std::size_t>(i)].result;
+      const iaa::FrameResult<double>& f = r.frames[static_cast<std::size_t>(i)].result;
       require(f.qdd.rows() == model.nv(), "write_iaa_outputs: the frames hold no q̈ (EngineOptions::compute_qdd was off)");
       for (Eigen::Index j = 0; j < k; ++j) t.values(i, j) = scale * f.qdd(index, j);
     }
@@ -166,7 +166,7 @@ inline std::vector<std::string> write_iaa_outputs(const TrialResult& r, const Mo
         for (const char* part : {"_Fx", "_Fy", "_Fz", "_Mx", "_My", "_Mz"}) t.labels.push_back(c + "_" + contact + part);
     t.values.resize(rows, 6 * nc * k);
     for (Eigen::Index i = 0; i < rows; ++i) {
-      const FrameResult<double>& f = r.frames[static_cast<std::size_t>(i)].result;
+      const iaa::FrameResult<double>& f = r.frames[static_cast<std::size_t>(i)].result;
       for (Eigen::Index j = 0; j < k; ++j)
         for (Eigen::Index c = 0; c < nc; ++c) {
           const auto& W = f.reactions[static_cast<std::size_t>(c)];  // [M; F]
@@ -187,4 +187,4 @@ inline std::vector<std::string> write_iaa_outputs(const TrialResult& r, const Mo
   return written;
 }
 
-}  // namespace stance::iaa
+}  // namespace stance::trial

@@ -16,7 +16,7 @@
 ///
 /// Needs pugixml only through the readers of trial.hpp; this header itself reads .sto files only.
 
-#include "stance/iaa/trial.hpp"
+#include "stance/trial/analyze.hpp"
 #include "stance/io/storage.hpp"
 
 #include <Eigen/Core>
@@ -28,7 +28,7 @@
 #include <utility>
 #include <vector>
 
-namespace stance::iaa {
+namespace stance::trial {
 
 /// A column made of several muscles, e.g. vasti = vasmed_r, vasint_r, vaslat_r.
 struct MuscleGroup {
@@ -268,4 +268,4 @@ class MuscleForces {
   std::vector<std::vector<std::size_t>> members_;      ///< muscles of each column
 };
 
-}  // namespace stance::iaa
+}  // namespace stance::trial

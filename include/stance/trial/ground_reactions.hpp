@@ -29,7 +29,7 @@
 ///
 /// Needs pugixml (the ExternalLoads reader): use it through the `stance::osim` target.
 
-#include "stance/iaa/detail/frame_inverse_dynamics.hpp"
+#include "stance/algorithm/inverse_dynamics.hpp"
 #include "stance/io/external_loads.hpp"
 #include "stance/io/file_error.hpp"
 #include "stance/io/storage.hpp"
@@ -46,7 +46,7 @@
 #include <string>
 #include <vector>
 
-namespace stance::iaa {
+namespace stance::trial {
 
 /// How ground reaction data are interpolated between their samples.
 enum class GrfInterpolation {
@@ -308,4 +308,4 @@ class GroundReactions {
   std::optional<signal::GcvSpline> gcv_;
 };
 
-}  // namespace stance::iaa
+}  // namespace stance::trial

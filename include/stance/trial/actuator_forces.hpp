@@ -36,7 +36,7 @@
 #include <string>
 #include <vector>
 
-namespace stance::iaa {
+namespace stance::trial {
 
 /// One actuator resolved against a model: indices instead of names, unit vectors, its control.
 struct ResolvedActuator {
@@ -205,4 +205,4 @@ class ActuatorForces {
   std::vector<std::string> disabled_, missing_controls_;
 };
 
-}  // namespace stance::iaa
+}  // namespace stance::trial

@@ -27,8 +27,8 @@
 ///
 /// Needs pugixml (ExternalLoads): use it through the `stance::osim` target.
 
-#include "stance/iaa/detail/frame_inverse_dynamics.hpp"
-#include "stance/iaa/ground_reactions.hpp"
+#include "stance/algorithm/inverse_dynamics.hpp"
+#include "stance/trial/ground_reactions.hpp"
 #include "stance/io/file_error.hpp"
 #include "stance/io/storage.hpp"
 #include "stance/model/data.hpp"
@@ -50,7 +50,7 @@
 #include <utility>
 #include <vector>
 
-namespace stance::iaa {
+namespace stance::trial {
 
 /// Seconds. The default extrapolation limit of the ground reactions in `run_inverse_dynamics`: OpenSim's
 /// filtered frame times are accumulated sums of a step printed with 8 decimals (0.01666666 s for
@@ -377,4 +377,4 @@ inline InverseDynamicsResult run_inverse_dynamics(const Model<double>& model, co
   return result;
 }
 
-}  // namespace stance::iaa
+}  // namespace stance::trial
