@@ -40,8 +40,16 @@
 /// - An inertia whose principal moments break the triangle inequality (OpenSim uses such an inertia
 ///   as it is; stance's model builder refuses it) is handled as `OsimOptions::nonphysical_inertia`
 ///   says, each change listed in `OsimReport::inertia_changes`.
+///
+/// Its parts: io/osim/report.hpp (what reading returns), io/osim/frames.hpp (offset frames and
+/// component paths), io/osim/functions.hpp (coordinate functions), io/osim/joints.hpp (joint records
+/// and kinds); this header holds the reader that walks the document.
 
 #include "stance/io/detail/osim_xml.hpp"
+#include "stance/io/osim/frames.hpp"
+#include "stance/io/osim/functions.hpp"
+#include "stance/io/osim/joints.hpp"
+#include "stance/io/osim/report.hpp"
 #include "stance/model/model.hpp"
 
 #include <algorithm>
@@ -60,76 +68,6 @@
 #include <vector>
 
 namespace stance::io {
-
-/// A CoordinateCouplerConstraint: dependent = function(independent). stance keeps the dependent
-/// coordinate in q; the IAA adds the coupler as a holonomic constraint row (done elsewhere).
-struct CoordinateCoupler {
-  std::string name;
-  std::string dependent;                 ///< coordinate name
-  std::vector<std::string> independent;  ///< coordinate names (OpenSim allows several; the data has 1)
-  /// Of the (first) independent coordinate, OpenSim's <scale_factor> included (rad or m).
-  CoordinateFunction<double> function;
-};
-
-/// What the reader did not turn into model content: one entry per skipped element.
-struct SkippedElement {
-  std::string kind;   ///< XML element name, e.g. "Thelen2003Muscle", "Marker", "WrapEllipsoid"
-  std::string name;   ///< its name attribute ("" if none)
-  std::string where;  ///< path of the containing set, e.g. "ForceSet", "BodySet/tibia_r/WrapObjectSet"
-  int line = 0;       ///< file line of the element
-};
-
-/// What the reader does with a body inertia whose principal moments a ≤ b ≤ c break the triangle
-/// inequality (a + b < c), such as the toes of the Rajagopal 2016 model (0.000121, 0.000242,
-/// 0.00121 kg·m²). No rigid body has such an inertia. OpenSim does not check: Simbody's check (of the
-/// diagonal) runs in Debug builds only, so OpenSim as released simulates with the file's values
-/// (tests/test_inverse_dynamics.cpp finds OpenSim's gait2392 inverse dynamics computed with such toes).
-/// stance's model builder refuses them, so the reader cannot do the same and offers these choices.
-enum class NonphysicalInertia {
-  /// The default: the inertia nearest to the file's (Frobenius norm) that meets the inequality, about
-  /// the same principal axes: principal moments a + d, b + d, c − d with d = (c − a − b)/3. Of the
-  /// three, the one closest to the values OpenSim computes with.
-  Nearest,
-  /// What OpenSim's Body does when Simbody refuses an inertia (a Debug build): a sphere, every
-  /// moment |(Ixx, Iyy, Izz)|/√3 of the file's diagonal, no products.
-  Sphere,
-  /// A FileError at the body, naming it and the file's values.
-  Reject,
-};
-
-struct OsimOptions {
-  NonphysicalInertia nonphysical_inertia = NonphysicalInertia::Nearest;
-};
-
-/// An inertia the reader changed (see `NonphysicalInertia`). Both are about the mass centre in body
-/// axes (kg·m²), in OpenSim's order Ixx Iyy Izz Ixy Ixz Iyz.
-struct InertiaChange {
-  std::string body;
-  int line = 0;  ///< of the <Body>
-  NonphysicalInertia policy = NonphysicalInertia::Nearest;
-  std::array<double, 6> file{};  ///< the file's values
-  std::array<double, 6> used{};  ///< the values in the model
-};
-
-struct OsimReport {
-  int version = 0;  ///< the <OpenSimDocument Version=...>
-  std::vector<SkippedElement> skipped;
-  /// e.g. clamped coordinates (stance does not clamp), prescribed ones, FreeJoints added for bodies no
-  /// joint connects, changed inertias (each also in `inertia_changes`)
-  std::vector<std::string> warnings;
-  std::vector<InertiaChange> inertia_changes;
-  /// Human-readable: the version, the counts of skipped elements by set and kind, the warnings.
-  std::string summary() const;
-};
-
-struct OsimModel {
-  Model<double> model;
-  std::vector<CoordinateCoupler> couplers;
-  /// <default_speed_value> of each coordinate, in q order (rad/s or m/s; 0 when the file has none).
-  /// Here rather than in the model, whose `Coordinate` has no default speed.
-  Eigen::VectorXd default_speed;
-  OsimReport report;
-};
 
 /// Reads an OpenSim model file (Version 20302, 30000, 30516 or 40000 layouts; see the header comment).
 /// Units are the file's: m, kg, kg·m², rad.
@@ -152,61 +90,12 @@ inline OsimModel read_osim_text(std::string_view text, const std::string& path,
 
 namespace detail::osim {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-struct CoordinateRecord {
-  std::string name;
-  pugi::xml_node node;
-  double default_value = 0.0;
-  double default_speed = 0.0;  ///< <default_speed_value> (rad/s or m/s)
-  double range_min = -kInf, range_max = kInf;
-  bool locked = false, clamped = false, prescribed = false;
-  std::string motion_type;  ///< lower case; "" when the file has none (4.x)
-};
 
 struct BodyRecord {
   std::string name;
   pugi::xml_node node;
   MassProperties<double> mass;
 };
-
-struct JointRecord {
-  std::string name;
-  std::string kind;  ///< the element name, e.g. "CustomJoint"
-  pugi::xml_node node;
-  std::string parent, child;   ///< body names; ground is "ground"
-  pugi::xml_node parent_node;  ///< the element that names the parent, for messages
-  Transform<double> X_PF, X_BM;
-  std::vector<CoordinateRecord> coordinates;
-};
-
-constexpr std::size_t kNoJoint = static_cast<std::size_t>(-1);
-
-/// A 4.x <PhysicalOffsetFrame> (of a joint's <frames>, or of some <components>): an offset from
-/// another frame, resolved to its base body.
-struct FrameRecord {
-  std::string name, owner;
-  std::size_t joint = kNoJoint;  ///< index of the owning joint; kNoJoint for a frame among <components>
-  std::string where;             ///< for a frame among <components>: the set that holds it, for `skipped`
-  pugi::xml_node node, socket_node;
-  std::vector<std::string> bases;  ///< absolute paths of the frame itself, to resolve relative sockets
-  Transform<double> X_parent;      ///< pose in its parent frame
-  int state = 0;                   ///< 0: not resolved, 1: being resolved, 2: resolved
-  std::string body;                ///< base body
-  Transform<double> X_body;        ///< pose in the base body
-};
-
-/// A frame resolved to a body: the body's name and the frame's pose in it.
-struct ResolvedFrame {
-  std::string body;
-  Transform<double> X_BF;
-};
-
-inline Transform<double> frame_from(const Eigen::Vector3d& location, const Eigen::Vector3d& orientation) {
-  return Transform<double>(body_fixed_xyz_rotation<double>(orientation), location);
-}
-
-inline std::string single_quoted(const std::string& s) { return "'" + s + "'"; }
 
 /// A number with the digits that give it back exactly (17 significant), for values quoted from a file.
 inline std::string number_text(double x) {
@@ -234,31 +123,6 @@ inline const char* policy_name(NonphysicalInertia p) {
     case NonphysicalInertia::Reject: return "reject";
   }
   return "?";
-}
-
-/// The absolute form of a component path, with "." and ".." resolved: relative paths are taken from
-/// `base` (4.x socket paths are relative to the component that owns the socket).
-inline std::string normalize_path(const std::string& base, const std::string& path) {
-  std::vector<std::string> parts;
-  auto push = [&parts](const std::string& s) {
-    std::size_t begin = 0;
-    while (begin <= s.size()) {
-      std::size_t end = s.find('/', begin);
-      if (end == std::string::npos) end = s.size();
-      const std::string part = s.substr(begin, end - begin);
-      if (part == "..") {
-        if (!parts.empty()) parts.pop_back();
-      } else if (!part.empty() && part != ".") {
-        parts.push_back(part);
-      }
-      begin = end + 1;
-    }
-  };
-  if (path.empty() || path[0] != '/') push(base);
-  push(path);
-  std::string out;
-  for (const std::string& p : parts) out += "/" + p;
-  return out.empty() ? "/" : out;
 }
 
 class Reader {
@@ -794,176 +658,6 @@ class Reader {
     }
   }
 
-  // ---- functions ----------------------------------------------------------------------------------
-
-  /// The function element of `parent`: the one element inside a <`wrapper`> child (2.x/3.x
-  /// <function>, <coupled_coordinates_function>), else the one element child not in `others` (4.x).
-  /// Null when there is none.
-  pugi::xml_node function_element(const pugi::xml_node& parent, const char* wrapper,
-                                  const std::set<std::string>& others, const std::string& owner) const {
-    std::vector<pugi::xml_node> candidates;
-    if (const pugi::xml_node w = child(parent, wrapper)) {
-      candidates = child_elements(w);
-    } else {
-      for (const pugi::xml_node& c : child_elements(parent))
-        if (!others.count(c.name())) candidates.push_back(c);
-    }
-    if (candidates.size() > 1)
-      fail_at(text_.at(candidates[1]), owner, ": more than one function (<", candidates[0].name(), "> and <",
-              candidates[1].name(), ">)");
-    return candidates.empty() ? pugi::xml_node() : candidates[0];
-  }
-
-  CoordinateFunction<double> read_function(const pugi::xml_node& el, const std::string& owner, int depth = 0) const {
-    const std::string kind = el.name();
-    if (depth > 32) fail_at(text_.at(el), owner, ": functions nested more than 32 deep");
-    try {
-      if (kind == "Constant")
-        return CoordinateFunction<double>::constant(text_.scalar(text_.required(el, "value", owner), owner));
-      if (kind == "LinearFunction") {
-        const std::vector<double> c = text_.numbers(text_.required(el, "coefficients", owner), owner, std::size_t(2));
-        return CoordinateFunction<double>::linear(c[0], c[1]);
-      }
-      if (kind == "PolynomialFunction") {
-        const pugi::xml_node ce = text_.required(el, "coefficients", owner);
-        std::vector<double> c = text_.numbers(ce, owner);
-        if (c.empty()) fail_at(text_.at(ce), owner, ": <PolynomialFunction> has no coefficients");
-        return CoordinateFunction<double>::polynomial(std::move(c));
-      }
-      if (kind == "SimmSpline" || kind == "NaturalCubicSpline") {
-        std::vector<double> x = text_.numbers(text_.required(el, "x", owner), owner);
-        std::vector<double> y = text_.numbers(text_.required(el, "y", owner), owner);
-        if (x.size() != y.size())
-          fail_at(text_.at(el), owner, ": <", kind, "> has ", x.size(), " x values but ", y.size(), " y values");
-        if (x.size() < 2) fail_at(text_.at(el), owner, ": <", kind, "> needs at least 2 knots, has ", x.size());
-        return CoordinateFunction<double>::simm_spline(std::move(x), std::move(y));
-      }
-      if (kind == "MultiplierFunction") {
-        const pugi::xml_node inner = function_element(el, "function", {"scale"}, owner);
-        if (!inner) fail_at(text_.at(el), owner, ": <MultiplierFunction> has no inner <function>");
-        const double scale = text_.scalar_or(el, "scale", owner, 1.0);
-        return CoordinateFunction<double>::multiplier(scale, read_function(inner, owner, depth + 1));
-      }
-    } catch (const std::invalid_argument& e) {  // e.g. spline knots not increasing
-      fail_at(text_.at(el), owner, ": <", kind, ">: ", e.what());
-    }
-    fail_at(text_.at(el), owner, ": function kind ", single_quoted(kind),
-            " is not supported (Constant, LinearFunction, PolynomialFunction, SimmSpline, NaturalCubicSpline, "
-            "MultiplierFunction are)");
-  }
-
-  // ---- joint kinds --------------------------------------------------------------------------------
-
-  static int axis_index(const std::string& name) {
-    static const char* const kNames[6] = {"rotation1",    "rotation2",    "rotation3",
-                                          "translation1", "translation2", "translation3"};
-    for (int i = 0; i < 6; ++i)
-      if (name == kNames[i]) return i;
-    return -1;
-  }
-
-  SpatialTransform<double> read_spatial_transform(const JointRecord& j) const {
-    const std::string owner = "joint " + single_quoted(j.name);
-    const pugi::xml_node st_el = text_.required(j.node, "SpatialTransform", owner);
-    SpatialTransform<double> st;
-    std::array<int, 6> seen_line{};
-    int position = 0;
-    for (const pugi::xml_node& ax_el : st_el.children("TransformAxis")) {
-      const std::string axis_name = name_of(ax_el);
-      const int i = axis_name.empty() ? position : axis_index(axis_name);
-      ++position;
-      if (i < 0 || i > 5)
-        fail_at(text_.at(ax_el), owner, ": <TransformAxis name=", single_quoted(axis_name),
-                "> is not one of rotation1..3, translation1..3");
-      const std::string axis_owner = owner + ", axis " + (axis_name.empty() ? "#" + std::to_string(i + 1) : axis_name);
-      if (seen_line[static_cast<std::size_t>(i)] != 0)
-        fail_at(text_.at(ax_el), axis_owner, ": repeated (first at line ", seen_line[static_cast<std::size_t>(i)], ")");
-      seen_line[static_cast<std::size_t>(i)] = text_.at(ax_el).line;
-      TransformAxis<double>& ax = st.axes[static_cast<std::size_t>(i)];
-      // OpenSim's TransformAxis defaults: axis X, function Constant 0.
-      ax.axis = text_.vec3_or(ax_el, "axis", axis_owner, Eigen::Vector3d::UnitX());
-      if (!(ax.axis.norm() > 1e-12)) fail_at(text_.at(text_.property(ax_el, "axis")), axis_owner, ": <axis> is zero");
-      const std::vector<std::string> coords = split_ws(element_text(text_.property(ax_el, "coordinates")));
-      if (coords.size() > 1)
-        fail_at(text_.at(text_.property(ax_el, "coordinates")), axis_owner, ": depends on ", coords.size(),
-                " coordinates; stance supports functions of one coordinate");
-      ax.coordinate = -1;
-      if (coords.size() == 1) {
-        for (std::size_t k = 0; k < j.coordinates.size(); ++k)
-          if (j.coordinates[k].name == coords[0]) ax.coordinate = static_cast<int>(k);
-        if (ax.coordinate < 0)
-          fail_at(text_.at(text_.property(ax_el, "coordinates")), axis_owner, ": coordinate ", single_quoted(coords[0]),
-                  " is not a coordinate of the joint");
-      }
-      const pugi::xml_node f = function_element(ax_el, "function", {"coordinates", "axis"}, axis_owner);
-      if (f) {
-        ax.function = read_function(f, axis_owner);
-      } else if (ax.coordinate >= 0) {  // OpenSim refuses this too
-        fail_at(text_.at(ax_el), axis_owner, ": has coordinate ", single_quoted(coords[0]), " but no function");
-      } else {
-        ax.function = CoordinateFunction<double>::constant(0.0);
-      }
-    }
-    return st;
-  }
-
-  Joint<double> make_joint(const JointRecord& j) {
-    std::vector<std::string> names;
-    for (const CoordinateRecord& c : j.coordinates) names.push_back(c.name);
-    const std::string owner = "joint " + single_quoted(j.name);
-    auto need = [&](std::size_t n) {
-      if (names.size() != n)
-        fail_at(text_.at(j.node), owner, ": a ", j.kind, " has ", n, " coordinate(s), the file gives ", names.size());
-    };
-    auto first = [&names](std::size_t n) {
-      std::array<std::string, 6> a;
-      for (std::size_t i = 0; i < n; ++i) a[i] = names[i];
-      return a;
-    };
-    try {
-      if (j.kind == "CustomJoint") return Joint<double>::custom(j.name, read_spatial_transform(j), names);
-      if (j.kind == "WeldJoint") {
-        need(0);
-        return Joint<double>::weld(j.name);
-      }
-      if (j.kind == "PinJoint") {
-        need(1);
-        return Joint<double>::pin(j.name, names[0]);
-      }
-      if (j.kind == "SliderJoint") {
-        need(1);
-        return Joint<double>::slider(j.name, names[0]);
-      }
-      if (j.kind == "UniversalJoint") {
-        need(2);
-        const auto a = first(2);
-        return Joint<double>::universal(j.name, {a[0], a[1]});
-      }
-      if (j.kind == "BallJoint" || j.kind == "GimbalJoint" || j.kind == "PlanarJoint") {
-        need(3);
-        const auto a = first(3);
-        if (j.kind == "PlanarJoint") return Joint<double>::planar(j.name, {a[0], a[1], a[2]});
-        if (j.kind == "BallJoint")
-          warn("joint ", single_quoted(j.name),
-               " (BallJoint): stance uses body-fixed X-Y-Z angles with u = q̇; "
-               "OpenSim's ball mobilizer has angular velocity as its speeds");
-        return Joint<double>::ball(j.name, {a[0], a[1], a[2]});
-      }
-      if (j.kind == "FreeJoint") {
-        need(6);
-        warn("joint ", single_quoted(j.name),
-             " (FreeJoint): stance uses body-fixed X-Y-Z angles with u = q̇; "
-             "OpenSim's free mobilizer has angular velocity as its rotational speeds");
-        return Joint<double>::free(j.name, first(6));
-      }
-    } catch (const std::invalid_argument& e) {
-      fail_at(text_.at(j.node), owner, ": ", e.what());
-    }
-    fail_at(text_.at(j.node), owner, ": joint kind ", single_quoted(j.kind),
-            " is not supported (CustomJoint, PinJoint, SliderJoint, WeldJoint, UniversalJoint, BallJoint, "
-            "GimbalJoint, PlanarJoint, FreeJoint are)");
-  }
-
   // ---- the tree -----------------------------------------------------------------------------------
 
   /// Parent-first order of the joints, the smallest such order in file position (so the file's own
@@ -1014,7 +708,7 @@ class Reader {
     for (const BodyRecord& b : bodies_) body_by_name[b.name] = &b;
     for (const std::size_t i : joint_order()) {
       const JointRecord& j = joints_[i];
-      Joint<double> joint = make_joint(j);
+      Joint<double> joint = make_joint(text_, j, report_.warnings);
       const BodyRecord& body = *body_by_name.at(j.child);
       try {
         builder.add_body(body.name, j.parent, joint, body.mass, j.X_PF, j.X_BM);
@@ -1104,7 +798,7 @@ class Reader {
         fail_at(text_.at(wrapper), owner, ": <coupled_coordinates_function> needs one function, has ", fs.size());
       const double scale = text_.scalar_or(el, "scale_factor", owner, 1.0);
       // OpenSim's coupler: dependent = scale_factor × f(independent).
-      const CoordinateFunction<double> f = read_function(fs[0], owner);
+      const CoordinateFunction<double> f = read_function(text_, fs[0], owner);
       coupler.function = scale == 1.0 ? f : CoordinateFunction<double>::multiplier(scale, f);
       out.push_back(std::move(coupler));
     }
@@ -1160,32 +854,6 @@ class Reader {
 
 }  // namespace detail::osim
 
-inline std::string OsimReport::summary() const {
-  std::ostringstream out;
-  out << "OpenSim model, document version " << version << "\n";
-  // Counts by set and kind, in order of first appearance; per-body sets are grouped over bodies.
-  std::vector<std::pair<std::string, std::size_t>> groups;
-  for (const SkippedElement& s : skipped) {
-    std::string where = s.where;
-    if (where.rfind("BodySet/", 0) == 0) {
-      const std::size_t slash = where.find('/', 8);
-      where = "BodySet/*" + (slash == std::string::npos ? std::string() : where.substr(slash));
-    }
-    const std::string key = s.kind + " in " + where;
-    auto it = std::find_if(groups.begin(), groups.end(), [&key](const auto& g) { return g.first == key; });
-    if (it == groups.end()) {
-      groups.emplace_back(key, 1);
-    } else {
-      ++it->second;
-    }
-  }
-  out << skipped.size() << " element(s) not read as model content";
-  out << (groups.empty() ? "\n" : ":\n");
-  for (const auto& g : groups) out << "  " << g.second << " " << g.first << "\n";
-  out << warnings.size() << " warning(s)" << (warnings.empty() ? "\n" : ":\n");
-  for (const std::string& w : warnings) out << "  " << w << "\n";
-  return out.str();
-}
 
 namespace detail::osim {
 

@@ -26,6 +26,9 @@
 
 namespace stance::io::detail::osim {
 
+/// `s` in single quotes, as messages quote names from a file.
+inline std::string single_quoted(const std::string& s) { return "'" + s + "'"; }
+
 /// A parsed XML file. Element positions come from pugixml's `offset_debug()`, which counts bytes in
 /// the parse buffer; with in-place parsing of UTF-8 text every node keeps the offset it has in the
 /// file (end-of-line and entity conversion only shorten the text node being converted), so a table
