@@ -6,6 +6,7 @@
 #include <stance/contact/registry.hpp>
 #include <stance/trial/inverse_dynamics.hpp>
 #include <stance/trial/analyze.hpp>
+#include <stance/trial/setup.hpp>
 #include <stance/io/file_error.hpp>
 
 #include <algorithm>
@@ -194,20 +195,25 @@ inline contact::Contact<double> make_contact(const std::string& kind, const std:
   throw UsageError("unknown contact model '" + kind + "' (known: " + contact::contact_model_list() + ")");
 }
 
-/// Inverse dynamics from the `--q`, `--u` and `--udot` tables (all three, used as given: no
-/// `--lowpass`), the frames in `options`' time range, which must lie within the q table's.
-/// @throws UsageError for a missing table or `--lowpass`; the readers' and run_inverse_dynamics's
-///         exceptions, and trial::require_time_range's for a range outside the q table.
-inline trial::InverseDynamicsResult inverse_dynamics_from_tables(const CommandLine& a, const Model<double>& model,
-                                                               const trial::InverseDynamicsOptions& options) {
+/// The kinematics files of an inverse dynamics from `--coordinates`, or from `--q`, `--u` and `--udot`
+/// (all three, used as given: no `--lowpass`); each file must exist.
+/// @throws UsageError for a missing table, `--lowpass` with the tables, or a file that does not exist.
+inline trial::InverseDynamicsFiles inverse_dynamics_files(const CommandLine& a) {
+  trial::InverseDynamicsFiles files;
+  if (a.has("--coordinates")) {
+    require_file(a.get("--coordinates"), "--coordinates");
+    files.coordinates = a.get("--coordinates");
+    return files;
+  }
   for (const char* f : {"--q", "--u", "--udot"}) {
     if (!a.has(f)) throw UsageError(std::string("--q, --u and --udot go together: ") + f + " is missing");
     require_file(a.get(f), f);
   }
   if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates (the q, u, u̇ tables are used as given)");
-  const io::Table q = io::read_storage(a.get("--q"));
-  trial::require_time_range(q.time, options.time_begin, options.time_end, q.file);
-  return trial::run_inverse_dynamics(model, q, io::read_storage(a.get("--u")), io::read_storage(a.get("--udot")), options);
+  files.q = a.get("--q");
+  files.u = a.get("--u");
+  files.udot = a.get("--udot");
+  return files;
 }
 
 }  // namespace stance::tool

@@ -16,6 +16,7 @@
 #include <stance/trial/metrics.hpp>
 #include <stance/trial/muscles.hpp>
 #include <stance/trial/analyze.hpp>
+#include <stance/trial/setup.hpp>
 #include <stance/io/osim.hpp>
 #include <stance/io/storage.hpp>
 
@@ -300,7 +301,7 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
                                            : grf == "cubic" ? trial::GrfInterpolation::NaturalCubic
                                                             : trial::GrfInterpolation::OpenSim,
                                            trial::kDefaultGrfExtrapolationLimit};
-    const auto loads = std::make_shared<const trial::GroundReactions>(trial::GroundReactions::read(a.get("--loads"), model, grf_options));
+    const auto loads = trial::read_ground_reactions(a.get("--loads"), model, grf_options);
 
     // ---- inverse dynamics: q, u, u̇ and the joint moments at the frames --------------------------
     trial::InverseDynamicsOptions id_options;
@@ -310,31 +311,16 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     id_options.ground_reactions = loads;
     if (a.has("--in-degrees"))
       id_options.angle_units = parse_choice(a, "--in-degrees", {"yes", "no"}, "") == "yes" ? io::AngleUnits::Degrees : io::AngleUnits::Radians;
-    trial::InverseDynamicsResult id;
     const bool tables = a.has("--q") || a.has("--u") || a.has("--udot");
     if (tables == a.has("--coordinates")) throw UsageError("give either --coordinates or all of --q, --u and --udot");
-    if (tables) {
-      id = inverse_dynamics_from_tables(a, model, id_options);
-    } else {
-      require_file(a.get("--coordinates"), "--coordinates");
+    if (!tables) {
       id_options.lowpass_cutoff_hz = parse_number(a, "--lowpass", -1.0);
       if (a.has("--lowpass") && !(id_options.lowpass_cutoff_hz > 0.0)) throw UsageError("--lowpass must be > 0 Hz");
-      const io::Table coordinates = io::read_storage(a.get("--coordinates"));
-      trial::require_time_range(coordinates.time, id_options.time_begin, id_options.time_end, coordinates.file);
-      id = trial::run_inverse_dynamics(model, coordinates, id_options);
     }
-    const int step = parse_positive_int(a, "--step-interval", 1);
-    std::vector<Eigen::Index> rows;
-    for (Eigen::Index r = 0; r < id.num_frames(); ++r)
-      if (r % step == 0 || r + 1 == id.num_frames()) rows.push_back(r);
-    trial::TrialKinematics kinematics;
-    kinematics.file = tables ? a.get("--q") : a.get("--coordinates");
-    kinematics.time = id.times;
-    kinematics.q = id.q;
-    kinematics.u = id.u;
-    kinematics.description = id.kinematics;
-    kinematics.speeds = id.kinematics_source == trial::KinematicsSource::Tables ? trial::SpeedSource::StatesTable
-                                                                              : trial::SpeedSource::SplineDerivative;
+    const trial::InverseDynamicsFiles files = inverse_dynamics_files(a);
+    const trial::InverseDynamicsResult id = trial::inverse_dynamics_of_files(model, files, id_options);
+    const std::vector<Eigen::Index> rows = trial::every_nth_frame(id.num_frames(), parse_positive_int(a, "--step-interval", 1));
+    const trial::TrialKinematics kinematics = trial::kinematics_of(id, files.kinematics_file());
 
     // ---- contributors ------------------------------------------------------------------------
     const CoordinateGroups groups = joint_groups(model);
@@ -386,8 +372,8 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     std::vector<ModelRun> runs;
     for (const std::string& kind : kinds) {
       const auto start = std::chrono::steady_clock::now();
-      std::vector<contact::Contact<double>> contacts;
-      for (const trial::GroundReactionSource& s : loads->sources()) contacts.push_back(make_contact(kind, s.body_name, s.body_name, activation));
+      const std::vector<contact::Contact<double>> contacts =
+          trial::contacts_for_loads(*loads, contact::contact_model(kind), activation, trial::ContactNames::BodyName);
       ModelRun run;
       run.model = kind;
       trial::TrialOptions joint_options = options;

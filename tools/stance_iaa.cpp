@@ -11,6 +11,7 @@
 #include <stance/trial/muscles.hpp>
 #include <stance/trial/outputs.hpp>
 #include <stance/trial/analyze.hpp>
+#include <stance/trial/setup.hpp>
 #include <stance/io/actuators.hpp>
 #include <stance/io/analyze_setup.hpp>
 #include <stance/io/controls.hpp>
@@ -258,7 +259,7 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
                                                  : trial::GrfInterpolation::OpenSim;
     if (!loads_file.empty()) {
       require_file(loads_file, a.has("--loads") ? "--loads" : "the setup's <external_loads_file>");
-      loads = std::make_shared<const trial::GroundReactions>(trial::GroundReactions::read(loads_file, model, grf_options));
+      loads = trial::read_ground_reactions(loads_file, model, grf_options);
     }
     // ---- time range and the moments' source ------------------------------------------------------
     double t0 = parse_number(a, "--t0", setup ? setup->initial_time : -std::numeric_limits<double>::infinity());
@@ -304,29 +305,21 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
       id_options.time_begin = t0;
       id_options.time_end = t1;
       id_options.ground_reactions = loads;
+      trial::InverseDynamicsFiles files;
       if (tables) {
-        id = inverse_dynamics_from_tables(a, model, id_options);
-        kinematics.file = a.get("--q");
+        files = inverse_dynamics_files(a);
       } else {
         require_file(coordinates_file, a.has("--coordinates") ? "--coordinates" : "the setup's <coordinates_file>");
+        files.coordinates = coordinates_file;
         if (setup && setup->lowpass_cutoff_frequency_for_coordinates && *setup->lowpass_cutoff_frequency_for_coordinates > 0.0)
           id_options.lowpass_cutoff_hz = *setup->lowpass_cutoff_frequency_for_coordinates;
         if (a.has("--lowpass")) {
           id_options.lowpass_cutoff_hz = parse_number(a, "--lowpass", -1.0);
           if (!(id_options.lowpass_cutoff_hz > 0.0)) throw UsageError("flag --lowpass: must be > 0 Hz");
         }
-        const io::Table table = io::read_storage(coordinates_file);
-        trial::require_time_range(table.time, t0, t1, table.file);
-        id = trial::run_inverse_dynamics(model, table, id_options);
-        kinematics.file = table.file;
       }
-      kinematics.time = id->times;
-      kinematics.q = id->q;
-      kinematics.u = id->u;
-      kinematics.speeds = id->kinematics_source == trial::KinematicsSource::Tables ? trial::SpeedSource::StatesTable
-                                                                                 : trial::SpeedSource::SplineDerivative;
-      kinematics.description = "q and u of the inverse dynamics: " + id->kinematics;
-      kinematics.warnings = id->warnings;
+      id = trial::inverse_dynamics_of_files(model, files, id_options);
+      kinematics = trial::kinematics_of(*id, files.kinematics_file());
     } else if (!states_file.empty()) {
       require_file(states_file, a.has("--states") ? "--states" : "the setup's <states_file>");
       kinematics = trial::kinematics_from_states(model, io::read_storage(states_file));
@@ -532,8 +525,7 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
     std::vector<Eigen::Index> rows;
     if (id) {
       // The inverse dynamics already chose the frames in [t0, t1], as OpenSim's tool (and stance-compare) does.
-      for (Eigen::Index r = 0; r < id->num_frames(); ++r)
-        if (r % step == 0 || r + 1 == id->num_frames()) rows.push_back(r);
+      rows = trial::every_nth_frame(id->num_frames(), step);
     } else {
       trial::require_time_range(kinematics.time, t0, t1, kinematics.file);
       rows = trial::select_frames(kinematics.time, t0, t1, step);
