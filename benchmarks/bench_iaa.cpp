@@ -15,6 +15,7 @@
 #include <stance/algorithm/kinematics.hpp>
 #include <stance/algorithm/rnea.hpp>
 #include <stance/solver/constrained_solver.hpp>
+#include <stance/solver/dense_kernels.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -374,7 +375,7 @@ void BM_RunningFactorMassAndSchur(benchmark::State& state) {
 }
 
 /// The two factor kernels on an n-coordinate chain, where both do the same n³/6 multiply-adds (M is
-/// dense): copy of M's lower triangle and detail::cholesky_in_place (tree:0) or TreeFactor::factor,
+/// dense): copy of M's lower triangle and dense::cholesky_in_place (tree:0) or TreeFactor::factor,
 /// which gathers M's entries into its packed rows (tree:1). Their time ratio is the tree kernel's cost
 /// per multiply-add relative to the dense one's: what ConstrainedSolver::kTreeFactorMargin must cover.
 void BM_FactorChain(benchmark::State& state) {
@@ -393,7 +394,7 @@ void BM_FactorChain(benchmark::State& state) {
       benchmark::DoNotOptimize(factor.row_entries(0));
     } else {
       L.triangularView<Eigen::Lower>() = M;
-      stance::detail::cholesky_in_place<double>(L, "BM_FactorChain");
+      stance::dense::cholesky_in_place<double>(L, "BM_FactorChain");
     }
     benchmark::DoNotOptimize(L.data());
     benchmark::ClobberMemory();

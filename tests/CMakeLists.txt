@@ -41,6 +41,7 @@ add_executable(stance_tests $<TARGET_OBJECTS:stance_test_main>
   test_dynamics.cpp
   test_model_errors.cpp
   test_constrained_solver.cpp
+  test_dense_kernels.cpp
   test_tree_cholesky.cpp
   ${STANCE_CONTACT_SET_TEST}
   test_iaa_engine.cpp
@@ -52,7 +53,7 @@ target_link_libraries(stance_tests PRIVATE stance::stance Catch2::Catch2 stance_
 target_include_directories(stance_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
 stance_unity_group(stance_tests model test_spatial.cpp test_coordinate_function.cpp test_joint.cpp test_jacobian.cpp
   test_dynamics.cpp test_model_errors.cpp test_reference_gait_model.cpp)
-stance_unity_group(stance_tests solvers test_constrained_solver.cpp test_tree_cholesky.cpp)
+stance_unity_group(stance_tests solvers test_constrained_solver.cpp test_dense_kernels.cpp test_tree_cholesky.cpp)
 # The contact files (primitives, activation, physics, the engine) instantiate different things: as one
 # unity source they took 75-108 s against 93-99 s apart, no measured gain, so they stay apart.
 add_test(NAME stance_tests COMMAND stance_tests)

@@ -94,7 +94,7 @@ template <class S> Solution<S> solve_all(ConstrainedSolver<S>& solver, const Pro
 /// float the bound is reached: a 29-coordinate tree problem with κ = 2217 has error 5.2e-3, above
 /// 2e-3 · κ/1e3 = 4.4e-3 and below n ε κ = 7.7e-3.
 template <class S> double solve_tolerance(double condition, Eigen::Index n) {
-  const double epsilon = stance::detail::value_epsilon<S>();
+  const double epsilon = stance::dense::value_epsilon<S>();
   return std::max(stance::testing::algebra_tolerance<S>() * std::max(1.0, condition / 1e3),
                   static_cast<double>(n) * epsilon * condition);
 }
@@ -357,21 +357,6 @@ TEMPLATE_LIST_TEST_CASE("S_r⁺ by the register kernels (up to 8 independent row
   }
 }
 
-TEMPLATE_LIST_TEST_CASE("The narrow product equals Eigen's, at depths 1 to kNarrowDepth and beyond", "[solver]",
-                        stance::testing::Scalars) {
-  // Beyond kNarrowDepth it hands over to the general product.
-  using S = TestType;
-  Rng rng(930);
-  for (int p = 1; p <= static_cast<int>(stance::detail::kNarrowDepth) + 3; ++p) {
-    INFO("depth " << p);
-    const MatrixX<S> A = random_matrix(rng, 9, p).cast<S>(), B = random_matrix(rng, p, 11).cast<S>();
-    const MatrixX<S> X0 = random_matrix(rng, 9, 11).cast<S>();
-    MatrixX<S> X = X0;
-    stance::detail::add_narrow_product<S>(X, A, B);
-    CHECK(relative_error(X, (X0 + A * B).eval()) < stance::testing::algebra_tolerance<S>());
-  }
-}
-
 TEMPLATE_LIST_TEST_CASE("No constraint rows: q̈ = M⁻¹F", "[solver]", stance::testing::Scalars) {
   using S = TestType;
   const Problem P = tree_problem(600, 1, 20);
@@ -409,15 +394,35 @@ TEMPLATE_LIST_TEST_CASE("Helper maps: Y = M⁻¹Cᵀ, M⁻¹X, G M⁻¹ and outp
   solver.mass_inverse(Minv);
   CHECK(relative_error(Minv, Eigen::MatrixXd(llt.solve(Eigen::MatrixXd::Identity(n, n)))) < tol);
 
-  // A mass-centre-like output: 3 rows.
+  // A mass-centre-like output, 3 rows, by the λ path's maps: λ = −W F + S_r⁺ B, z = A F + A_λ S_r⁺ B,
+  // every column with its own bias here.
   Rng rng(701);
   const MatrixX<S> G = random_matrix(rng, 3, n).cast<S>();
-  MatrixX<S> GMinv(3, n), GY(3, m);
-  solver.output_maps(G, GMinv, GY);
-  CHECK(relative_error(GMinv, Eigen::MatrixXd(llt.solve(values(G).transpose()).transpose())) < tol);
-  const MatrixX<S> z = GMinv * P.F.cast<S>() + GY * sol.lambda;
+  MatrixX<S> maps(m + 3, n), A_lambda(3, m);
+  maps.topRows(m).setConstant(S(std::numeric_limits<double>::quiet_NaN()));  // not read
+  maps.bottomRows(3) = G;
+  solver.form_output_maps(P.C.cast<S>(), maps, A_lambda);
+  const Eigen::MatrixXd GMinv = llt.solve(values(G).transpose()).transpose();
+  CHECK(relative_error(A_lambda, Eigen::MatrixXd(GMinv * P.C.transpose())) < tol);
+  MatrixX<S> lambda = maps.topRows(m) * P.F.cast<S>(), z = maps.bottomRows(3) * P.F.cast<S>();
+  for (Eigen::Index j = 0; j < k; ++j) {
+    VectorX<S> beta(m), zeta(3);
+    solver.bias_response(P.B.col(j).cast<S>(), A_lambda, beta, zeta);
+    lambda.col(j) += beta;
+    z.col(j) += zeta;
+  }
+  CHECK(relative_error(lambda, sol.lambda) < tol);
   CHECK(relative_error(z, MatrixX<S>(G * sol.qdd)) < tol);
   CHECK(z.cols() == k);
+  // q̈ from those multipliers: M⁻¹F, then + M⁻¹Cᵀλ.
+  MatrixX<S> qdd = P.F.cast<S>();
+  solver.apply_mass_inverse(qdd);
+  solver.recover_accelerations(qdd, lambda);
+  CHECK(relative_error(qdd, sol.qdd) < tol);
+  // K⁻¹Cᵀ of M = K Kᵀ: its Gram matrix is C M⁻¹ Cᵀ.
+  MatrixX<S> V = P.C.transpose().cast<S>();
+  solver.solve_mass_factor(V);
+  CHECK(relative_error(MatrixX<S>(V.transpose() * V), Eigen::MatrixXd(P.C * llt.solve(P.C.transpose()))) < tol);
 
   // More rows than one tile of the right-hand solves (40 > 32), in place (G and G M⁻¹ one matrix).
   MatrixX<S> G40 = random_matrix(rng, 40, n).cast<S>();
@@ -492,11 +497,13 @@ TEMPLATE_LIST_TEST_CASE("The tree factor M = LᵀL gives the dense factor's λ, 
     CHECK(differ(MatrixX<S>(Minv * P.F.cast<S>()), X) < tol);
     Rng rng(seed);
     const MatrixX<S> G = random_matrix(rng, 3, n).cast<S>();
-    MatrixX<S> A(3, n), AY(3, m), Ad(3, n), AYd(3, m);
-    sparse.output_maps(G, A, AY);
-    dense.output_maps(G, Ad, AYd);
-    CHECK(differ(A, Ad) < tol);
-    CHECK(differ(AY, AYd) < tol);
+    MatrixX<S> maps(m + 3, n), A_lambda(3, m), maps_d(m + 3, n), A_lambda_d(3, m);
+    maps.bottomRows(3) = G;
+    maps_d.bottomRows(3) = G;
+    sparse.form_output_maps(P.C.cast<S>(), maps, A_lambda);
+    dense.form_output_maps(P.C.cast<S>(), maps_d, A_lambda_d);
+    CHECK(differ(maps, maps_d) < tol);
+    CHECK(differ(A_lambda, A_lambda_d) < tol);
     // factor_rows alone on the kept M factor (ContactSet::settle's re-factor).
     sparse.factor_rows(P.C.topRows(m - 1).cast<S>());
     dense.factor_rows(P.C.topRows(m - 1).cast<S>());
@@ -595,12 +602,22 @@ TEST_CASE("Bad input throws with messages that name the problem", "[solver]") {
   CHECK_THROWS_WITH(solver.solve(P.F, P.B, lambda_bad, qdd), Contains("lambda_out is 3 x 5, expected m x k = 3 x 4"));
   CHECK_THROWS_WITH(solver.solve(P.F, P.B, lambda, qdd_bad), Contains("qdd_out is 7 x 4, expected n x k = 8 x 4"));
   CHECK_THROWS_WITH(solver.solve_multipliers(P.F, P.B, lambda_bad), Contains("lambda_out is 3 x 5"));
-  Eigen::MatrixXd X_bad(7, 2), G(2, 8), G_bad(2, 7), GMinv(2, 8), GY_bad(2, 4);
+  Eigen::MatrixXd X_bad(7, 2), G_bad(2, 7), GMinv(2, 8);
   CHECK_THROWS_WITH(solver.apply_mass_inverse(X_bad), Contains("X has 7 rows, expected n = 8"));
   Eigen::MatrixXd Minv_bad(8, 7);
   CHECK_THROWS_WITH(solver.mass_inverse(Minv_bad), Contains("Minv_out is 8 x 7, expected n x n = 8 x 8"));
   CHECK_THROWS_WITH(solver.right_apply_mass_inverse(G_bad, GMinv), Contains("G is 2 x 7, expected p x n with n = 8"));
-  CHECK_THROWS_WITH(solver.output_maps(G.setOnes(), GMinv, GY_bad), Contains("GY_out is 2 x 4, expected p x m = 2 x 3"));
+  Eigen::MatrixXd maps(5, 8), A_lambda(2, 3), A_lambda_bad(2, 4);
+  CHECK_THROWS_WITH(solver.form_output_maps(P.C, maps, A_lambda_bad),
+                    Contains("A_lambda_out is 2 x 4, expected p x m = 2 x 3"));
+  CHECK_THROWS_WITH(solver.form_output_maps(P.C.topRows(2), maps, A_lambda), Contains("C is 2 x 8, expected m x n = 3 x 8"));
+  CHECK_THROWS_WITH(solver.form_output_maps(P.C, maps.leftCols(7), A_lambda), Contains("maps is 5 x 7, expected (m + p) x n"));
+  Eigen::VectorXd beta(3), zeta(2), zeta_bad(3);
+  CHECK_THROWS_WITH(solver.bias_response(P.B.col(0), A_lambda, beta, zeta_bad), Contains("zeta_out is 3 x 1, expected p x 1 = 2 x 1"));
+  CHECK_THROWS_WITH(solver.bias_response(P.B.col(0).head(2), A_lambda, beta, zeta), Contains("b is 2 x 1, expected m x 1 = 3 x 1"));
+  Eigen::MatrixXd qdd_short(7, 4);
+  CHECK_THROWS_WITH(solver.recover_accelerations(qdd_short, lambda), Contains("qdd has 7 rows, expected n = 8"));
+  CHECK_THROWS_WITH(solver.solve_mass_factor(X_bad), Contains("X has 7 rows, expected n = 8"));
   CHECK_NOTHROW(solver.solve(P.F, P.B, lambda, qdd));
 }
 
@@ -928,28 +945,4 @@ TEST_CASE("SparseColumns keeps an autodiff entry whose value is zero but whose d
     CHECK(Z(r, 0).derivatives()(0) == Approx(expected(r, 0).derivatives()(0)).epsilon(1e-15));
   }
   CHECK(Z(0, 0).derivatives()(0) == Approx(2.0 * 3.0));  // A(0, 1) · dx₁ = 2 · 3
-}
-
-TEMPLATE_LIST_TEST_CASE("Triangular kernels agree with Eigen, from order 1 to tiled orders", "[solver]",
-                        stance::testing::Scalars) {
-  using S = TestType;
-  Rng rng(57);
-  for (int n : {1, 2, 4, 7, 8, 9, 33}) {
-    CAPTURE(n);
-    // A well-conditioned lower triangle: unit-size diagonal, small off-diagonal entries.
-    Eigen::MatrixXd L = random_matrix(rng, n, n, 0.3).triangularView<Eigen::Lower>();
-    L.diagonal().array() = 1.0 + random_matrix(rng, n, 1, 0.5).array().abs();
-    L.triangularView<Eigen::StrictlyUpper>().setConstant(std::numeric_limits<double>::quiet_NaN());  // never read
-    const Eigen::MatrixXd X = random_matrix(rng, n, 37, 5.0);
-    const Eigen::MatrixXd L_lower = L.triangularView<Eigen::Lower>();
-    const Eigen::MatrixXd forward = L_lower.triangularView<Eigen::Lower>().solve(X);
-    const Eigen::MatrixXd backward = L_lower.transpose().triangularView<Eigen::Upper>().solve(X);
-    const MatrixX<S> Ls = L.unaryExpr([](double x) { return S(x); });
-    MatrixX<S> A = X.unaryExpr([](double x) { return S(x); }), B = A;
-    detail::lower_solve<S>(Ls, A);
-    detail::lower_transpose_solve<S>(Ls, B);
-    // Condition of these triangles ≲ 10: rounding only.
-    CHECK(relative_error(A, forward) < stance::testing::algebra_tolerance<S>());
-    CHECK(relative_error(B, backward) < stance::testing::algebra_tolerance<S>());
-  }
 }

@@ -8,6 +8,7 @@
 
 #include <reference_gait_model.hpp>
 #include <stance/solver/constrained_solver.hpp>
+#include <stance/solver/dense_kernels.hpp>
 #include <stance/solver/tree_cholesky.hpp>
 
 #include <Eigen/Cholesky>
@@ -78,8 +79,8 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
     const Eigen::MatrixXd expected = Md.llt().solve(B);
     // M⁻¹ = L⁻¹ L⁻ᵀ with the solver's dense kernels, which read L's zeros too.
     MatrixX<S> X = B.cast<S>();
-    detail::lower_transpose_solve<S>(L, X);
-    detail::lower_solve<S>(L, X);
+    dense::lower_transpose_solve<S>(L, X);
+    dense::lower_solve<S>(L, X);
     // Relative to the solution's scale, times κ(M) for the solve's sensitivity.
     const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Md).singularValues();
     const double kappa = sv(0) / sv(sv.size() - 1);
@@ -92,7 +93,7 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
     MatrixX<S> P = B.cast<S>();
     factor.transpose_solve(P);
     MatrixX<S> D = B.cast<S>();
-    detail::lower_transpose_solve<S>(L, D);
+    dense::lower_transpose_solve<S>(L, D);
     CHECK(relative_error(P, D) < tol);
     factor.solve(P);
     CHECK(relative_error(P, X) < tol * std::max(1.0, kappa / 1e3));
@@ -100,8 +101,8 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
     // identity (the same sums, in another order, so rounding times κ(M)), exactly symmetric.
     MatrixX<S> Minv(n, n), Minv_dense = MatrixX<S>::Identity(n, n);
     factor.inverse(Minv);
-    detail::lower_transpose_solve<S>(L, Minv_dense);
-    detail::lower_solve<S>(L, Minv_dense);
+    dense::lower_transpose_solve<S>(L, Minv_dense);
+    dense::lower_solve<S>(L, Minv_dense);
     CHECK(relative_error(Minv, Minv_dense) < tol * std::max(1.0, kappa / 1e3));
     CHECK((values(Minv).array() == values(MatrixX<S>(Minv.transpose())).array()).all());
     CHECK(relative_error(MatrixX<S>(Minv * M), MatrixX<S>(MatrixX<S>::Identity(n, n))) < tol * std::max(1.0, kappa / 1e3));
@@ -113,23 +114,23 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
     for (int j = 0; j < 6; ++j) Z(n - 1 - (j % 3), j) = S(1.0 + j);
     MatrixX<S> Zd = Z;
     factor.transpose_solve(Z);
-    detail::lower_transpose_solve<S>(L, Zd);
+    dense::lower_transpose_solve<S>(L, Zd);
     CHECK(relative_error(Z, Zd) < tol);
     // Right-hand solves on 5 rows: X L⁻¹ and X L⁻ᵀ against the dense right-hand kernels.
     const Eigen::MatrixXd G = stance::testing::random_matrix(rng, 5, n, 3.0);
     MatrixX<S> R = G.cast<S>(), Rd = G.cast<S>();
     factor.right_solve(R);
-    detail::right_lower_solve<S>(L, Rd);
+    dense::right_lower_solve<S>(L, Rd);
     CHECK(relative_error(R, Rd) < tol);
     MatrixX<S> T = G.cast<S>(), Td = G.cast<S>();
     factor.right_transpose_solve(T);
-    detail::right_lower_transpose_solve<S>(L, Td);
+    dense::right_lower_transpose_solve<S>(L, Td);
     CHECK(relative_error(T, Td) < tol);
 
     // Schur complement of random rows: WᵀW with W = L⁻ᵀ Cᵀ equals C M⁻¹ Cᵀ.
     const Eigen::MatrixXd C = stance::testing::random_matrix(rng, 4, n, 1.0);
     MatrixX<S> W = C.transpose().cast<S>();
-    detail::lower_transpose_solve<S>(L, W);
+    dense::lower_transpose_solve<S>(L, W);
     const Eigen::MatrixXd schur = C * Md.llt().solve(C.transpose());
     MatrixX<S> WtW = W.transpose() * W;
     double schur_error = 0.0;

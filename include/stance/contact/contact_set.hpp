@@ -25,6 +25,7 @@
 #include "stance/contact/models.hpp"
 #include "stance/contact/time_dependent.hpp"
 #include "stance/solver/constrained_solver.hpp"
+#include "stance/solver/dense_kernels.hpp"
 #include "stance/solver/weighted_solver.hpp"
 
 #include <algorithm>
@@ -379,6 +380,31 @@ template <class S> class ContactSet {
     else
       hard_.solve(F, B, lambda, qdd);
   }
+  /// The numerical rank of the frame's solve after `settle`: the hard solver's of S = C M⁻¹ Cᵀ, or
+  /// the weighted solver's of Ŝ_w = W C M⁻¹ Cᵀ W (ConstrainedSolver::rank,
+  /// WeightedConstrainedSolver::rank). (`activation().rank` is m for the weighted solve.)
+  int rank() const { return weighted_mode_ ? weighted_.rank() : hard_.rank(); }
+  /// The pivot ratio that goes with `rank()`.
+  double schur_condition() const { return weighted_mode_ ? weighted_.schur_condition() : hard_.schur_condition(); }
+
+  /// The hard solve's maps of outputs z = G q̈ with the active rows (ConstrainedSolver::form_output_maps:
+  /// `maps` (m + p) × n holds G in its last p rows on entry, [−W; A] on return; A_lambda_out p × m).
+  /// @throws std::invalid_argument for the weighted solve, or as ConstrainedSolver::form_output_maps.
+  void form_output_maps(MatrixRef<S> maps, MatrixRef<S> A_lambda_out) const {
+    require(!weighted_mode_, "ContactSet::form_output_maps: the set uses the weighted least-squares solve");
+    hard_.form_output_maps(active_rows(), maps, A_lambda_out);
+  }
+  /// β = S_r⁺ b (m × 1) and ζ = A_λ β (p × 1) of the active rows' bias b, for the A_λ of
+  /// `form_output_maps` (ConstrainedSolver::bias_response).
+  /// @throws std::invalid_argument for the weighted solve, or as ConstrainedSolver::bias_response.
+  void bias_response(const ConstMatrixRef<S>& A_lambda, MatrixRef<S> beta_out, MatrixRef<S> zeta_out) const {
+    require(!weighted_mode_, "ContactSet::bias_response: the set uses the weighted least-squares solve");
+    hard_.bias_response(bias(), A_lambda, beta_out, zeta_out);
+  }
+
+  /// The hard solver, factored with the active rows after `settle` in the hard solve: its factor of
+  /// M serves M⁻¹ (apply_mass_inverse, mass_inverse), q̈ from λ (recover_accelerations) and the
+  /// pivots of M (mass_factor_diagonal).
   const ConstrainedSolver<S>& hard_solver() const { return hard_; }
   const WeightedConstrainedSolver<S>& weighted_solver() const { return weighted_; }
 
@@ -407,8 +433,8 @@ template <class S> class ContactSet {
     if (consecutive) {
       wrench.setZero();
       if (end > begin)
-        stance::detail::add_narrow_product<S>(wrench, candidate_D_.middleCols(active_[static_cast<std::size_t>(begin)], end - begin),
-                                              lambda.middleRows(begin, end - begin));
+        dense::add_narrow_product<S>(wrench, candidate_D_.middleCols(active_[static_cast<std::size_t>(begin)], end - begin),
+                                     lambda.middleRows(begin, end - begin));
       return;
     }
     // Column by column, each wrench summed in registers over the rows and stored once (row by row,

@@ -37,6 +37,7 @@
 #include "stance/algorithm/jacobian.hpp"
 #include "stance/algorithm/kinematics.hpp"
 #include "stance/contact/contact_set.hpp"
+#include "stance/solver/dense_kernels.hpp"
 #include "stance/solver/sparse_columns.hpp"
 
 #include <Eigen/LU>
@@ -180,10 +181,6 @@ template <class S> class Engine {
             ", expected a value in [0, 1)");
     L_mass_.setZero(n, n);
     mass_inverse_.setZero(n, n);
-    if (contacts_.weighted()) {
-      rank_Y_.setZero(n, contacts_.max_rows());
-      rank_S_.setZero(contacts_.max_rows(), contacts_.max_rows());
-    }
     find_root_translations();
   }
 
@@ -360,39 +357,27 @@ template <class S> class Engine {
   /// and then [λ; z] = [−W; A] F for every column at once, plus [β; A_λ β] with β = S_r⁺ b in the two
   /// columns with the bias. The running trial has n = 37 coordinates and k = 125 contributors, so S_r⁺
   /// and A_λ act on 37 columns rather than 125, and the one product over F's nonzero entries
-  /// (columns_, gathered in analyze: 474 of 4625 in the running trial) yields λ and every output. S_r⁺
-  /// is applied by substitution (ConstrainedSolver::apply_schur_pseudo_inverse), never formed.
+  /// (columns_, gathered in analyze: 474 of 4625 in the running trial) yields λ and every output. The
+  /// solver forms the maps (ConstrainedSolver::form_output_maps) and [β; A_λ β] (bias_response).
   /// The multipliers are the first m rows of the result, `projections_`.
   void solve_outputs_from_multipliers() {
-    const ConstrainedSolver<S>& solver = contacts_.hard_solver();
-    const int m = solver.rows(), outputs = 3 + 6 * static_cast<int>(bodies_.size()), k = columns();
+    const int m = contacts_.rows(), outputs = 3 + 6 * static_cast<int>(bodies_.size()), k = columns();
     auto maps = output_maps_.topRows(m + outputs);
-    auto W = maps.topRows(m);
-    W = solver.minv_ct().transpose();
-    solver.apply_schur_pseudo_inverse(W);
-    auto A = maps.bottomRows(outputs);
-    A.topRows(3) = J_com_;
-    for (std::size_t b = 0; b < bodies_.size(); ++b) A.middleRows(3 + 6 * static_cast<int>(b), 6) = J_body_[b];
-    solver.right_apply_mass_inverse(A, A);
+    auto G = maps.bottomRows(outputs);
+    G.topRows(3) = J_com_;
+    for (std::size_t b = 0; b < bodies_.size(); ++b) G.middleRows(3 + 6 * static_cast<int>(b), 6) = J_body_[b];
     auto A_lambda = output_lambda_maps_.leftCols(m);
-    A_lambda.setZero();
-    stance::detail::add_product<false>(A_lambda, A, contacts_.active_rows().transpose());
-    // A − A_λ W, then −W: the product below then gives λ itself, with no pass over the k columns.
-    W = -W;
-    stance::detail::add_narrow_product<S>(A, A_lambda, W);
+    contacts_.form_output_maps(maps, A_lambda);  // [−W; A] and A_λ
     auto Z = projections_.topRows(m + outputs);
     if (sparse_product_) {
       columns_.multiply(Z, maps);
     } else {
       Z.setZero();
-      stance::detail::add_product<false>(Z, maps, F_);
+      dense::add_product(Z, maps, F_);
     }
     auto beta = bias_multipliers_.head(m);
-    beta = contacts_.bias();
-    solver.apply_schur_pseudo_inverse(beta);
     auto zeta = bias_outputs_.head(outputs);
-    zeta.setZero();
-    stance::detail::add_narrow_product<S>(zeta, A_lambda, beta);
+    contacts_.bias_response(A_lambda, beta, zeta);
     for (int j : {0, k - 1}) {
       Z.col(j).head(m) += beta;
       Z.col(j).tail(outputs) += zeta;
@@ -421,7 +406,7 @@ template <class S> class Engine {
       result_.qdd = F_;
       solver.apply_mass_inverse(result_.qdd);
     }
-    stance::detail::add_narrow_product<S>(result_.qdd, solver.minv_ct(), lambda);
+    solver.recover_accelerations(result_.qdd, lambda);
   }
 
   /// "coordinate 'c' (joint 'j' of body 'b')" for the messages.
@@ -499,57 +484,14 @@ template <class S> class Engine {
     result_.mass_pivot_ratio = n > 0 ? smallest / largest : 1.0;
   }
 
-  /// Rows, rank and conditioning of the frame's active rows (after contacts_.settle).
+  /// Rows, rank and conditioning of the frame's active rows (after contacts_.settle), from the solver
+  /// that solves the frame (ContactSet::rank).
   void report_rank() {
-    using std::sqrt;
     const contact::FrameActivation& a = contacts_.activation();
     result_.rows = a.rows;
     result_.weighted = a.weighted;
-    if (!a.weighted) {
-      result_.rank = contacts_.hard_solver().rank();
-      result_.schur_condition = contacts_.hard_solver().schur_condition();
-      return;
-    }
-    // Ŝ = VᵀV with V = L⁻¹ (W C)ᵀ, L the Cholesky factor of M from check_mass_matrix; then the pivots
-    // of its symmetric-pivoted Cholesky factorization, stopped as the hard solver stops.
-    const int m = a.rows;
-    auto V = rank_Y_.leftCols(m);
-    V = contacts_.active_rows().transpose();
-    for (int i = 0; i < m; ++i) V.col(i) *= contacts_.row_weights()(i);
-    stance::detail::lower_solve<S>(L_mass_, V);
-    auto A = rank_S_.topLeftCorner(m, m);
-    A.setZero();
-    stance::detail::add_product<false>(A, V.transpose(), V);
-    for (int j = 0; j < m; ++j)
-      for (int i = 0; i < j; ++i) A(i, j) = A(j, i);
-    const double tolerance = contacts_.hard_solver().rank_tolerance();
-    double largest = 0.0, smallest = 0.0;
-    int r = 0;
-    for (int j = 0; j < m; ++j) {
-      int p = j;
-      double best = scalar_value(A(j, j));
-      for (int i = j + 1; i < m; ++i)
-        if (scalar_value(A(i, i)) > best) {
-          best = scalar_value(A(i, i));
-          p = i;
-        }
-      if (j == 0) largest = best;
-      if (!(best > 0.0) || !(best > tolerance * largest)) break;
-      smallest = best;
-      if (p != j) {
-        A.row(j).swap(A.row(p));
-        A.col(j).swap(A.col(p));
-      }
-      const S pivot = sqrt(A(j, j));
-      const int rest = m - j - 1;
-      if (rest > 0) {
-        A.col(j).tail(rest) /= pivot;
-        for (int c = j + 1; c < m; ++c) A.col(c).tail(rest) -= A(c, j) * A.col(j).tail(rest);
-      }
-      r = j + 1;
-    }
-    result_.rank = r;
-    result_.schur_condition = r > 0 ? largest / smallest : 1.0;
+    result_.rank = contacts_.rank();
+    result_.schur_condition = contacts_.schur_condition();
   }
 
   /// Throws for the first non-finite output, contributors in order (the actuators, gravity and
@@ -808,7 +750,6 @@ template <class S> class Engine {
   FrameResult<S> result_;
   MatrixX<S> L_mass_;          ///< Cholesky factor of M (check_mass_matrix), n × n
   MatrixX<S> mass_inverse_;    ///< M⁻¹ for q̈ with sparse columns (form_accelerations), n × n
-  MatrixX<S> rank_Y_, rank_S_;  ///< weighted solve: L⁻¹(WC)ᵀ and Ŝ for report_rank
   double mass_tolerance_ = 0.0;
   bool root_ok_ = false;
   Eigen::Matrix3d root_directions_ = Eigen::Matrix3d::Zero(), root_inverse_ = Eigen::Matrix3d::Zero();

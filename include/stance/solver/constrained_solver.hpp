@@ -21,6 +21,8 @@
 /// is computed as before.
 
 #include "stance/common.hpp"
+#include "stance/solver/dense_kernels.hpp"
+#include "stance/solver/dispatch.hpp"
 #include "stance/solver/tree_cholesky.hpp"
 
 #include <algorithm>
@@ -31,315 +33,6 @@
 #include <vector>
 
 namespace stance {
-
-namespace detail {
-
-/// Edge of the square tiles of every blocked kernel below. Each Eigen product and triangular solve that
-/// the solver issues then has all three dimensions ≤ 32, which is below the size (48) at which Eigen
-/// starts its cache-blocking heuristic: it packs the operands into stack buffers of at most 32 × 32
-/// scalars (16 KiB for a dual number), far below EIGEN_STACK_ALLOCATION_LIMIT, and never touches the
-/// heap, whatever n, m and k are. 32-wide tiles still run Eigen's register-blocked GEBP kernel.
-inline constexpr Eigen::Index kSolverTile = 32;
-
-inline Eigen::Index tile_size(Eigen::Index start, Eigen::Index end) { return std::min(kSolverTile, end - start); }
-
-/// The caller's output expression (a matrix or a block), written through a const reference as Eigen
-/// recommends for functions that take `MatrixBase` outputs.
-template <class D> D& solver_output(const Eigen::MatrixBase<D>& x) { return const_cast<D&>(x.derived()); }
-
-/// Machine epsilon of the value type of S (double for stance's dual numbers).
-template <class S> constexpr double value_epsilon() {
-  if constexpr (std::is_arithmetic_v<S>) {
-    return static_cast<double>(std::numeric_limits<S>::epsilon());
-  } else {
-    return value_epsilon<std::decay_t<decltype(std::declval<const S&>().value())>>();
-  }
-}
-
-/// The depth below which Eigen's products use no cache blocking (see kSolverTile): a product whose
-/// depth is below it runs as one call, so that e.g. depth 37 (a gait model's n) is not split into
-/// 32 + 5, two packings of both operands for one product (iaa::Engine's λ path multiplies F by
-/// stacked rows of depth n every frame).
-inline constexpr Eigen::Index kSolverUnsplitDepth = 48;
-
-/// A factor of a product: column-major storage (a matrix, block or map of S with contiguous columns)
-/// and whether the product uses its transpose. A row-major operand with contiguous rows, such as the
-/// transpose of a block, is the transpose of the column-major view of its own storage, so both kinds
-/// reach the one compiled kernel without a copy.
-template <class S> struct Operand {
-  Eigen::Map<const MatrixX<S>, 0, Eigen::OuterStride<>> stored;
-  bool transposed;
-};
-
-/// The Operand of a direct-access expression X with unit inner stride.
-template <class D> Operand<typename D::Scalar> operand(const Eigen::MatrixBase<D>& X) {
-  using Scalar = typename D::Scalar;
-  static_assert(bool(D::Flags & Eigen::DirectAccessBit) && int(D::InnerStrideAtCompileTime) == 1,
-                "stance solver kernels: an operand must be a matrix or a block with contiguous rows or columns");
-  using Stored = Eigen::Map<const MatrixX<Scalar>, 0, Eigen::OuterStride<>>;
-  const Eigen::Index stride = std::max<Eigen::Index>(X.outerStride(), 1);
-  if constexpr (bool(D::IsRowMajor)) {
-    return {Stored(X.derived().data(), X.cols(), X.rows(), Eigen::OuterStride<>(stride)), true};
-  } else {
-    return {Stored(X.derived().data(), X.rows(), X.cols(), Eigen::OuterStride<>(stride)), false};
-  }
-}
-
-/// X ± A B on one tile triple (kTransposeA/B: the stored factor's transpose), as one Eigen product.
-template <bool kSubtract, bool kTransposeA, bool kTransposeB, class S>
-void multiply_add_tiles(MatrixRef<S> X, const Operand<S>& A, const Operand<S>& B) {
-  const Eigen::Index rows = X.rows(), cols = X.cols();
-  const Eigen::Index depth = kTransposeA ? A.stored.rows() : A.stored.cols();
-  const Eigen::Index depth_tile = depth < kSolverUnsplitDepth ? depth : kSolverTile;
-  for (Eigen::Index j = 0; j < cols; j += kSolverTile) {
-    const Eigen::Index nj = tile_size(j, cols);
-    for (Eigen::Index i = 0; i < rows; i += kSolverTile) {
-      const Eigen::Index ni = tile_size(i, rows);
-      for (Eigen::Index p = 0; p < depth; p += depth_tile) {
-        const Eigen::Index np = std::min(depth_tile, depth - p);
-        auto x = X.block(i, j, ni, nj);
-        const auto a = [&] {
-          if constexpr (kTransposeA) {
-            return A.stored.block(p, i, np, ni).transpose();
-          } else {
-            return A.stored.block(i, p, ni, np);
-          }
-        }();
-        const auto b = [&] {
-          if constexpr (kTransposeB) {
-            return B.stored.block(j, p, nj, np).transpose();
-          } else {
-            return B.stored.block(p, j, np, nj);
-          }
-        }();
-        if constexpr (kSubtract) {
-          x.noalias() -= a * b;
-        } else {
-          x.noalias() += a * b;
-        }
-      }
-    }
-  }
-}
-
-/// X += A B (kSubtract: X −= A B) for the operands' four transposition cases, tiled in all three
-/// dimensions (the depth only from kSolverUnsplitDepth on).
-template <bool kSubtract, class S> void multiply_add(MatrixRef<S> X, const Operand<S>& A, const Operand<S>& B) {
-  if (A.transposed) {
-    if (B.transposed) {
-      multiply_add_tiles<kSubtract, true, true>(X, A, B);
-    } else {
-      multiply_add_tiles<kSubtract, true, false>(X, A, B);
-    }
-  } else if (B.transposed) {
-    multiply_add_tiles<kSubtract, false, true>(X, A, B);
-  } else {
-    multiply_add_tiles<kSubtract, false, false>(X, A, B);
-  }
-}
-
-/// X += A B (kSubtract: X −= A B) for column-major X and any A, B with contiguous rows or columns
-/// (e.g. `Y.transpose()`). X must not overlap A or B.
-template <bool kSubtract, class DX, class DA, class DB>
-void add_product(const Eigen::MatrixBase<DX>& X, const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B) {
-  using S = typename DX::Scalar;
-  multiply_add<kSubtract, S>(MatrixRef<S>(solver_output(X)), operand(A), operand(B));
-}
-
-/// Depths up to this take add_narrow_product's own loops instead of a general product.
-inline constexpr Eigen::Index kNarrowDepth = 16;
-
-/// The kernel of add_narrow_product on raw column-major storage; P > 0 fixes the depth p.
-template <int P, class S>
-void add_narrow_columns(int p_runtime, Eigen::Index rows, Eigen::Index cols, S* X, Eigen::Index ldx, const S* A,
-                        Eigen::Index lda, const S* B, Eigen::Index ldb) {
-  const int p = P > 0 ? P : p_runtime;
-  for (Eigen::Index j = 0; j < cols; ++j) {
-    S* out = X + j * ldx;
-    const S* b = B + j * ldb;
-    if constexpr (P > 0) {
-      // One pass over the column, the p terms of each entry summed in registers.
-      S factor[P];
-      for (int l = 0; l < P; ++l) factor[l] = b[l];
-      for (Eigen::Index i = 0; i < rows; ++i) {
-        S sum = out[i];
-        for (int l = 0; l < P; ++l) sum += A[i + l * lda] * factor[l];
-        out[i] = sum;
-      }
-    } else {
-      for (int l = 0; l < p; ++l) {
-        const S factor = b[l];
-        const S* column = A + l * lda;
-        for (Eigen::Index i = 0; i < rows; ++i) out[i] += column[i] * factor;
-      }
-    }
-  }
-}
-
-/// X += A B for A with at most kNarrowDepth columns (r × p, B p × k; e.g. the outputs' maps times the
-/// multipliers of k contributors): each column of X a sum of A's columns, on raw storage. Eigen's
-/// general product packs both operands before it starts, which at p = 4 and k = 125 costs more than
-/// the multiply-adds. Depths up to 6 are compiled with p fixed; beyond kNarrowDepth it is the general
-/// product, so that callers need not choose.
-template <class S> void add_narrow_product(MatrixRef<S> X, const ConstMatrixRef<S>& A, const ConstMatrixRef<S>& B) {
-  if (A.cols() > kNarrowDepth) return add_product<false>(X, A, B);
-  const int p = static_cast<int>(A.cols());
-  const Eigen::Index rows = X.rows(), k = X.cols(), ldx = X.outerStride(), lda = A.outerStride(), ldb = B.outerStride();
-  S* x = X.data();
-  const S* a = A.data();
-  const S* b = B.data();
-  switch (p) {
-    case 0: return;
-    case 1: return add_narrow_columns<1>(p, rows, k, x, ldx, a, lda, b, ldb);
-    case 2: return add_narrow_columns<2>(p, rows, k, x, ldx, a, lda, b, ldb);
-    case 3: return add_narrow_columns<3>(p, rows, k, x, ldx, a, lda, b, ldb);
-    case 4: return add_narrow_columns<4>(p, rows, k, x, ldx, a, lda, b, ldb);
-    case 5: return add_narrow_columns<5>(p, rows, k, x, ldx, a, lda, b, ldb);
-    case 6: return add_narrow_columns<6>(p, rows, k, x, ldx, a, lda, b, ldb);
-    default: return add_narrow_columns<0>(p, rows, k, x, ldx, a, lda, b, ldb);
-  }
-}
-
-/// Tile (i, j) of the n × k operand Z of a triangular solve, for Z = X (kTransposed false) or Z = Xᵀ
-/// (kTransposed true: X is k × n and its tiles are taken transposed).
-template <bool kTransposed, class S>
-auto solve_tile(MatrixRef<S>& X, Eigen::Index i, Eigen::Index j, Eigen::Index ni, Eigen::Index nj) {
-  if constexpr (kTransposed) {
-    return X.block(j, i, nj, ni).transpose();
-  } else {
-    return X.block(i, j, ni, nj);
-  }
-}
-
-/// Z ← L⁻¹ Z for L lower triangular (its strict upper triangle is not read) and Z = X or Z = Xᵀ (see
-/// solve_tile): blocked forward substitution, one tile row of Z at a time.
-template <bool kTransposed, class S> void lower_solve_tiles(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
-  const Eigen::Index n = L.rows(), cols = kTransposed ? X.rows() : X.cols();
-  for (Eigen::Index j = 0; j < cols; j += kSolverTile) {
-    const Eigen::Index nj = tile_size(j, cols);
-    for (Eigen::Index i = 0; i < n; i += kSolverTile) {
-      const Eigen::Index ni = tile_size(i, n);
-      auto Z_ij = solve_tile<kTransposed, S>(X, i, j, ni, nj);
-      for (Eigen::Index p = 0; p < i; p += kSolverTile)
-        Z_ij.noalias() -= L.block(i, p, ni, kSolverTile) * solve_tile<kTransposed, S>(X, p, j, kSolverTile, nj);
-      L.block(i, i, ni, ni).template triangularView<Eigen::Lower>().solveInPlace(Z_ij);
-    }
-  }
-}
-
-/// Z ← L⁻ᵀ Z for L lower triangular and Z = X or Xᵀ: blocked back substitution with the transposed
-/// tiles of L.
-template <bool kTransposed, class S> void lower_transpose_solve_tiles(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
-  const Eigen::Index n = L.rows(), cols = kTransposed ? X.rows() : X.cols();
-  if (n == 0) return;
-  const Eigen::Index last = ((n - 1) / kSolverTile) * kSolverTile;
-  for (Eigen::Index j = 0; j < cols; j += kSolverTile) {
-    const Eigen::Index nj = tile_size(j, cols);
-    for (Eigen::Index i = last; i >= 0; i -= kSolverTile) {
-      const Eigen::Index ni = tile_size(i, n);
-      auto Z_ij = solve_tile<kTransposed, S>(X, i, j, ni, nj);
-      for (Eigen::Index p = i + ni; p < n; p += kSolverTile) {
-        const Eigen::Index np = tile_size(p, n);
-        Z_ij.noalias() -= L.block(p, i, np, ni).transpose() * solve_tile<kTransposed, S>(X, p, j, np, nj);
-      }
-      L.block(i, i, ni, ni).transpose().template triangularView<Eigen::Upper>().solveInPlace(Z_ij);
-    }
-  }
-}
-
-/// X ← L⁻¹ X for L lower triangular (n × n) and X n × k.
-template <class S> void lower_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) { lower_solve_tiles<false, S>(L, X); }
-
-/// X ← L⁻ᵀ X for L lower triangular and X n × k.
-template <class S> void lower_transpose_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
-  lower_transpose_solve_tiles<false, S>(L, X);
-}
-
-/// X ← X L⁻ᵀ for L lower triangular and X p × n: Xᵀ ← L⁻¹ Xᵀ, the forward substitution on X's
-/// transposed tiles (X stays column-major).
-template <class S> void right_lower_transpose_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
-  lower_solve_tiles<true, S>(L, X);
-}
-
-/// X ← X L⁻¹ for L lower triangular and X p × n: Xᵀ ← L⁻ᵀ Xᵀ, the back substitution on X's
-/// transposed tiles.
-template <class S> void right_lower_solve(const ConstMatrixRef<S>& L, MatrixRef<S> X) {
-  lower_transpose_solve_tiles<true, S>(L, X);
-}
-
-/// Unblocked Cholesky of one diagonal tile, lower triangle in place (the upper one is neither read nor
-/// written). `offset` is the tile's first row in the whole matrix, for the error message.
-/// Left-looking by columns: column c is updated by axpys with the columns before it,
-/// A(c:, c) −= A(c, p) A(c:, p), which run down contiguous memory in column-major storage, then
-/// scaled by its pivot. Plain loops: at these sizes Eigen's dynamic-size kernels cost more in dispatch
-/// than in arithmetic.
-template <class S> void cholesky_tile(MatrixRef<S> A, Eigen::Index offset, const char* where) {
-  using std::sqrt;
-  const Eigen::Index b = A.rows();
-  for (Eigen::Index c = 0; c < b; ++c) {
-    for (Eigen::Index p = 0; p < c; ++p) {
-      const S s = A.coeff(c, p);
-      for (Eigen::Index i = c; i < b; ++i) A.coeffRef(i, c) -= A.coeff(i, p) * s;
-    }
-    const S d = A.coeff(c, c);
-    // `!(d > 0)` also rejects NaN.
-    require(scalar_value(d) > 0.0, where, ": M is not positive definite (Cholesky pivot of coordinate ", offset + c,
-            " is ", scalar_value(d), ")");
-    const S root = sqrt(d);
-    A.coeffRef(c, c) = root;
-    for (Eigen::Index i = c + 1; i < b; ++i) A.coeffRef(i, c) /= root;
-  }
-}
-
-/// Left-looking blocked Cholesky A = L Lᵀ in place on the lower triangle of A (the strict upper
-/// triangle is overwritten with scratch values and must not be read afterwards).
-/// @throws std::invalid_argument if a pivot is not positive.
-template <class S> void cholesky_in_place(MatrixRef<S> A, const char* where) {
-  const Eigen::Index n = A.rows();
-  // Up to two tiles (a gait model's 30–60 coordinates) the unblocked kernel on the whole matrix is
-  // faster than the tiled products; it needs no workspace either.
-  if (n <= 2 * kSolverTile) {
-    cholesky_tile<S>(A, 0, where);
-    return;
-  }
-  for (Eigen::Index j = 0; j < n; j += kSolverTile) {
-    const Eigen::Index nj = tile_size(j, n);
-    for (Eigen::Index p = 0; p < j; p += kSolverTile)
-      A.block(j, j, nj, nj).noalias() -= A.block(j, p, nj, kSolverTile) * A.block(j, p, nj, kSolverTile).transpose();
-    cholesky_tile<S>(A.block(j, j, nj, nj), j, where);
-    for (Eigen::Index i = j + nj; i < n; i += kSolverTile) {
-      const Eigen::Index ni = tile_size(i, n);
-      for (Eigen::Index p = 0; p < j; p += kSolverTile)
-        A.block(i, j, ni, nj).noalias() -= A.block(i, p, ni, kSolverTile) * A.block(j, p, nj, kSolverTile).transpose();
-      // L_ij = A_ij L_jj⁻ᵀ
-      A.block(j, j, nj, nj).transpose().template triangularView<Eigen::Upper>().template solveInPlace<Eigen::OnTheRight>(
-          A.block(i, j, ni, nj));
-    }
-  }
-}
-
-template <class S> void check_finite_matrix(const ConstMatrixRef<S>& X, const char* where, const char* what) {
-  // The vectorized test first; the entry-by-entry loop only finds the entry to name.
-  if constexpr (std::is_arithmetic_v<S>) {
-    if (all_finite(X)) return;
-  }
-  for (Eigen::Index j = 0; j < X.cols(); ++j)
-    for (Eigen::Index i = 0; i < X.rows(); ++i)
-      require(is_finite(X(i, j)), where, ": ", what, "(", i, ", ", j, ") is not finite (", scalar_value(X(i, j)), ")");
-}
-
-inline void check_size(Eigen::Index rows_got, Eigen::Index cols_got, Eigen::Index rows, Eigen::Index cols, const char* where,
-                       const char* what, const char* expected) {
-  require(rows_got == rows && cols_got == cols, where, ": ", what, " is ", rows_got, " x ", cols_got, ", expected ",
-          expected, " = ", rows, " x ", cols);
-}
-
-template <class D> void check_size(const Eigen::MatrixBase<D>& X, Eigen::Index rows, Eigen::Index cols, const char* where,
-                                   const char* what, const char* expected) {
-  check_size(X.rows(), X.cols(), rows, cols, where, what, expected);
-}
-
-}  // namespace detail
 
 /// Solver of the constrained equations of motion for one frame (one M, one set of active rows C) and
 /// any number of right-hand sides, all columns at once with blocked (level-3) kernels.
@@ -373,7 +66,7 @@ template <class D> void check_size(const Eigen::MatrixBase<D>& X, Eigen::Index r
 /// Allocation: every workspace is allocated by the constructor (n × n, n × max_rows and three
 /// max_rows × max_rows matrices); `factor` and the solves allocate nothing for any m ≤ max_rows and any
 /// number of columns k: the solves work in place in the caller's outputs, and every Eigen kernel runs
-/// on tiles of at most 32 × 32 (see `detail::kSolverTile`). Pass F and B as matrices or blocks: a
+/// on tiles of at most 32 × 32 (see `dense::kTile`). Pass F and B as matrices or blocks: a
 /// general expression would be evaluated by Eigen into a temporary.
 ///
 /// Threads: the solves are `const` and write only to their outputs, so one factored solver may serve
@@ -404,7 +97,7 @@ template <class S> class ConstrainedSolver {
   static constexpr double kTreeFactorMargin = 2.0;
 
   /// The default relative rank tolerance for S: ε^(3/4) of its value type (see the class comment).
-  static double default_rank_tolerance() { return std::pow(detail::value_epsilon<S>(), 0.75); }
+  static double default_rank_tolerance() { return std::pow(dense::value_epsilon<S>(), 0.75); }
 
   /// Allocates every workspace for `n` coordinates and at most `max_rows` constraint rows; M is
   /// factored densely (M = L Lᵀ).
@@ -462,13 +155,13 @@ template <class S> class ConstrainedSolver {
     static constexpr const char* where = "ConstrainedSolver::factor";
     factored_ = false;
     mass_factored_ = false;
-    detail::check_size(M, n_, n_, where, "M", "n x n");
-    detail::check_finite_matrix<S>(M, where, "M");
+    dense::check_size(M, n_, n_, where, "M", "n x n");
+    dense::check_finite_matrix<S>(M, where, "M");
     if (tree_factor_) {
       tree_.factor(M, where);
     } else {
       L_ = M;
-      detail::cholesky_in_place<S>(L_, where);
+      dense::cholesky_in_place<S>(L_, where);
     }
     mass_factored_ = true;
   }
@@ -483,7 +176,7 @@ template <class S> class ConstrainedSolver {
     require(C.cols() == n_, where, ": C is ", C.rows(), " x ", C.cols(), ", expected m x n with n = ", n_);
     require(C.rows() <= max_rows_, where, ": C has ", C.rows(), " rows, more than max_rows = ", max_rows_);
     require(C.rows() <= n_, where, ": C has ", C.rows(), " rows, more than the n = ", n_, " degrees of freedom");
-    detail::check_finite_matrix<S>(C, where, "C");
+    dense::check_finite_matrix<S>(C, where, "C");
     const int m = static_cast<int>(C.rows());
 
     // W = K⁻¹Cᵀ (M = K Kᵀ) in Y's storage, S = WᵀW (exactly symmetric: the upper triangle mirrors the
@@ -493,7 +186,7 @@ template <class S> class ConstrainedSolver {
     solve_half(Y);
     auto A = R_.topLeftCorner(m, m);
     A.setZero();
-    detail::add_product<false>(A, Y.transpose(), Y);
+    dense::add_product(A, Y.transpose(), Y);
     for (int j = 0; j < m; ++j)
       for (int i = 0; i < j; ++i) A(i, j) = A(j, i);
     solve_other_half(Y);
@@ -510,10 +203,10 @@ template <class S> class ConstrainedSolver {
   void solve_multipliers(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, MatrixRef<S> lambda) const {
     static constexpr const char* where = "ConstrainedSolver::solve_multipliers";
     check_rhs(F, B, where);
-    detail::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
+    dense::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
     const Eigen::Index k = F.cols();
-    for (Eigen::Index c = 0; c < k; c += detail::kSolverTile) {
-      const Eigen::Index w = detail::tile_size(c, k);
+    for (Eigen::Index c = 0; c < k; c += dense::kTile) {
+      const Eigen::Index w = dense::tile_size(c, k);
       multipliers_in_place(F.middleCols(c, w), B.middleCols(c, w), lambda.middleCols(c, w));
     }
   }
@@ -524,12 +217,12 @@ template <class S> class ConstrainedSolver {
   void solve(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, MatrixRef<S> lambda, MatrixRef<S> qdd) const {
     static constexpr const char* where = "ConstrainedSolver::solve";
     check_rhs(F, B, where);
-    detail::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
-    detail::check_size(qdd, n_, F.cols(), where, "qdd_out", "n x k");
+    dense::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
+    dense::check_size(qdd, n_, F.cols(), where, "qdd_out", "n x k");
     const Eigen::Index k = F.cols();
     const auto Y = minv_ct();
-    for (Eigen::Index c = 0; c < k; c += detail::kSolverTile) {
-      const Eigen::Index w = detail::tile_size(c, k);
+    for (Eigen::Index c = 0; c < k; c += dense::kTile) {
+      const Eigen::Index w = dense::tile_size(c, k);
       auto Q = qdd.middleCols(c, w);
       auto Lam = lambda.middleCols(c, w);
       Q = F.middleCols(c, w);
@@ -537,7 +230,7 @@ template <class S> class ConstrainedSolver {
       multipliers_in_place(Q, B.middleCols(c, w), Lam);
       solve_half(Q);
       solve_other_half(Q);
-      detail::add_product<false>(Q, Y, Lam);
+      dense::add_product(Q, Y, Lam);
     }
   }
 
@@ -567,8 +260,8 @@ template <class S> class ConstrainedSolver {
     static constexpr const char* where = "ConstrainedSolver::apply_mass_inverse";
     check_factored(where);
     require(X.rows() == n_, where, ": X has ", X.rows(), " rows, expected n = ", n_);
-    for (Eigen::Index c = 0; c < X.cols(); c += detail::kSolverTile) {
-      const Eigen::Index w = detail::tile_size(c, X.cols());
+    for (Eigen::Index c = 0; c < X.cols(); c += dense::kTile) {
+      const Eigen::Index w = dense::tile_size(c, X.cols());
       solve_half(X.middleCols(c, w));
       solve_other_half(X.middleCols(c, w));
     }
@@ -583,7 +276,7 @@ template <class S> class ConstrainedSolver {
   void mass_inverse(MatrixRef<S> Minv_out) const {
     static constexpr const char* where = "ConstrainedSolver::mass_inverse";
     check_factored(where);
-    detail::check_size(Minv_out, n_, n_, where, "Minv_out", "n x n");
+    dense::check_size(Minv_out, n_, n_, where, "Minv_out", "n x n");
     if (tree_factor_) {
       tree_.inverse(Minv_out);
     } else {
@@ -599,28 +292,16 @@ template <class S> class ConstrainedSolver {
     static constexpr const char* where = "ConstrainedSolver::right_apply_mass_inverse";
     check_factored(where);
     require(G.cols() == n_, where, ": G is ", G.rows(), " x ", G.cols(), ", expected p x n with n = ", n_);
-    detail::check_size(GMinv_out, G.rows(), n_, where, "GMinv_out", "p x n");
+    dense::check_size(GMinv_out, G.rows(), n_, where, "GMinv_out", "p x n");
     GMinv_out = G;
     // G M⁻¹ = G K⁻ᵀ K⁻¹ for M = K Kᵀ (see solve_half): the two right-hand solves in that order.
     if (tree_factor_) {
       tree_.right_solve(GMinv_out);
       tree_.right_transpose_solve(GMinv_out);
     } else {
-      detail::right_lower_transpose_solve<S>(L_, GMinv_out);
-      detail::right_lower_solve<S>(L_, GMinv_out);
+      dense::right_lower_transpose_solve<S>(L_, GMinv_out);
+      dense::right_lower_solve<S>(L_, GMinv_out);
     }
-  }
-
-  /// For an output z = G q̈ (G p × n), the two maps A = G M⁻¹ (p × n) and A_λ = G M⁻¹ Cᵀ = G Y (p × m),
-  /// so that z = A F + A_λ λ for every column without forming q̈ (DESIGN §6: contributions that need
-  /// only λ do not pay for q̈).
-  /// @throws std::invalid_argument if the solver is not factored or a size is wrong.
-  void output_maps(const ConstMatrixRef<S>& G, MatrixRef<S> GMinv_out, MatrixRef<S> GY_out) const {
-    static constexpr const char* where = "ConstrainedSolver::output_maps";
-    right_apply_mass_inverse(G, GMinv_out);
-    detail::check_size(GY_out, G.rows(), m_, where, "GY_out", "p x m");
-    GY_out.setZero();
-    detail::add_product<false>(GY_out, G, minv_ct());
   }
 
   /// X ← S_r⁺ X in place (X m × k): the multipliers λ = S_r⁺ (B − C M⁻¹ F) of right-hand sides whose
@@ -637,8 +318,80 @@ template <class S> class ConstrainedSolver {
       return;
     }
     if (apply_full_rank_inverse(X)) return;
-    for (Eigen::Index c = 0; c < X.cols(); c += detail::kSolverTile)
-      pseudo_inverse_in_place(X.middleCols(c, detail::tile_size(c, X.cols())));
+    for (Eigen::Index c = 0; c < X.cols(); c += dense::kTile)
+      pseudo_inverse_in_place(X.middleCols(c, dense::tile_size(c, X.cols())));
+  }
+
+  /// The maps of the outputs z = G q̈ (G p × n) of the constrained solution, with which λ and z of
+  /// every column (F, B) are one product with F and no q̈ is formed:
+  ///   λ = −W F + S_r⁺ B,   z = A F + A_λ S_r⁺ B,
+  ///   W = S_r⁺ C M⁻¹ (m × n),   A_λ = G M⁻¹ Cᵀ (p × m),   A = G M⁻¹ − A_λ W (p × n),
+  /// from λ = S_r⁺ (B − C M⁻¹ F) and z = G M⁻¹ (F + Cᵀλ). `maps` is (m + p) × n: on entry its last p
+  /// rows hold G (its first m rows are not read), on return its first m rows hold −W and its last p
+  /// rows A, so that [λ; z] = maps · F + [S_r⁺ B; A_λ S_r⁺ B] for all columns at once (the second term
+  /// from `bias_response`). S_r⁺ is applied by substitution (apply_schur_pseudo_inverse), never formed.
+  /// C is the m × n rows of the last factorization (the solver does not keep them), A_lambda_out p × m.
+  /// @throws std::invalid_argument if the solver is not factored or a size is wrong.
+  void form_output_maps(const ConstMatrixRef<S>& C, MatrixRef<S> maps, MatrixRef<S> A_lambda_out) const {
+    static constexpr const char* where = "ConstrainedSolver::form_output_maps";
+    check_factored(where);
+    dense::check_size(C, m_, n_, where, "C", "m x n");
+    require(maps.rows() >= m_ && maps.cols() == n_, where, ": maps is ", maps.rows(), " x ", maps.cols(),
+            ", expected (m + p) x n with m = ", m_, ", n = ", n_);
+    const Eigen::Index p = maps.rows() - m_;
+    dense::check_size(A_lambda_out, p, m_, where, "A_lambda_out", "p x m");
+    auto W = maps.topRows(m_);
+    W = minv_ct().transpose();
+    apply_schur_pseudo_inverse(W);
+    auto A = maps.bottomRows(p);
+    right_apply_mass_inverse(A, A);
+    A_lambda_out.setZero();
+    dense::add_product(A_lambda_out, A, C.transpose());
+    // A − A_λ W, then −W: the product with F then gives λ itself.
+    W = -W;
+    dense::add_narrow_product<S>(A, A_lambda_out, W);
+  }
+
+  /// The part of `form_output_maps`' λ and z that the rows' bias b (m) adds to a column: β = S_r⁺ b
+  /// (m) and ζ = A_λ β (p), for the A_λ (p × m) of form_output_maps. `beta_out` (m × 1) may be b's
+  /// storage; `zeta_out` is p × 1.
+  /// @throws std::invalid_argument if the solver is not factored or a size is wrong.
+  void bias_response(const ConstVectorRef<S>& b, const ConstMatrixRef<S>& A_lambda, MatrixRef<S> beta_out,
+                     MatrixRef<S> zeta_out) const {
+    static constexpr const char* where = "ConstrainedSolver::bias_response";
+    check_factored(where);
+    dense::check_size(b.rows(), b.cols(), m_, 1, where, "b", "m x 1");
+    require(A_lambda.cols() == m_, where, ": A_lambda is ", A_lambda.rows(), " x ", A_lambda.cols(),
+            ", expected p x m with m = ", m_);
+    dense::check_size(beta_out, m_, 1, where, "beta_out", "m x 1");
+    dense::check_size(zeta_out, A_lambda.rows(), 1, where, "zeta_out", "p x 1");
+    beta_out = b;
+    apply_schur_pseudo_inverse(beta_out);
+    zeta_out.setZero();
+    dense::add_narrow_product<S>(zeta_out, A_lambda, beta_out);
+  }
+
+  /// q̈ ← q̈ + Y λ = q̈ + M⁻¹Cᵀλ for `qdd` (n × k) and the multipliers λ (m × k): with M⁻¹F in `qdd` on
+  /// entry, the accelerations q̈ = M⁻¹(F + Cᵀλ) of multipliers found without them (e.g. by the maps of
+  /// form_output_maps). `qdd` must not overlap λ.
+  /// @throws std::invalid_argument if the solver is not factored or a size is wrong.
+  void recover_accelerations(MatrixRef<S> qdd, const ConstMatrixRef<S>& lambda) const {
+    static constexpr const char* where = "ConstrainedSolver::recover_accelerations";
+    check_factored(where);
+    dense::check_size(lambda, m_, qdd.cols(), where, "lambda", "m x k (k = columns of qdd)");
+    require(qdd.rows() == n_, where, ": qdd has ", qdd.rows(), " rows, expected n = ", n_);
+    dense::add_narrow_product<S>(qdd, minv_ct(), lambda);
+  }
+
+  /// X ← K⁻¹ X (X n × k) for M's factor M = K Kᵀ: K = L with the dense factor, K = Lᵀ with the tree
+  /// factor. Then (K⁻¹X)ᵀ(K⁻¹X) = Xᵀ M⁻¹ X for any X, e.g. a Schur complement C M⁻¹ Cᵀ from X = Cᵀ.
+  /// Needs only `factor_mass`.
+  /// @throws std::invalid_argument if M is not factored or X does not have n rows.
+  void solve_mass_factor(MatrixRef<S> X) const {
+    static constexpr const char* where = "ConstrainedSolver::solve_mass_factor";
+    require(mass_factored_, where, ": M is not factored (factor_mass() has not succeeded)");
+    require(X.rows() == n_, where, ": X has ", X.rows(), " rows, expected n = ", n_);
+    solve_half(X);
   }
 
  private:
@@ -663,7 +416,7 @@ template <class S> class ConstrainedSolver {
     if (tree_factor_) {
       tree_.transpose_solve(X);
     } else {
-      detail::lower_solve<S>(L_, X);
+      dense::lower_solve<S>(L_, X);
     }
   }
 
@@ -672,7 +425,7 @@ template <class S> class ConstrainedSolver {
     if (tree_factor_) {
       tree_.solve(X);
     } else {
-      detail::lower_transpose_solve<S>(L_, X);
+      dense::lower_transpose_solve<S>(L_, X);
     }
   }
 
@@ -683,47 +436,17 @@ template <class S> class ConstrainedSolver {
   void check_rhs(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, const char* where) const {
     check_factored(where);
     require(F.rows() == n_, where, ": F is ", F.rows(), " x ", F.cols(), ", expected n x k with n = ", n_);
-    detail::check_size(B, m_, F.cols(), where, "B", "m x k (k = columns of F)");
+    dense::check_size(B, m_, F.cols(), where, "B", "m x k (k = columns of F)");
   }
 
   /// Symmetric-pivoted Cholesky of the m × m matrix S in R_ (full storage), stopping at the numerical
   /// rank; then Nt = R11⁻ᵀR21ᵀ and the Cholesky factor of H = I + NtᵀNt (see the class comment).
   void factor_schur(int m) {
-    using std::sqrt;
     auto A = R_.topLeftCorner(m, m);
-    double largest = 0.0, smallest = 0.0;
-    int r = 0;
-    for (int j = 0; j < m; ++j) {
-      int p = j;
-      double best = scalar_value(A(j, j));
-      for (int i = j + 1; i < m; ++i) {
-        const double d = scalar_value(A(i, i));
-        if (d > best) {
-          best = d;
-          p = i;
-        }
-      }
-      if (j == 0) largest = best;
-      if (!(best > 0.0) || !(best > rank_tolerance_ * largest)) break;
-      smallest = best;
-      swaps_[static_cast<std::size_t>(j)] = p;
-      if (p != j) {
-        A.row(j).swap(A.row(p));
-        A.col(j).swap(A.col(p));
-      }
-      const S pivot = sqrt(A(j, j));
-      A(j, j) = pivot;
-      const int rest = m - j - 1;
-      if (rest > 0) {
-        A.col(j).tail(rest) /= pivot;
-        // Right-looking update of the trailing block, both triangles, so that the next pivot search
-        // and the symmetric swaps see a full symmetric matrix.
-        for (int c = j + 1; c < m; ++c) A.col(c).tail(rest) -= A(c, j) * A.col(j).tail(rest);
-      }
-      r = j + 1;
-    }
+    const dense::PivotedCholesky pivoted = dense::pivoted_cholesky_in_place(A, rank_tolerance_, swaps_);
+    const int r = pivoted.rank;
     r_ = r;
-    schur_condition_ = r > 0 ? largest / smallest : 1.0;
+    schur_condition_ = pivoted.condition;
     for (int i = 0; i < m; ++i) order_[std::size_t(i)] = i;
     for (int j = 0; j < r; ++j) std::swap(order_[std::size_t(j)], order_[std::size_t(swaps_[std::size_t(j)])]);
     for (int i = 0; i < r; ++i) inverse_pivot_[std::size_t(i)] = S(1) / A(i, i);
@@ -731,12 +454,12 @@ template <class S> class ConstrainedSolver {
     if (r > 0 && d > 0) {
       auto Nt = Nt_.topLeftCorner(r, d);
       Nt = A.block(r, 0, d, r).transpose();
-      detail::lower_transpose_solve<S>(A.topLeftCorner(r, r), Nt);
+      dense::lower_transpose_solve<S>(A.topLeftCorner(r, r), Nt);
       auto H = H_.topLeftCorner(d, d);
       H.setIdentity();
-      detail::add_product<false>(H, Nt.transpose(), Nt);
+      dense::add_product(H, Nt.transpose(), Nt);
       // H ≥ I: cannot fail.
-      detail::cholesky_in_place<S>(H, "ConstrainedSolver::factor (redundant rows)");
+      dense::cholesky_in_place<S>(H, "ConstrainedSolver::factor (redundant rows)");
     }
   }
 
@@ -745,10 +468,10 @@ template <class S> class ConstrainedSolver {
     const auto Nt = Nt_.topLeftCorner(r_, m_ - r_);
     const auto LH = H_.topLeftCorner(m_ - r_, m_ - r_);
     X2.setZero();
-    detail::add_product<false>(X2, Nt.transpose(), X1);
-    detail::lower_solve<S>(LH, X2);
-    detail::lower_transpose_solve<S>(LH, X2);
-    detail::add_product<true>(X1, Nt, X2);
+    dense::add_product(X2, Nt.transpose(), X1);
+    dense::lower_solve<S>(LH, X2);
+    dense::lower_transpose_solve<S>(LH, X2);
+    dense::subtract_product(X1, Nt, X2);
   }
 
   /// Lam ← S_r⁺ (B − Yᵀ F) for one block of at most kSolverTile columns, in place in Lam.
@@ -758,7 +481,7 @@ template <class S> class ConstrainedSolver {
       return;
     }
     Lam = B;
-    detail::add_product<true>(Lam, minv_ct().transpose(), F);
+    dense::subtract_product(Lam, minv_ct().transpose(), F);
     if (!apply_full_rank_inverse(Lam)) pseudo_inverse_in_place(Lam);
   }
 
@@ -771,16 +494,10 @@ template <class S> class ConstrainedSolver {
   /// against a bound of 0.5). Returns false, leaving X as it is, when the case does not apply.
   bool apply_full_rank_inverse(MatrixRef<S> X) const {
     if (r_ != m_ || m_ == 0 || m_ > kRegisterRows) return false;
-    switch (m_) {
-      case 1: full_rank_inverse_columns<1>(X); break;
-      case 2: full_rank_inverse_columns<2>(X); break;
-      case 3: full_rank_inverse_columns<3>(X); break;
-      case 4: full_rank_inverse_columns<4>(X); break;
-      case 5: full_rank_inverse_columns<5>(X); break;
-      case 6: full_rank_inverse_columns<6>(X); break;
-      case 7: full_rank_inverse_columns<7>(X); break;
-      default: full_rank_inverse_columns<8>(X); break;
-    }
+    dispatch_fixed<kRegisterRows>(m_, [&](auto rows) {
+      constexpr int P = decltype(rows)::value;
+      if constexpr (P > 0) full_rank_inverse_columns<P>(X);  // 1 ≤ m ≤ kRegisterRows here
+    });
     return true;
   }
 
@@ -825,16 +542,16 @@ template <class S> class ConstrainedSolver {
     const auto R11 = R_.topLeftCorner(r_, r_);
     if (d > 0) {
       const auto Nt = Nt_.topLeftCorner(r_, d);
-      detail::add_product<false>(X1, Nt, X2);  // Eᵀ x̂ = x̂1 + Nt x̂2
+      dense::add_product(X1, Nt, X2);  // Eᵀ x̂ = x̂1 + Nt x̂2
       apply_inverse_gram(X1, X2);
     }
-    detail::lower_solve<S>(R11, X1);
-    detail::lower_transpose_solve<S>(R11, X1);
+    dense::lower_solve<S>(R11, X1);
+    dense::lower_transpose_solve<S>(R11, X1);
     if (d > 0) {
       const auto Nt = Nt_.topLeftCorner(r_, d);
       apply_inverse_gram(X1, X2);
       X2.setZero();
-      detail::add_product<false>(X2, Nt.transpose(), X1);  // E u = [u; Ntᵀu]
+      dense::add_product(X2, Nt.transpose(), X1);  // E u = [u; Ntᵀu]
     }
     // P: the swaps undone in reverse order.
     for (int j = r_ - 1; j >= 0; --j) {

@@ -15,6 +15,7 @@
 /// is kept, so derivatives of the products are exact.
 
 #include "stance/solver/constrained_solver.hpp"
+#include "stance/solver/dispatch.hpp"
 
 #include <algorithm>
 #include <cstdint>
@@ -200,19 +201,15 @@ template <class S> class SparseColumns {
   void multiply(MatrixRef<S> Z, const ConstMatrixRef<S>& A) const {
     require(A.cols() == rows_ && Z.rows() == A.rows() && Z.cols() <= max_cols(), "SparseColumns::multiply: Z is ", Z.rows(),
             " x ", Z.cols(), " and A ", A.rows(), " x ", A.cols(), ", expected p x (<= ", max_cols(), ") and p x ", rows_);
-    switch (A.rows()) {
-      case 1: return multiply_in_registers<1>(Z, A);
-      case 2: return multiply_in_registers<2>(Z, A);
-      case 3: return multiply_in_registers<3>(Z, A);
-      case 4: return multiply_in_registers<4>(Z, A);
-      case 5: return multiply_in_registers<5>(Z, A);
-      case 6: return multiply_in_registers<6>(Z, A);
-      case 7: return multiply_in_registers<7>(Z, A);
-      case 8: return multiply_in_registers<8>(Z, A);
-      default:
+    dispatch_fixed<kRegisterRows>(A.rows(), [&](auto rows) {
+      constexpr int P = decltype(rows)::value;
+      if constexpr (P > 0) {
+        multiply_in_registers<P>(Z, A);
+      } else {  // p = 0 or p > kRegisterRows
         Z.setZero();
         multiply_add(Z, A);
-    }
+      }
+    });
   }
   /// The largest p that `multiply` sums in registers.
   static constexpr int kRegisterRows = 8;

@@ -65,6 +65,7 @@
 /// kernels). Threads: the solves are `const`; one factored solver may serve several threads.
 
 #include "stance/solver/constrained_solver.hpp"
+#include "stance/solver/dense_kernels.hpp"
 
 namespace stance {
 
@@ -118,6 +119,9 @@ template <class S> class WeightedConstrainedSolver {
     T_.setZero(max_rows, max_rows);
     w_.setZero(max_rows);
     nw_.setZero(max_rows);
+    rank_V_.setZero(n, max_rows);
+    rank_S_.setZero(max_rows, max_rows);
+    rank_swaps_.assign(static_cast<std::size_t>(max_rows), 0);
   }
 
   int dof() const { return n_; }
@@ -130,6 +134,15 @@ template <class S> class WeightedConstrainedSolver {
   const LeastSquaresWeights& weights() const { return weights_; }
   /// The hard solver of the equality rows alone (its mass factor is the frame's).
   const ConstrainedSolver<S>& equality_solver() const { return equality_; }
+  /// r ≤ m, the numerical rank of the last factorization's weighted rows: of Ŝ_w = W C M⁻¹ Cᵀ W over
+  /// all m rows (each row scaled by its weight, the equality rows by 1, so a weight-0 row is an absent
+  /// row), by the hard solver's test (ConstrainedSolver's rank tolerance on the symmetric-pivoted
+  /// Cholesky factor). The weighted solve itself is regularized and well posed at any rank: r says how
+  /// many independent directions the rows constrain (e.g. 6 for points of one rigid foot).
+  int rank() const { return rank_; }
+  /// Ratio of the largest to the smallest kept pivot of Ŝ_w's pivoted Cholesky factor (see `rank`):
+  /// an estimate, never above it, of the condition number of its kept part; 1 when r = 0.
+  double schur_condition() const { return schur_condition_; }
 
   /// Factors the frame: M (n × n, lower triangle read), the rows C (m × n) and their weights w (m, each
   /// in [0, 1]). The last `equality_rows` rows of C are equality constraints, held exactly (weight 1
@@ -141,7 +154,7 @@ template <class S> class WeightedConstrainedSolver {
   void factor(const ConstMatrixRef<S>& M, const ConstMatrixRef<S>& C, const ConstVectorRef<S>& w, int equality_rows = 0) {
     static constexpr const char* where = "WeightedConstrainedSolver::factor";
     factored_ = false;
-    detail::check_size(M, n_, n_, where, "M", "n x n");
+    dense::check_size(M, n_, n_, where, "M", "n x n");
     require(C.cols() == n_, where, ": C is ", C.rows(), " x ", C.cols(), ", expected m x n with n = ", n_);
     require(C.rows() <= max_rows_, where, ": C has ", C.rows(), " rows, more than max_rows = ", max_rows_);
     require(w.size() == C.rows(), where, ": ", w.size(), " weights for ", C.rows(), " rows");
@@ -154,8 +167,8 @@ template <class S> class WeightedConstrainedSolver {
       require(wi >= 0.0 && wi <= 1.0, where, ": weight of row ", i, " is ", wi, ", expected a value in [0, 1]");
       require(i < ms || wi == 1.0, where, ": weight of row ", i, " is ", wi, ", but it is an equality row (weight 1)");
     }
-    detail::check_finite_matrix<S>(M, where, "M");
-    detail::check_finite_matrix<S>(C, where, "C");
+    dense::check_finite_matrix<S>(M, where, "M");
+    dense::check_finite_matrix<S>(C, where, "C");
     const S wE2 = S(weights_.equations * weights_.equations);
     const S wC2 = S(weights_.constraints * weights_.constraints);
     const S wR2 = S(weights_.regularization * weights_.regularization);
@@ -163,6 +176,7 @@ template <class S> class WeightedConstrainedSolver {
     // The equality rows' hard solve: M = L Lᵀ, M⁻¹Hᵀ and the rank-revealing factor of S_H.
     equality_.factor(M, C.bottomRows(equality_rows));
     for (int i = 0; i < m; ++i) w_(i) = w(i);
+    factor_weighted_rows(C);
 
     // d_i = c_i M⁻¹ c_iᵀ, the rows' own scales, and the scaled weights N W (0 for a zero row).
     auto Ct = Ct_.leftCols(ms);
@@ -185,7 +199,7 @@ template <class S> class WeightedConstrainedSolver {
     // Ŝ = N W C Y, symmetric positive semi-definite (the mirrored lower triangle).
     auto S_m = S_.topLeftCorner(ms, ms);
     S_m.setZero();
-    detail::add_product<false>(S_m, Ct.transpose(), Y);
+    dense::add_product(S_m, Ct.transpose(), Y);
     symmetrize(S_m);
 
     // K = w_E² I + w_C² Ŝ and its Cholesky factor in place; T = −w_C² K⁻¹ (so Q = −w_E² T).
@@ -193,39 +207,39 @@ template <class S> class WeightedConstrainedSolver {
     K = S_m;
     K *= wC2;
     K.diagonal().array() += wE2;
-    detail::cholesky_in_place<S>(K, where);
+    dense::cholesky_in_place<S>(K, where);
     auto T = T_.topLeftCorner(ms, ms);
     T.setIdentity();
     T *= -wC2;
-    detail::lower_solve<S>(K, T);
-    detail::lower_transpose_solve<S>(K, T);
+    dense::lower_solve<S>(K, T);
+    dense::lower_transpose_solve<S>(K, T);
     symmetrize(T);
 
     // A = Ŝ Q Ŝ + w_R² I = −w_E² Ŝ T Ŝ + w_R² I, then P = A⁻¹ Ŝ Q = −w_E² A⁻¹ Ŝ T.
     auto P = P_.topLeftCorner(ms, ms);
     P.setZero();
-    detail::add_product<false>(P, S_m, T);  // Ŝ T
+    dense::add_product(P, S_m, T);  // Ŝ T
     auto A = A_.topLeftCorner(ms, ms);
     A.setZero();
-    detail::add_product<false>(A, P, S_m);  // Ŝ T Ŝ
+    dense::add_product(A, P, S_m);  // Ŝ T Ŝ
     A *= -wE2;
     A.diagonal().array() += wR2;
     symmetrize(A);
-    detail::cholesky_in_place<S>(A, where);
+    dense::cholesky_in_place<S>(A, where);
     P *= -wE2;
-    detail::lower_solve<S>(A, P);
-    detail::lower_transpose_solve<S>(A, P);
+    dense::lower_solve<S>(A, P);
+    dense::lower_transpose_solve<S>(A, P);
 
     // E = (I + T Ŝ) P − T in K's storage (its factor is no longer needed), then G = Y E.
     auto E = K;
     E = P - T;
     auto TS = A;  // A's factor is no longer needed either
     TS.setZero();
-    detail::add_product<false>(TS, T, S_m);
-    detail::add_product<false>(E, TS, P);
+    dense::add_product(TS, T, S_m);
+    dense::add_product(E, TS, P);
     auto G = G_.leftCols(ms);
     G.setZero();
-    detail::add_product<false>(G, Y, E);
+    dense::add_product(G, Y, E);
 
     m_ = m;
     h_ = equality_rows;
@@ -237,10 +251,10 @@ template <class S> class WeightedConstrainedSolver {
   void solve_multipliers(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, MatrixRef<S> lambda) const {
     static constexpr const char* where = "WeightedConstrainedSolver::solve_multipliers";
     check_rhs(F, B, where);
-    detail::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
+    dense::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
     const int ms = m_ - h_;
-    for (Eigen::Index c = 0; c < F.cols(); c += detail::kSolverTile) {
-      const Eigen::Index width = detail::tile_size(c, F.cols());
+    for (Eigen::Index c = 0; c < F.cols(); c += dense::kTile) {
+      const Eigen::Index width = dense::tile_size(c, F.cols());
       const auto Fc = F.middleCols(c, width);
       const auto Bc = B.middleCols(c, width);
       auto Lam = lambda.middleCols(c, width);
@@ -257,12 +271,12 @@ template <class S> class WeightedConstrainedSolver {
   void solve(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, MatrixRef<S> lambda, MatrixRef<S> qdd) const {
     static constexpr const char* where = "WeightedConstrainedSolver::solve";
     check_rhs(F, B, where);
-    detail::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
-    detail::check_size(qdd, n_, F.cols(), where, "qdd_out", "n x k");
+    dense::check_size(lambda, m_, F.cols(), where, "lambda_out", "m x k");
+    dense::check_size(qdd, n_, F.cols(), where, "qdd_out", "n x k");
     const int ms = m_ - h_;
     const auto G = G_.leftCols(ms);
-    for (Eigen::Index c = 0; c < F.cols(); c += detail::kSolverTile) {
-      const Eigen::Index width = detail::tile_size(c, F.cols());
+    for (Eigen::Index c = 0; c < F.cols(); c += dense::kTile) {
+      const Eigen::Index width = dense::tile_size(c, F.cols());
       const auto Fc = F.middleCols(c, width);
       const auto Bc = B.middleCols(c, width);
       auto Q = qdd.middleCols(c, width);
@@ -271,7 +285,7 @@ template <class S> class WeightedConstrainedSolver {
       auto Mu = Lam.bottomRows(h_);
       residual(Fc, Bc, Soft);  // r, before Q (which may be F) is overwritten
       equality_.solve(Fc, Bc.bottomRows(h_), Mu, Q);  // q̈_H and μ₀
-      detail::add_product<false>(Q, G, Soft);          // + G r
+      dense::add_product(Q, G, Soft);          // + G r
       finish(Soft, Mu);
     }
   }
@@ -282,25 +296,43 @@ template <class S> class WeightedConstrainedSolver {
       for (Eigen::Index i = 0; i < j; ++i) X(i, j) = X(j, i);
   }
 
+  /// rank_ and schur_condition_ from Ŝ_w = VᵀV, V = K⁻¹(W C)ᵀ with M = K Kᵀ the equality solver's
+  /// factor of M (after equality_.factor, with the weights in w_).
+  void factor_weighted_rows(const ConstMatrixRef<S>& C) {
+    const int m = static_cast<int>(C.rows());
+    auto V = rank_V_.leftCols(m);
+    V = C.transpose();
+    for (int i = 0; i < m; ++i) V.col(i) *= w_(i);
+    equality_.solve_mass_factor(V);
+    auto A = rank_S_.topLeftCorner(m, m);
+    A.setZero();
+    dense::add_product(A, V.transpose(), V);
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < j; ++i) A(i, j) = A(j, i);
+    const dense::PivotedCholesky pivoted = dense::pivoted_cholesky_in_place(A, equality_.rank_tolerance(), rank_swaps_);
+    rank_ = pivoted.rank;
+    schur_condition_ = pivoted.condition;
+  }
+
   void check_rhs(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, const char* where) const {
     require(factored_, where, ": factor() has not succeeded since construction (or its last call threw)");
     require(F.rows() == n_, where, ": F is ", F.rows(), " x ", F.cols(), ", expected n x k with n = ", n_);
-    detail::check_size(B, m_, F.cols(), where, "B", "m x k (k = columns of F)");
+    dense::check_size(B, m_, F.cols(), where, "B", "m x k (k = columns of F)");
   }
 
   /// R ← N W B_soft − Yᵀ F + Uᵀ B_equality for one tile of columns.
   void residual(const ConstMatrixRef<S>& F, const ConstMatrixRef<S>& B, MatrixRef<S> R) const {
     const int ms = m_ - h_;
     R = nw_.head(ms).asDiagonal() * B.topRows(ms);
-    detail::add_product<true>(R, Y_.leftCols(ms).transpose(), F);
-    detail::add_product<false>(R, U_.topLeftCorner(h_, ms).transpose(), B.bottomRows(h_));
+    dense::subtract_product(R, Y_.leftCols(ms).transpose(), F);
+    dense::add_product(R, U_.topLeftCorner(h_, ms).transpose(), B.bottomRows(h_));
   }
 
   /// From r and μ₀: λ̃ = P r, μ = μ₀ + U λ̃, and the reactions W N λ̃.
   void finish(MatrixRef<S> Soft, MatrixRef<S> Mu) const {
     const int ms = m_ - h_;
     apply_P(Soft);
-    detail::add_product<false>(Mu, U_.topLeftCorner(h_, ms), Soft);
+    dense::add_product(Mu, U_.topLeftCorner(h_, ms), Soft);
     Soft = nw_.head(ms).asDiagonal() * Soft;
   }
 
@@ -312,7 +344,7 @@ template <class S> class WeightedConstrainedSolver {
       x = X.col(j);
       auto column = X.col(j);
       column.setZero();
-      detail::add_product<false>(column, P_.topLeftCorner(ms, ms), x);
+      dense::add_product(column, P_.topLeftCorner(ms, ms), x);
     }
   }
 
@@ -334,6 +366,11 @@ template <class S> class WeightedConstrainedSolver {
   MatrixX<S> T_;   ///< −w_C² K⁻¹
   VectorX<S> w_;   ///< the rows' weights
   VectorX<S> nw_;  ///< N W: w_i / √d_i of the soft rows
+  int rank_ = 0;
+  double schur_condition_ = 1.0;
+  MatrixX<S> rank_V_;            ///< K⁻¹(W C)ᵀ, n × max_rows (factor_weighted_rows)
+  MatrixX<S> rank_S_;            ///< Ŝ_w, then its pivoted Cholesky factor, max_rows²
+  std::vector<int> rank_swaps_;  ///< the pivoting's swaps of Ŝ_w
 };
 
 }  // namespace stance
