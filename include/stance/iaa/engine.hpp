@@ -31,12 +31,14 @@
 ///  - after the solve, any non-finite output (λ, q̈, reactions, mass-centre or body accelerations)
 ///    throws std::invalid_argument naming the quantity, the contributor and the row, coordinate,
 ///    contact or body.
+/// The checks themselves are in iaa/checks.hpp.
 
 #include "stance/algorithm/center_of_mass.hpp"
 #include "stance/algorithm/dynamics_terms.hpp"
 #include "stance/algorithm/jacobian.hpp"
 #include "stance/algorithm/kinematics.hpp"
 #include "stance/contact/contact_set.hpp"
+#include "stance/iaa/checks.hpp"
 #include "stance/solver/dense_kernels.hpp"
 #include "stance/solver/sparse_columns.hpp"
 
@@ -293,11 +295,11 @@ template <class S> class Engine {
     }
     check_contact_geometry();
     const MatrixX<S>& M = data_.M;
-    // The hard solve factors M itself, so its pivots are checked on that factor (check_mass_pivots)
-    // and M is factored here only to name the culprit when the solver refuses it: one Cholesky per
-    // frame, not two. The weighted solve's factor is internal to it: M is checked up front.
+    // The hard solve factors M itself, so its pivots are checked on that factor
+    // (checks::check_mass_pivots) and M is factored here only to name the culprit when the solver
+    // refuses it: one Cholesky per frame, not two. The weighted solve's factor is internal to it: M is checked up front.
     const bool hard = !contacts_.weighted();
-    if (!hard) check_mass_matrix(M);
+    if (!hard) result_.mass_pivot_ratio = checks::check_mass_matrix(model_, M, mass_tolerance_, L_mass_);
     auto total = F_.col(0);
     F_.col(k - 2) = data_.G;
     F_.col(k - 1) = data_.V;
@@ -317,10 +319,12 @@ template <class S> class Engine {
     try {
       contacts_.settle(M, total);
     } catch (const std::invalid_argument&) {
-      if (hard) check_mass_matrix(M);  // throws naming the coordinate if M is what the solver refused
+      // Throws naming the coordinate if M is what the solver refused.
+      if (hard) result_.mass_pivot_ratio = checks::check_mass_matrix(model_, M, mass_tolerance_, L_mass_);
       throw;
     }
-    if (hard) check_mass_pivots(M);
+    if (hard)
+      result_.mass_pivot_ratio = checks::check_mass_pivots(model_, M, contacts_.hard_solver(), mass_tolerance_, L_mass_);
     const int m = contacts_.rows();
     report_rank();
     // The multipliers: the weighted solver's own, or the first m rows of the hard path's projections.
@@ -409,13 +413,6 @@ template <class S> class Engine {
     solver.recover_accelerations(result_.qdd, lambda);
   }
 
-  /// "coordinate 'c' (joint 'j' of body 'b')" for the messages.
-  std::string describe_coordinate(int i) const {
-    const Coordinate<S>& c = model_.coordinate(i);
-    return stance::detail::concat("coordinate '", c.name, "' (joint '", model_.joints()[static_cast<std::size_t>(c.joint)].name(),
-                                  "' of body '", model_.body(c.joint).name, "')");
-  }
-
   /// The CoP of each loaded contact against its foot (after contacts_.prepare).
   void check_contact_geometry() {
     for (std::size_t c = 0; c < result_.contacts.size(); ++c) {
@@ -428,62 +425,6 @@ template <class S> class Engine {
     }
   }
 
-  /// Finite entries, then a Cholesky factorization of M whose every pivot must exceed τ_M · max diag(M)
-  /// (EngineOptions::mass_pivot_tolerance). Unblocked loops: n is a few tens, the cost (n³/3) is small
-  /// against the solves of every contributor, and they allocate nothing in any scalar type.
-  void check_mass_matrix(const MatrixX<S>& M) {
-    using std::sqrt;
-    const int n = model_.nv();
-    for (int j = 0; j < n; ++j)
-      for (int i = j; i < n; ++i)
-        if (!is_finite(M(i, j)))
-          require(false, "iaa::Engine::analyze: M is not finite at (", describe_coordinate(i), ", ", describe_coordinate(j),
-                  "): M = ", scalar_value(M(i, j)), "; the kinematics at this q overflowed (a coordinate of extreme value?)");
-    double largest = 0.0;
-    for (int i = 0; i < n; ++i) largest = std::max(largest, scalar_value(M(i, i)));
-    require(n == 0 || largest > 0.0, "iaa::Engine::analyze: M is singular: no diagonal entry is positive (largest ",
-            largest, "): the model '", model_.name(), "' has no mass or inertia on any coordinate");
-    const double floor = mass_tolerance_ * largest;
-    double smallest = largest;
-    MatrixX<S>& L = L_mass_;
-    for (int c = 0; c < n; ++c) {
-      S d = M(c, c);
-      for (int p = 0; p < c; ++p) d -= L(c, p) * L(c, p);
-      const double pivot = scalar_value(d);
-      // `!(pivot > floor)` also rejects NaN. The message is built only on failure: the hot path
-      // allocates nothing.
-      if (!(pivot > floor))
-        require(false, "iaa::Engine::analyze: M is singular at ", describe_coordinate(c), ": its Cholesky pivot ", pivot,
-                " is not above ", mass_tolerance_, " x the largest diagonal entry of M (", largest,
-                "); the bodies this joint moves have (almost) no mass or inertia along it");
-      smallest = std::min(smallest, pivot);
-      const S root = sqrt(d);
-      L(c, c) = root;
-      for (int i = c + 1; i < n; ++i) {
-        S x = M(i, c);
-        for (int p = 0; p < c; ++p) x -= L(i, p) * L(c, p);
-        L(i, c) = x / root;
-      }
-    }
-    result_.mass_pivot_ratio = n > 0 ? smallest / largest : 1.0;
-  }
-
-  /// The check of `check_mass_matrix` on the hard solver's own Cholesky factor of M (pivot c is
-  /// L(c, c)²): when a pivot is too small, `check_mass_matrix` refactors M to name the coordinate.
-  void check_mass_pivots(const MatrixX<S>& M) {
-    const int n = model_.nv();
-    double largest = 0.0;
-    for (int i = 0; i < n; ++i) largest = std::max(largest, scalar_value(M(i, i)));
-    const ConstrainedSolver<S>& solver = contacts_.hard_solver();
-    double smallest = largest;
-    for (int c = 0; c < n; ++c) {
-      const double root = scalar_value(solver.mass_factor_diagonal(c));
-      smallest = std::min(smallest, root * root);
-    }
-    if (!(smallest > mass_tolerance_ * largest)) check_mass_matrix(M);
-    result_.mass_pivot_ratio = n > 0 ? smallest / largest : 1.0;
-  }
-
   /// Rows, rank and conditioning of the frame's active rows (after contacts_.settle), from the solver
   /// that solves the frame (ContactSet::rank).
   void report_rank() {
@@ -494,46 +435,6 @@ template <class S> class Engine {
     result_.schur_condition = contacts_.schur_condition();
   }
 
-  /// Throws for the first non-finite output, contributors in order (the actuators, gravity and
-  /// velocity before total, which is their sum: the message then names the source), and per
-  /// contributor λ, q̈, the reactions, the mass centre and the bodies. Called when check_invariants'
-  /// sums found a non-finite output; returns without throwing if none is (the sums overflowed).
-  template <class DL> void check_finite_outputs(const Eigen::MatrixBase<DL>& lambda, bool with_qdd) const {
-    const int k = columns();
-    static const char* const kAxis[3] = {"x", "y", "z"};
-    for (int step = 0; step < k; ++step) {
-      const int j = (step + 1) % k;
-      auto fail = [&](const auto& value, const auto&... what) {
-        require(false, "iaa::Engine::analyze: contributor '", names_[static_cast<std::size_t>(j)], "': ", what..., " is not finite (",
-                scalar_value(value), ")");
-      };
-      for (Eigen::Index r = 0; r < lambda.rows(); ++r)
-        if (!is_finite(lambda(r, j))) {
-          const int owner = contacts_.row_contact(static_cast<int>(r));
-          const int couplers = static_cast<int>(contacts_.coupler_names().size());
-          if (owner >= 0)
-            fail(lambda(r, j), "the multiplier λ of active row ", r, " (contact '", contacts_.contacts()[static_cast<std::size_t>(owner)].name, "')");
-          else
-            fail(lambda(r, j), "the multiplier λ of active row ", r, " (coupler '",
-                 contacts_.coupler_names()[static_cast<std::size_t>(r - lambda.rows() + couplers)], "')");
-        }
-      if (with_qdd)
-        for (int i = 0; i < model_.nv(); ++i)
-          if (!is_finite(result_.qdd(i, j))) fail(result_.qdd(i, j), "q̈ of coordinate '", model_.coordinate(i).name, "'");
-      for (std::size_t c = 0; c < result_.reactions.size(); ++c)
-        for (int i = 0; i < 6; ++i)
-          if (!is_finite(result_.reactions[c](i, j)))
-            fail(result_.reactions[c](i, j), "the reaction ", i < 3 ? "moment" : "force", " ", kAxis[i % 3], " of contact '",
-                 contacts_.contacts()[c].name, "'");
-      for (int i = 0; i < 3; ++i)
-        if (!is_finite(result_.com(i, j))) fail(result_.com(i, j), "the whole-body mass-centre acceleration ", kAxis[i]);
-      for (std::size_t b = 0; b < bodies_.size(); ++b)
-        for (int i = 0; i < 6; ++i)
-          if (!is_finite(result_.bodies[b](i, j)))
-            fail(result_.bodies[b](i, j), i < 3 ? "the angular" : "the mass-centre linear", " acceleration ", kAxis[i % 3],
-                 " of body '", model_.body(bodies_[b]).name, "'");
-    }
-  }
   /// Finds coordinates that translate the whole model along fixed ground directions: translation
   /// axes with linear functions of the single joint hanging from ground (all mass beyond it).
   void find_root_translations() {
@@ -609,21 +510,12 @@ template <class S> class Engine {
   /// The superposition residuals and the two-way mass-centre check (FrameResult), and the outputs'
   /// finiteness: an output row holds a non-finite entry exactly when its residual, total − Σ others,
   /// is not finite (∞ and NaN survive every sum: ∞ + x = ∞, ∞ − ∞ = NaN), so the sums that the
-  /// residuals need test every entry too, and only a non-finite residual runs check_finite_outputs'
-  /// search for the entry to name. λ and the bodies' outputs have sums for this alone.
+  /// residuals need test every entry too, and only a non-finite residual runs the search for the
+  /// entry to name (checks::throw_first_non_finite_output). λ and the bodies' outputs have sums for this alone.
   template <class DL> void check_invariants(bool with_qdd, const Eigen::MatrixBase<DL>& lambda) {
     const int k = columns();
     bool finite = true;
-    // By blocks of 8, 4, 2 and 1 rows, each summed over the columns in registers (block_residual).
-    auto residual = [k, &finite](const auto& X) {
-      double worst = 0.0;
-      Eigen::Index first = 0;
-      for (; first + 8 <= X.rows(); first += 8) block_residual<8>(X, first, k, worst, finite);
-      if (first + 4 <= X.rows()) block_residual<4>(X, first, k, worst, finite), first += 4;
-      if (first + 2 <= X.rows()) block_residual<2>(X, first, k, worst, finite), first += 2;
-      if (first < X.rows()) block_residual<1>(X, first, k, worst, finite);
-      return worst;
-    };
+    auto residual = [k, &finite](const auto& X) { return checks::superposition_residual(X, k, finite); };
     result_.superposition_qdd = with_qdd ? residual(result_.qdd) : 0.0;
     result_.superposition_com = residual(result_.com);
     result_.superposition_reaction = 0.0;
@@ -633,7 +525,7 @@ template <class S> class Engine {
     }
     residual(lambda);
     for (const auto& X : result_.bodies) residual(X);
-    if (!finite) check_finite_outputs(lambda, with_qdd);
+    if (!finite) checks::throw_first_non_finite_output(model_, contacts_, names_, bodies_, result_, lambda, with_qdd);
 
     if (!root_ok_) {
       result_.com_two_way = std::numeric_limits<double>::quiet_NaN();
@@ -649,70 +541,9 @@ template <class S> class Engine {
     // Every column's external force at once: the root's part, then each contact's reaction force
     // (one product and whole-matrix sums; per column, the 3 × 3 product was a call of its own).
     two_way_.noalias() = root_inverse_.lazyProduct(root_forces_);
-    for (const auto& R : result_.reactions) two_way_ += values_of(R.template bottomRows<3>());
-    two_way_ = values_of(result_.com) - two_way_ * inverse_mass;  // the residuals, m/s²
-    result_.com_two_way = largest_magnitude(two_way_.data(), two_way_.size());
-  }
-
-  /// max |x_i| over n doubles, NaN if one is NaN, in 8 independent lanes: a single running maximum
-  /// waits on every comparison before the next (0.7 µs for the 3 × 125 two-way residuals of the
-  /// running frame).
-  static double largest_magnitude(const double* x, Eigen::Index n) {
-    constexpr int kLanes = 8;
-    double lane[kLanes] = {};
-    bool nan = false;
-    Eigen::Index i = 0;
-    for (; i + kLanes <= n; i += kLanes)
-      for (int l = 0; l < kLanes; ++l) {
-        const double a = std::abs(x[i + l]);
-        lane[l] = a > lane[l] ? a : lane[l];
-        nan = nan | (a != a);
-      }
-    for (; i < n; ++i) {
-      const double a = std::abs(x[i]);
-      lane[0] = a > lane[0] ? a : lane[0];
-      nan = nan | (a != a);
-    }
-    double largest = 0.0;
-    for (double a : lane) largest = a > largest ? a : largest;
-    return nan ? std::numeric_limits<double>::quiet_NaN() : largest;
-  }
-
-  /// Rows first … first + R − 1 of check_invariants' superposition residual: each row's sum over the
-  /// columns j = 1 … k − 1 in P partial sums (over j − 1 mod P; the columns past the last multiple of P
-  /// go to the first), every index a compile-time constant so that all P · R sums stay in registers.
-  /// Why: sums kept in memory chained every column on store forwarding (0.4 µs of the running frame
-  /// for its 4 × 125 multipliers), and one sum per row waits on each add before the next: a block's
-  /// k adds in a row, 13 µs of a 1000-contributor frame over its seven blocks of output rows.
-  /// `worst` takes the largest |total − Σ others| (a NaN too), `finite` whether all were finite.
-  template <int R, class D>
-  static void block_residual(const Eigen::MatrixBase<D>& X, Eigen::Index first, int k, double& worst, bool& finite) {
-    constexpr int P = R >= 8 ? 2 : 4;  // P · R doubles in at most 8 vector registers
-    S partial[P][R];
-    for (int p = 0; p < P; ++p)
-      for (int i = 0; i < R; ++i) partial[p][i] = S(0);
-    int j = 1;
-    for (; j + P <= k; j += P)
-      for (int p = 0; p < P; ++p) {
-        const S* column = X.derived().col(j + p).data() + first;
-        for (int i = 0; i < R; ++i) partial[p][i] += column[i];
-      }
-    for (; j < k; ++j) {
-      const S* column = X.derived().col(j).data() + first;
-      for (int i = 0; i < R; ++i) partial[0][i] += column[i];
-    }
-    for (int i = 0; i < R; ++i) {
-      S others = partial[0][i];
-      for (int p = 1; p < P; ++p) others += partial[p][i];
-      const double d = std::abs(scalar_value(X(first + i, 0) - others));
-      finite = finite && std::isfinite(d);
-      if (!(d <= worst)) worst = d;  // a NaN residual is reported, not skipped
-    }
-  }
-
-  /// The values of a matrix of S as doubles, an expression (the identity for double itself).
-  template <class D> static auto values_of(const Eigen::MatrixBase<D>& X) {
-    return X.unaryExpr([](const S& x) { return scalar_value(x); });
+    for (const auto& R : result_.reactions) two_way_ += checks::values_of(R.template bottomRows<3>());
+    two_way_ = checks::values_of(result_.com) - two_way_ * inverse_mass;  // the residuals, m/s²
+    result_.com_two_way = checks::largest_magnitude(two_way_.data(), two_way_.size());
   }
 
   const Model<S>& model_;
@@ -748,7 +579,7 @@ template <class S> class Engine {
   std::vector<Eigen::Matrix<S, 6, Eigen::Dynamic>> J_body_;
   std::vector<Vector6<S>> Jdotu_body_;
   FrameResult<S> result_;
-  MatrixX<S> L_mass_;          ///< Cholesky factor of M (check_mass_matrix), n × n
+  MatrixX<S> L_mass_;          ///< Cholesky factor of M (checks::check_mass_matrix), n × n
   MatrixX<S> mass_inverse_;    ///< M⁻¹ for q̈ with sparse columns (form_accelerations), n × n
   double mass_tolerance_ = 0.0;
   bool root_ok_ = false;
