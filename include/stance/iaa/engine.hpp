@@ -31,12 +31,15 @@
 ///  - after the solve, any non-finite output (λ, q̈, reactions, mass-centre or body accelerations)
 ///    throws std::invalid_argument naming the quantity, the contributor and the row, coordinate,
 ///    contact or body.
+/// The checks themselves are in iaa/checks.hpp.
 
 #include "stance/algorithm/center_of_mass.hpp"
 #include "stance/algorithm/dynamics_terms.hpp"
 #include "stance/algorithm/jacobian.hpp"
 #include "stance/algorithm/kinematics.hpp"
 #include "stance/contact/contact_set.hpp"
+#include "stance/iaa/checks.hpp"
+#include "stance/solver/dense_kernels.hpp"
 #include "stance/solver/sparse_columns.hpp"
 
 #include <Eigen/LU>
@@ -180,10 +183,6 @@ template <class S> class Engine {
             ", expected a value in [0, 1)");
     L_mass_.setZero(n, n);
     mass_inverse_.setZero(n, n);
-    if (contacts_.weighted()) {
-      rank_Y_.setZero(n, contacts_.max_rows());
-      rank_S_.setZero(contacts_.max_rows(), contacts_.max_rows());
-    }
     find_root_translations();
   }
 
@@ -296,11 +295,11 @@ template <class S> class Engine {
     }
     check_contact_geometry();
     const MatrixX<S>& M = data_.M;
-    // The hard solve factors M itself, so its pivots are checked on that factor (check_mass_pivots)
-    // and M is factored here only to name the culprit when the solver refuses it: one Cholesky per
-    // frame, not two. The weighted solve's factor is internal to it: M is checked up front.
+    // The hard solve factors M itself, so its pivots are checked on that factor
+    // (checks::check_mass_pivots) and M is factored here only to name the culprit when the solver
+    // refuses it: one Cholesky per frame, not two. The weighted solve's factor is internal to it: M is checked up front.
     const bool hard = !contacts_.weighted();
-    if (!hard) check_mass_matrix(M);
+    if (!hard) result_.mass_pivot_ratio = checks::check_mass_matrix(model_, M, mass_tolerance_, L_mass_);
     auto total = F_.col(0);
     F_.col(k - 2) = data_.G;
     F_.col(k - 1) = data_.V;
@@ -320,10 +319,12 @@ template <class S> class Engine {
     try {
       contacts_.settle(M, total);
     } catch (const std::invalid_argument&) {
-      if (hard) check_mass_matrix(M);  // throws naming the coordinate if M is what the solver refused
+      // Throws naming the coordinate if M is what the solver refused.
+      if (hard) result_.mass_pivot_ratio = checks::check_mass_matrix(model_, M, mass_tolerance_, L_mass_);
       throw;
     }
-    if (hard) check_mass_pivots(M);
+    if (hard)
+      result_.mass_pivot_ratio = checks::check_mass_pivots(model_, M, contacts_.hard_solver(), mass_tolerance_, L_mass_);
     const int m = contacts_.rows();
     report_rank();
     // The multipliers: the weighted solver's own, or the first m rows of the hard path's projections.
@@ -360,39 +361,27 @@ template <class S> class Engine {
   /// and then [λ; z] = [−W; A] F for every column at once, plus [β; A_λ β] with β = S_r⁺ b in the two
   /// columns with the bias. The running trial has n = 37 coordinates and k = 125 contributors, so S_r⁺
   /// and A_λ act on 37 columns rather than 125, and the one product over F's nonzero entries
-  /// (columns_, gathered in analyze: 474 of 4625 in the running trial) yields λ and every output. S_r⁺
-  /// is applied by substitution (ConstrainedSolver::apply_schur_pseudo_inverse), never formed.
+  /// (columns_, gathered in analyze: 474 of 4625 in the running trial) yields λ and every output. The
+  /// solver forms the maps (ConstrainedSolver::form_output_maps) and [β; A_λ β] (bias_response).
   /// The multipliers are the first m rows of the result, `projections_`.
   void solve_outputs_from_multipliers() {
-    const ConstrainedSolver<S>& solver = contacts_.hard_solver();
-    const int m = solver.rows(), outputs = 3 + 6 * static_cast<int>(bodies_.size()), k = columns();
+    const int m = contacts_.rows(), outputs = 3 + 6 * static_cast<int>(bodies_.size()), k = columns();
     auto maps = output_maps_.topRows(m + outputs);
-    auto W = maps.topRows(m);
-    W = solver.minv_ct().transpose();
-    solver.apply_schur_pseudo_inverse(W);
-    auto A = maps.bottomRows(outputs);
-    A.topRows(3) = J_com_;
-    for (std::size_t b = 0; b < bodies_.size(); ++b) A.middleRows(3 + 6 * static_cast<int>(b), 6) = J_body_[b];
-    solver.right_apply_mass_inverse(A, A);
+    auto G = maps.bottomRows(outputs);
+    G.topRows(3) = J_com_;
+    for (std::size_t b = 0; b < bodies_.size(); ++b) G.middleRows(3 + 6 * static_cast<int>(b), 6) = J_body_[b];
     auto A_lambda = output_lambda_maps_.leftCols(m);
-    A_lambda.setZero();
-    stance::detail::add_product<false>(A_lambda, A, contacts_.active_rows().transpose());
-    // A − A_λ W, then −W: the product below then gives λ itself, with no pass over the k columns.
-    W = -W;
-    stance::detail::add_narrow_product<S>(A, A_lambda, W);
+    contacts_.form_output_maps(maps, A_lambda);  // [−W; A] and A_λ
     auto Z = projections_.topRows(m + outputs);
     if (sparse_product_) {
       columns_.multiply(Z, maps);
     } else {
       Z.setZero();
-      stance::detail::add_product<false>(Z, maps, F_);
+      dense::add_product(Z, maps, F_);
     }
     auto beta = bias_multipliers_.head(m);
-    beta = contacts_.bias();
-    solver.apply_schur_pseudo_inverse(beta);
     auto zeta = bias_outputs_.head(outputs);
-    zeta.setZero();
-    stance::detail::add_narrow_product<S>(zeta, A_lambda, beta);
+    contacts_.bias_response(A_lambda, beta, zeta);
     for (int j : {0, k - 1}) {
       Z.col(j).head(m) += beta;
       Z.col(j).tail(outputs) += zeta;
@@ -421,14 +410,7 @@ template <class S> class Engine {
       result_.qdd = F_;
       solver.apply_mass_inverse(result_.qdd);
     }
-    stance::detail::add_narrow_product<S>(result_.qdd, solver.minv_ct(), lambda);
-  }
-
-  /// "coordinate 'c' (joint 'j' of body 'b')" for the messages.
-  std::string describe_coordinate(int i) const {
-    const Coordinate<S>& c = model_.coordinate(i);
-    return stance::detail::concat("coordinate '", c.name, "' (joint '", model_.joints()[static_cast<std::size_t>(c.joint)].name(),
-                                  "' of body '", model_.body(c.joint).name, "')");
+    solver.recover_accelerations(result_.qdd, lambda);
   }
 
   /// The CoP of each loaded contact against its foot (after contacts_.prepare).
@@ -443,155 +425,16 @@ template <class S> class Engine {
     }
   }
 
-  /// Finite entries, then a Cholesky factorization of M whose every pivot must exceed τ_M · max diag(M)
-  /// (EngineOptions::mass_pivot_tolerance). Unblocked loops: n is a few tens, the cost (n³/3) is small
-  /// against the solves of every contributor, and they allocate nothing in any scalar type.
-  void check_mass_matrix(const MatrixX<S>& M) {
-    using std::sqrt;
-    const int n = model_.nv();
-    for (int j = 0; j < n; ++j)
-      for (int i = j; i < n; ++i)
-        if (!is_finite(M(i, j)))
-          require(false, "iaa::Engine::analyze: M is not finite at (", describe_coordinate(i), ", ", describe_coordinate(j),
-                  "): M = ", scalar_value(M(i, j)), "; the kinematics at this q overflowed (a coordinate of extreme value?)");
-    double largest = 0.0;
-    for (int i = 0; i < n; ++i) largest = std::max(largest, scalar_value(M(i, i)));
-    require(n == 0 || largest > 0.0, "iaa::Engine::analyze: M is singular: no diagonal entry is positive (largest ",
-            largest, "): the model '", model_.name(), "' has no mass or inertia on any coordinate");
-    const double floor = mass_tolerance_ * largest;
-    double smallest = largest;
-    MatrixX<S>& L = L_mass_;
-    for (int c = 0; c < n; ++c) {
-      S d = M(c, c);
-      for (int p = 0; p < c; ++p) d -= L(c, p) * L(c, p);
-      const double pivot = scalar_value(d);
-      // `!(pivot > floor)` also rejects NaN. The message is built only on failure: the hot path
-      // allocates nothing.
-      if (!(pivot > floor))
-        require(false, "iaa::Engine::analyze: M is singular at ", describe_coordinate(c), ": its Cholesky pivot ", pivot,
-                " is not above ", mass_tolerance_, " x the largest diagonal entry of M (", largest,
-                "); the bodies this joint moves have (almost) no mass or inertia along it");
-      smallest = std::min(smallest, pivot);
-      const S root = sqrt(d);
-      L(c, c) = root;
-      for (int i = c + 1; i < n; ++i) {
-        S x = M(i, c);
-        for (int p = 0; p < c; ++p) x -= L(i, p) * L(c, p);
-        L(i, c) = x / root;
-      }
-    }
-    result_.mass_pivot_ratio = n > 0 ? smallest / largest : 1.0;
-  }
-
-  /// The check of `check_mass_matrix` on the hard solver's own Cholesky factor of M (pivot c is
-  /// L(c, c)²): when a pivot is too small, `check_mass_matrix` refactors M to name the coordinate.
-  void check_mass_pivots(const MatrixX<S>& M) {
-    const int n = model_.nv();
-    double largest = 0.0;
-    for (int i = 0; i < n; ++i) largest = std::max(largest, scalar_value(M(i, i)));
-    const ConstrainedSolver<S>& solver = contacts_.hard_solver();
-    double smallest = largest;
-    for (int c = 0; c < n; ++c) {
-      const double root = scalar_value(solver.mass_factor_diagonal(c));
-      smallest = std::min(smallest, root * root);
-    }
-    if (!(smallest > mass_tolerance_ * largest)) check_mass_matrix(M);
-    result_.mass_pivot_ratio = n > 0 ? smallest / largest : 1.0;
-  }
-
-  /// Rows, rank and conditioning of the frame's active rows (after contacts_.settle).
+  /// Rows, rank and conditioning of the frame's active rows (after contacts_.settle), from the solver
+  /// that solves the frame (ContactSet::rank).
   void report_rank() {
-    using std::sqrt;
     const contact::FrameActivation& a = contacts_.activation();
     result_.rows = a.rows;
     result_.weighted = a.weighted;
-    if (!a.weighted) {
-      result_.rank = contacts_.hard_solver().rank();
-      result_.schur_condition = contacts_.hard_solver().schur_condition();
-      return;
-    }
-    // Ŝ = VᵀV with V = L⁻¹ (W C)ᵀ, L the Cholesky factor of M from check_mass_matrix; then the pivots
-    // of its symmetric-pivoted Cholesky factorization, stopped as the hard solver stops.
-    const int m = a.rows;
-    auto V = rank_Y_.leftCols(m);
-    V = contacts_.active_rows().transpose();
-    for (int i = 0; i < m; ++i) V.col(i) *= contacts_.row_weights()(i);
-    stance::detail::lower_solve<S>(L_mass_, V);
-    auto A = rank_S_.topLeftCorner(m, m);
-    A.setZero();
-    stance::detail::add_product<false>(A, V.transpose(), V);
-    for (int j = 0; j < m; ++j)
-      for (int i = 0; i < j; ++i) A(i, j) = A(j, i);
-    const double tolerance = contacts_.hard_solver().rank_tolerance();
-    double largest = 0.0, smallest = 0.0;
-    int r = 0;
-    for (int j = 0; j < m; ++j) {
-      int p = j;
-      double best = scalar_value(A(j, j));
-      for (int i = j + 1; i < m; ++i)
-        if (scalar_value(A(i, i)) > best) {
-          best = scalar_value(A(i, i));
-          p = i;
-        }
-      if (j == 0) largest = best;
-      if (!(best > 0.0) || !(best > tolerance * largest)) break;
-      smallest = best;
-      if (p != j) {
-        A.row(j).swap(A.row(p));
-        A.col(j).swap(A.col(p));
-      }
-      const S pivot = sqrt(A(j, j));
-      const int rest = m - j - 1;
-      if (rest > 0) {
-        A.col(j).tail(rest) /= pivot;
-        for (int c = j + 1; c < m; ++c) A.col(c).tail(rest) -= A(c, j) * A.col(j).tail(rest);
-      }
-      r = j + 1;
-    }
-    result_.rank = r;
-    result_.schur_condition = r > 0 ? largest / smallest : 1.0;
+    result_.rank = contacts_.rank();
+    result_.schur_condition = contacts_.schur_condition();
   }
 
-  /// Throws for the first non-finite output, contributors in order (the actuators, gravity and
-  /// velocity before total, which is their sum: the message then names the source), and per
-  /// contributor λ, q̈, the reactions, the mass centre and the bodies. Called when check_invariants'
-  /// sums found a non-finite output; returns without throwing if none is (the sums overflowed).
-  template <class DL> void check_finite_outputs(const Eigen::MatrixBase<DL>& lambda, bool with_qdd) const {
-    const int k = columns();
-    static const char* const kAxis[3] = {"x", "y", "z"};
-    for (int step = 0; step < k; ++step) {
-      const int j = (step + 1) % k;
-      auto fail = [&](const auto& value, const auto&... what) {
-        require(false, "iaa::Engine::analyze: contributor '", names_[static_cast<std::size_t>(j)], "': ", what..., " is not finite (",
-                scalar_value(value), ")");
-      };
-      for (Eigen::Index r = 0; r < lambda.rows(); ++r)
-        if (!is_finite(lambda(r, j))) {
-          const int owner = contacts_.row_contact(static_cast<int>(r));
-          const int couplers = static_cast<int>(contacts_.coupler_names().size());
-          if (owner >= 0)
-            fail(lambda(r, j), "the multiplier λ of active row ", r, " (contact '", contacts_.contacts()[static_cast<std::size_t>(owner)].name, "')");
-          else
-            fail(lambda(r, j), "the multiplier λ of active row ", r, " (coupler '",
-                 contacts_.coupler_names()[static_cast<std::size_t>(r - lambda.rows() + couplers)], "')");
-        }
-      if (with_qdd)
-        for (int i = 0; i < model_.nv(); ++i)
-          if (!is_finite(result_.qdd(i, j))) fail(result_.qdd(i, j), "q̈ of coordinate '", model_.coordinate(i).name, "'");
-      for (std::size_t c = 0; c < result_.reactions.size(); ++c)
-        for (int i = 0; i < 6; ++i)
-          if (!is_finite(result_.reactions[c](i, j)))
-            fail(result_.reactions[c](i, j), "the reaction ", i < 3 ? "moment" : "force", " ", kAxis[i % 3], " of contact '",
-                 contacts_.contacts()[c].name, "'");
-      for (int i = 0; i < 3; ++i)
-        if (!is_finite(result_.com(i, j))) fail(result_.com(i, j), "the whole-body mass-centre acceleration ", kAxis[i]);
-      for (std::size_t b = 0; b < bodies_.size(); ++b)
-        for (int i = 0; i < 6; ++i)
-          if (!is_finite(result_.bodies[b](i, j)))
-            fail(result_.bodies[b](i, j), i < 3 ? "the angular" : "the mass-centre linear", " acceleration ", kAxis[i % 3],
-                 " of body '", model_.body(bodies_[b]).name, "'");
-    }
-  }
   /// Finds coordinates that translate the whole model along fixed ground directions: translation
   /// axes with linear functions of the single joint hanging from ground (all mass beyond it).
   void find_root_translations() {
@@ -667,21 +510,12 @@ template <class S> class Engine {
   /// The superposition residuals and the two-way mass-centre check (FrameResult), and the outputs'
   /// finiteness: an output row holds a non-finite entry exactly when its residual, total − Σ others,
   /// is not finite (∞ and NaN survive every sum: ∞ + x = ∞, ∞ − ∞ = NaN), so the sums that the
-  /// residuals need test every entry too, and only a non-finite residual runs check_finite_outputs'
-  /// search for the entry to name. λ and the bodies' outputs have sums for this alone.
+  /// residuals need test every entry too, and only a non-finite residual runs the search for the
+  /// entry to name (checks::throw_first_non_finite_output). λ and the bodies' outputs have sums for this alone.
   template <class DL> void check_invariants(bool with_qdd, const Eigen::MatrixBase<DL>& lambda) {
     const int k = columns();
     bool finite = true;
-    // By blocks of 8, 4, 2 and 1 rows, each summed over the columns in registers (block_residual).
-    auto residual = [k, &finite](const auto& X) {
-      double worst = 0.0;
-      Eigen::Index first = 0;
-      for (; first + 8 <= X.rows(); first += 8) block_residual<8>(X, first, k, worst, finite);
-      if (first + 4 <= X.rows()) block_residual<4>(X, first, k, worst, finite), first += 4;
-      if (first + 2 <= X.rows()) block_residual<2>(X, first, k, worst, finite), first += 2;
-      if (first < X.rows()) block_residual<1>(X, first, k, worst, finite);
-      return worst;
-    };
+    auto residual = [k, &finite](const auto& X) { return checks::superposition_residual(X, k, finite); };
     result_.superposition_qdd = with_qdd ? residual(result_.qdd) : 0.0;
     result_.superposition_com = residual(result_.com);
     result_.superposition_reaction = 0.0;
@@ -691,7 +525,7 @@ template <class S> class Engine {
     }
     residual(lambda);
     for (const auto& X : result_.bodies) residual(X);
-    if (!finite) check_finite_outputs(lambda, with_qdd);
+    if (!finite) checks::throw_first_non_finite_output(model_, contacts_, names_, bodies_, result_, lambda, with_qdd);
 
     if (!root_ok_) {
       result_.com_two_way = std::numeric_limits<double>::quiet_NaN();
@@ -707,70 +541,9 @@ template <class S> class Engine {
     // Every column's external force at once: the root's part, then each contact's reaction force
     // (one product and whole-matrix sums; per column, the 3 × 3 product was a call of its own).
     two_way_.noalias() = root_inverse_.lazyProduct(root_forces_);
-    for (const auto& R : result_.reactions) two_way_ += values_of(R.template bottomRows<3>());
-    two_way_ = values_of(result_.com) - two_way_ * inverse_mass;  // the residuals, m/s²
-    result_.com_two_way = largest_magnitude(two_way_.data(), two_way_.size());
-  }
-
-  /// max |x_i| over n doubles, NaN if one is NaN, in 8 independent lanes: a single running maximum
-  /// waits on every comparison before the next (0.7 µs for the 3 × 125 two-way residuals of the
-  /// running frame).
-  static double largest_magnitude(const double* x, Eigen::Index n) {
-    constexpr int kLanes = 8;
-    double lane[kLanes] = {};
-    bool nan = false;
-    Eigen::Index i = 0;
-    for (; i + kLanes <= n; i += kLanes)
-      for (int l = 0; l < kLanes; ++l) {
-        const double a = std::abs(x[i + l]);
-        lane[l] = a > lane[l] ? a : lane[l];
-        nan = nan | (a != a);
-      }
-    for (; i < n; ++i) {
-      const double a = std::abs(x[i]);
-      lane[0] = a > lane[0] ? a : lane[0];
-      nan = nan | (a != a);
-    }
-    double largest = 0.0;
-    for (double a : lane) largest = a > largest ? a : largest;
-    return nan ? std::numeric_limits<double>::quiet_NaN() : largest;
-  }
-
-  /// Rows first … first + R − 1 of check_invariants' superposition residual: each row's sum over the
-  /// columns j = 1 … k − 1 in P partial sums (over j − 1 mod P; the columns past the last multiple of P
-  /// go to the first), every index a compile-time constant so that all P · R sums stay in registers.
-  /// Why: sums kept in memory chained every column on store forwarding (0.4 µs of the running frame
-  /// for its 4 × 125 multipliers), and one sum per row waits on each add before the next: a block's
-  /// k adds in a row, 13 µs of a 1000-contributor frame over its seven blocks of output rows.
-  /// `worst` takes the largest |total − Σ others| (a NaN too), `finite` whether all were finite.
-  template <int R, class D>
-  static void block_residual(const Eigen::MatrixBase<D>& X, Eigen::Index first, int k, double& worst, bool& finite) {
-    constexpr int P = R >= 8 ? 2 : 4;  // P · R doubles in at most 8 vector registers
-    S partial[P][R];
-    for (int p = 0; p < P; ++p)
-      for (int i = 0; i < R; ++i) partial[p][i] = S(0);
-    int j = 1;
-    for (; j + P <= k; j += P)
-      for (int p = 0; p < P; ++p) {
-        const S* column = X.derived().col(j + p).data() + first;
-        for (int i = 0; i < R; ++i) partial[p][i] += column[i];
-      }
-    for (; j < k; ++j) {
-      const S* column = X.derived().col(j).data() + first;
-      for (int i = 0; i < R; ++i) partial[0][i] += column[i];
-    }
-    for (int i = 0; i < R; ++i) {
-      S others = partial[0][i];
-      for (int p = 1; p < P; ++p) others += partial[p][i];
-      const double d = std::abs(scalar_value(X(first + i, 0) - others));
-      finite = finite && std::isfinite(d);
-      if (!(d <= worst)) worst = d;  // a NaN residual is reported, not skipped
-    }
-  }
-
-  /// The values of a matrix of S as doubles, an expression (the identity for double itself).
-  template <class D> static auto values_of(const Eigen::MatrixBase<D>& X) {
-    return X.unaryExpr([](const S& x) { return scalar_value(x); });
+    for (const auto& R : result_.reactions) two_way_ += checks::values_of(R.template bottomRows<3>());
+    two_way_ = checks::values_of(result_.com) - two_way_ * inverse_mass;  // the residuals, m/s²
+    result_.com_two_way = checks::largest_magnitude(two_way_.data(), two_way_.size());
   }
 
   const Model<S>& model_;
@@ -806,9 +579,8 @@ template <class S> class Engine {
   std::vector<Eigen::Matrix<S, 6, Eigen::Dynamic>> J_body_;
   std::vector<Vector6<S>> Jdotu_body_;
   FrameResult<S> result_;
-  MatrixX<S> L_mass_;          ///< Cholesky factor of M (check_mass_matrix), n × n
+  MatrixX<S> L_mass_;          ///< Cholesky factor of M (checks::check_mass_matrix), n × n
   MatrixX<S> mass_inverse_;    ///< M⁻¹ for q̈ with sparse columns (form_accelerations), n × n
-  MatrixX<S> rank_Y_, rank_S_;  ///< weighted solve: L⁻¹(WC)ᵀ and Ŝ for report_rank
   double mass_tolerance_ = 0.0;
   bool root_ok_ = false;
   Eigen::Matrix3d root_directions_ = Eigen::Matrix3d::Zero(), root_inverse_ = Eigen::Matrix3d::Zero();
