@@ -89,6 +89,11 @@ endif()
 add_test(NAME packaging_consumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/consumer)
 
+# The parsers that test_stance_iaa_tool.sh applies to stance-iaa's output, on made-up output that
+# they must pass and must fail (the full run checks them too, before it uses them).
+add_test(NAME tool_output_checks COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tool_output_checks.sh --self-test
+         ${CMAKE_CURRENT_BINARY_DIR}/tool_output_checks)
+
 # Compile-time algebra: a duplicated primitive must be a compile error (and only that: the control
 # build of the same file without the duplicate must compile).
 add_executable(duplicate_primitive_control compile_fail/duplicate_primitive.cpp)
@@ -168,6 +173,8 @@ if(TARGET stance::osim)
       add_test(NAME demo_findings COMMAND ${STANCE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_demo_findings.py
                $<TARGET_FILE:stance_compare> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/demo_findings
                ${PROJECT_SOURCE_DIR}/scripts/plot_demo.py)
+      # Its parsers on made-up output they must pass and must fail (demo_findings runs them too).
+      add_test(NAME demo_findings_self_test COMMAND ${STANCE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_demo_findings.py --self-test)
     else()
       message(WARNING "python3 not found: the demo_findings test is not run")
     endif()

@@ -14,8 +14,10 @@ check for the hard-constraint models, identical output for 1 and 2 threads and f
 import csv
 import math
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 
 failures = []
 
@@ -69,16 +71,28 @@ def metrics(path):
 
 
 def without_timing(text):
-    """stdout without what depends on the clock or the thread count (it states them)."""
-    keep = []
+    """stdout without what depends on the clock or the thread count (it states them): the "time:" and
+    "wrote" lines, and the seconds column of the invariants table, found by its header label (other
+    tables' rows of as many fields, such as nrmse's, keep every column)."""
+    keep, seconds = [], None
     for line in text.splitlines():
         if line.startswith("time:") or line.startswith("wrote "):
             continue
         parts = line.split()
-        if len(parts) == 5 and parts[0] in MODELS:  # invariants rows end with seconds
-            line = " ".join(parts[:4])
+        if line.startswith("## "):
+            seconds = None
+        elif parts and parts[0] == "model" and "seconds" in parts:
+            seconds = parts.index("seconds")
+        elif seconds is not None and len(parts) > seconds and parts[0] in MODELS:
+            line = " ".join(parts[:seconds] + parts[seconds + 1:])
         keep.append(line)
     return "\n".join(keep)
+
+
+def fresh_directory(path):
+    """An empty directory at path: files of an earlier run must not stand in for this run's."""
+    shutil.rmtree(path, ignore_errors=True)
+    os.makedirs(path)
 
 
 MODELS = ["rolling", "point", "weld", "ball", "universal", "hinge", "footweld", "singlepoint", "multipoint"]
@@ -86,9 +100,54 @@ NOT_FAR_BETTER = {"running_rajagopal2016"}
 HARD = ["rolling", "point", "weld", "ball", "universal", "hinge", "footweld"]
 
 
+SELF_TEST_OUTPUT = """model rolling
+## nrmse: RMS difference / peak |measured| per force component, and their vector sum (001_ Fig. 6)
+model            Fx         Fy         Fz      total
+rolling       0.100      0.200      0.300      0.400
+
+## invariants: max over frames and contributors
+model       superposition_com(m/s^2)  superposition_reaction(N)  two_way_com(m/s^2)  seconds
+rolling                   1.00e-15                   2.00e-13            3.00e-15    1.234
+point                          nan                   2.00e-13            3.00e-15    1.234
+time: 2.5 s
+"""
+
+
+def self_test():
+    """The parsers above on made-up output that they must tell apart, and must not: a comparison
+    that cannot fail is caught here. Returns the number of failures."""
+    before = len(failures)
+    base = without_timing(SELF_TEST_OUTPUT)
+    check(without_timing(SELF_TEST_OUTPUT.replace("1.234", "9.876").replace("2.5 s", "7 s")) == base,
+          "self-test: the seconds and the time line are not left out of the comparison")
+    check(without_timing(SELF_TEST_OUTPUT.replace("0.400", "0.401")) != base,
+          "self-test: the nrmse table's total column is left out of the comparison")
+    check(without_timing(SELF_TEST_OUTPUT.replace("2.00e-13", "2.00e-12", 1)) != base,
+          "self-test: the invariants' values are left out of the comparison")
+    t = tables(SELF_TEST_OUTPUT)
+    check(t["nrmse"]["rolling"] == [0.1, 0.2, 0.3, 0.4], f"self-test: the nrmse row reads {t['nrmse'].get('rolling')}")
+    check(t["invariants"]["rolling"][:3] == [1e-15, 2e-13, 3e-15], "self-test: the invariants row is misread")
+    sup_com = t["invariants"]["point"][0]
+    check(not sup_com < 1e-10, "self-test: a nan superposition residual passes the invariant's check")
+    with tempfile.TemporaryDirectory() as scratch:
+        stale = os.path.join(scratch, "out", "stale.png")
+        os.makedirs(os.path.dirname(stale))
+        with open(stale, "w") as f:
+            f.write("x" * 20000)
+        fresh_directory(os.path.dirname(stale))
+        check(not os.path.exists(stale), "self-test: a file of an earlier run survives fresh_directory")
+    return len(failures) - before
+
+
 def main(argv):
+    if argv[1:] == ["--self-test"]:
+        n = self_test()
+        print("all self-tests of the output parsers passed" if n == 0 else f"{n} self-test(s) failed")
+        return 1 if n else 0
     tool, data, scratch, plot = argv[1:5]
-    os.makedirs(scratch, exist_ok=True)
+    fresh_directory(scratch)
+    if self_test():
+        return 1
     hamner = os.path.join(data, "running_hamner2010_subject02_iaa")
     rajagopal = os.path.join(data, "running_rajagopal2016_subject01")
     walking = os.path.join(data, "walking_gait2392_subject01")

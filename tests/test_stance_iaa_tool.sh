@@ -8,6 +8,10 @@ out=$3
 rm -rf "$out" && mkdir -p "$out"
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+# The output parsers (superposition_within, max_total_difference, number_at_most, number_above),
+# checked on made-up output before they are used.
+. "$(dirname "$0")/tool_output_checks.sh"
+tool_output_checks_self_test "$out/self_test"
 
 # expect <code> <text the output must contain> <args...>
 expect() {
@@ -65,42 +69,20 @@ expect 0 "joint moments: inverse dynamics of $ik, low-pass 15 Hz" --model "$osim
   --write-states "$out/id/states.sto"
 grep -qF "contributors: 40 (total, 37 joint moments, gravity, velocity)" "$out/stdout" || fail "inverse dynamics: not 37 joint moments"
 # Superposition: every printed residual at most 1e-10.
-awk '/^max superposition residual:/ { ok = ($4 + 0 <= 1e-10 && $7 + 0 <= 1e-10 && $10 + 0 <= 1e-10); found = 1 }
-     END { exit !(found && ok) }' "$out/stdout" || fail "inverse dynamics: superposition residual above 1e-10 or not printed"
+superposition_within "$out/stdout" 1e-10 || fail "inverse dynamics: superposition residual above 1e-10 or not printed"
 grep -q "^time	.*pelvis_tilt_moment_X.*hip_flexion_r_moment_X" "$out/id/stance_InducedAccelerations_center_of_mass.sto" ||
   fail "inverse dynamics: mass-centre columns are not OpenSim's <coordinate>_moment labels"
 grep -q "^time	pelvis_tilt_moment	" "$out/id/id.sto" || fail "inverse dynamics: the ID storage lacks OpenSim's labels"
 expect 0 "joint moments: $out/id/id.sto" --model "$osim" --loads "$grf" --states "$out/id/states.sto" --forces "$out/id/id.sto" \
   --contributors joint-moments --out "$out/id_forces"
-# max_total_difference <file a> <file b>: max |a - b| over the total_X/Y/Z columns of two
-# center_of_mass storages, "nan" unless both have the three columns and the same times.
-max_total_difference() {
-  awk -F '\t' '
-    FNR == 1 { file++; state = 0 }
-    state == 0 && $1 == "endheader" { state = 1; next }
-    state == 1 { n = 0; for (i = 1; i <= NF; i++) if ($i ~ /^total_[XYZ]$/) col[file, ++n] = i; cols[file] = n; state = 2; next }
-    state == 2 && NF > 1 {
-      r = ++rows[file]; t[file, r] = $1
-      for (k = 1; k <= 3; k++) v[file, r, k] = $(col[file, k])
-    }
-    END {
-      if (cols[1] != 3 || cols[2] != 3 || rows[1] != rows[2] || rows[1] == 0) { print "nan"; exit }
-      m = 0
-      for (r = 1; r <= rows[1]; r++) {
-        if (t[1, r] != t[2, r]) { print "nan"; exit }
-        for (k = 1; k <= 3; k++) { d = v[1, r, k] - v[2, r, k]; if (d < 0) d = -d; if (d > m) m = d }
-      }
-      printf "%.3g\n", m
-    }' "$1" "$2"
-}
 d=$(max_total_difference "$out/id/stance_InducedAccelerations_center_of_mass.sto" "$out/id_forces/stance_InducedAccelerations_center_of_mass.sto")
-awk -v d="$d" 'BEGIN { exit !(d != "nan" && d + 0 <= 1e-9) }' || fail "inverse dynamics vs --forces: mass-centre totals differ by $d"
+number_at_most "$d" 1e-9 || fail "inverse dynamics vs --forces: mass-centre totals differ by $d"
 # Other kinematics at the same frame times (a 6 Hz low-pass instead of 15 Hz): the totals differ, so
 # the comparison above can tell one solution from another.
 expect 0 "low-pass 6 Hz" --model "$osim" --loads "$grf" --coordinates "$ik" --lowpass 6 --t0 0.72 --t1 1.42 \
   --contributors joint-moments --out "$out/id_6hz"
 d=$(max_total_difference "$out/id/stance_InducedAccelerations_center_of_mass.sto" "$out/id_6hz/stance_InducedAccelerations_center_of_mass.sto")
-awk -v d="$d" 'BEGIN { exit !(d != "nan" && d + 0 > 1e-3) }' || fail "inverse dynamics at 6 and 15 Hz: totals differ by only $d"
+number_above "$d" 1e-3 || fail "inverse dynamics at 6 and 15 Hz: totals differ by only $d"
 
 # The q, u, u̇ tables way (CMC's Kinematics files of the Rajagopal trial, 47 rows per its headers).
 raj=$2/running_rajagopal2016_subject01
