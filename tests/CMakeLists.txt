@@ -106,14 +106,23 @@ add_test(NAME duplicate_primitive_is_rejected
 set_tests_properties(duplicate_primitive_is_rejected PROPERTIES
   PASS_REGULAR_EXPRESSION "a primitive appears twice in a contact model")
 
-# Heap allocations after Data is built, counted by a replaced global operator new.
-add_executable(stance_allocation_tests test_allocation.cpp)
+# Heap allocations: support/allocation_counter.cpp replaces every operator new and delete and, on
+# glibc, interposes malloc and its family; compiled once, linked into each executable that counts.
+add_library(stance_allocation_counter OBJECT support/allocation_counter.cpp)
+target_include_directories(stance_allocation_counter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stance_allocation_counter PRIVATE stance_dev_warnings)
+
+# Heap allocations after Data and the solvers are built; with the readers, also on a model read from
+# its .osim file.
+add_executable(stance_allocation_tests $<TARGET_OBJECTS:stance_test_main> $<TARGET_OBJECTS:stance_allocation_counter>
+  test_allocation.cpp)
 target_link_libraries(stance_allocation_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
 target_include_directories(stance_allocation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
+if(TARGET stance::osim)
+  target_link_libraries(stance_allocation_tests PRIVATE stance::osim)
+  target_compile_definitions(stance_allocation_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+endif()
 add_test(NAME stance_allocation_tests COMMAND stance_allocation_tests)
-# GCC 12 sees the replaced operator delete free() memory that it believes came from the library's
-# operator new; with both replaced that is a false positive.
-target_compile_options(stance_allocation_tests PRIVATE -Wno-mismatched-new-delete)
 
 # Readers of OpenSim files (.sto/.mot tables, .osim models, ExternalLoads, controls, actuators), run on
 # the real trials bundled in data/.
@@ -152,16 +161,14 @@ if(TARGET stance::osim)
 
   # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs), the
   # weighted least-squares solver and ContactSet, on the real models and trials too (hence here, with
-  # the readers); it counts heap allocations with its own operator new.
+  # the readers); it counts heap allocations (support/allocation_counter.hpp).
   set(STANCE_NUMERICS_TESTS test_iaa_numerics.cpp test_weighted_solver.cpp test_contact_set.cpp)
-  add_executable(stance_numerics_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_NUMERICS_TESTS})
+  add_executable(stance_numerics_tests $<TARGET_OBJECTS:stance_test_main> $<TARGET_OBJECTS:stance_allocation_counter>
+    ${STANCE_NUMERICS_TESTS})
   stance_unity_group(stance_numerics_tests numerics ${STANCE_NUMERICS_TESTS})
   target_link_libraries(stance_numerics_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_numerics_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_numerics_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-  # GCC 12 sees the replaced operator delete free() memory from the library's operator new (see
-  # stance_allocation_tests).
-  target_compile_options(stance_numerics_tests PRIVATE -Wno-mismatched-new-delete)
   add_test(NAME stance_numerics_tests COMMAND stance_numerics_tests)
 
   if(TARGET stance_compare)
