@@ -7,4 +7,7 @@ endforeach()
 if(STANCE_BUILD_TESTS)
   add_test(NAME example_quickstart COMMAND quickstart)
   add_test(NAME example_custom_primitive COMMAND custom_primitive)
+  # Their checks on deliberately wrong results: each must be caught (the programs exit 0 only then).
+  add_test(NAME example_quickstart_catches_wrong_results COMMAND quickstart --wrong)
+  add_test(NAME example_custom_primitive_catches_wrong_rows COMMAND custom_primitive --wrong)
 endif()
