@@ -38,7 +38,77 @@ Model<double> free_floating_tree(std::uint64_t seed, bool gravity) {
   return builder.build();
 }
 
+/// G(q) = −∂V/∂q with V(q) = −Σᵢ mᵢ g · p_GoBcmᵢ_G(q) the potential energy (J), each mass centre
+/// placed by forward kinematics alone; the derivative by autodiff, one coordinate seeded per pass.
+/// Independent of the RNEA that gravity_force runs: positions only, no accelerations or forces.
+Eigen::VectorXd gravity_from_potential(const Model<double>& model, const Eigen::VectorXd& q) {
+  const int n = model.nv();
+  const Model<AutoDiff1> model_ad = model.cast<AutoDiff1>();
+  Data<AutoDiff1> data_ad(model_ad);
+  const Vector3<AutoDiff1> g = model.gravity().cast<AutoDiff1>();
+  Eigen::VectorXd G(n);
+  for (int j = 0; j < n; ++j) {
+    forward_kinematics(model_ad, data_ad, seeded(q, Eigen::VectorXd::Unit(n, j)), seeded(Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)));
+    AutoDiff1 V(0.0);
+    for (int i = 1; i < model.num_bodies(); ++i) {
+      const Body<double>& body = model.body(i);
+      const Vector3<AutoDiff1> p_GoBcm_G = data_ad.X_GB[static_cast<std::size_t>(i)].apply(body.p_BoBcm_B.cast<AutoDiff1>());
+      V -= AutoDiff1(body.mass) * g.dot(p_GoBcm_G);
+    }
+    G(j) = -V.derivatives()(0);
+  }
+  return G;
+}
+
+/// max |G − G_ref| relative to the largest |G_ref| (at least 1): the entries of G are sums of terms
+/// of the size of the largest ones, so an entry near 0 is only as accurate as those terms.
+double gravity_error(const Eigen::VectorXd& G, const Eigen::VectorXd& G_ref) {
+  if (!G.allFinite() || !G_ref.allFinite()) return std::numeric_limits<double>::infinity();
+  return (G - G_ref).cwiseAbs().maxCoeff() / std::max(1.0, G_ref.cwiseAbs().maxCoeff());
+}
+
+// Tolerance of gravity_error: both sides are exact up to rounding, a few hundred double operations on
+// a 40-dof, 20-body tree (N·m, N), at most 8e-16 on the trees below; 1e-12 leaves three orders of
+// magnitude and is far below what the wrong forces of the companion test give (1e-9 and above).
+constexpr double kGravityTolerance = 1e-12;
+
 }  // namespace
+
+TEST_CASE("gravity_force is minus the gradient of the potential energy", "[rnea][gravity][autodiff]") {
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    const Model<double> model = seed < 7 ? stance::testing::random_tree(seed, 40) : free_floating_tree(seed, true);
+    Data<double> data(model);
+    stance::testing::Rng rng(seed + 100);
+    const Eigen::VectorXd q = rng.vector(model.nv());
+    const Eigen::VectorXd G = gravity_force(model, data, q);
+    const Eigen::VectorXd G_ref = gravity_from_potential(model, q);
+    INFO("seed " << seed << ", " << model.nv() << " dof");
+    CHECK(G_ref.cwiseAbs().maxCoeff() > 1.0);  // gravity acts: the comparison is not one of zeros
+    CHECK(gravity_error(G, G_ref) < kGravityTolerance);
+  }
+}
+
+TEST_CASE("the gravity check fails for a wrong gravity force", "[rnea][gravity][autodiff][companion]") {
+  const Model<double> model = stance::testing::random_tree(3, 40);
+  Data<double> data(model);
+  stance::testing::Rng rng(103);
+  const int n = model.nv();
+  const Eigen::VectorXd q = rng.vector(n), u = rng.vector(n, 0.1);
+  const Eigen::VectorXd G_ref = gravity_from_potential(model, q);
+  // The bias with velocity terms (RNEA at u ≠ 0, q̈ = 0) taken for gravity.
+  const Eigen::VectorXd with_velocity = -rnea(model, data, q, u, Eigen::VectorXd::Zero(n));
+  CHECK(gravity_error(with_velocity, G_ref) > kGravityTolerance);
+  // Gravity at a configuration off by 1e-6 rad in one coordinate.
+  const Eigen::VectorXd off = gravity_force(model, data, q + 1e-6 * Eigen::VectorXd::Unit(n, 0));
+  CHECK(gravity_error(off, G_ref) > kGravityTolerance);
+  // Gravity with every entry off by one part in a billion.
+  const Eigen::VectorXd scaled = (1.0 + 1e-9) * gravity_force(model, data, q);
+  CHECK(gravity_error(scaled, G_ref) > kGravityTolerance);
+  // A non-finite entry.
+  Eigen::VectorXd nan = gravity_force(model, data, q);
+  nan(n / 2) = std::numeric_limits<double>::quiet_NaN();
+  CHECK(gravity_error(nan, G_ref) > kGravityTolerance);
+}
 
 TEMPLATE_LIST_TEST_CASE("CRBA is symmetric positive definite and its columns are RNEA(q, 0, e_j) - RNEA(q, 0, 0)",
                         "[crba][rnea]", stance::testing::Scalars) {
@@ -56,7 +126,6 @@ TEMPLATE_LIST_TEST_CASE("CRBA is symmetric positive definite and its columns are
     CHECK(Eigen::LLT<Eigen::MatrixXd>(Md).info() == Eigen::Success);
     const auto zero = VectorX<S>::Zero(n);
     const VectorX<S> gravity_only = rnea(model, data, q, zero, zero);
-    CHECK(relative_error(gravity_only, -gravity_force(model, data, q)) == 0.0);
     for (int j = 0; j < n; ++j) {
       const VectorX<S> column = rnea(model, data, q, zero, VectorX<S>::Unit(n, j)) - gravity_only;
       CHECK(relative_error(column, Md.col(j)) < stance::testing::algebra_tolerance<S>());
