@@ -13,6 +13,11 @@ option(STANCE_BUILD_TESTS "Build the stance tests" ${STANCE_IS_TOP_LEVEL})
 option(STANCE_BUILD_BENCHMARKS "Build the stance benchmarks" ${STANCE_IS_TOP_LEVEL})
 option(STANCE_BUILD_EXAMPLES "Build the stance examples" ${STANCE_IS_TOP_LEVEL})
 option(STANCE_BUILD_TOOLS "Build the stance command-line tools" ${STANCE_IS_TOP_LEVEL})
+# Without pugixml the OpenSim readers, the tools and their tests are left out, and without Simbody
+# the cross-check tests: by default with a warning only, so that ctest passes on what remains. CI
+# (scripts/test) turns both on, so that a missing package fails the configuration instead.
+option(STANCE_REQUIRE_PUGIXML "Fail the configuration if pugixml is not found" OFF)
+option(STANCE_REQUIRE_SIMBODY "Fail the configuration if Simbody is not found (with STANCE_BUILD_TESTS)" OFF)
 
 include(GNUInstallDirs)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -28,6 +33,9 @@ target_compile_features(stance INTERFACE cxx_std_17)
 # stance::osim: the OpenSim XML readers (.osim models, ExternalLoads, ControlSet, actuator sets). Also
 # header-only; it is a separate target because it needs pugixml, which the core does not.
 find_package(pugixml QUIET)
+if(STANCE_REQUIRE_PUGIXML AND NOT pugixml_FOUND)
+  message(FATAL_ERROR "STANCE_REQUIRE_PUGIXML is ON but pugixml was not found (Debian: libpugixml-dev)")
+endif()
 if(pugixml_FOUND)
   add_library(stance_osim INTERFACE)
   add_library(stance::osim ALIAS stance_osim)

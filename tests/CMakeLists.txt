@@ -71,6 +71,9 @@ endif()
 # Cross-check against Simbody (Debian's libsimbody-dev), a separate executable so that the main tests
 # do not depend on it.
 find_package(Simbody QUIET)
+if(STANCE_REQUIRE_SIMBODY AND NOT Simbody_FOUND)
+  message(FATAL_ERROR "STANCE_REQUIRE_SIMBODY is ON but Simbody was not found (Debian: libsimbody-dev)")
+endif()
 if(Simbody_FOUND)
   add_executable(stance_simbody_tests $<TARGET_OBJECTS:stance_test_main> test_simbody.cpp test_simbody_contact.cpp)
   target_link_libraries(stance_simbody_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings
@@ -88,6 +91,23 @@ endif()
 # Packaging: a consumer project builds against stance via add_subdirectory, find_package and pkg-config.
 add_test(NAME packaging_consumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/consumer)
+
+# STANCE_REQUIRE_PUGIXML and STANCE_REQUIRE_SIMBODY: a configuration that cannot find the package
+# (hidden by CMAKE_DISABLE_FIND_PACKAGE_<name>) must fail, naming the option.
+foreach(package pugixml Simbody)
+  string(TOUPPER ${package} option)
+  set(options -DSTANCE_BUILD_BENCHMARKS=OFF -DSTANCE_BUILD_EXAMPLES=OFF -DSTANCE_BUILD_TOOLS=OFF)
+  if(package STREQUAL "Simbody")
+    list(APPEND options -DSTANCE_BUILD_TESTS=ON)  # Simbody is looked for by the tests only
+  else()
+    list(APPEND options -DSTANCE_BUILD_TESTS=OFF)
+  endif()
+  add_test(NAME require_${package}_fails_without_it
+           COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} -B ${CMAKE_CURRENT_BINARY_DIR}/require_${package}
+                   -DCMAKE_BUILD_TYPE=Release -DCMAKE_DISABLE_FIND_PACKAGE_${package}=ON -DSTANCE_REQUIRE_${option}=ON ${options})
+  set_tests_properties(require_${package}_fails_without_it PROPERTIES
+    PASS_REGULAR_EXPRESSION "STANCE_REQUIRE_${option} is ON but ${package} was not found")
+endforeach()
 
 # The parsers that test_stance_iaa_tool.sh applies to stance-iaa's output, on made-up output that
 # they must pass and must fail (the full run checks them too, before it uses them).
