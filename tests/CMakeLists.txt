@@ -131,6 +131,7 @@ set_tests_properties(duplicate_primitive_is_rejected PROPERTIES
 add_library(stance_allocation_counter OBJECT support/allocation_counter.cpp)
 target_include_directories(stance_allocation_counter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stance_allocation_counter PRIVATE stance_dev_warnings)
+target_compile_features(stance_allocation_counter PRIVATE cxx_std_17)  # std::align_val_t; stance::stance is not linked
 
 # Heap allocations after Data and the solvers are built; with the readers, also on a model read from
 # its .osim file.
