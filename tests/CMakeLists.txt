@@ -73,6 +73,9 @@ endif()
 # Cross-check against Simbody (Debian's libsimbody-dev), a separate executable so that the main tests
 # do not depend on it.
 find_package(Simbody QUIET)
+if(STANCE_REQUIRE_SIMBODY AND NOT Simbody_FOUND)
+  message(FATAL_ERROR "STANCE_REQUIRE_SIMBODY is ON but Simbody was not found (Debian: libsimbody-dev)")
+endif()
 if(Simbody_FOUND)
   add_executable(stance_simbody_tests $<TARGET_OBJECTS:stance_test_main> test_simbody.cpp test_simbody_contact.cpp)
   target_link_libraries(stance_simbody_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings
@@ -96,6 +99,28 @@ add_test(NAME include_layers
 add_test(NAME packaging_consumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/consumer)
 
+# STANCE_REQUIRE_PUGIXML and STANCE_REQUIRE_SIMBODY: a configuration that cannot find the package
+# (hidden by CMAKE_DISABLE_FIND_PACKAGE_<name>) must fail, naming the option.
+foreach(package pugixml Simbody)
+  string(TOUPPER ${package} option)
+  set(options -DSTANCE_BUILD_BENCHMARKS=OFF -DSTANCE_BUILD_EXAMPLES=OFF -DSTANCE_BUILD_TOOLS=OFF)
+  if(package STREQUAL "Simbody")
+    list(APPEND options -DSTANCE_BUILD_TESTS=ON)  # Simbody is looked for by the tests only
+  else()
+    list(APPEND options -DSTANCE_BUILD_TESTS=OFF)
+  endif()
+  add_test(NAME require_${package}_fails_without_it
+           COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} -B ${CMAKE_CURRENT_BINARY_DIR}/require_${package}
+                   -DCMAKE_BUILD_TYPE=Release -DCMAKE_DISABLE_FIND_PACKAGE_${package}=ON -DSTANCE_REQUIRE_${option}=ON ${options})
+  set_tests_properties(require_${package}_fails_without_it PROPERTIES
+    PASS_REGULAR_EXPRESSION "STANCE_REQUIRE_${option} is ON but ${package} was not found")
+endforeach()
+
+# The parsers that test_stance_iaa_tool.sh applies to stance-iaa's output, on made-up output that
+# they must pass and must fail (the full run checks them too, before it uses them).
+add_test(NAME tool_output_checks COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tool_output_checks.sh --self-test
+         ${CMAKE_CURRENT_BINARY_DIR}/tool_output_checks)
+
 # Compile-time algebra: a duplicated primitive must be a compile error (and only that: the control
 # build of the same file without the duplicate must compile).
 add_executable(duplicate_primitive_control compile_fail/duplicate_primitive.cpp)
@@ -108,14 +133,24 @@ add_test(NAME duplicate_primitive_is_rejected
 set_tests_properties(duplicate_primitive_is_rejected PROPERTIES
   PASS_REGULAR_EXPRESSION "a primitive appears twice in a contact model")
 
-# Heap allocations after Data is built, counted by a replaced global operator new.
-add_executable(stance_allocation_tests test_allocation.cpp)
+# Heap allocations: support/allocation_counter.cpp replaces every operator new and delete and, on
+# glibc, interposes malloc and its family; compiled once, linked into each executable that counts.
+add_library(stance_allocation_counter OBJECT support/allocation_counter.cpp)
+target_include_directories(stance_allocation_counter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stance_allocation_counter PRIVATE stance_dev_warnings)
+target_compile_features(stance_allocation_counter PRIVATE cxx_std_17)  # std::align_val_t; stance::stance is not linked
+
+# Heap allocations after Data and the solvers are built; with the readers, also on a model read from
+# its .osim file.
+add_executable(stance_allocation_tests $<TARGET_OBJECTS:stance_test_main> $<TARGET_OBJECTS:stance_allocation_counter>
+  test_allocation.cpp)
 target_link_libraries(stance_allocation_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
 target_include_directories(stance_allocation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
+if(TARGET stance::osim)
+  target_link_libraries(stance_allocation_tests PRIVATE stance::osim)
+  target_compile_definitions(stance_allocation_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+endif()
 add_test(NAME stance_allocation_tests COMMAND stance_allocation_tests)
-# GCC 12 sees the replaced operator delete free() memory that it believes came from the library's
-# operator new; with both replaced that is a false positive.
-target_compile_options(stance_allocation_tests PRIVATE -Wno-mismatched-new-delete)
 
 # Readers of OpenSim files (.sto/.mot tables, .osim models, ExternalLoads, controls, actuators), run on
 # the real trials bundled in data/.
@@ -154,16 +189,14 @@ if(TARGET stance::osim)
 
   # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs), the
   # weighted least-squares solver and ContactSet, on the real models and trials too (hence here, with
-  # the readers); it counts heap allocations with its own operator new.
+  # the readers); it counts heap allocations (support/allocation_counter.hpp).
   set(STANCE_NUMERICS_TESTS test_iaa_numerics.cpp test_weighted_solver.cpp test_contact_set.cpp)
-  add_executable(stance_numerics_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_NUMERICS_TESTS})
+  add_executable(stance_numerics_tests $<TARGET_OBJECTS:stance_test_main> $<TARGET_OBJECTS:stance_allocation_counter>
+    ${STANCE_NUMERICS_TESTS})
   stance_unity_group(stance_numerics_tests numerics ${STANCE_NUMERICS_TESTS})
   target_link_libraries(stance_numerics_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_numerics_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(stance_numerics_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-  # GCC 12 sees the replaced operator delete free() memory from the library's operator new (see
-  # stance_allocation_tests).
-  target_compile_options(stance_numerics_tests PRIVATE -Wno-mismatched-new-delete)
   add_test(NAME stance_numerics_tests COMMAND stance_numerics_tests)
 
   if(TARGET stance_compare)
@@ -175,6 +208,8 @@ if(TARGET stance::osim)
       add_test(NAME demo_findings COMMAND ${STANCE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_demo_findings.py
                $<TARGET_FILE:stance_compare> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/demo_findings
                ${PROJECT_SOURCE_DIR}/scripts/plot_demo.py)
+      # Its parsers on made-up output they must pass and must fail (demo_findings runs them too).
+      add_test(NAME demo_findings_self_test COMMAND ${STANCE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_demo_findings.py --self-test)
     else()
       message(WARNING "python3 not found: the demo_findings test is not run")
     endif()
