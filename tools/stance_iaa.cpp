@@ -182,48 +182,85 @@ inline io::Table states_table(const Model<double>& model, const trial::TrialKine
   return table;
 }
 
-}  // namespace
+/// One run of stance-iaa: each step reads what the steps before it set (see `run`).
+struct IaaRun {
+  const CommandLine& a;
+  std::ostream& out;
+  std::chrono::steady_clock::time_point clock_start = std::chrono::steady_clock::now();
+  std::vector<std::string> not_computed, notes;
 
-int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  return run_command("stance-iaa", err, [&]() -> int {
-    const CommandLine a = CommandLine::parse(args, kFlags);
-    if (a.on("--help") || args.empty()) {
-      out << with_contact_models(kUsage, "|");
-      return args.empty() ? 2 : 0;
-    }
-    if (a.on("--list-models")) {
-      write_contact_models(out);
-      return 0;
-    }
-    const auto clock_start = std::chrono::steady_clock::now();
-    std::vector<std::string> not_computed, notes;
+  std::optional<io::AnalyzeSetup> setup;
+  const io::InducedAccelerationsSettings* iaa_settings = nullptr;
+  std::string model_file;
+  std::optional<io::OsimModel> osim;
+  std::vector<io::ActuatorSpec> specs;
+  std::string actuator_source;
+  std::size_t muscles = 0;
+  std::vector<std::string> other_forces;
+  std::string contributors;
+  std::optional<io::ControlSet> controls;
+  std::string loads_file;
+  std::shared_ptr<const trial::GroundReactions> loads;
+  double t0 = 0.0, t1 = 0.0;
+  bool tables = false, by_inverse_dynamics = false;
+  std::string states_file, coordinates_file;
+  trial::TrialKinematics kinematics;
+  std::optional<trial::InverseDynamicsResult> id;
+  double threshold = 0.0;
+  std::vector<contact::Contact<double>> contacts;
+  std::optional<trial::ActuatorForces> actuators;
+  std::optional<JointMoments> moments;
+  std::optional<trial::MuscleForces> muscle_forces;
+  std::string moments_source;  ///< where the joint moments came from, for the summary
+  trial::TrialOptions options;
+  int step = 1;
+  bool center_of_mass = true;
+  std::vector<std::string> coordinates;  ///< to report
+  std::vector<Eigen::Index> rows;
+  trial::TrialResult result;
+  std::vector<std::string> files;
 
-    // ---- setup and files -------------------------------------------------------------------
-    std::optional<io::AnalyzeSetup> setup;
+  IaaRun(const CommandLine& command_line, std::ostream& output) : a(command_line), out(output) {}
+
+  int run() {
+    read_setup_and_model();
+    read_actuators();
+    read_ground_reactions();
+    read_time_range();
+    read_kinematics();
+    make_contacts();
+    make_contributors();
+    read_options();
+    analyze_and_write();
+    print_summary();
+    return 0;
+  }
+
+  /// The AnalyzeTool setup, if any, and the model.
+  void read_setup_and_model() {
     if (a.has("--setup")) {
       require_file(a.get("--setup"), "--setup");
       setup = io::read_analyze_setup(a.get("--setup"));
     }
-    const io::InducedAccelerationsSettings* iaa_settings =
-        setup && setup->induced_accelerations ? &*setup->induced_accelerations : nullptr;
+    iaa_settings = setup && setup->induced_accelerations ? &*setup->induced_accelerations : nullptr;
     if (setup && !iaa_settings)
       io::fail_at(io::FileLocation{setup->file, 0, 0}, "the AnalyzeTool has no <InducedAccelerations> analysis");
     if (a.has("--states") && a.has("--coordinates")) throw UsageError("give --states or --coordinates, not both");
 
-    const std::string model_file = a.has("--model") ? a.get("--model") : setup ? setup->model_file : "";
+    model_file = a.has("--model") ? a.get("--model") : setup ? setup->model_file : "";
     if (model_file.empty()) throw UsageError("no model: give --model or a --setup with <model_file>");
     require_file(model_file, a.has("--model") ? "--model" : "the setup's <model_file>");
-    const io::OsimModel osim = io::read_osim(model_file);
-    const Model<double>& model = osim.model;
+    osim = io::read_osim(model_file);
+  }
 
-    // Actuators: the model's own (unless the setup replaces the force set), then the force set files.
-    std::vector<io::ActuatorSpec> specs;
+  /// The actuators: the model's own (unless the setup replaces the force set), then the force set
+  /// files; the controls.
+  void read_actuators() {
+    const Model<double>& model = osim->model;
     std::vector<std::string> actuator_files = a.list("--actuators");
     const bool replace = setup && setup->replace_force_set && a.list("--actuators").empty();
     if (setup && a.list("--actuators").empty()) actuator_files = setup->force_set_files;
-    std::string actuator_source = model_file;
-    std::size_t muscles = 0;
-    std::vector<std::string> other_forces;
+    actuator_source = model_file;
     if (!replace) {
       const io::ActuatorSet own = io::read_actuators(model_file);
       specs = own.actuators;
@@ -241,17 +278,18 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
       actuator_source += ", " + f;
     }
 
-    const std::string contributors = parse_choice(a, "--contributors", {"actuators", "joint-moments"}, "actuators");
-    std::optional<io::ControlSet> controls;
+    contributors = parse_choice(a, "--contributors", {"actuators", "joint-moments"}, "actuators");
     const std::string controls_file = a.has("--controls") ? a.get("--controls") : setup ? setup->controls_file : "";
     if (!controls_file.empty() && contributors == "actuators") {
       require_file(controls_file, "controls file");
       controls = io::read_controls(controls_file);
     }
+  }
 
-    // ---- ground reactions (before the kinematics: the inverse dynamics needs them) -------------
-    const std::string loads_file = a.has("--loads") ? a.get("--loads") : setup ? setup->external_loads_file : "";
-    std::shared_ptr<const trial::GroundReactions> loads;
+  /// The measured ground reactions (before the kinematics: the inverse dynamics needs them).
+  void read_ground_reactions() {
+    const Model<double>& model = osim->model;
+    loads_file = a.has("--loads") ? a.get("--loads") : setup ? setup->external_loads_file : "";
     trial::GroundReactionOptions grf_options;
     const std::string grf = parse_choice(a, "--grf", {"linear", "cubic", "opensim"}, "opensim");
     grf_options.interpolation = grf == "linear" ? trial::GrfInterpolation::Linear
@@ -261,24 +299,29 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
       require_file(loads_file, a.has("--loads") ? "--loads" : "the setup's <external_loads_file>");
       loads = trial::read_ground_reactions(loads_file, model, grf_options);
     }
-    // ---- time range and the moments' source ------------------------------------------------------
-    double t0 = parse_number(a, "--t0", setup ? setup->initial_time : -std::numeric_limits<double>::infinity());
-    double t1 = parse_number(a, "--t1", setup ? setup->final_time : std::numeric_limits<double>::infinity());
+  }
+
+  /// The time range, and whether the joint moments come from inverse dynamics.
+  void read_time_range() {
+    t0 = parse_number(a, "--t0", setup ? setup->initial_time : -std::numeric_limits<double>::infinity());
+    t1 = parse_number(a, "--t1", setup ? setup->final_time : std::numeric_limits<double>::infinity());
     if (iaa_settings && !a.has("--t0")) t0 = std::max(t0, iaa_settings->start_time);
     if (iaa_settings && !a.has("--t1")) t1 = std::min(t1, iaa_settings->end_time);
     if (t0 > t1) throw UsageError(stance::detail::concat("time range: t0 = ", t0, " s is after t1 = ", t1, " s"));
     // Joint moments without --forces come from inverse dynamics, whose q and u the analysis then runs
     // on: the moments and the kinematics are one solution, as in stance-compare.
-    const bool tables = a.has("--q") || a.has("--u") || a.has("--udot");
-    const bool by_inverse_dynamics = contributors == "joint-moments" && !a.has("--forces");
+    tables = a.has("--q") || a.has("--u") || a.has("--udot");
+    by_inverse_dynamics = contributors == "joint-moments" && !a.has("--forces");
     if (!by_inverse_dynamics && (tables || a.has("--write-inverse-dynamics")))
       throw UsageError(contributors == "joint-moments"
                            ? "--forces gives the joint moments: --q, --u, --udot and --write-inverse-dynamics are for computing them by "
                              "inverse dynamics, without --forces"
                            : "--q, --u, --udot and --write-inverse-dynamics are for --contributors joint-moments (inverse dynamics)");
+  }
 
-    // ---- kinematics ------------------------------------------------------------------------
-    std::string states_file, coordinates_file;
+  /// q and u: from a states table, differentiated from a coordinates table, or the inverse dynamics'.
+  void read_kinematics() {
+    const Model<double>& model = osim->model;
     if (a.has("--states")) states_file = a.get("--states");
     else if (a.has("--coordinates")) coordinates_file = a.get("--coordinates");
     else if (setup && !setup->states_file.empty()) states_file = setup->states_file;
@@ -298,19 +341,17 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
     } else if (states_file.empty() && coordinates_file.empty()) {
       throw UsageError("no kinematics: give --states or --coordinates (or a setup with <states_file>/<coordinates_file>)");
     }
-    trial::TrialKinematics kinematics;
-    std::optional<trial::InverseDynamicsResult> id;
     if (by_inverse_dynamics) {
       trial::InverseDynamicsOptions id_options;
       id_options.time_begin = t0;
       id_options.time_end = t1;
       id_options.ground_reactions = loads;
-      trial::InverseDynamicsFiles files;
+      trial::InverseDynamicsFiles id_files;
       if (tables) {
-        files = inverse_dynamics_files(a);
+        id_files = inverse_dynamics_files(a);
       } else {
         require_file(coordinates_file, a.has("--coordinates") ? "--coordinates" : "the setup's <coordinates_file>");
-        files.coordinates = coordinates_file;
+        id_files.coordinates = coordinates_file;
         if (setup && setup->lowpass_cutoff_frequency_for_coordinates && *setup->lowpass_cutoff_frequency_for_coordinates > 0.0)
           id_options.lowpass_cutoff_hz = *setup->lowpass_cutoff_frequency_for_coordinates;
         if (a.has("--lowpass")) {
@@ -318,8 +359,8 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
           if (!(id_options.lowpass_cutoff_hz > 0.0)) throw UsageError("flag --lowpass: must be > 0 Hz");
         }
       }
-      id = trial::inverse_dynamics_of_files(model, files, id_options);
-      kinematics = trial::kinematics_of(*id, files.kinematics_file());
+      id = trial::inverse_dynamics_of_files(model, id_files, id_options);
+      kinematics = trial::kinematics_of(*id, id_files.kinematics_file());
     } else if (!states_file.empty()) {
       require_file(states_file, a.has("--states") ? "--states" : "the setup's <states_file>");
       kinematics = trial::kinematics_from_states(model, io::read_storage(states_file));
@@ -332,11 +373,14 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
       if (cutoff && !(*cutoff > 0.0)) cutoff.reset();
       kinematics = trial::kinematics_from_coordinates(model, io::read_storage(coordinates_file), cutoff);
     }
+  }
 
+  /// One contact per measured load: the setup's ConstraintSet paired by order, or --contact on each
+  /// load's body.
+  void make_contacts() {
     const std::string kind_flag = parse_choice(a, "--contact", contact_model_names(), "");
-    const double threshold = parse_number(a, "--threshold", iaa_settings ? iaa_settings->force_threshold : 5.0);
+    threshold = parse_number(a, "--threshold", iaa_settings ? iaa_settings->force_threshold : 5.0);
     if (threshold < 0.0) throw UsageError("flag --threshold: must be >= 0 N");
-    std::vector<contact::Contact<double>> contacts;
     if (loads) {
       const std::size_t ns = loads->size();
       if (iaa_settings && iaa_settings->constraints.size() != ns)
@@ -376,14 +420,13 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
       io::fail_at(io::FileLocation{setup->file, iaa_settings->line, iaa_settings->column},
                   "the ConstraintSet has constraints but the setup names no <external_loads_file> (and no --loads)");
     }
+  }
 
-    // ---- contributors ---------------------------------------------------------------------------
-    std::optional<trial::ActuatorForces> actuators;
-    std::optional<JointMoments> moments;
-    std::optional<trial::MuscleForces> muscle_forces;
-    std::string moments_source;  // where the joint moments came from, for the summary
-    trial::TrialOptions options;
-    options.engine.couplers = trial::couplings(osim.couplers);
+  /// The contributors' generalized forces: actuators with their controls, muscles from files, or
+  /// joint moments; and what is not computed.
+  void make_contributors() {
+    const Model<double>& model = osim->model;
+    options.engine.couplers = trial::couplings(osim->couplers);
     for (const contact::CoordinateCoupling& c : options.engine.couplers)
       notes.push_back("coupler '" + c.name + "': " + c.dependent + " = f(" + c.independent +
                       ") is a constraint row of every contributor (its force is internal, in no reaction)");
@@ -469,8 +512,11 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
       not_computed.push_back("force " + f + ": not an actuator stance models; not counted in any contributor");
     if (actuators)
       for (const std::string& d : actuators->disabled()) not_computed.push_back("actuator '" + d + "': disabled in its file");
+  }
 
-    // ---- options --------------------------------------------------------------------------------
+  /// Activation policy, threads, frames, and the bodies and coordinates to report.
+  void read_options() {
+    const Model<double>& model = osim->model;
     const std::string policy = parse_choice(a, "--policy", {"paper", "opensim"}, setup ? "opensim" : "paper");
     options.engine.contacts.policy = a.on("--all-rows-on") ? contact::ActivationPolicy::AllRowsOn
                                      : policy == "opensim" ? contact::ActivationPolicy::OpenSim
@@ -482,10 +528,9 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
     options.engine.contacts.max_passes = parse_positive_int(a, "--max-passes", 1);
     options.threads = parse_positive_int(a, "--threads", 1);
     options.progress = terminal_progress("stance-iaa");
-    const int step = parse_positive_int(a, "--step-interval", iaa_settings ? iaa_settings->step_interval : 1);
+    step = parse_positive_int(a, "--step-interval", iaa_settings ? iaa_settings->step_interval : 1);
 
     std::vector<std::string> body_names;
-    bool center_of_mass = true;
     if (a.has("--bodies")) {
       body_names = split_list(a.get("--bodies"));
     } else if (iaa_settings) {
@@ -503,7 +548,6 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
     }
     options.engine.bodies = out_bodies;
 
-    std::vector<std::string> coordinates;
     std::vector<std::string> coordinate_names;
     if (a.has("--report-coordinates")) {
       const std::string& v = a.get("--report-coordinates");
@@ -522,7 +566,6 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
       coordinates.push_back(c);
     }
 
-    std::vector<Eigen::Index> rows;
     if (id) {
       // The inverse dynamics already chose the frames in [t0, t1], as OpenSim's tool (and stance-compare) does.
       rows = trial::every_nth_frame(id->num_frames(), step);
@@ -530,9 +573,12 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
       trial::require_time_range(kinematics.time, t0, t1, kinematics.file);
       rows = trial::select_frames(kinematics.time, t0, t1, step);
     }
+  }
 
-    // ---- run and write --------------------------------------------------------------------------
-    const trial::TrialResult result =
+  /// The analysis of every frame, and its output files.
+  void analyze_and_write() {
+    const Model<double>& model = osim->model;
+    result =
         trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), actuators ? &*actuators : nullptr, options);
     if (a.on("--strict") && !result.checks.passed()) {
       for (const trial::TrialCheck& c : result.checks.checks) out << trial::format_check(c) << "\n";
@@ -556,7 +602,7 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
     output.notes.push_back(note(std::string("ground reactions: ") + result.ground_reactions));
     output.notes.push_back(note("sampling: " + result.sampling));
     for (const trial::TrialCheck& c : result.checks.checks) output.notes.push_back(note(trial::format_check(c)));
-    std::vector<std::string> files = trial::write_iaa_outputs(result, model, output);
+    files = trial::write_iaa_outputs(result, model, output);
     if (id && a.has("--write-inverse-dynamics")) {
       io::write_storage(a.get("--write-inverse-dynamics"), id->to_table());
       files.push_back(a.get("--write-inverse-dynamics"));
@@ -565,8 +611,11 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
       io::write_storage(a.get("--write-states"), states_table(model, kinematics));
       files.push_back(a.get("--write-states"));
     }
+  }
 
-    // ---- summary --------------------------------------------------------------------------------
+  /// The summary on stdout.
+  void print_summary() {
+    const Model<double>& model = osim->model;
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
     out << std::setprecision(6);
     out << "stance-iaa: model '" << model.name() << "' (" << model.nq() << " coordinates, " << model.num_bodies() - 1 << " bodies)\n";
@@ -609,7 +658,23 @@ int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ost
     for (const std::string& n : kinematics.warnings) out << "warning: " << n << "\n";
     for (const std::string& n : not_computed) out << "not computed: " << n << "\n";
     for (const std::string& f : files) out << "wrote " << f << "\n";
-    return 0;
+  }
+};
+
+}  // namespace
+
+int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  return run_command("stance-iaa", err, [&]() -> int {
+    const CommandLine a = CommandLine::parse(args, kFlags);
+    if (a.on("--help") || args.empty()) {
+      out << with_contact_models(kUsage, "|");
+      return args.empty() ? 2 : 0;
+    }
+    if (a.on("--list-models")) {
+      write_contact_models(out);
+      return 0;
+    }
+    return IaaRun(a, out).run();
   });
 }
 
