@@ -16,6 +16,7 @@
 #include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <new>
 #include <string>
@@ -41,46 +42,14 @@ bool counting() {
   return counter::active();
 }
 
-/// Allocations a hot path is known to make: a defect of the library, found by this counter, that is
-/// not fixed yet. The checks below expect the exact count and bytes, so that a change either way fails
-/// them (and a fix makes them expect 0), and they print the defect as a warning each run.
-struct KnownAllocations {
-  long allocations = 0;
-  long bytes = 0;
-  std::string where;
-};
-
-/// `contact::AxisRow::rows` (include/stance/contact/primitive.hpp, `C.row(0) = n.transpose() *
-/// k.J.middleRows<3>(first)`): Eigen evaluates the 1 x 3 by 3 x nv product into a heap row of nv
-/// scalars before copying it into the row of C, since without `.noalias()` it assumes the destination
-/// may alias an operand. One block of 8 nv bytes for each row of an AxisRow primitive (NonPenetrate,
-/// NoSlipX, NoSlipZ, NoTwistY, …) each time a contact's rows are written.
-constexpr const char* kAxisRowTemporary =
-    "contact::AxisRow::rows (include/stance/contact/primitive.hpp) allocates a 1 x nv row temporary per row";
-/// `detail::aba_articulate` (include/stance/algorithm/aba.hpp, `u_A = tau_joint - S_i.transpose() *
-/// data.pA[i]`): for a joint of dynamic size (a double joint of 2, 4 or 5 dof, with_joint_size), the
-/// product is evaluated into a temporary vector of the joint's dof before the subtraction.
-constexpr const char* kAbaDynamicJointTemporary =
-    "detail::aba_articulate (include/stance/algorithm/aba.hpp) allocates a dof-sized temporary per joint of 2, 4 or 5 dof";
-
-/// Runs `f` and checks that it allocated exactly what `known` says (by default nothing), and that it
-/// released every block it allocated.
-template <class F> void check_allocations(F&& f, const KnownAllocations& known = KnownAllocations()) {
+/// Runs `f` and checks that it allocated and released no block.
+template <class F> void check_allocates_nothing(F&& f) {
   const counter::Count c = counter::measure(f);
   if (!counting()) return;
   CAPTURE(c.allocations, c.bytes, c.frees);
-  if (known.allocations != 0) WARN("known defect: " << known.allocations << " allocations, " << known.bytes << " bytes: " << known.where);
-  CHECK(c.allocations == known.allocations);
-  CHECK(c.bytes == known.bytes);
-  CHECK(c.frees == c.allocations);
-}
-
-/// Runs `f` and checks that it allocated and released no block.
-template <class F> void check_allocates_nothing(F&& f) { check_allocations(f); }
-
-/// The bytes of the row temporaries kAxisRowTemporary describes: `rows` rows of nv doubles.
-KnownAllocations axis_row_temporaries(long rows, int nv) {
-  return {rows, rows * nv * static_cast<long>(sizeof(double)), kAxisRowTemporary};
+  CHECK(c.allocations == 0);
+  CHECK(c.bytes == 0);
+  CHECK(c.frees == 0);
 }
 
 // Where a pointer escapes, so that the compiler cannot remove an allocation whose memory is unused.
@@ -217,21 +186,12 @@ TEST_CASE("the algorithms allocate nothing after Data is built", "[allocation]")
     };
     run_all();  // warm-up
     INFO("model " << model.name());
-    // Known defects (see kAxisRowTemporary, kAbaDynamicJointTemporary): the Rolling rows (4 rows of
-    // AxisRow primitives) and, in the ABA, one temporary per joint of 2, 4 or 5 dof.
-    KnownAllocations known = axis_row_temporaries(contact::Rolling::kRows, model.nv());
-    long aba_allocations = 0, aba_bytes = 0;
-    for (const Joint<double>& joint : model.joints())
-      if (joint.dof() != 0 && joint.dof() != 1 && joint.dof() != 3 && joint.dof() != 6) {
-        ++aba_allocations;
-        aba_bytes += joint.dof() * static_cast<long>(sizeof(double));
-      }
-    CAPTURE(aba_allocations, aba_bytes);
-    CHECK(aba_allocations > 0);  // both models have such joints: the expectation is not vacuous
-    known.allocations += aba_allocations;
-    known.bytes += aba_bytes;
-    known.where += std::string("; ") + kAbaDynamicJointTemporary;
-    check_allocations(run_all, known);
+    // Both models have joints of 2, 4 or 5 dof, which the ABA handles at a dynamic size: their
+    // temporaries must stay off the heap too.
+    CHECK(std::any_of(model.joints().begin(), model.joints().end(), [](const Joint<double>& joint) {
+      return joint.dof() == 2 || joint.dof() == 4 || joint.dof() == 5;
+    }));
+    check_allocates_nothing(run_all);
   }
 }
 
@@ -317,7 +277,6 @@ TEST_CASE("a contact-set frame allocates nothing after construction, hard and we
   sets.emplace_back(model, std::vector<Contact<double>>{Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
                                                         Contact<double>::at_cop<contact::Point>("left", "calcn_l")},
                     contact::ContactSetOptions{}, couplers);
-  const long known_row_temporaries[3] = {10, 21, 7};
   for (contact::ContactSet<double>& set : sets) {
     Eigen::MatrixXd B = Eigen::MatrixXd::Zero(set.max_rows(), k), lambda(set.max_rows(), k), qdd(n, k);
     auto frame = [&] {
@@ -334,9 +293,7 @@ TEST_CASE("a contact-set frame allocates nothing after construction, hard and we
     frame();  // warm-up
     CAPTURE(set.weighted(), set.rows());
     CHECK(set.rows() > 0);
-    // Known defect (kAxisRowTemporary): the rows of the AxisRow primitives of the candidate contacts,
-    // written in prepare() and again in each pass of settle(), as counted for these three sets.
-    check_allocations(frame, axis_row_temporaries(known_row_temporaries[&set - sets.data()], n));
+    check_allocates_nothing(frame);
   }
 }
 
@@ -387,14 +344,10 @@ void check_engine_frames(const stance::Model<double>& model, const Eigen::Vector
     frame();  // warm-up at both states
     CAPTURE(model.name(), sparse, with_qdd, engine.contacts().rows());
     CHECK(engine.contacts().rows() > 0);
-    // Known defect (kAxisRowTemporary): both feet Rolling, 4 AxisRow rows each, in each of two frames.
-    const KnownAllocations known = axis_row_temporaries(2 * 2 * contact::Rolling::kRows, n);
-    check_allocations(
-        [&] {
-          frame();
-          frame();
-        },
-        known);
+    check_allocates_nothing([&] {
+      frame();
+      frame();
+    });
     // The actuator columns given by their entries (Engine::analyze with SparseColumns).
     SparseColumns<double> entries_of[2] = {SparseColumns<double>(n, a), SparseColumns<double>(n, a)};
     for (int s = 0; s < 2; ++s) entries_of[s].set_columns(0, F_of[s]);
@@ -404,12 +357,10 @@ void check_engine_frames(const stance::Model<double>& model, const Eigen::Vector
     };
     entries_frame();
     entries_frame();
-    check_allocations(
-        [&] {
-          entries_frame();
-          entries_frame();
-        },
-        known);
+    check_allocates_nothing([&] {
+      entries_frame();
+      entries_frame();
+    });
   }
 }
 }  // namespace

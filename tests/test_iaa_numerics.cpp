@@ -1,4 +1,4 @@
-// Numerical edge cases of the IAA engine never give silent wrong answers (issue 7 item 3): redundant
+// Numerical edge cases of the IAA engine never give silent wrong answers: redundant
 // and conflicting rows solve to finite answers with their rank and conditioning reported; a singular
 // or near-singular M is reported with the coordinate and the body; a loaded foot far from its CoP is
 // flagged; a non-finite output throws naming the quantity and the contributor. On the reference gait
@@ -537,16 +537,10 @@ TEST_CASE("The engine's checks allocate nothing in a frame, hard and weighted", 
     const counter::Count during = counter::measure([&] { result = &engine->analyze(q, u, in, F); });
     const iaa::FrameResult<double>& r = *result;
     CAPTURE(r.weighted, r.rows, r.rank, during.allocations, during.bytes, during.frees);
-    // A known defect, counted exactly so that a change either way fails (and a fix makes this 0):
-    // contact::AxisRow::rows (include/stance/contact/primitive.hpp) evaluates each row it writes into
-    // a heap temporary of nv doubles (tests/test_allocation.cpp, kAxisRowTemporary). Here 10 rows
-    // (Weld 6 + Rolling 4) and 21 candidate rows (the single point's 3, the multi-point model's 18).
-    const long known_rows = engine == &hard ? 10 : 21;
     if (counter::active()) {
-      WARN("known defect: " << during.allocations << " allocations in an IAA frame (contact::AxisRow::rows' row temporaries)");
-      CHECK(during.allocations == known_rows);
-      CHECK(during.bytes == known_rows * model.nv() * static_cast<long>(sizeof(double)));
-      CHECK(during.frees == during.allocations);
+      CHECK(during.allocations == 0);
+      CHECK(during.bytes == 0);
+      CHECK(during.frees == 0);
     } else {
       WARN("allocation counting is off (a sanitizer owns the allocator): the count is not checked");
     }

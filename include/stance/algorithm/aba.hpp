@@ -80,7 +80,8 @@ void aba_articulate(Data<S>& data, int i, int n, const Eigen::MatrixBase<T>& tau
   } else {
     spd_inverse<S, N>(D, n, D_inv);
   }
-  u_A = tau_joint - S_i.transpose() * data.pA[i];
+  u_A = tau_joint;
+  u_A.noalias() -= S_i.transpose() * data.pA[i];  // no temporary for a joint of dynamic size
   const Eigen::Matrix<S, 6, N, 0, 6, kMaxJointSize<N>> U_D_inv = U * D_inv;
   Ia.noalias() -= U_D_inv * U.transpose();
   pa += Ia * data.a[i] + U_D_inv * u_A;

@@ -1,12 +1,12 @@
 #pragma once
-/// What a constraint primitive is (DESIGN §5.1): a type with
+/// What a constraint primitive is (docs/design.md#primitives): a type with
 ///  - `kRows`, `kName`, `kReactions` (the reaction components its rows carry), `kActivation`;
 ///  - `velocity(k, R_GB_frozen)`: the constrained velocities g(q, u) (kRows values) that the rows hold
 ///    at zero, with the foot axes of the frame given as R_GB_frozen — the constraint's definition;
 ///  - `rows(k, options, C, b)`: its acceleration rows C q̈ = b with C = ∂g/∂u and b = −ġ at q̈ = 0;
 ///  - `wrench_directions(k)`: 6 × kRows, the wrench [moment; force] at P (ground axes) that a unit
 ///    multiplier of each row applies to the foot, so that C = Wᵀ [J_ω; J_P] and the reaction at P is
-///    W λ (DESIGN §5.2).
+///    W λ (docs/design.md#acceleration-rows).
 /// `verify_contact_rows` checks the second against autodiff of the first. Most primitives are one row
 /// along one axis; `AxisRow` implements those, and a new primitive is a few lines deriving from it.
 
@@ -23,7 +23,7 @@ enum Reaction : unsigned {
   kFootFx = 1u << 6, kFootFy = 1u << 7, kFootFz = 1u << 8, kFootMx = 1u << 9, kFootMy = 1u << 10, kFootMz = 1u << 11,
 };
 
-/// When a row is enforced (000_… Eqs. (3)–(6), DESIGN §5.3).
+/// When a row is enforced (Hamner et al. 2013 Eqs. (3)–(6), docs/design.md#activation).
 enum class Activation {
   Contact,        ///< while the measured vertical force exceeds the threshold
   NormalForce,    ///< NonPenetrate: the same test; the root of the rolling hierarchy
@@ -33,7 +33,7 @@ enum class Activation {
 
 /// Options the rows of every primitive may read.
 struct RowOptions {
-  /// NoTwistY: add −ω_X ω_Z to the bias (OpenSim's ConstantAngle, OPENSIM_IAA.md) when true; the
+  /// NoTwistY: add −ω_X ω_Z to the bias (OpenSim's ConstantAngle, docs/opensim-compatibility.md) when true; the
   /// plain nonholonomic row α_Y = 0 when false.
   bool opensim_twist_bias = true;
 };
@@ -44,7 +44,7 @@ struct Primitive {};
 template <class T> inline constexpr bool is_primitive_v = std::is_base_of_v<Primitive, T>;
 
 /// One row along unit axis `kAxis` (0 = X, 1 = Y, 2 = Z) of ground or of the frozen foot axes:
-/// linear `nᵀ J_P q̈ = −nᵀ J̇u_P`, or angular `nᵀ J_ω q̈ = −nᵀ J̇u_ω` (DESIGN §5.2).
+/// linear `nᵀ J_P q̈ = −nᵀ J̇u_P`, or angular `nᵀ J_ω q̈ = −nᵀ J̇u_ω` (docs/design.md#acceleration-rows).
 template <bool kFootAxes, bool kAngular, int kAxis> struct AxisRow : Primitive {
   static_assert(kAxis >= 0 && kAxis < 3, "axis must be 0, 1 or 2");
   static constexpr int kRows = 1;
@@ -79,7 +79,7 @@ template <bool kFootAxes, bool kAngular, int kAxis> struct AxisRow : Primitive {
     DB& b = const_cast<DB&>(b_out.derived());
     const Vector3<S> n = direction_G(k.R_GB);
     constexpr int first = kAngular ? 0 : 3;
-    C.row(0) = n.transpose() * k.J.template middleRows<3>(first);
+    C.row(0).noalias() = n.transpose() * k.J.template middleRows<3>(first);  // no row temporary on the heap
     b(0) = -n.dot(k.Jdotu.template segment<3>(first));
   }
 };
