@@ -15,7 +15,7 @@ target_link_libraries(stance_test_main PRIVATE Catch2::Catch2 stance_dev_warning
 # recur across files: the solvers, ContactSet and the engine in float and autodiff, the engine and the
 # trial pipeline in double. Files that share them are compiled as one unity source per group
 # (stance_unity_group), which instantiates them once: 1321 s of CPU for every object of CI's build
-# before, about 900 s after (BENCHMARKS.md, session 13). OFF compiles every file on its own,
+# before, about 900 s after (BENCHMARKS.md). OFF compiles every file on its own,
 # which rebuilds less after an edit to one test file.
 option(STANCE_UNITY_TESTS "Compile the test files that instantiate the same templates as one source per group" ON)
 # stance_unity_group(<target> <group> <sources>...): <sources> of <target> compiled as one unity source.
@@ -49,6 +49,7 @@ add_executable(stance_tests $<TARGET_OBJECTS:stance_test_main>
   test_contact_activation.cpp
   test_contact_physics.cpp
   test_contact_registry.cpp
+  test_support.cpp
   test_reference_gait_model.cpp)
 target_link_libraries(stance_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
 target_include_directories(stance_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)

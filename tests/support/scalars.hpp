@@ -3,6 +3,9 @@
 
 #include <stance/autodiff/autodiff.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <tuple>
 
 namespace stance::testing {
@@ -16,12 +19,16 @@ template <class S> constexpr double algebra_tolerance() {
   return 1e-10;
 }
 
-/// Relative + absolute comparison in the value type: |a − b| ≤ tol · max(1, |a|, |b|) entrywise.
+/// Relative + absolute comparison in the value type: the largest |a − b| / max(1, |a|, |b|) over the
+/// entries, to be checked against a tolerance. A non-finite entry on either side is an infinite error
+/// (std::max would drop a NaN and let a NaN output pass), and so are different sizes.
 template <class A, class B> double relative_error(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return std::numeric_limits<double>::infinity();
   double worst = 0.0;
   for (Eigen::Index i = 0; i < a.rows(); ++i)
     for (Eigen::Index j = 0; j < a.cols(); ++j) {
       const double x = scalar_value(a(i, j)), y = scalar_value(b(i, j));
+      if (!std::isfinite(x) || !std::isfinite(y)) return std::numeric_limits<double>::infinity();
       worst = std::max(worst, std::abs(x - y) / std::max({1.0, std::abs(x), std::abs(y)}));
     }
   return worst;
