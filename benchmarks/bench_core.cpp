@@ -53,8 +53,8 @@ template <class S> struct Problem {
 
 /// A free-floating humanoid of single-axis revolute joints, 29 dof on 24 bodies: pelvis (free),
 /// per leg hip yaw, roll and pitch, knee, ankle pitch and roll; a torso yaw; per arm shoulder
-/// pitch, roll and yaw, elbow, wrist. The kind of model the class figures in issue 2 were measured
-/// on (a leading library, a 29-dof humanoid), to separate what the algorithms cost from what the
+/// pitch, roll and yaw, elbow, wrist. The kind of model published per-algorithm timings of other
+/// libraries are measured on (a 29-dof humanoid), to separate what the algorithms cost from what the
 /// gait model's CustomJoints cost (three rotations each, the knees' spline translations). Masses
 /// and lengths are round figures of an adult; each revolute joint that is not the limb segment's
 /// last has a light link (0.3–0.5 kg), as in a URDF humanoid.

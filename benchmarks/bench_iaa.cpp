@@ -156,7 +156,7 @@ void BM_IaaTrial(benchmark::State& state) {
 /// shared but the read-only inputs, so frames_per_s is what `threads` workers reach when none waits
 /// for another, the limit of BM_IaaTrial's speed-up on this machine. `worker<w>_us` is worker w's
 /// mean time for the stance: equal workers mean equal cores; on this VM one vCPU has been seen 1.4×
-/// slower than the other for minutes (BENCHMARKS.md, session 13), which caps BM_IaaTrial's speed-up
+/// slower than the other for minutes (BENCHMARKS.md), which caps BM_IaaTrial's speed-up
 /// at 1 + fast/slow whatever the split.
 void BM_IaaTrialEveryFrame(benchmark::State& state) {
   const RunningTrial& t = running_trial();

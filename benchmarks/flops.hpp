@@ -60,7 +60,7 @@ inline FlopCount iaa_frame_flop_parts(const Model<double>& model, int m, int k, 
   // nonzeros (Engine::form_accelerations); otherwise each column gets two solves.
   const bool by_inverse = Z < n * K && K >= n;
   if (qdd) f.solve += (by_inverse ? 2.0 * triangular_solve * n + 2.0 * n * Z : 2.0 * triangular_solve * K) + 2.0 * n * M * K;
-  // The total column, the reactions, the superposition sums (λ's too, session 14).
+  // The total column, the reactions, the superposition sums (λ's too).
   f.outputs += n * (K - 2.0) + 12.0 * M * K + (3.0 + 6.0 * contacts + M) * K + (qdd ? n * K : 0.0);
   return f;
 }

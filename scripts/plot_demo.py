@@ -4,12 +4,12 @@
 Usage: plot_demo.py <directory with <trial>_*.csv> [trial ...]
 
 For every trial: <trial>_reactions.png (simulated total reaction against the measured ground reaction
-over stance, one panel per component, one line per contact model: 000_... Fig. 4) and
+over stance, one panel per component, one line per contact model: Hamner et al. 2013 Fig. 4) and
 <trial>_contributions.png (mean-free series of the ankle and knee moments' contributions, and the
-muscles' where present, to fore-aft and vertical mass-centre acceleration over stance: 000_... Fig. 5).
-For all trials together: nrmse.png (001_... Fig. 6). With an angular momentum file:
+muscles' where present, to fore-aft and vertical mass-centre acceleration over stance: Hamner et al. 2013 Fig. 5).
+For all trials together: nrmse.png (Dorn et al. 2012 Fig. 6). With an angular momentum file:
 <trial>_angular_momentum.png (arms and legs about the vertical axis through the mass centre:
-002_.../003_... Fig. 6).
+Hamner et al. 2010, Hamner and Delp 2013, Fig. 6).
 """
 import csv
 import math
@@ -101,7 +101,7 @@ def plot_reactions(directory, trial):
         ax.set_xlabel("stance (%)")
     axes[0, 0].legend(fontsize=8, ncol=2)
     fig.suptitle(f"{trial}: simulated total constraint reaction vs measured ground reaction about the CoP, "
-                 f"stance of {contact} (000_ Fig. 4)")
+                 f"stance of {contact} (Hamner et al. 2013 Fig. 4)")
     fig.tight_layout()
     path = os.path.join(directory, f"{trial}_reactions.png")
     fig.savefig(path, dpi=110)
@@ -136,7 +136,7 @@ def plot_contributions(directory, trial):
             if i == 1:
                 ax.set_xlabel("stance (%)")
     axes[0, 0].legend(fontsize=7, ncol=2)
-    fig.suptitle(f"{trial}: contributions to the mass-centre acceleration,\nstance of {contact} (000_ Fig. 5)")
+    fig.suptitle(f"{trial}: contributions to the mass-centre acceleration,\nstance of {contact} (Hamner et al. 2013 Fig. 5)")
     fig.tight_layout()
     path = os.path.join(directory, f"{trial}_contributions.png")
     fig.savefig(path, dpi=110)
@@ -162,7 +162,7 @@ def plot_nrmse(directory, trials):
         ax.set_title(trial)
         ax.grid(axis="y", alpha=0.3)
     axes[0, 0].legend(fontsize=8)
-    fig.suptitle("NRMSE of the simulated ground reaction force per contact model (001_ Fig. 6)")
+    fig.suptitle("NRMSE of the simulated ground reaction force per contact model (Dorn et al. 2012 Fig. 6)")
     fig.tight_layout()
     path = os.path.join(directory, "nrmse.png")
     fig.savefig(path, dpi=110)
@@ -183,7 +183,7 @@ def plot_angular_momentum(directory, trial):
     ax.axhline(0.0, color="0.7", linewidth=0.8)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("angular momentum about vertical axis (kg·m²/s)")
-    ax.set_title(f"{trial}: arms and legs, vertical axis through the mass centre\n(002_ Fig. 6)", fontsize=10)
+    ax.set_title(f"{trial}: arms and legs, vertical axis through the mass centre\n(Hamner et al. 2010 Fig. 6)", fontsize=10)
     ax.legend()
     ax.grid(alpha=0.3)
     fig.tight_layout()

@@ -1,6 +1,6 @@
-// The per-frame constrained solver (DESIGN §6): all columns at once against single columns and a dense
-// KKT solve, superposition, the λ-only path, redundant rows, m = 0, the helper maps, bad input, and
-// derivatives through the solve with autodiff.
+// The per-frame constrained solver (docs/design.md#constrained-solve): all columns at once against single
+// columns and a dense KKT solve, superposition, the λ-only path, redundant rows, m = 0, the helper maps,
+// bad input, and derivatives through the solve with autodiff.
 
 #include "support/random_model.hpp"
 #include "support/scalars.hpp"

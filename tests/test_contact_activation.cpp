@@ -1,5 +1,5 @@
-// Activation rules and policies on hand-made loads, boundaries included (000_… Eqs. (3)–(6),
-// OPENSIM_IAA.md).
+// Activation rules and policies on hand-made loads, boundaries included (Hamner et al. 2013 Eqs. (3)–(6),
+// docs/opensim-compatibility.md).
 
 #include <stance/contact/activation.hpp>
 #include <stance/contact/models.hpp>

@@ -13,7 +13,7 @@ using namespace stance;
 using namespace stance::contact;
 using stance::testing::relative_error;
 
-// The algebra, checked by the compiler (000_…, 001_…, DESIGN §5.1).
+// The algebra, checked by the compiler (Hamner et al. 2013, Dorn et al. 2012, docs/design.md#primitives).
 static_assert(Rolling::kRows == 4 && Point::kRows == 3 && Weld::kRows == 6);
 static_assert(Ball::kRows == 3 && Universal::kRows == 4 && Hinge::kRows == 5 && FootWeld::kRows == 6);
 static_assert(Rolling::kReactions == (kFx | kFy | kFz | kMy));

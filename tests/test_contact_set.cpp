@@ -186,7 +186,7 @@ TEST_CASE("Two feet with different models in one solve equal the rows stacked by
 
 TEST_CASE("SinglePoint and MultiPoint weights follow the CoP continuously", "[contact-set]") {
   const SinglePointParameters single;
-  // Hinge at heel strike, weld at mid-stance, ball towards toe-off (001_… Fig. 1).
+  // Hinge at heel strike, weld at mid-stance, ball towards toe-off (Dorn et al. 2012 Fig. 1).
   CHECK(single.rotation_weights(0.0) == Eigen::Vector3d(1, 1, 0));
   CHECK(single.rotation_weights(0.105) == Eigen::Vector3d(1, 1, 1));
   CHECK(single.rotation_weights(0.25) == Eigen::Vector3d(0, 0, 0));

@@ -3,7 +3,7 @@
 
 Usage: test_demo_findings.py <stance-compare> <data directory> <scratch directory> <plot script>
 
-The expectations are the papers' statements (000_... Sec. 3, 002_... Fig. 6), not numbers of our own
+The expectations are the papers' statements (Hamner et al. 2013 Sec. 3, Hamner et al. 2010 Fig. 6), not numbers of our own
 output: Rolling and Point reproduce the measured forces far better than Weld; Point produces no
 moment; Weld produces moments far larger than measured around toe-off; Rolling produces a vertical
 moment and nothing about X or Z at the CoP; with the weld, soleus supports less and vasti more than
@@ -113,7 +113,7 @@ def read_models(tool):
 
 
 SELF_TEST_OUTPUT = """model rolling
-## nrmse: RMS difference / peak |measured| per force component, and their vector sum (001_ Fig. 6)
+## nrmse: RMS difference / peak |measured| per force component, and their vector sum (Dorn et al. 2012 Fig. 6)
 model            Fx         Fy         Fz      total
 rolling       0.100      0.200      0.300      0.400
 
@@ -190,7 +190,7 @@ def main(argv):
         weight, mass = float(m[("rolling", "stance")]["body_weight_N"]), float(m[("rolling", "stance")]["mass_kg"])
         check(set(t["rms_difference"]) == set(MODELS), f"{name}: the RMS table has a row per contact model")
 
-        # Rolling and Point reproduce the measured forces far better than Weld (000_ Table 2).
+        # Rolling and Point reproduce the measured forces far better than Weld (Hamner et al. 2013 Table 2).
         # On the Rajagopal trial the finding does not hold as strongly: every model misses the impact
         # peak of F_y in early stance by the same amount (the CMC kinematics lack the impact), which
         # dominates the force error; reported here and in docs/contact-models.md, not asserted.
@@ -205,7 +205,8 @@ def main(argv):
                 check(force < 0.5 * weld_force,
                       f"{name}: {model}'s force RMS difference {force:.3f} BW is not far below weld's {weld_force:.3f} BW")
 
-        # Point produces no moment; Rolling only a vertical one (000_ Fig. 2, 4). From the CSV's 17 digits.
+        # Point produces no moment; Rolling only a vertical one (Hamner et al. 2013 Fig. 2, 4). From the
+        # CSV's 17 digits.
         for comp in ["Mx", "My", "Mz"]:
             check(float(m[("point", "stance")][f"rms_simulated_{comp}"]) < 1e-9,
                   f"{name}: point produces a moment {comp}")
@@ -217,7 +218,7 @@ def main(argv):
         check(rolling_my > 0.25 * measured_my,
               f"{name}: rolling's vertical moment RMS {rolling_my:.3g} N·m is not of the order of the measured {measured_my:.3g}")
 
-        # Weld produces moments far larger than measured around toe-off (000_ Sec. 3).
+        # Weld produces moments far larger than measured around toe-off (Hamner et al. 2013 Sec. 3).
         weld_late = norm(t["late_stance"]["weld"][3:])
         measured_late = norm(t["late_stance"]["measured"][3:])
         check(weld_late > 5 * measured_late,
@@ -242,7 +243,7 @@ def main(argv):
         check(without_timing(again) == without_timing(text), f"{name}: a second run prints different tables")
 
         if name == "running_rajagopal2016":
-            # With the weld, soleus supports less and vasti more than with rolling (000_ Fig. 5).
+            # With the weld, soleus supports less and vasti more than with rolling (Hamner et al. 2013 Fig. 5).
             c = "contributions_calcn_r"
             soleus_y, vasti_y = column(t, c, "soleus.Y"), column(t, c, "vasti.Y")
             roll, weld = t[c]["rolling"], t[c]["weld"]
@@ -251,7 +252,7 @@ def main(argv):
             check(weld[vasti_y] > roll[vasti_y] + 1.0,
                   f"rajagopal: vasti support with weld {weld[vasti_y]:.2f} is not above rolling's {roll[vasti_y]:.2f}")
         if name == "running_hamner2010":
-            # The arms counterbalance the legs about the vertical axis (002_ Fig. 6).
+            # The arms counterbalance the legs about the vertical axis (Hamner et al. 2010 Fig. 6).
             with open(os.path.join(out_dir, f"{name}_angular_momentum.csv"), newline="") as f:
                 rows = list(csv.DictReader(f))
             arms = [float(r["arms_Hy"]) for r in rows]

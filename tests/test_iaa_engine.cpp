@@ -246,7 +246,7 @@ TEST_CASE("The λ path multiplies only the columns' nonzeros, whose rows may cha
     // q̈ with sparse columns (M⁻¹ times their nonzeros, Engine::form_accelerations) against what it
     // must satisfy, formed here apart from the engine: C q̈ = b (b in the total and velocity
     // columns, 0 in the others) and M q̈ − F in the range of Cᵀ (forces of the rows alone), for
-    // F = [total, τ, G, V] (G, V as DESIGN §7 defines the contributors).
+    // F = [total, τ, G, V] (G, V as docs/design.md#induced-acceleration-analysis defines the contributors).
     const Eigen::Index k = a.qdd.cols();
     Data<double> data(model);
     mass_matrix_and_bias_forces(model, data, q, u);

@@ -121,8 +121,8 @@ TEST_CASE("A coupled pendulum with a spline coupler: C q̈ = b in every contribu
     const Eigen::Vector2d q(q1, fv.value), u(u1, fv.first * u1);
     const iaa::FrameResult<double>& r = engine.analyze(q, u, {}, Eigen::MatrixXd::Zero(2, 0));
     CAPTURE(static_cast<int>(method));
-    // The weighted solve keeps a weight-1 row as a penalty of weight w_C = 100 (DESIGN §5.4), not
-    // exactly: its residual is small, not round-off.
+    // The weighted solve keeps a weight-1 row as a penalty of weight w_C = 100
+    // (docs/design.md#weighted-rows), not exactly: its residual is small, not round-off.
     const double tolerance = method == contact::SolveMethod::Hard ? 1e-10 : 1e-5;
     for (int j = 0; j < engine.columns(); ++j) {
       const double b = (j == 0 || j == engine.columns() - 1) ? fv.second * u1 * u1 : 0.0;

@@ -691,7 +691,7 @@ TEST_CASE("setup defaults are OpenSim's; 4.x constraint spellings", "[io][xml][s
   CHECK(s.other_analyses[0].kind == "Kinematics");
   REQUIRE(s.induced_accelerations.has_value());
   const InducedAccelerationsSettings& a = *s.induced_accelerations;
-  // OPENSIM_IAA.md: force_threshold 6 N, μ 0.5, r 0.01 m.
+  // docs/opensim-compatibility.md#setup-defaults: force_threshold 6 N, μ 0.5, r 0.01 m.
   CHECK(a.force_threshold == 6.0);
   CHECK(a.step_interval == 1);
   CHECK(a.in_degrees);

@@ -703,7 +703,7 @@ TEST_CASE("IK coordinate speeds against CMC's speeds (gait2392 walk)", "[signal]
   CHECK(ik.t(210) == 4.0);
   REQUIRE(ik.y.cols() == 23);
   REQUIRE(u.t(0) == Approx(0.53));
-  const CubicSplineFit raw(ik.t, ik.y);  // DESIGN §8: natural cubic spline of the IK angles
+  const CubicSplineFit raw(ik.t, ik.y);  // docs/design.md#files: natural cubic spline of the IK angles
   const OpenSimFilteredTable f = opensim_filter_coordinates(ik.t, ik.y, 6.0);
   const GcvSpline filtered(f.times, f.values, GcvSplineOptions::interpolating(5));
   // CMC's speeds come from a forward simulation tracking RRA-adjusted kinematics (6 Hz filtered),

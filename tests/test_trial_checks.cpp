@@ -1,5 +1,5 @@
-// The sanity checks of every trial run (trial::TrialChecks) and robust trial input (ISSUE 7 items 4 and
-// 6): checks on the bundled running trial, each check failing when the quantity it watches is broken,
+// The sanity checks of every trial run (trial::TrialChecks) and robust trial input: checks on the
+// bundled running trial, each check failing when the quantity it watches is broken,
 // strict mode in the library and in both commands, ground reaction gaps, sampling rates finer and
 // coarser than the kinematics, and time ranges outside the data.
 //

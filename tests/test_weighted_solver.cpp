@@ -1,9 +1,9 @@
-// The weighted least-squares solve of DESIGN §5.4 with equality rows and the scale-free metric (see
-// weighted_solver.hpp): against a long-double QR solve of the stacked problem with the equality rows
-// eliminated through a null-space basis (a different formulation and algorithm), superposition, the
-// hard-solve limits, weight-0 rows, redundant and conflicting rows, the λ-only path, equality rows
-// held to rounding, invariance under masses × 10 and under metres → centimetres, the Rajagopal patella
-// couplers under SinglePoint and MultiPoint contacts, and bad input.
+// The weighted least-squares solve of docs/design.md#weighted-rows with equality rows and the scale-free
+// metric (see weighted_solver.hpp): against a long-double QR solve of the stacked problem with the
+// equality rows eliminated through a null-space basis (a different formulation and algorithm),
+// superposition, the hard-solve limits, weight-0 rows, redundant and conflicting rows, the λ-only path,
+// equality rows held to rounding, invariance under masses × 10 and under metres → centimetres, the
+// Rajagopal patella couplers under SinglePoint and MultiPoint contacts, and bad input.
 
 #include "support/data_files.hpp"
 #include "support/scalars.hpp"

@@ -1,9 +1,9 @@
-// stance-compare: the papers' contact-model comparison on one trial (000_… Tables 1–2 and Figs. 4–5,
-// 001_… Fig. 6). Inverse dynamics under the measured ground reaction gives the joint moments; then,
-// for every contact model, the induced acceleration analysis replaces the measured reaction by the
-// model's rows at the measured CoP, and the tables compare the simulated total reaction with the
-// measured one and list what the ankle and knee moments (and chosen muscles) contribute to the
-// mass-centre acceleration in stance. Tables go to stdout, the per-frame series to CSV files.
+// stance-compare: the papers' contact-model comparison on one trial (Hamner et al. 2013 Tables 1–2 and Figs.
+// 4–5, Dorn et al. 2012 Fig. 6). Inverse dynamics under the measured ground reaction gives the joint moments;
+// then, for every contact model, the induced acceleration analysis replaces the measured reaction by the
+// model's rows at the measured CoP, and the tables compare the simulated total reaction with the measured one
+// and list what the ankle and knee moments (and chosen muscles) contribute to the mass-centre acceleration in
+// stance. Tables go to stdout, the per-frame series to CSV files.
 //
 // Exit codes: 0 success; 1 a file or the analysis failed (the message names the file, line and
 // column where one exists); 2 a bad command line.
@@ -64,7 +64,7 @@ Analysis
   --step-interval N     every N-th row (default 1).
   --models LIST         comma-separated contact models (default all; --list-models describes them):
                         @CONTACT_MODELS@.
-  --policy paper|opensim  row activation (default paper: 000_…'s friction caps on measured F̂_Y).
+  --policy paper|opensim  row activation (default paper: Hamner et al. 2013's friction caps on measured F̂_Y).
   --threshold N         force threshold (N) of every contact (default 5).
   --grf opensim|cubic|linear  GRF interpolation at the frame times (default opensim: GCV splines).
   --least-squares WE:WC:WR  weights of the weighted least squares of SinglePoint and MultiPoint
@@ -73,7 +73,7 @@ Analysis
                         so the result does not depend on the model's units or masses; couplers
                         are held exactly whatever the weights.
   --momentum-group NAME=b1,b2  bodies whose angular momentum about the vertical axis through the
-                        whole-body mass centre is written per frame (repeatable; 002_… Fig. 6).
+                        whole-body mass centre is written per frame (repeatable; Hamner et al. 2010 Fig. 6).
   --threads N           worker threads (results do not depend on it; default 1).
   --out DIR             where the CSV files go (default: none written).
   --strict              exit with code 1 and the failed check's message (contact model, check name,
@@ -437,12 +437,12 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
       out << "; the muscle columns have no force on any other coordinate\n";
     }
     const std::string forces_moments = "        Fx(BW)     Fy(BW)     Fz(BW)  Mx(Nm/kg)  My(Nm/kg)  Mz(Nm/kg)\n";
-    out << "\n## rms_difference: RMS(simulated total reaction - measured) about the CoP, stance of every foot (000_ Table 2)\nmodel   " << forces_moments;
+    out << "\n## rms_difference: RMS(simulated total reaction - measured) about the CoP, stance of every foot (Hamner et al. 2013 Table 2)\nmodel   " << forces_moments;
     for (const ModelRun& r : runs) row(r.model, scaled(r.whole.rms_difference), 3);
     out << "\n## rms_simulated: RMS of the simulated reaction itself (what the model can produce)\nmodel   " << forces_moments;
     for (const ModelRun& r : runs) row(r.model, scaled(r.whole.rms_simulated), 3);
     if (!runs.empty()) row("measured", scaled(runs.front().whole.rms_measured), 3);
-    out << "\n## nrmse: RMS difference / peak |measured| per force component, and their vector sum (001_ Fig. 6)\n"
+    out << "\n## nrmse: RMS difference / peak |measured| per force component, and their vector sum (Dorn et al. 2012 Fig. 6)\n"
         << "model            Fx         Fy         Fz      total\n";
     for (const ModelRun& r : runs) {
       Eigen::Vector4d v;
@@ -467,7 +467,7 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
         for (const std::string& m : muscles->names())
           if (m != "other_muscles") muscle_columns.push_back(m);
       out << "\n## contributions_" << first.contacts[c] << ": mean mass-centre acceleration in the stance of " << first.contacts[c]
-          << " (m/s^2; X fore-aft, Y vertical; 000_ Fig. 5)\nmodel       ";
+          << " (m/s^2; X fore-aft, Y vertical; Hamner et al. 2013 Fig. 5)\nmodel       ";
       std::size_t longest = 0;
       for (const std::string& s : shown) longest = std::max(longest, s.size());
       for (const std::string& s : muscle_columns) longest = std::max(longest, s.size());

@@ -32,8 +32,7 @@ template <class S> using VectorN = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, 6, 1>;
 /// contiguous (inner stride 1), by reference (Eigen::Ref). Every solver function and kernel takes
 /// these rather than a template on the caller's expression type, so that each is compiled once per
 /// scalar: templates on the expression type instantiated Eigen's product and triangular-solve front
-/// ends anew for every distinct block type of every call site (GCC 12 spent 55 s of CPU on one
-/// WeightedConstrainedSolver instantiation, most of it in overload resolution).
+/// ends anew for every distinct block type of every call site, at a large cost in compile time.
 /// A `ConstMatrixRef` bound to anything else (another scalar is refused at compile time; a row-major
 /// or general expression) is evaluated by Eigen into a temporary, which allocates: pass matrices and
 /// blocks. A `MatrixRef` (an output) binds only to column-major storage of S.
@@ -163,10 +162,10 @@ template <class... Parts> std::string concat(const Parts&... parts) {
 
 // STANCE_INLINE marks the small spatial-algebra operations (a few dozen flops on 6-vectors): out of
 // line, GCC returns their result through memory, written as two 3-vector halves and read back as
-// 2-wide pairs, and the pair that straddles the halves misses store forwarding (~12 cycles) on every
-// call; inlined, the vectors stay in registers (the Jacobians ran 2x faster). Forcing it costs
-// compile time (+25 % on tests/test_dynamics.cpp at -O3): define STANCE_NO_FORCE_INLINE to leave
-// the choice to the compiler, as the tests do (inlining changes no result).
+// 2-wide pairs, and the pair that straddles the halves misses store forwarding on every call;
+// inlined, the vectors stay in registers (BENCHMARKS.md). Forcing it costs compile time: define
+// STANCE_NO_FORCE_INLINE to leave the choice to the compiler, as the tests do (inlining changes no
+// result).
 #if defined(STANCE_NO_FORCE_INLINE)
 #define STANCE_INLINE inline
 #elif defined(__GNUC__) || defined(__clang__)

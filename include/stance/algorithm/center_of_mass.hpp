@@ -1,5 +1,5 @@
 #pragma once
-/// Whole-body mass centre: position, velocity, Jacobian and J̇u (DESIGN §4), in ground.
+/// Whole-body mass centre: position, velocity, Jacobian and J̇u (docs/design.md#algorithms), in ground.
 /// Call forward_kinematics(model, data, q, u) first.
 
 #include "stance/algorithm/jacobian.hpp"

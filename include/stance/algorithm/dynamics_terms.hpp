@@ -1,8 +1,9 @@
 #pragma once
-/// The three dynamics terms of a frame, M(q), G(q) and V(q, u) (DESIGN §2: M q̈ = τ + G + V), from one
-/// forward pass and one backward sweep over the tree. Computing them one by one (crba, gravity_force,
-/// velocity_force) walks the tree forwards three times and backwards three times; an analysis frame
-/// needs all three at the same (q, u), and its outputs need the kinematics of (q, u) besides.
+/// The three dynamics terms of a frame, M(q), G(q) and V(q, u) (docs/design.md#conventions: M q̈ = τ + G
+/// + V), from one forward pass and one backward sweep over the tree. Computing them one by one (crba,
+/// gravity_force, velocity_force) walks the tree forwards three times and backwards three times; an
+/// analysis frame needs all three at the same (q, u), and its outputs need the kinematics of (q, u)
+/// besides.
 
 #include "stance/algorithm/crba.hpp"
 

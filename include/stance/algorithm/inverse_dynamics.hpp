@@ -68,8 +68,8 @@ void add_external_generalized_force(const Model<S>& model, const Data<S>& data, 
 /// Inverse dynamics with external wrenches: the generalized forces τ (data.tau; N·m for rotational,
 /// N for translational coordinates) that produce q̈ at (q, u) while the wrenches act,
 ///     τ = M q̈ − G − V − Σ_k J_kᵀ w_k,
-/// i.e. M q̈ = τ + G + V + Σ Jᵀ w (DESIGN §2 signs), with J_k the frame Jacobian of the wrench's body at
-/// its point of application. This is what OpenSim's InverseDynamicsSolver computes
+/// i.e. M q̈ = τ + G + V + Σ Jᵀ w (docs/design.md#conventions signs), with J_k the frame Jacobian of the
+/// wrench's body at its point of application. This is what OpenSim's InverseDynamicsSolver computes
 /// (calcResidualForceIgnoringConstraints): constraints, locks and couplers are ignored.
 /// @throws std::invalid_argument if q, u or q̈ has the wrong size or a non-finite entry, or a wrench
 ///         acts on ground or on an unknown body or has a non-finite entry (naming the wrench).

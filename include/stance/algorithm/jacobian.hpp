@@ -1,6 +1,7 @@
 #pragma once
-/// Jacobians of body-fixed points and frames, and their J̇u terms, in ground (DESIGN §2 notation):
-/// v_GP_G = J_P u and a_GP_G = J_P q̈ + Jdotu_P. Call forward_kinematics(model, data, q, u) first.
+/// Jacobians of body-fixed points and frames, and their J̇u terms, in ground (docs/design.md#conventions
+/// notation): v_GP_G = J_P u and a_GP_G = J_P q̈ + Jdotu_P. Call forward_kinematics(model, data, q, u)
+/// first.
 
 #include "stance/algorithm/kinematics.hpp"
 

@@ -1,7 +1,7 @@
 #pragma once
-/// Linear momentum and angular momentum about a point, for the whole body or any group of bodies
-/// (the papers compare arms and legs about the vertical axis through the mass centre: 002_…, 003_…
-/// Fig. 6). Call forward_kinematics(model, data, q, u) first.
+/// Linear momentum and angular momentum about a point, for the whole body or any group of bodies (the
+/// papers compare arms and legs about the vertical axis through the mass centre: Hamner et al. 2010,
+/// Hamner and Delp 2013 Fig. 6). Call forward_kinematics(model, data, q, u) first.
 
 #include "stance/algorithm/center_of_mass.hpp"
 

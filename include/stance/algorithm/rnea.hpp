@@ -1,6 +1,6 @@
 #pragma once
 /// Recursive Newton-Euler inverse dynamics (RBDA Table 5.1) and the split of the bias force into
-/// gravity G(q) and velocity terms V(q, u), with the signs of DESIGN §2: M q̈ = τ + G + V.
+/// gravity G(q) and velocity terms V(q, u), with the signs of docs/design.md#conventions: M q̈ = τ + G + V.
 
 #include "stance/algorithm/kinematics.hpp"
 

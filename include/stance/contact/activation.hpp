@@ -1,7 +1,8 @@
 #pragma once
-/// Which rows of a contact are enforced in a frame, and why (000_… Eqs. (3)–(6), DESIGN §5.3,
-/// OPENSIM_IAA.md). The decision is made once per frame from the measured load and the reaction of
-/// the "total" solve, then held for every contributor, which is what makes contributions add up.
+/// Which rows of a contact are enforced in a frame, and why (Hamner et al. 2013 Eqs. (3)–(6),
+/// docs/design.md#activation, docs/opensim-compatibility.md). The decision is made once per frame from
+/// the measured load and the reaction of the "total" solve, then held for every contributor, which is
+/// what makes contributions add up.
 
 #include "stance/contact/composition.hpp"
 
@@ -11,7 +12,7 @@
 
 namespace stance::contact {
 
-/// Per-contact activation parameters. Defaults are the paper's (000_…).
+/// Per-contact activation parameters. Defaults are the paper's (Hamner et al. 2013).
 struct ActivationParameters {
   double force_threshold = 5.0;        ///< N
   double friction_coefficient = 0.65;  ///< μ, dimensionless
@@ -29,7 +30,7 @@ struct ActivationParameters {
 };
 
 enum class ActivationPolicy {
-  Paper,      ///< 000_…: measured F̂_Y against the threshold and the friction caps; simulated F_X, F_Z, |M_Y|
+  Paper,      ///< Hamner et al. 2013: measured F̂_Y against the threshold and the friction caps; simulated F_X, F_Z, |M_Y|
   OpenSim,    ///< OpenSim's InducedAccelerations: |F̂| > threshold; simulated normal force; signed twist test
   AllRowsOn,  ///< every row on while the contact is loaded (OpenSim's compute_potentials_only)
 };
@@ -72,7 +73,8 @@ struct ContactLoads {
 };
 
 /// Whether the measured force on the foot (N, ground axes) passes the contact threshold: its vertical
-/// component in the paper's policy (000_… Eq. (3)), its 3-D norm in OpenSim's (OPENSIM_IAA.md).
+/// component in the paper's policy (Hamner et al. 2013 Eq. (3)), its 3-D norm in OpenSim's
+/// (docs/opensim-compatibility.md).
 inline bool is_loaded(ActivationPolicy policy, const ActivationParameters& p, const Eigen::Vector3d& measured_force_G) {
   return policy == ActivationPolicy::OpenSim ? measured_force_G.norm() > p.force_threshold
                                              : measured_force_G.y() > p.force_threshold;
@@ -104,7 +106,7 @@ inline RowReason decide_row(Activation rule, ActivationPolicy policy, const Acti
       if (!is_on(no_slip)) return RowReason::NoSlipOff;
       const double cap = p.contact_radius * p.friction_coefficient * N;
       // OpenSim compares its ConstantAngle multiplier, the negative of the physical moment about +Y,
-      // without an absolute value (OPENSIM_IAA.md); the paper uses |M_Y| (Eq. (6)).
+      // without an absolute value (docs/opensim-compatibility.md); the paper uses |M_Y| (Eq. (6)).
       if (policy == ActivationPolicy::OpenSim) return -loads.simulated_moment_G.y() <= cap ? RowReason::InContact : RowReason::TwistExceeded;
       return cap > std::abs(loads.simulated_moment_G.y()) ? RowReason::InContact : RowReason::TwistExceeded;
     }
@@ -115,7 +117,8 @@ inline RowReason decide_row(Activation rule, ActivationPolicy policy, const Acti
 }  // namespace detail
 
 /// The decision for `count` primitives with activation rules `rules`, written to `reasons`, in order.
-/// Rolling's hierarchy (000_… Eqs. (3)–(6)): no-slip rows need the normal row, twist rows need both.
+/// Rolling's hierarchy (Hamner et al. 2013 Eqs. (3)–(6)): no-slip rows need the normal row, twist rows
+/// need both.
 inline void decide_rows(const Activation* rules, int count, ActivationPolicy policy, const ActivationParameters& parameters,
                         const ContactLoads& loads, RowReason* reasons) {
   // Decide in dependency order: normal rows first, then no-slip, then twist. A model without a

@@ -1,6 +1,6 @@
 #pragma once
-/// Compile-time composition of primitives (DESIGN §5.1): `A + B` is the contact model whose rows are
-/// A's then B's. Models flatten, so `+` is associative; a primitive may appear only once.
+/// Compile-time composition of primitives (docs/design.md#primitives): `A + B` is the contact model
+/// whose rows are A's then B's. Models flatten, so `+` is associative; a primitive may appear only once.
 
 #include "stance/contact/primitive.hpp"
 
@@ -53,7 +53,8 @@ template <class... Ps> struct ContactModel {
   }
 
   /// The reaction wrench on the foot at P in ground axes, [M; F] (N·m, N), for each column of the
-  /// multipliers λ (kRows × k) of this contact's rows (DESIGN §5.2), written to `wrench_out` (6 × k).
+  /// multipliers λ (kRows × k) of this contact's rows (docs/design.md#acceleration-rows), written to
+  /// `wrench_out` (6 × k).
   template <class S, class DL, class DW>
   static void reaction(const ContactKinematics<S>& k, const Eigen::MatrixBase<DL>& lambda, const Eigen::MatrixBase<DW>& wrench_out) {
     const_cast<DW&>(wrench_out.derived()).noalias() = wrench_directions(k) * lambda;

@@ -1,7 +1,8 @@
 #pragma once
-/// Per-contact, per-frame kinematics that every constraint row of a contact reads: the Jacobian of
-/// the foot's angular velocity and of the material point P's velocity, their J̇u terms, and the foot
-/// axes frozen for the frame (DESIGN §5.2). Computed once per contact; the rows only project it.
+/// Per-contact, per-frame kinematics that every constraint row of a contact reads: the Jacobian of the
+/// foot's angular velocity and of the material point P's velocity, their J̇u terms, and the foot axes
+/// frozen for the frame (docs/design.md#acceleration-rows). Computed once per contact; the rows only
+/// project it.
 
 #include "stance/algorithm/jacobian.hpp"
 

@@ -1,12 +1,12 @@
 #pragma once
 /// The contacts of a frame, together: each foot with its own model, their rows stacked in one solve,
 /// the active set decided from the measured load and the "total" solve and then held for every
-/// contributor (DESIGN §5.3), and each contact's reaction wrench at its CoP.
+/// contributor (docs/design.md#activation), and each contact's reaction wrench at its CoP.
 ///
 /// A contact is one of
 ///  - a composed model at the CoP (`Contact::at_cop<Rolling>(…)`: Rolling, Point, Weld, Ball, …, or a
 ///    user's own composition), all rows of weight 1, solved as hard constraints;
-///  - SinglePoint: FootWeld's six rows at the CoP with the weights of `001_…` Fig. 1;
+///  - SinglePoint: FootWeld's six rows at the CoP with the weights of Dorn et al. 2012 Fig. 1;
 ///  - MultiPoint: a Ball at each of several material points, weighted by distance from the CoP.
 /// Time-dependent models need the weighted least-squares solve (weights between 0 and 1, redundant
 /// points); the set uses it whenever one of its contacts is time-dependent, or when asked.
@@ -90,14 +90,14 @@ struct ContactInput {
 enum class SolveMethod {
   Automatic,             ///< weighted least squares if any contact is time-dependent, else hard
   Hard,                  ///< C q̈ = b exactly (rank-revealing for redundant rows)
-  WeightedLeastSquares,  ///< DESIGN §5.4
+  WeightedLeastSquares,  ///< docs/design.md#weighted-rows
 };
 
 struct ContactSetOptions {
   ActivationPolicy policy = ActivationPolicy::Paper;
-  /// 1: decide once from the first "total" solve (000_…, OpenSim). More: re-solve with the rows still
-  /// on and switch off those that now fail their test, until no row changes, at most this many
-  /// decisions (rows once off stay off, so this ends within the number of rows).
+  /// 1: decide once from the first "total" solve (Hamner et al. 2013, OpenSim). More: re-solve with the
+  /// rows still on and switch off those that now fail their test, until no row changes, at most this
+  /// many decisions (rows once off stay off, so this ends within the number of rows).
   int max_passes = 1;
   SolveMethod method = SolveMethod::Automatic;
   LeastSquaresWeights least_squares;

@@ -1,6 +1,6 @@
 #pragma once
-/// The shipped primitives (DESIGN §5.1). Ground-axis rows of 000_… (rolling, point, weld) and
-/// foot-axis rows of 001_… (ball, universal, hinge, weld in foot axes).
+/// The shipped primitives (docs/design.md#primitives). Ground-axis rows of Hamner et al. 2013 (rolling,
+/// point, weld) and foot-axis rows of Dorn et al. 2012 (ball, universal, hinge, weld in foot axes).
 
 #include "stance/contact/primitive.hpp"
 
@@ -8,7 +8,7 @@
 
 namespace stance::contact {
 
-// Rolling on the ground (000_… Eqs. (1)–(2), (3)–(6)).
+// Rolling on the ground (Hamner et al. 2013 Eqs. (1)–(2), (3)–(6)).
 /// a_P · Y = 0 while the measured vertical force exceeds the threshold.
 struct NonPenetrate : AxisRow<false, false, 1> {
   static constexpr std::string_view kName = "NonPenetrate";
@@ -59,7 +59,7 @@ struct NoTwistY : Primitive {
   }
 };
 
-// Point and weld in ground axes (000_…).
+// Point and weld in ground axes (Hamner et al. 2013).
 struct HoldX : AxisRow<false, false, 0> {
   static constexpr std::string_view kName = "HoldX";
   static constexpr Activation kActivation = Activation::Contact;
@@ -85,7 +85,7 @@ struct HoldRotZ : AxisRow<false, true, 2> {
   static constexpr Activation kActivation = Activation::Contact;
 };
 
-// Foot-axis rows (001_…): directions are the foot's axes at this instant, frozen for the frame.
+// Foot-axis rows (Dorn et al. 2012): directions are the foot's axes at this instant, frozen for the frame.
 struct FootLinX : AxisRow<true, false, 0> {
   static constexpr std::string_view kName = "FootLinX";
   static constexpr Activation kActivation = Activation::Contact;

@@ -1,7 +1,8 @@
 #pragma once
-/// The time-dependent contact models of `001_…` (Fig. 1, DESIGN §5.4): their parameters and the
-/// weights they give each row as functions of the centre of pressure. Both are functions of the CoP
-/// expressed in the foot frame, so they change continuously as the CoP moves along the sole.
+/// The time-dependent contact models of Dorn et al. 2012 (Fig. 1, docs/design.md#weighted-rows): their
+/// parameters and the weights they give each row as functions of the centre of pressure. Both are
+/// functions of the CoP expressed in the foot frame, so they change continuously as the CoP moves along
+/// the sole.
 ///  - SinglePoint: one point at the CoP in foot axes. Hinge ([1 1 1 | 1 1 0]) from heel strike, FootWeld
 ///    ([1 1 1 | 1 1 1]) at mid-stance, Ball ([1 1 1 | 0 0 0]) towards toe-off, switched by the CoP's
 ///    progression along the foot's X axis, each switch a C¹ ramp.
@@ -28,7 +29,7 @@ inline double raised_cosine_step(double x, double a, double b) {
 /// SinglePoint switches, as positions of the CoP along the foot's X axis (foot frame, m). Defaults are
 /// for the calcaneus frame of gait2392-family models (origin at the heel, X forward, the toe joint
 /// about 0.18 m ahead): foot-flat once the CoP has left the heel pad, heel-off once it reaches the
-/// metatarsal heads. `001_…` gives the sequence, not the numbers; these are stance's choice.
+/// metatarsal heads. Dorn et al. 2012 gives the sequence, not the numbers; these are stance's choice.
 struct SinglePointParameters {
   double hinge_to_weld = 0.06;  ///< CoP X (m) at the centre of the hinge → weld ramp
   double weld_to_ball = 0.15;   ///< CoP X (m) at the centre of the weld → ball ramp
@@ -64,8 +65,8 @@ struct MultiPointParameters {
   double full_weight_radius = 0.02;  ///< m
   double zero_weight_radius = 0.10;  ///< m
 
-  /// DESIGN §5.4 defaults: five points in the calcaneus frame of gait2392-family models, Z mirrored for
-  /// the left foot (heel lateral and medial, fifth and first metatarsal heads, hallux).
+  /// docs/design.md#weighted-rows defaults: five points in the calcaneus frame of gait2392-family models, Z
+  /// mirrored for the left foot (heel lateral and medial, fifth and first metatarsal heads, hallux).
   static MultiPointParameters gait2392(bool left_foot) {
     MultiPointParameters p;
     const double z = left_foot ? -1.0 : 1.0;

@@ -1,5 +1,5 @@
 #pragma once
-/// Verification of a contact model's rows for users who write their own primitives (DESIGN §5.1,
+/// Verification of a contact model's rows for users who write their own primitives (docs/design.md#primitives,
 /// issue: "one call"): C must equal ∂g/∂u and b must equal −dg/dt at q̈ = 0, with g each primitive's
 /// constrained velocity, both obtained here by forward-mode autodiff.
 

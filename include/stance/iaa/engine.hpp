@@ -1,7 +1,7 @@
 #pragma once
-/// Induced acceleration analysis of one frame (DESIGN §7): the measured ground reaction replaced by
-/// kinematic contact rows at the measured CoPs, and M q̈ = F_k + Cᵀλ_k, C q̈ = b_k solved for every
-/// contributor k at once with one factorization.
+/// Induced acceleration analysis of one frame (docs/design.md#induced-acceleration-analysis): the measured
+/// ground reaction replaced by kinematic contact rows at the measured CoPs, and M q̈ = F_k + Cᵀλ_k, C q̈ =
+/// b_k solved for every contributor k at once with one factorization.
 ///
 /// Contributors, in OpenSim's output order: `total` (every force, measured u), each actuator column
 /// (u = 0: its generalized force alone), `gravity` (G(q), u = 0) and `velocity` (V(q, u) and the rows'
@@ -56,9 +56,9 @@ namespace stance::iaa {
 
 struct EngineOptions {
   contact::ContactSetOptions contacts;
-  /// q̈ of every contributor. The hard solve gives the multipliers and the mass-centre and body
-  /// outputs without q̈ either way (DESIGN §6); this adds q̈ = M⁻¹F + Yλ. The weighted solve always
-  /// forms q̈ and takes the outputs from it.
+  /// q̈ of every contributor. The hard solve gives the multipliers and the mass-centre and body outputs
+  /// without q̈ either way (docs/design.md#constrained-solve); this adds q̈ = M⁻¹F + Yλ. The weighted
+  /// solve always forms q̈ and takes the outputs from it.
   bool compute_qdd = true;
   /// Bodies whose mass-centre accelerations are reported.
   std::vector<std::string> bodies;
@@ -353,10 +353,11 @@ template <class S> class Engine {
     return result_;
   }
 
-  /// The hard solve's multipliers and outputs, without q̈ (DESIGN §6; form_accelerations adds q̈ when
-  /// asked). Every output is z = G q̈ = (G M⁻¹) F + (G M⁻¹ Cᵀ) λ and λ = S_r⁺ (B − C M⁻¹ F), where B
-  /// is the rows' bias b in the total and velocity columns and zero elsewhere. Both are linear in F,
-  /// so the maps are formed once on the n coordinates instead of being applied to the k columns:
+  /// The hard solve's multipliers and outputs, without q̈ (docs/design.md#constrained-solve;
+  /// form_accelerations adds q̈ when asked). Every output is z = G q̈ = (G M⁻¹) F + (G M⁻¹ Cᵀ) λ and λ =
+  /// S_r⁺ (B − C M⁻¹ F), where B is the rows' bias b in the total and velocity columns and zero
+  /// elsewhere. Both are linear in F, so the maps are formed once on the n coordinates instead of being
+  /// applied to the k columns:
   ///   W = S_r⁺ C M⁻¹ (m × n),  A_λ = G M⁻¹ Cᵀ (p × m),  A = G M⁻¹ − A_λ W (p × n),
   /// and then [λ; z] = [−W; A] F for every column at once, plus [β; A_λ β] with β = S_r⁺ b in the two
   /// columns with the bias. The running trial has n = 37 coordinates and k = 125 contributors, so S_r⁺
@@ -398,9 +399,9 @@ template <class S> class Engine {
   /// With sparse columns that outnumber the coordinates (qdd_by_inverse_), M⁻¹F is M⁻¹ (formed
   /// once, as n columns) times F's nonzeros, one contiguous axpy of M⁻¹'s column per nonzero. Two
   /// triangular solves per column walk the tree in short dependent updates instead, and the second
-  /// fills every coordinate: on the running trial (125 columns, 474 nonzeros of 4625) they took 37 µs
-  /// of the frame's 56 (BM_RunningQddSolve). With fewer columns than coordinates the solves of the
-  /// columns cost less than forming M⁻¹, and are kept.
+  /// fills every coordinate, which costs more on the running trial's 125 columns (BM_RunningQddSolve,
+  /// BENCHMARKS.md). With fewer columns than coordinates the solves of the columns cost less than
+  /// forming M⁻¹, and are kept.
   void form_accelerations(const ConstMatrixRef<S>& lambda) {
     const ConstrainedSolver<S>& solver = contacts_.hard_solver();
     if (qdd_by_inverse_) {
@@ -487,8 +488,8 @@ template <class S> class Engine {
 
   /// The generalized forces of every column at the root's translations (root_forces_, 3 × k, in
   /// check_invariants' doubles): from F_ when it holds the actuator columns, else from columns_'s
-  /// stored entries in one pass over them, each entry's row looked up in root_slot_. (A search of
-  /// each column for each root coordinate mispredicted its exit per column: 1.5 µs of a frame.)
+  /// stored entries in one pass over them, each entry's row looked up in root_slot_ (a search of each
+  /// column for each root coordinate would mispredict its exit once per column).
   void gather_root_forces() {
     const int k = columns(), a = static_cast<int>(actuators_);
     for (int j = 0; j < k; ++j) {
@@ -555,9 +556,9 @@ template <class S> class Engine {
   std::vector<int> bodies_;
   /// The λ path multiplies F's nonzero entries alone (columns_) when at most this fraction of the
   /// actuator columns' entries is nonzero. Why a quarter: per entry the blocked dense product is
-  /// faster, and columns of random dense forces (the scaling benchmarks) ran 16–30 % slower through
-  /// columns_; the running trial's actuator columns are 8 % nonzero (363 of 4477), and there the
-  /// sparse product took the frame from 28 to 26 µs.
+  /// faster, and columns of random dense forces (the scaling benchmarks) ran slower through columns_;
+  /// the running trial's actuator columns are 8 % nonzero, and there the sparse product is faster
+  /// (BENCHMARKS.md).
   static constexpr double kSparseDensity = 0.25;
   /// F = [total, actuators, gravity, velocity] (n × k); with the sparse product only its total,
   /// gravity and velocity columns are written, and columns_ holds the nonzero entries of all k.

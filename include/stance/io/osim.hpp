@@ -1,6 +1,6 @@
 #pragma once
 /// Reader of OpenSim model files (.osim): bodies, joints, coordinates, coordinate functions, gravity
-/// and coordinate couplers, from the four XML layouts found in practice (DESIGN §8):
+/// and coordinate couplers, from the four XML layouts found in practice (docs/design.md#files):
 /// - Version 20302 (OpenSim 2.x) and 30000 (3.x): each <Body> of the <BodySet> nests its joint
 ///   (<Joint><CustomJoint|PinJoint|...>) with <parent_body>, <location_in_parent>,
 ///   <orientation_in_parent>, <location>, <orientation> and a <CoordinateSet>; the ground body has an

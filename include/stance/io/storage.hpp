@@ -1,7 +1,7 @@
 #pragma once
 /// OpenSim storage files (`.sto`, `.mot`): a reader that accepts the three header styles found in the
 /// wild, a writer of OpenSim's version=1 format, and the mapping from table columns to a model's
-/// coordinates and muscle states (DESIGN §8).
+/// coordinates and muscle states (docs/design.md#files).
 ///
 /// Header styles read (each ends with a line `endheader`; counts in it are checked, never trusted):
 ///  1. version=1 (Storage): a name line, then `version=1`, `nRows=`, `nColumns=` (time included),
@@ -513,9 +513,10 @@ inline std::vector<std::string> candidate_labels(const std::string& coordinate, 
 
 }  // namespace detail
 
-/// Finds, for every coordinate of `model`, its column in `table`, accepting the label styles of DESIGN §8:
-/// `<coord>` (values) / `<coord>_u` (speeds) from 2.x/3.x, `/jointset/<joint>/<coord>/value|speed`
-/// from 4.x, and `<joint>/<coord>/value|speed` (4.0-beta, see data/running_rajagopal2016_subject01/cmc_states.sto).
+/// Finds, for every coordinate of `model`, its column in `table`, accepting the label styles of
+/// docs/design.md#files: `<coord>` (values) / `<coord>_u` (speeds) from 2.x/3.x,
+/// `/jointset/<joint>/<coord>/value|speed` from 4.x, and `<joint>/<coord>/value|speed` (4.0-beta, see
+/// data/running_rajagopal2016_subject01/cmc_states.sto).
 ///
 /// Path labels match on the coordinate segment and the leaf only: the joint segment may differ from the
 /// model's joint name (coordinate names are unique in a model, and the same coordinate hangs from

@@ -1,6 +1,6 @@
 #pragma once
-/// Functions that map one coordinate to the value of one axis of a Custom joint (OpenSim's
-/// TransformAxis functions, DESIGN §3): Constant, Linear, Polynomial, SimmSpline, natural cubic
+/// Functions that map one coordinate to the value of one axis of a Custom joint (OpenSim's TransformAxis
+/// functions, docs/design.md#model-and-joints): Constant, Linear, Polynomial, SimmSpline, natural cubic
 /// spline, each optionally scaled (OpenSim's MultiplierFunction). Every function returns its value and
 /// its first and second derivatives, which the joint needs for S(q) and Ṡu.
 

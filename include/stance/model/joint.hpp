@@ -1,9 +1,9 @@
 #pragma once
-/// Joints. Every joint kind is an OpenSim SpatialTransform (DESIGN §3): three rotations applied in
-/// sequence, each about an axis of the frame already rotated by the previous ones, then three
-/// translations along the parent-side (F) axes; each axis value is a function of at most one of the
-/// joint's coordinates. Weld, Pin, Slider, Ball, Universal, Planar and Free are the special cases that
-/// OpenSim and Simbody define; Custom takes any transform. u = q̇ for every kind.
+/// Joints. Every joint kind is an OpenSim SpatialTransform (docs/design.md#model-and-joints): three
+/// rotations applied in sequence, each about an axis of the frame already rotated by the previous ones,
+/// then three translations along the parent-side (F) axes; each axis value is a function of at most one
+/// of the joint's coordinates. Weld, Pin, Slider, Ball, Universal, Planar and Free are the special cases
+/// that OpenSim and Simbody define; Custom takes any transform. u = q̇ for every kind.
 
 #include "stance/model/coordinate_function.hpp"
 #include "stance/spatial/inertia.hpp"

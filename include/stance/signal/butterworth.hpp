@@ -1,7 +1,7 @@
 #pragma once
 /// Zero-phase Butterworth low-pass filtering of sampled coordinates, as OpenSim's InverseDynamicsTool
 /// applies it (`lowpass_cutoff_frequency_for_coordinates`), so that stance's inverse dynamics can be
-/// compared with OpenSim's own output (DESIGN §8).
+/// compared with OpenSim's own output (docs/design.md#files).
 ///
 /// ## What OpenSim does (read from the OpenSim 4.x sources; implemented here, not copied)
 /// - InverseDynamicsTool::run (OpenSim/Tools/InverseDynamicsTool.cpp): when the cutoff is ≥ 0 it calls

@@ -1,8 +1,8 @@
 #pragma once
-/// Interpolating cubic splines through sampled columns of a table (DESIGN §8: the natural cubic spline
-/// that differentiates IK coordinates twice). One factorization of the tridiagonal slope system serves
-/// every column of an `Eigen::MatrixXd`, so a 23-coordinate IK table costs one O(n) factorization and
-/// 23 O(n) substitutions.
+/// Interpolating cubic splines through sampled columns of a table (docs/design.md#files: the natural
+/// cubic spline that differentiates IK coordinates twice). One factorization of the tridiagonal slope
+/// system serves every column of an `Eigen::MatrixXd`, so a 23-coordinate IK table costs one O(n)
+/// factorization and 23 O(n) substitutions.
 ///
 /// The file is named "fit" because it builds the spline from samples (t_i, y_i); the spline itself
 /// interpolates them exactly. Smoothing splines (Woltring's GCVSPL, which OpenSim uses) are in
@@ -42,7 +42,7 @@ enum class OutOfRange {
 
 /// End conditions of an interpolating cubic spline.
 enum class CubicEnd {
-  /// Zero second derivative at both end knots (DESIGN §8). Reproduces exactly any cubic whose second
+  /// Zero second derivative at both end knots (docs/design.md#files). Reproduces exactly any cubic whose second
   /// derivative vanishes at both ends — in practice, straight lines.
   kNatural,
   /// Third derivative continuous at the second and at the second-to-last knot (de Boor, A Practical
@@ -119,7 +119,7 @@ class CubicSplineFit {
  public:
   /// @param t    knots, strictly increasing and finite, at least 2.
   /// @param y    samples, one row per knot, one column per signal, all finite.
-  /// @param end  end conditions (natural by default, DESIGN §8).
+  /// @param end  end conditions (natural by default, docs/design.md#files).
   /// @param out_of_range  what evaluation outside [t_0, t_{n−1}] does.
   /// @throws std::invalid_argument naming the argument, index and value: fewer than 2 knots, a knot
   ///         that is not finite or not greater than the previous one, a row count that differs from

@@ -1,8 +1,8 @@
 #pragma once
-/// Constrained dynamics for many right-hand sides (DESIGN §6): factor once per frame, then solve every
-/// contributor column at once.
+/// Constrained dynamics for many right-hand sides (docs/design.md#constrained-solve): factor once per frame,
+/// then solve every contributor column at once.
 ///
-/// Problem, with the signs of DESIGN §2:
+/// Problem, with the signs of docs/design.md#conventions:
 ///   M q̈ = F + Cᵀλ,   C q̈ = B,
 /// M (n × n) symmetric positive definite, C (m × n) the active constraint rows (m may be 0, rows may be
 /// redundant), F (n × k) generalized-force columns, B (m × k) bias columns. With the Schur complement
@@ -72,9 +72,9 @@ namespace stance {
 /// Threads: the solves are `const` and write only to their outputs, so one factored solver may serve
 /// several threads at once; `factor` must not run concurrently with anything else on the same object.
 ///
-/// Units: SI throughout (DESIGN §2). A row of C gives a point's acceleration (m/s²) or an angular
-/// acceleration (rad/s²) along its direction, B is in the same unit, and λ is the matching force (N)
-/// or moment (N·m); q̈ is in m/s² or rad/s² per coordinate.
+/// Units: SI throughout (docs/design.md#conventions). A row of C gives a point's acceleration (m/s²) or
+/// an angular acceleration (rad/s²) along its direction, B is in the same unit, and λ is the matching
+/// force (N) or moment (N·m); q̈ is in m/s² or rad/s² per coordinate.
 ///
 /// M's factor. Constructed with n alone, the solver factors M = L Lᵀ densely (blocked, left-looking).
 /// Constructed with the coordinate tree, it factors M = Lᵀ L along the tree (tree_cholesky.hpp) when

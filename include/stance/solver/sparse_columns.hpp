@@ -67,7 +67,7 @@ template <class S> class SparseColumns {
   /// possibly zero. Otherwise the pattern is found anew: x's entries that are not exactly zero. So a
   /// column whose nonzeros stay in one set of rows from call to call (a muscle's R·f over a trial)
   /// costs a gather of the stored rows and one branch-free test that the others are zero, rather than
-  /// a data-dependent branch per entry (that scan took 4 µs of a 26 µs frame, in mispredictions).
+  /// a data-dependent branch per entry, which mispredicts (BENCHMARKS.md measures the difference).
   /// @returns whether every stored entry is finite (a zero is): false still leaves the column
   ///          complete, so the caller can find and name the bad entry in x itself.
   /// @throws std::invalid_argument if x does not have `rows()` entries or j is out of range.
@@ -316,9 +316,8 @@ template <class S> class SparseColumns {
   /// zero_outside_pattern for the columns first … first + cols − 1 of a contiguous block at `data`
   /// (float and double): their masks are contiguous as well, so this is one AND-OR over both, the
   /// loop that compilers vectorize (an integer OR reduction), without a horizontal step per column.
-  /// kLanes independent ORs: with one, every vector OR waited on the one before it (a chain of
-  /// n·k / 2 ORs; the loop took about 1 µs of the running trial's frame for its 37 × 121 actuator
-  /// entries). In lanes it is bound by its two loads per entry: 0.65 µs in a loop of calls.
+  /// kLanes independent ORs: with one, every vector OR waits on the one before it (a chain of n·k / 2
+  /// ORs); in lanes the loop is bound by its two loads per entry.
   bool zero_outside_patterns(const S* data, int first, int cols) const {
     const Bits* outside = outside_.data() + static_cast<std::size_t>(first) * static_cast<std::size_t>(rows_);
     const std::size_t size = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows_);

@@ -1,8 +1,8 @@
 #pragma once
-/// Weighted constraint rows (DESIGN §5.4, `001_…`): soft rows carry weights w ∈ [0, 1] (0 = free,
-/// 1 = rigid); equality rows (coordinate couplers: holonomic constraints of the model, not contact)
-/// hold exactly, as in the hard solve. For each column (F, b) the solver minimizes, over q̈, the soft
-/// multipliers λ and the equality multipliers μ,
+/// Weighted constraint rows (docs/design.md#weighted-rows, Dorn et al. 2012): soft rows carry weights w ∈
+/// [0, 1] (0 = free, 1 = rigid); equality rows (coordinate couplers: holonomic constraints of the model,
+/// not contact) hold exactly, as in the hard solve. For each column (F, b) the solver minimizes, over q̈,
+/// the soft multipliers λ and the equality multipliers μ,
 ///   J = w_E² ‖M q̈ − F − Cᵀ W λ − Hᵀ μ‖²_{M⁻¹} + w_C² ‖W (C q̈ − b)‖²_{D⁻¹} + w_R² ‖λ‖²_D
 ///   subject to H q̈ = b_H,
 /// with C (m × n) the soft rows, W = diag(w), H (h × n) the equality rows, ‖x‖²_A = xᵀ A x and
@@ -12,9 +12,10 @@
 /// soft rows, redundant or conflicting (several points of one rigid foot), and linear in (F, b) with
 /// matrices that depend only on the frame: one factorization serves every contributor.
 ///
-/// W scales each soft row wherever it appears, in the residual and in the reaction Cᵀ W λ (DESIGN §5.4
-/// writes it in the residual only; then a weight-0 "free" row would still carry a reaction that helps
-/// the other rows). With W in both places a weight-0 row is exactly an absent row (tested).
+/// W scales each soft row wherever it appears, in the residual and in the reaction Cᵀ W λ
+/// (docs/design.md#weighted-rows). With W in the residual only, a weight-0 "free" row would still carry
+/// a reaction that helps the other rows; with W in both places a weight-0 row is exactly an absent row
+/// (tested).
 ///
 /// Scale-free metric. The old form w_E²‖z‖² + w_C²‖W(Cq̈ − b)‖² + w_R²‖λ‖² added N² (and N²m²),
 /// m²/s⁴ (and rad²/s⁴) and N², so its answer depended on the model's units and size. A change of units
@@ -69,15 +70,16 @@
 
 namespace stance {
 
-/// The three weights of the weighted least-squares problem (DESIGN §5.4), dimensionless: each block of
-/// the objective is measured in its own physical scale (the metric of M⁻¹ for the equations of motion,
-/// each row's inverse effective mass d_i for its residual and its multiplier; see weighted_solver.hpp),
-/// so only their ratios matter and the answer does not depend on the model's units or masses.
-/// Meaning, for a soft row of weight w alone (Ŝ ≈ w²) and w_E ≫ w_C: the part of the row's demanded
-/// acceleration it leaves unmet is w_R² / (w_R² + w_C² w⁴), and the equations of motion are violated
-/// by ≈ w w_C² / w_E² times that unmet part. Defaults 1000 : 100 : 1: a weight-1 row is met to 1e-4 of
-/// its demand and the equations of motion hold to ≈ 1e-6 of it, a weight-0.1 row is half met, so the weights of `001_…` span rigid to free; κ(ŜQŜ + w_R² I) ≤ 1 + 1e4 m² keeps the
-/// rounding error at ≲ 1e-9 relative for the 30 rows of two five-point feet in double.
+/// The three weights of the weighted least-squares problem (docs/design.md#weighted-rows), dimensionless:
+/// each block of the objective is measured in its own physical scale (the metric of M⁻¹ for the equations of
+/// motion, each row's inverse effective mass d_i for its residual and its multiplier; see
+/// weighted_solver.hpp), so only their ratios matter and the answer does not depend on the model's units or
+/// masses. Meaning, for a soft row of weight w alone (Ŝ ≈ w²) and w_E ≫ w_C: the part of the row's demanded
+/// acceleration it leaves unmet is w_R² / (w_R² + w_C² w⁴), and the equations of motion are violated by ≈ w
+/// w_C² / w_E² times that unmet part. Defaults 1000 : 100 : 1: a weight-1 row is met to 1e-4 of its demand
+/// and the equations of motion hold to ≈ 1e-6 of it, a weight-0.1 row is half met, so the weights of Dorn et
+/// al. 2012 span rigid to free; κ(ŜQŜ + w_R² I) ≤ 1 + 1e4 m² keeps the rounding error at ≲ 1e-9 relative for
+/// the 30 rows of two five-point feet in double.
 struct LeastSquaresWeights {
   double equations = 1000.0;     ///< w_E, on the equations of motion M q̈ − F − Cᵀ W λ − Hᵀ μ (metric M⁻¹)
   double constraints = 100.0;    ///< w_C, on the weighted rows W (C q̈ − b) (metric D⁻¹)

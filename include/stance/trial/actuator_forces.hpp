@@ -1,6 +1,7 @@
 #pragma once
 /// Generalized forces of OpenSim's path-free actuators (CoordinateActuator, PointActuator,
-/// TorqueActuator) at a frame's state: the IAA contributor columns of DESIGN §7.
+/// TorqueActuator) at a frame's state: the IAA contributor columns of
+/// docs/design.md#induced-acceleration-analysis.
 ///
 /// For an actuator pushing with magnitude f (N or N·m):
 ///  - CoordinateActuator on coordinate i: f e_i;
@@ -15,10 +16,10 @@
 /// OpenSim does not clamp these controls to [min_control, max_control] when it applies them, and
 /// neither does this file.
 ///
-/// Only these actuators are turned into columns here; forces that are not actuators (ligaments,
-/// springs, limit forces) are not added into any column: they would be contributors of their own
-/// (DESIGN §7). Muscles are not actuators of this kind: their columns come from muscle forces × moment
-/// arms, elsewhere.
+/// Only these actuators are turned into columns here; forces that are not actuators (ligaments, springs,
+/// limit forces) are not added into any column: they would be contributors of their own
+/// (docs/design.md#induced-acceleration-analysis). Muscles are not actuators of this kind: their columns
+/// come from muscle forces × moment arms, elsewhere.
 ///
 /// Needs pugixml (the actuator and control readers): use it through the `stance::osim` target.
 

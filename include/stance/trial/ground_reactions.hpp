@@ -1,6 +1,7 @@
 #pragma once
-/// Measured ground reactions at any time: the ExternalForces of an OpenSim ExternalLoads file, each
-/// on its body, interpolated from the loads' data table (DESIGN §8), as `ExternalWrench`es in ground.
+/// Measured ground reactions at any time: the ExternalForces of an OpenSim ExternalLoads file, each on
+/// its body, interpolated from the loads' data table (docs/design.md#files), as `ExternalWrench`es in
+/// ground.
 ///
 /// What OpenSim's ExternalForce does, and therefore what `GrfInterpolation::OpenSim` does: every
 /// force, point and torque column is interpolated by GCVSpline(3, …) with the default error variance

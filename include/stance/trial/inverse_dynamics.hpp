@@ -1,6 +1,7 @@
 #pragma once
-/// Inverse dynamics of whole trials under measured ground reactions (DESIGN §4, §7, §8): the joint
-/// moments that become the actuator contributors of the induced acceleration analysis.
+/// Inverse dynamics of whole trials under measured ground reactions (docs/design.md#algorithms,
+/// #induced-acceleration-analysis, #files): the joint moments that become the actuator contributors of
+/// the induced acceleration analysis.
 ///
 /// Per frame, τ = RNEA(q, u, u̇) − Σ_feet Jᵀ w_ext (`inverse_dynamics`, in
 /// `detail/frame_inverse_dynamics.hpp`). The trial driver `run_inverse_dynamics` mirrors OpenSim's

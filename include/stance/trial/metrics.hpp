@@ -1,10 +1,10 @@
 #pragma once
-/// The papers' measures of a contact model (DESIGN §9), computed from a trial's results:
+/// The papers' measures of a contact model (docs/design.md#metrics), computed from a trial's results:
 ///  - the total constraint reaction against the measured ground reaction about the CoP, per
-///    component, over the frames where the contact is loaded: RMS difference (`000_…` Tables 1–2) and
-///    the RMS difference normalized by the peak of the measured component (NRMSE, `001_…` Fig. 6);
+///    component, over the frames where the contact is loaded: RMS difference (Hamner et al. 2013 Tables 1–2) and
+///    the RMS difference normalized by the peak of the measured component (NRMSE, Dorn et al. 2012 Fig. 6);
 ///  - stance normalized to 0–100 % per loaded interval, and a contributor's mean mass-centre
-///    acceleration over stance (`000_…` Fig. 5).
+///    acceleration over stance (Hamner et al. 2013 Fig. 5).
 /// Components are ordered [F_x F_y F_z M_x M_y M_z] (N, N·m), ground axes, moments about the CoP —
 /// note the reversed order of the engine's [M; F] reaction blocks.
 
@@ -76,7 +76,7 @@ struct ReactionErrors {
   Eigen::Matrix<double, 6, 1> peak_measured = Eigen::Matrix<double, 6, 1>::Zero();   ///< max |measured|
   /// rms_difference / peak_measured (NaN where the measured component is identically 0).
   Eigen::Matrix<double, 6, 1> nrmse = Eigen::Matrix<double, 6, 1>::Zero();
-  /// |(NRMSE_Fx, NRMSE_Fy, NRMSE_Fz)|: `001_…` Fig. 6C's vector sum over the force components.
+  /// |(NRMSE_Fx, NRMSE_Fy, NRMSE_Fz)|: Dorn et al. 2012 Fig. 6C's vector sum over the force components.
   double total_force_nrmse = 0.0;
 };
 

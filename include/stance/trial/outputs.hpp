@@ -1,7 +1,7 @@
 #pragma once
 /// The results of `analyze_trial` as OpenSim-compatible storage files (version=1, read back by
 /// OpenSim and by `io::read_storage`), named and laid out as OpenSim's InducedAccelerations names
-/// them (OPENSIM_IAA.md), with `<name>` the tool's name:
+/// them (docs/opensim-compatibility.md), with `<name>` the tool's name:
 ///  - `<name>_InducedAccelerations_center_of_mass.sto`: per contributor `<c>_X <c>_Y <c>_Z`, the
 ///    whole-body mass-centre acceleration (m/s², ground);
 ///  - `<name>_InducedAccelerations_<coordinate>.sto`: `time total <actuators…> gravity velocity`, the
