@@ -16,7 +16,7 @@ namespace {
 using namespace stance;
 using namespace stance::contact;
 
-struct NoSlipAlongFootX : AxisRow</*foot axes*/ true, /*angular*/ false, /*axis*/ 0> {
+struct NoSlipAlongFootX : AxisRow<RowAxes::Foot, RowKind::Linear, /*axis*/ 0> {
   static constexpr std::string_view kName = "NoSlipAlongFootX";
   static constexpr Activation kActivation = Activation::FrictionCone;
 };
@@ -37,7 +37,7 @@ struct GroundAxisRow : NoSlipAlongFootX {
   template <class S, class DC, class DB>
   static void rows(const ContactKinematics<S>& k, const RowOptions& options, const Eigen::MatrixBase<DC>& C_out,
                    const Eigen::MatrixBase<DB>& b_out) {
-    AxisRow<false, false, 0>::rows(k, options, C_out, b_out);
+    AxisRow<RowAxes::Ground, RowKind::Linear, 0>::rows(k, options, C_out, b_out);
   }
 };
 

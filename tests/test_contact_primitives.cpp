@@ -46,12 +46,12 @@ Case random_case(std::uint64_t seed) {
 }
 
 /// NonPenetrate with its bias off by 1 %: the verification must catch it.
-struct WrongBias : AxisRow<false, false, 1> {
+struct WrongBias : AxisRow<RowAxes::Ground, RowKind::Linear, 1> {
   static constexpr std::string_view kName = "WrongBias";
   static constexpr Activation kActivation = Activation::Contact;
   template <class S, class DC, class DB>
   static void rows(const ContactKinematics<S>& k, const RowOptions& o, const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DB>& b) {
-    AxisRow<false, false, 1>::rows(k, o, C, b);
+    AxisRow<RowAxes::Ground, RowKind::Linear, 1>::rows(k, o, C, b);
     const_cast<DB&>(b.derived())(0) *= S(1.01);
   }
 };

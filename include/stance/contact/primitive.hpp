@@ -43,10 +43,24 @@ struct Primitive {};
 
 template <class T> inline constexpr bool is_primitive_v = std::is_base_of_v<Primitive, T>;
 
+/// The axes a row's direction is taken from.
+enum class RowAxes {
+  Ground,  ///< a ground axis
+  Foot,    ///< an axis of the foot, frozen for the frame
+};
+
+/// What a row holds along its direction.
+enum class RowKind {
+  Linear,   ///< the velocity of the contact point P
+  Angular,  ///< the foot's angular velocity
+};
+
 /// One row along unit axis `kAxis` (0 = X, 1 = Y, 2 = Z) of ground or of the frozen foot axes:
 /// linear `nᵀ J_P q̈ = −nᵀ J̇u_P`, or angular `nᵀ J_ω q̈ = −nᵀ J̇u_ω` (docs/design.md#acceleration-rows).
-template <bool kFootAxes, bool kAngular, int kAxis> struct AxisRow : Primitive {
+template <RowAxes kAxes, RowKind kKind, int kAxis> struct AxisRow : Primitive {
   static_assert(kAxis >= 0 && kAxis < 3, "axis must be 0, 1 or 2");
+  static constexpr bool kFootAxes = kAxes == RowAxes::Foot;
+  static constexpr bool kAngular = kKind == RowKind::Angular;
   static constexpr int kRows = 1;
   static constexpr unsigned kReactions = 1u << (kAxis + (kAngular ? 3 : 0) + (kFootAxes ? 6 : 0));
 

@@ -10,17 +10,17 @@ namespace stance::contact {
 
 // Rolling on the ground (Hamner et al. 2013 Eqs. (1)–(2), (3)–(6)).
 /// a_P · Y = 0 while the measured vertical force exceeds the threshold.
-struct NonPenetrate : AxisRow<false, false, 1> {
+struct NonPenetrate : AxisRow<RowAxes::Ground, RowKind::Linear, 1> {
   static constexpr std::string_view kName = "NonPenetrate";
   static constexpr Activation kActivation = Activation::NormalForce;
 };
 /// a_P · X = 0 inside the friction cone.
-struct NoSlipX : AxisRow<false, false, 0> {
+struct NoSlipX : AxisRow<RowAxes::Ground, RowKind::Linear, 0> {
   static constexpr std::string_view kName = "NoSlipX";
   static constexpr Activation kActivation = Activation::FrictionCone;
 };
 /// a_P · Z = 0 inside the friction cone.
-struct NoSlipZ : AxisRow<false, false, 2> {
+struct NoSlipZ : AxisRow<RowAxes::Ground, RowKind::Linear, 2> {
   static constexpr std::string_view kName = "NoSlipZ";
   static constexpr Activation kActivation = Activation::FrictionCone;
 };
@@ -45,13 +45,13 @@ struct NoTwistY : Primitive {
 
   /// A moment about ground Y: at this instant the ConstantAngle row's direction b × X is Y as well.
   template <class S> static Eigen::Matrix<S, 6, 1> wrench_directions(const ContactKinematics<S>& k) {
-    return AxisRow<false, true, 1>::wrench_directions(k);
+    return AxisRow<RowAxes::Ground, RowKind::Angular, 1>::wrench_directions(k);
   }
 
   template <class S, class DC, class DB>
   static void rows(const ContactKinematics<S>& k, const RowOptions& options, const Eigen::MatrixBase<DC>& C_out,
                    const Eigen::MatrixBase<DB>& b_out) {
-    AxisRow<false, true, 1>::rows(k, options, C_out, b_out);
+    AxisRow<RowAxes::Ground, RowKind::Angular, 1>::rows(k, options, C_out, b_out);
     if (options.opensim_twist_bias) {
       DB& b = const_cast<DB&>(b_out.derived());
       b(0) -= k.w_GB_G(0) * k.w_GB_G(2);
@@ -60,53 +60,53 @@ struct NoTwistY : Primitive {
 };
 
 // Point and weld in ground axes (Hamner et al. 2013).
-struct HoldX : AxisRow<false, false, 0> {
+struct HoldX : AxisRow<RowAxes::Ground, RowKind::Linear, 0> {
   static constexpr std::string_view kName = "HoldX";
   static constexpr Activation kActivation = Activation::Contact;
 };
-struct HoldY : AxisRow<false, false, 1> {
+struct HoldY : AxisRow<RowAxes::Ground, RowKind::Linear, 1> {
   static constexpr std::string_view kName = "HoldY";
   static constexpr Activation kActivation = Activation::Contact;
 };
-struct HoldZ : AxisRow<false, false, 2> {
+struct HoldZ : AxisRow<RowAxes::Ground, RowKind::Linear, 2> {
   static constexpr std::string_view kName = "HoldZ";
   static constexpr Activation kActivation = Activation::Contact;
 };
-struct HoldRotX : AxisRow<false, true, 0> {
+struct HoldRotX : AxisRow<RowAxes::Ground, RowKind::Angular, 0> {
   static constexpr std::string_view kName = "HoldRotX";
   static constexpr Activation kActivation = Activation::Contact;
 };
-struct HoldRotY : AxisRow<false, true, 1> {
+struct HoldRotY : AxisRow<RowAxes::Ground, RowKind::Angular, 1> {
   static constexpr std::string_view kName = "HoldRotY";
   static constexpr Activation kActivation = Activation::Contact;
 };
-struct HoldRotZ : AxisRow<false, true, 2> {
+struct HoldRotZ : AxisRow<RowAxes::Ground, RowKind::Angular, 2> {
   static constexpr std::string_view kName = "HoldRotZ";
   static constexpr Activation kActivation = Activation::Contact;
 };
 
 // Foot-axis rows (Dorn et al. 2012): directions are the foot's axes at this instant, frozen for the frame.
-struct FootLinX : AxisRow<true, false, 0> {
+struct FootLinX : AxisRow<RowAxes::Foot, RowKind::Linear, 0> {
   static constexpr std::string_view kName = "FootLinX";
   static constexpr Activation kActivation = Activation::Contact;
 };
-struct FootLinY : AxisRow<true, false, 1> {
+struct FootLinY : AxisRow<RowAxes::Foot, RowKind::Linear, 1> {
   static constexpr std::string_view kName = "FootLinY";
   static constexpr Activation kActivation = Activation::Contact;
 };
-struct FootLinZ : AxisRow<true, false, 2> {
+struct FootLinZ : AxisRow<RowAxes::Foot, RowKind::Linear, 2> {
   static constexpr std::string_view kName = "FootLinZ";
   static constexpr Activation kActivation = Activation::Contact;
 };
-struct FootRotX : AxisRow<true, true, 0> {
+struct FootRotX : AxisRow<RowAxes::Foot, RowKind::Angular, 0> {
   static constexpr std::string_view kName = "FootRotX";
   static constexpr Activation kActivation = Activation::Contact;
 };
-struct FootRotY : AxisRow<true, true, 1> {
+struct FootRotY : AxisRow<RowAxes::Foot, RowKind::Angular, 1> {
   static constexpr std::string_view kName = "FootRotY";
   static constexpr Activation kActivation = Activation::Contact;
 };
-struct FootRotZ : AxisRow<true, true, 2> {
+struct FootRotZ : AxisRow<RowAxes::Foot, RowKind::Angular, 2> {
   static constexpr std::string_view kName = "FootRotZ";
   static constexpr Activation kActivation = Activation::Contact;
 };
