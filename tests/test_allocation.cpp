@@ -271,7 +271,7 @@ TEST_CASE("a contact-set frame allocates nothing after construction, hard and we
                                Contact<double>::single_point_model("right", "calcn_r"),
                                Contact<double>::multi_point_model("left", "calcn_l", contact::MultiPointParameters::gait2392(true))});
   // Coupler rows (a spline, as the patella's) with the contacts: written by prepare(data, inputs, q, u).
-  const std::vector<contact::CoordinateCoupling> couplers = {
+  const std::vector<CoordinateCoupler> couplers = {
       {"mtp_r", "mtp_angle_r", "knee_angle_r", CoordinateFunction<double>::simm_spline({-2.0, -1.0, 0.0, 1.0}, {0.1, 0.3, -0.2, 0.0})},
       {"elbow_r", "elbow_flex_r", "arm_flex_r", CoordinateFunction<double>::linear(0.5, 0.1)}};
   sets.emplace_back(model, std::vector<Contact<double>>{Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),

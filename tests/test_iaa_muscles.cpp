@@ -59,7 +59,7 @@ TEST_CASE("Coupler q2 = f(q1) on a double pendulum: every contributor's q̈ in c
   // f(x) = a x² + b x + c: f' and f'' vary with q1, so the row and its bias both matter.
   const double ca = 0.8, cb = -1.5, cc = 0.2;
   iaa::EngineOptions options;
-  options.couplers = {contact::CoordinateCoupling{"c", "q2", "q1", CoordinateFunction<double>::polynomial({ca, cb, cc})}};
+  options.couplers = {CoordinateCoupler{"c", "q2", "q1", CoordinateFunction<double>::polynomial({ca, cb, cc})}};
   iaa::Engine<double> engine(model, {}, {"Torq1", "Torq2"}, options);
   REQUIRE(engine.contacts().coupler_names() == std::vector<std::string>{"c"});
 
@@ -114,7 +114,7 @@ TEST_CASE("A coupled pendulum with a spline coupler: C q̈ = b in every contribu
   for (contact::SolveMethod method : {contact::SolveMethod::Hard, contact::SolveMethod::WeightedLeastSquares}) {
     iaa::EngineOptions options;
     options.contacts.method = method;
-    options.couplers = {contact::CoordinateCoupling{"spline", "q2", "q1", f}};
+    options.couplers = {CoordinateCoupler{"spline", "q2", "q1", f}};
     iaa::Engine<double> engine(model, {}, {}, options);
     const double q1 = 0.35, u1 = -2.1;
     const FunctionValue<double> fv = f.evaluate(q1);
@@ -136,14 +136,14 @@ TEST_CASE("Coupler rows: bad couplers and a prepare without q and u are named", 
   const Model<double> model = double_pendulum();
   const auto f = CoordinateFunction<double>::identity();
   try {
-    contact::ContactSet<double> set(model, {}, {}, {contact::CoordinateCoupling{"bad", "q3", "q1", f}});
+    contact::ContactSet<double> set(model, {}, {}, {CoordinateCoupler{"bad", "q3", "q1", f}});
     FAIL("accepted an unknown coordinate");
   } catch (const std::invalid_argument& e) {
     CHECK_THAT(e.what(), Catch::Contains("coupler 'bad'") && Catch::Contains("'q3'"));
   }
-  CHECK_THROWS_WITH((contact::ContactSet<double>(model, {}, {}, {contact::CoordinateCoupling{"self", "q1", "q1", f}})),
+  CHECK_THROWS_WITH((contact::ContactSet<double>(model, {}, {}, {CoordinateCoupler{"self", "q1", "q1", f}})),
                     Catch::Contains("coupled to itself"));
-  contact::ContactSet<double> set(model, {}, {}, {contact::CoordinateCoupling{"ok", "q2", "q1", f}});
+  contact::ContactSet<double> set(model, {}, {}, {CoordinateCoupler{"ok", "q2", "q1", f}});
   CHECK(set.max_rows() == 1);
   Data<double> data(model);
   CHECK_THROWS_WITH(set.prepare(data, {}), Catch::Contains("prepare(data, inputs, q, u)"));
@@ -159,7 +159,7 @@ TEST_CASE("Rajagopal at a CMC stance frame: the patella couplers hold in every c
   const std::vector<contact::Contact<double>> contacts = {contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r", p),
                                                           contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l", p)};
   iaa::EngineOptions options;
-  options.couplers = trial::couplings(osim.couplers);
+  options.couplers = osim.couplers;
   iaa::Engine<double> engine(model, contacts, {}, options);
   const Eigen::Index row = 200;  // t ≈ 0.984 s, mid right stance (PROVENANCE: 0.868–1.106 s)
   const double t = kin.time[std::size_t(row)];
@@ -173,7 +173,7 @@ TEST_CASE("Rajagopal at a CMC stance frame: the patella couplers hold in every c
   const iaa::FrameResult<double>& r = engine.analyze(q, u, inputs, Eigen::MatrixXd::Zero(model.nv(), 0));
   REQUIRE(engine.contacts().activation().contacts[0].loaded);
   REQUIRE_FALSE(engine.contacts().activation().contacts[1].loaded);
-  for (const contact::CoordinateCoupling& c : options.couplers) {
+  for (const CoordinateCoupler& c : options.couplers) {
     const int dep = model.coordinate_index(c.dependent), ind = model.coordinate_index(c.independent);
     const FunctionValue<double> f = c.function.evaluate(q(ind));
     for (int j = 0; j < engine.columns(); ++j) {
@@ -309,7 +309,7 @@ TEST_CASE("Rajagopal running, right stance: soleus, vasti and gastrocnemius cont
                 {"gastrocnemius", {"gasmed_r", "gaslat_r"}}};
   const trial::MuscleForces muscles(model, kRun + "cmc_MuscleAnalysis_TendonForce.sto", kRun, sel);
   trial::TrialOptions options;
-  options.engine.couplers = trial::couplings(osim.couplers);
+  options.engine.couplers = osim.couplers;
   options.extra = muscles.extra();
   options.threads = 2;
   const std::vector<Eigen::Index> rows = trial::select_frames(kin.time, 0.87, 1.13, 1);

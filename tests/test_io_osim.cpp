@@ -96,7 +96,7 @@ std::map<stance::JointKind, int> joint_kinds(const stance::Model<double>& model)
   return out;
 }
 
-const stance::io::CoordinateCoupler* find_coupler(const OsimModel& m, const std::string& dependent) {
+const stance::CoordinateCoupler* find_coupler(const OsimModel& m, const std::string& dependent) {
   for (const auto& c : m.couplers)
     if (c.dependent == dependent) return &c;
   return nullptr;
@@ -412,7 +412,7 @@ TEST_CASE("osim: the Rajagopal 30516 and 30000 files load with their patella cou
       const auto* c = find_coupler(*m, std::string("knee_angle_") + side + "_beta");
       REQUIRE(c != nullptr);
       CHECK(c->name == std::string("patellofemoral_knee_angle_") + side + "_con");
-      CHECK(c->independent == std::vector<std::string>{std::string("knee_angle_") + side});
+      CHECK(c->independent == std::string("knee_angle_") + side);
       // <LinearFunction><coefficients> 1 0</coefficients>, <scale_factor>1: beta = knee angle.
       CHECK(c->function.kind() == stance::FunctionKind::Linear);
       CHECK(c->function(0.7) == Approx(0.7).margin(1e-15));

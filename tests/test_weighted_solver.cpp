@@ -380,7 +380,7 @@ TEST_CASE("Rajagopal, SinglePoint and MultiPoint: the patella couplers hold exac
   const io::OsimModel osim = io::read_osim(run + "subject01_RRA_Adjusted.osim");
   const Model<double>& model = osim.model;
   REQUIRE(osim.couplers.size() == 2);  // PROVENANCE: the two patellofemoral CoordinateCouplerConstraints
-  const std::vector<contact::CoordinateCoupling> couplers = trial::couplings(osim.couplers);
+  const std::vector<CoordinateCoupler> couplers = osim.couplers;
   const trial::TrialKinematics kin = trial::kinematics_from_states(model, io::read_storage(run + "cmc_states.sto"));
   const trial::GroundReactions loads = trial::GroundReactions::read(run + "externalLoads_run.xml", model);
   const Eigen::Index row = 200;  // t ≈ 0.984 s, mid right stance (PROVENANCE: 0.868–1.106 s)

@@ -355,7 +355,7 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     trial::TrialOptions options;
     options.threads = parse_positive_int(a, "--threads", 1);
     options.engine.compute_qdd = false;
-    options.engine.couplers = trial::couplings(osim.couplers);
+    options.engine.couplers = osim.couplers;
     const std::string policy = parse_choice(a, "--policy", {"paper", "opensim"}, "paper");
     options.engine.contacts.policy = policy == "opensim" ? contact::ActivationPolicy::OpenSim : contact::ActivationPolicy::Paper;
     if (a.has("--least-squares")) {

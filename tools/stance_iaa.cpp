@@ -426,8 +426,8 @@ struct IaaRun {
   /// joint moments; and what is not computed.
   void make_contributors() {
     const Model<double>& model = osim->model;
-    options.engine.couplers = trial::couplings(osim->couplers);
-    for (const contact::CoordinateCoupling& c : options.engine.couplers)
+    options.engine.couplers = osim->couplers;
+    for (const CoordinateCoupler& c : options.engine.couplers)
       notes.push_back("coupler '" + c.name + "': " + c.dependent + " = f(" + c.independent +
                       ") is a constraint row of every contributor (its force is internal, in no reaction)");
     if (contributors == "actuators") {

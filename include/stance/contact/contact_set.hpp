@@ -11,7 +11,12 @@
 /// Time-dependent models need the weighted least-squares solve (weights between 0 and 1, redundant
 /// points); the set uses it whenever one of its contacts is time-dependent, or when asked.
 ///
-/// Model rows: coordinate couplers (`CoordinateCoupling`, see coupler.hpp), always on with weight 1,
+/// Model rows: coordinate couplers (`CoordinateCoupler`, model/coordinate_coupler.hpp): the holonomic
+/// constraint g(q) = q_dep − f(q_ind) = 0 differentiated twice along the motion,
+///   g̈ = q̈_dep − f'(q_ind) q̈_ind − f''(q_ind) u_ind² = 0,
+/// is the row C q̈ = b with C = e_dep − f'(q_ind) e_ind and b = f''(q_ind) u_ind²; its bias is
+/// velocity-dependent, like the contacts', so it belongs to the "total" and "velocity" columns. They are
+/// always on with weight 1,
 /// appended after the active contact rows, part of every solve and never of a contact's reaction. The
 /// weighted solve holds them exactly, as equality rows (weighted_solver.hpp), as the hard solve does.
 ///
@@ -20,7 +25,7 @@
 /// are allocated by the constructor: a frame allocates nothing. One ContactSet per thread.
 
 #include "stance/contact/activation.hpp"
-#include "stance/contact/coupler.hpp"
+#include "stance/model/coordinate_coupler.hpp"
 #include "stance/contact/model_rows.hpp"
 #include "stance/contact/models.hpp"
 #include "stance/contact/time_dependent.hpp"
@@ -133,13 +138,13 @@ template <class S> class ContactSet {
   ///         invalid activation or model parameters, duplicated names, or max_passes < 1; naming the
   ///         coupler for an unknown coordinate or a coordinate coupled to itself.
   ContactSet(const Model<S>& model, std::vector<Contact<S>> contacts, const ContactSetOptions& options = {},
-             const std::vector<CoordinateCoupling>& couplers = {})
+             const std::vector<CoordinateCoupler>& couplers = {})
       : model_(model), contacts_(std::move(contacts)), options_(options),
         hard_(CoordinateTree(model), count_rows(contacts_) + static_cast<int>(couplers.size())),
         weighted_(model.nv(), std::min(count_rows(contacts_) + static_cast<int>(couplers.size()), 64), options.least_squares) {
     require(options.max_passes >= 1, "ContactSet: max_passes must be >= 1, got ", options.max_passes);
     const int n = model.nv();
-    for (const CoordinateCoupling& coupler : couplers) {
+    for (const CoordinateCoupler& coupler : couplers) {
       int dependent = -1, independent = -1;
       try {
         dependent = model.coordinate_index(coupler.dependent);

@@ -62,9 +62,9 @@ struct EngineOptions {
   bool compute_qdd = true;
   /// Bodies whose mass-centre accelerations are reported.
   std::vector<std::string> bodies;
-  /// Coordinate couplers: holonomic rows always on in every contributor (contact/coupler.hpp); their
+  /// Coordinate couplers: holonomic rows always on in every contributor (model/coordinate_coupler.hpp); their
   /// multipliers are internal forces, in no contact's reaction.
-  std::vector<contact::CoordinateCoupling> couplers;
+  std::vector<CoordinateCoupler> couplers;
   /// A loaded contact whose measured CoP is farther than this from the origin of its foot body (m) is
   /// flagged (`ContactCheck::far`). Why 0.40 m: OpenSim feet put the calcaneus origin at the heel,
   /// about 3 cm above the sole, and the toes are a child body, so a CoP under a loaded foot, toes

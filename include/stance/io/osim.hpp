@@ -779,19 +779,20 @@ class Reader {
       const pugi::xml_node dep_el = text_.required(el, "dependent_coordinate_name", owner);
       coupler.dependent = text_.required_text(el, "dependent_coordinate_name", owner);
       const pugi::xml_node ind_el = text_.required(el, "independent_coordinate_names", owner);
-      coupler.independent = split_ws(element_text(ind_el));
-      if (coupler.independent.empty()) fail_at(text_.at(ind_el), owner, ": <independent_coordinate_names> is empty");
+      const std::vector<std::string> independent = split_ws(element_text(ind_el));
+      if (independent.empty()) fail_at(text_.at(ind_el), owner, ": <independent_coordinate_names> is empty");
       if (!coordinate_names.count(coupler.dependent))
         fail_at(text_.at(dep_el), owner, ": unknown dependent coordinate ", single_quoted(coupler.dependent));
-      for (const std::string& c : coupler.independent) {
+      for (const std::string& c : independent) {
         if (!coordinate_names.count(c))
           fail_at(text_.at(ind_el), owner, ": unknown independent coordinate ", single_quoted(c));
         if (c == coupler.dependent)
           fail_at(text_.at(ind_el), owner, ": coordinate ", single_quoted(c), " is both dependent and independent");
       }
-      if (coupler.independent.size() > 1)
-        warn(owner, " has ", coupler.independent.size(), " independent coordinates; its function is of the first, ",
-             single_quoted(coupler.independent[0]), ", as in OpenSim");
+      if (independent.size() > 1)
+        warn(owner, " has ", independent.size(), " independent coordinates; its function is of the first, ",
+             single_quoted(independent[0]), ", as in OpenSim");
+      coupler.independent = independent[0];
       const pugi::xml_node wrapper = text_.required(el, "coupled_coordinates_function", owner);
       const std::vector<pugi::xml_node> fs = child_elements(wrapper);
       if (fs.size() != 1)

@@ -49,15 +49,6 @@
 
 namespace stance::trial {
 
-/// The model's CoordinateCouplerConstraints as IAA rows (`EngineOptions::couplers`). A coupler of
-/// several independent coordinates is a function of the first, as in OpenSim (the reader warns).
-inline std::vector<contact::CoordinateCoupling> couplings(const std::vector<io::CoordinateCoupler>& couplers) {
-  std::vector<contact::CoordinateCoupling> out;
-  for (const io::CoordinateCoupler& c : couplers)
-    out.push_back(contact::CoordinateCoupling{c.name, c.dependent, c.independent.at(0), c.function});
-  return out;
-}
-
 /// Extra generalized-force columns (e.g. muscles: moment arms × forces), placed before the actuators
 /// (OpenSim's order: muscles, then the other actuators).
 struct ExtraColumns {

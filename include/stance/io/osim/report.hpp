@@ -2,6 +2,7 @@
 /// What reading an .osim file gives: the model, its coordinate couplers and default speeds, and the
 /// report of what the reader skipped, warned about or changed (`OsimReport`).
 
+#include "stance/model/coordinate_coupler.hpp"
 #include "stance/model/coordinate_function.hpp"
 #include "stance/model/model.hpp"
 
@@ -15,16 +16,6 @@
 #include <vector>
 
 namespace stance::io {
-
-/// A CoordinateCouplerConstraint: dependent = function(independent). stance keeps the dependent
-/// coordinate in q; the IAA adds the coupler as a holonomic constraint row (done elsewhere).
-struct CoordinateCoupler {
-  std::string name;
-  std::string dependent;                 ///< coordinate name
-  std::vector<std::string> independent;  ///< coordinate names (OpenSim allows several; the data has 1)
-  /// Of the (first) independent coordinate, OpenSim's <scale_factor> included (rad or m).
-  CoordinateFunction<double> function;
-};
 
 /// What the reader did not turn into model content: one entry per skipped element.
 struct SkippedElement {
