@@ -8,7 +8,18 @@
 //             OpenSim bias −ω_X ω_Z);
 //   Point   ≡ Ball;
 //   Weld    ≡ Weld (whose orientation equations add ω'ω' terms to stance's α = 0 rows when the foot
-//             rotates: see the comment in cross_check_contact).
+//             rotates: see the comment in cross_check_contact);
+// and the foot-axis models of Dorn et al. 2012 (rows along the foot's axes frozen at this instant):
+//   Ball      ≡ Ball (a_P = 0 in any axes: equal at every u);
+//   Universal ≡ Ball + ConstantAngle between the frozen foot x' (fixed in Ground) and the foot's z,
+//               which holds the rotation about y';
+//   Hinge     ≡ Ball + ConstantAngle(z' in Ground, foot y') about x' + the Universal's about y';
+//   FootWeld  ≡ Weld.
+// A ConstantAngle or Weld orientation equation is holonomic: differentiated twice its row about the
+// frozen axis e' has the bias α·e' = −(ω·a)(ω·b) (a in Ground, b on the foot), where stance's
+// FootRot* rows are α·e' = 0 (DESIGN "Acceleration rows"). So at u = 0, or whenever the foot does not
+// rotate, the two agree exactly; at a u that turns the foot they agree once stance's bias is shifted
+// by Simbody's ω'ω' terms, and Simbody's q̈ violates stance's own rows by exactly those terms.
 // Simbody's constraint geometry depends on the state (the current position of P, the foot's current
 // orientation), and constraints must exist before realizeTopology, so the Simbody system is rebuilt
 // for every state.
@@ -59,8 +70,17 @@ using stance::testing::to_simtk_rotation;
 // the tolerance on these seeds; with NoTwistY's plain bias (RowOptions::opensim_twist_bias = false)
 // the Rolling comparison is off by O(1), i.e. Simbody's ConstantAngle has exactly the −ω_X ω_Z term.
 constexpr double kTolerance = 1e-9;
+// At rest (u = 0) the right-hand sides hold no velocity terms (V = 0, every bias 0), so the two sides
+// solve the same KKT system from the same inputs, and 1e-10 holds wherever cond(M)·cond(S) is modest.
+// It is widened by the same forward-error bound as above for the ill-conditioned trees of these seeds
+// (cond(M)·cond(S) up to 1.1e9): q̈ then differs by up to 5.6e-10 relative (Hinge), while the
+// multipliers, reactions and rows stay ≤ 4.7e-11 (the printed worst errors).
+constexpr double kAtRestTolerance = 1e-10;
 
-enum class Kind { Rolling, Point, Weld };
+enum class Kind { Rolling, Point, Weld, Ball, Universal, Hinge, FootWeld };
+
+/// Whether the model's angular rows are Simbody orientation equations (with ω'ω' biases).
+bool holonomic_angles(Kind kind) { return kind == Kind::Weld || kind == Kind::Universal || kind == Kind::Hinge || kind == Kind::FootWeld; }
 
 /// The Simbody constraints equivalent to the stance contact model `kind` between Ground and `foot`
 /// at P, built at the configuration (p_GoP_G, R_GB) of P and the foot.
@@ -84,9 +104,23 @@ SimbodyTree::ConstraintAdder constraints_for(Kind kind, int foot, const Eigen::V
         break;
       }
       case Kind::Point:
+      case Kind::Ball:
         SimTK::Constraint::Ball(ground, to_simtk(p_GoP_G), body, to_simtk(p_BoP_B));
         break;
+      case Kind::Universal:
+      case Kind::Hinge: {
+        SimTK::Constraint::Ball(ground, to_simtk(p_GoP_G), body, to_simtk(p_BoP_B));
+        // ConstantAngle(a in Ground, b on the foot) holds the rotation about b × a: y × z = x' and
+        // z × x = y', with a the frozen foot axis (R_GB's column) and b the foot's own axis.
+        if (kind == Kind::Hinge)
+          SimTK::Constraint::ConstantAngle(ground, SimTK::UnitVec3(to_simtk(Eigen::Vector3d(R_GB.col(2)))), body,
+                                           SimTK::UnitVec3(0, 1, 0));
+        SimTK::Constraint::ConstantAngle(ground, SimTK::UnitVec3(to_simtk(Eigen::Vector3d(R_GB.col(0)))), body,
+                                         SimTK::UnitVec3(0, 0, 1));
+        break;
+      }
       case Kind::Weld:
+      case Kind::FootWeld:
         // Frames coincident at P with the foot's current orientation.
         SimTK::Constraint::Weld(ground, SimTK::Transform(to_simtk_rotation(R_GB), to_simtk(p_GoP_G)), body,
                                 SimTK::Transform(to_simtk_rotation(Eigen::Matrix3d::Identity()), to_simtk(p_BoP_B)));
@@ -95,10 +129,21 @@ SimbodyTree::ConstraintAdder constraints_for(Kind kind, int foot, const Eigen::V
   };
 }
 
-/// The physical reaction on the foot as (moment about P, force), ground axes, from stance's λ.
-stance::Vector6<double> stance_reaction(Kind kind, const Eigen::VectorXd& lambda) {
+/// The physical reaction on the foot as (moment about P, force), ground axes, from stance's λ; the
+/// foot-axis models' λ are along the frozen foot axes R_GB.
+stance::Vector6<double> stance_reaction(Kind kind, const Eigen::VectorXd& lambda, const Eigen::Matrix3d& R_GB) {
   stance::Vector6<double> w = stance::Vector6<double>::Zero();
+  Eigen::Vector3d moment_foot = Eigen::Vector3d::Zero();
   switch (kind) {
+    case Kind::Ball:  // FootLinX, FootLinY, FootLinZ
+    case Kind::Universal:  // + FootRotY
+    case Kind::Hinge:  // + FootRotX, FootRotY
+    case Kind::FootWeld:  // + FootRotX, FootRotY, FootRotZ
+      if (kind == Kind::Universal) moment_foot(1) = lambda(3);
+      if (kind == Kind::Hinge) moment_foot.head<2>() = lambda.segment<2>(3);
+      if (kind == Kind::FootWeld) moment_foot = lambda.segment<3>(3);
+      w << R_GB * moment_foot, R_GB * lambda.head<3>();
+      break;
     case Kind::Rolling:  // rows NonPenetrate (Fy), NoSlipX (Fx), NoSlipZ (Fz), NoTwistY (My)
       w << 0.0, lambda(3), 0.0, lambda(1), lambda(0), lambda(2);
       break;
@@ -158,12 +203,56 @@ Eigen::VectorXd simbody_multipliers(SimbodyTree& sim) {
 ///   Weld:    three perpendicularity equations between body 2's x, y, z axes and body 1's y, z, x axes
 ///            (Constraint_Weld.h), i.e. moments about body 1's (frozen foot) axes z', x', y', then the
 ///            force in Ground.
+///   Ball, Universal, Hinge: Ball (force in Ground), then the ConstantAngles about x', y' (moments
+///            about b × a, the frozen foot axes): stance's foot-axis λ with the force turned to Ground;
+///   FootWeld: as Weld, with stance's moments already about the frozen foot axes.
 Eigen::VectorXd stance_in_simbody_multiplier_order(Kind kind, const Eigen::VectorXd& lambda, const Eigen::Matrix3d& R_GB) {
-  if (kind != Kind::Weld) return lambda;
-  const Eigen::Vector3d m = R_GB.transpose() * lambda.tail<3>();
-  Eigen::VectorXd out(6);
-  out << m(2), m(0), m(1), lambda.head<3>();
+  Eigen::VectorXd out = lambda;
+  switch (kind) {
+    case Kind::Rolling:
+    case Kind::Point:
+      break;
+    case Kind::Weld: {
+      const Eigen::Vector3d m = R_GB.transpose() * lambda.tail<3>();
+      out << m(2), m(0), m(1), lambda.head<3>();
+      break;
+    }
+    case Kind::Ball:
+    case Kind::Universal:
+    case Kind::Hinge:
+      out.head<3>() = R_GB * lambda.head<3>();
+      break;
+    case Kind::FootWeld:
+      out << lambda(5), lambda(3), lambda(4), R_GB * lambda.head<3>();
+      break;
+  }
   return out;
+}
+
+/// Simbody's orientation-equation biases −(ω'·a)(ω'·b) about the frozen foot axes x', y', z' (ω' the
+/// foot's angular velocity in those axes), per stance row of `kind` (0 for the other rows): what
+/// Simbody's rows add to stance's α·e' = 0 rows.
+Eigen::VectorXd simbody_angle_bias(Kind kind, int rows, const Eigen::Vector3d& w_GB_G, const Eigen::Matrix3d& R_GB) {
+  const Eigen::Vector3d w = R_GB.transpose() * w_GB_G;
+  const Eigen::Vector3d s(-w(1) * w(2), -w(2) * w(0), -w(0) * w(1));
+  Eigen::VectorXd shift = Eigen::VectorXd::Zero(rows);
+  switch (kind) {
+    case Kind::Weld:  // HoldRotX..Z: ground axes
+      shift.tail<3>() = R_GB * s;
+      break;
+    case Kind::Universal:
+      shift(3) = s(1);
+      break;
+    case Kind::Hinge:
+      shift.segment<2>(3) = s.head<2>();
+      break;
+    case Kind::FootWeld:
+      shift.tail<3>() = s;
+      break;
+    default:
+      break;
+  }
+  return shift;
 }
 
 template <class ContactModel> void cross_check_contact(Kind kind, const char* title) {
@@ -237,9 +326,10 @@ template <class ContactModel> void cross_check_contact(Kind kind, const char* ti
       const Eigen::VectorXd s_eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S).eigenvalues();
       const double cond_S = s_eig.maxCoeff() / s_eig.minCoeff();
       worst.record("(not an error: largest cond(M) cond(S))", cond_M * cond_S);
+      double floor = kTolerance;
       auto bound = [&](const Eigen::MatrixXd& x) {
-        return std::max(kTolerance, 10.0 * cond_M * cond_S * std::numeric_limits<double>::epsilon() *
-                                        std::max(1.0, x.cwiseAbs().maxCoeff()));
+        return std::max(floor, 10.0 * cond_M * cond_S * std::numeric_limits<double>::epsilon() *
+                                   std::max(1.0, x.cwiseAbs().maxCoeff()));
       };
       auto check = [&](const std::string& what, const Eigen::MatrixXd& a, const Eigen::MatrixXd& ref, double tolerance) {
         const double e = relative_error(a, ref);
@@ -258,29 +348,34 @@ template <class ContactModel> void cross_check_contact(Kind kind, const char* ti
       // rotate. So each Weld state is compared twice: at the random u with stance's rotational bias
       // shifted by Simbody's ω'ω' terms (rows C, solver, reaction unchanged), and at u projected so
       // that the foot's angular velocity is zero, with stance's own rows.
+      // The foot-axis models with angular rows (Universal, Hinge, FootWeld) are compared the same way.
+      // Every model is also compared at rest (u = 0: no velocity terms, no biases) to 1e-10: the
+      // same KKT algebra, without the O(|u|²) terms whose rounding the 1e-9 allows for.
       struct Pass {
         std::string label;
         Eigen::VectorXd u;
         bool simbody_weld_bias;
+        double floor;
       };
-      std::vector<Pass> passes{{"", u, kind == Kind::Weld}};
-      if (kind == Kind::Weld) {
+      std::vector<Pass> passes{{"", u, holonomic_angles(kind), kTolerance},
+                               {" [u = 0]", Eigen::VectorXd::Zero(n), false, kAtRestTolerance}};
+      if (holonomic_angles(kind)) {
         const Eigen::MatrixXd J_w = k.J.topRows<3>();
         const Eigen::VectorXd u0 = u - J_w.transpose() * (J_w * J_w.transpose()).ldlt().solve(J_w * u);
-        passes.push_back({" [foot w = 0]", u0, false});
+        passes.push_back({" [foot w = 0]", u0, false, kTolerance});
         passes.front().label = " [Simbody's w'w' bias]";
       }
       for (const Pass& pass : passes) {
         INFO("pass" << pass.label);
+        floor = pass.floor;
         const Eigen::VectorXd V = stance::velocity_force(model, data, q, pass.u);
         stance::forward_kinematics(model, data, q, pass.u);
         stance::compute_contact_kinematics(model, data, foot, p, k);
         ContactModel::rows(k, stance::contact::RowOptions(), C, b);
-        if (kind == Kind::Weld && !pass.simbody_weld_bias) REQUIRE(k.w_GB_G.norm() < 1e-12);
-        if (pass.simbody_weld_bias) {
-          const Eigen::Vector3d w = k.R_GB.transpose() * k.w_GB_G;
-          b.tail<3>() += k.R_GB * Eigen::Vector3d(-w(1) * w(2), -w(2) * w(0), -w(0) * w(1));
-        }
+        if (holonomic_angles(kind) && !pass.simbody_weld_bias) REQUIRE(k.w_GB_G.norm() < 1e-12);
+        const Eigen::VectorXd b_stance = b;
+        const Eigen::VectorXd shift = simbody_angle_bias(kind, kRows, k.w_GB_G, k.R_GB);
+        if (pass.simbody_weld_bias) b += shift;
 
         // stance: M q̈ = τ + G + V + Cᵀλ, C q̈ = b.
         const Eigen::MatrixXd F = tau + G + V, B = b;
@@ -292,8 +387,13 @@ template <class ContactModel> void cross_check_contact(Kind kind, const char* ti
 
         // Simbody's udot satisfies stance's rows (their bias included).
         check("stance rows C qdd = b at Simbody's udot" + pass.label, C * udot, b, bound(b));
+        if (pass.simbody_weld_bias) {
+          // What differs, and only that: Simbody's udot misses stance's own rows by its ω'ω' terms.
+          check("C udot - b_stance = Simbody's w'w' bias" + pass.label, C * udot - b_stance, shift, bound(b));
+          worst.record("(not an error: largest |Simbody's w'w' bias|)", shift.cwiseAbs().maxCoeff());
+        }
         check("constrained qdd" + pass.label, qdd, udot, bound(qdd));
-        const stance::Vector6<double> w_stance = stance_reaction(kind, lambda.col(0));
+        const stance::Vector6<double> w_stance = stance_reaction(kind, lambda.col(0), k.R_GB);
         const stance::Vector6<double> w_simbody =
             simbody_reaction(sim, foot, data.X_GB[static_cast<std::size_t>(foot)].p, k.p_GoP_G);
         check("reaction on the foot at P (moment, force)" + pass.label, w_stance, w_simbody, bound(lambda));
@@ -327,4 +427,20 @@ TEST_CASE("stance Point contact agrees with Simbody Ball", "[simbody][contact]")
 
 TEST_CASE("stance Weld contact agrees with Simbody Weld", "[simbody][contact]") {
   cross_check_contact<stance::contact::Weld>(Kind::Weld, "Weld vs Weld");
+}
+
+TEST_CASE("stance Ball (foot axes) agrees with Simbody Ball at every u", "[simbody][contact]") {
+  cross_check_contact<stance::contact::Ball>(Kind::Ball, "Ball (foot axes) vs Ball");
+}
+
+TEST_CASE("stance Universal agrees with Simbody Ball + ConstantAngle", "[simbody][contact]") {
+  cross_check_contact<stance::contact::Universal>(Kind::Universal, "Universal vs Ball + ConstantAngle (y')");
+}
+
+TEST_CASE("stance Hinge agrees with Simbody Ball + two ConstantAngles", "[simbody][contact]") {
+  cross_check_contact<stance::contact::Hinge>(Kind::Hinge, "Hinge vs Ball + ConstantAngle (x') + ConstantAngle (y')");
+}
+
+TEST_CASE("stance FootWeld agrees with Simbody Weld", "[simbody][contact]") {
+  cross_check_contact<stance::contact::FootWeld>(Kind::FootWeld, "FootWeld vs Weld");
 }
