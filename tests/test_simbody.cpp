@@ -8,12 +8,19 @@
 // Custom joint it cannot represent exactly, V, q̈ and J̇u are not compared with Simbody, and J̇u is
 // compared with central differences of stance's own station velocities instead.
 //
+// The whole-body mass centre (position, velocity) and momentum (linear; angular about the mass centre
+// and about a ground point) are compared with Simbody's system-level results on the same trees, and
+// with the closed form of two point masses on a rod in planar motion.
+//
 // This translation unit must be compiled without NDEBUG (see tests/CMakeLists.txt): Debian's Simbody
 // is built without it, and SimTKcommon/internal/StateImpl.h changes class layouts with NDEBUG.
 
 #include "support/random_model.hpp"
 #include "support/scalars.hpp"
 #include "support/simbody_tree.hpp"
+
+#include <stance/algorithm/center_of_mass.hpp>
+#include <stance/algorithm/momentum.hpp>
 
 #include <Simbody.h>
 
@@ -171,4 +178,85 @@ TEST_CASE("stance agrees with Simbody (native mobilizers where they match exactl
 
 TEST_CASE("stance agrees with Simbody (FunctionBased mobilizers for every moving joint)", "[simbody]") {
   cross_check(false, "FunctionBased mobilizers");
+}
+
+TEST_CASE("Mass centre and momentum agree with Simbody's system mass centre and momentum", "[simbody][momentum]") {
+  // The same 1e-10 as above: sums over ≤ 20 bodies of products of poses and velocities that agree to
+  // ~1e-13; no solve, so no conditioning enters. Observed ≤ 1e-13 (printed).
+  stance::testing::WorstErrors worst;
+  int trees = 0;
+  for (std::uint64_t seed = 1; trees < 24 && seed <= 200; ++seed) {
+    const Model<double> model = stance::testing::random_tree(seed, 40);
+    SimbodyTree sim(model, true);
+    ++trees;
+    stance::Data<double> data(model);
+    stance::testing::Rng rng(9000u + seed);
+    std::vector<int> all;
+    for (int i = 1; i < model.num_bodies(); ++i) all.push_back(i);
+    for (int s = 0; s < 3; ++s) {
+      const Eigen::VectorXd q = rng.vector(model.nv()), u = rng.vector(model.nv());
+      const Eigen::Vector3d p_GoQ_G = rng.vector(1.0);
+      stance::forward_kinematics(model, data, q, u);
+      sim.set_state(q, u);
+      sim.system().realize(sim.state(), SimTK::Stage::Velocity);
+      const SimTK::SimbodyMatterSubsystem& matter = sim.matter();
+      INFO("tree seed " << seed << " (" << model.nv() << " dof), state " << s);
+      auto check = [&](const std::string& what, const Eigen::Vector3d& a, const Eigen::Vector3d& ref) {
+        const double e = relative_error(a, ref);
+        worst.record(what, e);
+        INFO(what << ": stance " << a.transpose() << ", Simbody " << ref.transpose());
+        CHECK(e <= kTolerance);
+      };
+      check("mass centre position", stance::center_of_mass(model, data),
+            to_eigen(matter.calcSystemMassCenterLocationInGround(sim.state())));
+      check("mass centre velocity", stance::center_of_mass_velocity(model, data),
+            to_eigen(matter.calcSystemMassCenterVelocityInGround(sim.state())));
+      const SimTK::SpatialVec central = matter.calcSystemCentralMomentum(sim.state());
+      const stance::Momentum<double> h = stance::centroidal_momentum(model, data);
+      check("linear momentum", h.linear, to_eigen(central[1]));
+      check("angular momentum about the mass centre", h.angular, to_eigen(central[0]));
+      // About a ground point Q: Simbody's about the origin, moved (H_Q = H_O − p_GoQ × L).
+      const SimTK::SpatialVec origin = matter.calcSystemMomentumAboutGroundOrigin(sim.state());
+      const stance::Momentum<double> hq = stance::momentum(model, data, all, p_GoQ_G);
+      check("angular momentum about a ground point", hq.angular, to_eigen(origin[0]) - p_GoQ_G.cross(to_eigen(origin[1])));
+      check("linear momentum (bodies listed)", hq.linear, to_eigen(origin[1]));
+    }
+  }
+  worst.print("Mass centre and momentum vs Simbody");
+  CHECK(trees >= 20);
+}
+
+TEST_CASE("Two point masses on a rod in planar motion: mass centre and momentum in closed form", "[momentum]") {
+  // Masses m1 at −a and m2 at +b along the rod's x, which turns by θ about ground Z and translates by
+  // (x, y) (a Planar joint: rotation first, translations along ground axes). In closed form:
+  //   c = (x, y, 0) + R(θ) (m2 b − m1 a)/m e_x,  L = m ċ,  H_c = μ (a + b)² θ̇ e_z with μ = m1 m2 / m,
+  //   H_O = H_c + c × L.
+  const double m1 = 2.0, m2 = 3.0, a = 0.4, b = 0.7, m = m1 + m2;
+  stance::ModelBuilder<double> builder("rod");
+  builder.add_body("rod", "ground", Joint<double>::planar("rod", {"theta", "x", "y"}),
+                   stance::MassProperties<double>(m1, Eigen::Vector3d(-a, 0, 0), Eigen::Matrix3d::Zero()));
+  builder.add_body("tip", "rod", Joint<double>::weld("tip"),
+                   stance::MassProperties<double>(m2, Eigen::Vector3d(b, 0, 0), Eigen::Matrix3d::Zero()));
+  const Model<double> model = builder.build();
+  stance::Data<double> data(model);
+  const double theta = 0.8, x = 0.3, y = 1.1, wt = -2.5, vx = 1.7, vy = 0.4;
+  stance::forward_kinematics(model, data, Eigen::Vector3d(theta, x, y), Eigen::Vector3d(wt, vx, vy));
+  const double d = (m2 * b - m1 * a) / m;
+  const Eigen::Vector3d e(std::cos(theta), std::sin(theta), 0.0), e_perp(-std::sin(theta), std::cos(theta), 0.0);
+  const Eigen::Vector3d c = Eigen::Vector3d(x, y, 0) + d * e;
+  const Eigen::Vector3d c_dot = Eigen::Vector3d(vx, vy, 0) + d * wt * e_perp;
+  const Eigen::Vector3d H_c(0, 0, m1 * m2 / m * (a + b) * (a + b) * wt);
+  // O(1) quantities from a few dozen roundings: 1e-14.
+  CHECK(relative_error(stance::center_of_mass(model, data), c) < 1e-14);
+  CHECK(relative_error(stance::center_of_mass_velocity(model, data), c_dot) < 1e-14);
+  const stance::Momentum<double> h = stance::centroidal_momentum(model, data);
+  CHECK(relative_error(h.linear, (m * c_dot).eval()) < 1e-14);
+  CHECK(relative_error(h.angular, H_c) < 1e-14);
+  const stance::Momentum<double> ho = stance::momentum(model, data, {1, 2}, Eigen::Vector3d::Zero());
+  CHECK(relative_error(ho.angular, (H_c + c.cross(m * c_dot)).eval()) < 1e-14);
+  // One body of the two (the tip) about the mass centre: m2 (p2 − c) × v2 for a point mass.
+  const Eigen::Vector3d p2 = Eigen::Vector3d(x, y, 0) + b * e, v2 = Eigen::Vector3d(vx, vy, 0) + b * wt * e_perp;
+  const stance::Momentum<double> tip = stance::momentum(model, data, {2}, c);
+  CHECK(relative_error(tip.angular, (m2 * (p2 - c).cross(v2)).eval()) < 1e-14);
+  CHECK(relative_error(tip.linear, (m2 * v2).eval()) < 1e-14);
 }

@@ -347,6 +347,7 @@ class SimbodyTree {
 
   /// The Simbody objects, for checks beyond the helpers above.
   SimTK::SimbodyMatterSubsystem& matter() { return matter_; }
+  SimTK::MultibodySystem& system() { return system_; }
   SimTK::State& state() { return state_; }
   /// The gravity force element (its magnitude can be set per state, e.g. to switch gravity off).
   const SimTK::Force::Gravity& gravity() const { return gravity_; }
