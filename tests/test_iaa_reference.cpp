@@ -36,7 +36,7 @@ struct RollingFoot {
 };
 
 /// How the reference may be broken on purpose, to show that the comparison can fail.
-enum class Break { None, DropLargestActuator, FlipVelocityAndGravity };
+enum class Break { None, DropLargestActuator, FlipVelocityAndGravity, PlainTwistBias };
 
 struct Reference {
   Eigen::VectorXd qdd;
@@ -48,7 +48,7 @@ struct Reference {
 /// Rolling's four rows per foot (NonPenetrate, NoSlipX, NoSlipZ, NoTwistY with OpenSim's twist bias,
 /// the default RowOptions) from frame Jacobians in ground; `data` holds forward_kinematics(q, u).
 void rolling_rows(const Model<double>& model, const Data<double>& data, const Eigen::VectorXd& u,
-                  const std::vector<RollingFoot>& feet, Eigen::MatrixXd& C, Eigen::VectorXd& b) {
+                  const std::vector<RollingFoot>& feet, Eigen::MatrixXd& C, Eigen::VectorXd& b, bool opensim_twist_bias = true) {
   const int n = model.nv();
   C.resize(4 * static_cast<Eigen::Index>(feet.size()), n);
   b.resize(C.rows());
@@ -68,7 +68,7 @@ void rolling_rows(const Model<double>& model, const Data<double>& data, const Ei
     C.row(r + 2) = J.row(5);
     b(r + 2) = -Jdotu(5);
     C.row(r + 3) = J.row(1);
-    b(r + 3) = -Jdotu(1) - w_GB_G.x() * w_GB_G.z();
+    b(r + 3) = -Jdotu(1) - (opensim_twist_bias ? w_GB_G.x() * w_GB_G.z() : 0.0);
   }
 }
 
@@ -104,7 +104,7 @@ Reference reference_total(const Model<double>& model, const Eigen::VectorXd& q, 
   forward_kinematics(model, data, q, u);
   Eigen::MatrixXd C;
   Eigen::VectorXd b;
-  rolling_rows(model, data, u, feet, C, b);
+  rolling_rows(model, data, u, feet, C, b, broken != Break::PlainTwistBias);
 
   Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n + m, n + m);
   K.topLeftCorner(n, n) = M;
@@ -169,7 +169,8 @@ Errors total_errors(const iaa::FrameResult<double>& r, const Reference& ref, con
 // (entrywise, against max(1, |x|)). Observed ≤ 1.0e-12 on the running frames (κ(K) ≤ 1.2e5) and
 // ≤ 1.8e-12 on the random trees (κ(K) ≤ 2.4e4), both printed below. A wrong sign of the bias, a
 // missing actuator or a wrong row shows up at 1e-3..1: the companion checks below require > 1e-4 and
-// observe ≥ 0.5 (the largest actuator left out) and 1 (G + V of the wrong sign).
+// observe ≥ 0.5 (the largest actuator left out), 1 (G + V of the wrong sign) and, on the running
+// frames in stance, ≥ 8e-3 (NoTwistY without its −ω_X ω_Z bias term).
 constexpr double kTolerance = 1e-9;
 constexpr double kBroken = 1e-4;
 
@@ -196,7 +197,7 @@ TEST_CASE("Running trial: the total contributor equals one dense KKT solve built
   const int feet_bodies[2] = {model.body_index("calcn_r"), model.body_index("calcn_l")};
 
   Errors worst;
-  double weakest_drop = 1.0, weakest_flip = 1.0;
+  double weakest_drop = 1.0, weakest_flip = 1.0, weakest_twist = 1.0;
   double worst_kappa = 0.0;
   int stance_frames = 0;
   Data<double> data(model);
@@ -243,11 +244,18 @@ TEST_CASE("Running trial: the total contributor equals one dense KKT solve built
     CHECK(flip.worst() > kBroken);
     weakest_drop = std::min(weakest_drop, drop.worst());
     weakest_flip = std::min(weakest_flip, flip.worst());
+    // The row bias is resolved too: NoTwistY without OpenSim's −ω_X ω_Z term (the plain α_Y = 0 of
+    // RowOptions::opensim_twist_bias = false) must fail in every stance frame.
+    if (!feet.empty()) {
+      const Errors twist = total_errors(r, reference_total(model, q, u, tau, feet, Break::PlainTwistBias), foot_contact);
+      CHECK(twist.worst() > kBroken);
+      weakest_twist = std::min(weakest_twist, twist.worst());
+    }
   }
   CHECK(stance_frames >= 4);
   std::printf("Running trial, total vs dense KKT: worst relative error q̈ %.2e, mass centre %.2e, reaction %.2e "
-              "(κ(KKT) ≤ %.1e, %d stance frames); broken references: dropped largest actuator ≥ %.2e, flipped G + V ≥ %.2e\n",
-              worst.qdd, worst.com, worst.reaction, worst_kappa, stance_frames, weakest_drop, weakest_flip);
+              "(κ(KKT) ≤ %.1e, %d stance frames); broken references: dropped largest actuator ≥ %.2e, flipped G + V ≥ %.2e, plain twist bias ≥ %.2e\n",
+              worst.qdd, worst.com, worst.reaction, worst_kappa, stance_frames, weakest_drop, weakest_flip, weakest_twist);
 }
 
 TEST_CASE("Random trees: the total contributor equals one dense KKT solve built apart from the engine", "[iaa][reference]") {
