@@ -65,16 +65,17 @@ using stance::testing::to_simtk_rotation;
 // about ε·cond(M)·cond(S) relative to the scale of the solution; the multipliers carry the scale of
 // the reaction (O(10..100) N here), hence 10× the unconstrained cross-check's 1e-10. A wrong row,
 // sign, axis, bias term or reaction point shows up at 1e-3..1 instead. For the rare ill-conditioned
-// tree the tolerance grows to the forward-error bound 10·ε·cond(M)·cond(S)·max(1, |x|∞). Observed:
-// ≤ 1.1e-11 for every quantity of every model (cond(M)·cond(S) up to 3e8), so the bound never widens
-// the tolerance on these seeds; with NoTwistY's plain bias (RowOptions::opensim_twist_bias = false)
+// tree the tolerance grows to the forward-error bound 10·ε·cond(M)·cond(S)·max(1, |x|∞). Observed
+// (cond(M)·cond(S) up to 1.1e9): q̈ ≤ 5.6e-10 (Hinge), every other quantity ≤ 4.7e-11, so the bound
+// never widens the 1e-9 on these seeds (the count of comparisons that needed it is printed); with NoTwistY's plain bias (RowOptions::opensim_twist_bias = false)
 // the Rolling comparison is off by O(1), i.e. Simbody's ConstantAngle has exactly the −ω_X ω_Z term.
 constexpr double kTolerance = 1e-9;
 // At rest (u = 0) the right-hand sides hold no velocity terms (V = 0, every bias 0), so the two sides
 // solve the same KKT system from the same inputs, and 1e-10 holds wherever cond(M)·cond(S) is modest.
 // It is widened by the same forward-error bound as above for the ill-conditioned trees of these seeds
-// (cond(M)·cond(S) up to 1.1e9): q̈ then differs by up to 5.6e-10 relative (Hinge), while the
-// multipliers, reactions and rows stay ≤ 4.7e-11 (the printed worst errors).
+// (cond(M)·cond(S) up to 1.1e9): there q̈ differs by up to 5.6e-10 relative (Hinge). That is one
+// comparison per model at most (q̈ at u = 0 of one state, printed as the count above the floor); the
+// multipliers, reactions and rows stay ≤ 4.7e-11 everywhere (the printed worst errors).
 constexpr double kAtRestTolerance = 1e-10;
 
 enum class Kind { Rolling, Point, Weld, Ball, Universal, Hinge, FootWeld };
@@ -261,6 +262,7 @@ template <class ContactModel> void cross_check_contact(Kind kind, const char* ti
   constexpr int kStatesPerTree = 3;
   stance::testing::WorstErrors worst;
   int trees = 0, states = 0, skipped_trees = 0, skipped_states = 0, total_dof = 0;
+  int widened = 0;  // comparisons above their floor, admitted by the forward-error bound only
   for (int seed = 1; trees < kTrees && seed <= 400; ++seed) {
     const Model<double> model = stance::testing::random_tree(static_cast<std::uint64_t>(seed), 40);
     const int n = model.nv();
@@ -334,6 +336,7 @@ template <class ContactModel> void cross_check_contact(Kind kind, const char* ti
       auto check = [&](const std::string& what, const Eigen::MatrixXd& a, const Eigen::MatrixXd& ref, double tolerance) {
         const double e = relative_error(a, ref);
         worst.record(what, e);
+        if (e > floor) ++widened;
         INFO(what << ": relative error " << e << " (tolerance " << tolerance << ", cond(M) " << cond_M << ", cond(S) "
                   << cond_S << ")\nstance:\n" << a.transpose() << "\nSimbody:\n" << ref.transpose());
         CHECK(e <= tolerance);
@@ -411,6 +414,7 @@ template <class ContactModel> void cross_check_contact(Kind kind, const char* ti
   std::printf("  %d trees (%d dof in all), %d states compared; skipped %d trees (< 6 dof or inexact\n"
               "  Simbody velocity terms) and %d states without a full-rank foot\n",
               trees, total_dof, states, skipped_trees, skipped_states);
+  std::printf("  %d comparisons above their floor (1e-9, or 1e-10 at u = 0), within the cond(M) cond(S) bound\n", widened);
   CHECK(trees >= 20);
   CHECK(states >= 60);
 }
