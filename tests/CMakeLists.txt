@@ -190,10 +190,12 @@ if(TARGET stance::osim)
   # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs), the
   # weighted least-squares solver and ContactSet, on the real models and trials too (hence here, with
   # the readers); it counts heap allocations (support/allocation_counter.hpp).
-  set(STANCE_NUMERICS_TESTS test_iaa_numerics.cpp test_weighted_solver.cpp test_contact_set.cpp)
-  # test_iaa_reference.cpp: the engine's total contributor against a dense KKT solve built apart.
+  # test_iaa_reference.cpp: the engine's total contributor against a dense KKT solve built apart. In the
+  # unity source it adds 28 s of CPU to the group's 161 s, against 52 s on its own (it instantiates the
+  # same engine and trial code in double).
+  set(STANCE_NUMERICS_TESTS test_iaa_numerics.cpp test_weighted_solver.cpp test_contact_set.cpp test_iaa_reference.cpp)
   add_executable(stance_numerics_tests $<TARGET_OBJECTS:stance_test_main> $<TARGET_OBJECTS:stance_allocation_counter>
-    ${STANCE_NUMERICS_TESTS} test_iaa_reference.cpp)
+    ${STANCE_NUMERICS_TESTS})
   stance_unity_group(stance_numerics_tests numerics ${STANCE_NUMERICS_TESTS})
   target_link_libraries(stance_numerics_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_numerics_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
