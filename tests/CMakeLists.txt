@@ -191,7 +191,10 @@ if(TARGET stance::osim)
   # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs), the
   # weighted least-squares solver and ContactSet, on the real models and trials too (hence here, with
   # the readers); it counts heap allocations (support/allocation_counter.hpp).
-  set(STANCE_NUMERICS_TESTS test_iaa_numerics.cpp test_weighted_solver.cpp test_contact_set.cpp)
+  # test_iaa_reference.cpp: the engine's total contributor against a dense KKT solve built apart. In the
+  # unity source it adds 28 s of CPU to the group's 161 s, against 52 s on its own (it instantiates the
+  # same engine and trial code in double).
+  set(STANCE_NUMERICS_TESTS test_iaa_numerics.cpp test_weighted_solver.cpp test_contact_set.cpp test_iaa_reference.cpp)
   add_executable(stance_numerics_tests $<TARGET_OBJECTS:stance_test_main> $<TARGET_OBJECTS:stance_allocation_counter>
     ${STANCE_NUMERICS_TESTS})
   stance_unity_group(stance_numerics_tests numerics ${STANCE_NUMERICS_TESTS})
