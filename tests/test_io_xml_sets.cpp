@@ -722,6 +722,105 @@ TEST_CASE("setup defaults are OpenSim's; 4.x constraint spellings", "[io][xml][s
 }
 
 // ---------------------------------------------------------------------------------------------------
+// From memory: the _text readers, through which the path readers read
+// ---------------------------------------------------------------------------------------------------
+
+TEST_CASE("read_controls_text reads a bundled file as read_controls does", "[io][xml][controls][text]") {
+  const std::string path = kRun + "pendulum_controls.xml";
+  const ControlSet from_file = read_controls(path);
+  const ControlSet from_text = read_controls_text(slurp(path), path);
+  CHECK(from_text.file == path);
+  CHECK(from_text.name == from_file.name);
+  REQUIRE(from_text.controls.size() == from_file.controls.size());
+  for (std::size_t i = 0; i < from_file.controls.size(); ++i) {
+    const ControlLinear& a = from_file.controls[i];
+    const ControlLinear& b = from_text.controls[i];
+    INFO(a.name);
+    CHECK(b.name == a.name);
+    CHECK(b.actuator == a.actuator);
+    CHECK(b.use_steps == a.use_steps);
+    CHECK(b.extrapolate == a.extrapolate);
+    CHECK(b.t == a.t);
+    CHECK(b.x == a.x);
+    CHECK(b.line == a.line);
+    CHECK(b.column == a.column);
+  }
+}
+
+TEST_CASE("read_actuators_text reads a bundled file as read_actuators does", "[io][xml][actuators][text]") {
+  const std::string path = kRun + "gait2392_CMC_Actuators_232.xml";
+  const ActuatorSet from_file = read_actuators(path);
+  const ActuatorSet from_text = read_actuators_text(slurp(path), path);
+  CHECK(from_text.file == path);
+  CHECK(from_text.name == from_file.name);
+  CHECK(from_text.warnings == from_file.warnings);
+  CHECK(from_text.skipped.size() == from_file.skipped.size());
+  REQUIRE(from_text.actuators.size() == from_file.actuators.size());
+  for (std::size_t i = 0; i < from_file.actuators.size(); ++i) {
+    const ActuatorSpec& a = from_file.actuators[i];
+    const ActuatorSpec& b = from_text.actuators[i];
+    INFO(a.name);
+    CHECK(b.kind == a.kind);
+    CHECK(b.name == a.name);
+    CHECK(b.optimal_force == a.optimal_force);
+    CHECK(b.min_control == a.min_control);
+    CHECK(b.max_control == a.max_control);
+    CHECK(b.coordinate == a.coordinate);
+    CHECK(b.body == a.body);
+    CHECK(b.point == a.point);
+    CHECK(b.direction == a.direction);
+    CHECK(b.line == a.line);
+  }
+  // check_against_model locates its errors in the name the text was given.
+  const ActuatorSet named = read_actuators_text(slurp(path), "memory/actuators.xml");
+  const auto e = file_error_if_any([&] { check_against_model(named, tiny_model({"femur"}, {"hip_flexion_r"})); });
+  REQUIRE(e);
+  CHECK(contains(e->what(), "memory/actuators.xml:6:"));  // FX, the first actuator
+}
+
+TEST_CASE("read_analyze_setup_text resolves file names against the folder of its path", "[io][xml][setup][text]") {
+  const std::string path = kRun + "subject02_Setup_IAA_02_232.xml";
+  const AnalyzeSetup from_file = read_analyze_setup(path);
+  const AnalyzeSetup from_text = read_analyze_setup_text(slurp(path), path);
+  CHECK(from_text.file == path);
+  CHECK(from_text.name == from_file.name);
+  CHECK(from_text.version == from_file.version);
+  CHECK(from_text.model_file == from_file.model_file);
+  CHECK(from_text.force_set_files == from_file.force_set_files);
+  CHECK(from_text.results_directory == from_file.results_directory);
+  CHECK(from_text.states_file == from_file.states_file);
+  CHECK(from_text.external_loads_file == from_file.external_loads_file);
+  CHECK(from_text.controls_file == from_file.controls_file);
+  CHECK(from_text.initial_time == from_file.initial_time);
+  CHECK(from_text.final_time == from_file.final_time);
+  REQUIRE(from_text.induced_accelerations.has_value());
+  CHECK(from_text.induced_accelerations->constraints.size() == from_file.induced_accelerations->constraints.size());
+  CHECK(from_text.induced_accelerations->line == from_file.induced_accelerations->line);
+  // Another folder in the path: the same names, resolved there.
+  const AnalyzeSetup elsewhere = read_analyze_setup_text(slurp(path), "/elsewhere/setup.xml");
+  CHECK(elsewhere.model_file == "/elsewhere/subject02_running_RRA_cycle02_sim02_07_v232.osim");
+  CHECK(fs::path(elsewhere.controls_file).parent_path() == fs::path("/elsewhere"));
+}
+
+TEST_CASE("the _text readers name the given path in their errors", "[io][xml][errors][text]") {
+  const auto c = file_error_if_any([] { read_controls_text("<ForceSet/>\n", "memory/controls.xml"); });
+  REQUIRE(c);
+  CHECK(contains(c->what(), "memory/controls.xml:1:1: expected a <ControlSet> document"));
+  const auto a = file_error_if_any(
+      [] { read_actuators_text("<ForceSet>\n<objects>\n<PointActuator name=\"p\"/>\n", "memory/actuators.xml"); });
+  REQUIRE(a);
+  CHECK(contains(a->what(), "memory/actuators.xml:"));
+  CHECK(contains(a->what(), "malformed XML"));
+  const auto s = file_error_if_any([] {
+    read_analyze_setup_text("<AnalyzeTool name=\"t\">\n  <initial_time>2</initial_time><final_time>1</final_time>\n</AnalyzeTool>\n",
+                            "memory/setup.xml");
+  });
+  REQUIRE(s);
+  CHECK(contains(s->what(), "memory/setup.xml:1:1:"));
+  CHECK(contains(s->what(), "initial_time 2 s is after final_time 1 s"));
+}
+
+// ---------------------------------------------------------------------------------------------------
 // Bad input
 // ---------------------------------------------------------------------------------------------------
 

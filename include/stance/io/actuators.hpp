@@ -284,8 +284,17 @@ inline bool has_body(const Model<double>& model, const std::string& name) {
 ///         those, an actuator without a name, coordinate, body or bodyA, a non-numeric value, a vector
 ///         that is not three finite numbers or is zero, min_control > max_control, a repeated element,
 ///         and two forces of one name.
-inline ActuatorSet read_actuators(const std::string& path) {
-  const detail::xml::XmlFile file(path);
+inline ActuatorSet read_actuators(const std::string& path);
+
+/// Reads the text of an actuator file or model held in memory; `read_actuators` reads a file through
+/// it. `path` is what messages and `ActuatorSet::file` call the text.
+/// @throws FileError as `read_actuators`, except for the file's own opening and reading.
+inline ActuatorSet read_actuators_text(std::string_view text, const std::string& path);
+
+namespace detail::xml {
+
+inline ActuatorSet read_actuators(const XmlFile& file) {
+  const std::string& path = file.path();
   const pugi::xml_node root = file.data_root();
   const std::string_view root_kind = root.name();
   pugi::xml_node set;
@@ -316,6 +325,16 @@ inline ActuatorSet read_actuators(const std::string& path) {
     seen.emplace_back(name, file.where(e).line);
   }
   return out;
+}
+
+}  // namespace detail::xml
+
+inline ActuatorSet read_actuators(const std::string& path) {
+  return detail::xml::read_actuators(detail::xml::XmlFile(path));
+}
+
+inline ActuatorSet read_actuators_text(std::string_view text, const std::string& path) {
+  return detail::xml::read_actuators(detail::xml::XmlFile(detail::xml::FromText{}, path, std::string(text)));
 }
 
 /// Checks every coordinate and body the actuators name against `model`.

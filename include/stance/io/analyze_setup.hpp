@@ -260,9 +260,19 @@ inline InducedAccelerationsSettings read_iaa_settings(const XmlFile& file, const
 ///         end_time, step_interval < 1, a rolling constraint without bodies or with a zero normal or
 ///         negative μ or radius, a Point/Weld constraint without both bodies, two InducedAccelerations
 ///         analyses, the 2.x tool-level external loads (`external_loads_body1`), and repeated elements.
-inline AnalyzeSetup read_analyze_setup(const std::string& path) {
+inline AnalyzeSetup read_analyze_setup(const std::string& path);
+
+/// Reads the text of an AnalyzeTool setup held in memory; `read_analyze_setup` reads a file through
+/// it. `path` is what messages and `AnalyzeSetup::file` call the text, and its folder is the setup's
+/// folder: the one relative file names in the text are resolved against, as for a file at `path`.
+/// @throws FileError as `read_analyze_setup`, except for the file's own opening and reading.
+inline AnalyzeSetup read_analyze_setup_text(std::string_view text, const std::string& path);
+
+namespace detail::xml {
+
+inline AnalyzeSetup read_analyze_setup(const XmlFile& file) {
   namespace x = detail::xml;
-  const x::XmlFile file(path);
+  const std::string& path = file.path();
   const pugi::xml_node root = file.data_root();
   if (std::string_view(root.name()) != "AnalyzeTool")
     fail_at(file.where(root), "expected an <AnalyzeTool> document, found <", root.name(), ">");
@@ -332,6 +342,16 @@ inline AnalyzeSetup read_analyze_setup(const std::string& path) {
   for (const pugi::xml_node& c : x::element_children(root))
     if (read.count(c.name()) == 0) s.ignored.push_back(c.name());
   return s;
+}
+
+}  // namespace detail::xml
+
+inline AnalyzeSetup read_analyze_setup(const std::string& path) {
+  return detail::xml::read_analyze_setup(detail::xml::XmlFile(path));
+}
+
+inline AnalyzeSetup read_analyze_setup_text(std::string_view text, const std::string& path) {
+  return detail::xml::read_analyze_setup(detail::xml::XmlFile(detail::xml::FromText{}, path, std::string(text)));
 }
 
 }  // namespace stance::io

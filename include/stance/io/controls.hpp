@@ -164,8 +164,17 @@ inline ControlLinear read_control_linear(const XmlFile& file, const Defaults& de
 ///         `<ControlSet>`, a control kind other than `<ControlLinear>`, a control without a name or
 ///         without nodes, a node without `<t>` or `<value>`, a non-numeric or non-finite time or value,
 ///         node times that do not increase strictly, a repeated element, and two controls of one name.
-inline ControlSet read_controls(const std::string& path) {
-  const detail::xml::XmlFile file(path);
+inline ControlSet read_controls(const std::string& path);
+
+/// Reads the text of a ControlSet XML file held in memory; `read_controls` reads a file through it.
+/// `path` is what messages and `ControlSet::file` call the text.
+/// @throws FileError as `read_controls`, except for the file's own opening and reading.
+inline ControlSet read_controls_text(std::string_view text, const std::string& path);
+
+namespace detail::xml {
+
+inline ControlSet read_controls(const XmlFile& file) {
+  const std::string& path = file.path();
   const pugi::xml_node root = file.data_root();
   if (std::string_view(root.name()) != "ControlSet")
     fail_at(file.where(root), "expected a <ControlSet> document, found <", root.name(), ">");
@@ -183,6 +192,16 @@ inline ControlSet read_controls(const std::string& path) {
     out.controls.push_back(std::move(c));
   }
   return out;
+}
+
+}  // namespace detail::xml
+
+inline ControlSet read_controls(const std::string& path) {
+  return detail::xml::read_controls(detail::xml::XmlFile(path));
+}
+
+inline ControlSet read_controls_text(std::string_view text, const std::string& path) {
+  return detail::xml::read_controls(detail::xml::XmlFile(detail::xml::FromText{}, path, std::string(text)));
 }
 
 }  // namespace stance::io
