@@ -187,6 +187,18 @@ if(TARGET stance::osim)
   stance_unity_group(stance_iaa_trial_tests trials ${STANCE_TRIAL_TESTS})
   add_test(NAME stance_iaa_trial_tests COMMAND stance_iaa_trial_tests)
 
+  # scripts/sanitize --thread: analyze_trial's worker threads on the running trial, compiled alone so
+  # that a ThreadSanitizer build can afford it. Only built in a folder configured with
+  # STANCE_TSAN_SUBSET=ON; stance_iaa_trial_tests checks 1 against 2 threads everywhere.
+  option(STANCE_TSAN_SUBSET "Build stance_trial_threads_tests, scripts/sanitize --thread's executable" OFF)
+  if(STANCE_TSAN_SUBSET)
+    add_executable(stance_trial_threads_tests $<TARGET_OBJECTS:stance_test_main> test_trial_threads.cpp)
+    target_link_libraries(stance_trial_threads_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
+    target_include_directories(stance_trial_threads_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
+    target_compile_definitions(stance_trial_threads_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+    add_test(NAME stance_trial_threads_tests COMMAND stance_trial_threads_tests)
+  endif()
+
   # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs), the
   # weighted least-squares solver and ContactSet, on the real models and trials too (hence here, with
   # the readers); it counts heap allocations (support/allocation_counter.hpp).
