@@ -2,7 +2,8 @@
 // 1.x ActuatorSet or a model's ForceSet — and the check of every actuator that is read against a
 // small fixed model (check_against_model). Contract: the input is read, or rejected with
 // stance::io::FileError or std::invalid_argument; any other exception, a crash, a sanitizer report, a
-// timeout or a runaway allocation is a finding. Built and run by scripts/fuzz.
+// timeout or a runaway allocation is a finding; so is an exception from finding an actuator of the
+// set by its own name. Built and run by scripts/fuzz.
 
 #include <stance/io/actuators.hpp>
 #include <stance/model/model.hpp>
@@ -37,9 +38,17 @@ const stance::Model<double>& small_model() {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
+  stance::io::ActuatorSet set;
   try {
-    const stance::io::ActuatorSet set = stance::io::read_actuators_text(text, "fuzz/actuators.xml");
-    for (const stance::io::ActuatorSpec& a : set.actuators) (void)set.find(a.name);
+    set = stance::io::read_actuators_text(text, "fuzz/actuators.xml");
+  } catch (const stance::io::FileError&) {
+    return 0;
+  } catch (const std::invalid_argument&) {
+    return 0;
+  }
+  // Every actuator read has a name the set finds: an exception here is a finding.
+  for (const stance::io::ActuatorSpec& a : set.actuators) (void)set.find(a.name);
+  try {
     stance::io::check_against_model(set, small_model());
   } catch (const stance::io::FileError&) {
   } catch (const std::invalid_argument&) {
