@@ -260,28 +260,28 @@ template <class S> class TreeFactor {
   /// the last coordinate up, x_k is final once its descendants are eliminated, then removed from its
   /// ancestors' entries.
   void transpose_solve(MatrixRef<S> X) const {
-    for_vector_blocks(X.data(), X.cols(), X.outerStride(), 1, [this](auto block, S* const* x, Eigen::Index stride) {
+    for_vector_blocks(X.data(), X.cols(), X.outerStride(), 1, [&](auto block, S* const* x, Eigen::Index stride) {
       transpose_solve_block<decltype(block)::value>(x, stride);
     });
   }
 
   /// X ← L⁻¹ X (X n × c): forward substitution, row k of L against its ancestors' solved entries.
   void solve(MatrixRef<S> X) const {
-    for_vector_blocks(X.data(), X.cols(), X.outerStride(), 1, [this](auto block, S* const* x, Eigen::Index stride) {
+    for_vector_blocks(X.data(), X.cols(), X.outerStride(), 1, [&](auto block, S* const* x, Eigen::Index stride) {
       solve_block<decltype(block)::value>(x, stride);
     });
   }
 
   /// X ← X L⁻¹ (X p × n): (X L⁻¹)ᵀ = L⁻ᵀ Xᵀ, transpose_solve on X's rows.
   void right_solve(MatrixRef<S> X) const {
-    for_vector_blocks(X.data(), X.rows(), 1, X.outerStride(), [this](auto block, S* const* x, Eigen::Index stride) {
+    for_vector_blocks(X.data(), X.rows(), 1, X.outerStride(), [&](auto block, S* const* x, Eigen::Index stride) {
       transpose_solve_block<decltype(block)::value>(x, stride);
     });
   }
 
   /// X ← X L⁻ᵀ (X p × n): (X L⁻ᵀ)ᵀ = L⁻¹ Xᵀ, solve on X's rows.
   void right_transpose_solve(MatrixRef<S> X) const {
-    for_vector_blocks(X.data(), X.rows(), 1, X.outerStride(), [this](auto block, S* const* x, Eigen::Index stride) {
+    for_vector_blocks(X.data(), X.rows(), 1, X.outerStride(), [&](auto block, S* const* x, Eigen::Index stride) {
       solve_block<decltype(block)::value>(x, stride);
     });
   }

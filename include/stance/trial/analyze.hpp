@@ -62,8 +62,9 @@ struct TrialOptions {
   iaa::EngineOptions engine;
   /// Worker threads (≥ 1); results do not depend on it.
   int threads = 1;
-  /// Called after each frame with the number of frames done and the number to do, from the worker
-  /// that finished it, never by two workers at once (e.g. a progress line; empty: nothing).
+  /// Called after each frame with the number of frames done (1, 2, … in order) and the number to
+  /// do, from the worker that finished it, never by two workers at once (e.g. a progress line;
+  /// empty: nothing).
   std::function<void(std::size_t done, std::size_t total)> progress;
   ExtraColumns extra;
   TrialCheckOptions checks;
@@ -173,7 +174,7 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
   const std::size_t frames = rows.size();
   const int threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(options.threads), std::max<std::size_t>(frames, 1)));
   std::vector<std::exception_ptr> errors(frames);
-  std::atomic<std::size_t> done{0};
+  std::size_t done = 0;  // frames finished, under `progress`
   // The next frame goes to whichever worker is free: frames differ in cost (one or two loaded feet,
   // a second activation pass), so a fixed split would leave a worker idle at the end.
   std::atomic<std::size_t> next{0};
@@ -223,10 +224,9 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
       } catch (...) {
         errors[i] = std::current_exception();
       }
-      const std::size_t k = ++done;
-      if (options.progress) {
+      if (options.progress) {  // counted under the lock, so that the counts reach it in order
         const std::lock_guard<std::mutex> lock(progress);
-        options.progress(k, frames);
+        options.progress(++done, frames);
       }
     }
   };
