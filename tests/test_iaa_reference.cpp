@@ -9,6 +9,7 @@
 // actuators under their controls, the measured GRF) and on random trees.
 
 #include "support/data_files.hpp"
+#include "support/running_cmc_trial.hpp"
 #include "support/random_model.hpp"
 #include "support/scalars.hpp"
 
@@ -26,8 +27,6 @@ using namespace stance;
 using stance::testing::relative_error;
 
 namespace {
-
-const std::string kRunningDir = stance::testing::data_path("running_hamner2010_subject02_iaa/");
 
 /// A foot held by Rolling at the measured CoP (ground, m).
 struct RollingFoot {
@@ -177,18 +176,13 @@ constexpr double kBroken = 1e-4;
 }  // namespace
 
 TEST_CASE("Running trial: the total contributor equals one dense KKT solve built apart from the engine", "[iaa][reference]") {
-  const io::OsimModel osim = io::read_osim(kRunningDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
-  const Model<double>& model = osim.model;
-  const trial::TrialKinematics kin =
-      trial::kinematics_from_states(model, io::read_storage(kRunningDir + "subject02_running_CMC_states_at_IAA_times.sto"));
-  const trial::GroundReactions loads = trial::GroundReactions::read(kRunningDir + "subject02_grf_HiFreq.xml", model);
-  const io::ActuatorSet set = io::read_actuators(kRunningDir + "gait2392_CMC_Actuators_232.xml");
-  const io::ControlSet controls = io::read_controls(kRunningDir + "subject02_running_CMC_controls.xml");
-  const trial::ActuatorForces actuators(model, set.actuators, set.file, &controls);
+  const testing::RunningCmcTrial trial_files;
+  const Model<double>& model = trial_files.model;
+  const trial::TrialKinematics& kin = trial_files.kinematics;
+  const trial::GroundReactions& loads = trial_files.loads;
+  const trial::ActuatorForces& actuators = trial_files.actuators;
   REQUIRE(actuators.size() == 29);
-  const contact::ActivationParameters p{15.0, 0.65, 0.01};  // the IAA setup's threshold, μ and radius
-  const std::vector<contact::Contact<double>> contacts = {contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r", p),
-                                                          contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l", p)};
+  const std::vector<contact::Contact<double>>& contacts = trial_files.contacts;
   // Every row of a loaded foot on: the reference needs to know the active set, not reproduce the
   // friction tests (which only choose rows).
   iaa::EngineOptions options;

@@ -4,15 +4,9 @@
 // only in folders configured with STANCE_TSAN_SUBSET=ON, for scripts/sanitize --thread, which runs it
 // under ThreadSanitizer; stance_iaa_trial_tests checks 1 against 2 threads everywhere.
 
-#include <stance/io/actuators.hpp>
-#include <stance/io/controls.hpp>
-#include <stance/io/osim.hpp>
-#include <stance/io/storage.hpp>
-#include <stance/trial/actuator_forces.hpp>
 #include <stance/trial/analyze.hpp>
-#include <stance/trial/ground_reactions.hpp>
 
-#include "support/data_files.hpp"
+#include "support/running_cmc_trial.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -25,19 +19,12 @@
 using namespace stance;
 
 TEST_CASE("analyze_trial gives bitwise identical frames with 1, 2 and 4 threads", "[trial][threads]") {
-  const std::string dir = testing::data_path("running_hamner2010_subject02_iaa/");
-  const io::OsimModel osim = io::read_osim(dir + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
-  const Model<double>& model = osim.model;
-  const trial::TrialKinematics kin =
-      trial::kinematics_from_states(model, io::read_storage(dir + "subject02_running_CMC_states_at_IAA_times.sto"));
-  const trial::GroundReactions loads = trial::GroundReactions::read(dir + "subject02_grf_HiFreq.xml", model);
-  const io::ActuatorSet set = io::read_actuators(dir + "gait2392_CMC_Actuators_232.xml");
-  const io::ControlSet controls = io::read_controls(dir + "subject02_running_CMC_controls.xml");
-  const trial::ActuatorForces actuators(model, set.actuators, set.file, &controls);
-  const contact::ActivationParameters p{15.0, 0.65, 0.01};  // the setup's threshold, μ and radius
-  const std::vector<contact::Contact<double>> contacts = {
-      contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r", p),
-      contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l", p)};
+  const testing::RunningCmcTrial trial_files;
+  const Model<double>& model = trial_files.model;
+  const trial::TrialKinematics& kin = trial_files.kinematics;
+  const trial::GroundReactions& loads = trial_files.loads;
+  const trial::ActuatorForces& actuators = trial_files.actuators;
+  const std::vector<contact::Contact<double>>& contacts = trial_files.contacts;
   // Every frame of the stance phase the setup analyses (0.74 to 1.02 s): 36 frames, so that 4 workers
   // each take several, in an order that differs run to run.
   const std::vector<Eigen::Index> rows = trial::select_frames(kin.time, 0.74, 1.02, 1);
