@@ -14,6 +14,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <set>
 #include <sstream>
@@ -181,18 +182,35 @@ inline std::string with_contact_models(const std::string& usage, const char* sep
   return out;
 }
 
-/// `--list-models`: one line per contact model, tab-separated: name, "hard" or "weighted", description.
-inline void write_contact_models(std::ostream& out) {
-  for (const contact::ContactModelEntry<double>& m : contact::contact_models())
-    out << m.name << '\t' << (m.solve == contact::Solve::Hard ? "hard" : "weighted") << '\t' << m.description << '\n';
+/// The requests a command answers before it runs: `--help` (or no arguments), the usage text with the
+/// contact models listed (joined by `separator`); `--list-models`, one line per contact model,
+/// tab-separated: name, "hard" or "weighted", description. Returns the exit code when it answered
+/// one (2 for no arguments, else 0), nothing when the command is to run.
+inline std::optional<int> answer_help(const CommandLine& a, bool no_arguments, const char* usage, const char* separator,
+                                      std::ostream& out) {
+  if (a.on("--help") || no_arguments) {
+    out << with_contact_models(usage, separator);
+    return no_arguments ? 2 : 0;
+  }
+  if (a.on("--list-models")) {
+    for (const contact::ContactModelEntry<double>& m : contact::contact_models())
+      out << m.name << '\t' << (m.solve == contact::Solve::Hard ? "hard" : "weighted") << '\t' << m.description << '\n';
+    return 0;
+  }
+  return std::nullopt;
 }
 
 /// A contact of the given kind (one of `contact_model_names()`) on `body`.
+/// @throws UsageError naming the kind and the known ones, for an unknown kind.
 inline contact::Contact<double> make_contact(const std::string& kind, const std::string& name, const std::string& body,
                                              const contact::ActivationParameters& p) {
-  for (const contact::ContactModelEntry<double>& m : contact::contact_models())
-    if (m.name == kind) return m.make(name, body, p);
-  throw UsageError("unknown contact model '" + kind + "' (known: " + contact::contact_model_list() + ")");
+  const contact::ContactModelEntry<double>* model = nullptr;
+  try {
+    model = &contact::contact_model(kind);
+  } catch (const std::invalid_argument& e) {  // the registry's message: the kind and the known ones
+    throw UsageError(e.what());
+  }
+  return model->make(name, body, p);
 }
 
 /// The kinematics files of an inverse dynamics from `--coordinates`, or from `--q`, `--u` and `--udot`

@@ -278,14 +278,7 @@ inline void write_csv_files(const std::string& directory, const std::string& nam
 int stance_compare(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   return run_command("stance-compare", err, [&]() -> int {
     const CommandLine a = CommandLine::parse(args, kCompareFlags);
-    if (a.on("--help") || args.empty()) {
-      out << with_contact_models(kCompareUsage, ", ");
-      return args.empty() ? 2 : 0;
-    }
-    if (a.on("--list-models")) {
-      write_contact_models(out);
-      return 0;
-    }
+    if (const std::optional<int> answered = answer_help(a, args.empty(), kCompareUsage, ", ", out)) return *answered;
     const auto clock_start = std::chrono::steady_clock::now();
     const std::string name = a.has("--name") ? a.get("--name") : "trial";
     if (!a.has("--model")) throw UsageError("no model: give --model <.osim>");

@@ -666,14 +666,7 @@ struct IaaRun {
 int stance_iaa(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   return run_command("stance-iaa", err, [&]() -> int {
     const CommandLine a = CommandLine::parse(args, kFlags);
-    if (a.on("--help") || args.empty()) {
-      out << with_contact_models(kUsage, "|");
-      return args.empty() ? 2 : 0;
-    }
-    if (a.on("--list-models")) {
-      write_contact_models(out);
-      return 0;
-    }
+    if (const std::optional<int> answered = answer_help(a, args.empty(), kUsage, "|", out)) return *answered;
     return IaaRun(a, out).run();
   });
 }
