@@ -19,7 +19,6 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <iterator>
 #include <limits>
 #include <optional>
 #include <random>
@@ -34,18 +33,13 @@ using namespace stance;
 using namespace stance::io;
 
 using stance::testing::contains;
+using stance::testing::file_text;
 using stance::testing::kData;
 using stance::testing::line_of;
 
 namespace {
 
 const std::string kRun = kData + "/running_hamner2010_subject02_iaa/";
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  REQUIRE(in.good());
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 std::size_t count_of(const std::string& text, const std::string& needle) {
   std::size_t n = 0;
@@ -111,7 +105,7 @@ TEST_CASE("every ExternalLoads file in data/ parses and resolves against its dat
   std::set<std::string> found;
   for (const auto& entry : fs::recursive_directory_iterator(kData)) {
     if (entry.path().extension() != ".xml") continue;
-    if (contains(slurp(entry.path().string()), "<ExternalLoads")) found.insert(entry.path().filename().string());
+    if (contains(file_text(entry.path().string()), "<ExternalLoads")) found.insert(entry.path().filename().string());
   }
   // The five variants the data's PROVENANCE files list (4.x, 3.x, 2.x).
   const std::set<std::string> expected = {"subject02_grf_HiFreq.xml", "External_Loads.xml", "externalLoads_run.xml",
@@ -121,7 +115,7 @@ TEST_CASE("every ExternalLoads file in data/ parses and resolves against its dat
   for (const auto& entry : fs::recursive_directory_iterator(kData)) {
     if (entry.path().extension() != ".xml" || found.count(entry.path().filename().string()) == 0) continue;
     const std::string path = entry.path().string();
-    const std::string text = slurp(path);
+    const std::string text = file_text(path);
     INFO(path);
     const ExternalLoads loads = read_external_loads(path);
     // Two feet in every file: one ExternalForce element each.
@@ -301,15 +295,15 @@ TEST_CASE("CMC controls: one control per muscle and CMC actuator, node values", 
   const ControlSet set = read_controls(path);
 
   // Independent count: the model's muscles and the CMC actuator file's actuators, by text scans.
-  const std::string model = slurp(kRun + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
-  const std::string actuators = slurp(kRun + "gait2392_CMC_Actuators_232.xml");
+  const std::string model = file_text(kRun + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
+  const std::string actuators = file_text(kRun + "gait2392_CMC_Actuators_232.xml");
   std::vector<std::string> names = names_of(model, "Thelen2003Muscle");
   REQUIRE(names.size() == 92);
   for (const char* kind : {"PointActuator", "TorqueActuator", "CoordinateActuator"})
     for (const std::string& n : names_of(actuators, kind)) names.push_back(n);
   REQUIRE(names.size() == 92 + 29);
   CHECK(set.controls.size() == names.size());
-  CHECK(set.controls.size() == count_of(slurp(path), "<ControlLinear "));
+  CHECK(set.controls.size() == count_of(file_text(path), "<ControlLinear "));
   for (const std::string& n : names) {
     INFO(n);
     const ControlLinear* c = set.try_find(n);
@@ -397,7 +391,7 @@ TEST_CASE("ControlLinear semantics: steps hold the later node, extrapolation", "
 
 TEST_CASE("CMC actuator files: counts, names, order, optimal forces", "[io][xml][actuators]") {
   const std::string path = kRun + "gait2392_CMC_Actuators_232.xml";
-  const std::string text = slurp(path);
+  const std::string text = file_text(path);
   const ActuatorSet set = read_actuators(path);
   CHECK(set.name == "gait2392_CMC");
   REQUIRE(set.actuators.size() == count_of(text, "<PointActuator name=") + count_of(text, "<TorqueActuator name=") +
@@ -483,7 +477,7 @@ TEST_CASE("other actuator files and model ForceSets", "[io][xml][actuators]") {
   // omit force_is_global, which then has PointActuator's default (false: pelvis frame).
   const std::string raj = kData + "/running_rajagopal2016_subject01/Actuators_CMC.xml";
   const ActuatorSet r = read_actuators(raj);
-  CHECK(r.actuators.size() == count_of(slurp(raj), "Actuator name=") - 1);
+  CHECK(r.actuators.size() == count_of(file_text(raj), "Actuator name=") - 1);
   CHECK(r.actuators.size() == 16);
   CHECK_FALSE(r.find("FX").force_is_global);
   CHECK(r.find("FX").optimal_force == 10.0);
@@ -503,7 +497,7 @@ TEST_CASE("other actuator files and model ForceSets", "[io][xml][actuators]") {
   const std::string model = kRun + "subject02_running_RRA_cycle02_sim02_07_v232.osim";
   const ActuatorSet m = read_actuators(model);
   CHECK(m.actuators.empty());
-  REQUIRE(m.skipped.size() == names_of(slurp(model), "Thelen2003Muscle").size());
+  REQUIRE(m.skipped.size() == names_of(file_text(model), "Thelen2003Muscle").size());
   CHECK(m.skipped.front().kind == "Thelen2003Muscle");
   CHECK(m.skipped.front().name == "glut_med1_r");
 }
@@ -728,7 +722,7 @@ TEST_CASE("setup defaults are OpenSim's; 4.x constraint spellings", "[io][xml][s
 TEST_CASE("read_controls_text reads a bundled file as read_controls does", "[io][xml][controls][text]") {
   const std::string path = kRun + "pendulum_controls.xml";
   const ControlSet from_file = read_controls(path);
-  const ControlSet from_text = read_controls_text(slurp(path), path);
+  const ControlSet from_text = read_controls_text(file_text(path), path);
   CHECK(from_text.file == path);
   CHECK(from_text.name == from_file.name);
   REQUIRE(from_text.controls.size() == from_file.controls.size());
@@ -750,7 +744,7 @@ TEST_CASE("read_controls_text reads a bundled file as read_controls does", "[io]
 TEST_CASE("read_actuators_text reads a bundled file as read_actuators does", "[io][xml][actuators][text]") {
   const std::string path = kRun + "gait2392_CMC_Actuators_232.xml";
   const ActuatorSet from_file = read_actuators(path);
-  const ActuatorSet from_text = read_actuators_text(slurp(path), path);
+  const ActuatorSet from_text = read_actuators_text(file_text(path), path);
   CHECK(from_text.file == path);
   CHECK(from_text.name == from_file.name);
   CHECK(from_text.warnings == from_file.warnings);
@@ -772,7 +766,7 @@ TEST_CASE("read_actuators_text reads a bundled file as read_actuators does", "[i
     CHECK(b.line == a.line);
   }
   // check_against_model locates its errors in the name the text was given.
-  const ActuatorSet named = read_actuators_text(slurp(path), "memory/actuators.xml");
+  const ActuatorSet named = read_actuators_text(file_text(path), "memory/actuators.xml");
   const auto e = file_error_if_any([&] { check_against_model(named, tiny_model({"femur"}, {"hip_flexion_r"})); });
   REQUIRE(e);
   CHECK(contains(e->what(), "memory/actuators.xml:6:"));  // FX, the first actuator
@@ -781,7 +775,7 @@ TEST_CASE("read_actuators_text reads a bundled file as read_actuators does", "[i
 TEST_CASE("read_analyze_setup_text resolves file names against the folder of its path", "[io][xml][setup][text]") {
   const std::string path = kRun + "subject02_Setup_IAA_02_232.xml";
   const AnalyzeSetup from_file = read_analyze_setup(path);
-  const AnalyzeSetup from_text = read_analyze_setup_text(slurp(path), path);
+  const AnalyzeSetup from_text = read_analyze_setup_text(file_text(path), path);
   CHECK(from_text.file == path);
   CHECK(from_text.name == from_file.name);
   CHECK(from_text.version == from_file.version);
@@ -797,7 +791,7 @@ TEST_CASE("read_analyze_setup_text resolves file names against the folder of its
   CHECK(from_text.induced_accelerations->constraints.size() == from_file.induced_accelerations->constraints.size());
   CHECK(from_text.induced_accelerations->line == from_file.induced_accelerations->line);
   // Another folder in the path: the same names, resolved there.
-  const AnalyzeSetup elsewhere = read_analyze_setup_text(slurp(path), "/elsewhere/setup.xml");
+  const AnalyzeSetup elsewhere = read_analyze_setup_text(file_text(path), "/elsewhere/setup.xml");
   CHECK(elsewhere.model_file == "/elsewhere/subject02_running_RRA_cycle02_sim02_07_v232.osim");
   CHECK(fs::path(elsewhere.controls_file).parent_path() == fs::path("/elsewhere"));
 }
