@@ -164,22 +164,19 @@ TEMPLATE_LIST_TEST_CASE("The four triangular solves agree with Eigen's, from ord
     const MatrixX<S> right_transpose = MatrixX<S>(lower.solve(MatrixX<S>(Xr.transpose()))).transpose();
     const MatrixX<S> right = MatrixX<S>(lower.transpose().solve(MatrixX<S>(Xr.transpose()))).transpose();
 
-    MatrixX<S> Z = X;
-    dense::lower_solve<S>(L_nan, Z);
-    CHECK(relative_error(Z, forward) < tol);
-    CHECK(derivative_error<S>(Z, forward) < 4.0 * tol);
-    Z = X;
-    dense::lower_transpose_solve<S>(L_nan, Z);
-    CHECK(relative_error(Z, backward) < tol);
-    CHECK(derivative_error<S>(Z, backward) < 4.0 * tol);
-    Z = Xr;
-    dense::right_lower_transpose_solve<S>(L_nan, Z);
-    CHECK(relative_error(Z, right_transpose) < tol);
-    CHECK(derivative_error<S>(Z, right_transpose) < 4.0 * tol);
-    Z = Xr;
-    dense::right_lower_solve<S>(L_nan, Z);
-    CHECK(relative_error(Z, right) < tol);
-    CHECK(derivative_error<S>(Z, right) < 4.0 * tol);
+    // Each kernel on a copy of its input, against Eigen's solution.
+    const auto check = [&](const char* kernel, void (*solve)(const ConstMatrixRef<S>&, MatrixRef<S>), const MatrixX<S>& input,
+                           const MatrixX<S>& expected) {
+      INFO(kernel);
+      MatrixX<S> Z = input;
+      solve(L_nan, Z);
+      CHECK(relative_error(Z, expected) < tol);
+      CHECK(derivative_error<S>(Z, expected) < 4.0 * tol);
+    };
+    check("lower_solve", &dense::lower_solve<S>, X, forward);
+    check("lower_transpose_solve", &dense::lower_transpose_solve<S>, X, backward);
+    check("right_lower_transpose_solve", &dense::right_lower_transpose_solve<S>, Xr, right_transpose);
+    check("right_lower_solve", &dense::right_lower_solve<S>, Xr, right);
   }
 }
 
