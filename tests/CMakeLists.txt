@@ -88,6 +88,12 @@ if(Simbody_FOUND)
   # when NDEBUG is defined: every translation unit of this executable must see it undefined. Compile
   # options come after the build type's -DNDEBUG on the command line.
   target_compile_options(stance_simbody_tests PRIVATE -UNDEBUG)
+  # The whole-frame cross-check of the IAA engine reads the bundled running trial.
+  if(TARGET stance::osim)
+    target_sources(stance_simbody_tests PRIVATE test_simbody_frame.cpp)
+    target_link_libraries(stance_simbody_tests PRIVATE stance::osim)
+    target_compile_definitions(stance_simbody_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  endif()
   add_test(NAME stance_simbody_tests COMMAND stance_simbody_tests)
 endif()
 

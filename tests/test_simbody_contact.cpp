@@ -3,18 +3,8 @@
 // velocity terms are exact), a random material point P of a random body (the "foot") is held to
 // Ground by a contact model in stance and by the equivalent Simbody constraints, and the constrained
 // accelerations q̈ and the reaction on the foot at P are compared at random states:
-//   Rolling ≡ PointInPlane (ground Y) + NoSlip1D along ground X and Z + ConstantAngle between ground X
-//             and the foot axis lying along ground Z at this instant (stance's NoTwistY with the default
-//             OpenSim bias −ω_X ω_Z);
-//   Point   ≡ Ball;
-//   Weld    ≡ Weld (whose orientation equations add ω'ω' terms to stance's α = 0 rows when the foot
-//             rotates: see the comment in cross_check_contact);
-// and the foot-axis models of Dorn et al. 2012 (rows along the foot's axes frozen at this instant):
-//   Ball      ≡ Ball (a_P = 0 in any axes: equal at every u);
-//   Universal ≡ Ball + ConstantAngle between the frozen foot x' (fixed in Ground) and the foot's z,
-//               which holds the rotation about y';
-//   Hinge     ≡ Ball + ConstantAngle(z' in Ground, foot y') about x' + the Universal's about y';
-//   FootWeld  ≡ Weld.
+// Rolling, Point and Weld, and the foot-axis models of Dorn et al. 2012 (Ball, Universal, Hinge,
+// FootWeld), each against the Simbody constraints of tests/support/simbody_contact.hpp.
 // A ConstantAngle or Weld orientation equation is holonomic: differentiated twice its row about the
 // frozen axis e' has the bias α·e' = −(ω·a)(ω·b) (a in Ground, b on the foot), where stance's
 // FootRot* rows are α·e' = 0 (DESIGN "Acceleration rows"). So at u = 0, or whenever the foot does not
@@ -28,6 +18,7 @@
 
 #include "support/random_model.hpp"
 #include "support/scalars.hpp"
+#include "support/simbody_contact.hpp"
 #include "support/simbody_tree.hpp"
 
 #include <stance/contact/models.hpp>
@@ -54,9 +45,6 @@ namespace {
 using stance::Model;
 using stance::testing::relative_error;
 using stance::testing::SimbodyTree;
-using stance::testing::to_eigen;
-using stance::testing::to_simtk;
-using stance::testing::to_simtk_rotation;
 
 // Entrywise |a − b| / max(1, |a|, |b|) ≤ 1e-9. Both sides solve the same well-posed KKT system
 // M q̈ − Cᵀλ = f, C q̈ = b in double with backward-stable factorizations (stance: Cholesky of M and
@@ -78,57 +66,11 @@ constexpr double kTolerance = 1e-9;
 // multipliers, reactions and rows stay ≤ 4.7e-11 everywhere (the printed worst errors).
 constexpr double kAtRestTolerance = 1e-10;
 
-enum class Kind { Rolling, Point, Weld, Ball, Universal, Hinge, FootWeld };
-
-/// Whether the model's angular rows are Simbody orientation equations (with ω'ω' biases).
-bool holonomic_angles(Kind kind) { return kind == Kind::Weld || kind == Kind::Universal || kind == Kind::Hinge || kind == Kind::FootWeld; }
-
-/// The Simbody constraints equivalent to the stance contact model `kind` between Ground and `foot`
-/// at P, built at the configuration (p_GoP_G, R_GB) of P and the foot.
-SimbodyTree::ConstraintAdder constraints_for(Kind kind, int foot, const Eigen::Vector3d& p_BoP_B,
-                                             const Eigen::Vector3d& p_GoP_G, const Eigen::Matrix3d& R_GB) {
-  return [=](SimTK::SimbodyMatterSubsystem& matter, const std::vector<SimTK::MobilizedBodyIndex>& mobod) {
-    SimTK::MobilizedBody& ground = matter.updGround();
-    SimTK::MobilizedBody& body = matter.updMobilizedBody(mobod[static_cast<std::size_t>(foot)]);
-    switch (kind) {
-      case Kind::Rolling: {
-        // Non-penetration: P stays in the ground plane y = current y of P (plane normal ground Y).
-        SimTK::Constraint::PointInPlane(ground, SimTK::UnitVec3(0, 1, 0), p_GoP_G.y(), body, to_simtk(p_BoP_B));
-        // No slip: the foot's material point at the contact point (fixed in the case body, Ground, at
-        // P's current position) keeps zero velocity along ground X and Z relative to Ground.
-        SimTK::Constraint::NoSlip1D(ground, to_simtk(p_GoP_G), SimTK::UnitVec3(1, 0, 0), ground, body);
-        SimTK::Constraint::NoSlip1D(ground, to_simtk(p_GoP_G), SimTK::UnitVec3(0, 0, 1), ground, body);
-        // No twist: ground X stays at 90° to the foot axis that lies along ground Z now (R_GBᵀ Z in the
-        // foot frame). Its bias is OpenSim's: α · Y + ω_X ω_Z = 0.
-        const Eigen::Vector3d b_B = R_GB.transpose() * Eigen::Vector3d::UnitZ();
-        SimTK::Constraint::ConstantAngle(ground, SimTK::UnitVec3(1, 0, 0), body, SimTK::UnitVec3(to_simtk(b_B)));
-        break;
-      }
-      case Kind::Point:
-      case Kind::Ball:
-        SimTK::Constraint::Ball(ground, to_simtk(p_GoP_G), body, to_simtk(p_BoP_B));
-        break;
-      case Kind::Universal:
-      case Kind::Hinge: {
-        SimTK::Constraint::Ball(ground, to_simtk(p_GoP_G), body, to_simtk(p_BoP_B));
-        // ConstantAngle(a in Ground, b on the foot) holds the rotation about b × a: y × z = x' and
-        // z × x = y', with a the frozen foot axis (R_GB's column) and b the foot's own axis.
-        if (kind == Kind::Hinge)
-          SimTK::Constraint::ConstantAngle(ground, SimTK::UnitVec3(to_simtk(Eigen::Vector3d(R_GB.col(2)))), body,
-                                           SimTK::UnitVec3(0, 1, 0));
-        SimTK::Constraint::ConstantAngle(ground, SimTK::UnitVec3(to_simtk(Eigen::Vector3d(R_GB.col(0)))), body,
-                                         SimTK::UnitVec3(0, 0, 1));
-        break;
-      }
-      case Kind::Weld:
-      case Kind::FootWeld:
-        // Frames coincident at P with the foot's current orientation.
-        SimTK::Constraint::Weld(ground, SimTK::Transform(to_simtk_rotation(R_GB), to_simtk(p_GoP_G)), body,
-                                SimTK::Transform(to_simtk_rotation(Eigen::Matrix3d::Identity()), to_simtk(p_BoP_B)));
-        break;
-    }
-  };
-}
+using Kind = stance::testing::SimbodyContact;
+using stance::testing::holonomic_angles;
+using stance::testing::simbody_angle_bias;
+using stance::testing::simbody_multipliers;
+using stance::testing::simbody_reaction;
 
 /// The physical reaction on the foot as (moment about P, force), ground axes, from stance's λ; the
 /// foot-axis models' λ are along the frozen foot axes R_GB.
@@ -156,45 +98,6 @@ stance::Vector6<double> stance_reaction(Kind kind, const Eigen::VectorXd& lambda
       break;
   }
   return w;
-}
-
-/// The physical reaction on the foot as (moment about P, force), ground axes, from Simbody's
-/// constraint body forces (realized to Acceleration). Simbody reports constraint forces with the
-/// sign opposite to applied forces (Constraint::getConstraintForcesAsVectors: constraints sit on the
-/// left-hand side of its equations of motion), as torque and force at the body origin in Ground.
-stance::Vector6<double> simbody_reaction(SimbodyTree& sim, int foot, const Eigen::Vector3d& p_GoBo_G,
-                                         const Eigen::Vector3d& p_GoP_G) {
-  const SimTK::SimbodyMatterSubsystem& matter = sim.matter();
-  const SimTK::MobilizedBodyIndex foot_index = sim.mobilized_body(foot);
-  Eigen::Vector3d torque_Bo = Eigen::Vector3d::Zero(), force = Eigen::Vector3d::Zero();
-  for (SimTK::ConstraintIndex c(0); c < matter.getNumConstraints(); ++c) {
-    const SimTK::Constraint& constraint = matter.getConstraint(c);
-    const SimTK::Vector_<SimTK::SpatialVec> forces = constraint.getConstrainedBodyForcesAsVector(sim.state());
-    REQUIRE(forces.size() == constraint.getNumConstrainedBodies());
-    for (SimTK::ConstrainedBodyIndex i(0); i < constraint.getNumConstrainedBodies(); ++i) {
-      if (constraint.getMobilizedBodyFromConstrainedBody(i).getMobilizedBodyIndex() != foot_index) continue;
-      torque_Bo -= to_eigen(forces[i][0]);
-      force -= to_eigen(forces[i][1]);
-    }
-    // None of these constraints acts on mobilities directly.
-    const SimTK::Vector mobility = constraint.getConstrainedMobilityForcesAsVector(sim.state());
-    for (int j = 0; j < mobility.size(); ++j) CHECK(mobility[j] == 0.0);
-  }
-  stance::Vector6<double> w;
-  w << torque_Bo + (p_GoBo_G - p_GoP_G).cross(force), force;
-  return w;
-}
-
-/// Simbody's multipliers of all constraints, in order, sign-flipped (Simbody's multipliers are the
-/// negative of the physical reaction: constraints sit on the left-hand side of its equations).
-Eigen::VectorXd simbody_multipliers(SimbodyTree& sim) {
-  const SimTK::SimbodyMatterSubsystem& matter = sim.matter();
-  std::vector<double> all;
-  for (SimTK::ConstraintIndex c(0); c < matter.getNumConstraints(); ++c) {
-    const SimTK::Vector m = matter.getConstraint(c).getMultipliersAsVector(sim.state());
-    for (int j = 0; j < m.size(); ++j) all.push_back(-m[j]);
-  }
-  return Eigen::Map<Eigen::VectorXd>(all.data(), static_cast<Eigen::Index>(all.size()));
 }
 
 /// stance's λ in the order and axes of Simbody's (sign-flipped) multipliers:
@@ -228,32 +131,6 @@ Eigen::VectorXd stance_in_simbody_multiplier_order(Kind kind, const Eigen::Vecto
       break;
   }
   return out;
-}
-
-/// Simbody's orientation-equation biases −(ω'·a)(ω'·b) about the frozen foot axes x', y', z' (ω' the
-/// foot's angular velocity in those axes), per stance row of `kind` (0 for the other rows): what
-/// Simbody's rows add to stance's α·e' = 0 rows.
-Eigen::VectorXd simbody_angle_bias(Kind kind, int rows, const Eigen::Vector3d& w_GB_G, const Eigen::Matrix3d& R_GB) {
-  const Eigen::Vector3d w = R_GB.transpose() * w_GB_G;
-  const Eigen::Vector3d s(-w(1) * w(2), -w(2) * w(0), -w(0) * w(1));
-  Eigen::VectorXd shift = Eigen::VectorXd::Zero(rows);
-  switch (kind) {
-    case Kind::Weld:  // HoldRotX..Z: ground axes
-      shift.tail<3>() = R_GB * s;
-      break;
-    case Kind::Universal:
-      shift(3) = s(1);
-      break;
-    case Kind::Hinge:
-      shift.segment<2>(3) = s.head<2>();
-      break;
-    case Kind::FootWeld:
-      shift.tail<3>() = s;
-      break;
-    default:
-      break;
-  }
-  return shift;
 }
 
 template <class ContactModel> void cross_check_contact(Kind kind, const char* title) {
@@ -316,7 +193,7 @@ template <class ContactModel> void cross_check_contact(Kind kind, const char* ti
                         << ", foot body " << foot << " (" << model.body(foot).name << "), p_BoP_B " << p.transpose());
 
       // Simbody, with the constraints built at this configuration (C and the geometry depend on q only).
-      SimbodyTree sim(model, true, constraints_for(kind, foot, p, k.p_GoP_G, k.R_GB));
+      SimbodyTree sim(model, true, stance::testing::contact_constraints(kind, foot, p, k.p_GoP_G, k.R_GB));
       REQUIRE(sim.exact_velocity_terms());
       solver.factor(M, C);
       REQUIRE(solver.rank() == kRows);
