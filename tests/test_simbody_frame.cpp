@@ -35,6 +35,9 @@
 
 #include <Simbody.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
 #include <catch2/catch.hpp>
 
 #include <cstdio>
@@ -53,8 +56,11 @@ using stance::testing::to_eigen;
 // Entrywise |a − b| / max(1, |a|, |b|) ≤ 1e-9, the tolerance of tests/test_simbody_contact.cpp for the
 // same reason: both sides solve the same KKT system M q̈ − Cᵀλ = F, C q̈ = b with backward-stable
 // factorizations from inputs that agree to ~1e-13 (tests/test_simbody.cpp), so the forward error is
-// about ε·cond(M)·cond(S) relative to the solution's scale (printed: the largest cond(M)·cond(S) over
-// the frames). A wrong row, lock, sign, reaction point or contributor shows up at 1e-3..1 instead.
+// about ε·cond(M)·cond(S) relative to the solution's scale at worst (printed: cond(M) ≤ 1.2e5 and
+// cond(M)·cond(S) ≤ 4.1e8, Weld, on these frames); observed: every quantity ≤ 7.8e-12 (q̈ of "total"),
+// two orders below the tolerance, as the random trees of tests/test_simbody_contact.cpp stay below it
+// at cond(M)·cond(S) up to 1.1e9. A wrong row, lock, sign, reaction point or contributor shows up at
+// 1e-5..1 instead (measured by breaking each on purpose).
 constexpr double kTolerance = 1e-9;
 
 /// Row indices of the 36 CMC frames compared: 1 is flight (t = 0.74575 s, no foot loaded), the others
@@ -181,26 +187,43 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
       for (int i = 0; i < qdot.size(); ++i) REQUIRE(qdot[i] == u_simbody[i]);
     }
 
-    // Simbody's Weld: its orientation equations carry −ω'ω' biases that stance's α = 0 rows do not
-    // (support's simbody_angle_bias). In the columns with the measured u (total, velocity) Simbody's
-    // answer is the engine's plus the constrained response to that bias alone: the solve of
-    // M Δq̈ − Cᵀ Δλ = 0, C Δq̈ = Δb with stance's rows C (the contacts', then the locks' unit rows).
-    Eigen::VectorXd weld_qdd = Eigen::VectorXd::Zero(n), weld_lambda = Eigen::VectorXd::Zero(rows);
-    if (stance::testing::holonomic_angles(model_case.kind) && !flight) {
-      Eigen::MatrixXd C = Eigen::MatrixXd::Zero(rows, n);
-      Eigen::VectorXd b(rows), shift = Eigen::VectorXd::Zero(rows);
+    // stance's rows at this frame: each loaded contact's (its model's own rows at its CoP), then the
+    // locks' unit rows q̈_i = 0; and the ω'ω' terms by which Simbody's orientation equations (Weld)
+    // differ from stance's α = 0 rows (support's simbody_angle_bias), zero for the other rows.
+    Eigen::MatrixXd C = Eigen::MatrixXd::Zero(rows, n);
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(rows), shift = Eigen::VectorXd::Zero(rows);
+    std::vector<int> first_row(contacts.size(), -1);
+    {
       int row = 0;
       for (std::size_t c = 0; c < contacts.size(); ++c) {
         if (first_constraint[c] < 0) continue;
-        auto C_c = C.middleRows(row, model_case.rows);
-        auto b_c = b.segment(row, model_case.rows);
-        stance::contact::Weld::rows(kinematics[c], stance::contact::RowOptions(), C_c, b_c);
+        first_row[c] = row;
+        contacts[c].model.write_rows(kinematics[c], contacts[c].options, C.middleRows(row, model_case.rows),
+                                     b.segment(row, model_case.rows));
         shift.segment(row, model_case.rows) =
             stance::testing::simbody_angle_bias(model_case.kind, model_case.rows, kinematics[c].w_GB_G, kinematics[c].R_GB);
         row += model_case.rows;
       }
       if (locks)
         for (int c : locked) C(row++, c) = 1.0;
+    }
+    // The forward-error scale of the KKT solve (see kTolerance), printed.
+    const Eigen::VectorXd eig_M = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues();
+    double cond = eig_M.maxCoeff() / eig_M.minCoeff();
+    worst.record("(not an error: largest cond(M))", cond);
+    if (rows > 0) {
+      const Eigen::MatrixXd S = C * M.llt().solve(C.transpose());
+      const Eigen::VectorXd eig_S = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S).eigenvalues();
+      cond *= eig_S.maxCoeff() / eig_S.minCoeff();
+    }
+    worst.record("(not an error: largest cond(M) cond(S))", cond);
+
+    // Simbody's Weld: in the columns with the measured u (total, velocity) its answer is the engine's
+    // plus the constrained response to the ω'ω' terms alone, the solve of M Δq̈ − Cᵀ Δλ = 0,
+    // C Δq̈ = Δb with stance's rows C; exactly the engine's in the others (u = 0: no ω').
+    Eigen::VectorXd weld_qdd = Eigen::VectorXd::Zero(n), weld_lambda = Eigen::VectorXd::Zero(rows);
+    const bool weld_bias = stance::testing::holonomic_angles(model_case.kind) && !flight;
+    if (weld_bias) {
       stance::ConstrainedSolver<double> solver(n, rows);
       solver.factor(M, C);
       REQUIRE(solver.rank() == rows);
@@ -229,8 +252,7 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
 
       Eigen::VectorXd qdd = result.qdd.col(j);
       Eigen::Vector3d com_stance = result.com.col(j);
-      const bool weld_bias = moving && weld_qdd.size() == n && stance::testing::holonomic_angles(model_case.kind) && !flight;
-      if (weld_bias) {
+      if (weld_bias && moving) {
         qdd += weld_qdd;
         com_stance += J_com * weld_qdd;
       }
@@ -243,21 +265,21 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
         CHECK(e <= kTolerance);
       };
       check("qdd", qdd, udot);
+      // Simbody's u̇ meets stance's rows, their bias (and Simbody's ω'ω' terms) in the moving columns.
+      if (rows > 0) check("stance rows C qdd = b at Simbody's udot", C * udot, moving ? Eigen::VectorXd(b + shift) : Eigen::VectorXd::Zero(rows));
       check("mass-centre acceleration", com_stance, com);
       if (locks)
         for (int c : locked) CHECK(udot(c) == Approx(0.0).margin(1e-12));  // the locks hold the right mobilities
-      int row = 0;
       for (std::size_t c = 0; c < contacts.size(); ++c) {
         stance::Vector6<double> w_stance = result.reactions[c].col(j);
         if (first_constraint[c] < 0) {
           CHECK(w_stance.isZero(0.0));  // no rows, no reaction
           continue;
         }
-        if (weld_bias) {  // Weld rows HoldX..Z (force), HoldRotX..Z (moment), ground axes, at the CoP
-          w_stance.head<3>() += weld_lambda.segment<3>(row + 3);
-          w_stance.tail<3>() += weld_lambda.segment<3>(row);
+        if (weld_bias && moving) {  // Weld rows HoldX..Z (force), HoldRotX..Z (moment), ground axes, at the CoP
+          w_stance.head<3>() += weld_lambda.segment<3>(first_row[c] + 3);
+          w_stance.tail<3>() += weld_lambda.segment<3>(first_row[c]);
         }
-        row += model_case.rows;
         const stance::Vector6<double> w_simbody =
             stance::testing::simbody_reaction(sim, feet[c], data.X_GB[static_cast<std::size_t>(feet[c])].p, inputs[c].cop_G,
                                               first_constraint[c], stance::testing::simbody_constraint_count(model_case.kind));
