@@ -105,8 +105,8 @@ stance::Vector6<double> stance_reaction(Kind kind, const Eigen::VectorXd& lambda
 ///            stance's row order exactly;
 ///   Point:   Ball, force in body 1's frame = Ground: stance's λ;
 ///   Weld:    three perpendicularity equations between body 2's x, y, z axes and body 1's y, z, x axes
-///            (Constraint_Weld.h), i.e. moments about body 1's (frozen foot) axes z', x', y', then the
-///            force in Ground.
+///            (Constraint_Weld.h), i.e. moments about body 1's frame axes, here ground Z, X, Y, then
+///            the force in Ground.
 ///   Ball, Universal, Hinge: Ball (force in Ground), then the ConstantAngles about x', y' (moments
 ///            about b × a, the frozen foot axes): stance's foot-axis λ with the force turned to Ground;
 ///   FootWeld: as Weld, with stance's moments already about the frozen foot axes.
@@ -116,11 +116,9 @@ Eigen::VectorXd stance_in_simbody_multiplier_order(Kind kind, const Eigen::Vecto
     case Kind::Rolling:
     case Kind::Point:
       break;
-    case Kind::Weld: {
-      const Eigen::Vector3d m = R_GB.transpose() * lambda.tail<3>();
-      out << m(2), m(0), m(1), lambda.head<3>();
+    case Kind::Weld:
+      out << lambda(5), lambda(3), lambda(4), lambda.head<3>();
       break;
-    }
     case Kind::Ball:
     case Kind::Universal:
     case Kind::Hinge:
@@ -220,10 +218,11 @@ template <class ContactModel> void cross_check_contact(Kind kind, const char* ti
       };
 
       // Simbody's Weld holds the orientation by three holonomic equations, ConstantAngle-style
-      // perpendicularity of body 2's (the foot's) x, y, z axes to body 1's (the frozen frame's) y, z, x
+      // perpendicularity of body 2's (the foot's) x, y, z axes to body 1's (the Ground frame's) y, z, x
       // axes (Constraint_Weld.h). Differentiated twice (a fixed in Ground, b on the foot:
       // (a·b)¨ = α·(b × a) + a·(ω × (ω × b))) they give α'_z = −ω'_x ω'_y, α'_x = −ω'_y ω'_z and
-      // α'_y = −ω'_z ω'_x in the frozen foot axes ('), where stance's HoldRot* rows are α = 0 (plain
+      // α'_y = −ω'_z ω'_x in the Ground frame's axes (') — ground's for Weld, the frozen foot's for
+      // FootWeld — where stance's angular rows are α' = 0 (plain
       // angular-acceleration rows, no OpenSim-style bias option). The two agree when the foot does not
       // rotate. So each Weld state is compared twice: at the random u with stance's rotational bias
       // shifted by Simbody's ω'ω' terms (rows C, solver, reaction unchanged), and at u projected so

@@ -56,10 +56,12 @@ using stance::testing::to_eigen;
 // Entrywise |a − b| / max(1, |a|, |b|) ≤ 1e-9, the tolerance of tests/test_simbody_contact.cpp for the
 // same reason: both sides solve the same KKT system M q̈ − Cᵀλ = F, C q̈ = b with backward-stable
 // factorizations from inputs that agree to ~1e-13 (tests/test_simbody.cpp), so the forward error is
-// about ε·cond(M)·cond(S) relative to the solution's scale at worst (printed: cond(M) ≤ 1.2e5 and
-// cond(M)·cond(S) ≤ 4.1e8, Weld, on these frames); observed: every quantity ≤ 7.8e-12 (q̈ of "total"),
-// two orders below the tolerance, as the random trees of tests/test_simbody_contact.cpp stay below it
-// at cond(M)·cond(S) up to 1.1e9. A wrong row, lock, sign, reaction point or contributor shows up at
+// about ε·cond(M)·cond(S) relative to the solution's scale at worst (printed: cond(M) ≤ 1.2e5;
+// cond(M)·cond(S) ≤ 4.1e8 without locks, 1.0e10 for the Weld with locks, where the locked subtalar and
+// mtp joints of the welded foot leave its ankle nearly redundant with the weld). Observed: q̈ ≤ 7.8e-12
+// without locks and ≤ 5.5e-11 with them (Weld, "total"), the mass-centre acceleration and the
+// reactions ≤ 3.2e-12: the bound is far from attained, as on the random trees of
+// tests/test_simbody_contact.cpp. A wrong row, lock, sign, reaction point or contributor shows up at
 // 1e-5..1 instead (measured by breaking each on purpose).
 constexpr double kTolerance = 1e-9;
 
@@ -170,8 +172,8 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
     ++(flight ? flight_frames : loaded_frames);
     if (locks) adders.push_back(stance::testing::hold_coordinates(model, true, locked));
     const int rows = contact_rows + (locks ? static_cast<int>(locked.size()) : 0);
-    CHECK(result.rows == contact_rows);
-    CHECK(result.rank == contact_rows);
+    CHECK(result.rows == rows);
+    CHECK(result.rank == rows);
 
     SimbodyTree sim(model, true, stance::testing::all_of(adders));
     REQUIRE(sim.exact_velocity_terms());
@@ -268,8 +270,11 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
       // Simbody's u̇ meets stance's rows, their bias (and Simbody's ω'ω' terms) in the moving columns.
       if (rows > 0) check("stance rows C qdd = b at Simbody's udot", C * udot, moving ? Eigen::VectorXd(b + shift) : Eigen::VectorXd::Zero(rows));
       check("mass-centre acceleration", com_stance, com);
-      if (locks)
-        for (int c : locked) CHECK(udot(c) == Approx(0.0).margin(1e-12));  // the locks hold the right mobilities
+      if (locks) {  // the ConstantSpeed constraints hold the mobilities of the locked coordinates
+        Eigen::VectorXd held(static_cast<Eigen::Index>(locked.size()));
+        for (std::size_t i = 0; i < locked.size(); ++i) held(static_cast<Eigen::Index>(i)) = udot(locked[i]);
+        check("Simbody's udot of the locked coordinates (= 0)", held, Eigen::VectorXd::Zero(held.size()));
+      }
       for (std::size_t c = 0; c < contacts.size(); ++c) {
         stance::Vector6<double> w_stance = result.reactions[c].col(j);
         if (first_constraint[c] < 0) {

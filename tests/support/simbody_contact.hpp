@@ -9,14 +9,15 @@
 //             and the foot axis lying along ground Z at this instant (stance's NoTwistY with the default
 //             OpenSim bias −ω_X ω_Z);
 //   Point   ≡ Ball;
-//   Weld    ≡ Weld (whose orientation equations add ω'ω' terms to stance's α = 0 rows when the foot
-//             rotates: simbody_angle_bias);
+//   Weld    ≡ Weld between a frame on Ground with ground axes at P and the foot frame that coincides
+//             with it now (whose orientation equations add ω'ω' terms to stance's α = 0 rows when the
+//             foot rotates: simbody_angle_bias);
 // and the foot-axis models of Dorn et al. 2012 (rows along the foot's axes frozen at this instant):
 //   Ball      ≡ Ball;
 //   Universal ≡ Ball + ConstantAngle between the frozen foot x' (fixed in Ground) and the foot's z,
 //               which holds the rotation about y';
 //   Hinge     ≡ Ball + ConstantAngle(z' in Ground, foot y') about x' + the Universal's about y';
-//   FootWeld  ≡ Weld.
+//   FootWeld  ≡ Weld between a frame on Ground with the frozen foot axes at P and the foot frame.
 // Simbody's constraint geometry is that of the configuration it is built at (P's current position, the
 // foot's current orientation), and constraints must exist before realizeTopology: a system is built per
 // state.
@@ -87,8 +88,12 @@ inline void add_contact_constraints(SimTK::SimbodyMatterSubsystem& matter, Simbo
       break;
     }
     case SimbodyContact::Weld:
+      // Frames coincident at P with ground's axes: stance's HoldRot* rows are about ground X, Y, Z.
+      SimTK::Constraint::Weld(ground, SimTK::Transform(to_simtk_rotation(Eigen::Matrix3d::Identity()), to_simtk(p_GoP_G)),
+                              body, SimTK::Transform(SimTK::Rotation(~to_simtk_rotation(R_GB)), to_simtk(p_BoP_B)));
+      break;
     case SimbodyContact::FootWeld:
-      // Frames coincident at P with the foot's current orientation.
+      // Frames coincident at P with the foot's current orientation: FootRot* are about its axes.
       SimTK::Constraint::Weld(ground, SimTK::Transform(to_simtk_rotation(R_GB), to_simtk(p_GoP_G)), body,
                               SimTK::Transform(to_simtk_rotation(Eigen::Matrix3d::Identity()), to_simtk(p_BoP_B)));
       break;
@@ -178,20 +183,21 @@ inline Eigen::VectorXd simbody_multipliers(SimbodyTree& sim) {
   return Eigen::Map<Eigen::VectorXd>(all.data(), static_cast<Eigen::Index>(all.size()));
 }
 
-/// Simbody's orientation-equation biases −(ω'·a)(ω'·b) about the frozen foot axes x', y', z' (ω' the
-/// foot's angular velocity in those axes), per stance row of `kind` (0 for the other rows): what
-/// Simbody's rows add to stance's α·e' = 0 rows. Simbody's Weld holds the orientation by three
-/// holonomic equations, perpendicularity of body 2's (the foot's) x, y, z axes to body 1's (the frozen
+/// Simbody's orientation-equation biases −ω'_y ω'_z, −ω'_z ω'_x, −ω'_x ω'_y about the axes x', y', z'
+/// of the Weld's frame on Ground (ω' the foot's angular velocity in those axes: ground's for Weld, the
+/// frozen foot's for the foot-axis models), per stance row of `kind` (0 for the other rows): what
+/// Simbody's rows add to stance's paper rows α·e' = 0. Simbody's Weld holds the orientation by three
+/// holonomic equations, perpendicularity of body 2's (the foot's) x, y, z axes to body 1's (the Ground
 /// frame's) y, z, x axes (Constraint_Weld.h); differentiated twice (a fixed in Ground, b on the foot:
 /// (a·b)¨ = α·(b × a) + a·(ω × (ω × b))) they give α'_z = −ω'_x ω'_y, α'_x = −ω'_y ω'_z and
-/// α'_y = −ω'_z ω'_x, where stance's angular rows are α = 0. ConstantAngle is one such equation.
+/// α'_y = −ω'_z ω'_x. ConstantAngle is one such equation.
 inline Eigen::VectorXd simbody_angle_bias(SimbodyContact kind, int rows, const Eigen::Vector3d& w_GB_G, const Eigen::Matrix3d& R_GB) {
-  const Eigen::Vector3d w = R_GB.transpose() * w_GB_G;
+  const Eigen::Vector3d w = kind == SimbodyContact::Weld ? w_GB_G : Eigen::Vector3d(R_GB.transpose() * w_GB_G);
   const Eigen::Vector3d s(-w(1) * w(2), -w(2) * w(0), -w(0) * w(1));
   Eigen::VectorXd shift = Eigen::VectorXd::Zero(rows);
   switch (kind) {
     case SimbodyContact::Weld:  // HoldRotX..Z: ground axes
-      shift.tail<3>() = R_GB * s;
+      shift.tail<3>() = s;
       break;
     case SimbodyContact::Universal:
       shift(3) = s(1);
