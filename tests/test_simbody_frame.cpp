@@ -268,7 +268,9 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
       };
       check("qdd", qdd, udot);
       // Simbody's u̇ meets stance's rows, their bias (and Simbody's ω'ω' terms) in the moving columns.
-      if (rows > 0) check("stance rows C qdd = b at Simbody's udot", C * udot, moving ? Eigen::VectorXd(b + shift) : Eigen::VectorXd::Zero(rows));
+      if (rows > 0)
+        check("stance rows C qdd = b at Simbody's udot", C * udot,
+              moving ? Eigen::VectorXd(b + shift) : Eigen::VectorXd::Zero(rows));
       check("mass-centre acceleration", com_stance, com);
       if (locks) {  // the ConstantSpeed constraints hold the mobilities of the locked coordinates
         Eigen::VectorXd held(static_cast<Eigen::Index>(locked.size()));

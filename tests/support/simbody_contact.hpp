@@ -120,7 +120,8 @@ inline int mobilizer_coordinate(const Joint<double>& joint, bool native, int k) 
 /// level and so u̇ = 0 at the acceleration level, whatever the state's u) for each stance coordinate
 /// c in `coordinates`, on a SimbodyTree built with the same `native`. They act on mobilities only: no
 /// body forces (simbody_reaction leaves them out by constraint index anyway).
-inline SimbodyTree::ConstraintAdder hold_coordinates(const Model<double>& model, bool native, const std::vector<int>& coordinates) {
+inline SimbodyTree::ConstraintAdder hold_coordinates(const Model<double>& model, bool native,
+                                                     const std::vector<int>& coordinates) {
   std::vector<std::pair<int, int>> held;  // (stance body, mobility index in its mobilizer)
   for (int c : coordinates) {
     const int body = model.coordinate(c).joint;
@@ -129,7 +130,8 @@ inline SimbodyTree::ConstraintAdder hold_coordinates(const Model<double>& model,
   }
   return [held](SimTK::SimbodyMatterSubsystem& matter, const std::vector<SimTK::MobilizedBodyIndex>& mobod) {
     for (const auto& [body, which] : held)
-      SimTK::Constraint::ConstantSpeed(matter.updMobilizedBody(mobod[static_cast<std::size_t>(body)]), SimTK::MobilizerUIndex(which), 0.0);
+      SimTK::Constraint::ConstantSpeed(matter.updMobilizedBody(mobod[static_cast<std::size_t>(body)]),
+                                       SimTK::MobilizerUIndex(which), 0.0);
   };
 }
 
@@ -191,7 +193,8 @@ inline Eigen::VectorXd simbody_multipliers(SimbodyTree& sim) {
 /// frame's) y, z, x axes (Constraint_Weld.h); differentiated twice (a fixed in Ground, b on the foot:
 /// (a·b)¨ = α·(b × a) + a·(ω × (ω × b))) they give α'_z = −ω'_x ω'_y, α'_x = −ω'_y ω'_z and
 /// α'_y = −ω'_z ω'_x. ConstantAngle is one such equation.
-inline Eigen::VectorXd simbody_angle_bias(SimbodyContact kind, int rows, const Eigen::Vector3d& w_GB_G, const Eigen::Matrix3d& R_GB) {
+inline Eigen::VectorXd simbody_angle_bias(SimbodyContact kind, int rows, const Eigen::Vector3d& w_GB_G,
+                                          const Eigen::Matrix3d& R_GB) {
   const Eigen::Vector3d w = kind == SimbodyContact::Weld ? w_GB_G : Eigen::Vector3d(R_GB.transpose() * w_GB_G);
   const Eigen::Vector3d s(-w(1) * w(2), -w(2) * w(0), -w(0) * w(1));
   Eigen::VectorXd shift = Eigen::VectorXd::Zero(rows);
