@@ -47,11 +47,12 @@ void frame_counters(benchmark::State& state, const stance::iaa::Engine<double>& 
 }
 
 /// `entries`: the actuator columns passed by their entries (RunningFrame::entries) instead of the
-/// dense matrix.
-void run_frame(benchmark::State& state, bool qdd, bool entries = false) {
+/// dense matrix. `free_locks`: the model's 8 locked coordinates move (no lock rows).
+void run_frame(benchmark::State& state, bool qdd, bool entries = false, bool free_locks = false) {
   const RunningTrial& t = running_trial();
   stance::iaa::EngineOptions options = t.options;
   options.compute_qdd = qdd;
+  options.free_locked_coordinates = free_locks;
   stance::iaa::Engine<double> engine(t.model, t.contacts, t.columns, options);
   const RunningFrame& f = t.benchmark_frame();
   const RunningFrame* frames[2] = {&f, &t.stance[t.frame + 1]};
@@ -71,6 +72,10 @@ void run_frame(benchmark::State& state, bool qdd, bool entries = false) {
 /// The mission's unit of work: kinematics, M and its factor, contact rows and activation, every
 /// contributor's multipliers, reactions and mass-centre acceleration; q̈ not formed.
 void BM_IaaFrame(benchmark::State& state) { run_frame(state, false); }
+
+/// BM_IaaFrame without the rows of the locked coordinates (EngineOptions::free_locked_coordinates):
+/// what the 8 lock rows cost.
+void BM_IaaFrameFreeLocks(benchmark::State& state) { run_frame(state, false, false, true); }
 
 /// The same with q̈ of every contributor (n × 124) and the mass centre from it.
 void BM_IaaFrameWithQdd(benchmark::State& state) { run_frame(state, true); }
@@ -427,6 +432,7 @@ void BM_RunningQddSolve(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_IaaFrame);
+BENCHMARK(BM_IaaFrameFreeLocks);
 BENCHMARK(BM_IaaFrameWithQdd);
 BENCHMARK(BM_IaaFrameFromEntries);
 BENCHMARK(BM_IaaFrameWithQddFromEntries);

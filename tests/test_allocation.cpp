@@ -274,16 +274,21 @@ TEST_CASE("a contact-set frame allocates nothing after construction, hard and we
   const std::vector<CoordinateCoupler> couplers = {
       {"mtp_r", "mtp_angle_r", "knee_angle_r", CoordinateFunction<double>::simm_spline({-2.0, -1.0, 0.0, 1.0}, {0.1, 0.3, -0.2, 0.0})},
       {"elbow_r", "elbow_flex_r", "arm_flex_r", CoordinateFunction<double>::linear(0.5, 0.1)}};
+  // With a locked and a prescribed coordinate too: the lock's row is constant, the prescription's bias
+  // p̈(t) is evaluated every frame.
+  const ModelConstraints model_rows(couplers, {"subtalar_angle_r"},
+                                    {PrescribedCoordinate{"wrist_flex_l", CoordinateFunction<double>::natural_cubic_spline(
+                                                                              {0.0, 0.4, 0.8, 1.2}, {0.1, 0.2, -0.1, 0.0})}});
   sets.emplace_back(model, std::vector<Contact<double>>{Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
                                                         Contact<double>::at_cop<contact::Point>("left", "calcn_l")},
-                    contact::ContactSetOptions{}, couplers);
+                    contact::ContactSetOptions{}, model_rows);
   for (contact::ContactSet<double>& set : sets) {
     Eigen::MatrixXd B = Eigen::MatrixXd::Zero(set.max_rows(), k), lambda(set.max_rows(), k), qdd(n, k);
     auto frame = [&] {
-      if (set.coupler_names().empty())
+      if (set.model_rows() == 0)
         set.prepare(data, inputs);
       else
-        set.prepare(data, inputs, q, u);
+        set.prepare(data, inputs, q, u, 0.5);
       set.settle(M, F.col(0));
       const Eigen::Index m = set.rows();
       B.topRows(m).col(k - 1) = set.bias();

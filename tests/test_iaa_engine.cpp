@@ -102,7 +102,9 @@ TEST_CASE("In flight, gravity alone accelerates the mass centre by g and nothing
   Eigen::MatrixXd tau = Eigen::MatrixXd::Zero(model.nv(), 1);
   tau(model.coordinate_index("hip_flexion_r"), 0) = 80.0;
   const iaa::FrameResult<double>& r = engine.analyze(q, u, stance_inputs(model, q, 0.0), tau);
-  CHECK(engine.contacts().rows() == 0);
+  // No contact row: only the model's 8 locked coordinates, whose forces are internal.
+  CHECK(engine.contacts().model_rows() == 8);
+  CHECK(engine.contacts().rows() == engine.contacts().model_rows());
   // Columns: total, hip_flexion_r, gravity, velocity.
   CHECK(relative_error(r.com.col(2), Eigen::Vector3d(0, -kG, 0)) < 1e-12);
   // A joint moment moves no mass centre without contact; the velocity terms neither (free flight:

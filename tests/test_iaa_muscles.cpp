@@ -146,7 +146,155 @@ TEST_CASE("Coupler rows: bad couplers and a prepare without q and u are named", 
   contact::ContactSet<double> set(model, {}, {}, {CoordinateCoupler{"ok", "q2", "q1", f}});
   CHECK(set.max_rows() == 1);
   Data<double> data(model);
-  CHECK_THROWS_WITH(set.prepare(data, {}), Catch::Contains("prepare(data, inputs, q, u)"));
+  CHECK_THROWS_WITH(set.prepare(data, {}), Catch::Contains("prepare(data, inputs, q, u, time)"));
+}
+
+namespace {
+
+/// The double pendulum with q2 locked at `q2_lock` (Coordinate::locked, its default value).
+Model<double> pendulum_with_locked_elbow(double q2_lock) {
+  ModelBuilder<double> builder("double_pendulum");
+  const MassProperties<double> point(1.0, Eigen::Vector3d(0, -0.5, 0), Eigen::Matrix3d::Zero());
+  builder.add_body("link1", "ground", Joint<double>::pin("pin1", "q1"), point);
+  builder.add_body("link2", "link1", Joint<double>::pin("pin2", "q2"), point,
+                   Transform<double>(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, -0.5, 0)));
+  builder.coordinate("q2").locked = true;
+  builder.coordinate("q2").default_value = q2_lock;
+  return builder.build();
+}
+
+/// Lagrange's equations of the double pendulum (test_iaa_engine.cpp): M, velocity and gravity forces.
+struct PendulumTerms {
+  Eigen::Matrix2d M;
+  Eigen::Vector2d V, G;
+  PendulumTerms(const Eigen::Vector2d& q, const Eigen::Vector2d& u) {
+    const double l = 0.5, c = std::cos(q(1)), s = std::sin(q(1));
+    M << (3 + 2 * c) * l * l, (1 + c) * l * l, (1 + c) * l * l, l * l;
+    V << l * l * s * (2 * u(0) * u(1) + u(1) * u(1)), -l * l * s * u(0) * u(0);
+    G << -kGravity * l * (2 * std::sin(q(0)) + std::sin(q(0) + q(1))), -kGravity * l * std::sin(q(0) + q(1));
+  }
+};
+
+}  // namespace
+
+TEST_CASE("Locked q2 on a double pendulum: q̈2 = 0 in every contributor, q̈1 = F1 / M11 in closed form", "[iaa][lock]") {
+  // With q̈2 = 0 the first of Lagrange's equations alone gives q̈1 = F1 / M11; the lock's multiplier
+  // absorbs the second, so a torque on the locked pin accelerates nothing. u2 = 0.7 ≠ 0 keeps the
+  // velocity terms of the lock-free equation in play (the row q̈2 = 0 holds whatever u is).
+  const Model<double> model = pendulum_with_locked_elbow(0.6);
+  const Eigen::Vector2d q(0.4, 0.6), u(1.3, 0.7);
+  const PendulumTerms t(q, u);
+  Eigen::MatrixXd tau = Eigen::MatrixXd::Zero(2, 2);
+  tau(0, 0) = 0.75;
+  tau(1, 1) = 0.5;
+  const std::vector<Eigen::Vector2d> forces = {Eigen::Vector2d(0.75, 0.5) + t.G + t.V, Eigen::Vector2d(0.75, 0.0),
+                                               Eigen::Vector2d(0.0, 0.5), t.G, t.V};
+  for (contact::SolveMethod method : {contact::SolveMethod::Hard, contact::SolveMethod::WeightedLeastSquares}) {
+    CAPTURE(static_cast<int>(method));
+    iaa::EngineOptions options;
+    options.contacts.method = method;
+    iaa::Engine<double> engine(model, {}, {"Torq1", "Torq2"}, options);
+    REQUIRE(engine.contacts().locked_coordinates() == std::vector<std::string>{"q2"});
+    REQUIRE(engine.contacts().model_row_name(0) == "locked coordinate 'q2'");
+    const iaa::FrameResult<double>& r = engine.analyze(q, u, {}, tau);
+    CHECK(r.rows == 1);
+    for (int j = 0; j < engine.columns(); ++j) {
+      CAPTURE(j);
+      const Eigen::Vector2d& F = forces[static_cast<std::size_t>(j)];
+      // Both solves hold the model rows exactly (the weighted one as equality rows): round-off only.
+      CHECK(std::abs(r.qdd(0, j) - F(0) / t.M(0, 0)) < 1e-12);
+      CHECK(std::abs(r.qdd(1, j)) < 1e-12);
+    }
+    CHECK(r.superposition_qdd < 1e-12);
+  }
+  // Freed, the same model moves as the free pendulum: q̈ = M⁻¹ F.
+  iaa::EngineOptions freed;
+  freed.free_locked_coordinates = true;
+  iaa::Engine<double> engine(model, {}, {"Torq1", "Torq2"}, freed);
+  CHECK(engine.contacts().locked_coordinates().empty());
+  const iaa::FrameResult<double>& r = engine.analyze(q, u, {}, tau);
+  CHECK(r.rows == 0);
+  for (int j = 0; j < engine.columns(); ++j)
+    CHECK((r.qdd.col(j) - t.M.inverse() * forces[static_cast<std::size_t>(j)]).norm() < 1e-12);
+}
+
+TEST_CASE("Prescribed q2(t) on a double pendulum: its demand p̈(t) is the velocity column's, in closed form", "[iaa][prescribed]") {
+  // q2 = p(t) = a t³ + b t² + c t + d, so p̈(t) = 6 a t + 2 b varies with the frame's time.
+  const double a = 0.4, b = -0.9, c = 0.3, d = 0.2, time = 0.8;
+  const Model<double> model = [] {
+    ModelBuilder<double> builder("double_pendulum");
+    const MassProperties<double> point(1.0, Eigen::Vector3d(0, -0.5, 0), Eigen::Matrix3d::Zero());
+    builder.add_body("link1", "ground", Joint<double>::pin("pin1", "q1"), point);
+    builder.add_body("link2", "link1", Joint<double>::pin("pin2", "q2"), point,
+                     Transform<double>(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, -0.5, 0)));
+    return builder.build();
+  }();
+  iaa::EngineOptions options;
+  options.prescribed = {PrescribedCoordinate{"q2", CoordinateFunction<double>::polynomial({a, b, c, d})}};
+  iaa::Engine<double> engine(model, {}, {"Torq1", "Torq2"}, options);
+  REQUIRE(engine.contacts().prescribed_coordinates() == std::vector<std::string>{"q2"});
+  const double p = ((a * time + b) * time + c) * time + d, p_dot = (3 * a * time + 2 * b) * time + c, p_ddot = 6 * a * time + 2 * b;
+  const Eigen::Vector2d q(0.4, p), u(1.3, p_dot);
+  const PendulumTerms t(q, u);
+  Eigen::MatrixXd tau = Eigen::MatrixXd::Zero(2, 2);
+  tau(0, 0) = 0.75;
+  tau(1, 1) = 0.5;
+  const iaa::FrameResult<double>& r = engine.analyze(q, u, {}, tau, time);
+  // q̈2 = the column's demand (p̈ in total and velocity, 0 elsewhere), q̈1 = (F1 − M12 q̈2) / M11.
+  const std::vector<Eigen::Vector2d> forces = {Eigen::Vector2d(0.75, 0.5) + t.G + t.V, Eigen::Vector2d(0.75, 0.0),
+                                               Eigen::Vector2d(0.0, 0.5), t.G, t.V};
+  const std::vector<double> demand = {p_ddot, 0.0, 0.0, 0.0, p_ddot};
+  for (int j = 0; j < engine.columns(); ++j) {
+    CAPTURE(j);
+    const double qdd2 = demand[static_cast<std::size_t>(j)];
+    CHECK(std::abs(r.qdd(1, j) - qdd2) < 1e-12);
+    CHECK(std::abs(r.qdd(0, j) - (forces[static_cast<std::size_t>(j)](0) - t.M(0, 1) * qdd2) / t.M(0, 0)) < 1e-12);
+  }
+  CHECK(r.superposition_qdd < 1e-12);
+  // Without the frame's time the row has no demand: refused, naming the coordinate.
+  CHECK_THROWS_WITH(engine.analyze(q, u, {}, tau), Catch::Contains("coordinate 'q2' is prescribed") && Catch::Contains("time"));
+}
+
+TEST_CASE("Model rows: a coordinate held twice, or unknown, is named", "[iaa][lock]") {
+  const Model<double> model = double_pendulum();
+  const auto f = CoordinateFunction<double>::identity();
+  const CoordinateCoupler coupler{"c", "q2", "q1", f};
+  const PrescribedCoordinate prescribed{"q2", CoordinateFunction<double>::constant(0.1)};
+  CHECK_THROWS_WITH((contact::ContactSet<double>(model, {}, {}, ModelConstraints({coupler}, {"q2"}))),
+                    Catch::Contains("coordinate 'q2' is held twice: by coupler 'c' and by its lock"));
+  CHECK_THROWS_WITH((contact::ContactSet<double>(model, {}, {}, ModelConstraints({}, {"q2"}, {prescribed}))),
+                    Catch::Contains("coordinate 'q2' is held twice: by its lock and by its prescribed function of time"));
+  CHECK_THROWS_WITH((contact::ContactSet<double>(model, {}, {}, ModelConstraints({}, {"q2", "q2"}))),
+                    Catch::Contains("coordinate 'q2' is held twice"));
+  CHECK_THROWS_WITH((contact::ContactSet<double>(model, {}, {}, ModelConstraints({}, {"knee"}))),
+                    Catch::Contains("locked coordinate 'knee': the model 'double_pendulum' has no coordinate 'knee'"));
+  CHECK_THROWS_WITH((contact::ContactSet<double>(model, {}, {}, ModelConstraints({}, {}, {PrescribedCoordinate{"hip", f}}))),
+                    Catch::Contains("prescribed coordinate 'hip'"));
+  // A lock on the coupler's independent coordinate is consistent (the dependent one follows it).
+  contact::ContactSet<double> set(model, {}, {}, ModelConstraints({coupler}, {"q1"}));
+  CHECK(set.max_rows() == 2);
+  CHECK(set.model_row_name(0) == "coupler 'c'");
+  CHECK(set.model_row_name(1) == "locked coordinate 'q1'");
+}
+
+TEST_CASE("Locked coordinates that the kinematics move are reported with the size", "[iaa][lock]") {
+  const Model<double> model = pendulum_with_locked_elbow(0.6);
+  trial::TrialKinematics k;
+  k.time = {0.0, 0.1, 0.2};
+  k.q.setZero(3, 2);
+  k.u.setZero(3, 2);
+  k.q.col(1).setConstant(0.6);
+  CHECK(trial::locked_coordinate_warnings(model, k, 0.0, 0.2).empty());
+  k.q(1, 1) = 0.6 + 5e-5;  // within kLockedCoordinateTolerance
+  CHECK(trial::locked_coordinate_warnings(model, k, 0.0, 0.2).empty());
+  k.q(2, 1) = 0.9;
+  k.u(1, 1) = -2.0;
+  const std::vector<std::string> w = trial::locked_coordinate_warnings(model, k, 0.0, 0.2);
+  REQUIRE(w.size() == 1);
+  CHECK_THAT(w[0], Catch::Contains("coordinate 'q2' is locked at 0.6 rad") && Catch::Contains("up to 0.3 rad away (t = 0.2 s)") &&
+                       Catch::Contains("up to 2 rad/s (t = 0.1 s)"));
+  // Outside [t0, t1] nothing counts.
+  CHECK(trial::locked_coordinate_warnings(model, k, 0.0, 0.05).empty());
 }
 
 TEST_CASE("Rajagopal at a CMC stance frame: the patella couplers hold in every contributor", "[iaa][coupler]") {

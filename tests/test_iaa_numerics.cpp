@@ -16,6 +16,9 @@
 #include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 using namespace stance;
 using contact::Contact;
 using stance::testing::relative_error;
@@ -63,6 +66,14 @@ Eigen::Matrix<double, 6, 1> moved(const Eigen::Matrix<double, 6, 1>& w, const Ei
   return out;
 }
 
+/// The reference gait model's 8 locked coordinates move: the tests below are about the contact rows'
+/// algebra alone (their counts, ranks and pivots), which the lock rows would only add to.
+iaa::EngineOptions free_locks() {
+  iaa::EngineOptions options;
+  options.free_locked_coordinates = true;
+  return options;
+}
+
 Eigen::MatrixXd actuator_forces(int n, int columns, std::uint64_t seed) {
   stance::testing::Rng rng(seed);
   Eigen::MatrixXd F(n, columns);
@@ -81,7 +92,7 @@ TEST_CASE("Two Welds on one foot: 12 rows of rank 6, the one-Weld answer, finite
   const Eigen::Vector3d heel = foot_point(model, q, "calcn_r", Eigen::Vector3d(0.05, -0.03, 0.0));
   const Eigen::Vector3d ball = foot_point(model, q, "calcn_r", Eigen::Vector3d(0.17, -0.03, 0.01));
 
-  iaa::Engine<double> one(model, {Contact<double>::at_cop<contact::Weld>("heel", "calcn_r")}, {"a", "b", "c"});
+  iaa::Engine<double> one(model, {Contact<double>::at_cop<contact::Weld>("heel", "calcn_r")}, {"a", "b", "c"}, free_locks());
   const iaa::FrameResult<double> single = one.analyze(q, u, {loaded_at(heel)}, F);
   REQUIRE(single.rows == 6);
   CHECK(single.rank == 6);
@@ -99,7 +110,7 @@ TEST_CASE("Two Welds on one foot: 12 rows of rank 6, the one-Weld answer, finite
                                         Contact<double>::at_cop<contact::Weld>("ball", "calcn_r")};
   };
   SECTION("at two CoPs: a rigid foot is fixed by either Weld, the second adds no direction") {
-    iaa::Engine<double> two(model, two_welds(), {"a", "b", "c"});
+    iaa::Engine<double> two(model, two_welds(), {"a", "b", "c"}, free_locks());
     // Both Welds hold the spatial acceleration of calcn_r at zero: the rows of one are those of the
     // other moved by the rigid offset between the CoPs, so the 12 rows span 6 directions.
     {
@@ -128,7 +139,7 @@ TEST_CASE("Two Welds on one foot: 12 rows of rank 6, the one-Weld answer, finite
     CHECK(r.superposition_qdd < 1e-9);
   }
   SECTION("at one CoP: exactly duplicated rows keep the one-Weld pivots, and halve the reaction") {
-    iaa::Engine<double> two(model, two_welds(), {"a", "b", "c"});
+    iaa::Engine<double> two(model, two_welds(), {"a", "b", "c"}, free_locks());
     const iaa::FrameResult<double>& r = two.analyze(q, u, {loaded_at(heel), loaded_at(heel)}, F);
     CHECK(r.rows == 12);
     CHECK(r.rank == 6);
@@ -156,7 +167,7 @@ TEST_CASE("MultiPoint with all five points active: 15 rows of rank 6, hard and w
   // directions, and three non-collinear points (the gait2392 points are not collinear) reach all 6.
   for (contact::SolveMethod method : {contact::SolveMethod::Hard, contact::SolveMethod::WeightedLeastSquares}) {
     CAPTURE(static_cast<int>(method));
-    iaa::EngineOptions options;
+    iaa::EngineOptions options = free_locks();
     options.contacts.method = method;
     iaa::Engine<double> engine(model, {Contact<double>::multi_point_model("right", "calcn_r", five)}, {"a", "b"}, options);
     stance::testing::Rng rng(5);
@@ -176,10 +187,10 @@ TEST_CASE("MultiPoint with all five points active: 15 rows of rank 6, hard and w
 
   // At rest the five points fix the foot exactly as a Weld does: the same q̈ in the hard solve, and
   // the kept pivots' ratio below κ₂ of the kept part of S.
-  iaa::EngineOptions hard;
+  iaa::EngineOptions hard = free_locks();
   hard.contacts.method = contact::SolveMethod::Hard;
   iaa::Engine<double> multi(model, {Contact<double>::multi_point_model("right", "calcn_r", five)}, {"a", "b"}, hard);
-  iaa::Engine<double> weld(model, {Contact<double>::at_cop<contact::Weld>("right", "calcn_r")}, {"a", "b"});
+  iaa::Engine<double> weld(model, {Contact<double>::at_cop<contact::Weld>("right", "calcn_r")}, {"a", "b"}, free_locks());
   const Eigen::VectorXd rest = Eigen::VectorXd::Zero(model.nv());
   const iaa::FrameResult<double> a = multi.analyze(q, rest, {loaded_at(cop)}, F);
   const iaa::FrameResult<double>& b = weld.analyze(q, rest, {loaded_at(cop)}, F);
@@ -401,17 +412,18 @@ TEST_CASE("A non-finite output from finite input throws naming the quantity and 
   const Eigen::VectorXd u = Eigen::VectorXd::Constant(model.nv(), 0.2);
   Eigen::MatrixXd F = Eigen::MatrixXd::Zero(model.nv(), 2);
   F(model.coordinate_index("hip_flexion_r"), 0) = 30.0;
-  // 1e308 N·m on the toes, whose Cholesky pivot is ~6e-4 kg·m²: M⁻¹F overflows to ±inf, then NaN.
+  // 1e308 N·m on the toes, whose Cholesky pivot is ~6e-4 kg·m²: M⁻¹F overflows to ±inf, then NaN
+  // (with the toes free: their lock's multiplier would take the moment).
   F(model.coordinate_index("mtp_angle_r"), 1) = 1e308;
   const Eigen::Vector3d heel = foot_point(model, q, "calcn_l", Eigen::Vector3d(0.05, -0.03, 0.0));
   SECTION("in flight: q̈ of the huge actuator's column") {
-    iaa::Engine<double> engine(model, {}, {"hip", "huge"});
+    iaa::Engine<double> engine(model, {}, {"hip", "huge"}, free_locks());
     CHECK_THROWS_AS(engine.analyze(q, u, {}, F), std::invalid_argument);
     CHECK_THROWS_WITH(engine.analyze(q, u, {}, F), Catch::Contains("contributor 'huge': q̈ of coordinate '") &&
                                                        Catch::Contains("is not finite"));
   }
   SECTION("in stance: the huge column is named, not total, not a finite column") {
-    iaa::Engine<double> engine(model, {Contact<double>::at_cop<contact::Weld>("left", "calcn_l")}, {"hip", "huge"});
+    iaa::Engine<double> engine(model, {Contact<double>::at_cop<contact::Weld>("left", "calcn_l")}, {"hip", "huge"}, free_locks());
     CHECK_THROWS_WITH(engine.analyze(q, u, {loaded_at(heel)}, F),
                       Catch::Contains("contributor 'huge'") && Catch::Contains("is not finite"));
     // The same engine without the huge column is finite again.
@@ -419,7 +431,7 @@ TEST_CASE("A non-finite output from finite input throws naming the quantity and 
     check_finite(engine.analyze(q, u, {loaded_at(heel)}, F));
   }
   SECTION("λ-only path: the mass-centre or body output is checked too") {
-    iaa::EngineOptions fast;
+    iaa::EngineOptions fast = free_locks();
     fast.compute_qdd = false;
     fast.bodies = {"toes_r"};
     iaa::Engine<double> engine(model, {}, {"hip", "huge"}, fast);
@@ -475,8 +487,17 @@ TEMPLATE_LIST_TEST_CASE("The checks compile and hold in every scalar: two Welds,
   MatrixX<S> F = MatrixX<S>::Zero(model.nv(), 1);
   F(model.coordinate_index("knee_angle_r"), 0) = S(20);
   const iaa::FrameResult<S>& r = engine.analyze(qs, us, {loaded_at(heel), loaded_at(ball)}, F);
-  CHECK(r.rows == 12);
-  CHECK(r.rank == 6);
+  // The two Welds' 12 rows of rank 6, and the model's 8 locked coordinates, held by default: 8 more
+  // rows, independent of the Welds' (each moves one joint that no Weld row reaches alone).
+  constexpr int kLocks = 8;
+  REQUIRE(static_cast<int>(engine.contacts().locked_coordinates().size()) == kLocks);
+  CHECK(r.rows == 12 + kLocks);
+  CHECK(r.rank == 6 + kLocks);
+  // Held to rounding relative to the column's scale (the rows are solved, not substituted).
+  double scale = 1.0;
+  for (Eigen::Index i = 0; i < r.qdd.rows(); ++i) scale = std::max(scale, std::abs(static_cast<double>(scalar_value(r.qdd(i, 0)))));
+  for (const std::string& name : engine.contacts().locked_coordinates())
+    CHECK(std::abs(static_cast<double>(scalar_value(r.qdd(model.coordinate_index(name), 0)))) < stance::testing::algebra_tolerance<S>() * scale);
   CHECK(r.mass_pivot_ratio > engine.mass_pivot_tolerance());
   CHECK(r.contacts[0].cop_distance < 0.1);
   CHECK_FALSE(r.contacts[1].far);
@@ -488,7 +509,7 @@ TEMPLATE_LIST_TEST_CASE("The checks compile and hold in every scalar: two Welds,
                               Contact<S>::template at_cop<contact::Weld>("ball", "calcn_r")},
                       {"a"}, lambda_only);
   const iaa::FrameResult<S>& f = fast.analyze(qs, us, {loaded_at(heel), loaded_at(ball)}, F);
-  CHECK(f.rank == 6);
+  CHECK(f.rank == 6 + kLocks);
   const double tolerance = stance::testing::algebra_tolerance<S>();
   CHECK(relative_error(f.com, r.com) < tolerance);
   for (std::size_t c = 0; c < r.reactions.size(); ++c) CHECK(relative_error(f.reactions[c], r.reactions[c]) < tolerance);

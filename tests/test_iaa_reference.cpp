@@ -35,7 +35,7 @@ struct RollingFoot {
 };
 
 /// How the reference may be broken on purpose, to show that the comparison can fail.
-enum class Break { None, DropLargestActuator, FlipVelocityAndGravity, PlainTwistBias };
+enum class Break { None, DropLargestActuator, FlipVelocityAndGravity, PlainTwistBias, FreeLocks };
 
 struct Reference {
   Eigen::VectorXd qdd;
@@ -87,7 +87,6 @@ double rolling_condition(const Model<double>& model, const Eigen::VectorXd& q, c
 Reference reference_total(const Model<double>& model, const Eigen::VectorXd& q, const Eigen::VectorXd& u,
                           const Eigen::MatrixXd& tau, const std::vector<RollingFoot>& feet, Break broken = Break::None) {
   const int n = model.nv();
-  const int m = 4 * static_cast<int>(feet.size());
   Data<double> data(model);
   const Eigen::MatrixXd M = crba(model, data, q);
   // RNEA at q̈ = 0 is the bias force −(G + V) (M q̈ = τ + G + V, DESIGN "Equation of motion").
@@ -101,9 +100,20 @@ Reference reference_total(const Model<double>& model, const Eigen::VectorXd& q, 
   f += broken == Break::FlipVelocityAndGravity ? bias : (-bias).eval();
 
   forward_kinematics(model, data, q, u);
-  Eigen::MatrixXd C;
-  Eigen::VectorXd b;
-  rolling_rows(model, data, u, feet, C, b, broken != Break::PlainTwistBias);
+  Eigen::MatrixXd contact_C;
+  Eigen::VectorXd contact_b;
+  rolling_rows(model, data, u, feet, contact_C, contact_b, broken != Break::PlainTwistBias);
+  // Each locked coordinate (Coordinate::locked) is the row e_iᵀ q̈ = 0 (docs/design.md#model-constraints).
+  std::vector<int> locked;
+  if (broken != Break::FreeLocks)
+    for (int i = 0; i < n; ++i)
+      if (model.coordinate(i).locked) locked.push_back(i);
+  const int m = static_cast<int>(contact_C.rows() + static_cast<Eigen::Index>(locked.size()));
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(m, n);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(m);
+  C.topRows(contact_C.rows()) = contact_C;
+  b.head(contact_b.size()) = contact_b;
+  for (std::size_t i = 0; i < locked.size(); ++i) C(contact_C.rows() + static_cast<Eigen::Index>(i), locked[i]) = 1.0;
 
   Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n + m, n + m);
   K.topLeftCorner(n, n) = M;
@@ -191,9 +201,12 @@ TEST_CASE("Running trial: the total contributor equals one dense KKT solve built
   const int feet_bodies[2] = {model.body_index("calcn_r"), model.body_index("calcn_l")};
 
   Errors worst;
-  double weakest_drop = 1.0, weakest_flip = 1.0, weakest_twist = 1.0;
+  double weakest_drop = 1.0, weakest_flip = 1.0, weakest_twist = 1.0, weakest_free_locks = 1.0;
   double worst_kappa = 0.0;
   int stance_frames = 0;
+  // PROVENANCE: subtalar, mtp, wrist_flex and wrist_dev on both sides; held by default (EngineOptions).
+  constexpr int kLockedCoordinates = 8;
+  REQUIRE(static_cast<int>(locked_coordinates(model).size()) == kLockedCoordinates);
   Data<double> data(model);
   for (Eigen::Index row = 0; row < static_cast<Eigen::Index>(kin.time.size()); row += 3) {
     const double t = kin.time[static_cast<std::size_t>(row)];
@@ -218,7 +231,7 @@ TEST_CASE("Running trial: the total contributor equals one dense KKT solve built
         foot_contact.push_back(c);
       }
     INFO("t = " << t << " s (row " << row << "), " << feet.size() << " loaded feet");
-    REQUIRE(r.rows == 4 * static_cast<int>(feet.size()));
+    REQUIRE(r.rows == 4 * static_cast<int>(feet.size()) + kLockedCoordinates);
     stance_frames += feet.empty() ? 0 : 1;
 
     const Reference ref = reference_total(model, q, u, tau, feet);
@@ -238,6 +251,10 @@ TEST_CASE("Running trial: the total contributor equals one dense KKT solve built
     CHECK(flip.worst() > kBroken);
     weakest_drop = std::min(weakest_drop, drop.worst());
     weakest_flip = std::min(weakest_flip, flip.worst());
+    // And the locks are rows: a reference whose locked coordinates move must fail in every frame.
+    const Errors free_locks = total_errors(r, reference_total(model, q, u, tau, feet, Break::FreeLocks), foot_contact);
+    CHECK(free_locks.worst() > kBroken);
+    weakest_free_locks = std::min(weakest_free_locks, free_locks.worst());
     // The row bias is resolved too: NoTwistY without OpenSim's −ω_X ω_Z term (the plain α_Y = 0 of
     // RowOptions::opensim_twist_bias = false) must fail in every stance frame.
     if (!feet.empty()) {
@@ -248,8 +265,10 @@ TEST_CASE("Running trial: the total contributor equals one dense KKT solve built
   }
   CHECK(stance_frames >= 4);
   std::printf("Running trial, total vs dense KKT: worst relative error q̈ %.2e, mass centre %.2e, reaction %.2e "
-              "(κ(KKT) ≤ %.1e, %d stance frames); broken references: dropped largest actuator ≥ %.2e, flipped G + V ≥ %.2e, plain twist bias ≥ %.2e\n",
-              worst.qdd, worst.com, worst.reaction, worst_kappa, stance_frames, weakest_drop, weakest_flip, weakest_twist);
+              "(κ(KKT) ≤ %.1e, %d stance frames); broken references: dropped largest actuator ≥ %.2e, flipped G + V ≥ %.2e, plain twist bias ≥ %.2e, "
+              "free locks ≥ %.2e\n",
+              worst.qdd, worst.com, worst.reaction, worst_kappa, stance_frames, weakest_drop, weakest_flip, weakest_twist,
+              weakest_free_locks);
 }
 
 TEST_CASE("Random trees: the total contributor equals one dense KKT solve built apart from the engine", "[iaa][reference]") {

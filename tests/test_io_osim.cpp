@@ -538,6 +538,38 @@ TEST_CASE("osim: <default_speed_value> is kept per coordinate, in q order, and s
   CHECK(msg.find("'fast'") != std::string::npos);
 }
 
+TEST_CASE("osim: locked and prescribed coordinates are read, a prescription without a function is refused", "[io][osim]") {
+  // Locked: kept on the coordinate (the IAA holds it), not prescribed.
+  const OsimModel locked = read_osim(write_file("locked4.osim", v4_model({{"knee_speed", "<locked>true</locked>"}})));
+  CHECK(locked.model.coordinate(locked.model.coordinate_index("knee_angle")).locked);
+  CHECK_FALSE(locked.model.coordinate(locked.model.coordinate_index("hip_x")).locked);
+  CHECK(locked.prescribed.empty());
+  // Prescribed: q(t) = 0.3 t − 0.5, a LinearFunction of time.
+  const std::string function = "<prescribed_function><LinearFunction><coefficients>0.3 -0.5</coefficients></LinearFunction></prescribed_function>";
+  const OsimModel prescribed =
+      read_osim(write_file("prescribed4.osim", v4_model({{"knee_speed", "<prescribed>true</prescribed>" + function}})));
+  REQUIRE(prescribed.prescribed.size() == 1);
+  CHECK(prescribed.prescribed[0].coordinate == "knee_angle");
+  CHECK(prescribed.prescribed[0].function(2.0) == Approx(0.1).epsilon(1e-15));
+  // A function that <prescribed>false</prescribed> switches off prescribes nothing.
+  const OsimModel off =
+      read_osim(write_file("prescribed_off4.osim", v4_model({{"knee_speed", "<prescribed>false</prescribed>" + function}})));
+  CHECK(off.prescribed.empty());
+  // Locked and prescribed: the lock holds it, and the report says the function is unused.
+  const OsimModel both = read_osim(
+      write_file("both4.osim", v4_model({{"knee_speed", "<locked>true</locked><prescribed>true</prescribed>" + function}})));
+  CHECK(both.prescribed.empty());
+  CHECK(std::any_of(both.report.warnings.begin(), both.report.warnings.end(), [](const std::string& w) {
+    return w.find("'knee_angle'") != std::string::npos && w.find("both locked and prescribed") != std::string::npos;
+  }));
+  // <prescribed>true</prescribed> without a function: refused at its line, naming the coordinate.
+  const std::string bad = v4_model({{"knee_speed", "<prescribed>true</prescribed>"}});
+  const std::string msg = error_of("prescribed_bad.osim", bad);
+  CHECK(msg.find(":" + std::to_string(line_of(bad, "<prescribed>true")) + ":") != std::string::npos);
+  CHECK(msg.find("coordinate 'knee_angle'") != std::string::npos);
+  CHECK(msg.find("no function of time") != std::string::npos);
+}
+
 TEST_CASE("osim: joints connect to offset frames among the <components> of bodies and of the model", "[io][osim]") {
   using stance::body_fixed_xyz_rotation;
   // The knee's parent: a frame of the thigh's components (parent ".." = the thigh); its child: a frame

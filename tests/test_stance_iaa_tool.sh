@@ -32,6 +32,22 @@ expect 0 "frames: 46" --setup "$data/double_pendulum_Setup_IAA.xml" --out "$out/
 expect 0 "frames: 36" --setup "$data/subject02_Setup_IAA_02_232.xml" \
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --step-interval 1 --policy opensim --threads 2 --out "$out/run"
 grep -qF "not computed: 92 muscle contributors" "$out/stdout" || fail "running set: muscle contributors not reported"
+# The model's 8 locked coordinates are rows of every contributor unless freed; the summary says which.
+grep -qF "note: 8 locked coordinates held at q̈ = 0 in every contributor: subtalar_angle_r, mtp_angle_r" "$out/stdout" ||
+  fail "running set: the held locks are not listed"
+grep -qF "warning: coordinate '" "$out/stdout" && fail "running set: a locked coordinate reported as moved by CMC states"
+expect 0 "note: 8 locked coordinates move freely (--free-locked-coordinates): subtalar_angle_r" \
+  --setup "$data/subject02_Setup_IAA_02_232.xml" --states "$data/subject02_running_CMC_states_at_IAA_times.sto" \
+  --step-interval 1 --policy opensim --free-locked-coordinates --out "$out/run_free"
+cmp -s "$out/run/subject02_running_arms_InducedAccelerations_center_of_mass.sto" \
+  "$out/run_free/subject02_running_arms_InducedAccelerations_center_of_mass.sto" &&
+  fail "running set: freeing the locks changed no mass-centre contribution"
+# States that move a locked coordinate (subtalar_angle_r + 0.2 rad in every row): warned, with the size.
+awk -F '\t' 'BEGIN { OFS = "\t" } labels { for (i = 1; i <= NF; ++i) if ($i == "subtalar_angle_r") c = i; labels = 0; print; next }
+  /^endheader/ { labels = 1; print; next } c { $c = $c + 0.2 } { print }' \
+  "$data/subject02_running_CMC_states_at_IAA_times.sto" >"$out/moved_lock_states.sto"
+expect 0 "warning: coordinate 'subtalar_angle_r' is locked at 0 rad, but the kinematics put it up to 0.2 rad away" \
+  --setup "$data/subject02_Setup_IAA_02_232.xml" --states "$out/moved_lock_states.sto" --out "$out/moved_lock"
 # A setup reproduces OpenSim's analysis: its activation policy unless --policy says otherwise.
 expect 0 "activation policy: opensim," --setup "$data/subject02_Setup_IAA_02_232.xml" \
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --out "$out/run_default"

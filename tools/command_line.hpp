@@ -234,4 +234,14 @@ inline trial::InverseDynamicsFiles inverse_dynamics_files(const CommandLine& a) 
   return files;
 }
 
+/// The summary's line on the model's locked coordinates: held (rows q̈ = 0 of every contributor) or freed.
+inline std::string locked_coordinates_note(const Model<double>& model, bool freed) {
+  const std::vector<std::string> locked = locked_coordinates(model);
+  if (locked.empty()) return "the model locks no coordinate";
+  std::string list;
+  for (const std::string& name : locked) list += (list.empty() ? "" : ", ") + name;
+  return freed ? std::to_string(locked.size()) + " locked coordinates move freely (--free-locked-coordinates): " + list
+               : std::to_string(locked.size()) + " locked coordinates held at q̈ = 0 in every contributor: " + list;
+}
+
 }  // namespace stance::tool

@@ -74,6 +74,8 @@ Analysis
                         are held exactly whatever the weights.
   --momentum-group NAME=b1,b2  bodies whose angular momentum about the vertical axis through the
                         whole-body mass centre is written per frame (repeatable; Hamner et al. 2010 Fig. 6).
+  --free-locked-coordinates  let the model's locked coordinates move; by default each is a row q̈ = 0
+                        of every contributor, as in OpenSim's IAA (inverse dynamics ignores locks).
   --threads N           worker threads (results do not depend on it; default 1).
   --out DIR             where the CSV files go (default: none written).
   --strict              exit with code 1 and the failed check's message (contact model, check name,
@@ -104,7 +106,7 @@ inline const FlagSpec kCompareFlags = {
     {"--name", "--model", "--loads", "--coordinates", "--lowpass", "--q", "--u", "--udot", "--t0", "--t1", "--step-interval",
      "--models", "--policy", "--threshold", "--grf", "--muscle-forces", "--moment-arms-dir", "--threads", "--out", "--in-degrees", "--least-squares"},
     {"--group", "--momentum-group"},
-    {"--strict", "--list-models"}};
+    {"--strict", "--list-models", "--free-locked-coordinates"}};
 
 /// Generalized-force columns that sum chosen coordinates of the inverse dynamics.
 struct CoordinateGroups {
@@ -349,6 +351,7 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     options.threads = parse_positive_int(a, "--threads", 1);
     options.engine.compute_qdd = false;
     options.engine.couplers = osim.couplers;
+    options.engine.free_locked_coordinates = a.on("--free-locked-coordinates");
     const std::string policy = parse_choice(a, "--policy", {"paper", "opensim"}, "paper");
     options.engine.contacts.policy = policy == "opensim" ? contact::ActivationPolicy::OpenSim : contact::ActivationPolicy::Paper;
     if (a.has("--least-squares")) {
@@ -414,6 +417,11 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     const LeastSquaresWeights& ls = options.engine.contacts.least_squares;
     out << "activation: policy " << policy << ", threshold " << activation.force_threshold << " N; weighted least squares "
         << ls.equations << ":" << ls.constraints << ":" << ls.regularization << " (SinglePoint, MultiPoint)\n";
+    out << "locked coordinates: " << locked_coordinates_note(model, options.engine.free_locked_coordinates) << "\n";
+    if (!options.engine.free_locked_coordinates)
+      for (const std::string& w : trial::locked_coordinate_warnings(model, kinematics, -std::numeric_limits<double>::infinity(),
+                                                                    std::numeric_limits<double>::infinity()))
+        out << "warning: " << w << "\n";
     out << "contributors: " << first.contributors.size() << " (total, joint groups:";
     for (const std::string& g : groups.names) out << " " << g;
     out << "; gravity, velocity)\n";

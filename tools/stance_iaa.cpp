@@ -73,6 +73,9 @@ Contacts (without a setup: one contact per ExternalForce, on its body)
                           opensim with --setup, to reproduce OpenSim's analysis; paper with flags alone).
   --all-rows-on           every row on while loaded (OpenSim's compute_potentials_only).
   --max-passes N          re-decide the active set up to N times (default 1, as OpenSim and the paper).
+  --free-locked-coordinates
+                          let the model's locked coordinates move; by default each is a row q̈ = 0 of every
+                          contributor, as in OpenSim's IAA (inverse dynamics ignores locks either way).
 Contributors
   --contributors actuators|joint-moments
                           actuators (default): the model's actuators with their controls;
@@ -129,7 +132,8 @@ summary's "sampling" line states both rates.
 Muscle contributors need muscle forces: OpenSim computes them from the muscle states (activation
 and fiber length), which stance does not model; give them as forces and moment arms of a
 MuscleAnalysis (--forces with --moment-arms-dir). Coordinate couplers of the model are constraint
-rows of every contributor. Every other contributor is computed, and the summary lists what was not.
+rows of every contributor, as are its locked coordinates (q̈ = 0; see --free-locked-coordinates) and
+its prescribed coordinates (q̈ = p̈(t), whose demand goes to the velocity column). Every other contributor is computed, and the summary lists what was not.
 )";
 
 inline const FlagSpec kFlags = {
@@ -138,7 +142,7 @@ inline const FlagSpec kFlags = {
      "--t1", "--step-interval", "--threads", "--out", "--name", "--report-coordinates", "--bodies", "--in-degrees",
      "--reactions", "--muscles", "--q", "--u", "--udot", "--write-inverse-dynamics", "--write-states"},
     {"--actuators", "--group"},
-    {"--all-rows-on", "--strict", "--list-models"}};
+    {"--all-rows-on", "--strict", "--list-models", "--free-locked-coordinates"}};
 
 /// Joint moments of an inverse dynamics table as generalized-force columns, interpolated linearly.
 struct JointMoments {
@@ -373,6 +377,8 @@ struct IaaRun {
       if (cutoff && !(*cutoff > 0.0)) cutoff.reset();
       kinematics = trial::kinematics_from_coordinates(model, io::read_storage(coordinates_file), cutoff);
     }
+    if (!a.on("--free-locked-coordinates"))
+      for (std::string& w : trial::locked_coordinate_warnings(model, kinematics, t0, t1)) kinematics.warnings.push_back(std::move(w));
   }
 
   /// One contact per measured load: the setup's ConstraintSet paired by order, or --contact on each
@@ -430,6 +436,12 @@ struct IaaRun {
     for (const CoordinateCoupler& c : options.engine.couplers)
       notes.push_back("coupler '" + c.name + "': " + c.dependent + " = f(" + c.independent +
                       ") is a constraint row of every contributor (its force is internal, in no reaction)");
+    options.engine.prescribed = osim->prescribed;
+    for (const PrescribedCoordinate& p : options.engine.prescribed)
+      notes.push_back("coordinate '" + p.coordinate + "' is prescribed by a function of time: a row q̈ = p̈(t) of every "
+                      "contributor, its demand in the velocity column");
+    options.engine.free_locked_coordinates = a.on("--free-locked-coordinates");
+    notes.push_back(locked_coordinates_note(model, options.engine.free_locked_coordinates));
     if (contributors == "actuators") {
       if (a.has("--moment-arms-dir") != a.has("--forces"))
         throw UsageError("muscle contributors need both --forces <muscle forces .sto> and --moment-arms-dir <dir>");

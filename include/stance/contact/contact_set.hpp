@@ -11,21 +11,24 @@
 /// Time-dependent models need the weighted least-squares solve (weights between 0 and 1, redundant
 /// points); the set uses it whenever one of its contacts is time-dependent, or when asked.
 ///
-/// Model rows: coordinate couplers (`CoordinateCoupler`, model/coordinate_coupler.hpp): the holonomic
-/// constraint g(q) = q_dep − f(q_ind) = 0 differentiated twice along the motion,
+/// Model rows (`ModelConstraints`, model/model_constraints.hpp): coordinate couplers, locked and
+/// prescribed coordinates. A coupler is the holonomic constraint g(q) = q_dep − f(q_ind) = 0
+/// differentiated twice along the motion,
 ///   g̈ = q̈_dep − f'(q_ind) q̈_ind − f''(q_ind) u_ind² = 0,
-/// is the row C q̈ = b with C = e_dep − f'(q_ind) e_ind and b = f''(q_ind) u_ind²; its bias is
-/// velocity-dependent, like the contacts', so it belongs to the "total" and "velocity" columns. They are
-/// always on with weight 1,
-/// appended after the active contact rows, part of every solve and never of a contact's reaction. The
-/// weighted solve holds them exactly, as equality rows (weighted_solver.hpp), as the hard solve does.
+/// i.e. the row C q̈ = b with C = e_dep − f'(q_ind) e_ind and b = f''(q_ind) u_ind²; a locked coordinate
+/// is the row e_iᵀ q̈ = 0, a prescribed one e_iᵀ q̈ = p̈(t). Their biases are kinematic demands, like the
+/// contacts' velocity terms, so they belong to the "total" and "velocity" columns
+/// (docs/design.md#model-constraints). They are always on with weight 1, appended after the active
+/// contact rows (couplers, then locks, then prescribed), part of every solve and never of a contact's
+/// reaction. The weighted solve holds them exactly, as equality rows (weighted_solver.hpp), as the hard
+/// solve does.
 ///
 /// Per frame: `prepare` (kinematics and candidate rows at the measured CoPs, after forward kinematics),
 /// `settle` (activation and factorization), then any number of solves and reactions. All workspaces
 /// are allocated by the constructor: a frame allocates nothing. One ContactSet per thread.
 
 #include "stance/contact/activation.hpp"
-#include "stance/model/coordinate_coupler.hpp"
+#include "stance/model/model_constraints.hpp"
 #include "stance/contact/model_rows.hpp"
 #include "stance/contact/models.hpp"
 #include "stance/contact/time_dependent.hpp"
@@ -34,6 +37,7 @@
 #include "stance/solver/weighted_solver.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -131,35 +135,21 @@ struct FrameActivation {
 
 template <class S> class ContactSet {
  public:
-  /// `couplers` are the model rows (coordinate couplers), always on. The hard solver is given the
-  /// model's coordinate tree, so it factors M along the tree when that is cheaper (see
-  /// ConstrainedSolver::tree_factor); the weighted solver keeps its dense factor of M.
+  /// `constraints` are the model rows (couplers, locked and prescribed coordinates), always on. The hard
+  /// solver is given the model's coordinate tree, so it factors M along the tree when that is cheaper
+  /// (see ConstrainedSolver::tree_factor); the weighted solver keeps its dense factor of M.
   /// @throws std::invalid_argument naming the contact for an unknown body, ground as the foot,
   ///         invalid activation or model parameters, duplicated names, or max_passes < 1; naming the
-  ///         coupler for an unknown coordinate or a coordinate coupled to itself.
+  ///         coordinate for an unknown one, a coordinate coupled to itself, or one held twice (locked
+  ///         and prescribed, locked or prescribed twice, or locked/prescribed while a coupler drives it).
   ContactSet(const Model<S>& model, std::vector<Contact<S>> contacts, const ContactSetOptions& options = {},
-             const std::vector<CoordinateCoupler>& couplers = {})
+             const ModelConstraints& constraints = {})
       : model_(model), contacts_(std::move(contacts)), options_(options),
-        hard_(CoordinateTree(model), count_rows(contacts_) + static_cast<int>(couplers.size())),
-        weighted_(model.nv(), std::min(count_rows(contacts_) + static_cast<int>(couplers.size()), 64), options.least_squares) {
+        hard_(CoordinateTree(model), count_rows(contacts_) + constraints.rows()),
+        weighted_(model.nv(), std::min(count_rows(contacts_) + constraints.rows(), 64), options.least_squares) {
     require(options.max_passes >= 1, "ContactSet: max_passes must be >= 1, got ", options.max_passes);
     const int n = model.nv();
-    for (const CoordinateCoupler& coupler : couplers) {
-      int dependent = -1, independent = -1;
-      try {
-        dependent = model.coordinate_index(coupler.dependent);
-        independent = model.coordinate_index(coupler.independent);
-      } catch (const std::invalid_argument&) {
-        require(false, "coupler '", coupler.name, "': the model '", model.name(), "' has no coordinate '",
-                dependent < 0 ? coupler.dependent : coupler.independent, "'");
-      }
-      require(dependent != independent, "coupler '", coupler.name, "': coordinate '", coupler.dependent,
-              "' is coupled to itself");
-      coupler_names_.push_back(coupler.name);
-      coupler_dependent_.push_back(dependent);
-      coupler_independent_.push_back(independent);
-      coupler_function_.push_back(coupler.function.template cast<S>());
-    }
+    read_model_constraints(constraints);
     bool any_time_dependent = false;
     for (std::size_t c = 0; c < contacts_.size(); ++c) {
       const Contact<S>& contact = contacts_[c];
@@ -192,7 +182,7 @@ template <class S> class ContactSet {
       measured_force_G_.push_back(Eigen::Vector3d::Zero());
     }
     contact_rows_ = max_rows_;
-    max_rows_ += static_cast<int>(couplers.size());
+    max_rows_ += constraints.rows();
     weighted_mode_ = options.method == SolveMethod::WeightedLeastSquares ||
                      (options.method == SolveMethod::Automatic && any_time_dependent);
     require(!weighted_mode_ || max_rows_ <= WeightedConstrainedSolver<S>::kMaxRows, "ContactSet: ", max_rows_,
@@ -209,13 +199,31 @@ template <class S> class ContactSet {
     lambda_total_.setZero(max_rows_, 1);
     F_total_.setZero(n, 1);
     B_total_.setZero(max_rows_, 1);
+    // The locked and prescribed coordinates' rows are e_iᵀ: constant, written once.
+    const int first_held = contact_rows_ + static_cast<int>(coupler_names_.size());
+    for (std::size_t i = 0; i < held_.size(); ++i) candidate_C_(first_held + static_cast<int>(i), held_[i]) = S(1);
   }
 
   const std::vector<Contact<S>>& contacts() const { return contacts_; }
-  /// Candidate rows: the contacts' and the couplers'.
+  /// Candidate rows: the contacts' and the model rows.
   int max_rows() const { return max_rows_; }
-  /// The couplers' names; their rows are the last `coupler_names().size()` active rows.
+  /// The couplers' names; their rows are the first model rows.
   const std::vector<std::string>& coupler_names() const { return coupler_names_; }
+  /// The locked coordinates held (q̈ = 0), then the prescribed ones (q̈ = p̈(t)), by name: their rows
+  /// follow the couplers', in this order.
+  const std::vector<std::string>& locked_coordinates() const { return locked_names_; }
+  const std::vector<std::string>& prescribed_coordinates() const { return prescribed_names_; }
+  /// Model rows: couplers, locked and prescribed coordinates; they are the last `model_rows()` active rows.
+  int model_rows() const { return max_rows_ - contact_rows_; }
+  /// What model row i (0 ≤ i < model_rows()) holds, for messages: "coupler 'c'", "locked coordinate
+  /// 'q'" or "prescribed coordinate 'q'".
+  std::string model_row_name(int i) const {
+    const int couplers = static_cast<int>(coupler_names_.size()), locks = static_cast<int>(locked_names_.size());
+    require(i >= 0 && i < model_rows(), "ContactSet::model_row_name: ", i, " is not one of the ", model_rows(), " model rows");
+    if (i < couplers) return "coupler '" + coupler_names_[static_cast<std::size_t>(i)] + "'";
+    if (i < couplers + locks) return "locked coordinate '" + locked_names_[static_cast<std::size_t>(i - couplers)] + "'";
+    return "prescribed coordinate '" + prescribed_names_[static_cast<std::size_t>(i - couplers - locks)] + "'";
+  }
   bool weighted() const { return weighted_mode_; }
   const FrameActivation& activation() const { return activation_; }
   /// Kinematics of point p of contact c in this frame (p = 0 for the at-CoP models).
@@ -226,21 +234,23 @@ template <class S> class ContactSet {
   /// Kinematics and candidate rows at the measured CoPs. Call right after forward_kinematics(model,
   /// data, q, u): the rows read the poses, velocities and bias accelerations in `data`, which RNEA-based
   /// algorithms (gravity_force, velocity_force, rnea) overwrite.
-  /// The couplers' rows need q and u (`prepare(data, inputs, q, u)`).
+  /// The couplers' rows need q and u, the prescribed coordinates' the time: `prepare(data, inputs, q, u, t)`.
   /// @throws std::invalid_argument naming the contact for a wrong number of inputs, a non-finite
-  ///         force, or a non-finite CoP on a loaded foot; when the set has couplers.
+  ///         force, or a non-finite CoP on a loaded foot; when the set has couplers or prescribed coordinates.
   void prepare(const Data<S>& data, const std::vector<ContactInput>& inputs) {
-    require(coupler_names_.empty(), "ContactSet::prepare: the set has ", coupler_names_.size(),
-            " couplers, whose rows need q and u: call prepare(data, inputs, q, u)");
+    require(coupler_names_.empty() && prescribed_names_.empty(), "ContactSet::prepare: the set has ",
+            coupler_names_.size(), " couplers and ", prescribed_names_.size(),
+            " prescribed coordinates, whose rows need q, u and the time: call prepare(data, inputs, q, u, time)");
     prepare_contacts(data, inputs);
   }
 
-  /// As `prepare(data, inputs)`, and the couplers' rows at (q, u) (rad, m; rad/s, m/s): the same q and
-  /// u as the forward kinematics of `data`.
-  /// @throws std::invalid_argument as `prepare(data, inputs)`, or for wrong sizes of q or u.
+  /// As `prepare(data, inputs)`, and the model rows at (q, u) (rad, m; rad/s, m/s) and time t (s): the same
+  /// q and u as the forward kinematics of `data`. t is read only when the set has prescribed coordinates.
+  /// @throws std::invalid_argument as `prepare(data, inputs)`, for wrong sizes of q or u, or for a
+  ///         non-finite t when a coordinate is prescribed.
   template <class DQ, class DU>
   void prepare(const Data<S>& data, const std::vector<ContactInput>& inputs, const Eigen::MatrixBase<DQ>& q,
-               const Eigen::MatrixBase<DU>& u) {
+               const Eigen::MatrixBase<DU>& u, double time = std::numeric_limits<double>::quiet_NaN()) {
     require(q.size() == model_.nq() && u.size() == model_.nv(), "ContactSet::prepare: q and u have sizes ", q.size(),
             " and ", u.size(), ", expected ", model_.nq());
     for (std::size_t i = 0; i < coupler_names_.size(); ++i) {
@@ -252,6 +262,13 @@ template <class S> class ContactSet {
       candidate_C_(row, ind) = -f.first;
       const S u_ind = S(u(ind));
       candidate_b_(row) = f.second * u_ind * u_ind;
+    }
+    if (!prescribed_names_.empty()) {
+      require(std::isfinite(time), "ContactSet::prepare: coordinate '", prescribed_names_[0],
+              "' is prescribed by a function of time, and the time is ", time);
+      const int first = max_rows_ - static_cast<int>(prescribed_names_.size());
+      for (std::size_t i = 0; i < prescribed_names_.size(); ++i)
+        candidate_b_(first + static_cast<int>(i)) = prescribed_function_[i].evaluate(S(time)).second;
     }
     prepare_contacts(data, inputs);
   }
@@ -361,7 +378,7 @@ template <class S> class ContactSet {
   auto active_rows() const { return C_.topRows(m_); }
   auto bias() const { return b_.head(m_); }
   auto row_weights() const { return w_.head(m_); }
-  /// The contact (index into `contacts()`) that active row r belongs to, or −1 for a coupler's row.
+  /// The contact (index into `contacts()`) that active row r belongs to, or −1 for a model row.
   /// @throws std::invalid_argument if r is not an active row.
   int row_contact(int r) const {
     require(r >= 0 && r < m_, "ContactSet::row_contact: row ", r, " is not one of the ", m_, " active rows");
@@ -452,6 +469,50 @@ template <class S> class ContactSet {
   }
 
  private:
+  int coordinate_named(const std::string& name, const std::string& who) const {
+    try {
+      return model_.coordinate_index(name);
+    } catch (const std::invalid_argument&) {
+      require(false, who, ": the model '", model_.name(), "' has no coordinate '", name, "'");
+    }
+    return -1;
+  }
+
+  /// The model rows' coordinates, checked: each coordinate is driven by at most one of them (a coupler's
+  /// dependent, a lock, a prescription), since two would hold it twice, redundantly or in conflict.
+  void read_model_constraints(const ModelConstraints& constraints) {
+    std::vector<std::string> driver(static_cast<std::size_t>(model_.nv()));
+    auto claim = [&](int coordinate, const std::string& who) {
+      std::string& owner = driver[static_cast<std::size_t>(coordinate)];
+      require(owner.empty(), "coordinate '", model_.coordinate(coordinate).name, "' is held twice: by ", owner, " and by ", who);
+      owner = who;
+    };
+    for (const CoordinateCoupler& coupler : constraints.couplers) {
+      const std::string who = "coupler '" + coupler.name + "'";
+      const int dependent = coordinate_named(coupler.dependent, who);
+      const int independent = coordinate_named(coupler.independent, who);
+      require(dependent != independent, who, ": coordinate '", coupler.dependent, "' is coupled to itself");
+      claim(dependent, who);
+      coupler_names_.push_back(coupler.name);
+      coupler_dependent_.push_back(dependent);
+      coupler_independent_.push_back(independent);
+      coupler_function_.push_back(coupler.function.template cast<S>());
+    }
+    for (const std::string& name : constraints.locked) {
+      const int i = coordinate_named(name, "locked coordinate '" + name + "'");
+      claim(i, "its lock");
+      locked_names_.push_back(name);
+      held_.push_back(i);
+    }
+    for (const PrescribedCoordinate& p : constraints.prescribed) {
+      const int i = coordinate_named(p.coordinate, "prescribed coordinate '" + p.coordinate + "'");
+      claim(i, "its prescribed function of time");
+      prescribed_names_.push_back(p.coordinate);
+      prescribed_function_.push_back(p.function.template cast<S>());
+      held_.push_back(i);
+    }
+  }
+
   static int count_rows(const std::vector<Contact<S>>& contacts) {
     int rows = 0;
     for (const Contact<S>& c : contacts) rows += c.max_rows();
@@ -522,7 +583,7 @@ template <class S> class ContactSet {
           }
         }
     }
-    // The couplers' rows: always on, after the contacts', never part of a reaction.
+    // The model rows: always on, after the contacts', never part of a reaction.
     for (int r = contact_rows_; r < max_rows_; ++r) {
       C_.row(m) = candidate_C_.row(r);
       b_(m) = candidate_b_(r);
@@ -539,7 +600,7 @@ template <class S> class ContactSet {
   void factor(const ConstMatrixRef<S>& M, bool mass_factored = false) {
     activation_.weighted = weighted_mode_;
     if (weighted_mode_) {
-      // The couplers' rows (the last ones) are holonomic model constraints: held exactly, not weighted.
+      // The model rows (the last ones) are holonomic model constraints: held exactly, not weighted.
       weighted_.factor(M, C_.topRows(m_), w_.head(m_), max_rows_ - contact_rows_);
       activation_.rank = m_;
       activation_.schur_condition = 1.0;
@@ -582,11 +643,14 @@ template <class S> class ContactSet {
   WeightedConstrainedSolver<S> weighted_;
   bool weighted_mode_ = false;
   int max_rows_ = 0;
-  int contact_rows_ = 0;  ///< candidate rows of the contacts; the couplers' follow
+  int contact_rows_ = 0;  ///< candidate rows of the contacts; the model rows follow
   int m_ = 0;
   std::vector<std::string> coupler_names_;
   std::vector<int> coupler_dependent_, coupler_independent_;
   std::vector<CoordinateFunction<S>> coupler_function_;
+  std::vector<std::string> locked_names_, prescribed_names_;
+  std::vector<int> held_;  ///< coordinate of each lock, then of each prescription (their rows' e_i)
+  std::vector<CoordinateFunction<S>> prescribed_function_;
   std::vector<int> bodies_, first_kinematics_, first_candidate_;
   std::vector<ContactKinematics<S>> kinematics_;
   MatrixX<S> candidate_C_;

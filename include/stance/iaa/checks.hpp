@@ -158,12 +158,11 @@ void throw_first_non_finite_output(const Model<S>& model, const contact::Contact
     for (Eigen::Index r = 0; r < lambda.rows(); ++r)
       if (!is_finite(lambda(r, j))) {
         const int owner = contacts.row_contact(static_cast<int>(r));
-        const int couplers = static_cast<int>(contacts.coupler_names().size());
         if (owner >= 0)
           fail(lambda(r, j), "the multiplier λ of active row ", r, " (contact '", contacts.contacts()[static_cast<std::size_t>(owner)].name, "')");
         else
-          fail(lambda(r, j), "the multiplier λ of active row ", r, " (coupler '",
-               contacts.coupler_names()[static_cast<std::size_t>(r - lambda.rows() + couplers)], "')");
+          fail(lambda(r, j), "the multiplier λ of active row ", r, " (",
+               contacts.model_row_name(static_cast<int>(r - lambda.rows()) + contacts.model_rows()), ")");
       }
     if (with_qdd)
       for (int i = 0; i < model.nv(); ++i)

@@ -6,7 +6,9 @@
 /// Contributors, in OpenSim's output order: `total` (every force, measured u), each actuator column
 /// (u = 0: its generalized force alone), `gravity` (G(q), u = 0) and `velocity` (V(q, u) and the rows'
 /// bias b(q, u), gravity off). The active rows are decided once, from "total", and held for all, which
-/// is what makes the contributions add up: total = Σ actuators + gravity + velocity.
+/// is what makes the contributions add up: total = Σ actuators + gravity + velocity. The model's own
+/// rows (couplers, locked and prescribed coordinates; EngineOptions) are on in every contributor, and
+/// their kinematic demands go to `total` and `velocity` (docs/design.md#model-constraints).
 ///
 /// Outputs per contributor: q̈ (optional), the whole-body mass-centre acceleration, chosen bodies'
 /// mass-centre linear and angular accelerations, and each contact's reaction wrench at its CoP.
@@ -62,9 +64,17 @@ struct EngineOptions {
   bool compute_qdd = true;
   /// Bodies whose mass-centre accelerations are reported.
   std::vector<std::string> bodies;
-  /// Coordinate couplers: holonomic rows always on in every contributor (model/coordinate_coupler.hpp); their
+  /// Coordinate couplers: holonomic rows always on in every contributor (model/model_constraints.hpp); their
   /// multipliers are internal forces, in no contact's reaction.
   std::vector<CoordinateCoupler> couplers;
+  /// The model's locked coordinates (`Coordinate::locked`) are rows q̈_i = 0 of every contributor, as in
+  /// OpenSim's IAA: a locked joint does not move (docs/design.md#model-constraints). True frees them,
+  /// so that they move under every force like any other coordinate.
+  bool free_locked_coordinates = false;
+  /// Coordinates prescribed as functions of time: rows q̈_i = p̈(t) of every contributor, whose demand
+  /// p̈(t) belongs to the "velocity" contributor (and "total"), as the other rows' kinematic biases do;
+  /// `analyze` then needs the frame's time.
+  std::vector<PrescribedCoordinate> prescribed;
   /// A loaded contact whose measured CoP is farther than this from the origin of its foot body (m) is
   /// flagged (`ContactCheck::far`). Why 0.40 m: OpenSim feet put the calcaneus origin at the heel,
   /// about 3 cm above the sole, and the toes are a child body, so a CoP under a loaded foot, toes
@@ -109,7 +119,7 @@ template <class S> struct FrameResult {
   double superposition_com = 0.0;       ///< m/s²
   double superposition_reaction = 0.0;  ///< N or N·m
   double com_two_way = 0.0;             ///< max over columns, m/s² (NaN when not applicable)
-  /// Active rows m (contacts' and couplers') shared by every contributor.
+  /// Active rows m (contacts' and the model rows') shared by every contributor.
   int rows = 0;
   /// Numerical rank r ≤ m of the active rows: of S = C M⁻¹ Cᵀ for the hard solve (rows beyond it are
   /// redundant and dropped, see ConstrainedSolver), of the weighted rows Ŝ = W C M⁻¹ Cᵀ W for the
@@ -135,7 +145,7 @@ template <class S> class Engine {
   /// @throws std::invalid_argument for an unknown body or bad contact parameters.
   Engine(const Model<S>& model, std::vector<contact::Contact<S>> contacts, std::vector<std::string> actuators,
          const EngineOptions& options = {})
-      : model_(model), data_(model), contacts_(model, std::move(contacts), options.contacts, options.couplers), options_(options),
+      : model_(model), data_(model), contacts_(model, std::move(contacts), options.contacts, model_constraints(model, options)), options_(options),
         actuators_(actuators.size()) {
     const int n = model.nv();
     names_.push_back("total");
@@ -201,8 +211,10 @@ template <class S> class Engine {
   ///         for a non-finite or (near-)singular M, naming the coordinate and the body its joint moves;
   ///         for any non-finite output, naming the quantity, the contributor and the row, coordinate,
   ///         contact or body (see the file comment).
+  /// `time` (s) is read only for prescribed coordinates (EngineOptions::prescribed), which need it.
   const FrameResult<S>& analyze(const ConstVectorRef<S>& q, const ConstVectorRef<S>& u,
-                                const std::vector<contact::ContactInput>& inputs, const ConstMatrixRef<S>& F_actuators) {
+                                const std::vector<contact::ContactInput>& inputs, const ConstMatrixRef<S>& F_actuators,
+                                double time = std::numeric_limits<double>::quiet_NaN()) {
     const int n = model_.nv(), a = static_cast<int>(actuators_);
     check_state(q, u);
     require(F_actuators.rows() == n && F_actuators.cols() == a, "iaa::Engine::analyze: actuator forces are ",
@@ -217,7 +229,7 @@ template <class S> class Engine {
                   "' on coordinate '", model_.coordinate(static_cast<int>(i)).name, "' is not finite");
     choose_products();
     if (dense_actuators_) F_.middleCols(1, a) = F_actuators;
-    return solve_frame(q, u, inputs);
+    return solve_frame(q, u, inputs, time);
   }
 
   /// The same analysis with the actuators' generalized forces given by their nonzero entries: n rows,
@@ -228,7 +240,8 @@ template <class S> class Engine {
   /// with those entries.
   /// @throws std::invalid_argument as the other `analyze`.
   const FrameResult<S>& analyze(const ConstVectorRef<S>& q, const ConstVectorRef<S>& u,
-                                const std::vector<contact::ContactInput>& inputs, const SparseColumns<S>& F_actuators) {
+                                const std::vector<contact::ContactInput>& inputs, const SparseColumns<S>& F_actuators,
+                                double time = std::numeric_limits<double>::quiet_NaN()) {
     const int n = model_.nv(), a = static_cast<int>(actuators_);
     check_state(q, u);
     require(F_actuators.rows() == n && F_actuators.max_cols() == a, "iaa::Engine::analyze: actuator forces are ",
@@ -246,7 +259,7 @@ template <class S> class Engine {
       for (int j = 0; j < a; ++j)
         for (int e = 0; e < F_actuators.count(j); ++e) F(F_actuators.row_indices(j)[e], j) = F_actuators.values(j)[e];
     }
-    return solve_frame(q, u, inputs);
+    return solve_frame(q, u, inputs, time);
   }
 
   const FrameResult<S>& result() const { return result_; }
@@ -254,6 +267,14 @@ template <class S> class Engine {
   double mass_pivot_tolerance() const { return mass_tolerance_; }
 
  private:
+  /// The model rows the options ask for: the couplers, the model's locked coordinates unless freed, and
+  /// the prescribed coordinates.
+  static ModelConstraints model_constraints(const Model<S>& model, const EngineOptions& options) {
+    return ModelConstraints(options.couplers,
+                            options.free_locked_coordinates ? std::vector<std::string>{} : locked_coordinates(model),
+                            options.prescribed);
+  }
+
   /// Whether frames form q̈: when asked, and always for the weighted solve (EngineOptions::compute_qdd).
   bool forms_qdd() const { return options_.compute_qdd || contacts_.weighted(); }
 
@@ -276,7 +297,7 @@ template <class S> class Engine {
   /// The frame after its actuator columns are in place (columns_ for the hard solve, and F_'s columns
   /// 1 … a when dense_actuators_).
   const FrameResult<S>& solve_frame(const ConstVectorRef<S>& q, const ConstVectorRef<S>& u,
-                                    const std::vector<contact::ContactInput>& inputs) {
+                                    const std::vector<contact::ContactInput>& inputs, double time) {
     const int k = columns(), a = static_cast<int>(actuators_);
     const bool weighted = contacts_.weighted();
     const bool form_qdd = forms_qdd();
@@ -284,7 +305,7 @@ template <class S> class Engine {
     // Kinematics of (q, u), M, G and V in one forward pass and one backward sweep; nothing below
     // overwrites the kinematics.
     mass_matrix_and_bias_forces(model_, data_, q, u);
-    contacts_.prepare(data_, inputs, q, u);
+    contacts_.prepare(data_, inputs, q, u, time);
     center_of_mass_jacobian(model_, data_, J_com_);
     const Vector3<S> com_jdotu = center_of_mass_jdotu(model_, data_);
     for (std::size_t b = 0; b < bodies_.size(); ++b) {

@@ -170,6 +170,7 @@ class Reader {
       warn(n_moving, " coordinate(s) have a nonzero <default_speed_value> (", moving,
            "); stance's model keeps no default speed: they are in OsimModel::default_speed");
     out.couplers = read_constraints(child(model_el, "ConstraintSet"), out.model);
+    out.prescribed = std::move(prescribed_);
     list_other_model_elements();
     if (!clamped_.empty()) {
       std::string names;
@@ -364,9 +365,14 @@ class Reader {
     c.locked = text_.boolean_or(el, "locked", owner, false);
     c.clamped = text_.boolean_or(el, "clamped", owner, false);
     // 2.x files have no <prescribed> flag: a prescribed_function with content is what prescribes.
-    const bool has_function = !child_elements(text_.property(el, "prescribed_function")).empty();
+    const std::vector<pugi::xml_node> functions = child_elements(text_.property(el, "prescribed_function"));
+    if (functions.size() > 1)
+      fail_at(text_.at(functions[1]), owner, ": <prescribed_function> holds ", functions.size(), " functions, expected one");
     const pugi::xml_node prescribed = text_.property(el, "prescribed");
-    c.prescribed = prescribed ? text_.boolean(prescribed, owner) && has_function : has_function;
+    c.prescribed = prescribed ? text_.boolean(prescribed, owner) : !functions.empty();
+    if (c.prescribed && functions.empty())
+      fail_at(text_.at(prescribed), owner, ": <prescribed> is true but <prescribed_function> holds no function of time");
+    if (!functions.empty()) c.prescribed_function = functions[0];
     c.motion_type = lower(trim(element_text(text_.property(el, "motion_type"))));
     return c;
   }
@@ -735,7 +741,10 @@ class Reader {
     const std::string who =
         "coordinate " + single_quoted(rec.name) + " (line " + std::to_string(text_.at(rec.node).line) + ")";
     if (rec.clamped) clamped_.push_back(rec.name);
-    if (rec.prescribed) warn(who, " is prescribed by a function of time in the file; stance treats it as free");
+    if (rec.prescribed && rec.locked)
+      warn(who, " is both locked and prescribed: stance holds it locked and does not use its prescribed function");
+    else if (rec.prescribed)
+      prescribed_.push_back(PrescribedCoordinate{rec.name, read_function(text_, rec.prescribed_function, who)});
     bool drives = false;
     for (const TransformAxis<double>& ax : joint.transform().axes)
       drives = drives || (ax.coordinate == static_cast<int>(k) && !ax.function.is_constant());
@@ -851,6 +860,7 @@ class Reader {
   std::map<std::string, double> default_speeds_;                  ///< coordinate name → default speed
   std::map<std::string, int> body_lines_, joint_lines_, coordinate_lines_;
   std::vector<std::string> clamped_;
+  std::vector<PrescribedCoordinate> prescribed_;
 };
 
 }  // namespace detail::osim

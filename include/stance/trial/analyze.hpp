@@ -208,7 +208,7 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
           F.rightCols(n_act) = F_act;
           frame.actuator_magnitudes = actuators->magnitudes(frame.time);
         }
-        frame.result = engine.analyze(q, u, inputs, F);
+        frame.result = engine.analyze(q, u, inputs, F, frame.time);
         frame.activation = engine.contacts().activation();
         frame.cop_distance.assign(nc, std::numeric_limits<double>::quiet_NaN());
         if (nc > 0) forward_kinematics(model, data, q);

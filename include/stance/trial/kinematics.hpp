@@ -19,6 +19,7 @@
 
 #include <cmath>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -119,6 +120,42 @@ inline void require_time_range(const std::vector<double>& time, double t0, doubl
   const bool end_ok = std::isinf(t1) ? t1 > 0 : t1 >= first - kTimeRangeTolerance && t1 <= last + kTimeRangeTolerance;
   require(start_ok && end_ok, "time range: the requested [", t0, ", ", t1, "] s is not inside the ", time.size(),
           " rows of ", what, ", which cover [", first, ", ", last, "] s; stance does not extrapolate kinematics");
+}
+
+/// Radians or metres. A locked coordinate whose kinematics leave its locked value by more than this is
+/// reported (`locked_coordinate_warnings`): far above the round-off of printed tables (8 decimals of a
+/// degree are 1.7e-10 rad), far below any joint motion that matters to a gait analysis (0.006°, 0.1 mm).
+inline constexpr double kLockedCoordinateTolerance = 1e-4;
+
+/// The locked coordinates (`Coordinate::locked`) that the kinematics move between t0 and t1 (s): for
+/// each, how far q leaves the locked value (the coordinate's default value) and how fast u moves it,
+/// at their largest, when either exceeds `kLockedCoordinateTolerance`. The IAA holds such a coordinate
+/// at q̈ = 0 (iaa::EngineOptions::free_locked_coordinates) from the measured q and u, so kinematics that
+/// move it contradict the model: the warning says by how much.
+inline std::vector<std::string> locked_coordinate_warnings(const Model<double>& model, const TrialKinematics& k, double t0,
+                                                           double t1) {
+  std::vector<std::string> out;
+  for (int i = 0; i < model.nv(); ++i) {
+    const Coordinate<double>& c = model.coordinate(i);
+    if (!c.locked) continue;
+    double q_off = 0.0, u_max = 0.0, q_time = 0.0, u_time = 0.0;
+    for (std::size_t r = 0; r < k.time.size(); ++r) {
+      if (k.time[r] < t0 - kTimeRangeTolerance || k.time[r] > t1 + kTimeRangeTolerance) continue;
+      const Eigen::Index row = static_cast<Eigen::Index>(r);
+      const double dq = std::abs(k.q(row, i) - c.default_value), du = std::abs(k.u(row, i));
+      if (dq > q_off) q_off = dq, q_time = k.time[r];
+      if (du > u_max) u_max = du, u_time = k.time[r];
+    }
+    if (q_off <= kLockedCoordinateTolerance && u_max <= kLockedCoordinateTolerance) continue;
+    const bool rotational = c.kind == CoordinateKind::Rotational;
+    std::ostringstream w;
+    w << "coordinate '" << c.name << "' is locked at " << c.default_value << (rotational ? " rad" : " m")
+      << ", but the kinematics put it up to " << q_off << (rotational ? " rad" : " m") << " away (t = " << q_time
+      << " s) and move it at up to " << u_max << (rotational ? " rad/s" : " m/s") << " (t = " << u_time
+      << " s); the IAA holds it at q̈ = 0 from these q and u";
+    out.push_back(w.str());
+  }
+  return out;
 }
 
 }  // namespace stance::trial

@@ -27,6 +27,7 @@ struct CoordinateRecord {
   double default_speed = 0.0;  ///< <default_speed_value> (rad/s or m/s)
   double range_min = -kInf, range_max = kInf;
   bool locked = false, clamped = false, prescribed = false;
+  pugi::xml_node prescribed_function;  ///< the function element inside <prescribed_function>, if any
   std::string motion_type;  ///< lower case; "" when the file has none (4.x)
 };
 

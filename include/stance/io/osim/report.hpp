@@ -2,7 +2,7 @@
 /// What reading an .osim file gives: the model, its coordinate couplers and default speeds, and the
 /// report of what the reader skipped, warned about or changed (`OsimReport`).
 
-#include "stance/model/coordinate_coupler.hpp"
+#include "stance/model/model_constraints.hpp"
 #include "stance/model/coordinate_function.hpp"
 #include "stance/model/model.hpp"
 
@@ -71,6 +71,9 @@ struct OsimReport {
 struct OsimModel {
   Model<double> model;
   std::vector<CoordinateCoupler> couplers;
+  /// Coordinates with <prescribed>true</prescribed> (2.x: a <prescribed_function> with content) and not
+  /// locked, each with its function of time: rows q̈ = p̈(t) of the IAA (iaa::EngineOptions::prescribed).
+  std::vector<PrescribedCoordinate> prescribed;
   /// <default_speed_value> of each coordinate, in q order (rad/s or m/s; 0 when the file has none).
   /// Here rather than in the model, whose `Coordinate` has no default speed.
   Eigen::VectorXd default_speed;
