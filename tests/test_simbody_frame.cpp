@@ -59,8 +59,8 @@ using stance::testing::to_eigen;
 // about ε·cond(M)·cond(S) relative to the solution's scale at worst (printed: cond(M) ≤ 1.2e5;
 // cond(M)·cond(S) ≤ 4.1e8 without locks, 1.0e10 for the Weld with locks, where the locked subtalar and
 // mtp joints of the welded foot leave its ankle nearly redundant with the weld). Observed: q̈ ≤ 7.8e-12
-// without locks and ≤ 5.5e-11 with them (Weld, "total"), the mass-centre acceleration and the
-// reactions ≤ 3.2e-12: the bound is far from attained, as on the random trees of
+// without locks and ≤ 1.9e-11 with them (Weld), the mass-centre acceleration and the reactions
+// ≤ 7.2e-12 (Weld with locks): the bound is far from attained, as on the random trees of
 // tests/test_simbody_contact.cpp. A wrong row, lock, sign, reaction point or contributor shows up at
 // 1e-5..1 instead (measured by breaking each on purpose).
 constexpr double kTolerance = 1e-9;
@@ -92,7 +92,7 @@ stance::iaa::EngineOptions engine_options(bool locks) {
   stance::iaa::EngineOptions options;
   options.contacts.policy = stance::contact::ActivationPolicy::AllRowsOn;
   options.contacts.method = stance::contact::SolveMethod::Hard;
-  (void)locks;  // main's engine does not hold locked coordinates yet
+  options.free_locked_coordinates = !locks;
   return options;
 }
 
@@ -316,4 +316,16 @@ TEST_CASE("iaa::Engine on the running trial agrees with Simbody per contributor:
 
 TEST_CASE("iaa::Engine on the running trial agrees with Simbody per contributor: Weld, no locks", "[simbody][iaa][trial]") {
   cross_check_frames(kWeld, false);
+}
+
+TEST_CASE("iaa::Engine on the running trial agrees with Simbody per contributor: Rolling, with locks", "[simbody][iaa][trial]") {
+  cross_check_frames(kRolling, true);
+}
+
+TEST_CASE("iaa::Engine on the running trial agrees with Simbody per contributor: Point, with locks", "[simbody][iaa][trial]") {
+  cross_check_frames(kPoint, true);
+}
+
+TEST_CASE("iaa::Engine on the running trial agrees with Simbody per contributor: Weld, with locks", "[simbody][iaa][trial]") {
+  cross_check_frames(kWeld, true);
 }
