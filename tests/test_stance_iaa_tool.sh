@@ -56,6 +56,12 @@ expect 0 "activation policy: paper," --setup "$data/subject02_Setup_IAA_02_232.x
 [ -f "$out/run/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ] || fail "running set: no mass-centre file"
 [ -f "$out/run/subject02_running_arms_InducedAccelerations_induced_constraint_reactions.sto" ] || fail "running set: no reactions file"
 
+# A positions-only table given as states: refused, pointing at --coordinates (its bare labels would
+# otherwise be read as speeds).
+expect 1 "a states table needs the speeds" --setup "$data/subject02_Setup_IAA_02_232.xml" \
+  --states "$data/subject02_running_arms_ik.mot" --out "$out/q_as_states"
+grep -qF -- "--coordinates" "$out/stderr" || fail "q-only states: the message does not point at --coordinates"
+
 # Sanity checks: printed one line each; --strict passes on the real trial and fails, with exit code 1
 # and the check's name, when the two plates' columns are exchanged (the swinging foot gets a CoP).
 expect 0 "check gravity_in_flight: " --setup "$data/subject02_Setup_IAA_02_232.xml" \

@@ -514,3 +514,23 @@ TEST_CASE("Time ranges outside the data are errors naming the requested and the 
   CHECK(r.code == 1);
   CHECK(contains(r.err, "outside the ground reaction data's time range [0.7, 1.43] s"));
 }
+
+TEST_CASE("A positions-only table given as states is refused, pointing at the coordinates input", "[iaa][trial][input]") {
+  // OpenSim's _Kinematics_q.sto and an IK .mot label one quantity per coordinate by its bare name, the
+  // way a _Kinematics_u.sto labels speeds: read as states, their positions would become speeds.
+  const io::OsimModel v4 = io::read_osim(data_path("running_hamner2010_subject02_v4/subject02_RRA_Adjusted.osim"));
+  const std::string q_file = data_path("running_hamner2010_subject02_v4/subject02_Kinematics_q.sto");
+  const io::Table q = io::read_storage(q_file);
+  CHECK_FALSE(io::has_speed_columns(v4.model, q));
+  CHECK_THROWS_WITH(trial::kinematics_from_states(v4.model, q),
+                    Catch::Contains("subject02_Kinematics_q.sto") && Catch::Contains("needs the speeds") &&
+                        Catch::Contains("'pelvis_tilt_u'") && Catch::Contains("--coordinates"));
+  const io::OsimModel v2 = io::read_osim(kIaaDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
+  CHECK_THROWS_WITH(trial::kinematics_from_states(v2.model, io::read_storage(kIaaDir + "subject02_running_arms_ik.mot")),
+                    Catch::Contains("subject02_running_arms_ik.mot") && Catch::Contains("needs the speeds"));
+  // A real states table passes; so do its coordinates read as coordinates.
+  const io::Table states = io::read_storage(kIaaDir + "subject02_running_CMC_states_at_IAA_times.sto");
+  CHECK(io::has_speed_columns(v2.model, states));
+  CHECK(trial::kinematics_from_states(v2.model, states).u.rows() == 36);
+  CHECK(trial::kinematics_from_coordinates(v4.model, q).u.rows() == static_cast<Eigen::Index>(q.time.size()));
+}

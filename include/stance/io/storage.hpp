@@ -571,6 +571,23 @@ inline CoordinateColumns find_coordinate_columns(const Model<double>& model, con
   return out;
 }
 
+/// Whether `table` labels a speed of at least one coordinate of `model` as a speed (`<coord>_u`, or
+/// a path label ending in `/<coord>/speed`): what tells a states table (positions and speeds) from a
+/// table of one quantity per coordinate (an IK `.mot`, a `_Kinematics_q.sto`), whose bare labels
+/// `find_coordinate_columns` would otherwise take as speeds.
+inline bool has_speed_columns(const Model<double>& model, const Table& table) {
+  for (const std::string& label : table.labels) {
+    std::string_view name, leaf;
+    if (detail::split_path_label(label, name, leaf)) {
+      if (leaf == "speed" && model.has_coordinate(std::string(name))) return true;
+    } else if (label.size() > 2 && label.compare(label.size() - 2, 2, "_u") == 0 &&
+               model.has_coordinate(label.substr(0, label.size() - 2))) {
+      return true;
+    }
+  }
+  return false;
+}
+
 /// rows × nq matrix in the model's coordinate order, SI units (rad, m), rotational coordinates only
 /// converted from degrees (speeds and their derivatives alike: deg/s → rad/s, deg/s² → rad/s²).
 /// Missing coordinates: an error listing them (all of them in one message) unless `allow_missing`, in

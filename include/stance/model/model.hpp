@@ -104,6 +104,7 @@ template <class S> class Model {
   int body_index(const std::string& name) const { return lookup(body_by_name_, name, "body"); }
   /// @throws std::invalid_argument naming the coordinate when there is none of that name.
   int coordinate_index(const std::string& name) const { return lookup(coordinate_by_name_, name, "coordinate"); }
+  bool has_coordinate(const std::string& name) const { return coordinate_by_name_.count(name) > 0; }
   int joint_index(const std::string& name) const { return lookup(joint_by_name_, name, "joint"); }
   /// @throws std::invalid_argument if `i` is not a body index.
   void check_body(int i, const char* where) const {

@@ -43,9 +43,20 @@ struct TrialKinematics {
 };
 
 /// q and u from a states table (`<coord>`/`<coord>_u` or 4.x `/value`/`/speed` labels).
-/// @throws io::FileError naming the file for missing or non-finite coordinates or speeds.
+/// @throws io::FileError naming the file for missing or non-finite coordinates or speeds, and for a
+///         table without any speed column: positions only (an IK `.mot`, a `_Kinematics_q.sto`), whose
+///         speeds must come from splines (`kinematics_from_coordinates`), never from its own columns.
 inline TrialKinematics kinematics_from_states(const Model<double>& model, const io::Table& states,
                                               io::AngleUnits units = io::AngleUnits::FromHeader) {
+  if (!io::has_speed_columns(model, states)) {
+    const Coordinate<double>& c = model.coordinate(0);
+    io::fail_at(io::detail::table_location(states.file, states.name), "a states table needs the speeds of the coordinates "
+                "of model '", model.name(), "' (columns like '", c.name, "_u' or '/jointset/",
+                model.joints()[static_cast<std::size_t>(c.joint)].name(), "/", c.name, "/speed'), and this one has "
+                "none: it holds one quantity per coordinate, e.g. positions (an IK .mot or a _Kinematics_q.sto). Give "
+                "positions as coordinates (stance-iaa --coordinates, or the setup's <coordinates_file>), whose speeds "
+                "are spline derivatives");
+  }
   TrialKinematics k;
   k.file = states.file;
   k.time = states.time;
