@@ -376,7 +376,7 @@ TEST_CASE("missing coordinates are listed together; a wrong inDegrees=no is flag
   std::vector<std::string> warnings;
   const Eigen::MatrixXd q = coordinates_from_table(model, kq, StateKind::Value, AngleUnits::FromHeader, true, &warnings);
   CHECK(has_warning(warnings, "exceed 2*pi"));
-  CHECK(has_warning(warnings, "AngleUnits::Degrees"));
+  CHECK(has_warning(warnings, "write inDegrees=yes in its header"));
   warnings.clear();
   const Eigen::MatrixXd qd = coordinates_from_table(model, kq, StateKind::Value, AngleUnits::Degrees, true, &warnings);
   CHECK(!has_warning(warnings, "exceed 2*pi"));

@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -118,4 +119,49 @@ TEST_CASE("contacts_for_loads puts one contact of the model on each loaded body,
     CHECK(by_body[i].activation.force_threshold == 15.0);
   }
   CHECK(by_body[0].body != by_body[1].body);
+}
+
+TEST_CASE("Printed times: a table is read within the rounding of its times, and not beyond", "[trial][setup][input]") {
+  // 1e-3 of the mean step, at least 1e-6 s (io::time_tolerance).
+  CHECK(io::time_tolerance({0.0, 0.01, 0.02}) == Approx(1e-5).epsilon(1e-12));
+  CHECK(io::time_tolerance({0.0, 1e-4, 2e-4}) == 1e-6);
+  CHECK(io::time_tolerance({0.5}) == 1e-6);
+  const io::OsimModel osim = io::read_osim(kHamner + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
+  const trial::GroundReactions loads = trial::GroundReactions::read(kHamner + "subject02_grf_HiFreq.xml", osim.model);
+  const double last = loads.last_time();
+  // A frame time printed as 1.6 for data ending at 1.59999928: within the rounding, read at the end.
+  CHECK(loads.covers(last + 7.2e-7));
+  CHECK_NOTHROW(loads.at(last + 7.2e-7));
+  // A millisecond beyond is outside, and the message tells the times apart.
+  CHECK_FALSE(loads.covers(last + 1e-3));
+  CHECK_THROWS_WITH(loads.at(last + 1e-3 + 1e-7), Catch::Contains("time 1.4310001 s is outside") && Catch::Contains("1.43]"));
+}
+
+TEST_CASE("Inverse dynamics with a low-pass and no time range: the table's rows, not the filter's padding", "[trial][setup][input]") {
+  const io::OsimModel osim = io::read_osim(kHamner + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
+  // The IK rows inside the ground reaction data (0.70–1.43 s).
+  const io::Table ik = io::read_storage(kHamner + "subject02_running_arms_ik.mot");
+  io::Table rows = ik;
+  rows.time.clear();
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index r = 0; r < ik.rows(); ++r)
+    if (ik.time[static_cast<std::size_t>(r)] >= 0.72 && ik.time[static_cast<std::size_t>(r)] <= 1.42) kept.push_back(r);
+  rows.values.resize(static_cast<Eigen::Index>(kept.size()), ik.values.cols());
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    rows.time.push_back(ik.time[static_cast<std::size_t>(kept[k])]);
+    rows.values.row(static_cast<Eigen::Index>(k)) = ik.values.row(kept[k]);
+  }
+  trial::InverseDynamicsOptions options;
+  options.lowpass_cutoff_hz = 15.0;
+  options.ground_reactions = std::make_shared<const trial::GroundReactions>(
+      trial::GroundReactions::read(kHamner + "subject02_grf_HiFreq.xml", osim.model));
+  // Unbounded: the frames are those of the range [first row, last row] (the padding's 5 s before
+  // 0.72 s have no GRF). As OpenSim's tool does, the first frame is the filtered grid's frame at or
+  // before the range's start: at most one step (1/60 s) into the padding, which the result counts.
+  const trial::InverseDynamicsResult id = trial::run_inverse_dynamics(osim.model, rows, options);
+  REQUIRE(!id.times.empty());
+  const double step = 1.0 / 60.0;
+  CHECK(id.times.front() >= rows.time.front() - step);
+  CHECK(id.times.back() <= rows.time.back() + 1e-9);
+  CHECK(id.frames_outside_coordinates <= 1);
 }

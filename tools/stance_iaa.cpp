@@ -499,9 +499,12 @@ struct IaaRun {
       const JointMoments* jm = &*moments;
       options.extra.forces = [jm](double t, Eigen::Index, Eigen::Ref<Eigen::MatrixXd> F) {
         const std::vector<double>& time = jm->table.time;
-        if (t < time.front() || t > time.back())
-          io::fail_at(io::FileLocation{jm->table.file, 0, 0}, "time ", t, " s is outside the joint moments' range [", time.front(), ", ",
-                      time.back(), "] s");
+        const double slack = io::time_tolerance(time);  // the rounding of printed times
+        if (!(t >= time.front() - slack && t <= time.back() + slack))
+          io::fail_at(io::FileLocation{jm->table.file, 0, 0}, "time ", io::detail::format_time(t),
+                      " s is outside the joint moments' range [", io::detail::format_time(time.front()), ", ",
+                      io::detail::format_time(time.back()), "] s");
+        t = std::clamp(t, time.front(), time.back());
         std::size_t i = static_cast<std::size_t>(std::upper_bound(time.begin(), time.end(), t) - time.begin());
         i = std::min(std::max<std::size_t>(i, 1), time.size() - 1);
         const double s = time.size() > 1 ? (t - time[i - 1]) / (time[i] - time[i - 1]) : 0.0;
@@ -594,6 +597,8 @@ struct IaaRun {
         trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), actuators ? &*actuators : nullptr, options);
     if (a.on("--strict") && !result.checks.passed()) {
       for (const trial::TrialCheck& c : result.checks.checks) out << trial::format_check(c) << "\n";
+      // The summary is not printed: the input's warnings may be why the check failed.
+      for (const std::string& w : kinematics.warnings) out << "warning: " << w << "\n";
       trial::require_checks(result.checks);
     }
 

@@ -571,6 +571,18 @@ inline CoordinateColumns find_coordinate_columns(const Model<double>& model, con
   return out;
 }
 
+/// Seconds. How far a time may lie outside the first or last of the strictly increasing `time` and
+/// still be read there: 1e-3 of the table's mean step, at least 1e-6 s. Times printed with 6–8 digits
+/// in setups and tables differ by up to ~1e-6 s from the ones they stand for (a file ending at
+/// 1.59999928 s for a trial that ends at 1.6 s), far less than a thousandth of any sampling step of gait
+/// data (1 ms at 1 kHz); reading there changes a value by under 1e-3 of its change over one step.
+inline double time_tolerance(const std::vector<double>& time) {
+  constexpr double kFloor = 1e-6;
+  if (time.size() < 2) return kFloor;
+  const double mean_step = (time.back() - time.front()) / static_cast<double>(time.size() - 1);
+  return std::max(kFloor, 1e-3 * mean_step);
+}
+
 /// Whether `table` labels a speed of at least one coordinate of `model` as a speed (`<coord>_u`, or
 /// a path label ending in `/<coord>/speed`): what tells a states table (positions and speeds) from a
 /// table of one quantity per coordinate (an IK `.mot`, a `_Kinematics_q.sto`), whose bare labels
@@ -649,7 +661,7 @@ inline Eigen::MatrixXd coordinates_from_table(const Model<double>& model, const 
   if (!suspicious.empty() && warnings)
     warnings->push_back(detail::concat(where.file, ": the header means radians, but ", suspicious.size(),
                                        " rotational coordinate(s) exceed 2*pi: ", detail::join(suspicious, ", "),
-                                       " rad; if the file is in degrees, pass AngleUnits::Degrees"));
+                                       " rad; if the file is in degrees, write inDegrees=yes in its header"));
   return q;
 }
 

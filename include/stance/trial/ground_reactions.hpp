@@ -109,7 +109,7 @@ class GroundReactions {
   GroundReactions(const io::ExternalLoads& loads, const io::Table& data, const Model<double>& model,
                   GroundReactionOptions options = {})
       : loads_file_(loads.file), data_file_(data.file.empty() ? "<ground reaction table built in code>" : data.file),
-        options_(options) {
+        options_(options), time_tolerance_(io::time_tolerance(data.time)) {
     require(std::isfinite(options.extrapolation_limit) && options.extrapolation_limit >= 0.0,
             "GroundReactions: extrapolation limit ", options.extrapolation_limit, " s is not finite and non-negative");
     io::check_bodies(loads, model);
@@ -216,9 +216,11 @@ class GroundReactions {
   double mean_rate() const { return static_cast<double>(rows() - 1) / (last_time() - first_time()); }
 
   /// Whether `t` can be evaluated: inside the data, or within the extrapolation limit of its ends.
+  /// Within `extrapolation_limit` of the data's ends, or within the rounding of printed times
+  /// (io::time_tolerance), whichever is larger.
   bool covers(double t) const {
-    return std::isfinite(t) && t >= first_time() - options_.extrapolation_limit &&
-           t <= last_time() + options_.extrapolation_limit;
+    const double slack = std::max(options_.extrapolation_limit, time_tolerance_);
+    return std::isfinite(t) && t >= first_time() - slack && t <= last_time() + slack;
   }
 
   /// The wrench of source k at time t (s): force (N) at the point (m) plus the free torque (N·m), in
@@ -254,11 +256,13 @@ class GroundReactions {
   void check_time(double t) const {
     if (covers(t)) return;
     if (options_.extrapolation_limit > 0.0)
-      io::fail_at(io::FileLocation{data_file_, 0, 0}, "time ", t, " s is outside the ground reaction data's time range [",
-                  first_time(), ", ", last_time(), "] s by more than the extrapolation limit ",
+      io::fail_at(io::FileLocation{data_file_, 0, 0}, "time ", io::detail::format_time(t),
+                  " s is outside the ground reaction data's time range [", io::detail::format_time(first_time()), ", ",
+                  io::detail::format_time(last_time()), "] s by more than the extrapolation limit ",
                   options_.extrapolation_limit, " s (ExternalLoads ", loads_file_, ")");
-    io::fail_at(io::FileLocation{data_file_, 0, 0}, "time ", t, " s is outside the ground reaction data's time range [",
-                first_time(), ", ", last_time(), "] s (ExternalLoads ", loads_file_, ")");
+    io::fail_at(io::FileLocation{data_file_, 0, 0}, "time ", io::detail::format_time(t),
+                " s is outside the ground reaction data's time range [", io::detail::format_time(first_time()), ", ",
+                io::detail::format_time(last_time()), "] s (ExternalLoads ", loads_file_, ")");
   }
 
   /// Piecewise linear value of every column at t, the end segments continued past the data.
@@ -301,6 +305,7 @@ class GroundReactions {
 
   std::string loads_file_, data_file_;
   GroundReactionOptions options_;
+  double time_tolerance_ = 0.0;  ///< io::time_tolerance of the data's times (s)
   std::vector<GroundReactionSource> sources_;
   std::vector<std::string> disabled_;
   Eigen::VectorXd times_;

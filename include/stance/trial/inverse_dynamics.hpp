@@ -165,13 +165,17 @@ inline void check_time_range(const InverseDynamicsOptions& options) {
 }
 
 /// The frames OpenSim's tool reports among `times`, after checking that the time range overlaps them.
+/// An unbounded end of the range stands for the table's own first or last row: `times` may extend
+/// beyond them into the padding added before filtering, where no ground reaction is measured.
 inline std::pair<Eigen::Index, Eigen::Index> tool_frames(const Eigen::VectorXd& times, const InverseDynamicsOptions& options,
                                                          const io::Table& table) {
   const double first = times(0), last = times(times.size() - 1);
   require(options.time_begin <= last && options.time_end >= first, "run_inverse_dynamics: the time range [",
           options.time_begin, ", ", options.time_end, "] s does not overlap the times [", first, ", ", last, "] s of ",
           table_name_for_messages(table));
-  return signal::opensim_tool_frames(times, options.time_begin, options.time_end);
+  const double begin = std::isinf(options.time_begin) && !table.time.empty() ? table.time.front() : options.time_begin;
+  const double end = std::isinf(options.time_end) && !table.time.empty() ? table.time.back() : options.time_end;
+  return signal::opensim_tool_frames(times, begin, end);
 }
 
 /// Runs the frames: τ = inverse_dynamics(q, u, u̇, GRF(t)) for every row of result.q/u/udot, and the

@@ -50,10 +50,11 @@ inline std::pair<Eigen::Index, double> interpolation_at(const io::Table& table, 
   const std::vector<double>& time = table.time;
   const io::FileLocation where = io::detail::table_location(table.file, table.name);
   if (time.empty()) io::fail_at(where, what, " table has no rows");
-  // Frame times are printed with the same digits in every OpenSim table: allow their rounding.
-  constexpr double kSlack = 1e-9;
-  if (!(t >= time.front() - kSlack && t <= time.back() + kSlack))
-    io::fail_at(where, "time ", t, " s is outside the ", what, " table's range [", time.front(), ", ", time.back(), "] s");
+  // Times printed with 6–8 digits differ from the ones they stand for: allow their rounding.
+  const double slack = io::time_tolerance(time);
+  if (!(t >= time.front() - slack && t <= time.back() + slack))
+    io::fail_at(where, "time ", io::detail::format_time(t), " s is outside the ", what, " table's range [",
+                io::detail::format_time(time.front()), ", ", io::detail::format_time(time.back()), "] s");
   if (time.size() == 1) return {0, 0.0};
   std::size_t i = static_cast<std::size_t>(std::upper_bound(time.begin(), time.end(), t) - time.begin());
   i = std::min(std::max<std::size_t>(i, 1), time.size() - 1);

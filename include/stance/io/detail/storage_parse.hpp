@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -151,6 +152,14 @@ inline std::string format_number(double value) {
   char buffer[64];
   const std::to_chars_result r = std::to_chars(buffer, buffer + sizeof buffer, value);
   return std::string(buffer, r.ptr);
+}
+
+/// A time (s) for messages: 10 significant digits, enough to tell apart the times of a table
+/// printed with 8 decimals (1.59999928 and 1.6), without the round-off digits of a sum (1.4310001).
+inline std::string format_time(double t) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.10g", t);
+  return buffer;
 }
 
 /// Levenshtein distance, ignoring case (labels differ by case more often than by intent).
