@@ -414,17 +414,42 @@ inline bool angles_in_degrees(const Table& table) {
   return detail::ends_with(lower, ".mot");
 }
 
+/// How `write_storage` prints numbers.
+struct StorageWriteOptions {
+  /// Negative (default): the shortest decimal form that reads back exactly. N ≥ 0: OpenSim's
+  /// fixed-point form for a tool's `output_precision` N (its number format `%<N+8>.<N>lf`, OpenSim's
+  /// default N = 8): N decimal places, right-aligned in a field of N + 8 characters, time included.
+  int fixed_decimals = -1;
+};
+
+namespace detail {
+/// `value` in fixed-point form with `decimals` decimal places, right-aligned in a field of
+/// `decimals + 8` characters (OpenSim's storage number format), independent of the locale; NaN is
+/// `NaN`, infinities `inf` / `-inf`.
+inline std::string format_fixed(double value, int decimals) {
+  if (std::isnan(value)) return "NaN";
+  char buffer[400];  // |value| < 1.8e308: at most 309 integer digits, a sign, a point and ≤ 30 decimals
+  const std::to_chars_result r = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed, decimals);
+  std::string text(buffer, r.ptr);
+  const std::size_t width = static_cast<std::size_t>(decimals) + 8;
+  if (text.size() < width) text.insert(0, width - text.size(), ' ');
+  return text;
+}
+}  // namespace detail
+
 /// Writes OpenSim's version=1 format (name line, version=1, nRows, nColumns (time included), inDegrees,
 /// endheader, tab-separated labels then rows), every value with enough digits to read back exactly
-/// (the shortest exact decimal form, at most max_digits10 significant digits; NaN as `NaN`).
+/// (the shortest exact decimal form, at most max_digits10 significant digits; NaN as `NaN`), or in
+/// OpenSim's fixed-point form (`StorageWriteOptions::fixed_decimals`).
 /// The name line is `table.name`, or the file's stem when the name is empty; inDegrees is
 /// `angles_in_degrees(table)`, so a table read from a header without inDegrees keeps its meaning.
 /// Other header keys are not written.
 /// @throws std::invalid_argument for a table that is not writable as such a file (sizes that do not
 ///   match, no rows, empty/duplicate labels or labels with blanks, a label `time`, times not finite
-///   or not strictly increasing, a name with a line break or '=').
+///   or not strictly increasing, a name with a line break or '='), fixed_decimals above 30, or times
+///   that would print the same at fixed_decimals decimal places (the file would not read back).
 /// @throws FileError if the file cannot be opened or written.
-inline void write_storage(const std::string& path, const Table& table) {
+inline void write_storage(const std::string& path, const Table& table, const StorageWriteOptions& options = {}) {
   const std::string where = "write_storage('" + path + "')";
   require(static_cast<Eigen::Index>(table.time.size()) == table.values.rows() &&
               static_cast<Eigen::Index>(table.labels.size()) == table.values.cols(),
@@ -450,18 +475,36 @@ inline void write_storage(const std::string& path, const Table& table) {
   require(name.find_first_of("\r\n=") == std::string::npos && detail::trim(name) != "endheader" && detail::trim(name)[0] != '#',
           where, ": the name '", name, "' would not read back as a name line");
 
+  const int decimals = options.fixed_decimals;
+  require(decimals <= 30, where, ": fixed_decimals is ", decimals, "; at most 30 decimal places are written");
+  const auto number = [decimals](double value) {
+    return decimals < 0 ? detail::format_number(value) : detail::format_fixed(value, decimals);
+  };
+  if (decimals >= 0) {
+    for (std::size_t r = 1; r < table.time.size(); ++r) {
+      const std::string before = detail::format_fixed(table.time[r - 1], decimals), now = detail::format_fixed(table.time[r], decimals);
+      double t_before = 0.0, t_now = 0.0;
+      detail::parse_number(detail::trim(before), t_before);
+      detail::parse_number(detail::trim(now), t_now);
+      require(t_now > t_before, where, ": at ", decimals, " decimal places the times ",
+              detail::format_number(table.time[r - 1]), " and ", detail::format_number(table.time[r]), " s (rows ", r - 1, " and ",
+              r, ") print as ", detail::trim(before), " and ", detail::trim(now),
+              ", which would not read back as increasing times: write more decimal places");
+    }
+  }
+
   std::string out;
-  out.reserve(static_cast<std::size_t>(table.values.size()) * 12 + 256);
+  out.reserve(static_cast<std::size_t>(table.values.size()) * (decimals < 0 ? 12 : static_cast<std::size_t>(decimals) + 9) + 256);
   out += name + "\nversion=1\nnRows=" + std::to_string(table.time.size()) +
          "\nnColumns=" + std::to_string(table.labels.size() + 1) +
          "\ninDegrees=" + (angles_in_degrees(table) ? "yes" : "no") + "\nendheader\ntime";
   for (const std::string& label : table.labels) out += "\t" + label;
   out += "\n";
   for (std::size_t r = 0; r < table.time.size(); ++r) {
-    out += detail::format_number(table.time[r]);
+    out += number(table.time[r]);
     for (Eigen::Index c = 0; c < table.values.cols(); ++c) {
       out += '\t';
-      out += detail::format_number(table.values(static_cast<Eigen::Index>(r), c));
+      out += number(table.values(static_cast<Eigen::Index>(r), c));
     }
     out += '\n';
   }
