@@ -157,7 +157,10 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
   out.kinematics = kinematics.description;
   out.ground_reactions = loads && nc > 0 ? std::string(to_string(loads->interpolation())) : std::string("none");
   for (const Coordinate<double>& c : model.coordinates()) out.coordinates.push_back(c.name);
-  for (const contact::Contact<double>& c : contacts) out.contacts.push_back(c.name);
+  for (const contact::Contact<double>& c : contacts) {
+    out.contacts.push_back(c.name);
+    out.contact_bodies.push_back(c.body);
+  }
   out.bodies = options.engine.bodies;
   out.qdd_computed = options.engine.compute_qdd;
   out.sampling = sampling_description(kinematics, nc > 0 ? loads : nullptr);
@@ -168,7 +171,13 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
     out.two_way_applicable = probe.has_two_way_check();
   }
   std::vector<std::vector<int>> feet;  // the probe checked that the bodies exist
-  for (const contact::Contact<double>& c : contacts) feet.push_back(detail::foot_bodies(model, model.body_index(c.body)));
+  std::vector<int> foot_body;
+  for (const contact::Contact<double>& c : contacts) {
+    foot_body.push_back(model.body_index(c.body));
+    feet.push_back(detail::foot_bodies(model, foot_body.back()));
+  }
+  // Sized here, so that the frame loop only writes into them.
+  for (TrialFrame& f : out.frames) f.foot_origin_G.assign(nc, Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
   const Eigen::Vector3d up = detail::up_direction(model);
 
   const std::size_t frames = rows.size();
@@ -212,6 +221,7 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
         frame.activation = engine.contacts().activation();
         frame.cop_distance.assign(nc, std::numeric_limits<double>::quiet_NaN());
         if (nc > 0) forward_kinematics(model, data, q);
+        for (std::size_t c = 0; c < nc; ++c) frame.foot_origin_G[c] = data.X_GB[static_cast<std::size_t>(foot_body[c])].p;
         for (std::size_t c = 0; c < nc; ++c) {
           if (!frame.activation.contacts.at(c).loaded) continue;
           double nearest = std::numeric_limits<double>::infinity();

@@ -97,12 +97,17 @@ struct TrialFrame {
   /// nearest origin of the foot's bodies (`TrialCheckOptions::cop_distance_limit`); NaN when the
   /// contact is not loaded.
   std::vector<double> cop_distance;
+  /// Per contact: the origin of its foot body (`TrialResult::contact_bodies`) in ground at this
+  /// frame's q (m), the point OpenSim's constraint reactions take the foot side's moment about
+  /// (trial/outputs.hpp). The reactions' own moment point is the CoP, `inputs[c].cop_G`.
+  std::vector<Eigen::Vector3d> foot_origin_G;
 };
 
 struct TrialResult {
   std::vector<std::string> contributors;  ///< total, extra columns, actuators, gravity, velocity
   std::vector<std::string> coordinates;   ///< the model's, in q order
   std::vector<std::string> contacts;      ///< contact names, in order
+  std::vector<std::string> contact_bodies;  ///< per contact, its foot body (Contact::body)
   std::vector<std::string> bodies;        ///< output bodies (EngineOptions::bodies)
   std::vector<TrialFrame> frames;         ///< in row order
   SpeedSource speeds = SpeedSource::StatesTable;
