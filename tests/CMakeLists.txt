@@ -179,8 +179,9 @@ if(TARGET stance::osim)
 
   # Whole trials, in-process (tools/programs.hpp) and through the binaries: trials through the IAA
   # engine and the stance-iaa command (test_iaa_trial), the sanity checks of every trial run and robust
-  # trial input (test_trial_checks), couplers and muscle contributors (test_iaa_muscles).
-  set(STANCE_TRIAL_TESTS test_iaa_trial.cpp test_trial_checks.cpp test_iaa_muscles.cpp test_trial_setup.cpp)
+  # trial input (test_trial_checks), couplers and muscle contributors (test_iaa_muscles), the output
+  # files in OpenSim's and stance's formats (test_iaa_outputs).
+  set(STANCE_TRIAL_TESTS test_iaa_trial.cpp test_trial_checks.cpp test_iaa_muscles.cpp test_trial_setup.cpp test_iaa_outputs.cpp)
   add_executable(stance_iaa_trial_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_TRIAL_TESTS})
   target_link_libraries(stance_iaa_trial_tests PRIVATE stance::osim stance_tool_programs Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_iaa_trial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
