@@ -60,7 +60,9 @@ Pendulum pendulum_at(const io::Table& states, Eigen::Index i) {
 
 TEST_CASE("stance-iaa on the double pendulum reproduces the closed-form contributions", "[iaa][tool]") {
   const std::filesystem::path out = scratch_folder("iaa_trial_pendulum");
-  const ToolRun r = run_stance_iaa({"--setup", kIaaDir + "double_pendulum_Setup_IAA.xml", "--out", out.string()});
+  // Stance's format: numbers that read back exactly (a setup's default, OpenSim's, has 8 decimals).
+  const ToolRun r =
+      run_stance_iaa({"--setup", kIaaDir + "double_pendulum_Setup_IAA.xml", "--format", "stance", "--out", out.string()});
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
 
@@ -160,14 +162,28 @@ TEST_CASE("stance-iaa on the running set: 36 frames, gravity is g in flight, inv
   }
   CHECK(flight == 4);  // 0.74, 0.74575, 1.016109375, 1.02
 
+  // A setup writes OpenSim's format: the reactions per constraint side (ground, then the rolling
+  // foot), with output_precision 8 decimals; stance's wrench at the CoP beside them.
   const io::Table reactions =
       io::read_storage((out / "subject02_running_arms_InducedAccelerations_induced_constraint_reactions.sto").string());
+  const io::Table at_cop = io::read_storage((out / "subject02_running_arms_stance_contact_wrench_at_cop.sto").string());
   CHECK(reactions.rows() == 36);
-  CHECK(reactions.has("total_left_foot_contact_Fy"));
-  CHECK(reactions.has("gravity_right_foot_contact_Mz"));
-  // In left stance the simulated total vertical reaction on the left foot pushes up.
+  REQUIRE(reactions.labels.size() >= 24);
+  CHECK(reactions.labels[0] == "total_right_foot_contact_ground_Fx");
+  CHECK(reactions.labels[6] == "total_right_foot_contact_calcn_r_Fx");
+  CHECK(reactions.labels[12] == "total_left_foot_contact_ground_Fx");
+  CHECK(reactions.labels[23] == "total_left_foot_contact_calcn_l_Mz");
+  CHECK(reactions.labels.size() == 2 * at_cop.labels.size());
+  CHECK(reactions.has("gravity_right_foot_contact_calcn_r_Mz"));
+  CHECK(at_cop.has("total_left_foot_contact_Fy"));
+  // In left stance the simulated total vertical reaction on the left foot pushes up: OpenSim's ground
+  // side holds it (+GRF), the foot side its opposite.
   const Eigen::Index mid = 18;
-  CHECK(reactions.values(mid, reactions.column("total_left_foot_contact_Fy")) > 0.0);
+  const double fy = reactions.values(mid, reactions.column("total_left_foot_contact_ground_Fy"));
+  CHECK(fy > 0.0);
+  CHECK(reactions.values(mid, reactions.column("total_left_foot_contact_calcn_l_Fy")) == -fy);
+  // 5e-9: half a unit of the 8th decimal place in the reactions file; the CoP file is exact.
+  CHECK(std::abs(fy - at_cop.values(mid, at_cop.column("total_left_foot_contact_Fy"))) <= 5e-9);
 }
 
 TEST_CASE("analyze_trial on the running set: residuals, and bitwise identical with 1 and 2 threads", "[iaa][trial]") {

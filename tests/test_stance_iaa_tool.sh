@@ -40,6 +40,51 @@ expect 0 "activation policy: paper," --setup "$data/subject02_Setup_IAA_02_232.x
 [ -f "$out/run/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ] || fail "running set: no mass-centre file"
 [ -f "$out/run/subject02_running_arms_InducedAccelerations_induced_constraint_reactions.sto" ] || fail "running set: no reactions file"
 
+# A setup writes OpenSim's format: the reactions with OpenSim's columns (per constraint, the ground side
+# then the rolling foot's), equal and opposite forces, output_precision's 8 decimals in every file,
+# and stance's wrench at the CoP beside them, whose force is the ground side's.
+run=$out/run/subject02_running_arms_InducedAccelerations
+reactions=${run}_induced_constraint_reactions.sto
+at_cop=$out/run/subject02_running_arms_stance_contact_wrench_at_cop.sto
+grep -q "^time	total_right_foot_contact_ground_Fx	.*	total_left_foot_contact_ground_Fy	.*	total_left_foot_contact_calcn_l_Fy	" "$reactions" ||
+  fail "running set: the reactions lack OpenSim's <c>_<constraint>_<frame>_F columns"
+[ -f "$at_cop" ] || fail "running set: no stance wrench-at-CoP file beside OpenSim's reactions"
+decimals_are "$reactions" 8 || fail "running set: the reactions are not written with output_precision's 8 decimals"
+decimals_are "${run}_center_of_mass.sto" 8 || fail "running set: the mass-centre file is not written with 8 decimals"
+d=$(max_combination "$reactions" total_left_foot_contact_ground_Fy "$reactions" total_left_foot_contact_calcn_l_Fy 1)
+number_at_most "$d" 0 || fail "running set: ground and foot sides are not equal and opposite (|sum| up to $d)"
+d=$(max_combination "$reactions" total_left_foot_contact_ground_Fy "$at_cop" total_left_foot_contact_Fy -1)
+number_at_most "$d" 0 || fail "running set: the ground side's force is not the reaction on the foot (differs by $d)"
+d=$(max_combination "$reactions" total_left_foot_contact_ground_Mx "$at_cop" total_left_foot_contact_Mx -1)
+number_above "$d" 1 || fail "running set: the ground side's moment is the moment at the CoP (differs by only $d)"
+# --format stance: the wrench on the foot at the CoP in the reactions file, numbers that read back
+# exactly, no second file; --output-precision: that many decimals.
+expect 0 "output format: stance" --setup "$data/subject02_Setup_IAA_02_232.xml" \
+  --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --format stance --out "$out/run_stance"
+grep -q "^time	total_right_foot_contact_Fx	" "$out/run_stance/subject02_running_arms_InducedAccelerations_induced_constraint_reactions.sto" ||
+  fail "--format stance: the reactions are not stance's <c>_<contact>_F columns"
+[ -f "$out/run_stance/subject02_running_arms_stance_contact_wrench_at_cop.sto" ] && fail "--format stance: a second reactions file"
+decimals_are "$out/run_stance/subject02_running_arms_InducedAccelerations_center_of_mass.sto" 8 &&
+  fail "--format stance: numbers at 8 fixed decimals"
+expect 0 "output format: opensim (4 decimal places)" --setup "$data/subject02_Setup_IAA_02_232.xml" \
+  --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --output-precision 4 --out "$out/run_p4"
+decimals_are "$out/run_p4/subject02_running_arms_InducedAccelerations_center_of_mass.sto" 4 ||
+  fail "--output-precision 4: not 4 decimals"
+states=$data/subject02_running_CMC_states_at_IAA_times.sto
+expect 2 "--output-precision applies to --format opensim" --setup "$data/subject02_Setup_IAA_02_232.xml" --states "$states" \
+  --format stance --output-precision 4
+expect 2 "'sto'" --setup "$data/subject02_Setup_IAA_02_232.xml" --states "$states" --format sto
+expect 2 "from 0 to 30" --setup "$data/subject02_Setup_IAA_02_232.xml" --states "$states" --output-precision 31
+# Translations in degrees only behind the named option, as OpenSim's in_degrees does.
+expect 0 "frames: 2" --setup "$data/subject02_Setup_IAA_02_232.xml" \
+  --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --report-coordinates pelvis_ty --out "$out/run_ty"
+grep -q "^inDegrees=no" "$out/run_ty/subject02_running_arms_InducedAccelerations_pelvis_ty.sto" || fail "pelvis_ty: converted to degrees by default"
+expect 0 "times 180/pi with in_degrees" --setup "$data/subject02_Setup_IAA_02_232.xml" \
+  --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --report-coordinates pelvis_ty --opensim-degrees-for-translations \
+  --out "$out/run_ty_deg"
+grep -q "^inDegrees=yes" "$out/run_ty_deg/subject02_running_arms_InducedAccelerations_pelvis_ty.sto" ||
+  fail "--opensim-degrees-for-translations: pelvis_ty not in degrees"
+
 # Sanity checks: printed one line each; --strict passes on the real trial and fails, with exit code 1
 # and the check's name, when the two plates' columns are exchanged (the swinging foot gets a CoP).
 expect 0 "check gravity_in_flight: " --setup "$data/subject02_Setup_IAA_02_232.xml" \
@@ -102,6 +147,8 @@ expect 2 "give --coordinates <IK .mot> or --q, --u and --udot" $id_args
 expect 2 "flag --lowpass: must be > 0 Hz" $id_args --coordinates "$ik" --lowpass 0
 
 expect 0 "--strict" --help
+expect 0 "--opensim-degrees-for-translations" --help
+expect 0 "--format opensim|stance" --help
 
 [ "$failures" -eq 0 ] && echo "all stance-iaa command checks passed"
 [ "$failures" -eq 0 ]

@@ -50,6 +50,46 @@ max_total_difference() {
     }' "$1" "$2" 2>/dev/null || echo nan
 }
 
+# decimals_are <storage> <N>: every data cell after the label line (time included) is a fixed-point
+# number with exactly N decimal places, optionally right-aligned with blanks (OpenSim's "%<N+8>.<N>lf"),
+# and there is at least one row.
+decimals_are() {
+  awk -F '\t' -v n="$2" '
+    state == 0 && $1 == "endheader" { state = 1; next }
+    state == 1 { state = 2; next }
+    state == 2 && NF > 0 {
+      rows++
+      for (i = 1; i <= NF; i++) {
+        c = $i; sub(/^ +/, "", c)
+        if (c !~ /^-?[0-9]+[.][0-9]+$/ || length(c) - index(c, ".") != n + 0) bad++
+      }
+    }
+    END { exit !(rows > 0 && bad == 0) }' "$1"
+}
+
+# max_combination <storage a> <label a> <storage b> <label b> <sign>: max |a + sign * b| over the rows
+# of two storages (the same file twice for two of its columns), "nan" unless both columns exist, the
+# files have the same rows and times, and every entry is a number (after any leading blanks).
+max_combination() {
+  awk -F '\t' -v la="$2" -v lb="$4" -v sign="$5" -v re="$number_re" '
+    FNR == 1 { file++; state = 0 }
+    state == 0 && $1 == "endheader" { state = 1; next }
+    state == 1 { want = file == 1 ? la : lb; for (i = 1; i <= NF; i++) if ($i == want) col[file] = i; state = 2; next }
+    state == 2 && NF > 1 {
+      r = ++rows[file]; t[file, r] = $1 + 0; x = $(col[file]); sub(/^ +/, "", x); v[file, r] = x
+      if (!col[file] || x !~ re) bad = 1
+    }
+    END {
+      if (file != 2 || bad || !col[1] || !col[2] || rows[1] != rows[2] || rows[1] == 0) { print "nan"; exit }
+      m = 0
+      for (r = 1; r <= rows[1]; r++) {
+        if (t[1, r] != t[2, r]) { print "nan"; exit }
+        d = v[1, r] + sign * v[2, r]; if (d < 0) d = -d; if (d > m) m = d
+      }
+      printf "%.3g\n", m
+    }' "$1" "$3" 2>/dev/null || echo nan
+}
+
 # tool_output_checks_self_test <scratch directory>: each parser passes what it must pass and fails
 # what it must fail; reports through the caller's fail().
 tool_output_checks_self_test() {
@@ -98,6 +138,31 @@ tool_output_checks_self_test() {
   number_at_most "nan" 1 && fail "self-test: nan is taken for a number"
   number_above "1e-2" 1e-3 || fail "self-test: 1e-2 is not above 1e-3"
   number_at_most "1e-2" 1e-3 && fail "self-test: 1e-2 is taken for at most 1e-3"
+
+  # Fixed-point cells: 3 decimals (padded or not) pass; 2 or 4 decimals, exponents, words fail.
+  st_fixed() { printf 'r\nendheader\ntime\ta_Fy\tb_Fy\n' >"$1"; printf '%s\n' "$2" "$3" >>"$1"; }
+  st_fixed "$st_dir/fixed.sto" "   0.100	 700.250	-700.250" "   0.200	  -0.000	   0.000"
+  decimals_are "$st_dir/fixed.sto" 3 || fail "self-test: 3-decimal cells are not taken for 3 decimals"
+  decimals_are "$st_dir/fixed.sto" 4 && fail "self-test: 3-decimal cells are taken for 4 decimals"
+  for st_bad in "0.10	700.250	-700.250" "0.100	700.2500	-700.250" "0.100	7.0025e2	-700.250" "0.100	nan	-700.250" \
+                "0.100	700	-700.250"; do
+    st_fixed "$st_dir/fixed_bad.sto" "$st_bad" "   0.200	  -0.000	   0.000"
+    decimals_are "$st_dir/fixed_bad.sto" 3 && fail "self-test: decimals_are takes '$st_bad' for 3 decimals"
+  done
+  printf 'r\nendheader\ntime\ta_Fy\n' >"$st_dir/no_rows.sto"
+  decimals_are "$st_dir/no_rows.sto" 3 && fail "self-test: decimals_are accepts a file without rows"
+  # Two sides that cancel, one that does not, a missing label, a missing file.
+  st_d=$(max_combination "$st_dir/fixed.sto" a_Fy "$st_dir/fixed.sto" b_Fy 1)
+  number_at_most "$st_d" 0 || fail "self-test: equal and opposite columns sum to '$st_d'"
+  st_fixed "$st_dir/fixed_off.sto" "   0.100	 700.250	-700.000" "   0.200	  -0.000	   0.000"
+  st_d=$(max_combination "$st_dir/fixed_off.sto" a_Fy "$st_dir/fixed_off.sto" b_Fy 1)
+  number_above "$st_d" 0.2 || fail "self-test: columns 0.25 apart sum to '$st_d'"
+  st_d=$(max_combination "$st_dir/fixed.sto" a_Fy "$st_dir/fixed_off.sto" a_Fy -1)
+  number_at_most "$st_d" 0 || fail "self-test: the same column of two files differs by '$st_d'"
+  st_d=$(max_combination "$st_dir/fixed.sto" a_Fy "$st_dir/fixed.sto" c_Fy 1)
+  number_at_most "$st_d" 1e9 && fail "self-test: a missing label gives '$st_d'"
+  st_d=$(max_combination "$st_dir/fixed.sto" a_Fy "$st_dir/missing.sto" a_Fy 1)
+  number_at_most "$st_d" 1e9 && fail "self-test: a missing file gives '$st_d'"
   return 0
 }
 

@@ -105,6 +105,21 @@ Frames and outputs
                           center_of_mass, else none); "all" for every body.
   --in-degrees yes|no     rotational coordinate accelerations in deg/s^2 (default: the setup's, else yes).
   --reactions yes|no      write the induced constraint reactions (default: the setup's, else yes).
+  --format opensim|stance output files (default: opensim with --setup, else stance). Both: the coordinate,
+                          body and center_of_mass files with OpenSim's names and columns. opensim: as
+                          OpenSim writes them, for scripts written for its files: body angular
+                          accelerations in deg/s^2 with in_degrees, numbers with --output-precision
+                          decimal places, and induced_constraint_reactions with OpenSim's columns
+                          <c>_<constraint>_<frame>_Fx..Mz, the ground side (+F, moment about the ground
+                          origin) and the foot side (-F, moment about the foot's origin), in ground
+                          axes; stance's wrench at the CoP is written too, as
+                          <name>_stance_contact_wrench_at_cop.sto. stance: body angular accelerations
+                          in rad/s^2, numbers that read back exactly, and induced_constraint_reactions
+                          holding the wrench on the foot at the CoP, <c>_<contact>_Fx..Mz.
+  --output-precision N    decimal places with --format opensim (default: the setup's output_precision, else 8).
+  --opensim-degrees-for-translations
+                          with in_degrees, multiply translational coordinates' accelerations by 180/pi
+                          too, as OpenSim does (default: they stay in m/s^2).
   --write-states FILE     write the q and u the analysis ran on (radians, <coordinate> and <coordinate>_u
                           columns, every kinematics row) as a states storage, readable by --states.
 Checks
@@ -136,9 +151,10 @@ inline const FlagSpec kFlags = {
     {"--setup", "--model", "--controls", "--states", "--coordinates", "--lowpass", "--loads", "--grf", "--contact",
      "--threshold", "--mu", "--radius", "--policy", "--max-passes", "--contributors", "--forces", "--moment-arms-dir", "--t0",
      "--t1", "--step-interval", "--threads", "--out", "--name", "--report-coordinates", "--bodies", "--in-degrees",
-     "--reactions", "--muscles", "--q", "--u", "--udot", "--write-inverse-dynamics", "--write-states"},
+     "--reactions", "--muscles", "--q", "--u", "--udot", "--write-inverse-dynamics", "--write-states", "--format",
+     "--output-precision"},
     {"--actuators", "--group"},
-    {"--all-rows-on", "--strict", "--list-models"}};
+    {"--all-rows-on", "--strict", "--list-models", "--opensim-degrees-for-translations"}};
 
 /// Joint moments of an inverse dynamics table as generalized-force columns, interpolated linearly.
 struct JointMoments {
@@ -216,6 +232,8 @@ struct IaaRun {
   int step = 1;
   bool center_of_mass = true;
   std::vector<std::string> coordinates;  ///< to report
+  trial::OutputFormat output_format = trial::OutputFormat::Stance;
+  int output_precision = 8;  ///< decimal places of --format opensim
   std::vector<Eigen::Index> rows;
   trial::TrialResult result;
   std::vector<std::string> files;
@@ -525,6 +543,19 @@ struct IaaRun {
       options.engine.contacts.policy = contact::ActivationPolicy::AllRowsOn;
       notes.push_back("compute_potentials_only: every contact row is on while loaded (as OpenSim); muscle potentials are not computed");
     }
+    output_format = parse_choice(a, "--format", {"opensim", "stance"}, setup ? "opensim" : "stance") == "opensim"
+                        ? trial::OutputFormat::OpenSim
+                        : trial::OutputFormat::Stance;
+    if (a.has("--output-precision")) {
+      if (output_format != trial::OutputFormat::OpenSim)
+        throw UsageError("--output-precision applies to --format opensim (stance's format writes numbers that read back exactly)");
+      const std::string& v = a.get("--output-precision");
+      const double p = number_of("--output-precision", v);
+      if (p != std::floor(p) || p < 0 || p > 30) throw UsageError("flag --output-precision: '" + v + "' is not a whole number from 0 to 30");
+      output_precision = static_cast<int>(p);
+    } else if (setup) {
+      output_precision = setup->output_precision;
+    }
     options.engine.contacts.max_passes = parse_positive_int(a, "--max-passes", 1);
     options.threads = parse_positive_int(a, "--threads", 1);
     options.progress = terminal_progress("stance-iaa");
@@ -593,6 +624,15 @@ struct IaaRun {
     output.center_of_mass = center_of_mass;
     output.constraint_reactions =
         !contacts.empty() && parse_choice(a, "--reactions", {"yes", "no"}, iaa_settings ? (iaa_settings->report_constraint_reactions ? "yes" : "no") : "yes") == "yes";
+    output.format = output_format;
+    output.output_precision = output_precision;
+    output.opensim_degrees_for_translations = a.on("--opensim-degrees-for-translations");
+    // OpenSim orders a constraint's two sides by its bodies: a Point or Weld whose body_1 is the foot
+    // puts the foot side first (a rolling constraint's surface, ground, comes first).
+    if (iaa_settings && iaa_settings->constraints.size() == contacts.size())
+      for (const io::IaaConstraintSpec& c : iaa_settings->constraints)
+        output.foot_side_first.push_back((c.kind == io::IaaConstraintKind::Point || c.kind == io::IaaConstraintKind::Weld) &&
+                                         c.body_1 != "ground");
     // Header notes are free text: a '=' (possible in a path) would read as a header key.
     const auto note = [](std::string text) {
       std::replace(text.begin(), text.end(), '=', ':');
@@ -602,6 +642,10 @@ struct IaaRun {
     output.notes.push_back(note(std::string("ground reactions: ") + result.ground_reactions));
     output.notes.push_back(note("sampling: " + result.sampling));
     for (const trial::TrialCheck& c : result.checks.checks) output.notes.push_back(note(trial::format_check(c)));
+    notes.push_back(std::string("output format: ") + trial::to_string(output.format) +
+                    (output.format == trial::OutputFormat::OpenSim ? " (" + std::to_string(output.output_precision) + " decimal places)"
+                                                                   : std::string(" (numbers read back exactly)")) +
+                    (output.opensim_degrees_for_translations ? "; translations in m/s^2 times 180/pi with in_degrees, as OpenSim" : ""));
     files = trial::write_iaa_outputs(result, model, output);
     if (id && a.has("--write-inverse-dynamics")) {
       io::write_storage(a.get("--write-inverse-dynamics"), id->to_table());
