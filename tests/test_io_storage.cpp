@@ -16,6 +16,7 @@
 #include <fstream>
 #include <limits>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -385,6 +386,34 @@ TEST_CASE("missing coordinates are listed together; a wrong inDegrees=no is flag
   CHECK(qd(0, hip) == Approx(18.16813630 * kPi / 180.0).epsilon(1e-15));
   CHECK(qd(0, model.coordinate_index("pelvis_tx")) == 0.58746651);
   CHECK(qd.col(model.coordinate_index("arm_flex_r")).isZero(0.0));
+}
+
+TEST_CASE("OpenSim's fixed-point numbers: p decimal places in p + 8 characters", "[io][storage][write]") {
+  Table t;
+  t.labels = {"a", "b", "c"};
+  t.time = {0.0, 0.0125};
+  t.values.resize(2, 3);
+  t.values << 1.0 / 3.0, -2.5, std::numeric_limits<double>::quiet_NaN(),  //
+      123456789.5, -1e-12, std::numeric_limits<double>::infinity();
+  const std::string path = (scratch() / "fixed.sto").string();
+  StorageWriteOptions fixed;
+  fixed.fixed_decimals = 4;
+  write_storage(path, t, fixed);
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  // "%12.4lf" as OpenSim's IO::GetDoubleOutputFormat for output_precision 4; NaN as stance writes it.
+  CHECK(text.str().find("time\ta\tb\tc\n      0.0000\t      0.3333\t     -2.5000\tNaN\n") != std::string::npos);
+  CHECK(text.str().find("\n      0.0125\t123456789.5000\t     -0.0000\t         inf\n") != std::string::npos);
+  const Table back = read_storage(path);
+  CHECK(back.values(0, 0) == 0.3333);
+  CHECK(back.values(1, 0) == 123456789.5);
+  CHECK(std::isnan(back.values(0, 2)));
+  // Times that print alike would not read back; more than 30 places are not written.
+  fixed.fixed_decimals = 1;
+  CHECK_THROWS_WITH(write_storage(path, t, fixed), Contains("at 1 decimal places the times 0 and 0.0125 s (rows 0 and 1) print as 0.0 and 0.0"));
+  fixed.fixed_decimals = 31;
+  CHECK_THROWS_WITH(write_storage(path, t, fixed), Contains("at most 30 decimal places"));
 }
 
 TEST_CASE("write then read is bit-identical", "[io][storage][write]") {
