@@ -11,6 +11,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +19,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 using namespace stance;
@@ -121,8 +123,8 @@ TEST_CASE("OpenSim-format reactions: both sides per constraint, about each body'
   CHECK(std::find(written.begin(), written.end(), cop_file) != written.end());
   const io::Table t = io::read_storage(reactions_file);
 
-  // OpenSim's labels (Constraint::getRecordLabels, prefixed by the contributor): per contributor, per
-  // constraint, its constrained bodies in order, each Fx Fy Fz Mx My Mz.
+  // OpenSim's labels (docs/opensim-compatibility.md#outputs): per contributor, per constraint, its
+  // constrained bodies in order, each Fx Fy Fz Mx My Mz.
   std::vector<std::string> expected;
   for (const char* c : {"total", "gravity"})
     for (const auto& [contact, first, second] :

@@ -22,8 +22,8 @@
 ///  - OpenSim's format: that file with OpenSim's columns, per contributor and contact the two sides
 ///    of the constraint in the constraint's body order (`foot_side_first`), each
 ///    `<c>_<contact>_<frame>_Fx Fy Fz Mx My Mz`, `<frame>` the ground body's or the foot body's name,
-///    in ground axes, with OpenSim's signs (its Constraint::getRecordValues reports Simbody's
-///    constraint body forces, which are opposite in sign to the forces the constraint applies):
+///    in ground axes, with OpenSim's signs (it reports Simbody's constraint body forces, which are
+///    opposite in sign to the forces the constraint applies; docs/opensim-compatibility.md#outputs):
 ///      ground side: force +F, moment M + p_CoP × F (about the ground origin);
 ///      foot side:   force −F, moment −(M + (p_CoP − p_Fo) × F) (about the foot body's origin Fo),
 ///    with [M; F] the reaction on the foot at the CoP p_CoP (N·m, N) and p_Fo the foot origin at the
