@@ -3,9 +3,9 @@
 // against hand-computed moment transfers, the degree conversions, the number of decimal places, and
 // stance's wrench at the CoP beside them; each file read back with io::read_storage.
 
-#include <stance/trial/outputs.hpp>
 #include <stance/io/osim.hpp>
 #include <stance/io/storage.hpp>
+#include <stance/trial/outputs.hpp>
 
 #include "support/tool_runs.hpp"
 
@@ -93,7 +93,8 @@ inline std::vector<std::string> storage_cells(const std::string& path) {
   std::vector<std::string> cells;
   while (std::getline(in, line)) {
     std::size_t start = 0;
-    for (std::size_t tab; (tab = line.find('\t', start)) != std::string::npos; start = tab + 1) cells.push_back(line.substr(start, tab - start));
+    for (std::size_t tab; (tab = line.find('\t', start)) != std::string::npos; start = tab + 1)
+      cells.push_back(line.substr(start, tab - start));
     cells.push_back(line.substr(start));
   }
   return cells;
@@ -128,9 +129,11 @@ TEST_CASE("OpenSim-format reactions: both sides per constraint, about each body'
   std::vector<std::string> expected;
   for (const char* c : {"total", "gravity"})
     for (const auto& [contact, first, second] :
-         {std::tuple<std::string, std::string, std::string>{"right_contact", "ground", "calcn_r"}, {"left_contact", "calcn_l", "ground"}})
+         {std::tuple<std::string, std::string, std::string>{"right_contact", "ground", "calcn_r"},
+          {"left_contact", "calcn_l", "ground"}})
       for (const std::string& frame : {first, second})
-        for (const char* part : {"_Fx", "_Fy", "_Fz", "_Mx", "_My", "_Mz"}) expected.push_back(std::string(c) + "_" + contact + "_" + frame + part);
+        for (const char* part : {"_Fx", "_Fy", "_Fz", "_Mx", "_My", "_Mz"})
+          expected.push_back(std::string(c) + "_" + contact + "_" + frame + part);
   CHECK(t.labels == expected);
   REQUIRE(t.rows() == 2);
 
@@ -140,8 +143,9 @@ TEST_CASE("OpenSim-format reactions: both sides per constraint, about each body'
   // CoP × F with CoP = (0.6, 0, 0.15): (0 − 105, 4.5 + 12, 420 − 0) = (−105, 16.5, 420);
   // ground side M + CoP × F = (−104, 21.5, 418).
   const std::vector<std::pair<std::string, double>> right = {
-      {"ground_Fx", 30.0},  {"ground_Fy", 700.0},  {"ground_Fz", -20.0},  {"ground_Mx", -104.0}, {"ground_My", 21.5},  {"ground_Mz", 418.0},
-      {"calcn_r_Fx", -30.0}, {"calcn_r_Fy", -700.0}, {"calcn_r_Fz", 20.0}, {"calcn_r_Mx", 138.0}, {"calcn_r_My", -13.0}, {"calcn_r_Mz", -69.5}};
+      {"ground_Fx", 30.0},  {"ground_Fy", 700.0},  {"ground_Fz", -20.0},  {"ground_Mx", -104.0},
+      {"ground_My", 21.5},  {"ground_Mz", 418.0},  {"calcn_r_Fx", -30.0}, {"calcn_r_Fy", -700.0},
+      {"calcn_r_Fz", 20.0}, {"calcn_r_Mx", 138.0}, {"calcn_r_My", -13.0}, {"calcn_r_Mz", -69.5}};
   for (Eigen::Index row : {0, 1})
     for (const auto& [label, value] : right) {
       CAPTURE(row, label);

@@ -411,7 +411,8 @@ TEST_CASE("OpenSim's fixed-point numbers: p decimal places in p + 8 characters",
   CHECK(std::isnan(back.values(0, 2)));
   // Times that print alike would not read back; more than 30 places are not written.
   fixed.fixed_decimals = 1;
-  CHECK_THROWS_WITH(write_storage(path, t, fixed), Contains("at 1 decimal places the times 0 and 0.0125 s (rows 0 and 1) print as 0.0 and 0.0"));
+  CHECK_THROWS_WITH(write_storage(path, t, fixed),
+                    Contains("at 1 decimal places the times 0 and 0.0125 s (rows 0 and 1) print as 0.0 and 0.0"));
   fixed.fixed_decimals = 31;
   CHECK_THROWS_WITH(write_storage(path, t, fixed), Contains("at most 30 decimal places"));
 }

@@ -482,14 +482,14 @@ inline void write_storage(const std::string& path, const Table& table, const Sto
   };
   if (decimals >= 0) {
     for (std::size_t r = 1; r < table.time.size(); ++r) {
-      const std::string before = detail::format_fixed(table.time[r - 1], decimals), now = detail::format_fixed(table.time[r], decimals);
+      const std::string before = detail::format_fixed(table.time[r - 1], decimals),
+                        now = detail::format_fixed(table.time[r], decimals);
       double t_before = 0.0, t_now = 0.0;
       detail::parse_number(detail::trim(before), t_before);
       detail::parse_number(detail::trim(now), t_now);
-      require(t_now > t_before, where, ": at ", decimals, " decimal places the times ",
-              detail::format_number(table.time[r - 1]), " and ", detail::format_number(table.time[r]), " s (rows ", r - 1, " and ",
-              r, ") print as ", detail::trim(before), " and ", detail::trim(now),
-              ", which would not read back as increasing times: write more decimal places");
+      require(t_now > t_before, where, ": at ", decimals, " decimal places the times ", detail::format_number(table.time[r - 1]),
+              " and ", detail::format_number(table.time[r]), " s (rows ", r - 1, " and ", r, ") print as ", detail::trim(before),
+              " and ", detail::trim(now), ", which would not read back as increasing times: write more decimal places");
     }
   }
 

@@ -177,7 +177,8 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
     feet.push_back(detail::foot_bodies(model, foot_body.back()));
   }
   // Sized here, so that the frame loop only writes into them.
-  for (TrialFrame& f : out.frames) f.foot_origin_G.assign(nc, Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  for (TrialFrame& f : out.frames)
+    f.foot_origin_G.assign(nc, Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
   const Eigen::Vector3d up = detail::up_direction(model);
 
   const std::size_t frames = rows.size();

@@ -160,8 +160,8 @@ inline void opensim_reaction_sides(const TrialFrame& frame, std::size_t c, Eigen
   if (M.isZero(0.0) && F.isZero(0.0)) return;
   const Eigen::Vector3d& cop = frame.inputs.at(c).cop_G;
   const Eigen::Vector3d& origin = frame.foot_origin_G.at(c);
-  require(cop.allFinite() && origin.allFinite(), "write_iaa_outputs: frame at t = ", frame.time, " s has a reaction on contact ", c,
-          " but no finite CoP or foot origin");
+  require(cop.allFinite() && origin.allFinite(), "write_iaa_outputs: frame at t = ", frame.time, " s has a reaction on contact ",
+          c, " but no finite CoP or foot origin");
   ground << F, M + cop.cross(F);
   foot << -F, -(M + (cop - origin).cross(F));
 }
@@ -262,8 +262,9 @@ inline std::vector<std::string> write_iaa_outputs(const TrialResult& r, const Mo
     if (!opensim) {
       std::vector<std::string> notes = comments;
       notes.push_back("stance reports " + cop_note + ".");
-      notes.push_back("OpenSim reports the ground side and the foot side about each body's origin: its ground-side forces "
-                      "equal these forces, its moments differ by (CoP - origin) x F (--format opensim writes its columns).");
+      notes.push_back(
+          "OpenSim reports the ground side and the foot side about each body's origin: its ground-side forces "
+          "equal these forces, its moments differ by (CoP - origin) x F (--format opensim writes its columns).");
       written.push_back(detail::output_path(o, "induced_constraint_reactions"));
       detail::write_with_comments(written.back(), detail::wrench_at_cop_table(r, reactions_name), notes, numbers);
     } else {
@@ -294,10 +295,13 @@ inline std::vector<std::string> write_iaa_outputs(const TrialResult& r, const Mo
           }
       }
       std::vector<std::string> notes = comments;
-      notes.push_back("OpenSim's columns: per contributor and constraint, its two sides <frame>_Fx Fy Fz Mx My Mz in the constraint's "
-                      "body order, ground axes, with OpenSim's signs (Simbody's constraint body forces).");
-      notes.push_back("ground side: +F and M + p_CoP x F about the ground origin; foot side: -F and -(M + (p_CoP - p_origin) x F) "
-                      "about the foot body's origin, with [M; F] " + cop_note + ".");
+      notes.push_back(
+          "OpenSim's columns: per contributor and constraint, its two sides <frame>_Fx Fy Fz Mx My Mz in the constraint's "
+          "body order, ground axes, with OpenSim's signs (Simbody's constraint body forces).");
+      notes.push_back(
+          "ground side: +F and M + p_CoP x F about the ground origin; foot side: -F and -(M + (p_CoP - p_origin) x F) "
+          "about the foot body's origin, with [M; F] " +
+          cop_note + ".");
       notes.push_back("stance's wrench at the CoP itself: " + o.name + "_stance_contact_wrench_at_cop.sto");
       written.push_back(detail::output_path(o, "induced_constraint_reactions"));
       detail::write_with_comments(written.back(), t, notes, numbers);
@@ -305,8 +309,8 @@ inline std::vector<std::string> write_iaa_outputs(const TrialResult& r, const Mo
       std::vector<std::string> cop_notes = comments;
       cop_notes.push_back("stance's columns: per contributor and contact, " + cop_note + ".");
       written.push_back((std::filesystem::path(o.directory) / (o.name + "_stance_contact_wrench_at_cop.sto")).string());
-      detail::write_with_comments(written.back(), detail::wrench_at_cop_table(r, o.name + "_stance_contact_wrench_at_cop"), cop_notes,
-                                  numbers);
+      detail::write_with_comments(written.back(), detail::wrench_at_cop_table(r, o.name + "_stance_contact_wrench_at_cop"),
+                                  cop_notes, numbers);
     }
   }
   return written;
