@@ -548,10 +548,12 @@ struct IaaRun {
                         : trial::OutputFormat::Stance;
     if (a.has("--output-precision")) {
       if (output_format != trial::OutputFormat::OpenSim)
-        throw UsageError("--output-precision applies to --format opensim (stance's format writes numbers that read back exactly)");
+        throw UsageError(
+            "--output-precision applies to --format opensim (stance's format writes numbers that read back exactly)");
       const std::string& v = a.get("--output-precision");
       const double p = number_of("--output-precision", v);
-      if (p != std::floor(p) || p < 0 || p > 30) throw UsageError("flag --output-precision: '" + v + "' is not a whole number from 0 to 30");
+      if (p != std::floor(p) || p < 0 || p > 30)
+        throw UsageError("flag --output-precision: '" + v + "' is not a whole number from 0 to 30");
       output_precision = static_cast<int>(p);
     } else if (setup) {
       output_precision = setup->output_precision;
@@ -642,10 +644,12 @@ struct IaaRun {
     output.notes.push_back(note(std::string("ground reactions: ") + result.ground_reactions));
     output.notes.push_back(note("sampling: " + result.sampling));
     for (const trial::TrialCheck& c : result.checks.checks) output.notes.push_back(note(trial::format_check(c)));
-    notes.push_back(std::string("output format: ") + trial::to_string(output.format) +
-                    (output.format == trial::OutputFormat::OpenSim ? " (" + std::to_string(output.output_precision) + " decimal places)"
-                                                                   : std::string(" (numbers read back exactly)")) +
-                    (output.opensim_degrees_for_translations ? "; translations in m/s^2 times 180/pi with in_degrees, as OpenSim" : ""));
+    const std::string precision = output.format == trial::OutputFormat::OpenSim
+                                      ? " (" + std::to_string(output.output_precision) + " decimal places)"
+                                      : std::string(" (numbers read back exactly)");
+    notes.push_back(std::string("output format: ") + trial::to_string(output.format) + precision +
+                    (output.opensim_degrees_for_translations ? "; translations in m/s^2 times 180/pi with in_degrees, as OpenSim"
+                                                             : ""));
     files = trial::write_iaa_outputs(result, model, output);
     if (id && a.has("--write-inverse-dynamics")) {
       io::write_storage(a.get("--write-inverse-dynamics"), id->to_table());
