@@ -122,6 +122,19 @@ expect 0 "checks: FAILED" --setup "$data/subject02_Setup_IAA_02_232.xml" \
 expect 1 "' failed: " --setup "$data/subject02_Setup_IAA_02_232.xml" \
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --loads "$out/swapped_grf.xml" --step-interval 1 --strict \
   --out "$out/swapped_strict"
+# The ExternalForces in the other order than the constraints that replace them (OpenSim pairs by
+# order): a warning in the summary and the files' headers, an error naming the setup with --strict.
+sed -e 's#<applied_to_body>calcn_r<#<applied_to_body>X<#; s#<applied_to_body>calcn_l<#<applied_to_body>calcn_r<#; s#<applied_to_body>X<#<applied_to_body>calcn_l<#' \
+    -e "s#<datafile>#<datafile>$(cd "$data" && pwd)/#" "$data/subject02_grf_HiFreq.xml" >"$out/reordered_grf.xml"
+expect 0 "warning: constraint 'right_foot_contact' is on calcn_r while its paired ExternalForce 'ExternalForce_1' is applied to calcn_l" \
+  --setup "$data/subject02_Setup_IAA_02_232.xml" --states "$data/subject02_running_CMC_states_at_IAA_times.sto" \
+  --loads "$out/reordered_grf.xml" --out "$out/reordered"
+grep -qF "warning: constraint 'right_foot_contact'" "$out/reordered/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ||
+  fail "reordered forces: the warning is not in the output headers"
+expect 1 "subject02_Setup_IAA_02_232.xml:" --setup "$data/subject02_Setup_IAA_02_232.xml" \
+  --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --loads "$out/reordered_grf.xml" --strict --out "$out/reordered_strict"
+grep -qF "paired ExternalForce" "$out/stderr" || fail "reordered forces with --strict: the error does not say why"
+
 # Time ranges outside the kinematics are errors naming both ranges (PROVENANCE: states 0.74-1.02 s).
 expect 1 "[0.74, 1.02] s" --setup "$data/subject02_Setup_IAA_02_232.xml" \
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --t0 0.5 --out "$out/range"

@@ -208,6 +208,8 @@ struct IaaRun {
   std::ostream& out;
   std::chrono::steady_clock::time_point clock_start = std::chrono::steady_clock::now();
   std::vector<std::string> not_computed, notes;
+  /// Inputs that are probably wrong but were used as given (--strict makes each an error).
+  std::vector<std::string> input_warnings;
 
   std::optional<io::AnalyzeSetup> setup;
   const io::InducedAccelerationsSettings* iaa_settings = nullptr;
@@ -432,9 +434,16 @@ struct IaaRun {
             io::fail_at(io::FileLocation{setup->file, c.line, c.column}, "constraint <", c.element, "> '", c.name,
                         "' is not supported (RollingOnSurfaceConstraint, PointConstraint, WeldConstraint are)");
           }
-          if (body != src.body_name)
-            notes.push_back("constraint '" + name + "' is on " + body + " while its paired ExternalForce '" + src.name + "' is applied to " +
-                            src.body_name + " (OpenSim pairs them by order, and so does stance)");
+          if (body != src.body_name) {
+            // The i-th constraint replaces the i-th force: a different body means a swapped order, and
+            // the contact's rows would be enforced at a CoP measured under the other foot.
+            const std::string what = "constraint '" + name + "' is on " + body + " while its paired ExternalForce '" +
+                                     src.name + "' is applied to " + src.body_name +
+                                     " (OpenSim pairs them by order, and so does stance: list the constraints in the "
+                                     "order of the ExternalLoads' forces)";
+            if (a.on("--strict")) io::fail_at(io::FileLocation{setup->file, c.line, c.column}, what);
+            input_warnings.push_back(what);
+          }
         }
         p.friction_coefficient = parse_number(a, "--mu", p.friction_coefficient);
         p.contact_radius = parse_number(a, "--radius", p.contact_radius);
@@ -632,6 +641,7 @@ struct IaaRun {
       for (const trial::TrialCheck& c : result.checks.checks) out << trial::format_check(c) << "\n";
       // The summary is not printed: the input's warnings may be why the check failed.
       for (const std::string& w : kinematics.warnings) out << "warning: " << w << "\n";
+      for (const std::string& w : input_warnings) out << "warning: " << w << "\n";
       trial::require_checks(result.checks);
     }
 
@@ -661,6 +671,7 @@ struct IaaRun {
     output.notes.push_back(note(std::string("ground reactions: ") + result.ground_reactions));
     output.notes.push_back(note("sampling: " + result.sampling));
     for (const trial::TrialCheck& c : result.checks.checks) output.notes.push_back(note(trial::format_check(c)));
+    for (const std::string& w : input_warnings) output.notes.push_back(note("warning: " + w));
     const std::string precision = output.format == trial::OutputFormat::OpenSim
                                       ? " (" + std::to_string(output.output_precision) + " decimal places)"
                                       : std::string(" (numbers read back exactly)");
@@ -721,6 +732,7 @@ struct IaaRun {
     out << "time: " << seconds << " s (" << result.seconds << " s in " << result.threads << " thread(s) for the frames)\n";
     for (const std::string& n : notes) out << "note: " << n << "\n";
     for (const std::string& n : kinematics.warnings) out << "warning: " << n << "\n";
+    for (const std::string& n : input_warnings) out << "warning: " << n << "\n";
     for (const std::string& n : not_computed) out << "not computed: " << n << "\n";
     for (const std::string& f : files) out << "wrote " << f << "\n";
   }
