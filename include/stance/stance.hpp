@@ -16,5 +16,6 @@
 #include "stance/contact/models.hpp"
 #include "stance/model/data.hpp"
 #include "stance/model/model.hpp"
+#include "stance/model/model_constraints.hpp"
 #include "stance/solver/constrained_solver.hpp"
 #include "stance/solver/weighted_solver.hpp"
