@@ -108,6 +108,21 @@ Frames and outputs
                           center_of_mass, else none); "all" for every body.
   --in-degrees yes|no     rotational coordinate accelerations in deg/s^2 (default: the setup's, else yes).
   --reactions yes|no      write the induced constraint reactions (default: the setup's, else yes).
+  --format opensim|stance output files (default: opensim with --setup, else stance). Both: the coordinate,
+                          body and center_of_mass files with OpenSim's names and columns. opensim: as
+                          OpenSim writes them, for scripts written for its files: body angular
+                          accelerations in deg/s^2 with in_degrees, numbers with --output-precision
+                          decimal places, and induced_constraint_reactions with OpenSim's columns
+                          <c>_<constraint>_<frame>_Fx..Mz, the ground side (+F, moment about the ground
+                          origin) and the foot side (-F, moment about the foot's origin), in ground
+                          axes; stance's wrench at the CoP is written too, as
+                          <name>_stance_contact_wrench_at_cop.sto. stance: body angular accelerations
+                          in rad/s^2, numbers that read back exactly, and induced_constraint_reactions
+                          holding the wrench on the foot at the CoP, <c>_<contact>_Fx..Mz.
+  --output-precision N    decimal places with --format opensim (default: the setup's output_precision, else 8).
+  --opensim-degrees-for-translations
+                          with in_degrees, multiply translational coordinates' accelerations by 180/pi
+                          too, as OpenSim does (default: they stay in m/s^2).
   --write-states FILE     write the q and u the analysis ran on (radians, <coordinate> and <coordinate>_u
                           columns, every kinematics row) as a states storage, readable by --states.
 Checks
@@ -140,9 +155,10 @@ inline const FlagSpec kFlags = {
     {"--setup", "--model", "--controls", "--states", "--coordinates", "--lowpass", "--loads", "--grf", "--contact",
      "--threshold", "--mu", "--radius", "--policy", "--max-passes", "--contributors", "--forces", "--moment-arms-dir", "--t0",
      "--t1", "--step-interval", "--threads", "--out", "--name", "--report-coordinates", "--bodies", "--in-degrees",
-     "--reactions", "--muscles", "--q", "--u", "--udot", "--write-inverse-dynamics", "--write-states"},
+     "--reactions", "--muscles", "--q", "--u", "--udot", "--write-inverse-dynamics", "--write-states", "--format",
+     "--output-precision"},
     {"--actuators", "--group"},
-    {"--all-rows-on", "--strict", "--list-models", "--free-locked-coordinates"}};
+    {"--all-rows-on", "--strict", "--list-models", "--free-locked-coordinates", "--opensim-degrees-for-translations"}};
 
 /// Joint moments of an inverse dynamics table as generalized-force columns, interpolated linearly.
 struct JointMoments {
@@ -192,6 +208,8 @@ struct IaaRun {
   std::ostream& out;
   std::chrono::steady_clock::time_point clock_start = std::chrono::steady_clock::now();
   std::vector<std::string> not_computed, notes;
+  /// Inputs that are probably wrong but were used as given (--strict makes each an error).
+  std::vector<std::string> input_warnings;
 
   std::optional<io::AnalyzeSetup> setup;
   const io::InducedAccelerationsSettings* iaa_settings = nullptr;
@@ -220,6 +238,8 @@ struct IaaRun {
   int step = 1;
   bool center_of_mass = true;
   std::vector<std::string> coordinates;  ///< to report
+  trial::OutputFormat output_format = trial::OutputFormat::Stance;
+  int output_precision = 8;  ///< decimal places of --format opensim
   std::vector<Eigen::Index> rows;
   trial::TrialResult result;
   std::vector<std::string> files;
@@ -414,9 +434,16 @@ struct IaaRun {
             io::fail_at(io::FileLocation{setup->file, c.line, c.column}, "constraint <", c.element, "> '", c.name,
                         "' is not supported (RollingOnSurfaceConstraint, PointConstraint, WeldConstraint are)");
           }
-          if (body != src.body_name)
-            notes.push_back("constraint '" + name + "' is on " + body + " while its paired ExternalForce '" + src.name + "' is applied to " +
-                            src.body_name + " (OpenSim pairs them by order, and so does stance)");
+          if (body != src.body_name) {
+            // The i-th constraint replaces the i-th force: a different body means a swapped order, and
+            // the contact's rows would be enforced at a CoP measured under the other foot.
+            const std::string what = "constraint '" + name + "' is on " + body + " while its paired ExternalForce '" +
+                                     src.name + "' is applied to " + src.body_name +
+                                     " (OpenSim pairs them by order, and so does stance: list the constraints in the "
+                                     "order of the ExternalLoads' forces)";
+            if (a.on("--strict")) io::fail_at(io::FileLocation{setup->file, c.line, c.column}, what);
+            input_warnings.push_back(what);
+          }
         }
         p.friction_coefficient = parse_number(a, "--mu", p.friction_coefficient);
         p.contact_radius = parse_number(a, "--radius", p.contact_radius);
@@ -499,9 +526,12 @@ struct IaaRun {
       const JointMoments* jm = &*moments;
       options.extra.forces = [jm](double t, Eigen::Index, Eigen::Ref<Eigen::MatrixXd> F) {
         const std::vector<double>& time = jm->table.time;
-        if (t < time.front() || t > time.back())
-          io::fail_at(io::FileLocation{jm->table.file, 0, 0}, "time ", t, " s is outside the joint moments' range [", time.front(), ", ",
-                      time.back(), "] s");
+        const double slack = io::time_tolerance(time);  // the rounding of printed times
+        if (!(t >= time.front() - slack && t <= time.back() + slack))
+          io::fail_at(io::FileLocation{jm->table.file, 0, 0}, "time ", io::detail::format_time(t),
+                      " s is outside the joint moments' range [", io::detail::format_time(time.front()), ", ",
+                      io::detail::format_time(time.back()), "] s");
+        t = std::clamp(t, time.front(), time.back());
         std::size_t i = static_cast<std::size_t>(std::upper_bound(time.begin(), time.end(), t) - time.begin());
         i = std::min(std::max<std::size_t>(i, 1), time.size() - 1);
         const double s = time.size() > 1 ? (t - time[i - 1]) / (time[i] - time[i - 1]) : 0.0;
@@ -536,6 +566,21 @@ struct IaaRun {
     if (iaa_settings && iaa_settings->compute_potentials_only && !a.on("--all-rows-on") && !a.has("--policy")) {
       options.engine.contacts.policy = contact::ActivationPolicy::AllRowsOn;
       notes.push_back("compute_potentials_only: every contact row is on while loaded (as OpenSim); muscle potentials are not computed");
+    }
+    output_format = parse_choice(a, "--format", {"opensim", "stance"}, setup ? "opensim" : "stance") == "opensim"
+                        ? trial::OutputFormat::OpenSim
+                        : trial::OutputFormat::Stance;
+    if (a.has("--output-precision")) {
+      if (output_format != trial::OutputFormat::OpenSim)
+        throw UsageError(
+            "--output-precision applies to --format opensim (stance's format writes numbers that read back exactly)");
+      const std::string& v = a.get("--output-precision");
+      const double p = number_of("--output-precision", v);
+      if (p != std::floor(p) || p < 0 || p > 30)
+        throw UsageError("flag --output-precision: '" + v + "' is not a whole number from 0 to 30");
+      output_precision = static_cast<int>(p);
+    } else if (setup) {
+      output_precision = setup->output_precision;
     }
     options.engine.contacts.max_passes = parse_positive_int(a, "--max-passes", 1);
     options.threads = parse_positive_int(a, "--threads", 1);
@@ -594,6 +639,9 @@ struct IaaRun {
         trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), actuators ? &*actuators : nullptr, options);
     if (a.on("--strict") && !result.checks.passed()) {
       for (const trial::TrialCheck& c : result.checks.checks) out << trial::format_check(c) << "\n";
+      // The summary is not printed: the input's warnings may be why the check failed.
+      for (const std::string& w : kinematics.warnings) out << "warning: " << w << "\n";
+      for (const std::string& w : input_warnings) out << "warning: " << w << "\n";
       trial::require_checks(result.checks);
     }
 
@@ -605,6 +653,15 @@ struct IaaRun {
     output.center_of_mass = center_of_mass;
     output.constraint_reactions =
         !contacts.empty() && parse_choice(a, "--reactions", {"yes", "no"}, iaa_settings ? (iaa_settings->report_constraint_reactions ? "yes" : "no") : "yes") == "yes";
+    output.format = output_format;
+    output.output_precision = output_precision;
+    output.opensim_degrees_for_translations = a.on("--opensim-degrees-for-translations");
+    // OpenSim orders a constraint's two sides by its bodies: a Point or Weld whose body_1 is the foot
+    // puts the foot side first (a rolling constraint's surface, ground, comes first).
+    if (iaa_settings && iaa_settings->constraints.size() == contacts.size())
+      for (const io::IaaConstraintSpec& c : iaa_settings->constraints)
+        output.foot_side_first.push_back((c.kind == io::IaaConstraintKind::Point || c.kind == io::IaaConstraintKind::Weld) &&
+                                         c.body_1 != "ground");
     // Header notes are free text: a '=' (possible in a path) would read as a header key.
     const auto note = [](std::string text) {
       std::replace(text.begin(), text.end(), '=', ':');
@@ -614,6 +671,13 @@ struct IaaRun {
     output.notes.push_back(note(std::string("ground reactions: ") + result.ground_reactions));
     output.notes.push_back(note("sampling: " + result.sampling));
     for (const trial::TrialCheck& c : result.checks.checks) output.notes.push_back(note(trial::format_check(c)));
+    for (const std::string& w : input_warnings) output.notes.push_back(note("warning: " + w));
+    const std::string precision = output.format == trial::OutputFormat::OpenSim
+                                      ? " (" + std::to_string(output.output_precision) + " decimal places)"
+                                      : std::string(" (numbers read back exactly)");
+    notes.push_back(std::string("output format: ") + trial::to_string(output.format) + precision +
+                    (output.opensim_degrees_for_translations ? "; translations in m/s^2 times 180/pi with in_degrees, as OpenSim"
+                                                             : ""));
     files = trial::write_iaa_outputs(result, model, output);
     if (id && a.has("--write-inverse-dynamics")) {
       io::write_storage(a.get("--write-inverse-dynamics"), id->to_table());
@@ -668,6 +732,7 @@ struct IaaRun {
     out << "time: " << seconds << " s (" << result.seconds << " s in " << result.threads << " thread(s) for the frames)\n";
     for (const std::string& n : notes) out << "note: " << n << "\n";
     for (const std::string& n : kinematics.warnings) out << "warning: " << n << "\n";
+    for (const std::string& n : input_warnings) out << "warning: " << n << "\n";
     for (const std::string& n : not_computed) out << "not computed: " << n << "\n";
     for (const std::string& f : files) out << "wrote " << f << "\n";
   }
