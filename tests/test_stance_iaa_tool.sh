@@ -135,6 +135,25 @@ expect 1 "subject02_Setup_IAA_02_232.xml:" --setup "$data/subject02_Setup_IAA_02
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --loads "$out/reordered_grf.xml" --strict --out "$out/reordered_strict"
 grep -qF "paired ExternalForce" "$out/stderr" || fail "reordered forces with --strict: the error does not say why"
 
+# A setup with <coordinates_file> and <speeds_file> (OpenSim's AnalyzeTool: u from the speeds table, as
+# it is). The CMC states table serves as both: its bare labels are q, its _u labels u, so the run must
+# equal the --states run; without the <speeds_file>, u comes from splines of q and differs.
+abs=$(cd "$data" && pwd)
+states_abs=$abs/subject02_running_CMC_states_at_IAA_times.sto
+sed -E -e "s#<(model_file|force_set_files|controls_file|external_loads_file)>[[:space:]]*([^<[:space:]]+)[[:space:]]*<#<\1> $abs/\2 <#" \
+    -e "s#<states_file>[^<]*</states_file>#<coordinates_file> $states_abs </coordinates_file><speeds_file> $states_abs </speeds_file>#" \
+    -e "s#<results_directory>[^<]*<#<results_directory> $out/speeds_file <#" \
+    "$data/subject02_Setup_IAA_02_232.xml" >"$out/speeds_setup.xml"
+expect 0 "u replaced by the speeds table" --setup "$out/speeds_setup.xml" --step-interval 1
+sed -e "s#<speeds_file>[^<]*</speeds_file>##" -e "s#<results_directory>[^<]*<#<results_directory> $out/no_speeds_file <#" \
+  "$out/speeds_setup.xml" >"$out/no_speeds_setup.xml"
+expect 0 "frames: 36" --setup "$out/no_speeds_setup.xml" --step-interval 1
+com=subject02_running_arms_InducedAccelerations_center_of_mass.sto
+d=$(max_combination "$out/speeds_file/$com" velocity_Y "$out/run/$com" velocity_Y -1)
+number_at_most "$d" 1e-9 || fail "<speeds_file>: the velocity contribution differs from the states run's by $d"
+d=$(max_combination "$out/no_speeds_file/$com" velocity_Y "$out/run/$com" velocity_Y -1)
+number_above "$d" 1e-3 || fail "without <speeds_file>: spline speeds gave the states run's velocity contribution ($d)"
+
 # Time ranges outside the kinematics are errors naming both ranges (PROVENANCE: states 0.74-1.02 s).
 expect 1 "[0.74, 1.02] s" --setup "$data/subject02_Setup_IAA_02_232.xml" \
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --t0 0.5 --out "$out/range"

@@ -389,6 +389,9 @@ struct IaaRun {
       require_file(states_file, a.has("--states") ? "--states" : "the setup's <states_file>");
       kinematics = trial::kinematics_from_states(model, io::read_storage(states_file));
       if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates only (states are used as given)");
+      if (setup && !setup->speeds_file.empty())
+        input_warnings.push_back("the setup's <speeds_file> " + setup->speeds_file +
+                                 " is ignored: the speeds come from the states table (as in OpenSim)");
     } else {
       require_file(coordinates_file, a.has("--coordinates") ? "--coordinates" : "the setup's <coordinates_file>");
       std::optional<double> cutoff;
@@ -396,9 +399,30 @@ struct IaaRun {
       if (a.has("--lowpass")) cutoff = parse_number(a, "--lowpass", 0.0);
       if (cutoff && !(*cutoff > 0.0)) cutoff.reset();
       kinematics = trial::kinematics_from_coordinates(model, io::read_storage(coordinates_file), cutoff);
+      // OpenSim's AnalyzeTool: a <speeds_file> beside a coordinates file gives u, as it is (not filtered).
+      if (setup && !setup->speeds_file.empty()) read_speeds_file(setup->speeds_file);
     }
     if (!a.on("--free-locked-coordinates"))
       for (std::string& w : trial::locked_coordinate_warnings(model, kinematics, t0, t1)) kinematics.warnings.push_back(std::move(w));
+  }
+
+  /// u from the setup's <speeds_file>, row by row with the coordinates' rows (same times).
+  void read_speeds_file(const std::string& file) {
+    require_file(file, "the setup's <speeds_file>");
+    const io::Table speeds = io::read_storage(file);
+    const std::vector<double>& t = kinematics.time;
+    bool same = speeds.time.size() == t.size();
+    const double slack = io::time_tolerance(t);
+    for (std::size_t r = 0; same && r < t.size(); ++r) same = std::abs(speeds.time[r] - t[r]) <= slack;
+    if (!same)
+      io::fail_at(io::FileLocation{file, 0, 0}, "the setup's <speeds_file> has ", speeds.time.size(), " rows over [",
+                  speeds.time.empty() ? 0.0 : speeds.time.front(), ", ", speeds.time.empty() ? 0.0 : speeds.time.back(),
+                  "] s, and the coordinates used (", kinematics.file, ") ", t.size(), " rows over [", t.front(), ", ",
+                  t.back(), "] s: stance reads the speeds row by row, so they must have the same times");
+    kinematics.u = io::coordinates_from_table(osim->model, speeds, io::StateKind::Speed, io::AngleUnits::FromHeader, false,
+                                              &kinematics.warnings);
+    kinematics.speeds = trial::SpeedSource::StatesTable;
+    kinematics.description += "; u replaced by the speeds table " + file + " (the setup's <speeds_file>, as OpenSim)";
   }
 
   /// One contact per measured load: the setup's ConstraintSet paired by order, or --contact on each
