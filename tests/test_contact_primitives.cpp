@@ -56,6 +56,34 @@ struct WrongBias : AxisRow<RowAxes::Ground, RowKind::Linear, 1> {
   }
 };
 
+/// HoldRotZ with the Simbody Weld's bias of the opposite sign, +(ω·a)(ω·b): the verification must catch it.
+struct WrongWeldSign : AxisRow<RowAxes::Ground, RowKind::Angular, 2> {
+  static constexpr std::string_view kName = "WrongWeldSign";
+  static constexpr Activation kActivation = Activation::Contact;
+  template <class S, class DC, class DB>
+  static void rows(const ContactKinematics<S>& k, const RowOptions& o, const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DB>& b) {
+    AxisRow<RowAxes::Ground, RowKind::Angular, 2>::rows(k, o, C, b);
+    if (o.simbody_orientation_rows) const_cast<DB&>(b.derived())(0) += S(2) * k.w_GB_G(0) * k.w_GB_G(1);
+  }
+};
+
+/// The angular row `P` about `axis` of its axes F with and without `simbody_orientation_rows`: the
+/// same C, and biases that differ by −ω'_(axis+1) ω'_(axis+2), ω' the foot's angular velocity in F's axes.
+template <class P> void check_orientation_bias(const ContactKinematics<double>& k, int axis) {
+  const Eigen::Index n = k.J.cols();
+  Eigen::MatrixXd C0(1, n), C1(1, n);
+  Eigen::VectorXd b0(1), b1(1);
+  RowOptions simbody;
+  simbody.simbody_orientation_rows = true;
+  P::rows(k, RowOptions(), C0, b0);
+  P::rows(k, simbody, C1, b1);
+  const Eigen::Matrix3d R_GF = P::kFootAxes ? k.R_GB : Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d w_F = R_GF.transpose() * k.w_GB_G;
+  INFO(P::kName);
+  CHECK(C0 == C1);
+  CHECK(b1(0) - b0(0) == Approx(-w_F((axis + 1) % 3) * w_F((axis + 2) % 3)).epsilon(1e-13));
+}
+
 }  // namespace
 
 TEMPLATE_LIST_TEST_CASE("every primitive's rows equal autodiff of its constrained velocity", "[contact][autodiff]", AllPrimitives) {
@@ -63,13 +91,16 @@ TEMPLATE_LIST_TEST_CASE("every primitive's rows equal autodiff of its constraine
   STATIC_REQUIRE(ContactModel<P>::kRows == P::kRows);
   for (std::uint64_t seed = 0; seed < 12; ++seed) {
     const Case c = random_case(seed);
-    for (bool opensim_bias : {true, false}) {
-      RowOptions options;
-      options.opensim_twist_bias = opensim_bias;
-      INFO(P::kName << ", seed " << seed << ", opensim twist bias " << opensim_bias);
-      // Tolerance: AD and the analytic rows differ only by rounding in O(n) products.
-      CHECK(verify_contact_rows<P>(c.model, c.q, c.u, c.body, c.p, options) < 1e-12);
-    }
+    for (bool opensim_bias : {true, false})
+      for (bool simbody_orientation : {false, true}) {
+        RowOptions options;
+        options.opensim_twist_bias = opensim_bias;
+        options.simbody_orientation_rows = simbody_orientation;
+        INFO(P::kName << ", seed " << seed << ", opensim twist bias " << opensim_bias << ", Simbody orientation rows "
+                      << simbody_orientation);
+        // Tolerance: AD and the analytic rows differ only by rounding in O(n) products.
+        CHECK(verify_contact_rows<P>(c.model, c.q, c.u, c.body, c.p, options) < 1e-12);
+      }
     // The row is the unit wrench's power: C = Wᵀ [J_ω; J_P], so Cᵀλ is the generalized force of W λ.
     Data<double> data(c.model);
     forward_kinematics(c.model, data, c.q, c.u);
@@ -107,6 +138,52 @@ TEST_CASE("the named models pass the verification; NoTwistY's bias options diffe
   CHECK(b1(0) == b2(0));
   // A verification that cannot fail is no verification: a wrong bias is caught.
   CHECK(verify_contact_rows<WrongBias>(c.model, c.q, c.u, c.body, c.p) > 1e-6);
+}
+
+TEST_CASE("Simbody's Weld orientation rows: verified, biased by -(w.a)(w.b), HoldRotY = NoTwistY", "[contact][autodiff]") {
+  RowOptions simbody;
+  simbody.simbody_orientation_rows = true;
+  for (std::uint64_t seed : {77u, 78u, 79u}) {
+    const Case c = random_case(seed);
+    INFO("seed " << seed);
+    // Tolerance: as above, rounding in O(n) products.
+    CHECK(verify_contact_rows<Weld>(c.model, c.q, c.u, c.body, c.p, simbody) < 1e-12);
+    CHECK(verify_contact_rows<FootWeld>(c.model, c.q, c.u, c.body, c.p, simbody) < 1e-12);
+    CHECK(verify_contact_rows<Universal>(c.model, c.q, c.u, c.body, c.p, simbody) < 1e-12);
+    CHECK(verify_contact_rows<Hinge>(c.model, c.q, c.u, c.body, c.p, simbody) < 1e-12);
+    CHECK(verify_contact_rows<Rolling>(c.model, c.q, c.u, c.body, c.p, simbody) < 1e-12);
+    // A bias of the wrong sign is caught.
+    CHECK(verify_contact_rows<WrongWeldSign>(c.model, c.q, c.u, c.body, c.p, simbody) > 1e-6);
+
+    Data<double> data(c.model);
+    forward_kinematics(c.model, data, c.q, c.u);
+    ContactKinematics<double> k(c.model.nv());
+    compute_contact_kinematics(c.model, data, c.body, c.p, k);
+    REQUIRE(k.w_GB_G.cwiseAbs().minCoeff() > 1e-3);  // every pair's bias is nonzero: the checks can fail
+    check_orientation_bias<HoldRotX>(k, 0);
+    check_orientation_bias<HoldRotY>(k, 1);
+    check_orientation_bias<HoldRotZ>(k, 2);
+    check_orientation_bias<FootRotX>(k, 0);
+    check_orientation_bias<FootRotY>(k, 1);
+    check_orientation_bias<FootRotZ>(k, 2);
+
+    // The flag leaves the linear rows and NoTwistY alone.
+    using Others = decltype(Rolling{} + Point{} + Ball{});
+    const int n = c.model.nv();
+    Eigen::MatrixXd C0(Others::kRows, n), C1(Others::kRows, n);
+    Eigen::VectorXd b0(Others::kRows), b1(Others::kRows);
+    Others::rows(k, RowOptions(), C0, b0);
+    Others::rows(k, simbody, C1, b1);
+    CHECK(C0 == C1);
+    CHECK(b0 == b1);
+    // Simbody's Weld about Y in ground axes holds OpenSim's twist pair (ground X, the foot axis along Z).
+    Eigen::MatrixXd C_twist(1, n), C_weld(1, n);
+    Eigen::VectorXd b_twist(1), b_weld(1);
+    NoTwistY::rows(k, RowOptions(), C_twist, b_twist);
+    HoldRotY::rows(k, simbody, C_weld, b_weld);
+    CHECK(C_twist == C_weld);
+    CHECK(b_twist(0) == Approx(b_weld(0)).epsilon(1e-14));
+  }
 }
 
 TEST_CASE("composition stacks the primitives' rows in declaration order", "[contact]") {
@@ -157,10 +234,28 @@ TEMPLATE_LIST_TEST_CASE("contact rows in every scalar agree with double", "[cont
   MatrixX<S> C_s(C.rows(), C.cols());
   VectorX<S> b_s(C.rows());
   using All = decltype(Weld{} + Rolling{} + FootWeld{});
-  All::rows(k, RowOptions(), C, b);
-  All::rows(k_s, RowOptions(), C_s, b_s);
-  CHECK(relative_error(C, C_s) < stance::testing::algebra_tolerance<S>());
-  CHECK(relative_error(b, b_s) < stance::testing::algebra_tolerance<S>());
+  for (bool simbody_orientation : {false, true}) {
+    RowOptions options;
+    options.simbody_orientation_rows = simbody_orientation;
+    INFO("Simbody orientation rows " << simbody_orientation);
+    All::rows(k, options, C, b);
+    All::rows(k_s, options, C_s, b_s);
+    CHECK(relative_error(C, C_s) < stance::testing::algebra_tolerance<S>());
+    CHECK(relative_error(b, b_s) < stance::testing::algebra_tolerance<S>());
+    // The constrained velocities that verify_contact_rows differentiates, in S, at a frozen frame
+    // other than the current one (so that b and a are not yet the frame's axes).
+    const Eigen::Matrix3d R_frozen = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix() * k.R_GB;
+    const Matrix3<S> R_frozen_s = R_frozen.template cast<S>();
+    Eigen::VectorXd g(All::kRows);
+    VectorX<S> g_s(All::kRows);
+    int row = 0;
+    std::apply([&](auto... primitive) {
+      ((g.segment<decltype(primitive)::kRows>(row) = decltype(primitive)::velocity(k, R_frozen, options),
+        g_s.template segment<decltype(primitive)::kRows>(row) = decltype(primitive)::velocity(k_s, R_frozen_s, options),
+        row += decltype(primitive)::kRows), ...);
+    }, All::Primitives{});
+    CHECK(relative_error(g, g_s) < stance::testing::algebra_tolerance<S>());
+  }
 }
 
 TEST_CASE("contact kinematics rejects bad input, naming it", "[contact][errors]") {

@@ -27,7 +27,11 @@ struct NoSlipZ : AxisRow<RowAxes::Ground, RowKind::Linear, 2> {
 /// No rotation of the foot about the vertical while the twist friction holds. With
 /// `RowOptions::opensim_twist_bias` (default) the row is OpenSim's ConstantAngle between ground X and
 /// the foot axis lying along ground Z at this instant, whose bias adds −ω_X ω_Z (its direction turns
-/// with the foot); otherwise the plain nonholonomic α_Y = 0.
+/// with the foot); otherwise the plain nonholonomic α_Y = 0. It has its own option, not
+/// `simbody_orientation_rows`, because the two policies' rolling rows differ here whatever the
+/// Weld does (Hamner et al. 2013 state α_Y = 0; OpenSim's RollingOnSurfaceConstraint is this
+/// ConstantAngle). Its pair (ground X, foot axis along Z) is the one Simbody's Weld uses about Y in
+/// ground axes, so with both options HoldRotY's row is this row, bias and sign included.
 struct NoTwistY : Primitive {
   static constexpr std::string_view kName = "NoTwistY";
   static constexpr int kRows = 1;
@@ -51,7 +55,9 @@ struct NoTwistY : Primitive {
   template <class S, class DC, class DB>
   static void rows(const ContactKinematics<S>& k, const RowOptions& options, const Eigen::MatrixBase<DC>& C_out,
                    const Eigen::MatrixBase<DB>& b_out) {
-    AxisRow<RowAxes::Ground, RowKind::Angular, 1>::rows(k, options, C_out, b_out);
+    RowOptions frozen_axis = options;  // the bias is this row's own, below, under every policy
+    frozen_axis.simbody_orientation_rows = false;
+    AxisRow<RowAxes::Ground, RowKind::Angular, 1>::rows(k, frozen_axis, C_out, b_out);
     if (options.opensim_twist_bias) {
       DB& b = const_cast<DB&>(b_out.derived());
       b(0) -= k.w_GB_G(0) * k.w_GB_G(2);
