@@ -53,6 +53,11 @@ expect 0 "activation policy: opensim," --setup "$data/subject02_Setup_IAA_02_232
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --out "$out/run_default"
 expect 0 "activation policy: paper," --setup "$data/subject02_Setup_IAA_02_232.xml" \
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --policy paper --out "$out/run_paper"
+grep -qF "angular contact rows: frozen-axis rows (paper)" "$out/stdout" || fail "--policy paper: not the frozen-axis rows"
+# The policy's name sets the angular rows, whatever the activation: --all-rows-on keeps OpenSim's.
+expect 0 "angular contact rows: Simbody's Weld orientation equations (opensim)" --setup "$data/subject02_Setup_IAA_02_232.xml" \
+  --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --contact weld --policy opensim --all-rows-on --out "$out/run_weld"
+grep -qF "activation policy: all rows on," "$out/stdout" || fail "--policy opensim --all-rows-on: not all rows on"
 [ -f "$out/run/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ] || fail "running set: no mass-centre file"
 [ -f "$out/run/subject02_running_arms_InducedAccelerations_induced_constraint_reactions.sto" ] || fail "running set: no reactions file"
 

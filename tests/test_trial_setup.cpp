@@ -106,8 +106,13 @@ TEST_CASE("contacts_for_loads puts one contact of the model on each loaded body,
   p.force_threshold = 15.0;
   const auto by_body = trial::contacts_for_loads(*loads, contact::contact_model("weld"), p);
   const auto by_load = trial::contacts_for_loads(*loads, contact::contact_model("weld"), p, trial::ContactNames::LoadName);
+  contact::RowOptions simbody_rows;
+  simbody_rows.simbody_orientation_rows = true;
+  const auto simbody = trial::contacts_for_loads(*loads, contact::contact_model("singlepoint"), p,
+                                                 trial::ContactNames::BodyName, simbody_rows);
   REQUIRE(by_body.size() == 2);
   REQUIRE(by_load.size() == 2);
+  REQUIRE(simbody.size() == 2);
   for (std::size_t i = 0; i < 2; ++i) {
     const trial::GroundReactionSource& s = loads->sources()[i];
     CHECK(by_body[i].body == s.body_name);
@@ -116,6 +121,12 @@ TEST_CASE("contacts_for_loads puts one contact of the model on each loaded body,
     CHECK(by_load[i].name == s.name);
     CHECK(by_body[i].model.rows == 6);
     CHECK(by_body[i].activation.force_threshold == 15.0);
+    // The row options reach every contact, time-dependent ones included; the default is the papers'.
+    CHECK(!by_body[i].options.simbody_orientation_rows);
+    CHECK(by_body[i].options.opensim_twist_bias);
+    CHECK(simbody[i].options.simbody_orientation_rows);
+    CHECK(simbody[i].options.opensim_twist_bias);
+    CHECK(simbody[i].kind == contact::ContactKind::SinglePoint);
   }
   CHECK(by_body[0].body != by_body[1].body);
 }

@@ -200,17 +200,30 @@ inline std::optional<int> answer_help(const CommandLine& a, bool no_arguments, c
   return std::nullopt;
 }
 
-/// A contact of the given kind (one of `contact_model_names()`) on `body`.
+/// The contact rows of `--policy paper|opensim` (docs/contact-models.md#weld-frozen-axes-paper-vs-simbodys-weld-opensim):
+/// under opensim every angular row (Weld's HoldRot*, the foot-axis models' FootRot*) is an orientation
+/// equation of Simbody's Weld, as OpenSim's WeldConstraint; under paper the frozen-axis rows of Hamner
+/// et al. 2013 and Dorn et al. 2012. The row choice follows the policy's name only: `--all-rows-on`
+/// changes which rows are on, not what they are.
+inline contact::RowOptions row_options_for_policy(const std::string& policy) {
+  contact::RowOptions options;
+  options.simbody_orientation_rows = policy == "opensim";
+  return options;
+}
+
+/// A contact of the given kind (one of `contact_model_names()`) on `body`, with rows `rows`.
 /// @throws UsageError naming the kind and the known ones, for an unknown kind.
 inline contact::Contact<double> make_contact(const std::string& kind, const std::string& name, const std::string& body,
-                                             const contact::ActivationParameters& p) {
+                                             const contact::ActivationParameters& p, const contact::RowOptions& rows) {
   const contact::ContactModelEntry<double>* model = nullptr;
   try {
     model = &contact::contact_model(kind);
   } catch (const std::invalid_argument& e) {  // the registry's message: the kind and the known ones
     throw UsageError(e.what());
   }
-  return model->make(name, body, p);
+  contact::Contact<double> c = model->make(name, body, p);
+  c.options = rows;
+  return c;
 }
 
 /// The kinematics files of an inverse dynamics from `--coordinates`, or from `--q`, `--u` and `--udot`

@@ -64,7 +64,10 @@ Analysis
   --step-interval N     every N-th row (default 1).
   --models LIST         comma-separated contact models (default all; --list-models describes them):
                         @CONTACT_MODELS@.
-  --policy paper|opensim  row activation (default paper: Hamner et al. 2013's friction caps on measured F̂_Y).
+  --policy paper|opensim  row activation (default paper: Hamner et al. 2013's friction caps on measured F̂_Y)
+                        and angular rows: opensim holds the weld and foot-axis models' rotations by
+                        Simbody's Weld orientation equations (as OpenSim's WeldConstraint: a velocity
+                        term while the foot turns), paper by frozen-axis rows α · n = 0.
   --threshold N         force threshold (N) of every contact (default 5).
   --grf opensim|cubic|linear  GRF interpolation at the frame times (default opensim: GCV splines).
   --least-squares WE:WC:WR  weights of the weighted least squares of SinglePoint and MultiPoint
@@ -369,7 +372,8 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     for (const std::string& kind : kinds) {
       const auto start = std::chrono::steady_clock::now();
       const std::vector<contact::Contact<double>> contacts =
-          trial::contacts_for_loads(*loads, contact::contact_model(kind), activation, trial::ContactNames::BodyName);
+          trial::contacts_for_loads(*loads, contact::contact_model(kind), activation, trial::ContactNames::BodyName,
+                                    row_options_for_policy(policy));
       ModelRun run;
       run.model = kind;
       trial::TrialOptions joint_options = options;
@@ -422,6 +426,10 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
       for (const std::string& w : trial::locked_coordinate_warnings(model, kinematics, -std::numeric_limits<double>::infinity(),
                                                                     std::numeric_limits<double>::infinity()))
         out << "warning: " << w << "\n";
+    out << "angular contact rows: "
+        << (row_options_for_policy(policy).simbody_orientation_rows ? "Simbody's Weld orientation equations (opensim)"
+                                                                    : "frozen-axis rows (paper)")
+        << "\n";
     out << "contributors: " << first.contributors.size() << " (total, joint groups:";
     for (const std::string& g : groups.names) out << " " << g;
     out << "; gravity, velocity)\n";

@@ -71,7 +71,12 @@ Contacts (without a setup: one contact per ExternalForce, on its body)
   --radius M              contact radius in m (default: the setup's per constraint, else 0.01).
   --policy paper|opensim  activation rules: the paper's (measured vertical load) or OpenSim's (default:
                           opensim with --setup, to reproduce OpenSim's analysis; paper with flags alone).
-  --all-rows-on           every row on while loaded (OpenSim's compute_potentials_only).
+                          It also sets the angular rows of weld and the foot-axis models: opensim holds
+                          the rotation by Simbody's Weld orientation equations (OpenSim's WeldConstraint,
+                          whose bias adds a velocity term while the foot turns), paper by frozen-axis
+                          rows α · n = 0; gravity and actuator contributions are the same under both.
+  --all-rows-on           every row on while loaded (OpenSim's compute_potentials_only); the rows
+                          themselves still follow --policy.
   --max-passes N          re-decide the active set up to N times (default 1, as OpenSim and the paper).
   --free-locked-coordinates
                           let the model's locked coordinates move; by default each is a row q̈ = 0 of every
@@ -420,7 +425,7 @@ struct IaaRun {
         }
         p.friction_coefficient = parse_number(a, "--mu", p.friction_coefficient);
         p.contact_radius = parse_number(a, "--radius", p.contact_radius);
-        contacts.push_back(make_contact(kind, name, body, p));
+        contacts.push_back(make_contact(kind, name, body, p, row_options_for_policy(policy())));
       }
     } else if (iaa_settings && !iaa_settings->constraints.empty()) {
       io::fail_at(io::FileLocation{setup->file, iaa_settings->line, iaa_settings->column},
@@ -526,13 +531,16 @@ struct IaaRun {
       for (const std::string& d : actuators->disabled()) not_computed.push_back("actuator '" + d + "': disabled in its file");
   }
 
+  /// `--policy`: paper or opensim (default opensim with a setup). It sets the activation rules (unless
+  /// all rows are on) and the contacts' angular rows (row_options_for_policy).
+  std::string policy() const { return parse_choice(a, "--policy", {"paper", "opensim"}, setup ? "opensim" : "paper"); }
+
   /// Activation policy, threads, frames, and the bodies and coordinates to report.
   void read_options() {
     const Model<double>& model = osim->model;
-    const std::string policy = parse_choice(a, "--policy", {"paper", "opensim"}, setup ? "opensim" : "paper");
     options.engine.contacts.policy = a.on("--all-rows-on") ? contact::ActivationPolicy::AllRowsOn
-                                     : policy == "opensim" ? contact::ActivationPolicy::OpenSim
-                                                           : contact::ActivationPolicy::Paper;
+                                     : policy() == "opensim" ? contact::ActivationPolicy::OpenSim
+                                                             : contact::ActivationPolicy::Paper;
     if (iaa_settings && iaa_settings->compute_potentials_only && !a.on("--all-rows-on") && !a.has("--policy")) {
       options.engine.contacts.policy = contact::ActivationPolicy::AllRowsOn;
       notes.push_back("compute_potentials_only: every contact row is on while loaded (as OpenSim); muscle potentials are not computed");
@@ -645,6 +653,10 @@ struct IaaRun {
     const char* policy_name = options.engine.contacts.policy == contact::ActivationPolicy::OpenSim ? "opensim"
                               : options.engine.contacts.policy == contact::ActivationPolicy::AllRowsOn ? "all rows on" : "paper";
     out << "activation policy: " << policy_name << ", threshold " << threshold << " N\n";
+    out << "angular contact rows: "
+        << (row_options_for_policy(policy()).simbody_orientation_rows ? "Simbody's Weld orientation equations (opensim)"
+                                                                      : "frozen-axis rows (paper)")
+        << "\n";
     out << "contributors: " << result.contributors.size() << " (total, " << result.contributors.size() - 3 << " "
         << (contributors == "actuators" ? "actuators" : "joint moments") << ", gravity, velocity)\n";
     if (!moments_source.empty()) out << "joint moments: " << moments_source << "\n";

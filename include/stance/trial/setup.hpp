@@ -100,14 +100,17 @@ enum class ContactNames {
 };
 
 /// One contact of model `entry` per measured load, in the loads' order (the i-th load loads the i-th
-/// contact), on the body the load acts on.
+/// contact), on the body the load acts on, with row options `rows` (default: the papers' rows).
 inline std::vector<contact::Contact<double>> contacts_for_loads(const GroundReactions& loads,
                                                                 const contact::ContactModelEntry<double>& entry,
                                                                 const contact::ActivationParameters& activation,
-                                                                ContactNames names = ContactNames::BodyName) {
+                                                                ContactNames names = ContactNames::BodyName,
+                                                                const contact::RowOptions& rows = {}) {
   std::vector<contact::Contact<double>> contacts;
-  for (const GroundReactionSource& s : loads.sources())
+  for (const GroundReactionSource& s : loads.sources()) {
     contacts.push_back(entry.make(names == ContactNames::LoadName ? s.name : s.body_name, s.body_name, activation));
+    contacts.back().options = rows;
+  }
   return contacts;
 }
 
