@@ -7,19 +7,25 @@
 //             and the foot axis lying along ground Z at this instant (stance's NoTwistY with the default
 //             OpenSim bias −ω_X ω_Z);
 //   Point   ≡ Ball;
-//   Weld    ≡ Weld (whose orientation equations add ω'ω' terms to stance's α = 0 rows when the foot
-//             rotates: see the comment in cross_check_contact);
+//   Weld    ≡ Weld between a frame on Ground with ground axes at P and the foot frame that coincides
+//             with it now (whose orientation equations add ω'ω' terms to stance's α = 0 rows when the
+//             foot rotates: see the comment in cross_check_contact);
 // and the foot-axis models of Dorn et al. 2012 (rows along the foot's axes frozen at this instant):
 //   Ball      ≡ Ball (a_P = 0 in any axes: equal at every u);
 //   Universal ≡ Ball + ConstantAngle between the frozen foot x' (fixed in Ground) and the foot's z,
 //               which holds the rotation about y';
 //   Hinge     ≡ Ball + ConstantAngle(z' in Ground, foot y') about x' + the Universal's about y';
-//   FootWeld  ≡ Weld.
+//   FootWeld  ≡ Weld between a frame on Ground with the frozen foot axes at P and the foot frame.
+// The ConstantAngles use the Weld's pairs (Constraint_Weld.h: the foot's x, y, z perpendicular to the
+// ground frame's y, z, x), so Universal and Hinge are rows of FootWeld's Simbody Weld.
 // A ConstantAngle or Weld orientation equation is holonomic: differentiated twice its row about the
 // frozen axis e' has the bias α·e' = −(ω·a)(ω·b) (a in Ground, b on the foot), where stance's
-// FootRot* rows are α·e' = 0 (DESIGN "Acceleration rows"). So at u = 0, or whenever the foot does not
-// rotate, the two agree exactly; at a u that turns the foot they agree once stance's bias is shifted
-// by Simbody's ω'ω' terms, and Simbody's q̈ violates stance's own rows by exactly those terms.
+// paper rows are α·e' = 0 (docs/design.md#acceleration-rows). So at u = 0, or whenever the foot does
+// not rotate, the two agree exactly; at a u that turns the foot they agree once stance's bias is
+// shifted by Simbody's ω'ω' terms, and Simbody's q̈ violates stance's own rows by exactly those terms.
+// With RowOptions::simbody_orientation_rows (the OpenSim policy) stance's angular rows are Simbody's
+// equations themselves, and the models agree at every u with no shift
+// (docs/contact-models.md#weld-frozen-axes-paper-vs-simbodys-weld-opensim).
 // Simbody's constraint geometry depends on the state (the current position of P, the foot's current
 // orientation), and constraints must exist before realizeTopology, so the Simbody system is rebuilt
 // for every state.
@@ -69,6 +75,8 @@ using stance::testing::to_simtk_rotation;
 // (cond(M)·cond(S) up to 1.1e9): q̈ ≤ 5.6e-10 (Hinge), every other quantity ≤ 4.7e-11, so the bound
 // never widens the 1e-9 on these seeds (the count of comparisons that needed it is printed); with NoTwistY's plain bias (RowOptions::opensim_twist_bias = false)
 // the Rolling comparison is off by O(1), i.e. Simbody's ConstantAngle has exactly the −ω_X ω_Z term.
+// Likewise the paper rows of Weld, Universal, Hinge and FootWeld miss Simbody's udot by its ω'ω' bias
+// (up to 2.7 here, printed), which the pass with RowOptions::simbody_orientation_rows must not.
 constexpr double kTolerance = 1e-9;
 // At rest (u = 0) the right-hand sides hold no velocity terms (V = 0, every bias 0), so the two sides
 // solve the same KKT system from the same inputs, and 1e-10 holds wherever cond(M)·cond(S) is modest.
@@ -121,8 +129,12 @@ SimbodyTree::ConstraintAdder constraints_for(Kind kind, int foot, const Eigen::V
         break;
       }
       case Kind::Weld:
+        // Frames coincident at P with ground's axes: stance's HoldRot* rows are about ground X, Y, Z.
+        SimTK::Constraint::Weld(ground, SimTK::Transform(to_simtk_rotation(Eigen::Matrix3d::Identity()), to_simtk(p_GoP_G)),
+                                body, SimTK::Transform(SimTK::Rotation(~to_simtk_rotation(R_GB)), to_simtk(p_BoP_B)));
+        break;
       case Kind::FootWeld:
-        // Frames coincident at P with the foot's current orientation.
+        // Frames coincident at P with the foot's current orientation: FootRot* are about its axes.
         SimTK::Constraint::Weld(ground, SimTK::Transform(to_simtk_rotation(R_GB), to_simtk(p_GoP_G)), body,
                                 SimTK::Transform(to_simtk_rotation(Eigen::Matrix3d::Identity()), to_simtk(p_BoP_B)));
         break;
@@ -202,8 +214,8 @@ Eigen::VectorXd simbody_multipliers(SimbodyTree& sim) {
 ///            stance's row order exactly;
 ///   Point:   Ball, force in body 1's frame = Ground: stance's λ;
 ///   Weld:    three perpendicularity equations between body 2's x, y, z axes and body 1's y, z, x axes
-///            (Constraint_Weld.h), i.e. moments about body 1's (frozen foot) axes z', x', y', then the
-///            force in Ground.
+///            (Constraint_Weld.h), i.e. moments about body 1's frame axes, here ground Z, X, Y, then
+///            the force in Ground.
 ///   Ball, Universal, Hinge: Ball (force in Ground), then the ConstantAngles about x', y' (moments
 ///            about b × a, the frozen foot axes): stance's foot-axis λ with the force turned to Ground;
 ///   FootWeld: as Weld, with stance's moments already about the frozen foot axes.
@@ -213,11 +225,9 @@ Eigen::VectorXd stance_in_simbody_multiplier_order(Kind kind, const Eigen::Vecto
     case Kind::Rolling:
     case Kind::Point:
       break;
-    case Kind::Weld: {
-      const Eigen::Vector3d m = R_GB.transpose() * lambda.tail<3>();
-      out << m(2), m(0), m(1), lambda.head<3>();
+    case Kind::Weld:
+      out << lambda(5), lambda(3), lambda(4), lambda.head<3>();
       break;
-    }
     case Kind::Ball:
     case Kind::Universal:
     case Kind::Hinge:
@@ -230,16 +240,17 @@ Eigen::VectorXd stance_in_simbody_multiplier_order(Kind kind, const Eigen::Vecto
   return out;
 }
 
-/// Simbody's orientation-equation biases −(ω'·a)(ω'·b) about the frozen foot axes x', y', z' (ω' the
-/// foot's angular velocity in those axes), per stance row of `kind` (0 for the other rows): what
-/// Simbody's rows add to stance's α·e' = 0 rows.
+/// Simbody's orientation-equation biases −ω'_y ω'_z, −ω'_z ω'_x, −ω'_x ω'_y about the axes x', y', z'
+/// of the Weld's frame on Ground (ω' the foot's angular velocity in those axes: ground's for Weld, the
+/// frozen foot's for the foot-axis models), per stance row of `kind` (0 for the other rows): what
+/// Simbody's rows add to stance's paper rows α·e' = 0.
 Eigen::VectorXd simbody_angle_bias(Kind kind, int rows, const Eigen::Vector3d& w_GB_G, const Eigen::Matrix3d& R_GB) {
-  const Eigen::Vector3d w = R_GB.transpose() * w_GB_G;
+  const Eigen::Vector3d w = kind == Kind::Weld ? w_GB_G : Eigen::Vector3d(R_GB.transpose() * w_GB_G);
   const Eigen::Vector3d s(-w(1) * w(2), -w(2) * w(0), -w(0) * w(1));
   Eigen::VectorXd shift = Eigen::VectorXd::Zero(rows);
   switch (kind) {
     case Kind::Weld:  // HoldRotX..Z: ground axes
-      shift.tail<3>() = R_GB * s;
+      shift.tail<3>() = s;
       break;
     case Kind::Universal:
       shift(3) = s(1);
@@ -343,30 +354,37 @@ template <class ContactModel> void cross_check_contact(Kind kind, const char* ti
       };
 
       // Simbody's Weld holds the orientation by three holonomic equations, ConstantAngle-style
-      // perpendicularity of body 2's (the foot's) x, y, z axes to body 1's (the frozen frame's) y, z, x
+      // perpendicularity of body 2's (the foot's) x, y, z axes to body 1's (the Ground frame's) y, z, x
       // axes (Constraint_Weld.h). Differentiated twice (a fixed in Ground, b on the foot:
       // (a·b)¨ = α·(b × a) + a·(ω × (ω × b))) they give α'_z = −ω'_x ω'_y, α'_x = −ω'_y ω'_z and
-      // α'_y = −ω'_z ω'_x in the frozen foot axes ('), where stance's HoldRot* rows are α = 0 (plain
-      // angular-acceleration rows, no OpenSim-style bias option). The two agree when the foot does not
-      // rotate. So each Weld state is compared twice: at the random u with stance's rotational bias
-      // shifted by Simbody's ω'ω' terms (rows C, solver, reaction unchanged), and at u projected so
-      // that the foot's angular velocity is zero, with stance's own rows.
-      // The foot-axis models with angular rows (Universal, Hinge, FootWeld) are compared the same way.
+      // α'_y = −ω'_z ω'_x in the Ground frame's axes (') — ground's for Weld, the frozen foot's for
+      // FootWeld — where stance's paper rows (RowOptions() default) are α' = 0. The two agree when the
+      // foot does not rotate. So each state of a model with angular rows (Weld, and the foot-axis
+      // Universal, Hinge, FootWeld, whose ConstantAngles are the Weld's pairs) is compared
+      //  - with the paper rows at the random u, stance's bias shifted by Simbody's ω'ω' terms (rows C,
+      //    solver, reaction unchanged), and Simbody's udot missing the paper rows by exactly them;
+      //  - with RowOptions::simbody_orientation_rows at the same u, unshifted: stance's rows are then
+      //    Simbody's, and their bias is the paper rows' plus exactly those terms;
+      //  - with the paper rows at u projected so that the foot's angular velocity is zero.
       // Every model is also compared at rest (u = 0: no velocity terms, no biases) to 1e-10: the
       // same KKT algebra, without the O(|u|²) terms whose rounding the 1e-9 allows for.
+      stance::contact::RowOptions simbody_rows;
+      simbody_rows.simbody_orientation_rows = true;
       struct Pass {
         std::string label;
         Eigen::VectorXd u;
-        bool simbody_weld_bias;
+        stance::contact::RowOptions options;
+        bool simbody_weld_bias;  ///< shift the paper rows' bias by Simbody's ω'ω' terms
         double floor;
       };
-      std::vector<Pass> passes{{"", u, holonomic_angles(kind), kTolerance},
-                               {" [u = 0]", Eigen::VectorXd::Zero(n), false, kAtRestTolerance}};
+      std::vector<Pass> passes{{"", u, {}, holonomic_angles(kind), kTolerance},
+                               {" [u = 0]", Eigen::VectorXd::Zero(n), {}, false, kAtRestTolerance}};
       if (holonomic_angles(kind)) {
         const Eigen::MatrixXd J_w = k.J.topRows<3>();
         const Eigen::VectorXd u0 = u - J_w.transpose() * (J_w * J_w.transpose()).ldlt().solve(J_w * u);
-        passes.push_back({" [foot w = 0]", u0, false, kTolerance});
-        passes.front().label = " [Simbody's w'w' bias]";
+        passes.push_back({" [foot w = 0]", u0, {}, false, kTolerance});
+        passes.push_back({" [Simbody orientation rows]", u, simbody_rows, false, kTolerance});
+        passes.front().label = " [paper rows + Simbody's w'w' bias]";
       }
       for (const Pass& pass : passes) {
         INFO("pass" << pass.label);
@@ -374,11 +392,22 @@ template <class ContactModel> void cross_check_contact(Kind kind, const char* ti
         const Eigen::VectorXd V = stance::velocity_force(model, data, q, pass.u);
         stance::forward_kinematics(model, data, q, pass.u);
         stance::compute_contact_kinematics(model, data, foot, p, k);
-        ContactModel::rows(k, stance::contact::RowOptions(), C, b);
-        if (holonomic_angles(kind) && !pass.simbody_weld_bias) REQUIRE(k.w_GB_G.norm() < 1e-12);
+        ContactModel::rows(k, pass.options, C, b);
+        if (holonomic_angles(kind) && !pass.simbody_weld_bias && !pass.options.simbody_orientation_rows)
+          REQUIRE(k.w_GB_G.norm() < 1e-12);
         const Eigen::VectorXd b_stance = b;
         const Eigen::VectorXd shift = simbody_angle_bias(kind, kRows, k.w_GB_G, k.R_GB);
         if (pass.simbody_weld_bias) b += shift;
+        if (pass.options.simbody_orientation_rows) {
+          // The flag changes the bias by Simbody's ω'ω' terms, and nothing else: double algebra on the
+          // same kinematics, so the difference is rounding of the bias sums, ~ε |b| (1e-12 |b| leaves 50×).
+          Eigen::MatrixXd C_paper(kRows, n);
+          Eigen::VectorXd b_paper(kRows);
+          ContactModel::rows(k, stance::contact::RowOptions(), C_paper, b_paper);
+          CHECK(C == C_paper);
+          check("b(simbody_orientation_rows) - b(paper) = Simbody's w'w' bias" + pass.label, b - b_paper, shift,
+                1e-12 * std::max(1.0, b.cwiseAbs().maxCoeff()));
+        }
 
         // stance: M q̈ = τ + G + V + Cᵀλ, C q̈ = b.
         const Eigen::MatrixXd F = tau + G + V, B = b;
