@@ -160,6 +160,10 @@ TEST_CASE("the algorithms allocate nothing after Data is built", "[allocation]")
     ContactKinematics<double> contact(model.nv());
     Eigen::MatrixXd C(contact::Rolling::kRows, model.nv());
     Eigen::VectorXd b(contact::Rolling::kRows);
+    Eigen::MatrixXd C_weld(contact::Weld::kRows, model.nv());
+    Eigen::VectorXd b_weld(contact::Weld::kRows);
+    contact::RowOptions simbody_rows;  // the OpenSim policy's rows: Simbody's Weld orientation equations
+    simbody_rows.simbody_orientation_rows = true;
     const int body = model.num_bodies() - 1;
     const Eigen::Vector3d p(0.1, 0.0, 0.05);
     auto run_all = [&] {
@@ -183,6 +187,9 @@ TEST_CASE("the algorithms allocate nothing after Data is built", "[allocation]")
       (void)kinetic_energy(model, data);
       compute_contact_kinematics(model, data, body, p, contact);
       contact::Rolling::rows(contact, contact::RowOptions(), C, b);
+      contact::Rolling::rows(contact, simbody_rows, C, b);
+      contact::Weld::rows(contact, simbody_rows, C_weld, b_weld);
+      contact::FootWeld::rows(contact, simbody_rows, C_weld, b_weld);
     };
     run_all();  // warm-up
     INFO("model " << model.name());
