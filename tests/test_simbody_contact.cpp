@@ -7,9 +7,12 @@
 // FootWeld), each against the Simbody constraints of tests/support/simbody_contact.hpp.
 // A ConstantAngle or Weld orientation equation is holonomic: differentiated twice its row about the
 // frozen axis e' has the bias α·e' = −(ω·a)(ω·b) (a in Ground, b on the foot), where stance's
-// FootRot* rows are α·e' = 0 (DESIGN "Acceleration rows"). So at u = 0, or whenever the foot does not
-// rotate, the two agree exactly; at a u that turns the foot they agree once stance's bias is shifted
-// by Simbody's ω'ω' terms, and Simbody's q̈ violates stance's own rows by exactly those terms.
+// paper rows are α·e' = 0 (docs/design.md#acceleration-rows). So at u = 0, or whenever the foot does
+// not rotate, the two agree exactly; at a u that turns the foot they agree once stance's bias is
+// shifted by Simbody's ω'ω' terms, and Simbody's q̈ violates stance's own rows by exactly those terms.
+// With RowOptions::simbody_orientation_rows (the OpenSim policy) stance's angular rows are Simbody's
+// equations themselves, and the models agree at every u with no shift
+// (docs/contact-models.md#weld-frozen-axes-paper-vs-simbodys-weld-opensim).
 // Simbody's constraint geometry depends on the state (the current position of P, the foot's current
 // orientation), and constraints must exist before realizeTopology, so the Simbody system is rebuilt
 // for every state.
@@ -57,6 +60,8 @@ using stance::testing::SimbodyTree;
 // (cond(M)·cond(S) up to 1.1e9): q̈ ≤ 5.6e-10 (Hinge), every other quantity ≤ 4.7e-11, so the bound
 // never widens the 1e-9 on these seeds (the count of comparisons that needed it is printed); with NoTwistY's plain bias (RowOptions::opensim_twist_bias = false)
 // the Rolling comparison is off by O(1), i.e. Simbody's ConstantAngle has exactly the −ω_X ω_Z term.
+// Likewise the paper rows of Weld, Universal, Hinge and FootWeld miss Simbody's udot by its ω'ω' bias
+// (up to 2.7 here, printed), which the pass with RowOptions::simbody_orientation_rows must not.
 constexpr double kTolerance = 1e-9;
 // At rest (u = 0) the right-hand sides hold no velocity terms (V = 0, every bias 0), so the two sides
 // solve the same KKT system from the same inputs, and 1e-10 holds wherever cond(M)·cond(S) is modest.
@@ -222,27 +227,33 @@ template <class ContactModel> void cross_check_contact(Kind kind, const char* ti
       // axes (Constraint_Weld.h). Differentiated twice (a fixed in Ground, b on the foot:
       // (a·b)¨ = α·(b × a) + a·(ω × (ω × b))) they give α'_z = −ω'_x ω'_y, α'_x = −ω'_y ω'_z and
       // α'_y = −ω'_z ω'_x in the Ground frame's axes (') — ground's for Weld, the frozen foot's for
-      // FootWeld — where stance's angular rows are α' = 0 (plain
-      // angular-acceleration rows, no OpenSim-style bias option). The two agree when the foot does not
-      // rotate. So each Weld state is compared twice: at the random u with stance's rotational bias
-      // shifted by Simbody's ω'ω' terms (rows C, solver, reaction unchanged), and at u projected so
-      // that the foot's angular velocity is zero, with stance's own rows.
-      // The foot-axis models with angular rows (Universal, Hinge, FootWeld) are compared the same way.
+      // FootWeld — where stance's paper rows (RowOptions() default) are α' = 0. The two agree when the
+      // foot does not rotate. So each state of a model with angular rows (Weld, and the foot-axis
+      // Universal, Hinge, FootWeld, whose ConstantAngles are the Weld's pairs) is compared
+      //  - with the paper rows at the random u, stance's bias shifted by Simbody's ω'ω' terms (rows C,
+      //    solver, reaction unchanged), and Simbody's udot missing the paper rows by exactly them;
+      //  - with RowOptions::simbody_orientation_rows at the same u, unshifted: stance's rows are then
+      //    Simbody's, and their bias is the paper rows' plus exactly those terms;
+      //  - with the paper rows at u projected so that the foot's angular velocity is zero.
       // Every model is also compared at rest (u = 0: no velocity terms, no biases) to 1e-10: the
       // same KKT algebra, without the O(|u|²) terms whose rounding the 1e-9 allows for.
+      stance::contact::RowOptions simbody_rows;
+      simbody_rows.simbody_orientation_rows = true;
       struct Pass {
         std::string label;
         Eigen::VectorXd u;
-        bool simbody_weld_bias;
+        stance::contact::RowOptions options;
+        bool simbody_weld_bias;  ///< shift the paper rows' bias by Simbody's ω'ω' terms
         double floor;
       };
-      std::vector<Pass> passes{{"", u, holonomic_angles(kind), kTolerance},
-                               {" [u = 0]", Eigen::VectorXd::Zero(n), false, kAtRestTolerance}};
+      std::vector<Pass> passes{{"", u, {}, holonomic_angles(kind), kTolerance},
+                               {" [u = 0]", Eigen::VectorXd::Zero(n), {}, false, kAtRestTolerance}};
       if (holonomic_angles(kind)) {
         const Eigen::MatrixXd J_w = k.J.topRows<3>();
         const Eigen::VectorXd u0 = u - J_w.transpose() * (J_w * J_w.transpose()).ldlt().solve(J_w * u);
-        passes.push_back({" [foot w = 0]", u0, false, kTolerance});
-        passes.front().label = " [Simbody's w'w' bias]";
+        passes.push_back({" [foot w = 0]", u0, {}, false, kTolerance});
+        passes.push_back({" [Simbody orientation rows]", u, simbody_rows, false, kTolerance});
+        passes.front().label = " [paper rows + Simbody's w'w' bias]";
       }
       for (const Pass& pass : passes) {
         INFO("pass" << pass.label);
@@ -250,11 +261,22 @@ template <class ContactModel> void cross_check_contact(Kind kind, const char* ti
         const Eigen::VectorXd V = stance::velocity_force(model, data, q, pass.u);
         stance::forward_kinematics(model, data, q, pass.u);
         stance::compute_contact_kinematics(model, data, foot, p, k);
-        ContactModel::rows(k, stance::contact::RowOptions(), C, b);
-        if (holonomic_angles(kind) && !pass.simbody_weld_bias) REQUIRE(k.w_GB_G.norm() < 1e-12);
+        ContactModel::rows(k, pass.options, C, b);
+        if (holonomic_angles(kind) && !pass.simbody_weld_bias && !pass.options.simbody_orientation_rows)
+          REQUIRE(k.w_GB_G.norm() < 1e-12);
         const Eigen::VectorXd b_stance = b;
         const Eigen::VectorXd shift = simbody_angle_bias(kind, kRows, k.w_GB_G, k.R_GB);
         if (pass.simbody_weld_bias) b += shift;
+        if (pass.options.simbody_orientation_rows) {
+          // The flag changes the bias by Simbody's ω'ω' terms, and nothing else: double algebra on the
+          // same kinematics, so the difference is rounding of the bias sums, ~ε |b| (1e-12 |b| leaves 50×).
+          Eigen::MatrixXd C_paper(kRows, n);
+          Eigen::VectorXd b_paper(kRows);
+          ContactModel::rows(k, stance::contact::RowOptions(), C_paper, b_paper);
+          CHECK(C == C_paper);
+          check("b(simbody_orientation_rows) - b(paper) = Simbody's w'w' bias" + pass.label, b - b_paper, shift,
+                1e-12 * std::max(1.0, b.cwiseAbs().maxCoeff()));
+        }
 
         // stance: M q̈ = τ + G + V + Cᵀλ, C q̈ = b.
         const Eigen::MatrixXd F = tau + G + V, B = b;

@@ -71,7 +71,12 @@ Contacts (without a setup: one contact per ExternalForce, on its body)
   --radius M              contact radius in m (default: the setup's per constraint, else 0.01).
   --policy paper|opensim  activation rules: the paper's (measured vertical load) or OpenSim's (default:
                           opensim with --setup, to reproduce OpenSim's analysis; paper with flags alone).
-  --all-rows-on           every row on while loaded (OpenSim's compute_potentials_only).
+                          It also sets the angular rows of weld and the foot-axis models: opensim holds
+                          the rotation by Simbody's Weld orientation equations (OpenSim's WeldConstraint,
+                          whose bias adds a velocity term while the foot turns), paper by frozen-axis
+                          rows α · n = 0; gravity and actuator contributions are the same under both.
+  --all-rows-on           every row on while loaded (OpenSim's compute_potentials_only); the rows
+                          themselves still follow --policy.
   --max-passes N          re-decide the active set up to N times (default 1, as OpenSim and the paper).
   --free-locked-coordinates
                           let the model's locked coordinates move; by default each is a row q̈ = 0 of every
@@ -389,6 +394,9 @@ struct IaaRun {
       require_file(states_file, a.has("--states") ? "--states" : "the setup's <states_file>");
       kinematics = trial::kinematics_from_states(model, io::read_storage(states_file));
       if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates only (states are used as given)");
+      if (setup && !setup->speeds_file.empty())
+        input_warnings.push_back("the setup's <speeds_file> " + setup->speeds_file +
+                                 " is ignored: the speeds come from the states table (as in OpenSim)");
     } else {
       require_file(coordinates_file, a.has("--coordinates") ? "--coordinates" : "the setup's <coordinates_file>");
       std::optional<double> cutoff;
@@ -396,9 +404,30 @@ struct IaaRun {
       if (a.has("--lowpass")) cutoff = parse_number(a, "--lowpass", 0.0);
       if (cutoff && !(*cutoff > 0.0)) cutoff.reset();
       kinematics = trial::kinematics_from_coordinates(model, io::read_storage(coordinates_file), cutoff);
+      // OpenSim's AnalyzeTool: a <speeds_file> beside a coordinates file gives u, as it is (not filtered).
+      if (setup && !setup->speeds_file.empty()) read_speeds_file(setup->speeds_file);
     }
     if (!a.on("--free-locked-coordinates"))
       for (std::string& w : trial::locked_coordinate_warnings(model, kinematics, t0, t1)) kinematics.warnings.push_back(std::move(w));
+  }
+
+  /// u from the setup's <speeds_file>, row by row with the coordinates' rows (same times).
+  void read_speeds_file(const std::string& file) {
+    require_file(file, "the setup's <speeds_file>");
+    const io::Table speeds = io::read_storage(file);
+    const std::vector<double>& t = kinematics.time;
+    bool same = speeds.time.size() == t.size();
+    const double slack = io::time_tolerance(t);
+    for (std::size_t r = 0; same && r < t.size(); ++r) same = std::abs(speeds.time[r] - t[r]) <= slack;
+    if (!same)
+      io::fail_at(io::FileLocation{file, 0, 0}, "the setup's <speeds_file> has ", speeds.time.size(), " rows over [",
+                  speeds.time.empty() ? 0.0 : speeds.time.front(), ", ", speeds.time.empty() ? 0.0 : speeds.time.back(),
+                  "] s, and the coordinates used (", kinematics.file, ") ", t.size(), " rows over [", t.front(), ", ",
+                  t.back(), "] s: stance reads the speeds row by row, so they must have the same times");
+    kinematics.u = io::coordinates_from_table(osim->model, speeds, io::StateKind::Speed, io::AngleUnits::FromHeader, false,
+                                              &kinematics.warnings);
+    kinematics.speeds = trial::SpeedSource::StatesTable;
+    kinematics.description += "; u replaced by the speeds table " + file + " (the setup's <speeds_file>, as OpenSim)";
   }
 
   /// One contact per measured load: the setup's ConstraintSet paired by order, or --contact on each
@@ -447,7 +476,7 @@ struct IaaRun {
         }
         p.friction_coefficient = parse_number(a, "--mu", p.friction_coefficient);
         p.contact_radius = parse_number(a, "--radius", p.contact_radius);
-        contacts.push_back(make_contact(kind, name, body, p));
+        contacts.push_back(make_contact(kind, name, body, p, row_options_for_policy(policy())));
       }
     } else if (iaa_settings && !iaa_settings->constraints.empty()) {
       io::fail_at(io::FileLocation{setup->file, iaa_settings->line, iaa_settings->column},
@@ -556,13 +585,16 @@ struct IaaRun {
       for (const std::string& d : actuators->disabled()) not_computed.push_back("actuator '" + d + "': disabled in its file");
   }
 
+  /// `--policy`: paper or opensim (default opensim with a setup). It sets the activation rules (unless
+  /// all rows are on) and the contacts' angular rows (row_options_for_policy).
+  std::string policy() const { return parse_choice(a, "--policy", {"paper", "opensim"}, setup ? "opensim" : "paper"); }
+
   /// Activation policy, threads, frames, and the bodies and coordinates to report.
   void read_options() {
     const Model<double>& model = osim->model;
-    const std::string policy = parse_choice(a, "--policy", {"paper", "opensim"}, setup ? "opensim" : "paper");
     options.engine.contacts.policy = a.on("--all-rows-on") ? contact::ActivationPolicy::AllRowsOn
-                                     : policy == "opensim" ? contact::ActivationPolicy::OpenSim
-                                                           : contact::ActivationPolicy::Paper;
+                                     : policy() == "opensim" ? contact::ActivationPolicy::OpenSim
+                                                             : contact::ActivationPolicy::Paper;
     if (iaa_settings && iaa_settings->compute_potentials_only && !a.on("--all-rows-on") && !a.has("--policy")) {
       options.engine.contacts.policy = contact::ActivationPolicy::AllRowsOn;
       notes.push_back("compute_potentials_only: every contact row is on while loaded (as OpenSim); muscle potentials are not computed");
@@ -709,6 +741,10 @@ struct IaaRun {
     const char* policy_name = options.engine.contacts.policy == contact::ActivationPolicy::OpenSim ? "opensim"
                               : options.engine.contacts.policy == contact::ActivationPolicy::AllRowsOn ? "all rows on" : "paper";
     out << "activation policy: " << policy_name << ", threshold " << threshold << " N\n";
+    out << "angular contact rows: "
+        << (row_options_for_policy(policy()).simbody_orientation_rows ? "Simbody's Weld orientation equations (opensim)"
+                                                                      : "frozen-axis rows (paper)")
+        << "\n";
     out << "contributors: " << result.contributors.size() << " (total, " << result.contributors.size() - 3 << " "
         << (contributors == "actuators" ? "actuators" : "joint moments") << ", gravity, velocity)\n";
     if (!moments_source.empty()) out << "joint moments: " << moments_source << "\n";
