@@ -14,6 +14,9 @@
 // constraint (u̇ = 0). The engine keeps every row of a loaded contact on (ActivationPolicy::AllRowsOn)
 // so that both sides solve the same rows. FunctionBased mobilizers have q̇ = u (checked: N = I), as
 // stance's Custom joints, so Simbody's u̇ is q̈.
+// The Weld is compared with stance's paper rows (α = 0; Simbody's answer is then the engine's plus
+// the constrained response to Simbody's ω'ω' terms in the total and velocity columns) and with
+// RowOptions::simbody_orientation_rows (Simbody's own equations: equal in every column).
 // Simbody's reaction is read from its constraint body forces (support's simbody_reaction: Simbody's
 // constraint forces are the negative of the physical reaction).
 //
@@ -85,6 +88,8 @@ struct ContactModelCase {
   const char* registry_name;  ///< contact::contact_model name
   SimbodyContact kind;
   int rows;
+  /// RowOptions::simbody_orientation_rows: stance's angular rows are Simbody's orientation equations.
+  bool simbody_rows = false;
 };
 
 /// The engine's options for the comparison: every row of a loaded contact on, the hard solve.
@@ -106,8 +111,9 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
     if (model.coordinate(c).locked) locked.push_back(c);
   REQUIRE(locked.size() == 8);  // subtalar, mtp, wrist_flex, wrist_dev, both sides (PROVENANCE)
 
-  const std::vector<stance::contact::Contact<double>> contacts =
+  std::vector<stance::contact::Contact<double>> contacts =
       stance::trial::contacts_for_loads(trial.loads, stance::contact::contact_model(model_case.registry_name), trial.activation);
+  for (auto& c : contacts) c.options.simbody_orientation_rows = model_case.simbody_rows;
   REQUIRE(contacts.size() == 2);
   std::vector<int> feet;
   for (const auto& c : contacts) feet.push_back(model.body_index(c.body));
@@ -121,7 +127,9 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
   stance::Data<double> data(model);
   stance::testing::WorstErrors worst;
   int loaded_frames = 0, flight_frames = 0;
-  const std::string title = std::string(model_case.registry_name) + (locks ? ", with locks" : ", without locks");
+  const std::string title = std::string(model_case.registry_name) +
+                            (model_case.simbody_rows ? " (Simbody's orientation rows)" : "") +
+                            (locks ? ", with locks" : ", without locks");
 
   for (Eigen::Index r : kFrames) {
     const double t = trial.kinematics.time[static_cast<std::size_t>(r)];
@@ -202,8 +210,9 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
         first_row[c] = row;
         contacts[c].model.write_rows(kinematics[c], contacts[c].options, C.middleRows(row, model_case.rows),
                                      b.segment(row, model_case.rows));
-        shift.segment(row, model_case.rows) =
-            stance::testing::simbody_angle_bias(model_case.kind, model_case.rows, kinematics[c].w_GB_G, kinematics[c].R_GB);
+        if (!model_case.simbody_rows)  // else stance's own bias holds Simbody's ω'ω' terms
+          shift.segment(row, model_case.rows) =
+              stance::testing::simbody_angle_bias(model_case.kind, model_case.rows, kinematics[c].w_GB_G, kinematics[c].R_GB);
         row += model_case.rows;
       }
       if (locks)
@@ -224,7 +233,7 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
     // plus the constrained response to the ω'ω' terms alone, the solve of M Δq̈ − Cᵀ Δλ = 0,
     // C Δq̈ = Δb with stance's rows C; exactly the engine's in the others (u = 0: no ω').
     Eigen::VectorXd weld_qdd = Eigen::VectorXd::Zero(n), weld_lambda = Eigen::VectorXd::Zero(rows);
-    const bool weld_bias = stance::testing::holonomic_angles(model_case.kind) && !flight;
+    const bool weld_bias = stance::testing::holonomic_angles(model_case.kind) && !model_case.simbody_rows && !flight;
     if (weld_bias) {
       stance::ConstrainedSolver<double> solver(n, rows);
       solver.factor(M, C);
@@ -303,6 +312,7 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
 const ContactModelCase kRolling{"rolling", SimbodyContact::Rolling, 4};
 const ContactModelCase kPoint{"point", SimbodyContact::Point, 3};
 const ContactModelCase kWeld{"weld", SimbodyContact::Weld, 6};
+const ContactModelCase kWeldSimbodyRows{"weld", SimbodyContact::Weld, 6, true};
 
 }  // namespace
 
@@ -328,4 +338,10 @@ TEST_CASE("iaa::Engine on the running trial agrees with Simbody per contributor:
 
 TEST_CASE("iaa::Engine on the running trial agrees with Simbody per contributor: Weld, with locks", "[simbody][iaa][trial]") {
   cross_check_frames(kWeld, true);
+}
+
+TEST_CASE("iaa::Engine on the running trial agrees with Simbody per contributor: Weld with Simbody's rows, exactly",
+          "[simbody][iaa][trial]") {
+  cross_check_frames(kWeldSimbodyRows, false);
+  cross_check_frames(kWeldSimbodyRows, true);
 }

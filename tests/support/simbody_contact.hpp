@@ -18,6 +18,8 @@
 //               which holds the rotation about y';
 //   Hinge     ≡ Ball + ConstantAngle(z' in Ground, foot y') about x' + the Universal's about y';
 //   FootWeld  ≡ Weld between a frame on Ground with the frozen foot axes at P and the foot frame.
+// The ConstantAngles use the Weld's pairs (Constraint_Weld.h: the foot's x, y, z perpendicular to the
+// ground frame's y, z, x), so Universal and Hinge are rows of FootWeld's Simbody Weld.
 // Simbody's constraint geometry is that of the configuration it is built at (P's current position, the
 // foot's current orientation), and constraints must exist before realizeTopology: a system is built per
 // state.
