@@ -159,7 +159,7 @@ if(TARGET stance::osim)
   # The readers, the fuzz regressions and signal processing: also scripts/sanitize's CI subset
   # (stance_io_reader_tests), which leaves out test_inverse_dynamics.cpp (numerics on the readers'
   # output, and the heaviest file).
-  set(STANCE_IO_READER_TESTS test_io_storage.cpp test_io_osim.cpp test_io_xml_sets.cpp test_signal.cpp
+  set(STANCE_IO_READER_TESTS test_io_storage.cpp test_io_osim.cpp test_io_osim_mapping.cpp test_io_xml_sets.cpp test_signal.cpp
       test_io_fuzz_regressions.cpp)
   add_executable(stance_io_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_IO_READER_TESTS} test_inverse_dynamics.cpp)
   set(STANCE_IO_TEST_TARGETS stance_io_tests)
