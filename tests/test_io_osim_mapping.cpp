@@ -47,8 +47,8 @@ const std::string kFile = stance::testing::kData + "/walking_gait10dof18musc_sub
 /// Changes to the typed model: the perturbations that show a comparison can fail, and the offsets
 /// and orientations of the edited copy of the file (edited_file_text).
 struct Edits {
-  double toes_r_mass_centre_dx = 0.0;      ///< m, added to toes_r's mass centre x
-  double knee_r_ty_first_knot_dy = 0.0;    ///< m, added to the first y knot of knee_r's translation2
+  double toes_r_mass_centre_dx = 0.0;            ///< m, added to toes_r's mass centre x
+  double knee_r_ty_first_knot_dy = 0.0;          ///< m, added to the first y knot of knee_r's translation2
   Vec3 hip_r_parent_orientation = Vec3::Zero();  ///< rad, orientation of hip_r's pelvis_offset
   Vec3 knee_r_child_translation = Vec3::Zero();  ///< m, translation of knee_r's tibia_r_offset
   Vec3 knee_r_child_orientation = Vec3::Zero();  ///< rad, orientation of knee_r's tibia_r_offset
@@ -57,8 +57,7 @@ struct Edits {
 /// OpenSim's frame orientation: body-fixed rotations about X, then Y, then Z (R = Rx Ry Rz), here
 /// from Eigen's AngleAxis, not from stance's body_fixed_xyz_rotation that the reader uses.
 Transform<double> frame(const Vec3& translation, const Vec3& orientation) {
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(orientation(0), Vec3::UnitX()) *
-                             Eigen::AngleAxisd(orientation(1), Vec3::UnitY()) *
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(orientation(0), Vec3::UnitX()) * Eigen::AngleAxisd(orientation(1), Vec3::UnitY()) *
                              Eigen::AngleAxisd(orientation(2), Vec3::UnitZ()))
                                 .toRotationMatrix();
   return Transform<double>(R, translation);
@@ -67,12 +66,10 @@ Transform<double> frame(const Vec3& translation, const Vec3& orientation) {
 Transform<double> offset(double x, double y, double z) { return frame(Vec3(x, y, z), Vec3::Zero()); }
 
 CoordinateFunction<double> constant(double value) { return CoordinateFunction<double>::constant(value); }
-CoordinateFunction<double> linear(double slope, double intercept) {
-  return CoordinateFunction<double>::linear(slope, intercept);
-}
+CoordinateFunction<double> linear(double slope, double intercept) { return CoordinateFunction<double>::linear(slope, intercept); }
 
-void set_coordinate(ModelBuilder<double>& b, const std::string& name, double range_min, double range_max,
-                    double default_value, bool locked) {
+void set_coordinate(ModelBuilder<double>& b, const std::string& name, double range_min, double range_max, double default_value,
+                    bool locked) {
   stance::Coordinate<double>& c = b.coordinate(name);
   c.range_min = range_min;
   c.range_max = range_max;
@@ -90,12 +87,11 @@ Joint<double> knee(const std::string& name, const std::string& coordinate, doubl
   st.axes[0] = {Vec3(0, 0, 1), 0, linear(1, 0)};
   st.axes[1] = {Vec3(0, 1, 0), -1, constant(0)};
   st.axes[2] = {Vec3(1, 0, 0), -1, constant(0)};
-  st.axes[3] = {Vec3(1, 0, 0), 0,
-                CoordinateFunction<double>::simm_spline(
-                    {-2.0944, -1.74533, -1.39626, -1.0472, -0.698132, -0.349066, -0.174533, 0.197344, 0.337395, 0.490178,
-                     1.52146, 2.0944},
-                    {-0.0032, 0.00179, 0.00411, 0.0041, 0.00212, -0.001, -0.0031, -0.005227, -0.005435, -0.005574,
-                     -0.005435, -0.00525})};
+  st.axes[3] = {
+      Vec3(1, 0, 0), 0,
+      CoordinateFunction<double>::simm_spline(
+          {-2.0944, -1.74533, -1.39626, -1.0472, -0.698132, -0.349066, -0.174533, 0.197344, 0.337395, 0.490178, 1.52146, 2.0944},
+          {-0.0032, 0.00179, 0.00411, 0.0041, 0.00212, -0.001, -0.0031, -0.005227, -0.005435, -0.005574, -0.005435, -0.00525})};
   st.axes[4] = {Vec3(0, 1, 0), 0,
                 CoordinateFunction<double>::simm_spline({-2.0944, -1.22173, -0.523599, -0.349066, -0.174533, 0.159149, 2.0944},
                                                         std::move(ty_y))};
@@ -138,8 +134,7 @@ Model<double> typed_model(const Edits& e = Edits()) {
                MP::from_moments(9.3014, Vec3(0, -0.17, 0), 0.1339, 0.0351, 0.1412),
                frame(Vec3(-0.0707, -0.0661, z * 0.0835), hip_orientation), none);
     set_coordinate(b, "hip_flexion_" + s, -2.0943951, 2.0943951, 0, false);
-    const Transform<double> knee_child =
-        right ? frame(e.knee_r_child_translation, e.knee_r_child_orientation) : none;
+    const Transform<double> knee_child = right ? frame(e.knee_r_child_translation, e.knee_r_child_orientation) : none;
     b.add_body("tibia_" + s, "femur_" + s, knee("knee_" + s, "knee_angle_" + s, right ? e.knee_r_ty_first_knot_dy : 0.0),
                MP::from_moments(3.7075, Vec3(0, -0.1867, 0), 0.0504, 0.0051, 0.0511), none, knee_child);
     set_coordinate(b, "knee_angle_" + s, -2.0943951, 0.17453293, 0, false);
@@ -150,11 +145,10 @@ Model<double> typed_model(const Edits& e = Edits()) {
     else
       set_coordinate(b, "ankle_angle_l", -1.04719755, 1.04719755, 0, false);
     b.add_body("calcn_" + s, "talus_" + s, Joint<double>::weld("subtalar_" + s),
-               MP::from_moments(1.25, Vec3(0.1, 0.03, 0), 0.0014, 0.0039, 0.0041), offset(-0.04877, -0.04195, z * 0.00792),
-               none);
+               MP::from_moments(1.25, Vec3(0.1, 0.03, 0), 0.0014, 0.0039, 0.0041), offset(-0.04877, -0.04195, z * 0.00792), none);
     b.add_body("toes_" + s, "calcn_" + s, Joint<double>::weld("mtp_" + s),
-               MP::from_moments(0.2166, Vec3(0.0346 + (right ? e.toes_r_mass_centre_dx : 0.0), 0.006, -z * 0.0175),
-                                0.0001, 0.0002, 0.0001),
+               MP::from_moments(0.2166, Vec3(0.0346 + (right ? e.toes_r_mass_centre_dx : 0.0), 0.006, -z * 0.0175), 0.0001,
+                                0.0002, 0.0001),
                offset(0.1788, -0.002, z * 0.00108), none);
   }
   b.add_body("torso", "pelvis", Joint<double>::pin("back", "lumbar_extension", Vec3(0, 0, 1)),
@@ -258,25 +252,24 @@ Differences compare(const Model<double>& read, const Model<double>& typed, int s
   return d;
 }
 
-/// The differences compare() finds between models that should be the same (1e-12, see the test
-/// case) and between models that differ by 1 mm or a turn of 0.1 rad or more (1e-6 leaves a factor
-/// above 2 to the smallest such difference measured, the 1 mm mass centre shift of a 0.22 kg toe:
-/// 2.9e-6 of G).
+/// The bounds on compare()'s differences between models that should be the same (1e-12, see the
+/// first test case) and that differ by 1 mm or a turn of 0.1 rad or more. The smallest such
+/// difference is the 1 mm mass centre shift of the 0.22 kg toes, 2.9e-6 of G (0.2166 kg × 9.8 m/s² ×
+/// 1 mm against the 737 N of pelvis_ty) and 1e-4 of V: 1e-6 is below the one and the other.
 constexpr double kSame = 1e-12;
 constexpr double kDifferent = 1e-6;
 constexpr int kSamples = 20;
 
 void print(const char* what, const Differences& d) {
-  std::printf("osim mapping, %s: M %.1e, G %.1e, V %.1e, R %.1e, p %.1e (relative, %d random states + default)\n",
-              what, d.M, d.G, d.V, d.R, d.p, kSamples);
+  std::printf("osim mapping, %s: M %.1e, G %.1e, V %.1e, R %.1e, p %.1e (relative, %d random states + default)\n", what, d.M, d.G,
+              d.V, d.R, d.p, kSamples);
 }
 
 }  // namespace
 
 // The test cases are in the namespace too: the file shares a unity source with the other readers'
 // tests (tests/CMakeLists.txt), whose helpers must not be found instead of these.
-TEST_CASE("osim mapping: gait10dof18musc.osim read equals the model typed in from its numbers",
-          "[io][osim][mapping]") {
+TEST_CASE("osim mapping: gait10dof18musc.osim read equals the model typed in from its numbers", "[io][osim][mapping]") {
   const stance::io::OsimModel file = stance::io::read_osim(kFile);
   const Model<double>& read = file.model;
   const Model<double> typed = typed_model();
@@ -349,8 +342,7 @@ TEST_CASE("osim mapping: gait10dof18musc.osim read equals the model typed in fro
   CHECK(knot_off.p > kDifferent);  // the knot moves the tibia and everything below it
 }
 
-TEST_CASE("osim mapping: offset-frame orientations are body-fixed X-Y-Z rotations, child offsets X_BM",
-          "[io][osim][mapping]") {
+TEST_CASE("osim mapping: offset-frame orientations are body-fixed X-Y-Z rotations, child offsets X_BM", "[io][osim][mapping]") {
   const std::string text = edited_file_text();
   const stance::io::OsimModel file = stance::io::read_osim_text(text, "gait10dof18musc_turned.osim");
   const Differences same = compare(file.model, typed_model(file_edits()), kSamples);
