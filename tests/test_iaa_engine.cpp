@@ -2,6 +2,7 @@
 // flight gives g), the invariants (superposition, the mass centre two ways), and the λ-only path
 // against the q̈ path.
 
+#include "support/double_pendulum.hpp"
 #include "support/random_model.hpp"
 #include "support/scalars.hpp"
 
@@ -16,22 +17,12 @@
 #include <vector>
 
 using namespace stance;
+using stance::testing::double_pendulum;
 using stance::testing::relative_error;
 
 namespace {
 
 constexpr double kG = 9.80665;
-
-/// OpenSim's double pendulum (PROVENANCE of running_hamner2010_subject02_iaa): two 1 kg point masses
-/// at the ends of two 0.5 m links, pin joints about Z, hanging along −Y at q = 0.
-Model<double> double_pendulum() {
-  ModelBuilder<double> builder("double_pendulum");
-  const MassProperties<double> point(1.0, Eigen::Vector3d(0, -0.5, 0), Eigen::Matrix3d::Zero());
-  builder.add_body("link1", "ground", Joint<double>::pin("pin1", "q1"), point);
-  builder.add_body("link2", "link1", Joint<double>::pin("pin2", "q2"), point,
-                   Transform<double>(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, -0.5, 0)));
-  return builder.build();
-}
 
 /// Both feet of the reference model on the ground at a point under each calcaneus.
 std::vector<contact::ContactInput> stance_inputs(const Model<double>& model, const Eigen::VectorXd& q, double load) {

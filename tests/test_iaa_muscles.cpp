@@ -17,6 +17,7 @@
 #include <stance/io/osim.hpp>
 #include <stance/io/storage.hpp>
 
+#include "support/double_pendulum.hpp"
 #include "support/tool_runs.hpp"
 
 #include <Eigen/Cholesky>
@@ -28,22 +29,14 @@
 
 using namespace stance;
 using stance::testing::data_path;
+using stance::testing::double_pendulum;
 using stance::testing::kGravity;
+using stance::testing::PendulumTerms;
 using stance::testing::scratch_folder;
 
 namespace {
 
 const std::string kRun = data_path("running_rajagopal2016_subject01/");
-
-/// Two 1 kg point masses at the ends of two 0.5 m links, pins about Z, hanging along −Y at q = 0.
-Model<double> double_pendulum() {
-  ModelBuilder<double> builder("double_pendulum");
-  const MassProperties<double> point(1.0, Eigen::Vector3d(0, -0.5, 0), Eigen::Matrix3d::Zero());
-  builder.add_body("link1", "ground", Joint<double>::pin("pin1", "q1"), point);
-  builder.add_body("link2", "link1", Joint<double>::pin("pin2", "q2"), point,
-                   Transform<double>(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, -0.5, 0)));
-  return builder.build();
-}
 
 void write(const std::filesystem::path& p, const std::string& text) { std::ofstream(p) << text; }
 
@@ -149,39 +142,12 @@ TEST_CASE("Coupler rows: bad couplers and a prepare without q and u are named", 
   CHECK_THROWS_WITH(set.prepare(data, {}), Catch::Contains("prepare(data, inputs, q, u, time)"));
 }
 
-namespace {
-
-/// The double pendulum with q2 locked at `q2_lock` (Coordinate::locked, its default value).
-Model<double> pendulum_with_locked_elbow(double q2_lock) {
-  ModelBuilder<double> builder("double_pendulum");
-  const MassProperties<double> point(1.0, Eigen::Vector3d(0, -0.5, 0), Eigen::Matrix3d::Zero());
-  builder.add_body("link1", "ground", Joint<double>::pin("pin1", "q1"), point);
-  builder.add_body("link2", "link1", Joint<double>::pin("pin2", "q2"), point,
-                   Transform<double>(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, -0.5, 0)));
-  builder.coordinate("q2").locked = true;
-  builder.coordinate("q2").default_value = q2_lock;
-  return builder.build();
-}
-
-/// Lagrange's equations of the double pendulum (test_iaa_engine.cpp): M, velocity and gravity forces.
-struct PendulumTerms {
-  Eigen::Matrix2d M;
-  Eigen::Vector2d V, G;
-  PendulumTerms(const Eigen::Vector2d& q, const Eigen::Vector2d& u) {
-    const double l = 0.5, c = std::cos(q(1)), s = std::sin(q(1));
-    M << (3 + 2 * c) * l * l, (1 + c) * l * l, (1 + c) * l * l, l * l;
-    V << l * l * s * (2 * u(0) * u(1) + u(1) * u(1)), -l * l * s * u(0) * u(0);
-    G << -kGravity * l * (2 * std::sin(q(0)) + std::sin(q(0) + q(1))), -kGravity * l * std::sin(q(0) + q(1));
-  }
-};
-
-}  // namespace
 
 TEST_CASE("Locked q2 on a double pendulum: q̈2 = 0 in every contributor, q̈1 = F1 / M11 in closed form", "[iaa][lock]") {
   // With q̈2 = 0 the first of Lagrange's equations alone gives q̈1 = F1 / M11; the lock's multiplier
   // absorbs the second, so a torque on the locked pin accelerates nothing. u2 = 0.7 ≠ 0 keeps the
   // velocity terms of the lock-free equation in play (the row q̈2 = 0 holds whatever u is).
-  const Model<double> model = pendulum_with_locked_elbow(0.6);
+  const Model<double> model = double_pendulum(0.6);
   const Eigen::Vector2d q(0.4, 0.6), u(1.3, 0.7);
   const PendulumTerms t(q, u);
   Eigen::MatrixXd tau = Eigen::MatrixXd::Zero(2, 2);
@@ -221,14 +187,7 @@ TEST_CASE("Locked q2 on a double pendulum: q̈2 = 0 in every contributor, q̈1 =
 TEST_CASE("Prescribed q2(t) on a double pendulum: its demand p̈(t) is the velocity column's, in closed form", "[iaa][prescribed]") {
   // q2 = p(t) = a t³ + b t² + c t + d, so p̈(t) = 6 a t + 2 b varies with the frame's time.
   const double a = 0.4, b = -0.9, c = 0.3, d = 0.2, time = 0.8;
-  const Model<double> model = [] {
-    ModelBuilder<double> builder("double_pendulum");
-    const MassProperties<double> point(1.0, Eigen::Vector3d(0, -0.5, 0), Eigen::Matrix3d::Zero());
-    builder.add_body("link1", "ground", Joint<double>::pin("pin1", "q1"), point);
-    builder.add_body("link2", "link1", Joint<double>::pin("pin2", "q2"), point,
-                     Transform<double>(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, -0.5, 0)));
-    return builder.build();
-  }();
+  const Model<double> model = double_pendulum();
   iaa::EngineOptions options;
   options.prescribed = {PrescribedCoordinate{"q2", CoordinateFunction<double>::polynomial({a, b, c, d})}};
   iaa::Engine<double> engine(model, {}, {"Torq1", "Torq2"}, options);
@@ -278,7 +237,7 @@ TEST_CASE("Model rows: a coordinate held twice, or unknown, is named", "[iaa][lo
 }
 
 TEST_CASE("Locked coordinates that the kinematics move are reported with the size", "[iaa][lock]") {
-  const Model<double> model = pendulum_with_locked_elbow(0.6);
+  const Model<double> model = double_pendulum(0.6);
   trial::TrialKinematics k;
   k.time = {0.0, 0.1, 0.2};
   k.q.setZero(3, 2);
