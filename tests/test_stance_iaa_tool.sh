@@ -112,12 +112,25 @@ expect 1 "a states table needs the speeds" --setup "$data/subject02_Setup_IAA_02
   --states "$data/subject02_running_arms_ik.mot" --out "$out/q_as_states"
 grep -qF -- "--coordinates" "$out/stderr" || fail "q-only states: the message does not point at --coordinates"
 
-# Sanity checks: printed one line each; --strict passes on the real trial and fails, with exit code 1
-# and the check's name, when the two plates' columns are exchanged (the swinging foot gets a CoP).
+# Sanity checks: printed one line each; they pass on the real trial, and fail, with --strict an error
+# with exit code 1 and the check's name, when the two plates' columns are exchanged (the swinging foot
+# gets a CoP).
 expect 0 "check gravity_in_flight: " --setup "$data/subject02_Setup_IAA_02_232.xml" \
-  --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --step-interval 1 --strict --out "$out/strict_ok"
+  --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --step-interval 1 --out "$out/checks_ok"
 grep -qF "sampling: kinematics 36 rows over [0.74, 1.02] s" "$out/stdout" || fail "running set: no sampling line"
 grep -qF "FAILED" "$out/stdout" && fail "running set: a check failed"
+# The running model's 92 muscles are not computed, so 'total' lacks their forces: said in the summary
+# and the files' headers, and an error with --strict (no files written then). The pendulum has all its
+# forces: --strict passes.
+grep -qF "warning: 'total' lacks the forces of 92 muscles" "$out/stdout" || fail "running set: 'total' is not said to lack the muscles"
+grep -qF "warning: 'total' lacks the forces of 92 muscles" "$out/checks_ok/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ||
+  fail "running set: the output header does not say 'total' lacks the muscles"
+expect 1 "--strict: 'total' lacks the forces of 92 muscles" --setup "$data/subject02_Setup_IAA_02_232.xml" \
+  --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --step-interval 1 --strict --out "$out/strict_muscles"
+[ -f "$out/strict_muscles/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ] &&
+  fail "--strict without the muscles: files written"
+expect 0 "frames: 46" --setup "$data/double_pendulum_Setup_IAA.xml" --strict --out "$out/pendulum_strict"
+grep -qF "lacks the forces" "$out/stdout" && fail "pendulum: 'total' said to lack forces"
 sed -e 's/<force_identifier>ground_/<force_identifier>X_/; s/<point_identifier>ground_/<point_identifier>X_/; s/<torque_identifier>ground_/<torque_identifier>X_/' \
     -e 's/<force_identifier>1_ground_/<force_identifier>ground_/; s/<point_identifier>1_ground_/<point_identifier>ground_/; s/<torque_identifier>1_ground_/<torque_identifier>ground_/' \
     -e 's/<force_identifier>X_/<force_identifier>1_ground_/; s/<point_identifier>X_/<point_identifier>1_ground_/; s/<torque_identifier>X_/<torque_identifier>1_ground_/' \

@@ -322,8 +322,10 @@ TEST_CASE("Mislabelled plates: the CoP check fails, and --strict makes both comm
 
 TEST_CASE("Both commands print the checks and document --strict", "[iaa][checks][tool]") {
   const std::filesystem::path dir = scratch_folder("trial_checks_summary");
+  // Without --strict: the running model's muscles are not computed, which --strict refuses
+  // (test_stance_iaa_tool.sh); every check passes.
   ToolRun r = run_stance_iaa({"--setup", kIaaDir + "subject02_Setup_IAA_02_232.xml", "--states", kStates, "--step-interval", "1",
-                              "--strict", "--out", dir.string()});
+                              "--out", dir.string()});
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   for (const char* line : {"check superposition_qdd: ", "check superposition_com: ", "check superposition_reactions: ",

@@ -132,7 +132,9 @@ Frames and outputs
                           columns, every kinematics row) as a states storage, readable by --states.
 Checks
   --strict                exit with code 1 and the failed check's message (name, worst frame's time,
-                          value, tolerance) when a sanity check fails; no output files are written then.
+                          value, tolerance) when a sanity check fails, when 'total' lacks forces that no
+                          contributor computes (muscles without --forces), or when an ExternalForce is
+                          paired with a constraint on another body; no output files are written then.
   --list-models           the contact models, one per line: name, hard|weighted, description.
   --help                  this text.
 
@@ -215,6 +217,16 @@ struct IaaRun {
   std::vector<std::string> not_computed, notes;
   /// Inputs that are probably wrong but were used as given (--strict makes each an error).
   std::vector<std::string> input_warnings;
+  /// Forces of the model that act in the measured motion but that no contributor computes: 'total'
+  /// lacks them, and so does the active set decided from it (--strict makes this an error).
+  std::vector<std::string> missing_from_total;
+
+  std::string missing_from_total_warning() const {
+    std::string list;
+    for (const std::string& m : missing_from_total) list += (list.empty() ? "" : ", ") + m;
+    return "'total' lacks the forces of " + list +
+           ": it is not the measured motion's total, and the contact rows decided from it may differ";
+  }
 
   std::optional<io::AnalyzeSetup> setup;
   const io::InducedAccelerationsSettings* iaa_settings = nullptr;
@@ -519,9 +531,11 @@ struct IaaRun {
           if (std::find(muscle_forces->coordinates().begin(), muscle_forces->coordinates().end(), c.name) ==
               muscle_forces->coordinates().end())
             without += (without.empty() ? "" : ", ") + c.name;
-        if (!without.empty())
+        if (!without.empty()) {
           not_computed.push_back("muscle forces on coordinates without a moment-arm file (" + without +
                                  "): none, in every muscle column and in 'total'");
+          missing_from_total.push_back("the muscle forces on " + without);
+        }
       }
       actuators.emplace(model, specs, actuator_source, controls ? &*controls : nullptr);
       if (!actuators->missing_controls().empty() && controls) {
@@ -574,13 +588,18 @@ struct IaaRun {
     }
     if (muscles > 0 && contributors == "joint-moments")
       notes.push_back(std::to_string(muscles) + " muscles of the model are no contributors of their own: the joint moments carry their net effect");
-    else if (muscles > 0 && !muscle_forces)
+    else if (muscles > 0 && !muscle_forces) {
       not_computed.push_back(std::to_string(muscles) +
                              " muscle contributors: muscle forces come from the muscle states (activation, fiber length) "
                              "through the muscle model, which stance does not have; give muscle forces and moment arms "
                              "with --forces and --moment-arms-dir. Their forces are also absent from 'total'");
-    for (const std::string& f : other_forces)
+      missing_from_total.push_back(std::to_string(muscles) + " muscles");
+    }
+    for (const std::string& f : other_forces) {
       not_computed.push_back("force " + f + ": not an actuator stance models; not counted in any contributor");
+      // Joint moments from inverse dynamics carry every force of the measured motion.
+      if (contributors == "actuators") missing_from_total.push_back("force " + f);
+    }
     if (actuators)
       for (const std::string& d : actuators->disabled()) not_computed.push_back("actuator '" + d + "': disabled in its file");
   }
@@ -676,6 +695,9 @@ struct IaaRun {
       for (const std::string& w : input_warnings) out << "warning: " << w << "\n";
       trial::require_checks(result.checks);
     }
+    if (a.on("--strict") && !missing_from_total.empty())
+      throw std::runtime_error("--strict: " + missing_from_total_warning() +
+                               " (give the missing forces as contributors, e.g. muscles with --forces and --moment-arms-dir)");
 
     trial::OutputOptions output;
     output.directory = a.has("--out") ? a.get("--out") : setup ? setup->results_directory : ".";
@@ -704,6 +726,7 @@ struct IaaRun {
     output.notes.push_back(note("sampling: " + result.sampling));
     for (const trial::TrialCheck& c : result.checks.checks) output.notes.push_back(note(trial::format_check(c)));
     for (const std::string& w : input_warnings) output.notes.push_back(note("warning: " + w));
+    if (!missing_from_total.empty()) output.notes.push_back(note("warning: " + missing_from_total_warning()));
     const std::string precision = output.format == trial::OutputFormat::OpenSim
                                       ? " (" + std::to_string(output.output_precision) + " decimal places)"
                                       : std::string(" (numbers read back exactly)");
@@ -769,6 +792,7 @@ struct IaaRun {
     for (const std::string& n : notes) out << "note: " << n << "\n";
     for (const std::string& n : kinematics.warnings) out << "warning: " << n << "\n";
     for (const std::string& n : input_warnings) out << "warning: " << n << "\n";
+    if (!missing_from_total.empty()) out << "warning: " << missing_from_total_warning() << "\n";
     for (const std::string& n : not_computed) out << "not computed: " << n << "\n";
     for (const std::string& f : files) out << "wrote " << f << "\n";
   }
