@@ -568,21 +568,9 @@ struct IaaRun {
       options.extra.names = moments->names;
       const JointMoments* jm = &*moments;
       options.extra.forces = [jm](double t, Eigen::Index, Eigen::Ref<Eigen::MatrixXd> F) {
-        const std::vector<double>& time = jm->table.time;
-        const double slack = io::time_tolerance(time);  // the rounding of printed times
-        if (!(t >= time.front() - slack && t <= time.back() + slack))
-          io::fail_at(io::FileLocation{jm->table.file, 0, 0}, "time ", io::detail::format_time(t),
-                      " s is outside the joint moments' range [", io::detail::format_time(time.front()), ", ",
-                      io::detail::format_time(time.back()), "] s");
-        t = std::clamp(t, time.front(), time.back());
-        std::size_t i = static_cast<std::size_t>(std::upper_bound(time.begin(), time.end(), t) - time.begin());
-        i = std::min(std::max<std::size_t>(i, 1), time.size() - 1);
-        const double s = time.size() > 1 ? (t - time[i - 1]) / (time[i] - time[i - 1]) : 0.0;
-        for (std::size_t k = 0; k < jm->names.size(); ++k) {
-          const double v0 = jm->table.values(static_cast<Eigen::Index>(i - 1), jm->column[k]);
-          const double v1 = jm->table.values(static_cast<Eigen::Index>(time.size() > 1 ? i : 0), jm->column[k]);
-          F(jm->coordinate[k], static_cast<Eigen::Index>(k)) = (1.0 - s) * v0 + s * v1;
-        }
+        const auto at = io::interpolation_at(jm->table, t, "joint-moments");
+        for (std::size_t k = 0; k < jm->names.size(); ++k)
+          F(jm->coordinate[k], static_cast<Eigen::Index>(k)) = io::interpolate(jm->table, at, jm->column[k]);
       };
       moments_source = a.get("--forces") + ", interpolated linearly at the frame times";
     }

@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <filesystem>
@@ -556,6 +557,23 @@ inline std::vector<std::string> candidate_labels(const std::string& coordinate, 
 
 }  // namespace detail
 
+/// Whether `table` labels a speed of at least one coordinate of `model` as a speed (`<coord>_u`, or
+/// a path label ending in `/<coord>/speed`): what tells a states table (positions and speeds) from a
+/// table of one quantity per coordinate (an IK `.mot`, a `_Kinematics_q.sto`), whose bare labels
+/// `find_coordinate_columns` would otherwise take as speeds.
+inline bool has_speed_columns(const Model<double>& model, const Table& table) {
+  for (const std::string& label : table.labels) {
+    std::string_view name, leaf;
+    if (detail::split_path_label(label, name, leaf)) {
+      if (leaf == "speed" && model.has_coordinate(std::string(name))) return true;
+    } else if (label.size() > 2 && label.compare(label.size() - 2, 2, "_u") == 0 &&
+               model.has_coordinate(label.substr(0, label.size() - 2))) {
+      return true;
+    }
+  }
+  return false;
+}
+
 /// Finds, for every coordinate of `model`, its column in `table`, accepting the label styles of
 /// docs/design.md#files: `<coord>` (values) / `<coord>_u` (speeds) from 2.x/3.x,
 /// `/jointset/<joint>/<coord>/value|speed` from 4.x, and `<joint>/<coord>/value|speed` (4.0-beta, see
@@ -600,17 +618,11 @@ inline CoordinateColumns find_coordinate_columns(const Model<double>& model, con
 
   CoordinateColumns out;
   out.column.assign(static_cast<std::size_t>(model.nq()), -1);
-  bool any = false;
+  const bool bare_speeds = kind == StateKind::Speed && !has_speed_columns(model, table);
   for (int i = 0; i < model.nq(); ++i) {
     const std::string& name = model.coordinate(i).name;
-    out.column[static_cast<std::size_t>(i)] = pick(name, collect(name, false));
-    any = any || out.column[static_cast<std::size_t>(i)] >= 0;
+    out.column[static_cast<std::size_t>(i)] = pick(name, collect(name, bare_speeds));
   }
-  if (kind == StateKind::Speed && !any)
-    for (int i = 0; i < model.nq(); ++i) {
-      const std::string& name = model.coordinate(i).name;
-      out.column[static_cast<std::size_t>(i)] = pick(name, collect(name, true));
-    }
   return out;
 }
 
@@ -626,21 +638,31 @@ inline double time_tolerance(const std::vector<double>& time) {
   return std::max(kFloor, 1e-3 * mean_step);
 }
 
-/// Whether `table` labels a speed of at least one coordinate of `model` as a speed (`<coord>_u`, or
-/// a path label ending in `/<coord>/speed`): what tells a states table (positions and speeds) from a
-/// table of one quantity per coordinate (an IK `.mot`, a `_Kinematics_q.sto`), whose bare labels
-/// `find_coordinate_columns` would otherwise take as speeds.
-inline bool has_speed_columns(const Model<double>& model, const Table& table) {
-  for (const std::string& label : table.labels) {
-    std::string_view name, leaf;
-    if (detail::split_path_label(label, name, leaf)) {
-      if (leaf == "speed" && model.has_coordinate(std::string(name))) return true;
-    } else if (label.size() > 2 && label.compare(label.size() - 2, 2, "_u") == 0 &&
-               model.has_coordinate(label.substr(0, label.size() - 2))) {
-      return true;
-    }
-  }
-  return false;
+/// Row pair and weight of linear interpolation at t (s) in `table`: the value of column c is
+/// (1 − s) · values(r, c) + s · values(r + 1, c), as `interpolate` computes it. A t within
+/// `time_tolerance` of the first or last time reads that row. `what` names the table in messages.
+/// @throws FileError naming the file when the table has no rows or t is outside its times.
+inline std::pair<Eigen::Index, double> interpolation_at(const Table& table, double t, const char* what) {
+  const std::vector<double>& time = table.time;
+  const FileLocation where = detail::table_location(table.file, table.name);
+  if (time.empty()) fail_at(where, what, " table has no rows");
+  // Times printed with 6–8 digits differ from the ones they stand for: allow their rounding.
+  const double slack = time_tolerance(time);
+  if (!(t >= time.front() - slack && t <= time.back() + slack))
+    fail_at(where, "time ", detail::format_time(t), " s is outside the ", what, " table's range [",
+            detail::format_time(time.front()), ", ", detail::format_time(time.back()), "] s");
+  if (time.size() == 1) return {0, 0.0};
+  std::size_t i = static_cast<std::size_t>(std::upper_bound(time.begin(), time.end(), t) - time.begin());
+  i = std::min(std::max<std::size_t>(i, 1), time.size() - 1);
+  const double s = std::clamp((t - time[i - 1]) / (time[i] - time[i - 1]), 0.0, 1.0);
+  return {static_cast<Eigen::Index>(i - 1), s};
+}
+
+/// Column `column` of `table` at the point `interpolation_at` found.
+inline double interpolate(const Table& table, const std::pair<Eigen::Index, double>& at, Eigen::Index column) {
+  const double v0 = table.values(at.first, column);
+  if (at.second == 0.0) return v0;
+  return (1.0 - at.second) * v0 + at.second * table.values(at.first + 1, column);
 }
 
 /// rows × nq matrix in the model's coordinate order, SI units (rad, m), rotational coordinates only

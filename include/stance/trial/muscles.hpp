@@ -42,34 +42,6 @@ struct MuscleSelection {
   std::vector<MuscleGroup> groups;   ///< one column each, after the muscles
 };
 
-namespace detail {
-
-/// Row pair and weight of linear interpolation at t in `table`.
-/// @throws io::FileError naming the file when t is outside its times.
-inline std::pair<Eigen::Index, double> interpolation_at(const io::Table& table, double t, const char* what) {
-  const std::vector<double>& time = table.time;
-  const io::FileLocation where = io::detail::table_location(table.file, table.name);
-  if (time.empty()) io::fail_at(where, what, " table has no rows");
-  // Times printed with 6–8 digits differ from the ones they stand for: allow their rounding.
-  const double slack = io::time_tolerance(time);
-  if (!(t >= time.front() - slack && t <= time.back() + slack))
-    io::fail_at(where, "time ", io::detail::format_time(t), " s is outside the ", what, " table's range [",
-                io::detail::format_time(time.front()), ", ", io::detail::format_time(time.back()), "] s");
-  if (time.size() == 1) return {0, 0.0};
-  std::size_t i = static_cast<std::size_t>(std::upper_bound(time.begin(), time.end(), t) - time.begin());
-  i = std::min(std::max<std::size_t>(i, 1), time.size() - 1);
-  const double s = std::clamp((t - time[i - 1]) / (time[i] - time[i - 1]), 0.0, 1.0);
-  return {static_cast<Eigen::Index>(i - 1), s};
-}
-
-inline double interpolate(const io::Table& table, const std::pair<Eigen::Index, double>& at, Eigen::Index column) {
-  const double v0 = table.values(at.first, column);
-  if (at.second == 0.0) return v0;
-  return (1.0 - at.second) * v0 + at.second * table.values(at.first + 1, column);
-}
-
-}  // namespace detail
-
 class MuscleForces {
  public:
   /// Reads the muscle forces and every `*_MomentArm_<coordinate>.sto` of `moment_arms_dir` whose
@@ -191,12 +163,12 @@ class MuscleForces {
   /// @throws io::FileError naming the file when t is outside it; std::invalid_argument for an unknown muscle.
   double moment_arm(const std::string& muscle, std::size_t c, double t) const {
     const std::size_t m = find_muscle(muscle);
-    return detail::interpolate(moment_arms_.at(c), detail::interpolation_at(moment_arms_[c], t, "moment-arm"), arm_column_[c][m]);
+    return io::interpolate(moment_arms_.at(c), io::interpolation_at(moment_arms_[c], t, "moment-arm"), arm_column_[c][m]);
   }
   /// Force (N) of a muscle at time t (s).
   double force(const std::string& muscle, double t) const {
     const std::size_t m = find_muscle(muscle);
-    return detail::interpolate(forces_, detail::interpolation_at(forces_, t, "muscle-force"), force_column_[m]);
+    return io::interpolate(forces_, io::interpolation_at(forces_, t, "muscle-force"), force_column_[m]);
   }
 
   /// The generalized forces (n × names().size(), N·m or N) of every column at time t (s), into F.
@@ -206,14 +178,14 @@ class MuscleForces {
     require(F.rows() == n_ && F.cols() == static_cast<Eigen::Index>(names_.size()), "MuscleForces::forces: F is ",
             F.rows(), " x ", F.cols(), ", expected ", n_, " x ", names_.size());
     F.setZero();
-    const auto at_force = detail::interpolation_at(forces_, t, "muscle-force");
+    const auto at_force = io::interpolation_at(forces_, t, "muscle-force");
     for (std::size_t c = 0; c < moment_arms_.size(); ++c) {
-      const auto at_arm = detail::interpolation_at(moment_arms_[c], t, "moment-arm");
+      const auto at_arm = io::interpolation_at(moment_arms_[c], t, "moment-arm");
       const Eigen::Index row = coordinate_index_[c];
       for (std::size_t j = 0; j < members_.size(); ++j)
         for (std::size_t m : members_[j])
           F(row, static_cast<Eigen::Index>(j)) +=
-              detail::interpolate(moment_arms_[c], at_arm, arm_column_[c][m]) * detail::interpolate(forces_, at_force, force_column_[m]);
+              io::interpolate(moment_arms_[c], at_arm, arm_column_[c][m]) * io::interpolate(forces_, at_force, force_column_[m]);
     }
   }
 
