@@ -470,12 +470,8 @@ template <class S> class ContactSet {
 
  private:
   int coordinate_named(const std::string& name, const std::string& who) const {
-    try {
-      return model_.coordinate_index(name);
-    } catch (const std::invalid_argument&) {
-      require(false, who, ": the model '", model_.name(), "' has no coordinate '", name, "'");
-    }
-    return -1;
+    require(model_.has_coordinate(name), who, ": the model '", model_.name(), "' has no coordinate '", name, "'");
+    return model_.coordinate_index(name);
   }
 
   /// The model rows' coordinates, checked: each coordinate is driven by at most one of them (a coupler's
