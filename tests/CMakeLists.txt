@@ -187,6 +187,17 @@ if(TARGET stance::osim)
   # engine and the stance-iaa command (test_iaa_trial), the sanity checks of every trial run and robust
   # trial input (test_trial_checks), couplers and muscle contributors (test_iaa_muscles), the output
   # files in OpenSim's and stance's formats (test_iaa_outputs).
+  # The muscle layer's tests: one file per header under tests/muscle/ (paths, wrapping, force models),
+  # collected here so that adding a header's test needs no edit of this file.
+  file(GLOB STANCE_MUSCLE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/muscle/test_*.cpp)
+  if(STANCE_MUSCLE_TESTS)
+    add_executable(stance_muscle_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_MUSCLE_TESTS})
+    target_link_libraries(stance_muscle_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings)
+    target_include_directories(stance_muscle_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
+    target_compile_definitions(stance_muscle_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+    add_test(NAME stance_muscle_tests COMMAND stance_muscle_tests)
+  endif()
+
   set(STANCE_TRIAL_TESTS test_iaa_trial.cpp test_trial_checks.cpp test_iaa_muscles.cpp test_trial_setup.cpp test_iaa_outputs.cpp)
   add_executable(stance_iaa_trial_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_TRIAL_TESTS})
   target_link_libraries(stance_iaa_trial_tests PRIVATE stance::osim stance_tool_programs Catch2::Catch2 stance_dev_warnings Threads::Threads)
