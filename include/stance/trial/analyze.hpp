@@ -52,9 +52,15 @@ namespace stance::trial {
 /// Extra generalized-force columns (e.g. muscles: moment arms × forces), placed before the actuators
 /// (OpenSim's order: muscles, then the other actuators).
 struct ExtraColumns {
+  /// Writes the n × names.size() generalized forces at time t (s) of kinematics row `row` into F
+  /// (already sized, zero on entry).
+  using Forces = std::function<void(double t, Eigen::Index row, Eigen::Ref<Eigen::MatrixXd> F)>;
   std::vector<std::string> names;
-  /// Writes the n × names.size() generalized forces at time t (s) of row `row` into F (already sized).
-  std::function<void(double t, Eigen::Index row, Eigen::Ref<Eigen::MatrixXd> F)> forces;
+  /// Shared by every worker thread, so it must not write to shared state.
+  Forces forces;
+  /// When set (instead of `forces`), each worker thread calls it once for a function of its own, which
+  /// may then keep a workspace (e.g. muscle paths need kinematics). It must not throw.
+  std::function<Forces()> make_forces;
 };
 
 
@@ -148,7 +154,8 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
     for (const std::string& a : actuators->names()) column_names.push_back(a);
   const Eigen::Index n_extra = static_cast<Eigen::Index>(options.extra.names.size());
   const Eigen::Index n_act = actuators ? static_cast<Eigen::Index>(actuators->size()) : 0;
-  require(n_extra == 0 || static_cast<bool>(options.extra.forces), "analyze_trial: extra columns without a force function");
+  require(n_extra == 0 || static_cast<bool>(options.extra.forces) || static_cast<bool>(options.extra.make_forces),
+          "analyze_trial: extra columns without a force function");
 
   TrialResult out;
   out.frames.resize(rows.size());
@@ -195,6 +202,8 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
     Data<double> data(model);
     Eigen::MatrixXd F(model.nv(), n_extra + n_act);
     Eigen::MatrixXd F_act;
+    const ExtraColumns::Forces extra_forces =
+        options.extra.make_forces ? options.extra.make_forces() : options.extra.forces;
     std::vector<contact::ContactInput> inputs(nc);
     for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < frames;) {
       TrialFrame& frame = out.frames[i];
@@ -211,7 +220,7 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
         }
         frame.inputs = inputs;
         F.setZero();
-        if (n_extra > 0) options.extra.forces(frame.time, r, F.leftCols(n_extra));
+        if (n_extra > 0) extra_forces(frame.time, r, F.leftCols(n_extra));
         if (actuators) {
           forward_kinematics(model, data, q);
           actuators->forces(data, frame.time, F_act);
