@@ -730,12 +730,9 @@ inline Eigen::MatrixXd coordinates_from_table(const Model<double>& model, const 
   return q;
 }
 
-/// Column of a muscle state: `<m>.<state>` (2.x/3.x, e.g. `soleus_r.activation`), or a component path
-/// ending in `/<m>/<state>` (4.x `/forceset/<m>/activation`, 4.0-beta `<m>/activation`). Case-sensitive.
-/// @throws FileError naming the file when there is no such column (listing up to 5 similar labels) or
-///   when several columns match.
-inline Eigen::Index find_muscle_state_column(const Table& table, const std::string& muscle, const std::string& state) {
-  const FileLocation where = detail::table_location(table.file, table.name);
+/// Every column of `table` labelled as state `state` of muscle `muscle` (the labels of
+/// `find_muscle_state_column`), in table order; empty when there is none.
+inline std::vector<Eigen::Index> muscle_state_columns(const Table& table, const std::string& muscle, const std::string& state) {
   const std::string dotted = muscle + "." + state;
   std::vector<Eigen::Index> found;
   for (std::size_t k = 0; k < table.labels.size(); ++k) {
@@ -744,6 +741,17 @@ inline Eigen::Index find_muscle_state_column(const Table& table, const std::stri
     if (label == dotted || (detail::split_path_label(label, name, leaf) && name == muscle && leaf == state))
       found.push_back(static_cast<Eigen::Index>(k));
   }
+  return found;
+}
+
+/// Column of a muscle state: `<m>.<state>` (2.x/3.x, e.g. `soleus_r.activation`), or a component path
+/// ending in `/<m>/<state>` (4.x `/forceset/<m>/activation`, 4.0-beta `<m>/activation`). Case-sensitive.
+/// @throws FileError naming the file when there is no such column (listing up to 5 similar labels) or
+///   when several columns match.
+inline Eigen::Index find_muscle_state_column(const Table& table, const std::string& muscle, const std::string& state) {
+  const FileLocation where = detail::table_location(table.file, table.name);
+  const std::string dotted = muscle + "." + state;
+  const std::vector<Eigen::Index> found = muscle_state_columns(table, muscle, state);
   if (found.size() == 1) return found[0];
   if (found.empty()) {
     const std::vector<std::string> similar =
