@@ -252,7 +252,7 @@ std::string v4_model(const std::map<std::string, std::string>& patch = {}) {
 
 TEST_CASE("osim: every model in data/ loads, with the file's masses, coordinates and muscles", "[io][osim]") {
   const std::vector<std::string> files = all_osim_files();
-  REQUIRE(files.size() == 10);  // data/README.md: six folders, ten .osim files
+  REQUIRE(files.size() == 11);  // data/README.md: seven folders, eleven .osim files
   for (const std::string& path : files) {
     INFO(path);
     const OsimModel m = read_osim(path);
@@ -266,13 +266,15 @@ TEST_CASE("osim: every model in data/ loads, with the file's masses, coordinates
     REQUIRE(m.default_speed.size() == m.model.nq());
     for (int i = 0; i < m.model.nq(); ++i) CHECK(m.default_speed(i) == f.default_speeds[static_cast<std::size_t>(i)]);
     CHECK(m.report.inertia_changes.size() == (path.find("rajagopal") != std::string::npos ? 2u : 0u));
+    // Muscles are read for their paths (OsimModel::muscles), so none is listed as skipped.
     int skipped_muscles = 0;
     for (const auto& s : m.report.skipped) {
       const bool muscle = s.kind.size() >= 6 && s.kind.compare(s.kind.size() - 6, 6, "Muscle") == 0;
       skipped_muscles += muscle && s.where == "ForceSet";
       CHECK(s.line > 0);
     }
-    CHECK(skipped_muscles == f.muscles);
+    CHECK(skipped_muscles == 0);
+    CHECK(static_cast<int>(m.muscles.size()) == f.muscles);
     if (fs::path(path).filename() != "double_pendulum.osim") CHECK(f.muscles > 0);  // the others all have muscles
     CHECK(m.report.summary().find("version " + std::to_string(f.version)) != std::string::npos);
   }
@@ -303,7 +305,9 @@ TEST_CASE("osim: masses, body and coordinate counts of the PROVENANCE files", "[
     CHECK(std::abs(m.model.total_mass() - e.mass) <= e.half_digit);
     CHECK(m.model.num_bodies() == e.bodies);
     CHECK(m.model.nq() == e.coordinates);
-    CHECK(count_skipped(m, e.muscle, "ForceSet") == e.muscles);
+    CHECK(std::count_if(m.muscles.begin(), m.muscles.end(), [&e](const auto& mu) { return mu.kind == e.muscle; }) ==
+          e.muscles);
+    CHECK(count_skipped(m, e.muscle, "ForceSet") == 0);  // read for their paths, not skipped
   }
   // "92(+1) muscles": the generic Hamner model also has a Thelen2003Muscle template in <defaults>.
   CHECK(count_skipped(read_osim(kHamnerV4Generic), "Thelen2003Muscle", "defaults") == 1);
@@ -312,7 +316,9 @@ TEST_CASE("osim: masses, body and coordinate counts of the PROVENANCE files", "[
   CHECK(count_skipped(hamner, "Marker", "MarkerSet") == 46);
   CHECK(std::any_of(hamner.report.warnings.begin(), hamner.report.warnings.end(),
                     [](const std::string& w) { return w.find("37 coordinate(s) are clamped") != std::string::npos; }));
-  CHECK(hamner.report.summary().find("92 Thelen2003Muscle in ForceSet") != std::string::npos);
+  CHECK(hamner.report.summary().find("92 path(s) read from the ForceSet (paths only, not the force parameters):\n"
+                                     "  92 Thelen2003Muscle") != std::string::npos);
+  CHECK(hamner.report.summary().find("Thelen2003Muscle in ForceSet") == std::string::npos);
 }
 
 TEST_CASE("osim: joint kinds of the Rajagopal and gait10dof models are those of PROVENANCE", "[io][osim]") {

@@ -29,9 +29,11 @@
 /// the file's). Each coordinate's <default_speed_value> (the one spelling of OpenSim 2.x, 3.x and 4.x)
 /// is kept in `OsimModel::default_speed`, since stance's `Coordinate` has no default speed.
 ///
-/// Everything the reader does not turn into model content (muscles and other forces, markers, wrap
-/// objects, contact geometry, controllers, probes, constraints other than couplers, offset frames no
-/// joint uses) is listed in `OsimReport::skipped`; what it models differently from OpenSim (clamped or
+/// The path of every ForceSet element that has a <GeometryPath> (muscles and other path actuators) is
+/// read into `OsimModel::muscles` (io/osim/paths.hpp) and listed in `OsimReport::paths_read`; their
+/// force parameters are not read here. Everything else the reader does not turn into model content
+/// (forces without a path, markers, wrap objects, contact geometry, controllers, probes, constraints
+/// other than couplers, offset frames no joint uses) is listed in `OsimReport::skipped`; what it models differently from OpenSim (clamped or
 /// prescribed coordinates, motion types, ...) is said in `OsimReport::warnings`. Two changes to the
 /// model are made, each with a warning:
 /// - A 4.x body that is the child of no joint is connected to ground by a FreeJoint
@@ -49,6 +51,7 @@
 #include "stance/io/osim/frames.hpp"
 #include "stance/io/osim/functions.hpp"
 #include "stance/io/osim/joints.hpp"
+#include "stance/io/osim/paths.hpp"
 #include "stance/io/osim/report.hpp"
 #include "stance/model/model.hpp"
 
@@ -170,6 +173,7 @@ class Reader {
       warn(n_moving, " coordinate(s) have a nonzero <default_speed_value> (", moving,
            "); stance's model keeps no default speed: they are in OsimModel::default_speed");
     out.couplers = read_constraints(child(model_el, "ConstraintSet"), out.model);
+    out.muscles = read_paths(child(model_el, "ForceSet"), out.model);
     out.prescribed = std::move(prescribed_);
     list_other_model_elements();
     if (!clamped_.empty()) {
@@ -815,6 +819,20 @@ class Reader {
     return out;
   }
 
+  /// The path of every ForceSet element that has one (io/osim/paths.hpp), remembered so that
+  /// list_other_model_elements does not list it as skipped.
+  std::vector<OsimMuscle> read_paths(const pugi::xml_node& set, const Model<double>& model) {
+    std::vector<OsimMuscle> out;
+    const PathReader reader(text_, model, ground_name_);
+    for (const pugi::xml_node& el : child_elements(child(set, "objects"))) {
+      if (!has_geometry_path(el)) continue;
+      out.push_back(reader.read(el));
+      paths_read_.insert(el);
+      report_.paths_read.push_back(SkippedElement{el.name(), name_of(el), "ForceSet", text_.at(el).line});
+    }
+    return out;
+  }
+
   void check_units() {
     const std::string length = lower(trim(element_text(child(model_el_, "length_units"))));
     const std::string force = lower(trim(element_text(child(model_el_, "force_units"))));
@@ -836,7 +854,8 @@ class Reader {
       if (name == "defaults") {
         for (const pugi::xml_node& d : child_elements(e)) skip(d, "defaults");
       } else if (child(e, "objects")) {
-        skip_objects(e, name);
+        for (const pugi::xml_node& o : child_elements(child(e, "objects")))
+          if (!paths_read_.count(o)) skip(o, name);
       } else if (!child_elements(e).empty() || !trim(element_text(e)).empty()) {
         warn("<", name, "> (line ", text_.at(e).line, ") of the model is not read");
       }
@@ -861,6 +880,7 @@ class Reader {
   std::map<std::string, int> body_lines_, joint_lines_, coordinate_lines_;
   std::vector<std::string> clamped_;
   std::vector<PrescribedCoordinate> prescribed_;
+  std::set<pugi::xml_node> paths_read_;  ///< ForceSet elements read by read_paths
 };
 
 }  // namespace detail::osim

@@ -5,6 +5,7 @@
 #include "stance/model/model_constraints.hpp"
 #include "stance/model/coordinate_function.hpp"
 #include "stance/model/model.hpp"
+#include "stance/muscle/path.hpp"
 
 #include <Eigen/Core>
 
@@ -60,6 +61,9 @@ struct InertiaChange {
 struct OsimReport {
   int version = 0;  ///< the <OpenSimDocument Version=...>
   std::vector<SkippedElement> skipped;
+  /// ForceSet elements read for their path only (`OsimModel::muscles`), in ForceSet order; their
+  /// other properties (muscle parameters) are not read by this reader.
+  std::vector<SkippedElement> paths_read;
   /// e.g. clamped coordinates (stance does not clamp), prescribed ones, FreeJoints added for bodies no
   /// joint connects, changed inertias (each also in `inertia_changes`)
   std::vector<std::string> warnings;
@@ -68,8 +72,20 @@ struct OsimReport {
   std::string summary() const;
 };
 
+/// A ForceSet element with a <GeometryPath>: a muscle or another path actuator, with its path
+/// (io/osim/paths.hpp, docs/muscles.md#reading).
+struct OsimMuscle {
+  std::string name;
+  std::string kind;  ///< the element name, e.g. "Thelen2003Muscle", "Millard2012EquilibriumMuscle"
+  int line = 0;      ///< file line of the element
+  bool applies_force = true;  ///< <appliesForce>, or the negation of <isDisabled> in older files
+  muscle::GeometryPath path;  ///< indices into `OsimModel::model`
+};
+
 struct OsimModel {
   Model<double> model;
+  /// Every ForceSet element that has a path, in ForceSet order (io/osim/paths.hpp).
+  std::vector<OsimMuscle> muscles;
   std::vector<CoordinateCoupler> couplers;
   /// Coordinates with <prescribed>true</prescribed> (2.x: a <prescribed_function> with content) and not
   /// locked, each with its function of time: rows q̈ = p̈(t) of the IAA (iaa::EngineOptions::prescribed).
@@ -98,6 +114,19 @@ inline std::string OsimReport::summary() const {
     } else {
       ++it->second;
     }
+  }
+  if (!paths_read.empty()) {
+    std::vector<std::pair<std::string, std::size_t>> kinds;
+    for (const SkippedElement& s : paths_read) {
+      auto it = std::find_if(kinds.begin(), kinds.end(), [&s](const auto& k) { return k.first == s.kind; });
+      if (it == kinds.end()) {
+        kinds.emplace_back(s.kind, 1);
+      } else {
+        ++it->second;
+      }
+    }
+    out << paths_read.size() << " path(s) read from the ForceSet (paths only, not the force parameters):\n";
+    for (const auto& k : kinds) out << "  " << k.second << " " << k.first << "\n";
   }
   out << skipped.size() << " element(s) not read as model content";
   out << (groups.empty() ? "\n" : ":\n");
