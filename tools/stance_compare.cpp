@@ -377,7 +377,8 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
       ModelRun run;
       run.model = kind;
       trial::TrialOptions joint_options = options;
-      joint_options.extra = trial::ExtraColumns{groups.names, group_forces};
+      joint_options.extra.names = groups.names;
+      joint_options.extra.forces = group_forces;
       run.joints = trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), nullptr, joint_options);
       if (muscles) {
         // The joint moments split into muscle columns and the rest: the same total, hence the same rows.
