@@ -3,6 +3,7 @@
 #                       gait model built in code (examples/reference_gait_model.hpp), double and float;
 #  - bench_iaa.cpp:     IAA on the real running trial loaded from data/ (BM_IaaFrame, BM_IaaFrameWithQdd,
 #                       BM_IaaTrial, contributors and contacts scaling, the pieces of a frame);
+#  - bench_muscles.cpp: BM_MuscleForces, the 92 native muscles of the running setup at one frame;
 #  - bench_scaling.cpp: chains and trees of 10–200 bodies, float and autodiff, the GEMM flop limit;
 #  - bench_simbody.cpp: BM_SimbodyIaaFrame, the OpenSim-style baseline, only when Simbody is found.
 # Split into several translation units so that a change rebuilds only what it touches.
@@ -17,7 +18,7 @@ endif()
 
 # The IAA benchmarks read the OpenSim files of data/ (pugixml).
 if(TARGET stance_osim)
-  target_sources(stance_bench PRIVATE running_trial.cpp bench_iaa.cpp bench_scaling.cpp)
+  target_sources(stance_bench PRIVATE running_trial.cpp bench_iaa.cpp bench_scaling.cpp bench_muscles.cpp)
   target_link_libraries(stance_bench PRIVATE stance::osim)
   target_compile_definitions(stance_bench PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 

@@ -9,6 +9,7 @@
 #include <stance/trial/ground_reactions.hpp>
 #include <stance/trial/inverse_dynamics.hpp>
 #include <stance/trial/muscles.hpp>
+#include <stance/trial/native_muscles.hpp>
 #include <stance/trial/outputs.hpp>
 #include <stance/trial/analyze.hpp>
 #include <stance/trial/setup.hpp>
@@ -98,6 +99,13 @@ Contributors
   --moment-arms-dir DIR   MuscleAnalysis moment arm files *_MomentArm_<coordinate>.sto: with --forces
                           (*_Actuation_force.sto or *_TendonForce.sto), muscle contributors = moment
                           arms x forces, on the coordinates that have a moment-arm file.
+  --muscle-forces FILE    muscle forces (N) by muscle name, e.g. a Static Optimization _force.sto or a CMC
+                          _Actuation_force.sto: each applied along the model's own path (for kinematics
+                          without muscle states, e.g. IK + Static Optimization).
+  --muscle-defaults opensim
+                          a muscle state missing from the states table takes OpenSim's default (activation
+                          0.05, fiber length 0.1 m unless the model says otherwise), as OpenSim's
+                          AnalyzeTool does; without it a missing state column is an error.
   --muscles a,b,...       muscle columns (default: every muscle of the moment-arm files).
   --group NAME=a,b,...    a column summing muscles (repeatable). With --muscles or --group, the
                           muscles left over form one column "other_muscles".
@@ -128,6 +136,14 @@ Frames and outputs
   --opensim-degrees-for-translations
                           with in_degrees, multiply translational coordinates' accelerations by 180/pi
                           too, as OpenSim does (default: they stay in m/s^2).
+  --write-muscle-forces FILE
+                          write each muscle's tendon force (N) at every analysed frame (as OpenSim's
+                          Actuation_force storage).
+  --write-muscle-lengths FILE
+                          write each muscle's path length (m) at every analysed frame (as OpenSim's
+                          MuscleAnalysis Length storage).
+  --write-moment-arms DIR write <name>_MomentArm_<coordinate>.sto (m) for every coordinate a muscle spans,
+                          at every analysed frame (as OpenSim's MuscleAnalysis; couplers followed).
   --write-states FILE     write the q and u the analysis ran on (radians, <coordinate> and <coordinate>_u
                           columns, every kinematics row) as a states storage, readable by --states.
 Checks
@@ -151,9 +167,12 @@ reaction data, and NaN or infinite values in the ground reaction columns in use 
 extrapolated or filled); ground reactions at any rate are interpolated at the frame times, and the
 summary's "sampling" line states both rates.
 
-Muscle contributors need muscle forces: OpenSim computes them from the muscle states (activation
-and fiber length), which stance does not model; give them as forces and moment arms of a
-MuscleAnalysis (--forces with --moment-arms-dir). Coordinate couplers of the model are constraint
+Muscle contributors: each muscle of the model applies its tendon force along its own path (path
+points, conditional and moving points as OpenSim's), computed from the muscle states of the states
+table (Thelen2003Muscle, Millard2012EquilibriumMuscle) whenever it has them, or from --muscle-forces;
+as OpenSim, a muscle's own column has u = 0 and 'total' the measured u (they differ only for
+rigid-tendon Millard muscles, whose difference is the column rigid_tendon_velocity). Forces and moment
+arms of a MuscleAnalysis (--forces with --moment-arms-dir) are still accepted instead. Coordinate couplers of the model are constraint
 rows of every contributor, as are its locked coordinates (q̈ = 0; see --free-locked-coordinates) and
 its prescribed coordinates (q̈ = p̈(t), whose demand goes to the velocity column). Every other contributor is computed, and the summary lists what was not.
 )";
@@ -163,7 +182,8 @@ inline const FlagSpec kFlags = {
      "--threshold", "--mu", "--radius", "--policy", "--max-passes", "--contributors", "--forces", "--moment-arms-dir", "--t0",
      "--t1", "--step-interval", "--threads", "--out", "--name", "--report-coordinates", "--bodies", "--in-degrees",
      "--reactions", "--muscles", "--q", "--u", "--udot", "--write-inverse-dynamics", "--write-states", "--format",
-     "--output-precision"},
+     "--output-precision", "--muscle-forces", "--muscle-defaults", "--write-muscle-forces", "--write-muscle-lengths",
+     "--write-moment-arms"},
     {"--actuators", "--group"},
     {"--all-rows-on", "--strict", "--list-models", "--free-locked-coordinates", "--opensim-degrees-for-translations"}};
 
@@ -250,6 +270,9 @@ struct IaaRun {
   std::optional<trial::ActuatorForces> actuators;
   std::optional<JointMoments> moments;
   std::optional<trial::MuscleForces> muscle_forces;
+  std::optional<io::Table> states;              ///< the states table, when the kinematics come from one
+  std::optional<io::Table> muscle_force_table;  ///< --muscle-forces
+  std::optional<trial::NativeMuscles> native;   ///< the model's muscles, when stance computes them
   std::string moments_source;  ///< where the joint moments came from, for the summary
   trial::TrialOptions options;
   int step = 1;
@@ -404,7 +427,8 @@ struct IaaRun {
       kinematics = trial::kinematics_of(*id, id_files.kinematics_file());
     } else if (!states_file.empty()) {
       require_file(states_file, a.has("--states") ? "--states" : "the setup's <states_file>");
-      kinematics = trial::kinematics_from_states(model, io::read_storage(states_file));
+      states = io::read_storage(states_file);
+      kinematics = trial::kinematics_from_states(model, *states);
       if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates only (states are used as given)");
       if (setup && !setup->speeds_file.empty())
         input_warnings.push_back("the setup's <speeds_file> " + setup->speeds_file +
@@ -537,6 +561,7 @@ struct IaaRun {
           missing_from_total.push_back("the muscle forces on " + without);
         }
       }
+      if (!muscle_forces) make_native_muscles();
       actuators.emplace(model, specs, actuator_source, controls ? &*controls : nullptr);
       if (!actuators->missing_controls().empty() && controls) {
         std::string list;
@@ -548,7 +573,16 @@ struct IaaRun {
     } else {
       if (a.has("--moment-arms-dir") || a.has("--muscles") || !a.list("--group").empty())
         throw UsageError("--moment-arms-dir, --muscles and --group are for muscle contributors, not --contributors joint-moments");
+      if (a.has("--muscle-forces") || a.has("--muscle-defaults"))
+        throw UsageError("--muscle-forces and --muscle-defaults are for muscle contributors, not --contributors joint-moments");
+      if (a.has("--write-muscle-lengths") || a.has("--write-moment-arms")) native.emplace(*osim);
     }
+    if (a.has("--write-muscle-forces") && !(native && native->source() != trial::TensionSource::None))
+      throw UsageError("--write-muscle-forces needs the muscle tensions: muscle states in the states table, --muscle-forces, "
+                       "or --muscle-defaults opensim");
+    if ((a.has("--write-muscle-lengths") || a.has("--write-moment-arms")) && !native)
+      throw UsageError("--write-muscle-lengths and --write-moment-arms need the model's muscles, and model '" + model.name() +
+                       "' has none stance computes" + (muscle_forces ? " here (--forces with --moment-arms-dir gives them)" : ""));
     if (id) {
       // Column i is coordinate i, labelled as OpenSim's ID storage (the columns --forces reads back).
       options.extra.names = id->labels;
@@ -576,11 +610,12 @@ struct IaaRun {
     }
     if (muscles > 0 && contributors == "joint-moments")
       notes.push_back(std::to_string(muscles) + " muscles of the model are no contributors of their own: the joint moments carry their net effect");
-    else if (muscles > 0 && !muscle_forces) {
+    else if (muscles > 0 && !muscle_forces && !(native && native->source() != trial::TensionSource::None)) {
       not_computed.push_back(std::to_string(muscles) +
-                             " muscle contributors: muscle forces come from the muscle states (activation, fiber length) "
-                             "through the muscle model, which stance does not have; give muscle forces and moment arms "
-                             "with --forces and --moment-arms-dir. Their forces are also absent from 'total'");
+                             " muscle contributors: muscle forces come from the muscle states (activation, fiber length), "
+                             "and the kinematics have none (" + (states ? "the states table has no muscle state columns" : std::string("no states table")) +
+                             "); give a states table with them (CMC's _states.sto), the forces with --muscle-forces, or "
+                             "OpenSim's default states with --muscle-defaults opensim. Their forces are also absent from 'total'");
       missing_from_total.push_back(std::to_string(muscles) + " muscles");
     }
     for (const std::string& f : other_forces) {
@@ -590,6 +625,50 @@ struct IaaRun {
     }
     if (actuators)
       for (const std::string& d : actuators->disabled()) not_computed.push_back("actuator '" + d + "': disabled in its file");
+  }
+
+  /// The model's muscles as stance computes them, their tensions from --muscle-forces, from 1 N
+  /// (compute_potentials_only), or from the muscle states of the states table (with OpenSim's default
+  /// for a missing state column under --muscle-defaults opensim); none when the kinematics have no
+  /// muscle states (the caller reports them as not computed).
+  void make_native_muscles() {
+    const Model<double>& model = osim->model;
+    const bool opensim_defaults = !parse_choice(a, "--muscle-defaults", {"opensim"}, "").empty();
+    if (osim->muscles.empty()) {
+      if (a.has("--muscle-forces") || opensim_defaults)
+        throw UsageError("--muscle-forces and --muscle-defaults: model '" + model.name() + "' has no muscles");
+      return;
+    }
+    native.emplace(*osim);
+    if (a.has("--muscle-forces")) {
+      if (opensim_defaults) throw UsageError("--muscle-defaults is for muscle states; --muscle-forces gives the forces themselves");
+      require_file(a.get("--muscle-forces"), "--muscle-forces");
+      muscle_force_table = io::read_storage(a.get("--muscle-forces"));
+      native->use_force_table(*muscle_force_table);
+    } else if (iaa_settings && iaa_settings->compute_potentials_only) {
+      native->use_unit_tension();
+    } else if (states && (opensim_defaults || native->has_muscle_states(*states))) {
+      native->use_states(*states, opensim_defaults ? trial::MuscleDefaults::OpenSim : trial::MuscleDefaults::Refuse);
+      if (!native->warnings().empty())
+        notes.push_back(std::to_string(native->warnings().size()) + " muscle state(s) missing from " + states->file +
+                        " take OpenSim's default value (--muscle-defaults opensim), e.g. " + native->warnings().front());
+    } else if (opensim_defaults) {
+      throw UsageError("--muscle-defaults opensim fills in the muscle states of a states table (--states or the setup's "
+                       "<states_file>); these kinematics come from " + kinematics.file);
+    }
+    for (const std::string& u : native->unsupported()) {
+      not_computed.push_back("muscle " + u + ": stance has no model of its force (Thelen2003Muscle and "
+                             "Millard2012EquilibriumMuscle are modelled); not counted in any contributor");
+      missing_from_total.push_back("muscle " + u);
+    }
+    if (native->source() == trial::TensionSource::None) return;
+    options.extra = native->extra(kinematics);
+    notes.push_back(std::to_string(native->size()) + " muscle contributors computed natively (paths and force models of " +
+                    model_file + "): " + native->description());
+    if (native->has_velocity_column())
+      notes.push_back(std::string("column ") + trial::kRigidTendonVelocityColumn +
+                      ": the fiber-velocity part of the rigid-tendon muscles' forces, which OpenSim puts in 'total' only");
+    muscles = 0;  // counted: every muscle of the model is a contributor or listed as not computed
   }
 
   /// `--policy`: paper or opensim (default opensim with a setup). It sets the activation rules (unless
@@ -604,7 +683,8 @@ struct IaaRun {
                                                              : contact::ActivationPolicy::Paper;
     if (iaa_settings && iaa_settings->compute_potentials_only && !a.on("--all-rows-on") && !a.has("--policy")) {
       options.engine.contacts.policy = contact::ActivationPolicy::AllRowsOn;
-      notes.push_back("compute_potentials_only: every contact row is on while loaded (as OpenSim); muscle potentials are not computed");
+      notes.push_back(std::string("compute_potentials_only: every contact row is on while loaded (as OpenSim)") +
+                      (native ? "; each muscle applies 1 N (its potential), the other actuators their controls" : ""));
     }
     output_format = parse_choice(a, "--format", {"opensim", "stance"}, setup ? "opensim" : "stance") == "opensim"
                         ? trial::OutputFormat::OpenSim
@@ -726,9 +806,45 @@ struct IaaRun {
       io::write_storage(a.get("--write-inverse-dynamics"), id->to_table());
       files.push_back(a.get("--write-inverse-dynamics"));
     }
+    write_muscle_tables();
     if (a.has("--write-states")) {
       io::write_storage(a.get("--write-states"), states_table(model, kinematics));
       files.push_back(a.get("--write-states"));
+    }
+  }
+
+  /// --write-muscle-forces, --write-muscle-lengths and --write-moment-arms at the analysed frames.
+  void write_muscle_tables() {
+    const bool forces = a.has("--write-muscle-forces"), lengths = a.has("--write-muscle-lengths"),
+               arms = a.has("--write-moment-arms");
+    if (!forces && !lengths && !arms) return;
+    const Model<double>& model = osim->model;
+    std::vector<std::string> all;
+    if (arms)
+      for (const Coordinate<double>& c : model.coordinates()) all.push_back(c.name);
+    const trial::MuscleTables t = trial::muscle_tables(*native, kinematics, rows, all);
+    if (forces) {
+      io::write_storage(a.get("--write-muscle-forces"), t.forces);
+      files.push_back(a.get("--write-muscle-forces"));
+    }
+    if (lengths) {
+      io::write_storage(a.get("--write-muscle-lengths"), t.lengths);
+      files.push_back(a.get("--write-muscle-lengths"));
+    }
+    if (arms) {
+      const std::filesystem::path dir = a.get("--write-moment-arms");
+      std::error_code ec;
+      std::filesystem::create_directories(dir, ec);
+      if (ec) io::fail_at(io::FileLocation{dir.string(), 0, 0}, "cannot create the moment-arm directory: ", ec.message());
+      const std::string name = a.has("--name") ? a.get("--name") : setup && !setup->name.empty() ? setup->name : "stance";
+      for (const auto& [coordinate, table] : t.moment_arms) {
+        // A coordinate no muscle spans (the root's: a muscle's forces on the whole body are internal)
+        // has moment arms of round-off size only, far below any anatomical one (1e-9 m).
+        if (table.values.size() == 0 || table.values.cwiseAbs().maxCoeff() < 1e-9) continue;
+        const std::string file = (dir / (name + "_MomentArm_" + coordinate + ".sto")).string();
+        io::write_storage(file, table);
+        files.push_back(file);
+      }
     }
   }
 

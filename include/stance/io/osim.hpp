@@ -827,6 +827,7 @@ class Reader {
     for (const pugi::xml_node& el : child_elements(child(set, "objects"))) {
       if (!has_geometry_path(el)) continue;
       out.push_back(reader.read(el));
+      out.back().force = read_muscle_model(text_, el, report_.version, "muscle " + single_quoted(out.back().name));
       paths_read_.insert(el);
       report_.paths_read.push_back(SkippedElement{el.name(), name_of(el), "ForceSet", text_.at(el).line});
     }

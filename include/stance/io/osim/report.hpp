@@ -6,11 +6,13 @@
 #include "stance/model/coordinate_function.hpp"
 #include "stance/model/model.hpp"
 #include "stance/muscle/path.hpp"
+#include "stance/io/osim/muscles.hpp"
 
 #include <Eigen/Core>
 
 #include <algorithm>
 #include <array>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -80,6 +82,9 @@ struct OsimMuscle {
   int line = 0;      ///< file line of the element
   bool applies_force = true;  ///< <appliesForce>, or the negation of <isDisabled> in older files
   muscle::GeometryPath path;  ///< indices into `OsimModel::model`
+  /// The force model and default states (io/osim/muscles.hpp); empty for a kind stance has no model
+  /// of (a PathActuator, another muscle class).
+  std::optional<OsimMuscleForce> force;
 };
 
 struct OsimModel {
