@@ -15,6 +15,7 @@
 #include <stance/trial/inverse_dynamics.hpp>
 #include <stance/trial/metrics.hpp>
 #include <stance/trial/muscles.hpp>
+#include <stance/trial/native_muscles.hpp>
 #include <stance/trial/analyze.hpp>
 #include <stance/trial/setup.hpp>
 #include <stance/io/osim.hpp>
@@ -54,9 +55,12 @@ Inputs
   --q/--u/--udot FILE   q, u, u̇ tables at the same times (CMC's Kinematics_q/_u/_dudt): used as given.
   --in-degrees yes|no   rotational columns of the kinematics are in degrees (yes) or radians (no),
                         whatever their header says (for files with a wrong inDegrees; default: header).
-  --muscle-forces FILE  muscle forces (*_Actuation_force.sto or *_TendonForce.sto) ...
-  --moment-arms-dir DIR ... and the MuscleAnalysis *_MomentArm_<coordinate>.sto files: muscle columns R·f.
-  --group NAME=m1,m2    a muscle contributor summing these muscles (repeatable; needs the two above).
+  --muscle-forces FILE  muscle forces by muscle name (a Static Optimization _force.sto, a CMC
+                        _Actuation_force.sto or a MuscleAnalysis _TendonForce.sto): each applied
+                        along the model's own path (every coordinate it spans, wrapping included).
+  --moment-arms-dir DIR with --muscle-forces: MuscleAnalysis *_MomentArm_<coordinate>.sto files instead
+                        of the model's paths (muscle columns R·f on those coordinates only).
+  --group NAME=m1,m2    a muscle contributor summing these muscles (repeatable; needs --muscle-forces).
 
 Analysis
   --name NAME           trial name (table titles, CSV file names); default "trial".
@@ -327,10 +331,14 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
       for (std::size_t k = 0; k < groups.names.size(); ++k)
         for (int i : groups.coordinates[k]) F(i, static_cast<Eigen::Index>(k)) = tau(row, i);
     };
+    // Muscle columns: forces along the model's paths (native), or moment-arm files x forces.
     std::optional<trial::MuscleForces> muscles;
-    if (a.has("--muscle-forces") != a.has("--moment-arms-dir"))
-      throw UsageError("muscle contributors need both --muscle-forces and --moment-arms-dir");
-    if (!a.list("--group").empty() && !a.has("--muscle-forces")) throw UsageError("--group needs --muscle-forces and --moment-arms-dir");
+    std::optional<trial::NativeMuscles> native;
+    io::Table native_forces;
+    trial::ExtraColumns native_columns;
+    if (a.has("--moment-arms-dir") && !a.has("--muscle-forces"))
+      throw UsageError("--moment-arms-dir gives the moment arms of --muscle-forces: give the forces too");
+    if (!a.list("--group").empty() && !a.has("--muscle-forces")) throw UsageError("--group needs --muscle-forces");
     if (a.has("--muscle-forces")) {
       require_file(a.get("--muscle-forces"), "--muscle-forces");
       trial::MuscleSelection selection;
@@ -338,7 +346,15 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
         auto [group, members] = parse_named_list("--group", g);
         selection.groups.push_back(trial::MuscleGroup{std::move(group), std::move(members)});
       }
-      muscles.emplace(model, a.get("--muscle-forces"), a.get("--moment-arms-dir"), selection);
+      if (a.has("--moment-arms-dir")) {
+        muscles.emplace(model, a.get("--muscle-forces"), a.get("--moment-arms-dir"), selection);
+      } else {
+        if (osim.muscles.empty()) throw UsageError("--muscle-forces: model '" + model.name() + "' has no muscles");
+        native.emplace(osim);
+        native_forces = io::read_storage(a.get("--muscle-forces"));
+        native->use_force_table(native_forces);
+        native_columns = native->extra(kinematics, selection);
+      }
     }
 
     // ---- every contact model -------------------------------------------------------------------
@@ -380,6 +396,22 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
       joint_options.extra.names = groups.names;
       joint_options.extra.forces = group_forces;
       run.joints = trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), nullptr, joint_options);
+      if (native) {
+        // The joint moments split into muscle columns and the rest: the same total, hence the same rows.
+        trial::TrialOptions muscle_options = options;
+        const Eigen::Index nm = static_cast<Eigen::Index>(native_columns.names.size());
+        muscle_options.extra.names = native_columns.names;
+        muscle_options.extra.names.push_back("joint_moments_minus_muscles");
+        const trial::ExtraColumns* base = &native_columns;
+        muscle_options.extra.make_forces = [base, nm, &tau]() -> trial::ExtraColumns::Forces {
+          trial::ExtraColumns::Forces f = base->make_forces();
+          return [f, nm, &tau](double t, Eigen::Index row, Eigen::Ref<Eigen::MatrixXd> F) {
+            f(t, row, F.leftCols(nm));
+            F.col(nm) = tau.row(row).transpose() - F.leftCols(nm).rowwise().sum();
+          };
+        };
+        run.muscles = trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), nullptr, muscle_options);
+      }
       if (muscles) {
         // The joint moments split into muscle columns and the rest: the same total, hence the same rows.
         trial::TrialOptions muscle_options = options;
@@ -440,6 +472,10 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
       for (const auto& [b, e] : t.intervals) out << " [" << b << ", " << e << "] s";
       out << "\n";
     }
+    if (native) {
+      out << "muscles: " << native->size() << " muscles of the model along their own paths; " << native->description()
+          << "\n";
+    }
     if (muscles) {
       out << "muscles: " << muscles->description() << "\n";
       out << "note: moment arms exist only for";
@@ -476,6 +512,9 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
       if (muscles)
         for (const std::string& m : muscles->names())
           if (m != "other_muscles") muscle_columns.push_back(m);
+      if (native)
+        for (const std::string& m : native_columns.names)
+          if (m != "other_muscles" && m != trial::kRigidTendonVelocityColumn) muscle_columns.push_back(m);
       out << "\n## contributions_" << first.contacts[c] << ": mean mass-centre acceleration in the stance of " << first.contacts[c]
           << " (m/s^2; X fore-aft, Y vertical; Hamner et al. 2013 Fig. 5)\nmodel       ";
       std::size_t longest = 0;

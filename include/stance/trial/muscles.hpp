@@ -42,6 +42,56 @@ struct MuscleSelection {
   std::vector<MuscleGroup> groups;   ///< one column each, after the muscles
 };
 
+/// The columns a selection makes of the muscles `all`: each chosen muscle, each group, then, when the
+/// choice does not cover every muscle, "other_muscles" with the rest; with an empty selection one
+/// column per muscle. `members[j]` are the indices into `all` of column j's muscles.
+struct MuscleColumns {
+  std::vector<std::string> names;
+  std::vector<std::vector<std::size_t>> members;
+};
+
+/// @param unknown called as unknown(muscle, column) for a muscle not in `all`; it must throw.
+/// @throws std::invalid_argument for a muscle in two columns, an empty group or a column name used twice.
+template <class Unknown>
+MuscleColumns muscle_columns(const std::vector<std::string>& all, const MuscleSelection& selection, Unknown&& unknown) {
+  MuscleColumns out;
+  std::vector<int> column_of(all.size(), -1);
+  auto muscle_index = [&](const std::string& muscle, const std::string& column) -> std::size_t {
+    const auto it = std::find(all.begin(), all.end(), muscle);
+    if (it == all.end()) unknown(muscle, column);
+    require(it != all.end(), "muscle contributors: no muscle '", muscle, "' (column '", column, "')");
+    const std::size_t m = static_cast<std::size_t>(it - all.begin());
+    require(column_of[m] < 0, "muscle contributors: muscle '", muscle, "' is in column '",
+            column_of[m] < 0 ? std::string() : out.names[static_cast<std::size_t>(column_of[m])], "' and in column '", column,
+            "'; a muscle may be in one column only");
+    return m;
+  };
+  auto add_column = [&](const std::string& name, const std::vector<std::string>& muscles) {
+    require(!name.empty(), "muscle contributors: a column has no name");
+    require(std::find(out.names.begin(), out.names.end(), name) == out.names.end(), "muscle contributors: column '", name,
+            "' is given twice");
+    require(!muscles.empty(), "muscle contributors: group '", name, "' has no muscles");
+    std::vector<std::size_t> members;
+    for (const std::string& m : muscles) {
+      members.push_back(muscle_index(m, name));
+      column_of[members.back()] = static_cast<int>(out.names.size());
+    }
+    out.names.push_back(name);
+    out.members.push_back(std::move(members));
+  };
+  if (selection.muscles.empty() && selection.groups.empty()) {
+    for (const std::string& m : all) add_column(m, {m});
+  } else {
+    for (const std::string& m : selection.muscles) add_column(m, {m});
+    for (const MuscleGroup& g : selection.groups) add_column(g.name, g.muscles);
+    std::vector<std::string> rest;
+    for (std::size_t m = 0; m < all.size(); ++m)
+      if (column_of[m] < 0) rest.push_back(all[m]);
+    if (!rest.empty()) add_column("other_muscles", rest);
+  }
+  return out;
+}
+
 class MuscleForces {
  public:
   /// Reads the muscle forces and every `*_MomentArm_<coordinate>.sto` of `moment_arms_dir` whose
@@ -90,41 +140,12 @@ class MuscleForces {
 
     // The muscles: the moment-arm files' columns, in the first file's order.
     const std::vector<std::string>& all = moment_arms_.front().labels;
-    std::vector<int> column_of(all.size(), -1);
-    auto muscle_index = [&](const std::string& muscle, const std::string& column) {
-      const auto it = std::find(all.begin(), all.end(), muscle);
-      if (it == all.end())
-        io::fail_at(io::detail::table_location(files_.front(), moment_arms_.front().name), "no muscle '", muscle,
-                    "' (column '", column, "') among its ", all.size(), " columns");
-      const std::size_t m = static_cast<std::size_t>(it - all.begin());
-      require(column_of[m] < 0, "muscle contributors: muscle '", muscle, "' is in column '",
-              column_of[m] < 0 ? std::string() : names_[static_cast<std::size_t>(column_of[m])], "' and in column '", column,
-              "'; a muscle may be in one column only");
-      return m;
-    };
-    auto add_column = [&](const std::string& name, const std::vector<std::string>& muscles) {
-      require(!name.empty(), "muscle contributors: a column has no name");
-      require(std::find(names_.begin(), names_.end(), name) == names_.end(), "muscle contributors: column '", name,
-              "' is given twice");
-      require(!muscles.empty(), "muscle contributors: group '", name, "' has no muscles");
-      std::vector<std::size_t> members;
-      for (const std::string& m : muscles) {
-        members.push_back(muscle_index(m, name));
-        column_of[members.back()] = static_cast<int>(names_.size());
-      }
-      names_.push_back(name);
-      members_.push_back(std::move(members));
-    };
-    if (selection.muscles.empty() && selection.groups.empty()) {
-      for (const std::string& m : all) add_column(m, {m});
-    } else {
-      for (const std::string& m : selection.muscles) add_column(m, {m});
-      for (const MuscleGroup& g : selection.groups) add_column(g.name, g.muscles);
-      std::vector<std::string> rest;
-      for (std::size_t m = 0; m < all.size(); ++m)
-        if (column_of[m] < 0) rest.push_back(all[m]);
-      if (!rest.empty()) add_column("other_muscles", rest);
-    }
+    MuscleColumns columns = muscle_columns(all, selection, [&](const std::string& muscle, const std::string& column) {
+      io::fail_at(io::detail::table_location(files_.front(), moment_arms_.front().name), "no muscle '", muscle, "' (column '",
+                  column, "') among its ", all.size(), " columns");
+    });
+    names_ = std::move(columns.names);
+    members_ = std::move(columns.members);
 
     // Columns of every muscle in every table, found once.
     muscles_ = all;

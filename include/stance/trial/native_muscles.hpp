@@ -33,6 +33,7 @@
 #include "stance/muscle/path_kinematics.hpp"
 #include "stance/trial/analyze.hpp"
 #include "stance/trial/kinematics.hpp"
+#include "stance/trial/muscles.hpp"
 
 #include <Eigen/Core>
 
@@ -309,10 +310,12 @@ class NativeMuscles {
   };
 
   /// The contributor columns for `analyze_trial`, reading q and u from `kinematics` (which must
-  /// outlive the analysis and, with tensions from the states, hold the same rows as the states table).
-  /// @throws std::invalid_argument when no tension source was chosen, or the states table's times are
-  ///         not the kinematics'.
-  ExtraColumns extra(const TrialKinematics& kinematics) const {
+  /// outlive the analysis and, with tensions from the states, hold the same rows as the states table):
+  /// one per muscle, or the columns `selection` makes of them (trial/muscles.hpp: chosen muscles,
+  /// groups, "other_muscles"), then `rigid_tendon_velocity` when has_velocity_column().
+  /// @throws std::invalid_argument when no tension source was chosen, the states table's times are
+  ///         not the kinematics', or the selection names a muscle the model lacks (muscle_columns).
+  ExtraColumns extra(const TrialKinematics& kinematics, const MuscleSelection& selection = {}) const {
     require(source_ != TensionSource::None, "NativeMuscles::extra: choose the tensions first (use_states, use_force_table, use_unit_tension)");
     if (source_ == TensionSource::States) {
       bool same = states_->time.size() == kinematics.time.size();
@@ -320,19 +323,37 @@ class NativeMuscles {
       require(same, "NativeMuscles: the muscle states (", states_->file, ") and the kinematics (", kinematics.file,
               ") must be the same rows: the states give each frame's muscle states");
     }
+    const bool grouped = !selection.muscles.empty() || !selection.groups.empty();
+    auto columns = std::make_shared<const MuscleColumns>(
+        muscle_columns(names_, selection, [this](const std::string& muscle, const std::string& column) {
+          require(false, "muscle contributors: model '", model().name(), "' has no muscle '", muscle, "' (column '", column, "')");
+        }));
     ExtraColumns extra;
-    extra.names = column_names();
+    extra.names = columns->names;
+    if (has_velocity_column()) extra.names.push_back(kRigidTendonVelocityColumn);
     const NativeMuscles* self = this;
     const TrialKinematics* k = &kinematics;
-    extra.make_forces = [self, k]() -> ExtraColumns::Forces {
-      auto evaluator = std::make_shared<Evaluator>(*self);
-      auto q = std::make_shared<Eigen::VectorXd>(self->model().nq());
-      auto u = std::make_shared<Eigen::VectorXd>(self->model().nv());
-      return [evaluator, q, u, k](double t, Eigen::Index row, Eigen::Ref<Eigen::MatrixXd> F) {
-        *q = k->q.row(row).transpose();
-        *u = k->u.row(row).transpose();
-        evaluator->evaluate(*q, *u, t, row);
-        evaluator->columns(F);
+    extra.make_forces = [self, k, columns, grouped]() -> ExtraColumns::Forces {
+      struct Work {
+        Evaluator evaluator;
+        Eigen::VectorXd q, u;
+        Eigen::MatrixXd per_muscle;  ///< n × column_names() when grouped
+      };
+      const Eigen::Index n = self->model().nv();
+      auto w = std::make_shared<Work>(Work{Evaluator(*self), Eigen::VectorXd(self->model().nq()), Eigen::VectorXd(n),
+                                           Eigen::MatrixXd::Zero(n, grouped ? static_cast<Eigen::Index>(self->column_names().size()) : 0)});
+      return [w, k, columns, grouped, self](double t, Eigen::Index row, Eigen::Ref<Eigen::MatrixXd> F) {
+        w->q = k->q.row(row).transpose();
+        w->u = k->u.row(row).transpose();
+        w->evaluator.evaluate(w->q, w->u, t, row);
+        if (!grouped) {
+          w->evaluator.columns(F);
+          return;
+        }
+        w->evaluator.columns(w->per_muscle);
+        for (std::size_t j = 0; j < columns->members.size(); ++j)
+          for (std::size_t m : columns->members[j]) F.col(static_cast<Eigen::Index>(j)) += w->per_muscle.col(static_cast<Eigen::Index>(m));
+        if (self->has_velocity_column()) F.col(F.cols() - 1) = w->per_muscle.col(w->per_muscle.cols() - 1);
       };
     };
     return extra;
