@@ -294,9 +294,10 @@ template <class S> std::vector<CouplerIndices> resolve_couplers(const Model<S>& 
 /// c_k: the speeds when u_k = 1, every other independent speed is 0 and the couplers hold
 /// (u_dep = f'(q_ind) u_ind, followed through chains of couplers), OpenSim's coupling vector with
 /// the locks' speeds 0 (MuscleAnalysis, docs/muscles.md#moment-arms). Writes every entry of `c`.
-template <class S, class Q, class D>
+template <class Q, class D>
 void coupling_vector(const std::vector<CouplerIndices>& couplers, const Eigen::MatrixBase<Q>& q, int k,
                      const Eigen::MatrixBase<D>& c_out) {
+  using S = typename D::Scalar;
   D& c = stance::detail::writable(c_out);
   require(k >= 0 && k < c.size(), "coupling_vector: coordinate index ", k, " out of range [0, ", c.size(), ")");
   c.setZero();
@@ -312,11 +313,12 @@ void coupling_vector(const std::vector<CouplerIndices>& couplers, const Eigen::M
 }
 
 /// r_k = c_kᵀ g (m, or dimensionless for a translational coordinate): the moment arm of the path
-/// about coordinate k, g the unit-tension generalized force (add_generalized_force with T = 1).
-template <class S, class Q, class G, class D>
-S moment_arm(const std::vector<CouplerIndices>& couplers, const Eigen::MatrixBase<Q>& q, const Eigen::MatrixBase<G>& g,
-             int k, const Eigen::MatrixBase<D>& c_work) {
-  coupling_vector<S>(couplers, q, k, c_work);
+/// about coordinate k, g the unit-tension generalized force (add_generalized_force with T = 1);
+/// `c_work` (nq entries) receives c_k.
+template <class Q, class G, class D>
+typename D::Scalar moment_arm(const std::vector<CouplerIndices>& couplers, const Eigen::MatrixBase<Q>& q,
+                              const Eigen::MatrixBase<G>& g, int k, const Eigen::MatrixBase<D>& c_work) {
+  coupling_vector(couplers, q, k, c_work);
   return c_work.dot(g);
 }
 
