@@ -390,3 +390,39 @@ TEST_CASE("an IAA engine frame allocates nothing after construction", "[allocati
 #endif
 }
 
+
+#ifdef STANCE_ALLOCATION_LOADED_MODEL
+#include <stance/muscle/path_kinematics.hpp>
+
+TEST_CASE("muscle paths: length, speed and generalized force of 92 muscles allocate nothing", "[allocation][muscle]") {
+  const stance::io::OsimModel file = stance::io::read_osim(
+      std::string(STANCE_DATA_DIR) + "/running_hamner2010_subject02_iaa/subject02_running_RRA_cycle02_sim02_07_v232.osim");
+  const stance::Model<double>& model = file.model;
+  REQUIRE(file.muscles.size() == 92);
+  stance::Data<double> data(model);
+  // One workspace for every path (sized for the longest) and one generalized-force column per muscle.
+  int capacity = 0;
+  for (const auto& m : file.muscles) capacity = std::max(capacity, static_cast<int>(m.path.points.size()));
+  stance::muscle::PathWorkspace<double> ws(model, capacity);
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(model.nv(), 92);
+  Eigen::VectorXd L(92), Ldot(92);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(model.nq()), u = Eigen::VectorXd::Constant(model.nv(), 0.3);
+  q(model.coordinate_index("pelvis_ty")) = 0.95;
+  q(model.coordinate_index("knee_angle_r")) = -1.6;  // conditional knee points on
+  q(model.coordinate_index("knee_angle_l")) = -0.3;
+  auto frame = [&] {
+    stance::forward_kinematics(model, data, q, u);
+    G.setZero();
+    for (std::size_t m = 0; m < file.muscles.size(); ++m) {
+      const Eigen::Index j = static_cast<Eigen::Index>(m);
+      L(j) = stance::muscle::compute_path(model, data, file.muscles[m].path, q, ws);
+      Ldot(j) = stance::muscle::lengthening_speed(model, data, ws, u);
+      stance::muscle::add_generalized_force(model, data, ws, 1.0, G.col(j));
+    }
+  };
+  frame();
+  CHECK(G.cwiseAbs().sum() > 0.0);
+  CHECK(L.minCoeff() > 0.0);
+  check_allocates_nothing(frame);
+}
+#endif
