@@ -227,21 +227,32 @@ S lengthening_speed(const Model<S>& model, const Data<S>& data, const PathWorksp
 /// point and −T e at its second (held fixed in their bodies), and for a moving point of such a pair
 /// (R_GB ∂p/∂q_c)·(±T e) on its coordinate's mobility; segments within one body exert nothing.
 /// The point forces are summed per body and mapped to mobilities by one leaf-to-root sweep (Jᵀ).
-/// Call compute_path first; data must hold the kinematics at the same q.
+/// Each pair is equal, opposite and collinear, so the forces of the whole path have zero net wrench:
+/// once the sweep has gathered them all in one body (the lowest common ancestor of the loaded
+/// bodies) the rest of the sweep would add exact zeros (up to rounding), and it stops there unless a
+/// point is on ground, whose share the tree does not see. Call compute_path first; data must hold
+/// the kinematics at the same q.
 template <class S, class D>
 void add_generalized_force(const Model<S>& model, const Data<S>& data, PathWorkspace<S>& ws, const S& tension,
                            const Eigen::MatrixBase<D>& tau_out) {
   D& tau = stance::detail::writable(tau_out);
   require(tau.size() == model.nv(), "add_generalized_force: tau has size ", tau.size(), ", expected ", model.nv());
-  int deepest = 0;
+  int deepest = 0, pending = 0;
+  bool ground_loaded = false;
   auto add_point_force = [&](const ActivePoint<S>& a, const Vector3<S>& F_G) {
     if (a.coordinate >= 0)
       tau(a.coordinate) += (data.X_GB[static_cast<std::size_t>(a.body)].R * a.dp_dq_B).dot(F_G);
-    if (a.body == 0) return;
+    if (a.body == 0) {
+      ground_loaded = true;
+      return;
+    }
     const std::size_t b = static_cast<std::size_t>(a.body);
     ws.body_force_G[b].template head<3>() += cross(a.p_GoP_G, F_G);
     ws.body_force_G[b].template tail<3>() += F_G;
-    ws.body_touched[b] = 1;
+    if (!ws.body_touched[b]) {
+      ws.body_touched[b] = 1;
+      ++pending;
+    }
     deepest = a.body > deepest ? a.body : deepest;
   };
   for (int i = 0; i + 1 < ws.num_active; ++i) {
@@ -256,15 +267,23 @@ void add_generalized_force(const Model<S>& model, const Data<S>& data, PathWorks
   for (int i = deepest; i > 0; --i) {
     const std::size_t b = static_cast<std::size_t>(i);
     if (!ws.body_touched[b]) continue;
+    if (pending == 1 && !ground_loaded) {  // every force is in this body: their wrench is zero
+      ws.body_force_G[b].setZero();
+      ws.body_touched[b] = 0;
+      break;
+    }
     const Joint<S>& joint = model.joints()[b];
-    const Force<S>& f = ws.body_force_G[b];
-    for (int k = 0; k < joint.dof(); ++k)
-      tau(joint.q_index() + k) += data.X_GB[b].act_motion(data.S_J[b].col(k)).dot(f);
+    // In body axes about the body origin, where the joint's motion subspace is stored.
+    const Force<S> f_B = data.X_GB[b].inverse_act_force(ws.body_force_G[b]);
+    for (int k = 0; k < joint.dof(); ++k) tau(joint.q_index() + k) += data.S_J[b].col(k).dot(f_B);
     const int parent = model.body(i).parent;
     if (parent > 0) {
       const std::size_t p = static_cast<std::size_t>(parent);
-      ws.body_force_G[p] += f;
+      ws.body_force_G[p] += ws.body_force_G[b];
+      if (ws.body_touched[p]) --pending;
       ws.body_touched[p] = 1;
+    } else {
+      --pending;
     }
     ws.body_force_G[b].setZero();
     ws.body_touched[b] = 0;
