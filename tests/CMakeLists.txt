@@ -191,7 +191,8 @@ if(TARGET stance::osim)
   # collected here so that adding a header's test needs no edit of this file.
   file(GLOB STANCE_MUSCLE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/muscle/test_*.cpp)
   if(STANCE_MUSCLE_TESTS)
-    add_executable(stance_muscle_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_MUSCLE_TESTS})
+    add_executable(stance_muscle_tests $<TARGET_OBJECTS:stance_test_main> $<TARGET_OBJECTS:stance_allocation_counter>
+      ${STANCE_MUSCLE_TESTS})
     target_link_libraries(stance_muscle_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings)
     target_include_directories(stance_muscle_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
     target_compile_definitions(stance_muscle_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

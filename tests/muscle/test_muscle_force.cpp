@@ -3,6 +3,7 @@
 // autodiff and central differences, the pennation model in closed form, every branch of the
 // rigid-tendon force, float/double/autodiff instantiation, and the errors.
 
+#include "support/allocation_counter.hpp"
 #include "support/scalars.hpp"
 
 #include <stance/muscle/muscle_model.hpp>
@@ -481,4 +482,25 @@ TEST_CASE("tendon_force refuses inputs that are not numbers", "[muscle][force]")
   CHECK_NOTHROW(tendon_force(rigid, 0.3, 0.0, 0.5, nan));  // a rigid tendon reads no fiber length
   CHECK(std::string(class_name(thelen)) == "Thelen2003Muscle");
   CHECK(std::string(class_name(rigid)) == "Millard2012EquilibriumMuscle");
+}
+
+TEST_CASE("tendon_force allocates nothing, in double and autodiff", "[muscle][force]") {
+  namespace counter = stance::testing::allocation_counter;
+  if (!counter::active()) {
+    WARN("allocations are not counted in this build (a sanitizer owns the allocator): nothing checked");
+    return;
+  }
+  Millard2012Parameters rp;
+  rp.ignore_tendon_compliance = true;
+  const std::vector<MuscleModel> models = {Thelen2003Muscle(), Millard2012Muscle(), Millard2012Muscle(rp)};
+  double sink = 0.0;
+  const long allocations = counter::count([&] {
+    for (const MuscleModel& model : models)
+      for (double L : {0.25, 0.3, 0.35}) {
+        sink += tendon_force(model, L, 0.1, 0.5, 0.1);
+        sink += tendon_force(model, seeded(L, 1.0), seeded(0.1, 0.0), seeded(0.5, 0.0), seeded(0.1, 0.0)).value();
+      }
+  });
+  CHECK(allocations == 0);
+  CHECK(std::isfinite(sink));
 }
