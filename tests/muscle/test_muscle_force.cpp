@@ -223,12 +223,16 @@ TEST_CASE("Pennation: the constant-height parallelogram in closed form", "[muscl
   // Rigid tendon: l_M cos φ = L − l_s when L − l_s ≥ l_min cos φ_max.
   const double l_m = p.rigid_tendon_fiber_length(0.35, 0.25);
   CHECK(l_m == Approx(std::sqrt(h * h + 0.01)).epsilon(1e-15));
-  CHECK(tendon_length(0.35, l_m, p.pennation_angle(l_m)) == Approx(0.25).epsilon(1e-14));
+  CHECK(tendon_length(0.35, l_m, p.cos_pennation_angle(l_m)) == Approx(0.25).epsilon(1e-14));
+  // cos φ by √(1 − sin²φ) against cos of the angle, on every branch (rounding of a few ε).
+  for (double l : {0.001, p.minimum_fiber_length(), 0.04, lo, 0.3})
+    CHECK(std::abs(p.cos_pennation_angle(l) - std::cos(p.pennation_angle(l))) <= 4e-16);
   CHECK(p.rigid_tendon_fiber_length(0.25 + 0.05 * p.minimum_fiber_length(), 0.25) == p.minimum_fiber_length());
   // φ_o = 0: no pennation and no minimum; φ_max = 0: the minimum is 1 % of l_o.
   const FixedWidthPennation straight(lo, 0.0, phi_max);
   CHECK(straight.minimum_fiber_length() == 0.0);
   CHECK(straight.pennation_angle(0.05) == 0.0);
+  CHECK(straight.cos_pennation_angle(0.05) == 1.0);
   CHECK(FixedWidthPennation(lo, 0.0, 0.0).minimum_fiber_length() == Approx(0.01 * lo).epsilon(1e-15));
   CHECK(contains(invalid_argument_message([] { FixedWidthPennation(0.0, 0.1, 1.0); }), "optimal_fiber_length"));
   CHECK(contains(invalid_argument_message([] { FixedWidthPennation(0.1, 2.0, 1.0); }), "pennation_angle_at_optimal"));

@@ -8,7 +8,8 @@
 ///   state); only lengths enter;
 /// - rigid tendon (ignore_tendon_compliance): l_M from the path, l_M = max(l_min, √(h² + (L − l_s)²))
 ///   (l_min,pennation when L − l_s < l_min,pennation cos φ_max), v_M = L̇ cos φ (0 when the tendon would be
-///   shorter than its slack length: a buckled tendon), ṽ = v_M / (l_o v_max),
+///   shorter than its slack length by more than SignificantReal, or in float by more than its
+///   rounding: a buckled tendon), ṽ = v_M / (l_o v_max),
 ///   F_T = max(0, F_o (a f_L(l̃) f_V(ṽ) + f_PE(l̃) + β ṽ)) cos φ with a clamped to [a_min, 1], and
 ///   F_T = 0 when the fiber is clamped (the fiber length from the path below l_min, or at l_min and not
 ///   lengthening).
@@ -25,8 +26,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace stance::muscle {
@@ -93,6 +96,12 @@ struct Millard2012Parameters {
 };
 
 namespace detail {
+
+/// The machine epsilon of a scalar's value type (float for float, double otherwise).
+template <class S> constexpr double epsilon_of() {
+  if constexpr (std::is_same_v<S, float>) return std::numeric_limits<float>::epsilon();
+  return std::numeric_limits<double>::epsilon();
+}
 
 inline bool all_or_none(const std::optional<double>& a, const std::optional<double>& b, const std::optional<double>& c) {
   return (a.has_value() == b.has_value()) && (b.has_value() == c.has_value());
@@ -244,24 +253,24 @@ class Millard2012Muscle {
   template <class S> S elastic_tendon_force(const S& path_length, const S& fiber_length_state) const {
     const S fiber_length =
         scalar_value(fiber_length_state) < minimum_fiber_length_ ? S(minimum_fiber_length_) : fiber_length_state;
-    const S phi = pennation_.pennation_angle(fiber_length);
-    const S l_t = tendon_length(path_length, fiber_length, phi);
+    const S l_t = tendon_length(path_length, fiber_length, pennation_.cos_pennation_angle(fiber_length));
     return S(parameters_.max_isometric_force) * tendon_.value(S(l_t / S(parameters_.tendon_slack_length)));
   }
 
   /// F_T (N), rigid tendon: from the path length L (m), its lengthening speed L̇ (m/s) and the
   /// activation state (clamped to [a_min, 1]).
   template <class S> S rigid_tendon_force(const S& path_length, const S& lengthening_speed, const S& activation) const {
-    using std::cos;
     const Millard2012Parameters& p = parameters_;
     const S raw_fiber_length = pennation_.rigid_tendon_fiber_length(path_length, p.tendon_slack_length);
     const double raw = scalar_value(raw_fiber_length);
     const S fiber_length = raw < minimum_fiber_length_ ? S(minimum_fiber_length_) : raw_fiber_length;
-    const S phi = pennation_.pennation_angle(fiber_length);
-    const S cos_phi = cos(phi);
+    const S cos_phi = pennation_.cos_pennation_angle(fiber_length);
     const S l_t = path_length - fiber_length * cos_phi;
     S fiber_speed = lengthening_speed * cos_phi;
-    if (scalar_value(l_t) < p.tendon_slack_length - kSignificantReal) fiber_speed = S(0);  // buckled tendon
+    // Buckled: shorter than l_s by more than OpenSim's SignificantReal, or, in float, than the rounding
+    // of L − l_M cos φ (which is l_s exactly whenever the path is long enough).
+    const double rounding = 64.0 * detail::epsilon_of<S>() * std::abs(scalar_value(path_length));
+    if (scalar_value(l_t) < p.tendon_slack_length - std::max(kSignificantReal, rounding)) fiber_speed = S(0);
     const S norm_speed = fiber_speed / S(p.optimal_fiber_length * p.max_contraction_velocity);
     const double v = scalar_value(norm_speed);
     if (raw < minimum_fiber_length_ || (raw <= minimum_fiber_length_ && v <= 0.0)) return S(0);  // clamped fiber

@@ -64,6 +64,18 @@ class FixedWidthPennation {
     return S(maximum_pennation_angle_);
   }
 
+  /// cos φ(l_M), the same branches as `pennation_angle`, with cos asin(s) = √(1 − s²) (equal to
+  /// rounding, and without the two transcendental calls).
+  template <class S> S cos_pennation_angle(const S& fiber_length) const {
+    using std::sqrt;
+    if (pennation_angle_at_optimal_ <= std::numeric_limits<double>::epsilon()) return S(1);
+    if (scalar_value(fiber_length) > minimum_fiber_length_) {
+      const S sin_phi = S(height_) / fiber_length;
+      if (scalar_value(sin_phi) < sin_max_) return sqrt(S(1) - sin_phi * sin_phi);
+    }
+    return S(cos_max_);
+  }
+
   /// The fiber length of a rigid tendon of slack length l_s on a path of length L:
   /// √(h² + (L − l_s)²) when L − l_s ≥ l_min cos φ_max, else l_min.
   template <class S> S rigid_tendon_fiber_length(const S& path_length, double tendon_slack_length) const {
@@ -83,10 +95,9 @@ class FixedWidthPennation {
   double minimum_fiber_length_ = 0.0;
 };
 
-/// l_T = L − l_M cos φ (m).
-template <class S> S tendon_length(const S& path_length, const S& fiber_length, const S& pennation_angle) {
-  using std::cos;
-  return path_length - fiber_length * cos(pennation_angle);
+/// l_T = L − l_M cos φ (m), from cos φ.
+template <class S> S tendon_length(const S& path_length, const S& fiber_length, const S& cos_pennation_angle) {
+  return path_length - fiber_length * cos_pennation_angle;
 }
 
 }  // namespace stance::muscle

@@ -86,8 +86,8 @@ class Thelen2003Muscle {
   /// F_T (N) for the path length L (m) and the fiber-length state (m); see the file comment.
   template <class S> S tendon_force(const S& path_length, const S& fiber_length_state) const {
     const S fiber_length = pennation_.clamp_fiber_length(fiber_length_state);
-    const S phi = pennation_.pennation_angle(fiber_length);
-    const S strain = tendon_length(path_length, fiber_length, phi) / S(parameters_.tendon_slack_length) - S(1);
+    const S cos_phi = pennation_.cos_pennation_angle(fiber_length);
+    const S strain = tendon_length(path_length, fiber_length, cos_phi) / S(parameters_.tendon_slack_length) - S(1);
     return S(parameters_.max_isometric_force) * tendon_(strain);
   }
 
