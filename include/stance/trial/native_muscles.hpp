@@ -293,7 +293,7 @@ class NativeMuscles {
     /// MuscleAnalysis' moment arm of muscle `k` about coordinate `coordinate` (m, or m/m), c_kᵀ g with
     /// the model's couplers, at the q of the last `evaluate`.
     double moment_arm(Eigen::Index k, int coordinate, const Eigen::VectorXd& q) {
-      return muscle::moment_arm<double>(m_->couplers_, q, G_.col(k), coordinate, c_);
+      return muscle::moment_arm(m_->couplers_, q, G_.col(k), coordinate, c_);
     }
 
    private:
