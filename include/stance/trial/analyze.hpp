@@ -88,11 +88,6 @@ inline std::string sampling_description(const TrialKinematics& kinematics, const
   return s.str();
 }
 
-/// The sanity checks of a run, from its frames (`TrialResult::checks`), in this order:
-///  - `superposition_qdd`, `superposition_com`, `superposition_reactions`: max |total − Σ others|
-///    (the engine's per-frame residuals) against `rounding_factor` ε × scale, scale = the largest
-
-
 /// Analyses the frames `rows` of `kinematics`.
 /// @param contacts   the foot contacts; contact i is loaded by source i of `loads`.
 /// @param loads      the measured ground reactions (nullptr only when there are no contacts). Each
@@ -196,6 +191,7 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
     Eigen::MatrixXd F(model.nv(), n_extra + n_act);
     Eigen::MatrixXd F_act;
     std::vector<contact::ContactInput> inputs(nc);
+    std::vector<Eigen::Vector3d> torques(nc);
     for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < frames;) {
       TrialFrame& frame = out.frames[i];
       try {
@@ -208,8 +204,10 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
           const ExternalWrench<double> w = loads->wrench(c, frame.time);
           inputs[c].cop_G = w.p_GoP_G;
           inputs[c].force_G = w.force_G;
+          torques[c] = w.torque_G;
         }
         frame.inputs = inputs;
+        frame.measured_torque_G = torques;
         F.setZero();
         if (n_extra > 0) options.extra.forces(frame.time, r, F.leftCols(n_extra));
         if (actuators) {

@@ -46,6 +46,26 @@ struct TrialCheckOptions {
   /// (along −gravity) of the "total" contributor has not the sign of the measured one in more than
   /// this fraction of the contact's loaded frames (e.g. a foot that pulls the body down in stance).
   double wrong_sign_fraction = 0.5;
+  /// m/s². `com_vs_measured` fails when the RMS over the loaded frames of |a_com(total) − a_measured|
+  /// exceeds this, a_measured = (Σ measured ground reactions)/m + g (docs/design.md#physical-checks).
+  /// Real data never meet it exactly: the kinematics and the plates disagree by the data's dynamic
+  /// inconsistency (the residual forces RRA and CMC reduce), and a contact model reproduces the
+  /// measured load only as well as its rows fit the foot's motion. A `total` that lacks a force of
+  /// the motion misses it by that force / m: the 92 muscles of the bundled running setup put its
+  /// mass centre near free fall. Measured on the bundled trials (docs/design.md#physical-checks):
+  /// complete totals (inverse-dynamics joint moments, residuals included, under every contact model)
+  /// miss by 0.4–2.8 m/s² with rolling, point, universal and singlepoint, and by up to 5.2 m/s² with
+  /// weld and multipoint, whose rows fight the foot's rolling; totals without their muscles miss by
+  /// 8.8 m/s² (walking) and 14.3 m/s² (running). 6.5 m/s², two thirds of g, lies between: a run fails
+  /// when on average more than two thirds of the body weight is unaccounted for.
+  double com_measured_tolerance = 6.5;
+  /// Body weights. `reaction_vs_measured` fails when the RMS over the contact's loaded frames of
+  /// |F_simulated − F_measured| (the force of 'total') exceeds this many body weights. A kinematic
+  /// contact is not a force model, so only a gross mismatch fails: on the bundled trials complete
+  /// totals miss by 0.03–0.29 BW with rolling, point, universal and singlepoint and by up to 0.52 BW
+  /// with weld (the Rajagopal trial's CMC kinematics lack the impact peak, 0.25 BW for every model),
+  /// totals without their muscles by 0.89 BW (walking) and 1.47 BW (running).
+  double reaction_rms_tolerance = 0.7;
 };
 
 
@@ -82,6 +102,21 @@ template <class M> double row_magnitude(const M& X) {
   return worst;
 }
 
+inline bool any_contact_loaded(const contact::FrameActivation& activation) {
+  for (const contact::ContactReport& c : activation.contacts)
+    if (c.loaded) return true;
+  return false;
+}
+
+/// What the measured loads of a frame imply for the whole-body mass centre (m/s², ground):
+/// (Σ measured ground reaction forces)/mass + g. Every applied ExternalForce of a trial is a contact's
+/// measured load (`analyze_trial` pairs them one to one), so no other external load enters.
+inline Eigen::Vector3d measured_com_acceleration(const Model<double>& model, double mass, const TrialFrame& frame) {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  for (const contact::ContactInput& input : frame.inputs) force += input.force_G;
+  return force / mass + model.gravity();
+}
+
 inline bool any_contact_row_on(const contact::FrameActivation& activation) {
   for (const contact::ContactReport& c : activation.contacts)
     for (contact::RowReason r : c.reasons)
@@ -92,6 +127,10 @@ inline bool any_contact_row_on(const contact::FrameActivation& activation) {
 }  // namespace detail
 
 
+/// The sanity checks of a run, from its frames (`TrialResult::checks`), in this order:
+///  - `superposition_qdd`, `superposition_com`, `superposition_reactions`: max |total − Σ others|
+///    (the engine's per-frame residuals) against `rounding_factor` ε × scale, scale = the largest
+///    row sum of the terms added up (at least |g|, or the body weight for reactions); q̈ only when it
 ///    was computed, reactions only with contacts;
 ///  - `com_two_way`: the mass-centre acceleration J q̈ + J̇u against the external forces / mass, scale =
 ///    max(|g|, the largest component of any contributor's mass-centre acceleration); only for models
@@ -101,10 +140,16 @@ inline bool any_contact_row_on(const contact::FrameActivation& activation) {
 ///  - `gravity_in_flight`: in the frames where no contact row is on, |a_com(gravity) − g|, scale |g|
 ///    (exact: gravity is the only external force of that contributor, and internal constraints such as
 ///    couplers do not move the mass centre); same models as the two-way check, and only with such frames;
+///  - `com_vs_measured` (the physical check): over the frames with a loaded contact, the RMS of
+///    |a_com(total) − a_measured|, a_measured = (Σ measured ground reaction forces)/m + g, against
+///    `com_measured_tolerance` (its worst frame: the largest component error, named in the details
+///    with the RMS of each axis); only for models whose root translates freely and with contacts;
 ///  - per contact `reaction_vs_measured(<contact>)`: over the frames where the contact is loaded, the
-///    fraction whose simulated vertical force has not the measured one's sign, against
-///    `wrong_sign_fraction` (its worst frame: the wrong one with the largest measured vertical load);
-///    the details give RMS and max |F_simulated − F_measured| in N and body weights;
+///    RMS of |F_simulated − F_measured| (the force of 'total') in body weights, against
+///    `reaction_rms_tolerance` (its worst frame: the largest difference, in N and BW in the details);
+///  - per contact `reaction_sign(<contact>)`: the fraction of its loaded frames whose simulated
+///    vertical force has not the measured one's sign, against `wrong_sign_fraction` (its worst frame:
+///    the wrong one with the largest measured vertical load);
 ///  - per contact `cop_on_foot(<contact>)`: the largest `TrialFrame::cop_distance` of its loaded frames
 ///    against `cop_distance_limit`, with the count of frames beyond it.
 inline TrialChecks evaluate_checks(const Model<double>& model, const TrialResult& result, const TrialCheckOptions& options = {}) {
@@ -249,15 +294,70 @@ inline TrialChecks evaluate_checks(const Model<double>& model, const TrialResult
     out.checks.push_back(c);
   }
 
+  // The physical check: the total's mass centre against what the measured loads imply.
+  {
+    TrialCheck c = make("com_vs_measured",
+                        "RMS over loaded frames of |mass-centre acceleration of 'total' - a_measured|, a_measured = (sum of "
+                        "measured ground reactions)/mass + g",
+                        "m/s^2");
+    const auto total = std::find(result.contributors.begin(), result.contributors.end(), "total");
+    if (!result.two_way_applicable) {
+      not_applicable(c, "the model's root does not translate freely: its joint to ground carries a force no file measures");
+    } else if (result.contacts.empty()) {
+      not_applicable(c, "no measured ground reactions");
+    } else if (total == result.contributors.end()) {
+      not_applicable(c, "no 'total' contributor");
+    } else {
+      const Eigen::Index j = static_cast<Eigen::Index>(total - result.contributors.begin());
+      const double mass = model.total_mass();
+      int loaded = 0;
+      Eigen::Vector3d sum_sq = Eigen::Vector3d::Zero();
+      double worst = -1.0;
+      int worst_axis = 0;
+      double worst_signed = nan;
+      for (const TrialFrame& f : result.frames) {
+        if (!detail::any_contact_loaded(f.activation)) continue;
+        ++loaded;
+        const Eigen::Vector3d error = f.result.com.col(j) - detail::measured_com_acceleration(model, mass, f);
+        sum_sq += error.cwiseAbs2();
+        for (int a = 0; a < 3; ++a)
+          if (!(std::abs(error(a)) <= worst)) {
+            worst = std::abs(error(a));
+            worst_axis = a;
+            worst_signed = error(a);
+            c.worst_time = f.time;
+          }
+      }
+      if (loaded == 0) {
+        not_applicable(c, "no frame has a loaded contact");
+      } else {
+        const Eigen::Vector3d rms = (sum_sq / loaded).cwiseSqrt();
+        c.value = std::sqrt(sum_sq.sum() / loaded);
+        c.tolerance = options.com_measured_tolerance;
+        std::ostringstream d;
+        d << std::setprecision(3) << "RMS X " << rms.x() << ", Y " << rms.y() << ", Z " << rms.z() << " m/s^2 over " << loaded
+          << " of " << result.frames.size() << " frames with a loaded contact; worst " << "XYZ"[worst_axis] << " "
+          << worst_signed << " m/s^2 (total - measured) at t = " << std::setprecision(6) << c.worst_time << " s";
+        c.detail = d.str();
+        finish(c);
+      }
+    }
+    out.checks.push_back(c);
+  }
+
   // Per contact: the simulated reaction against the measured force, and the CoP against the foot.
+  const double body_weight = weight > 0.0 ? weight : 1.0;
   for (std::size_t k = 0; k < result.contacts.size(); ++k) {
     const std::string contact = "(" + result.contacts[k] + ")";
     TrialCheck reaction = make("reaction_vs_measured" + contact,
-                               "fraction of loaded frames whose simulated vertical force of 'total' has not the measured sign",
-                               "of loaded frames");
+                               "RMS over loaded frames of |F_simulated - F_measured|, the contact force of 'total', in body weights",
+                               "BW");
+    TrialCheck sign = make("reaction_sign" + contact,
+                           "fraction of loaded frames whose simulated vertical force of 'total' has not the measured sign",
+                           "of loaded frames");
     TrialCheck cop = make("cop_on_foot" + contact, "horizontal distance from the measured CoP to the nearest body origin of the foot", "m");
     int loaded = 0, wrong = 0, far = 0;
-    double sum_sq = 0.0, worst_difference = 0.0, worst_difference_time = nan, worst_wrong_load = 0.0;
+    double sum_sq = 0.0, worst_difference = -1.0, worst_wrong_load = 0.0;
     cop.value = 0.0;
     for (const TrialFrame& f : result.frames) {
       if (!f.activation.contacts.at(k).loaded) continue;
@@ -269,14 +369,14 @@ inline TrialChecks evaluate_checks(const Model<double>& model, const TrialResult
         // The worst wrong frame: where the measured vertical load is largest.
         if (wrong++ == 0 || std::abs(m) > worst_wrong_load) {
           worst_wrong_load = std::abs(m);
-          reaction.worst_time = f.time;
+          sign.worst_time = f.time;
         }
       }
       const double d = (simulated - measured).norm();
       sum_sq += d * d;
       if (!(d <= worst_difference)) {
         worst_difference = d;
-        worst_difference_time = f.time;
+        reaction.worst_time = f.time;
       }
       const double distance = k < f.cop_distance.size() ? f.cop_distance[k] : nan;
       if (!(distance <= options.cop_distance_limit)) ++far;
@@ -286,25 +386,30 @@ inline TrialChecks evaluate_checks(const Model<double>& model, const TrialResult
       }
     }
     if (loaded == 0) {
-      not_applicable(reaction, "the contact is never loaded");
-      not_applicable(cop, "the contact is never loaded");
-      reaction.value = cop.value = nan;
+      for (TrialCheck* c : {&reaction, &sign, &cop}) {
+        not_applicable(*c, "the contact is never loaded");
+        c->value = nan;
+      }
     } else {
-      reaction.value = static_cast<double>(wrong) / loaded;
-      reaction.tolerance = options.wrong_sign_fraction;
       const double rms = std::sqrt(sum_sq / loaded);
+      reaction.value = rms / body_weight;
+      reaction.tolerance = options.reaction_rms_tolerance;
       std::ostringstream d;
-      d << std::setprecision(4) << wrong << " of " << loaded << " loaded frames with the wrong vertical sign"
-        << (wrong > 0 ? " (the time shown: the largest measured vertical load among them)" : "") << "; |F_simulated - F_measured| RMS " << rms << " N ("
-        << rms / weight << " BW), max " << worst_difference << " N (" << worst_difference / weight << " BW) at t = "
-        << std::setprecision(6) << worst_difference_time << " s";
+      d << std::setprecision(4) << "|F_simulated - F_measured| RMS " << rms << " N, max " << worst_difference << " N ("
+        << worst_difference / body_weight << " BW) over " << loaded << " loaded frames";
       reaction.detail = d.str();
       finish(reaction);
+      sign.value = static_cast<double>(wrong) / loaded;
+      sign.tolerance = options.wrong_sign_fraction;
+      sign.detail = stance::detail::concat(wrong, " of ", loaded, " loaded frames with the wrong vertical sign",
+                                           wrong > 0 ? " (the time shown: the largest measured vertical load among them)" : "");
+      finish(sign);
       cop.tolerance = options.cop_distance_limit;
       cop.detail = stance::detail::concat(far, " of ", loaded, " loaded frames beyond ", options.cop_distance_limit, " m");
       finish(cop);
     }
     out.checks.push_back(reaction);
+    out.checks.push_back(sign);
     out.checks.push_back(cop);
   }
   return out;

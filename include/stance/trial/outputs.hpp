@@ -31,6 +31,16 @@
 ///    (the simulated ground reaction force). stance's wrench at the CoP is then written as well, as
 ///    `<name>_stance_contact_wrench_at_cop.sto` with stance's columns above.
 ///
+/// The `measured` columns, right after `total`'s (what the measured ground reactions imply, to set
+/// beside the total; docs/opensim-compatibility.md#outputs):
+///  - mass centre: `measured_X Y Z` = (Σ measured ground reaction forces)/m + g (m/s², ground), the
+///    acceleration the measured loads give the mass centre, written only when the model's root
+///    translates freely and there are contacts (otherwise a joint to ground carries an unmeasured
+///    force, and a header note says why the column is absent);
+///  - reactions, both formats: `measured_<contact>_…` = the measured load as the reaction wrench on the
+///    foot at the measured CoP, [T; F] (the free torque and the force), and in OpenSim's format its two
+///    sides computed from it as the reactions' are; in every frame, loaded or not.
+///
 /// Numbers: stance's format writes the shortest form that reads back exactly; OpenSim's writes
 /// `output_precision` decimal places, as OpenSim's AnalyzeTool (io::StorageWriteOptions).
 /// In every file, a frame's columns are the contributors of that frame; rows are the analysed frames.
@@ -122,39 +132,72 @@ inline io::Table frame_table(const TrialResult& r, const std::string& name) {
   return t;
 }
 
-/// stance's reactions table: per contributor and contact, the wrench on the foot at the CoP,
-/// `<c>_<contact>_Fx Fy Fz Mx My Mz`.
+/// The column groups of a file, in order: each contributor (its index in `TrialResult::contributors`),
+/// with the `measured` group (index kMeasured) right after `total` when `measured` is set.
+inline constexpr Eigen::Index kMeasured = -1;
+inline std::vector<Eigen::Index> column_groups(const TrialResult& r, bool measured) {
+  std::vector<Eigen::Index> out;
+  for (std::size_t j = 0; j < r.contributors.size(); ++j) {
+    out.push_back(static_cast<Eigen::Index>(j));
+    if (measured && r.contributors[j] == "total") out.push_back(kMeasured);
+  }
+  if (measured && std::find(r.contributors.begin(), r.contributors.end(), "total") == r.contributors.end())
+    out.insert(out.begin(), kMeasured);
+  return out;
+}
+
+inline std::string group_name(const TrialResult& r, Eigen::Index j) {
+  return j == kMeasured ? std::string("measured") : r.contributors[static_cast<std::size_t>(j)];
+}
+
+/// Whether the mass-centre file has a `measured` column: the measured loads determine the mass
+/// centre's acceleration only when they are all the external forces, i.e. when the model's root
+/// translates freely (no joint to ground carries an unmeasured force) and there are measured loads.
+inline bool com_has_measured(const TrialResult& r) { return r.two_way_applicable && !r.contacts.empty(); }
+
+/// The wrench on the foot at the CoP, [M; F] (N·m, N, ground axes), of contact c in group j of a
+/// frame: contributor j's reaction, or for `measured` the measured force and free torque.
+inline Vector6<double> reaction_at_cop(const TrialFrame& frame, std::size_t c, Eigen::Index j) {
+  Vector6<double> W;
+  if (j == kMeasured) {
+    W << (c < frame.measured_torque_G.size() ? frame.measured_torque_G[c] : Eigen::Vector3d::Zero()), frame.inputs.at(c).force_G;
+  } else {
+    W = frame.result.reactions.at(c).col(j);
+  }
+  return W;
+}
+
+/// stance's reactions table: per column group (contributors, `measured` after `total`) and contact,
+/// the wrench on the foot at the CoP, `<c>_<contact>_Fx Fy Fz Mx My Mz`.
 inline io::Table wrench_at_cop_table(const TrialResult& r, const std::string& name) {
   io::Table t = frame_table(r, name);
   t.in_degrees = false;
-  const Eigen::Index nc = static_cast<Eigen::Index>(r.contacts.size());
-  const Eigen::Index k = static_cast<Eigen::Index>(r.contributors.size());
-  for (const std::string& c : r.contributors)
+  const std::vector<Eigen::Index> groups = column_groups(r, true);
+  const std::size_t nc = r.contacts.size();
+  for (Eigen::Index j : groups)
     for (const std::string& contact : r.contacts)
-      for (const char* part : {"_Fx", "_Fy", "_Fz", "_Mx", "_My", "_Mz"}) t.labels.push_back(c + "_" + contact + part);
-  t.values.resize(static_cast<Eigen::Index>(r.frames.size()), 6 * nc * k);
+      for (const char* part : {"_Fx", "_Fy", "_Fz", "_Mx", "_My", "_Mz"}) t.labels.push_back(group_name(r, j) + "_" + contact + part);
+  t.values.resize(static_cast<Eigen::Index>(r.frames.size()), static_cast<Eigen::Index>(6 * nc * groups.size()));
   for (Eigen::Index i = 0; i < t.values.rows(); ++i) {
-    const iaa::FrameResult<double>& f = r.frames[static_cast<std::size_t>(i)].result;
-    for (Eigen::Index j = 0; j < k; ++j)
-      for (Eigen::Index c = 0; c < nc; ++c) {
-        const auto& W = f.reactions[static_cast<std::size_t>(c)];  // [M; F]
-        const Eigen::Index base = 6 * (j * nc + c);
-        for (int a = 0; a < 3; ++a) {
-          t.values(i, base + a) = W(3 + a, j);
-          t.values(i, base + 3 + a) = W(a, j);
-        }
+    const TrialFrame& frame = r.frames[static_cast<std::size_t>(i)];
+    Eigen::Index base = 0;
+    for (Eigen::Index j : groups)
+      for (std::size_t c = 0; c < nc; ++c, base += 6) {
+        const Vector6<double> W = reaction_at_cop(frame, c, j);  // [M; F]
+        t.values.row(i).segment<3>(base) = W.tail<3>().transpose();
+        t.values.row(i).segment<3>(base + 3) = W.head<3>().transpose();
       }
   }
   return t;
 }
 
-/// OpenSim's two sides of contact c's reaction in contributor j of a frame, [F; M] each (see the top
-/// of this header): `ground` about the ground origin, `foot` about the foot origin. A contact with no
+/// OpenSim's two sides of contact c's reaction in column group j of a frame (`reaction_at_cop`), [F; M]
+/// each (see the top of this header): `ground` about the ground origin, `foot` about the foot origin. A contact with no
 /// reaction (not loaded, so its CoP may be NaN) has two zero sides.
 inline void opensim_reaction_sides(const TrialFrame& frame, std::size_t c, Eigen::Index j, Vector6<double>& ground,
                                    Vector6<double>& foot) {
-  const auto& W = frame.result.reactions.at(c);  // [M; F] on the foot at the CoP
-  const Eigen::Vector3d M = W.col(j).head<3>(), F = W.col(j).tail<3>();
+  const Vector6<double> W = reaction_at_cop(frame, c, j);  // [M; F] on the foot at the CoP
+  const Eigen::Vector3d M = W.head<3>(), F = W.tail<3>();
   ground.setZero();
   foot.setZero();
   if (M.isZero(0.0) && F.isZero(0.0)) return;
@@ -197,14 +240,29 @@ inline std::vector<std::string> write_iaa_outputs(const TrialResult& r, const Mo
   if (o.center_of_mass) {
     io::Table t = detail::frame_table(r, o.name + "_InducedAccelerations_center_of_mass");
     t.in_degrees = false;
-    for (const std::string& c : r.contributors)
-      for (const char* axis : {"_X", "_Y", "_Z"}) t.labels.push_back(c + axis);
-    t.values.resize(rows, 3 * k);
-    for (Eigen::Index i = 0; i < rows; ++i)
-      for (Eigen::Index j = 0; j < k; ++j)
-        for (int a = 0; a < 3; ++a) t.values(i, 3 * j + a) = r.frames[static_cast<std::size_t>(i)].result.com(a, j);
+    const bool measured = detail::com_has_measured(r);
+    const std::vector<Eigen::Index> groups = detail::column_groups(r, measured);
+    for (Eigen::Index j : groups)
+      for (const char* axis : {"_X", "_Y", "_Z"}) t.labels.push_back(detail::group_name(r, j) + axis);
+    t.values.resize(rows, static_cast<Eigen::Index>(3 * groups.size()));
+    const double mass = model.total_mass();
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      const TrialFrame& frame = r.frames[static_cast<std::size_t>(i)];
+      for (std::size_t g = 0; g < groups.size(); ++g)
+        t.values.row(i).segment<3>(static_cast<Eigen::Index>(3 * g)) =
+            (groups[g] == detail::kMeasured ? detail::measured_com_acceleration(model, mass, frame)
+                                            : Eigen::Vector3d(frame.result.com.col(groups[g])))
+                .transpose();
+    }
+    std::vector<std::string> notes = comments;
+    notes.push_back(measured ? "measured_X Y Z: what the measured ground reactions imply, (sum of the measured forces)/mass + g "
+                               "(m/s^2), beside total; compare them (check com_vs_measured)"
+                             : std::string("no measured column: ") +
+                                   (r.contacts.empty() ? "no measured ground reactions"
+                                                       : "the model's root does not translate freely, so its joint to ground "
+                                                         "carries a force no file measures"));
     written.push_back(detail::output_path(o, "center_of_mass"));
-    detail::write_with_comments(written.back(), t, comments, numbers);
+    detail::write_with_comments(written.back(), t, notes, numbers);
   }
 
   for (const std::string& name : o.coordinates) {
@@ -259,9 +317,13 @@ inline std::vector<std::string> write_iaa_outputs(const TrialResult& r, const Mo
     require(!r.contacts.empty(), "write_iaa_outputs: constraint reactions asked for, but the trial has no contacts");
     const std::string reactions_name = o.name + "_InducedAccelerations_induced_constraint_reactions";
     const std::string cop_note = "the reaction wrench ON THE FOOT at the contact's measured CoP (N and N m, ground axes)";
+    const std::string measured_note =
+        "measured_<contact>_...: beside total, the measured ground reaction as the same wrench (the measured force and "
+        "free torque at the measured CoP), in every frame, loaded or not";
     if (!opensim) {
       std::vector<std::string> notes = comments;
       notes.push_back("stance reports " + cop_note + ".");
+      notes.push_back(measured_note + ".");
       notes.push_back(
           "OpenSim reports the ground side and the foot side about each body's origin: its ground-side forces "
           "equal these forces, its moments differ by (CoP - origin) x F (--format opensim writes its columns).");
@@ -274,19 +336,20 @@ inline std::vector<std::string> write_iaa_outputs(const TrialResult& r, const Mo
       const std::size_t nc = r.contacts.size();
       const std::string& ground = model.body(0).name;
       const auto foot_first = [&](std::size_t c) { return !o.foot_side_first.empty() && o.foot_side_first[c]; };
-      for (const std::string& name : r.contributors)
+      const std::vector<Eigen::Index> groups = detail::column_groups(r, true);
+      for (Eigen::Index j : groups)
         for (std::size_t c = 0; c < nc; ++c)
           for (int side = 0; side < 2; ++side) {
             const bool foot = (side == 0) == foot_first(c);
             for (const char* part : {"_Fx", "_Fy", "_Fz", "_Mx", "_My", "_Mz"})
-              t.labels.push_back(name + "_" + r.contacts[c] + "_" + (foot ? r.contact_bodies[c] : ground) + part);
+              t.labels.push_back(detail::group_name(r, j) + "_" + r.contacts[c] + "_" + (foot ? r.contact_bodies[c] : ground) + part);
           }
-      t.values.resize(rows, 12 * static_cast<Eigen::Index>(nc) * k);
+      t.values.resize(rows, static_cast<Eigen::Index>(12 * nc * groups.size()));
       Vector6<double> ground_side, foot_side;
       for (Eigen::Index i = 0; i < rows; ++i) {
         const TrialFrame& frame = r.frames[static_cast<std::size_t>(i)];
         Eigen::Index column = 0;
-        for (Eigen::Index j = 0; j < k; ++j)
+        for (Eigen::Index j : groups)
           for (std::size_t c = 0; c < nc; ++c) {
             detail::opensim_reaction_sides(frame, c, j, ground_side, foot_side);
             t.values.row(i).segment<6>(column) = (foot_first(c) ? foot_side : ground_side).transpose();
@@ -302,12 +365,14 @@ inline std::vector<std::string> write_iaa_outputs(const TrialResult& r, const Mo
           "ground side: +F and M + p_CoP x F about the ground origin; foot side: -F and -(M + (p_CoP - p_origin) x F) "
           "about the foot body's origin, with [M; F] " +
           cop_note + ".");
+      notes.push_back(measured_note + ", as its two sides.");
       notes.push_back("stance's wrench at the CoP itself: " + o.name + "_stance_contact_wrench_at_cop.sto");
       written.push_back(detail::output_path(o, "induced_constraint_reactions"));
       detail::write_with_comments(written.back(), t, notes, numbers);
 
       std::vector<std::string> cop_notes = comments;
       cop_notes.push_back("stance's columns: per contributor and contact, " + cop_note + ".");
+      cop_notes.push_back(measured_note + ".");
       written.push_back((std::filesystem::path(o.directory) / (o.name + "_stance_contact_wrench_at_cop.sto")).string());
       detail::write_with_comments(written.back(), detail::wrench_at_cop_table(r, o.name + "_stance_contact_wrench_at_cop"),
                                   cop_notes, numbers);

@@ -90,6 +90,9 @@ struct TrialFrame {
   Eigen::Index row = 0;  ///< row of the kinematics table
   double time = 0.0;     ///< s
   std::vector<contact::ContactInput> inputs;  ///< measured load per contact at `time`
+  /// Per contact: the measured free torque at `time` (N·m, ground axes), the moment of the measured
+  /// load about its CoP `inputs[c].cop_G` (the ExternalForce's torque columns; zero without them).
+  std::vector<Eigen::Vector3d> measured_torque_G;
   Eigen::VectorXd actuator_magnitudes;        ///< control × optimal force (N or N·m), per actuator
   iaa::FrameResult<double> result;
   contact::FrameActivation activation;
