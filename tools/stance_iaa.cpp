@@ -56,7 +56,10 @@ Inputs
                           replaces the i-th ExternalForce, as OpenSim pairs them). Flags below override it.
   --model FILE            .osim model (its CoordinateActuator/PointActuator/TorqueActuator are contributors).
   --actuators FILE        actuator set XML appended to the model's (repeatable; a setup's force_set_files).
-  --controls FILE         ControlSet XML: actuator force = control(t) x optimal_force.
+  --controls FILE         ControlSet XML: actuator force = control(t) x optimal_force (default: the setup's
+                          ControlSetController's; one with enable_controller false is used under --policy
+                          opensim, as OpenSim 4.x does, and ignored under --policy paper). Outside its nodes
+                          a control is extrapolated or held as OpenSim's ControlLinear does, with a warning.
   --states FILE           states table: q and u by column name.
   --coordinates FILE      coordinates table: q by column name, u by natural cubic spline derivative.
   --lowpass HZ            low-pass the coordinates (only with --coordinates); default: the setup's, else none.
@@ -133,18 +136,23 @@ Frames and outputs
 Checks
   --strict                exit with code 1 and the failed check's message (name, worst frame's time,
                           value, tolerance) when a sanity check fails, when 'total' lacks forces that no
-                          contributor computes (muscles without --forces), or when an ExternalForce is
-                          paired with a constraint on another body; no output files are written then.
+                          contributor computes (muscles without --forces), when an ExternalForce is
+                          paired with a constraint on another body, when every actuator contributes 0 for
+                          want of controls, or when controls are evaluated outside their nodes' time range;
+                          no output files are written then.
   --list-models           the contact models, one per line: name, hard|weighted, description.
   --help                  this text.
 
 Sanity checks, one summary line each (name, worst value, tolerance, ok/FAILED): superposition of the
 contributions (q̈, mass centre, reactions) and the mass centre computed two ways, to rounding (2.2e-10
-times the size of the terms); the gravity contribution in flight equals g, to 2.2e-10 |g|; per contact,
-the simulated vertical reaction has the measured sign in at least half of the loaded frames (with RMS
-and max |F_simulated - F_measured| in N and body weights: a kinematic contact need not reproduce the
-measured force), and the measured CoP is within 0.3 m (horizontally) of a body of its foot. Without
---strict a failed check is reported and the run still succeeds.
+times the size of the terms); the gravity contribution in flight equals g, to 2.2e-10 |g|; the physical
+check com_vs_measured: in frames with a loaded contact, the RMS of |mass-centre acceleration of 'total'
+- ((sum of measured ground reactions)/mass + g)| is at most 6.5 m/s^2 (complete totals of real data
+miss by up to 5.2, totals without their muscles by 9 to 14); per contact, the RMS of |F_simulated -
+F_measured| of 'total' is at most 0.7 body weights, the simulated vertical reaction has the measured sign
+in at least half of the loaded frames, and the measured CoP is within 0.3 m (horizontally) of a body of
+its foot. Without --strict a failed check is reported and the run still succeeds. The mass-centre and
+reaction files have a 'measured' column beside 'total': what the measured ground reactions imply.
 
 Trial data: --t0/--t1 (or the setup's times) outside the kinematics table, frames outside the ground
 reaction data, and NaN or infinite values in the ground reaction columns in use are errors (nothing is
@@ -238,6 +246,10 @@ struct IaaRun {
   std::vector<std::string> other_forces;
   std::string contributors;
   std::optional<io::ControlSet> controls;
+  /// How the controls were chosen when the setup's controller is off (summary notes and headers).
+  std::vector<std::string> controls_report;
+  /// Set when every actuator contributes 0 because the setup's controller is off (--policy paper).
+  std::string disabled_controller;
   std::string loads_file;
   std::shared_ptr<const trial::GroundReactions> loads;
   double t0 = 0.0, t1 = 0.0;
@@ -320,11 +332,65 @@ struct IaaRun {
     }
 
     contributors = parse_choice(a, "--contributors", {"actuators", "joint-moments"}, "actuators");
-    const std::string controls_file = a.has("--controls") ? a.get("--controls") : setup ? setup->controls_file : "";
+    std::string controls_file = a.has("--controls") ? a.get("--controls") : setup ? setup->controls_file : "";
+    if (controls_file.empty() && setup && contributors == "actuators") controls_of_disabled_controller(controls_file);
     if (!controls_file.empty() && contributors == "actuators") {
       require_file(controls_file, "controls file");
       controls = io::read_controls(controls_file);
     }
+  }
+
+  /// A setup whose ControlSetController is off (`enable_controller` false, or 3.x `isDisabled`), with a
+  /// controls file. OpenSim 4.x's ControlSetController enables itself when its controls file loads,
+  /// whatever the setup says (its 4.x flag is `enabled`; `enable_controller` is the 2.x name, not read),
+  /// and the AnalyzeTool enables every controller in each frame: the controls drive the actuators.
+  /// `--policy opensim` does the same and notes it; `--policy paper` honours the flag, so every actuator
+  /// contributes 0, a warning (and with --strict an error at the controller's line).
+  void controls_of_disabled_controller(std::string& controls_file) {
+    for (const io::ControllerSpec& c : setup->controllers) {
+      if (c.enabled || c.kind != "ControlSetController" || c.controls_file.empty()) continue;
+      const std::string where = stance::detail::concat("the setup's ControlSetController '", c.name, "' (", setup->file,
+                                                       ":", c.line, ") is disabled (enable_controller false)");
+      if (policy() == "opensim") {
+        controls_file = c.controls_file;
+        controls_report.push_back(where + ": OpenSim 4.x enables a ControlSetController whose controls file loads, so its "
+                                  "controls " + c.controls_file + " drive the actuators, as under --policy opensim "
+                                  "(--policy paper honours the flag: every actuator contributes 0)");
+      } else {
+        disabled_controller = where + ", and --policy paper honours that: every actuator contributes 0 and 'total' has none "
+                              "of their forces (--policy opensim applies its controls " + c.controls_file +
+                              " as OpenSim 4.x does; --controls gives them explicitly)";
+        if (a.on("--strict")) io::fail_at(io::FileLocation{setup->file, c.line, 0}, "--strict: ", disabled_controller);
+      }
+      return;
+    }
+  }
+
+  /// Controls evaluated outside their nodes' time range at the analysed frames: OpenSim's ControlLinear
+  /// extends the line through the two end nodes (`extrapolate`, without `use_steps`) or holds the end
+  /// node's value (io/controls.hpp), and so does stance; said in the summary and the headers, and an
+  /// error with --strict (naming the controls file and the first such control).
+  void report_controls_outside_their_nodes() {
+    if (!actuators || !controls || rows.empty()) return;
+    const double first = kinematics.time[static_cast<std::size_t>(rows.front())];
+    const double last = kinematics.time[static_cast<std::size_t>(rows.back())];
+    int extended = 0, held = 0;
+    const io::ControlLinear* example = nullptr;
+    for (const trial::ResolvedActuator& r : actuators->actuators()) {
+      const io::ControlLinear* c = r.control;
+      if (!c || (first >= c->t.front() && last <= c->t.back())) continue;
+      if (!example) example = c;
+      ++(c->extrapolate && !c->use_steps && c->t.size() >= 2 ? extended : held);
+    }
+    if (!example) return;
+    std::ostringstream w;
+    w << std::setprecision(10) << extended + held << " of " << actuators->size() << " actuators' controls (" << controls->file
+      << ") do not cover the frames " << first << " to " << last << " s (the first, '" << example->name << "' at line "
+      << example->line << ", has nodes over [" << example->t.front() << ", " << example->t.back() << "] s): " << extended
+      << " extended along the line through their two end nodes (extrapolate true), " << held
+      << " held at their end node's value (use_steps, or extrapolate false), as OpenSim's ControlLinear evaluates them";
+    if (a.on("--strict")) io::fail_at(io::FileLocation{controls->file, example->line, example->column}, "--strict: ", w.str());
+    input_warnings.push_back(w.str());
   }
 
   /// The measured ground reactions (before the kinematics: the inverse dynamics needs them).
@@ -543,8 +609,15 @@ struct IaaRun {
         for (const std::string& m : actuators->missing_controls()) list += (list.empty() ? "" : ", ") + m;
         notes.push_back("no control in " + controls->file + " for: " + list + " (force 0, as OpenSim)");
       }
-      if (!controls && actuators->size() > 0)
-        not_computed.push_back("actuator forces: no controls file, so every actuator contributes 0");
+      if (!controls && actuators->size() > 0) {
+        const std::string what = !disabled_controller.empty()
+                                     ? disabled_controller
+                                     : std::to_string(actuators->size()) + " actuators and no controls file (--controls or the "
+                                       "setup's ControlSetController): every actuator contributes 0 and 'total' has none of "
+                                       "their forces";
+        if (a.on("--strict") && disabled_controller.empty()) throw std::runtime_error("--strict: " + what);
+        input_warnings.push_back(what);
+      }
     } else {
       if (a.has("--moment-arms-dir") || a.has("--muscles") || !a.list("--group").empty())
         throw UsageError("--moment-arms-dir, --muscles and --group are for muscle contributors, not --contributors joint-moments");
@@ -669,6 +742,7 @@ struct IaaRun {
       trial::require_time_range(kinematics.time, t0, t1, kinematics.file);
       rows = trial::select_frames(kinematics.time, t0, t1, step);
     }
+    report_controls_outside_their_nodes();
   }
 
   /// The analysis of every frame, and its output files.
@@ -681,6 +755,7 @@ struct IaaRun {
       // The summary is not printed: the input's warnings may be why the check failed.
       for (const std::string& w : kinematics.warnings) out << "warning: " << w << "\n";
       for (const std::string& w : input_warnings) out << "warning: " << w << "\n";
+      if (!missing_from_total.empty()) out << "warning: " << missing_from_total_warning() << "\n";
       trial::require_checks(result.checks);
     }
     if (a.on("--strict") && !missing_from_total.empty())
@@ -713,6 +788,7 @@ struct IaaRun {
     output.notes.push_back(note(std::string("ground reactions: ") + result.ground_reactions));
     output.notes.push_back(note("sampling: " + result.sampling));
     for (const trial::TrialCheck& c : result.checks.checks) output.notes.push_back(note(trial::format_check(c)));
+    for (const std::string& n : controls_report) output.notes.push_back(note("controls: " + n));
     for (const std::string& w : input_warnings) output.notes.push_back(note("warning: " + w));
     if (!missing_from_total.empty()) output.notes.push_back(note("warning: " + missing_from_total_warning()));
     const std::string precision = output.format == trial::OutputFormat::OpenSim
@@ -778,6 +854,7 @@ struct IaaRun {
     if (!result.checks.passed()) out << "checks: FAILED (--strict makes this an error)\n";
     out << "time: " << seconds << " s (" << result.seconds << " s in " << result.threads << " thread(s) for the frames)\n";
     for (const std::string& n : notes) out << "note: " << n << "\n";
+    for (const std::string& n : controls_report) out << "note: " << n << "\n";
     for (const std::string& n : kinematics.warnings) out << "warning: " << n << "\n";
     for (const std::string& n : input_warnings) out << "warning: " << n << "\n";
     if (!missing_from_total.empty()) out << "warning: " << missing_from_total_warning() << "\n";
