@@ -70,6 +70,11 @@ inline trial::TrialResult hand_result(const Model<double>& model) {
     f.inputs.resize(2);
     f.inputs[0].cop_G = Eigen::Vector3d(0.6, 0.0, 0.15);
     f.inputs[1].cop_G = i == 1 ? Eigen::Vector3d(0.2, 0.0, -0.1) : Eigen::Vector3d::Constant(nan);
+    // The measured loads: frame 1's right plate F = (25, 710, −18) N with free torque (0, 0.4, 0) N·m,
+    // its left plate (−12, 390, 8) N; frame 0's right plate (20, 650, −15) N, its left one nothing.
+    f.inputs[0].force_G = i == 1 ? Eigen::Vector3d(25.0, 710.0, -18.0) : Eigen::Vector3d(20.0, 650.0, -15.0);
+    f.inputs[1].force_G = i == 1 ? Eigen::Vector3d(-12.0, 390.0, 8.0) : Eigen::Vector3d::Zero();
+    f.measured_torque_G = {i == 1 ? Eigen::Vector3d(0.0, 0.4, 0.0) : Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
     f.foot_origin_G = {Eigen::Vector3d(0.5, 0.05, -0.05), Eigen::Vector3d(0.25, 0.06, -0.12)};
     r.frames.push_back(f);
   }
@@ -102,6 +107,8 @@ inline std::vector<std::string> storage_cells(const std::string& path) {
 
 inline double value_at(const io::Table& t, Eigen::Index row, const std::string& label) { return t.values(row, t.column(label)); }
 
+inline bool contains_text(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
 }  // namespace outputs_test
 
 using namespace outputs_test;
@@ -125,9 +132,9 @@ TEST_CASE("OpenSim-format reactions: both sides per constraint, about each body'
   const io::Table t = io::read_storage(reactions_file);
 
   // OpenSim's labels (docs/opensim-compatibility.md#outputs): per contributor, per constraint, its
-  // constrained bodies in order, each Fx Fy Fz Mx My Mz.
+  // constrained bodies in order, each Fx Fy Fz Mx My Mz; the measured loads' right after total's.
   std::vector<std::string> expected;
-  for (const char* c : {"total", "gravity"})
+  for (const char* c : {"total", "measured", "gravity"})
     for (const auto& [contact, first, second] :
          {std::tuple<std::string, std::string, std::string>{"right_contact", "ground", "calcn_r"},
           {"left_contact", "calcn_l", "ground"}})
@@ -191,7 +198,22 @@ TEST_CASE("OpenSim-format reactions: both sides per constraint, about each body'
   // The stance file holds the wrench on the foot at the CoP.
   CHECK(value_at(cop, 1, "total_right_contact_Fy") == 700.0);
   CHECK(value_at(cop, 1, "total_right_contact_My") == 5.0);
-  CHECK(cop.labels.size() == 2 * 2 * 6);
+  // total, measured, gravity; two contacts; six components.
+  CHECK(cop.labels.size() == 3 * 2 * 6);
+  CHECK(cop.labels[12] == "measured_right_contact_Fx");
+  CHECK(value_at(cop, 1, "measured_right_contact_Fy") == 710.0);
+  CHECK(value_at(cop, 1, "measured_right_contact_My") == 0.4);
+  // OpenSim's columns for the measured load: its two sides from [T; F] at the measured CoP, as the
+  // reactions'. Frame 1, right plate, CoP (0.6, 0, 0.15): ground My = 0.4 + 0.15 · 25 − 0.6 · (−18)
+  // = 14.95; foot side −F.
+  REQUIRE(t.labels.size() == 3 * 2 * 12);
+  CHECK(t.labels[24] == "measured_right_contact_ground_Fx");
+  CHECK(t.labels[36] == "measured_left_contact_calcn_l_Fx");  // the foot side first, as total's
+  CHECK(std::abs(value_at(t, 1, "measured_right_contact_ground_Fy") - 710.0) <= kEightDecimals);
+  CHECK(std::abs(value_at(t, 1, "measured_right_contact_calcn_r_Fy") + 710.0) <= kEightDecimals);
+  CHECK(std::abs(value_at(t, 1, "measured_right_contact_ground_My") - 14.95) <= 4 * kEightDecimals);
+  // Frame 0, left plate: no load, so zeros (its CoP is NaN).
+  CHECK(value_at(t, 0, "measured_left_contact_ground_Fy") == 0.0);
   CHECK(whole_file(reactions_file).find("ground side: +F and M + p_CoP x F about the ground origin") != std::string::npos);
 
   // foot_side_first must name every contact.
@@ -210,7 +232,11 @@ TEST_CASE("Stance-format reactions: the wrench on the foot at the CoP, and no Op
   trial::write_iaa_outputs(r, osim.model, o);
   const io::Table t = io::read_storage((dir / "hand_InducedAccelerations_induced_constraint_reactions.sto").string());
   CHECK(t.labels.front() == "total_right_contact_Fx");
-  CHECK(t.labels.size() == 2 * 2 * 6);
+  CHECK(t.labels.size() == 3 * 2 * 6);
+  CHECK(t.labels[12] == "measured_right_contact_Fx");
+  CHECK(t.labels[24] == "gravity_right_contact_Fx");
+  CHECK(value_at(t, 1, "measured_left_contact_Fz") == 8.0);
+  CHECK(value_at(t, 0, "measured_right_contact_Fx") == 20.0);
   CHECK(value_at(t, 1, "total_right_contact_Mz") == -2.0);
   CHECK(value_at(t, 1, "gravity_right_contact_Fz") == 5.0);
   CHECK_FALSE(std::filesystem::exists(dir / "hand_stance_contact_wrench_at_cop.sto"));
@@ -318,4 +344,34 @@ TEST_CASE("Precision: OpenSim's format writes output_precision decimal places, s
   CHECK_THROWS_WITH(trial::write_iaa_outputs(r, model, o), Catch::Contains("at 0 decimal places the times 0.1 and 0.2 s"));
   o.output_precision = 31;
   CHECK_THROWS_WITH(trial::write_iaa_outputs(r, model, o), Catch::Contains("output_precision is 31"));
+}
+
+TEST_CASE("The mass-centre file: a measured column beside total when the measured loads are every external force", "[iaa][outputs]") {
+  const io::OsimModel osim = io::read_osim(kIaaDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
+  const Model<double>& model = osim.model;
+  trial::TrialResult r = hand_result(model);
+  const std::filesystem::path dir = scratch_folder("iaa_outputs_measured");
+  trial::OutputOptions o;
+  o.directory = dir.string();
+  o.name = "hand";
+  const std::string file = (dir / "hand_InducedAccelerations_center_of_mass.sto").string();
+  // A root that does not translate freely (two_way_applicable false): no measured column, and why.
+  trial::write_iaa_outputs(r, model, o);
+  io::Table com = io::read_storage(file);
+  CHECK(com.labels == std::vector<std::string>{"total_X", "total_Y", "total_Z", "gravity_X", "gravity_Y", "gravity_Z"});
+  CHECK(contains_text(whole_file(file), "no measured column: the model's root does not translate freely"));
+  // A free root: (Σ measured F)/m + g, both plates summed (frame 1: (13, 1100, −10) N over 66.6 kg).
+  r.two_way_applicable = true;
+  trial::write_iaa_outputs(r, model, o);
+  com = io::read_storage(file);
+  REQUIRE(com.labels.size() == 9);
+  CHECK(com.labels[3] == "measured_X");
+  CHECK(com.labels[6] == "gravity_X");
+  const double m = model.total_mass();
+  CHECK(m == Approx(66.6).margin(0.05));  // PROVENANCE: 66.60 kg
+  CHECK(value_at(com, 1, "measured_X") == 13.0 / m);
+  CHECK(value_at(com, 1, "measured_Y") == 1100.0 / m - 9.80665);
+  CHECK(value_at(com, 1, "measured_Z") == -10.0 / m);
+  CHECK(value_at(com, 0, "measured_Y") == 650.0 / m - 9.80665);
+  CHECK(contains_text(whole_file(file), "measured_X Y Z: what the measured ground reactions imply"));
 }

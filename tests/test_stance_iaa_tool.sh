@@ -112,21 +112,33 @@ expect 1 "a states table needs the speeds" --setup "$data/subject02_Setup_IAA_02
   --states "$data/subject02_running_arms_ik.mot" --out "$out/q_as_states"
 grep -qF -- "--coordinates" "$out/stderr" || fail "q-only states: the message does not point at --coordinates"
 
-# Sanity checks: printed one line each; they pass on the real trial, and fail, with --strict an error
-# with exit code 1 and the check's name, when the two plates' columns are exchanged (the swinging foot
-# gets a CoP).
+# Sanity checks: printed one line each; the identities pass on the real trial, and the CoP check
+# fails, with --strict an error with exit code 1 and the check's name, when the two plates' columns
+# are exchanged (the swinging foot gets a CoP).
 expect 0 "check gravity_in_flight: " --setup "$data/subject02_Setup_IAA_02_232.xml" \
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --step-interval 1 --out "$out/checks_ok"
 grep -qF "sampling: kinematics 36 rows over [0.74, 1.02] s" "$out/stdout" || fail "running set: no sampling line"
-grep -qF "FAILED" "$out/stdout" && fail "running set: a check failed"
+# The running model's 92 muscles are not computed, so its 'total' misses the measured loads: the
+# physical check and the reaction check fail (14.3 m/s^2 and 1.47 BW RMS), no other check does.
+grep -qF "check com_vs_measured: 14.3 m/s^2, tolerance 6.5 m/s^2, FAILED" "$out/stdout" ||
+  fail "running set: the physical check does not fail on a total without the muscles"
+grep -qF "check reaction_vs_measured(left_foot_contact): 1.47 BW, tolerance 0.7 BW, FAILED" "$out/stdout" ||
+  fail "running set: the reaction check does not fail on a total without the muscles"
+[ "$(grep -c "FAILED" "$out/stdout")" -eq 3 ] || fail "running set: other checks failed (or 'checks: FAILED' is missing)"
+grep -q "^time	total_X	total_Y	total_Z	measured_X	measured_Y	measured_Z	FX_X	" \
+  "$out/checks_ok/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ||
+  fail "running set: no measured column beside total in the mass-centre file"
+grep -q "	total_left_foot_contact_Mz	measured_right_foot_contact_Fx	" "$out/checks_ok/subject02_running_arms_stance_contact_wrench_at_cop.sto" ||
+  fail "running set: no measured columns beside total in the wrench at the CoP"
 # The running model's 92 muscles are not computed, so 'total' lacks their forces: said in the summary
 # and the files' headers, and an error with --strict (no files written then). The pendulum has all its
 # forces: --strict passes.
 grep -qF "warning: 'total' lacks the forces of 92 muscles" "$out/stdout" || fail "running set: 'total' is not said to lack the muscles"
 grep -qF "warning: 'total' lacks the forces of 92 muscles" "$out/checks_ok/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ||
   fail "running set: the output header does not say 'total' lacks the muscles"
-expect 1 "--strict: 'total' lacks the forces of 92 muscles" --setup "$data/subject02_Setup_IAA_02_232.xml" \
+expect 1 "trial check 'com_vs_measured' failed" --setup "$data/subject02_Setup_IAA_02_232.xml" \
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --step-interval 1 --strict --out "$out/strict_muscles"
+grep -qF "warning: 'total' lacks the forces of 92 muscles" "$out/stdout" || fail "--strict without the muscles: the cause is not said"
 [ -f "$out/strict_muscles/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ] &&
   fail "--strict without the muscles: files written"
 expect 0 "frames: 46" --setup "$data/double_pendulum_Setup_IAA.xml" --strict --out "$out/pendulum_strict"
