@@ -97,10 +97,12 @@ mean contributions to the mass-centre acceleration in each foot's stance, and th
 
 Checks: every analysis ends with sanity checks, one line each in the "checks" section (contact model,
 name, worst value, tolerance, ok/FAILED): superposition and the two-way mass centre to rounding
-(2.2e-10 times the size of the terms), the gravity contribution in flight equals g (2.2e-10 |g|), per
-contact the simulated vertical reaction has the measured sign in at least half of the loaded frames
-(with RMS and max |F_simulated - F_measured| in N and body weights) and the measured CoP lies within
-0.3 m (horizontally) of a body of its foot. Without --strict a failed check is reported only.
+(2.2e-10 times the size of the terms), the gravity contribution in flight equals g (2.2e-10 |g|), the
+physical check com_vs_measured (RMS over loaded frames of |mass-centre acceleration of 'total' -
+((sum of measured ground reactions)/mass + g)| at most 6.5 m/s^2), per contact the RMS of |F_simulated
+- F_measured| at most 0.7 body weights and the simulated vertical reaction with the measured sign in at
+least half of the loaded frames, and the measured CoP within 0.3 m (horizontally) of a body of its
+foot. Without --strict a failed check is reported only.
 Trial data: --t0/--t1 outside the kinematics, frames outside the ground reaction data and NaN values
 in the ground reaction columns in use are errors; the "sampling" line states both rates.
 )";
