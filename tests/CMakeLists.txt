@@ -243,7 +243,7 @@ if(TARGET stance::osim)
     if(STANCE_PYTHON3)
       add_test(NAME demo_findings COMMAND ${STANCE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_demo_findings.py
                $<TARGET_FILE:stance_compare> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/demo_findings
-               ${PROJECT_SOURCE_DIR}/scripts/plot_demo.py)
+               ${PROJECT_SOURCE_DIR}/scripts/plot_demo.py $<TARGET_FILE:stance_iaa>)
       # Its parsers on made-up output they must pass and must fail (demo_findings runs them too).
       add_test(NAME demo_findings_self_test COMMAND ${STANCE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_demo_findings.py --self-test)
     else()

@@ -1,14 +1,18 @@
 #!/usr/bin/env python3
 """The papers' qualitative findings, checked on what stance-compare prints for the demo's trials.
 
-Usage: test_demo_findings.py <stance-compare> <data directory> <scratch directory> <plot script>
+Usage: test_demo_findings.py <stance-compare> <data directory> <scratch directory> <plot script> [<stance-iaa>]
 
 The expectations are the papers' statements (Hamner et al. 2013 Sec. 3, Hamner et al. 2010 Fig. 6), not numbers of our own
 output: Rolling and Point reproduce the measured forces far better than Weld; Point produces no
 moment; Weld produces moments far larger than measured around toe-off; Rolling produces a vertical
 moment and nothing about X or Z at the CoP; with the weld, soleus supports less and vasti more than
 with the rolling constraint; the arms' angular momentum about the vertical axis counterbalances the
-legs'. And the invariants: superposition to machine precision for every model, the two-way mass-centre
+legs'. With stance-iaa: the muscle findings of Hamner et al. (2010) on OpenSim's running IAA setup,
+every muscle computed from the CMC states (scripts/muscle_groups.py): the quadriceps are the largest
+contributors to braking and support in early stance, soleus and gastrocnemius the largest to
+propulsion and support in late stance, the arms below 1 % of the peak mass-centre acceleration. And
+the invariants: superposition to machine precision for every model, the two-way mass-centre
 check for the hard-constraint models, identical output for 1 and 2 threads and for a second run.
 """
 import csv
@@ -151,6 +155,41 @@ def self_test():
     return len(failures) - before
 
 
+def hamner_muscles(stance_iaa, hamner, scratch, scripts):
+    """Hamner et al. (2010) Fig. 5's findings on the 36 CMC frames of OpenSim's running IAA setup, with
+    every muscle's force from its CMC states (the left foot's stance)."""
+    out_dir = os.path.join(scratch, "running_opensim")
+    done = subprocess.run([stance_iaa, "--setup", f"{hamner}/subject02_Setup_IAA_02_232.xml", "--states",
+                           f"{hamner}/subject02_running_CMC_states_at_IAA_times.sto", "--step-interval", "1",
+                           "--out", out_dir, "--strict"], capture_output=True, text=True)
+    check(done.returncode == 0, f"stance-iaa on the running setup failed: {done.stdout[-2000:]} {done.stderr}")
+    if done.returncode != 0:
+        return
+    check("92 muscle contributors computed natively" in done.stdout, "stance-iaa did not compute the 92 muscles")
+    sys.path.insert(0, scripts)
+    import muscle_groups  # noqa: E402 (scripts/, found from the plot script's folder)
+
+    s = muscle_groups.series(os.path.join(out_dir, "subject02_running_arms_InducedAccelerations_center_of_mass.sto"), "l")
+    f = muscle_groups.findings(s)
+    print(f"hamner 2010 muscles: {f}")
+    check(f["braking"] == "quadriceps", f"hamner muscles: the largest braking in early stance is {f['braking']}, not the quadriceps")
+    check(f["support_early"] == "quadriceps",
+          f"hamner muscles: the largest support in early stance is {f['support_early']}, not the quadriceps")
+    check(set(f["propulsion"]) == {"soleus", "gastrocnemius"},
+          f"hamner muscles: the largest propulsion in late stance is {f['propulsion']}, not soleus and gastrocnemius")
+    check(set(f["support_late"]) == {"soleus", "gastrocnemius"},
+          f"hamner muscles: the largest support in late stance is {f['support_late']}, not soleus and gastrocnemius")
+    check(f["arms_fraction"] < 0.01, f"hamner muscles: the arms reach {100 * f['arms_fraction']:.2f} % of the peak acceleration")
+    # The paper's supplemental check: all muscles against the measured ground reaction's share. Its
+    # vertical part matches within 1.5 m/s² RMS (of a 23 m/s² peak); fore-aft, the rolling feet of this
+    # setup put 2.2 m/s² RMS between them (reported in docs/muscles.md), so the bound is looser there.
+    x, y = f["all_muscles_vs_measured_rms"]
+    check(y < 1.5 and x < 3.0, f"hamner muscles: all muscles vs measured RMS {x:.2f} fore-aft, {y:.2f} vertical m/s²")
+    png = os.path.join(out_dir, "running_hamner2010_muscle_groups.png")
+    muscle_groups.plot(s, png, "muscle groups")
+    check(os.path.exists(png) and os.path.getsize(png) > 10000, "running_hamner2010_muscle_groups.png was not drawn")
+
+
 def main(argv):
     if argv[1:] == ["--self-test"]:
         n = self_test()
@@ -261,6 +300,9 @@ def main(argv):
             cov = sum((a - ma) * (b - ml) for a, b in zip(arms, legs))
             corr = cov / math.sqrt(sum((a - ma) ** 2 for a in arms) * sum((b - ml) ** 2 for b in legs))
             check(corr < -0.8, f"hamner: arms' and legs' vertical angular momenta correlate {corr:.2f}, not opposite")
+
+    if len(argv) > 5:
+        hamner_muscles(argv[5], hamner, scratch, os.path.dirname(os.path.abspath(plot)))
 
     # The plots are made from the CSV files.
     done = subprocess.run([sys.executable, plot, os.path.join(scratch, "threads2")], capture_output=True, text=True)
