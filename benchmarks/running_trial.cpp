@@ -2,6 +2,7 @@
 
 #include "running_trial.hpp"
 
+#include <stance/trial/native_muscles.hpp>
 #include <stance/trial/actuator_forces.hpp>
 #include <stance/trial/ground_reactions.hpp>
 #include <stance/trial/inverse_dynamics.hpp>
@@ -24,23 +25,6 @@ const std::string kDir = std::string(STANCE_DATA_DIR) + "/running_hamner2010_sub
 constexpr double kTimeBegin = 0.72, kTimeEnd = 1.42;
 constexpr double kBenchmarkTime = 0.85;  ///< s, mid left stance
 
-/// Coordinates a muscle of one side may span, as groups of neighbouring joints.
-std::vector<std::vector<std::string>> spans(const std::string& side) {
-  const std::string s = "_" + side;
-  const std::vector<std::string> hip = {"hip_flexion" + s, "hip_adduction" + s, "hip_rotation" + s};
-  const std::string knee = "knee_angle" + s, ankle = "ankle_angle" + s, subtalar = "subtalar_angle" + s, mtp = "mtp_angle" + s;
-  return {
-      hip,                                                        // uniarticular hip muscles (gluteals, adductors)
-      {hip[0], hip[1], hip[2], knee},                             // biarticular hip-knee (hamstrings, rectus, sartorius)
-      {hip[0], hip[1], hip[2], knee, ankle, subtalar},            // the widest span: hip to subtalar
-      {knee},                                                     // vasti, biceps short head
-      {knee, ankle, subtalar},                                    // gastrocnemii
-      {ankle, subtalar},                                          // soleus, tibialis, peronei
-      {ankle, subtalar, mtp},                                     // toe flexors and extensors
-      {"lumbar_extension", "lumbar_bending", "lumbar_rotation"},  // trunk muscles
-  };
-}
-
 RunningTrial* load() {
   auto* t = new RunningTrial;
   t->model_file = kDir + "subject02_running_RRA_cycle02_sim02_07_v232.osim";
@@ -48,28 +32,22 @@ RunningTrial* load() {
   t->grf_file = kDir + "subject02_grf_HiFreq.xml";
   t->actuator_file = kDir + "gait2392_CMC_Actuators_232.xml";
   t->controls_file = kDir + "subject02_running_CMC_controls.xml";
-  t->model = io::read_osim(t->model_file).model;
+  const io::OsimModel osim = io::read_osim(t->model_file);
+  t->model = osim.model;
   const Model<double>& model = t->model;
   const int n = model.nv();
 
-  for (const io::SkippedForce& s : io::read_actuators(t->model_file).skipped)
-    if (s.kind.find("Muscle") != std::string::npos) t->muscles.push_back(s.name);
+  // The muscles' own paths (native, trial/native_muscles.hpp) give each column's geometry; the
+  // inverse-dynamics frames have no muscle states, so the tensions are seeded (see the header).
+  trial::NativeMuscles native(osim);
+  trial::NativeMuscles::Evaluator paths(native);
+  t->muscles = native.names();
   const Eigen::Index nm = static_cast<Eigen::Index>(t->muscles.size());
-  t->moment_arms.setZero(n, nm);
   t->max_force.resize(nm);
   t->phase.resize(nm);
   std::mt19937_64 rng(20100902);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   for (Eigen::Index j = 0; j < nm; ++j) {
-    const std::string& name = t->muscles[static_cast<std::size_t>(j)];
-    const std::string side = name.size() > 2 && name.compare(name.size() - 2, 2, "_l") == 0 ? "l" : "r";
-    const auto groups = spans(side);
-    const std::size_t g = static_cast<std::size_t>(uniform(rng) * static_cast<double>(groups.size())) % groups.size();
-    for (const std::string& c : groups[g]) {
-      const double magnitude = 0.01 + 0.05 * uniform(rng);
-      const double arm = uniform(rng) < 0.5 ? -magnitude : magnitude;
-      t->moment_arms(model.coordinate_index(c), j) = arm;
-    }
     t->max_force(j) = 200.0 + 1800.0 * uniform(rng);
     t->phase(j) = 2.0 * M_PI * uniform(rng);
   }
@@ -117,7 +95,8 @@ RunningTrial* load() {
       f.inputs[c].force_G = w.force_G;
     }
     f.F.setZero(n, columns);
-    t->muscle_forces(f.time, f.F.leftCols(nm));
+    paths.evaluate(f.q, f.u, f.time, r);
+    for (Eigen::Index j = 0; j < nm; ++j) f.F.col(j) = paths.unit_forces().col(j) * t->tension(j, f.time);
     forward_kinematics(model, data, f.q);
     actuators.forces(data, f.time, F_act);
     f.F.middleCols(nm, F_act.cols()) = F_act;
@@ -143,9 +122,8 @@ RunningTrial* load() {
 
 }  // namespace
 
-void RunningTrial::muscle_forces(double t, Eigen::Ref<Eigen::MatrixXd> F) const {
-  for (Eigen::Index j = 0; j < moment_arms.cols(); ++j)
-    F.col(j) = moment_arms.col(j) * (max_force(j) * (0.2 + 0.8 * std::abs(std::sin(9.0 * t + phase(j)))));
+double RunningTrial::tension(Eigen::Index j, double t) const {
+  return max_force(j) * (0.2 + 0.8 * std::abs(std::sin(9.0 * t + phase(j))));
 }
 
 const RunningTrial& running_trial() {

@@ -6,11 +6,11 @@
 // with the setup's parameters (threshold 15 N, μ = 0.65, r = 0.01 m) and the paper's activation policy
 // (stance-iaa's default). 122 generalized-force columns per frame (the engine adds total, gravity and
 // velocity: 125 contributors):
-//  - 92 SYNTHETIC muscle columns R·f: stance has no muscle geometry, so each of the model's 92
-//    muscles gets a seeded constant moment-arm column R (1–6 nonzero coordinates among the joints a
-//    muscle of its side can span: hip, knee, ankle/subtalar, mtp, lumbar; 1–6 cm) and a seeded force
-//    f(t) = f_max (0.2 + 0.8 |sin(ω t + φ)|), f_max 200–2000 N. Only the sparsity and magnitudes look
-//    real; the values are not a muscle model.
+//  - 92 muscle columns g(q)·f: each muscle's own path in the model (trial/native_muscles.hpp) gives
+//    its unit-tension generalized force g(q) at the frame, so the columns' geometry and sparsity are
+//    the real ones; the inverse-dynamics frames have no muscle states, so the tension is seeded,
+//    f(t) = f_max (0.2 + 0.8 |sin(ω t + φ)|), f_max 200–2000 N (BM_MuscleForces times the real
+//    tensions from the CMC states).
 //  - the 29 actuators of gait2392_CMC_Actuators_232.xml driven by the CMC controls
 //    (trial::ActuatorForces: residuals, reserves, arm actuators).
 //  - `inverse_dynamics_remainder`: the inverse-dynamics generalized forces minus the other columns, so
@@ -40,7 +40,7 @@ struct RunningFrame {
   Eigen::VectorXd q, u;
   std::vector<contact::ContactInput> inputs;  ///< right foot, left foot
   Eigen::VectorXd tau;  ///< n, the inverse-dynamics generalized forces (N·m, N)
-  Eigen::MatrixXd F;    ///< n × 122: the 92 synthetic muscle columns, the 29 actuators, the remainder
+  Eigen::MatrixXd F;    ///< n × 122: the 92 muscle columns, the 29 actuators, the remainder
   /// F's columns by their entries (iaa::Engine::analyze with SparseColumns): each muscle's rows are
   /// those of its moment arms, each actuator's its coordinate, the remainder whole; F's nonzeros.
   SparseColumns<double> entries;
@@ -53,8 +53,7 @@ struct RunningTrial {
   iaa::EngineOptions options;                      ///< paper policy; compute_qdd false
   std::vector<std::string> columns;                ///< 92 muscle names, the 29 actuator names, the remainder
   std::vector<std::string> muscles;                ///< the model's muscles, in file order
-  Eigen::MatrixXd moment_arms;                     ///< n × 92, synthetic (see the file comment)
-  Eigen::VectorXd max_force, phase;                ///< per muscle: N, rad
+  Eigen::VectorXd max_force, phase;                ///< per muscle: N, rad (the seeded tensions)
   std::vector<RunningFrame> all;                   ///< every inverse-dynamics frame, 0.72–1.42 s
   std::vector<RunningFrame> stance;                ///< the frames with the left foot alone loaded
   std::size_t frame = 0;                           ///< the index in `stance` of the frame nearest 0.85 s
@@ -62,7 +61,7 @@ struct RunningTrial {
 
   const RunningFrame& benchmark_frame() const { return stance[frame]; }
   /// Synthetic muscle generalized forces R·f(t) into the first 92 columns of F (n × ≥ 92).
-  void muscle_forces(double t, Eigen::Ref<Eigen::MatrixXd> F) const;
+  double tension(Eigen::Index muscle, double t) const;
 };
 
 /// The trial, read on first use (throws io::FileError if a data file is missing).

@@ -152,19 +152,20 @@ TEST_CASE("stance-iaa on OpenSim's running setup computes all 92 muscle columns 
                           Contains("92 muscle contributors computed natively"));
   CHECK_THAT(run.out, !Contains("not computed: 92") && !Contains("'total' lacks"));
   // OpenSim's contributor order: total, the 92 muscles in ForceSet order, the 29 CMC actuators,
-  // gravity, velocity; three columns each (X, Y, Z).
+  // gravity, velocity; three columns each (X, Y, Z), and stance's `measured` after total.
   const io::Table com = io::read_storage((out / "subject02_running_arms_InducedAccelerations_center_of_mass.sto").string());
-  REQUIRE(com.labels.size() == 3 * 124);
+  REQUIRE(com.labels.size() == 3 * 125);
   CHECK(com.labels[0] == "total_X");
-  CHECK(com.labels[3 * 1] == "glut_med1_r_X");
-  CHECK(com.labels[3 * 92] == "extobl_l_X");
-  CHECK(com.labels[3 * 93] == "FX_X");
-  CHECK(com.labels[3 * 123] == "velocity_X");
-  // Superposition in the file: total = Σ others, to the written digits (8 decimals, OpenSim's format).
+  CHECK(com.labels[3] == "measured_X");
+  CHECK(com.labels[3 * 2] == "glut_med1_r_X");
+  CHECK(com.labels[3 * 93] == "extobl_l_X");
+  CHECK(com.labels[3 * 94] == "FX_X");
+  CHECK(com.labels[3 * 124] == "velocity_X");
+  // Superposition in the file: total = Σ contributors, to the written digits (8 decimals, OpenSim's format).
   for (Eigen::Index r = 0; r < com.rows(); ++r)
     for (Eigen::Index axis = 0; axis < 3; ++axis) {
       double sum = 0.0;
-      for (Eigen::Index k = 1; k < 124; ++k) sum += com.values(r, 3 * k + axis);
+      for (Eigen::Index k = 2; k < 125; ++k) sum += com.values(r, 3 * k + axis);
       CHECK(std::abs(com.values(r, axis) - sum) < 124 * 1e-8);
     }
   // Muscle outputs: forces and lengths at each of the 36 frames, moment arms of the spanned coordinates.
@@ -214,4 +215,32 @@ TEST_CASE("stance-iaa refuses muscle options it cannot honour") {
   }
   (void)setup;
   (void)states;
+}
+
+TEST_CASE("the muscles' lengthening speeds are OpenSim's, from the moment-arm identity") {
+  // Evaluator takes L̇ = −g·u; OpenSim sums the points' relative velocities along the path
+  // (muscle::lengthening_speed). The two agree to rounding at every row, moving points included.
+  for (const std::string& dir : {kWalk2354, kIaaDir}) {
+    const bool walk = dir == kWalk2354;
+    const io::OsimModel osim = io::read_osim(dir + (walk ? "subject01_simbody_adjusted.osim" : "subject02_running_RRA_cycle02_sim02_07_v232.osim"));
+    const io::Table states = io::read_storage(dir + (walk ? "subject01_walk1_states.sto" : "subject02_running_CMC_states_at_IAA_times.sto"));
+    const trial::TrialKinematics k = trial::kinematics_from_states(osim.model, states);
+    trial::NativeMuscles muscles(osim);
+    trial::NativeMuscles::Evaluator evaluator(muscles);
+    Data<double> data(osim.model);
+    muscle::PathWorkspace<double> ws(osim.model, 16);
+    double worst = 0.0;
+    for (Eigen::Index r = 0; r < k.q.rows(); r += 7) {
+      const Eigen::VectorXd q = k.q.row(r).transpose(), u = k.u.row(r).transpose();
+      evaluator.evaluate(q, u, k.time[static_cast<std::size_t>(r)], r);
+      forward_kinematics(osim.model, data, q, u);
+      for (std::size_t m = 0; m < muscles.size(); ++m) {
+        muscle::compute_path(osim.model, data, osim.muscles[m].path, q, ws);
+        const double direct = muscle::lengthening_speed(osim.model, data, ws, u);
+        worst = std::max(worst, std::abs(direct - evaluator.lengthening_speeds()(static_cast<Eigen::Index>(m))));
+      }
+    }
+    // m/s; speeds reach ~1 m/s, so this is rounding of sums of a few dozen terms.
+    CHECK(worst < 1e-13);
+  }
 }

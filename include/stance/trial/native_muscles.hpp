@@ -244,10 +244,13 @@ class NativeMuscles {
         const Eigen::Index k = static_cast<Eigen::Index>(i);
         try {
           length_(k) = muscle::compute_path(model, data_, muscle.path, q, ws_);
-          speed_(k) = muscle::lengthening_speed(model, data_, ws_, u);
           auto g = G_.col(k);
           g.setZero();
           muscle::add_generalized_force(model, data_, ws_, 1.0, g);
+          // L̇ = −g·u: OpenSim's lengthening speed (moving points' velocities from ∂p/∂q at the raw q,
+          // wrap points fixed in their bodies) obeys the moment-arm identity exactly, and the dot
+          // product costs a fraction of muscle::lengthening_speed (docs/muscles.md#force).
+          speed_(k) = -g.dot(u);
           double total = 0.0, own = 0.0;
           if (muscle.applies_force) switch (m_->source_) {
               case TensionSource::States: {
