@@ -17,5 +17,7 @@
 #include "stance/model/data.hpp"
 #include "stance/model/model.hpp"
 #include "stance/model/model_constraints.hpp"
+#include "stance/muscle/path.hpp"
+#include "stance/muscle/path_kinematics.hpp"
 #include "stance/solver/constrained_solver.hpp"
 #include "stance/solver/weighted_solver.hpp"

@@ -51,8 +51,9 @@ template <class S> struct ActivePoint {
 template <class S> struct PathWorkspace {
   PathWorkspace(const Model<S>& model, const GeometryPath& path)
       : PathWorkspace(model, static_cast<int>(path.points.size() + 2 * path.wraps.size())) {}
+  /// @throws std::invalid_argument for a negative capacity.
   PathWorkspace(const Model<S>& model, int capacity)
-      : active(static_cast<std::size_t>(capacity)),
+      : active(checked_capacity(capacity)),
         body_force_G(static_cast<std::size_t>(model.num_bodies()), Force<S>::Zero()),
         body_touched(static_cast<std::size_t>(model.num_bodies()), 0) {}
 
@@ -69,6 +70,11 @@ template <class S> struct PathWorkspace {
     for (int i = num_active; i > at; --i) active[static_cast<std::size_t>(i)] = active[static_cast<std::size_t>(i - 1)];
     active[static_cast<std::size_t>(at)] = point;
     ++num_active;
+  }
+
+  static std::size_t checked_capacity(int capacity) {
+    require(capacity >= 0, "PathWorkspace: negative capacity ", capacity);
+    return static_cast<std::size_t>(capacity);
   }
 
   std::vector<ActivePoint<S>> active;  ///< the current path is active[0, num_active)
