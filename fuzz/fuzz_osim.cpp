@@ -1,7 +1,8 @@
 // libFuzzer target: the .osim reader (stance/io/osim.hpp) on arbitrary bytes, including the building
 // of the model: a file that parses but describes a bad model must be rejected with an exception,
 // never crash. A model that is built is then used once (its Data, forward kinematics and the mass
-// matrix at the default coordinates), since a model the builder accepts must be safe to run.
+// matrix at the default coordinates, and each muscle path's length and generalized force), since a
+// model the reader accepts must be safe to run.
 // Contract: the input is read, or rejected with stance::io::FileError or std::invalid_argument; any
 // other exception, a crash, a sanitizer report, a timeout or a runaway allocation is a finding. Built
 // and run by scripts/fuzz.
@@ -10,6 +11,7 @@
 #include <stance/algorithm/kinematics.hpp>
 #include <stance/io/osim.hpp>
 #include <stance/model/data.hpp>
+#include <stance/muscle/path_kinematics.hpp>
 
 #include <cstddef>
 #include <cstdint>
@@ -26,6 +28,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const Eigen::VectorXd q = model.default_q();
     stance::forward_kinematics(model, work, q);
     (void)stance::crba(model, work, q);
+    Eigen::VectorXd tau = Eigen::VectorXd::Zero(model.nv());
+    for (const stance::io::OsimMuscle& m : osim.muscles) {
+      stance::muscle::PathWorkspace<double> ws(model, m.path);
+      try {  // a path may have fewer than two active points at q, or a wrap: invalid_argument
+        (void)stance::muscle::compute_path(model, work, m.path, q, ws);
+      } catch (const std::invalid_argument&) {
+        continue;
+      }
+      stance::muscle::add_generalized_force(model, work, ws, 1.0, tau);
+    }
   } catch (const stance::io::FileError&) {
   } catch (const std::invalid_argument&) {
   }
