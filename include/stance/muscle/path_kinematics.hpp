@@ -55,7 +55,13 @@ template <class S> struct PathWorkspace {
   PathWorkspace(const Model<S>& model, int capacity)
       : active(checked_capacity(capacity)),
         body_force_G(static_cast<std::size_t>(model.num_bodies()), Force<S>::Zero()),
-        body_touched(static_cast<std::size_t>(model.num_bodies()), 0) {}
+        body_touched(static_cast<std::size_t>(model.num_bodies()), 0),
+        tree(static_cast<std::size_t>(model.num_bodies())) {
+    for (int i = 1; i < model.num_bodies(); ++i) {
+      const Joint<S>& joint = model.joints()[static_cast<std::size_t>(i)];
+      tree[static_cast<std::size_t>(i)] = TreeLink{model.body(i).parent, joint.q_index(), joint.dof()};
+    }
+  }
 
   int capacity() const { return static_cast<int>(active.size()); }
   bool fits(const GeometryPath& path) const {
@@ -85,6 +91,14 @@ template <class S> struct PathWorkspace {
   // ground origin (moment, force), and which bodies hold one.
   std::vector<Force<S>> body_force_G;
   std::vector<unsigned char> body_touched;
+  /// Each body's parent and its joint's first coordinate and dof count, copied from the model so that
+  /// the sweep reads a few bytes per body rather than the model's joints and bodies.
+  struct TreeLink {
+    int parent = -1;
+    int first = 0;
+    int dof = 0;
+  };
+  std::vector<TreeLink> tree;
 };
 
 namespace detail {
@@ -243,6 +257,8 @@ void add_generalized_force(const Model<S>& model, const Data<S>& data, PathWorks
                            const Eigen::MatrixBase<D>& tau_out) {
   D& tau = stance::detail::writable(tau_out);
   require(tau.size() == model.nv(), "add_generalized_force: tau has size ", tau.size(), ", expected ", model.nv());
+  require(ws.tree.size() == static_cast<std::size_t>(model.num_bodies()), "add_generalized_force: the workspace is for a model of ",
+          ws.tree.size(), " bodies, this one has ", model.num_bodies());
   int deepest = 0, pending = 0;
   bool ground_loaded = false;
   auto add_point_force = [&](const ActivePoint<S>& a, const Vector3<S>& F_G) {
@@ -278,11 +294,27 @@ void add_generalized_force(const Model<S>& model, const Data<S>& data, PathWorks
       ws.body_touched[b] = 0;
       break;
     }
-    const Joint<S>& joint = model.joints()[b];
-    // In body axes about the body origin, where the joint's motion subspace is stored.
-    const Force<S> f_B = data.X_GB[b].inverse_act_force(ws.body_force_G[b]);
-    for (int k = 0; k < joint.dof(); ++k) tau(joint.q_index() + k) += data.S_J[b].col(k).dot(f_B);
-    const int parent = model.body(i).parent;
+    const typename PathWorkspace<S>::TreeLink& link = ws.tree[b];
+    // In body axes about the body origin, where the joint's motion subspace is stored: n_Bo = n_Go −
+    // p × F, then both rotated, and dotted with each column. Written out in scalars: Eigen's packed
+    // forms read pairs of values just stored one by one, which misses store forwarding.
+    const Force<S>& f = ws.body_force_G[b];
+    const Transform<S>& X = data.X_GB[b];
+    const S nx = f(0) - (X.p(1) * f(5) - X.p(2) * f(4));
+    const S ny = f(1) - (X.p(2) * f(3) - X.p(0) * f(5));
+    const S nz = f(2) - (X.p(0) * f(4) - X.p(1) * f(3));
+    S f_B[6];
+    for (int r = 0; r < 3; ++r) {
+      f_B[r] = X.R(0, r) * nx + X.R(1, r) * ny + X.R(2, r) * nz;
+      f_B[3 + r] = X.R(0, r) * f(3) + X.R(1, r) * f(4) + X.R(2, r) * f(5);
+    }
+    const Matrix6<S>& S_J = data.S_J[b];
+    for (int k = 0; k < link.dof; ++k) {
+      S sum = S_J(0, k) * f_B[0];
+      for (int r = 1; r < 6; ++r) sum += S_J(r, k) * f_B[r];
+      tau(link.first + k) += sum;
+    }
+    const int parent = link.parent;
     if (parent > 0) {
       const std::size_t p = static_cast<std::size_t>(parent);
       ws.body_force_G[p] += ws.body_force_G[b];
