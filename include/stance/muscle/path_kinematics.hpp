@@ -5,7 +5,8 @@
 ///   positions, each segment's length and direction, and the length L(q) = Σ segments;
 /// - `lengthening_speed` (after forward_kinematics(model, data, q, u) and compute_path): L̇;
 /// - `add_generalized_force`: τ += T·g(q), g the unit-tension generalized force on every mobility
-///   (docs/muscles.md#force), so that g = −∂L/∂q and L̇ = −g·u where no coordinate is clamped;
+///   (docs/muscles.md#force), so that g = −∂L/∂q and L̇ = −g·u wherever every moving point's
+///   coordinate is inside its range (docs/muscles.md#moving-points);
 /// - `coupling_vector` and `moment_arm`: MuscleAnalysis' moment arm r_k = c_kᵀ g under the model's
 ///   coordinate couplers.
 ///
@@ -46,8 +47,8 @@ template <class S> struct ActivePoint {
   S arc_length_to_next = S(-1);
 };
 
-/// Every workspace of one path's evaluation, allocated at construction. A workspace built for a
-/// capacity serves every path with at most that many points plus two per wrap.
+/// Every workspace of one path's evaluation, allocated at construction. A workspace of capacity n
+/// serves every path of the same model whose points plus two per wrap number at most n.
 template <class S> struct PathWorkspace {
   PathWorkspace(const Model<S>& model, const GeometryPath& path)
       : PathWorkspace(model, static_cast<int>(path.points.size() + 2 * path.wraps.size())) {}
