@@ -121,18 +121,20 @@ template <class S, class Q>
 void moving_point_location(const Model<S>& model, const PathPoint& point, const Eigen::MatrixBase<Q>& q,
                            Vector3<S>& p_BoP_B, Vector3<S>& dp_dq_B) {
   S qc = S(0), clamped = S(0);
+  bool inside = true;
   if (point.coordinate >= 0) {
     qc = S(q(point.coordinate));
     const Coordinate<S>& c = model.coordinate(point.coordinate);
     const double v = scalar_value(qc);
-    clamped = v < scalar_value(c.range_min) ? S(c.range_min) : v > scalar_value(c.range_max) ? S(c.range_max) : qc;
+    inside = v >= scalar_value(c.range_min) && v <= scalar_value(c.range_max);
+    clamped = inside ? qc : v < scalar_value(c.range_min) ? S(c.range_min) : S(c.range_max);
   }
   for (int k = 0; k < 3; ++k) {
     const CoordinateFunction<double>& f = point.location[static_cast<std::size_t>(k)];
     S value, first;
     lift_function(f, clamped, value, first);
     p_BoP_B(k) = value;
-    lift_function(f, qc, value, first);
+    if (!inside) lift_function(f, qc, value, first);  // the derivative at the unclamped q
     dp_dq_B(k) = point.coordinate >= 0 ? first : S(0);
   }
 }
