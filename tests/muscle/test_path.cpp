@@ -117,6 +117,50 @@ TEST_CASE("Conditional points: inclusive range ±1e-5 on the raw q; moving point
   }
 }
 
+TEST_CASE("The wrapping seam: two inserted points with an arc between them", "[muscle][path]") {
+  // Ground point A, arm point B, and two points W1, W2 fixed in the arm inserted between them with an
+  // arc length s on the segment W1–W2, as a wrap over an object on the arm would insert them.
+  const Model<double> model = pin_model<double>();
+  Data<double> data(model);
+  muscle::GeometryPath path;
+  path.points = {fixed_point("A", 0, Eigen::Vector3d(0, 0.3, 0.02)), fixed_point("B", 1, Eigen::Vector3d(0.4, 0, 0))};
+  muscle::PathWorkspace<double> ws(model, 4);
+  const Eigen::Vector3d w1(0.1, 0.05, 0), w2(0.2, 0.04, 0);
+  const double arc = 0.125;
+  for (const double theta : {-0.4, 0.3, 1.1}) {
+    INFO("theta " << theta);
+    const Eigen::VectorXd q = Eigen::VectorXd::Constant(1, theta), u = Eigen::VectorXd::Constant(1, 0.7);
+    forward_kinematics(model, data, q, u);
+    muscle::select_active_points(model, data, path, q, ws);
+    muscle::ActivePoint<double> a;
+    a.body = 1;
+    a.wrap = 0;
+    a.p_BoP_B = w2;
+    a.p_GoP_G = data.X_GB[1].apply(w2);
+    ws.insert(1, a);
+    a.p_BoP_B = w1;
+    a.p_GoP_G = data.X_GB[1].apply(w1);
+    a.arc_length_to_next = arc;
+    ws.insert(1, a);
+    REQUIRE(ws.num_active == 4);
+    CHECK(ws.active[1].p_BoP_B == w1);
+    CHECK(ws.active[3].point == 1);
+    const double L = muscle::measure_segments(ws);
+    const Eigen::Vector3d A = path.points[0].p_BoP_B;
+    const Eigen::Vector3d W1 = data.X_GB[1].apply(w1), W2 = data.X_GB[1].apply(w2), B = data.X_GB[1].apply(path.points[1].p_BoP_B);
+    CHECK(std::abs(L - ((W1 - A).norm() + arc + (B - W2).norm())) < 1e-15);
+    // Only the ground–arm segment A–W1 exerts a torque: unit force along W1 → A at W1, about z.
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(1);
+    muscle::add_generalized_force(model, data, ws, 1.0, g);
+    const Eigen::Vector3d e = (A - W1).normalized();
+    CHECK(std::abs(g(0) - W1.cross(e)(2)) < 1e-15);
+    // Points fixed in the arm: the arc does not change, so L̇ = −g·u.
+    CHECK(std::abs(muscle::lengthening_speed(model, data, ws, u) + g(0) * 0.7) < 1e-15);
+  }
+  muscle::ActivePoint<double> extra;
+  CHECK_THROWS_AS(ws.insert(0, extra), std::invalid_argument);  // full: capacity 4
+}
+
 // ---- the bundled models ----------------------------------------------------------------------------
 
 #include "support/data_files.hpp"
