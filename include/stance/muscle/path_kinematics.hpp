@@ -5,7 +5,8 @@
 ///   positions, each segment's length and direction, and the length L(q) = Σ segments;
 /// - `lengthening_speed` (after forward_kinematics(model, data, q, u) and compute_path): L̇;
 /// - `add_generalized_force`: τ += T·g(q), g the unit-tension generalized force on every mobility
-///   (docs/muscles.md#force), so that g = −∂L/∂q and L̇ = −g·u where no coordinate is clamped;
+///   (docs/muscles.md#force), so that g = −∂L/∂q and L̇ = −g·u wherever every moving point's
+///   coordinate is inside its range (docs/muscles.md#moving-points);
 /// - `coupling_vector` and `moment_arm`: MuscleAnalysis' moment arm r_k = c_kᵀ g under the model's
 ///   coordinate couplers.
 ///
@@ -46,15 +47,22 @@ template <class S> struct ActivePoint {
   S arc_length_to_next = S(-1);
 };
 
-/// Every workspace of one path's evaluation, allocated at construction. A workspace built for a
-/// capacity serves every path with at most that many points plus two per wrap.
+/// Every workspace of one path's evaluation, allocated at construction. A workspace of capacity n
+/// serves every path of the same model whose points plus two per wrap number at most n.
 template <class S> struct PathWorkspace {
   PathWorkspace(const Model<S>& model, const GeometryPath& path)
       : PathWorkspace(model, static_cast<int>(path.points.size() + 2 * path.wraps.size())) {}
+  /// @throws std::invalid_argument for a negative capacity.
   PathWorkspace(const Model<S>& model, int capacity)
-      : active(static_cast<std::size_t>(capacity)),
+      : active(checked_capacity(capacity)),
         body_force_G(static_cast<std::size_t>(model.num_bodies()), Force<S>::Zero()),
-        body_touched(static_cast<std::size_t>(model.num_bodies()), 0) {}
+        body_touched(static_cast<std::size_t>(model.num_bodies()), 0),
+        tree(static_cast<std::size_t>(model.num_bodies())) {
+    for (int i = 1; i < model.num_bodies(); ++i) {
+      const Joint<S>& joint = model.joints()[static_cast<std::size_t>(i)];
+      tree[static_cast<std::size_t>(i)] = TreeLink{model.body(i).parent, joint.q_index(), joint.dof()};
+    }
+  }
 
   int capacity() const { return static_cast<int>(active.size()); }
   bool fits(const GeometryPath& path) const {
@@ -71,6 +79,11 @@ template <class S> struct PathWorkspace {
     ++num_active;
   }
 
+  static std::size_t checked_capacity(int capacity) {
+    require(capacity >= 0, "PathWorkspace: negative capacity ", capacity);
+    return static_cast<std::size_t>(capacity);
+  }
+
   std::vector<ActivePoint<S>> active;  ///< the current path is active[0, num_active)
   int num_active = 0;
   S length = S(0);  ///< L (m) of the last compute_path
@@ -79,6 +92,14 @@ template <class S> struct PathWorkspace {
   // ground origin (moment, force), and which bodies hold one.
   std::vector<Force<S>> body_force_G;
   std::vector<unsigned char> body_touched;
+  /// Each body's parent and its joint's first coordinate and dof count, copied from the model so that
+  /// the sweep reads a few bytes per body rather than the model's joints and bodies.
+  struct TreeLink {
+    int parent = -1;
+    int first = 0;
+    int dof = 0;
+  };
+  std::vector<TreeLink> tree;
 };
 
 namespace detail {
@@ -100,18 +121,20 @@ template <class S, class Q>
 void moving_point_location(const Model<S>& model, const PathPoint& point, const Eigen::MatrixBase<Q>& q,
                            Vector3<S>& p_BoP_B, Vector3<S>& dp_dq_B) {
   S qc = S(0), clamped = S(0);
+  bool inside = true;
   if (point.coordinate >= 0) {
     qc = S(q(point.coordinate));
     const Coordinate<S>& c = model.coordinate(point.coordinate);
     const double v = scalar_value(qc);
-    clamped = v < scalar_value(c.range_min) ? S(c.range_min) : v > scalar_value(c.range_max) ? S(c.range_max) : qc;
+    inside = v >= scalar_value(c.range_min) && v <= scalar_value(c.range_max);
+    clamped = inside ? qc : v < scalar_value(c.range_min) ? S(c.range_min) : S(c.range_max);
   }
   for (int k = 0; k < 3; ++k) {
     const CoordinateFunction<double>& f = point.location[static_cast<std::size_t>(k)];
     S value, first;
     lift_function(f, clamped, value, first);
     p_BoP_B(k) = value;
-    lift_function(f, qc, value, first);
+    if (!inside) lift_function(f, qc, value, first);  // the derivative at the unclamped q
     dp_dq_B(k) = point.coordinate >= 0 ? first : S(0);
   }
 }
@@ -237,6 +260,8 @@ void add_generalized_force(const Model<S>& model, const Data<S>& data, PathWorks
                            const Eigen::MatrixBase<D>& tau_out) {
   D& tau = stance::detail::writable(tau_out);
   require(tau.size() == model.nv(), "add_generalized_force: tau has size ", tau.size(), ", expected ", model.nv());
+  require(ws.tree.size() == static_cast<std::size_t>(model.num_bodies()), "add_generalized_force: the workspace is for a model of ",
+          ws.tree.size(), " bodies, this one has ", model.num_bodies());
   int deepest = 0, pending = 0;
   bool ground_loaded = false;
   auto add_point_force = [&](const ActivePoint<S>& a, const Vector3<S>& F_G) {
@@ -272,11 +297,27 @@ void add_generalized_force(const Model<S>& model, const Data<S>& data, PathWorks
       ws.body_touched[b] = 0;
       break;
     }
-    const Joint<S>& joint = model.joints()[b];
-    // In body axes about the body origin, where the joint's motion subspace is stored.
-    const Force<S> f_B = data.X_GB[b].inverse_act_force(ws.body_force_G[b]);
-    for (int k = 0; k < joint.dof(); ++k) tau(joint.q_index() + k) += data.S_J[b].col(k).dot(f_B);
-    const int parent = model.body(i).parent;
+    const typename PathWorkspace<S>::TreeLink& link = ws.tree[b];
+    // In body axes about the body origin, where the joint's motion subspace is stored: n_Bo = n_Go −
+    // p × F, then both rotated, and dotted with each column. Written out in scalars: Eigen's packed
+    // forms read pairs of values just stored one by one, which misses store forwarding.
+    const Force<S>& f = ws.body_force_G[b];
+    const Transform<S>& X = data.X_GB[b];
+    const S nx = f(0) - (X.p(1) * f(5) - X.p(2) * f(4));
+    const S ny = f(1) - (X.p(2) * f(3) - X.p(0) * f(5));
+    const S nz = f(2) - (X.p(0) * f(4) - X.p(1) * f(3));
+    S f_B[6];
+    for (int r = 0; r < 3; ++r) {
+      f_B[r] = X.R(0, r) * nx + X.R(1, r) * ny + X.R(2, r) * nz;
+      f_B[3 + r] = X.R(0, r) * f(3) + X.R(1, r) * f(4) + X.R(2, r) * f(5);
+    }
+    const Matrix6<S>& S_J = data.S_J[b];
+    for (int k = 0; k < link.dof; ++k) {
+      S sum = S_J(0, k) * f_B[0];
+      for (int r = 1; r < 6; ++r) sum += S_J(r, k) * f_B[r];
+      tau(link.first + k) += sum;
+    }
+    const int parent = link.parent;
     if (parent > 0) {
       const std::size_t p = static_cast<std::size_t>(parent);
       ws.body_force_G[p] += ws.body_force_G[b];
