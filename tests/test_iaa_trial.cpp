@@ -143,7 +143,7 @@ TEST_CASE("stance-iaa on the running set: 36 frames, gravity is g in flight, inv
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   CHECK(r.out.find("frames: 36") != std::string::npos);
-  CHECK(r.out.find("muscle") != std::string::npos);  // says that muscle contributors are not computed
+  CHECK(r.out.find("92 muscle contributors computed natively") != std::string::npos);  // from the CMC states
 
   const io::Table com = io::read_storage((out / "subject02_running_arms_InducedAccelerations_center_of_mass.sto").string());
   REQUIRE(com.rows() == 36);  // PROVENANCE: the 36 times the setup analyses

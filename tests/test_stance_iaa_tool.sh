@@ -31,7 +31,8 @@ expect 1 "subject02_running_CMC_states.sto" --setup "$data/subject02_Setup_IAA_0
 expect 0 "frames: 46" --setup "$data/double_pendulum_Setup_IAA.xml" --out "$out/pendulum"
 expect 0 "frames: 36" --setup "$data/subject02_Setup_IAA_02_232.xml" \
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --step-interval 1 --policy opensim --threads 2 --out "$out/run"
-grep -qF "not computed: 92 muscle contributors" "$out/stdout" || fail "running set: muscle contributors not reported"
+grep -qF "note: 92 muscle contributors computed natively" "$out/stdout" || fail "running set: the muscles are not computed from the CMC states"
+grep -qF "not computed" "$out/stdout" && fail "running set: a contributor is not computed"
 # The model's 8 locked coordinates are rows of every contributor unless freed; the summary says which.
 grep -qF "note: 8 locked coordinates held at q̈ = 0 in every contributor: subtalar_angle_r, mtp_angle_r" "$out/stdout" ||
   fail "running set: the held locks are not listed"
@@ -118,29 +119,27 @@ grep -qF -- "--coordinates" "$out/stderr" || fail "q-only states: the message do
 expect 0 "check gravity_in_flight: " --setup "$data/subject02_Setup_IAA_02_232.xml" \
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --step-interval 1 --out "$out/checks_ok"
 grep -qF "sampling: kinematics 36 rows over [0.74, 1.02] s" "$out/stdout" || fail "running set: no sampling line"
-# The running model's 92 muscles are not computed, so its 'total' misses the measured loads: the
-# physical check and the reaction check fail (14.3 m/s^2 and 1.47 BW RMS), no other check does.
-grep -qF "check com_vs_measured: 14.3 m/s^2, tolerance 6.5 m/s^2, FAILED" "$out/stdout" ||
-  fail "running set: the physical check does not fail on a total without the muscles"
-grep -qF "check reaction_vs_measured(left_foot_contact): 1.47 BW, tolerance 0.7 BW, FAILED" "$out/stdout" ||
-  fail "running set: the reaction check does not fail on a total without the muscles"
-[ "$(grep -c "FAILED" "$out/stdout")" -eq 3 ] || fail "running set: other checks failed (or 'checks: FAILED' is missing)"
+# The running model's 92 muscles come from the CMC states, so 'total' holds every force: the physical
+# check and the reaction check pass (2.65 m/s^2 and 0.27 BW RMS), as every other check does (without
+# the muscle states they fail: tests/test_trial_checks.cpp).
+grep -qF "check com_vs_measured: 2.65 m/s^2, tolerance 6.5 m/s^2, ok" "$out/stdout" ||
+  fail "running set: the physical check does not pass on the complete total"
+grep -qF "check reaction_vs_measured(left_foot_contact): 0.27 BW, tolerance 0.7 BW, ok" "$out/stdout" ||
+  fail "running set: the reaction check does not pass on the complete total"
+grep -qF "FAILED" "$out/stdout" && fail "running set: a check failed"
 grep -q "^time	total_X	total_Y	total_Z	measured_X	measured_Y	measured_Z	FX_X	" \
   "$out/checks_ok/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ||
   fail "running set: no measured column beside total in the mass-centre file"
 grep -q "	total_left_foot_contact_Mz	measured_right_foot_contact_Fx	" "$out/checks_ok/subject02_running_arms_stance_contact_wrench_at_cop.sto" ||
   fail "running set: no measured columns beside total in the wrench at the CoP"
-# The running model's 92 muscles are not computed, so 'total' lacks their forces: said in the summary
-# and the files' headers, and an error with --strict (no files written then). The pendulum has all its
-# forces: --strict passes.
-grep -qF "warning: 'total' lacks the forces of 92 muscles" "$out/stdout" || fail "running set: 'total' is not said to lack the muscles"
-grep -qF "warning: 'total' lacks the forces of 92 muscles" "$out/checks_ok/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ||
-  fail "running set: the output header does not say 'total' lacks the muscles"
-expect 1 "trial check 'com_vs_measured' failed" --setup "$data/subject02_Setup_IAA_02_232.xml" \
+# Every force is in 'total', so nothing is said to be missing and --strict passes (the running set
+# without its muscle states fails --strict: tests/test_trial_checks.cpp). The pendulum has all its
+# forces too.
+grep -qF "lacks the forces" "$out/stdout" && fail "running set: 'total' said to lack forces"
+expect 0 "92 muscle contributors computed natively" --setup "$data/subject02_Setup_IAA_02_232.xml" \
   --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --step-interval 1 --strict --out "$out/strict_muscles"
-grep -qF "warning: 'total' lacks the forces of 92 muscles" "$out/stdout" || fail "--strict without the muscles: the cause is not said"
-[ -f "$out/strict_muscles/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ] &&
-  fail "--strict without the muscles: files written"
+[ -f "$out/strict_muscles/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ] ||
+  fail "--strict with the muscles: no files written"
 expect 0 "frames: 46" --setup "$data/double_pendulum_Setup_IAA.xml" --strict --out "$out/pendulum_strict"
 grep -qF "lacks the forces" "$out/stdout" && fail "pendulum: 'total' said to lack forces"
 sed -e 's/<force_identifier>ground_/<force_identifier>X_/; s/<point_identifier>ground_/<point_identifier>X_/; s/<torque_identifier>ground_/<torque_identifier>X_/' \

@@ -396,14 +396,33 @@ TEST_CASE("Mislabelled plates: the CoP check fails, and --strict makes both comm
 
 TEST_CASE("Both commands print the checks and document --strict", "[iaa][checks][tool]") {
   const std::filesystem::path dir = scratch_folder("trial_checks_summary");
-  // Without --strict: the running model's 92 muscles are not computed, so its 'total' lacks them:
-  // the physical check and the reaction check fail (reported), every other check passes.
+  // The CMC states without their muscle states: the running model's 92 muscles are not computed, so
+  // its 'total' lacks them, and the physical check and the reaction check fail (reported, without
+  // --strict); every other check passes.
   const auto line_of = [](const std::string& text, const std::string& start) {
     const std::size_t at = text.find(start);
     return at == std::string::npos ? std::string() : text.substr(at, text.find('\n', at) - at);
   };
-  ToolRun r = run_stance_iaa({"--setup", kIaaDir + "subject02_Setup_IAA_02_232.xml", "--states", kStates, "--step-interval", "1",
-                              "--out", dir.string()});
+  const auto without_muscle_states = [&dir](const std::string& file, const std::string& name) {
+    const io::Table all = io::read_storage(file);
+    io::Table kept = all;
+    kept.labels.clear();
+    std::vector<Eigen::Index> columns;
+    for (std::size_t c = 0; c < all.labels.size(); ++c) {
+      const std::string& l = all.labels[c];
+      if (l.find(".activation") != std::string::npos || l.find(".fiber_length") != std::string::npos) continue;
+      kept.labels.push_back(l);
+      columns.push_back(static_cast<Eigen::Index>(c));
+    }
+    kept.values.resize(all.rows(), static_cast<Eigen::Index>(columns.size()));
+    for (std::size_t k = 0; k < columns.size(); ++k) kept.values.col(static_cast<Eigen::Index>(k)) = all.values.col(columns[k]);
+    const std::string path = (dir / name).string();
+    io::write_storage(path, kept);
+    return path;
+  };
+  const std::string kinematics_only = without_muscle_states(kStates, "running_states_without_muscles.sto");
+  ToolRun r = run_stance_iaa({"--setup", kIaaDir + "subject02_Setup_IAA_02_232.xml", "--states", kinematics_only, "--step-interval",
+                              "1", "--out", dir.string()});
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   for (const char* line : {"check superposition_qdd: ", "check superposition_com: ", "check superposition_reactions: ",
@@ -424,19 +443,35 @@ TEST_CASE("Both commands print the checks and document --strict", "[iaa][checks]
   CHECK(contains(header, "sampling: kinematics 36 rows"));
   CHECK(contains(header, "time\ttotal_X\ttotal_Y\ttotal_Z\tmeasured_X\tmeasured_Y\tmeasured_Z\tFX_X"));
   // --strict refuses it, naming the check (files are not written then).
-  r = run_stance_iaa({"--setup", kIaaDir + "subject02_Setup_IAA_02_232.xml", "--states", kStates, "--step-interval", "1",
+  r = run_stance_iaa({"--setup", kIaaDir + "subject02_Setup_IAA_02_232.xml", "--states", kinematics_only, "--step-interval", "1",
                       "--out", (dir / "strict").string(), "--strict"});
   CHECK(r.code == 1);
   CHECK(contains(r.err, "stance-iaa: trial check 'com_vs_measured' failed: "));
   CHECK(contains(r.out, "warning: 'total' lacks the forces of 92 muscles"));
   CHECK_FALSE(std::filesystem::exists(dir / "strict"));
-  // The walking trial of issue 27 (54 muscles not computed): the vertical RMS error measured there.
+  // With the muscle states, every muscle is computed and 'total' is complete: both checks pass, the
+  // mass centre 2.65 m/s² RMS from the measured reaction's (the data's own dynamic inconsistency and
+  // the rolling feet), the foot 0.27 BW.
+  r = run_stance_iaa({"--setup", kIaaDir + "subject02_Setup_IAA_02_232.xml", "--states", kStates, "--step-interval", "1",
+                      "--out", (dir / "muscles").string(), "--strict"});
+  CHECK(r.code == 0);
+  CHECK(contains(line_of(r.out, "check com_vs_measured: "), "2.65 m/s^2, tolerance 6.5 m/s^2, ok"));
+  CHECK(contains(line_of(r.out, "check reaction_vs_measured(left_foot_contact): "), "0.27 BW, tolerance 0.7 BW, ok"));
+  CHECK_FALSE(contains(r.out, "'total' lacks"));
+  // The walking trial of issue 27: without its muscle states, the vertical RMS error measured there;
+  // with them (the setup's own states), the total follows the measured reaction closely.
   const std::string walking = data_path("walking_gait2354_subject01/");
-  r = run_stance_iaa({"--setup", walking + "subject01_Setup_IAA.xml", "--out", (dir / "walking").string()});
+  r = run_stance_iaa({"--setup", walking + "subject01_Setup_IAA.xml", "--states",
+                      without_muscle_states(walking + "subject01_walk1_states.sto", "walking_states_without_muscles.sto"),
+                      "--out", (dir / "walking").string()});
   CHECK(r.code == 0);
   CHECK(contains(line_of(r.out, "check com_vs_measured: "), "8.78 m/s^2, tolerance 6.5 m/s^2, FAILED"));
   CHECK(contains(line_of(r.out, "check com_vs_measured: "), "RMS X 0.439, Y 8.75, Z 0.518 m/s^2 over 42 of 42 frames"));
   CHECK(contains(line_of(r.out, "check reaction_vs_measured(right_foot_contact): "), "0.889 BW, tolerance 0.7 BW, FAILED"));
+  r = run_stance_iaa({"--setup", walking + "subject01_Setup_IAA.xml", "--out", (dir / "walking_muscles").string(), "--strict"});
+  CHECK(r.code == 0);
+  CHECK(contains(line_of(r.out, "check com_vs_measured: "), "0.14 m/s^2, tolerance 6.5 m/s^2, ok"));
+  CHECK(contains(line_of(r.out, "check reaction_vs_measured(right_foot_contact): "), "0.0172 BW, tolerance 0.7 BW, ok"));
   CHECK(contains(run_stance_iaa({"--help"}).out, "--strict"));
   CHECK(contains(run_stance_compare({"--help"}).out, "--strict"));
 
