@@ -11,6 +11,8 @@
 
 #include "stance/muscle/wrap_object.hpp"
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <limits>
 
