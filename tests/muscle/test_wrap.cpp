@@ -178,3 +178,255 @@ TEST_CASE("The multi-wrap branch moves the tangent points toward the geodesic", 
   check_tangent<double>(P1, adjusted.r1_W, R, 1e-12);
   check_tangent<double>(P2, adjusted.r2_W, R, 1e-12);
 }
+
+namespace {
+
+muscle::PathPoint point_on(int body, const Eigen::Vector3d& p) {
+  muscle::PathPoint pp;
+  pp.body = body;
+  pp.p_BoP_B = p;
+  return pp;
+}
+
+muscle::WrapObject<double> cylinder_on(int body, double radius, double length, const Transform<double>& X_BW,
+                                       muscle::WrapQuadrant quadrant = {}) {
+  muscle::WrapObject<double> o;
+  o.name = "cyl" + std::to_string(body);
+  o.body_index = body;
+  o.radius = radius;
+  o.length = length;
+  o.X_BW = X_BW;
+  o.quadrant = quadrant;
+  return o;
+}
+
+muscle::PathWrap wrap_over(int object, int first, int last) {
+  muscle::PathWrap pw;
+  pw.wrap_object = object;
+  pw.wrap_object_name = "cyl";
+  pw.first_point = first;
+  pw.last_point = last;
+  return pw;
+}
+
+/// Ground and an arm on a pin about z through the origin.
+template <class S> Model<S> pulley_model() {
+  ModelBuilder<S> builder("pulley");
+  builder.add_body("arm", "ground", Joint<S>::pin("pin", "theta"),
+                   MassProperties<S>::from_moments(S(1), Vector3<S>::Zero(), S(0.1), S(0.1), S(0.1)));
+  return builder.build();
+}
+
+/// A two-pin leg: thigh on a hip pin about z at the origin, shank on a knee pin about z 0.4 m below.
+template <class S> Model<S> leg_model() {
+  ModelBuilder<S> builder("leg");
+  builder.add_body("thigh", "ground", Joint<S>::pin("hip", "hip"),
+                   MassProperties<S>::from_moments(S(8), Vector3<S>(S(0), S(-0.2), S(0)), S(0.1), S(0.03), S(0.1)));
+  builder.add_body("shank", "thigh", Joint<S>::pin("knee", "knee"),
+                   MassProperties<S>::from_moments(S(3), Vector3<S>(S(0), S(-0.2), S(0)), S(0.05), S(0.01), S(0.05)),
+                   Transform<S>::translation(Vector3<S>(S(0), S(-0.4), S(0))));
+  return builder.build();
+}
+
+/// L(q) and g(q) (the unit-tension generalized force) of a wrapped path.
+template <class S> struct WrappedPath {
+  Model<S> model;
+  Data<S> data;
+  muscle::GeometryPath path;
+  std::vector<muscle::WrapObject<double>> objects;
+  muscle::PathWorkspace<S> ws;
+  muscle::WrapWorkspace<S> wrap_ws;
+
+  WrappedPath(Model<S> m, muscle::GeometryPath p, std::vector<muscle::WrapObject<double>> o)
+      : model(std::move(m)), data(model), path(std::move(p)), objects(std::move(o)), ws(model, path), wrap_ws(path) {}
+
+  S length(const VectorX<S>& q) {
+    forward_kinematics(model, data, q);
+    return muscle::compute_path(model, data, path, objects, q, ws, wrap_ws);
+  }
+  VectorX<S> force(const VectorX<S>& q) {
+    length(q);
+    VectorX<S> g = VectorX<S>::Zero(model.nv());
+    muscle::add_generalized_force(model, data, ws, S(1), g);
+    return g;
+  }
+};
+
+}  // namespace
+
+TEMPLATE_LIST_TEST_CASE("A path over a pulley: L and the moment arm in closed form on and off the cylinder",
+                        "[muscle][wrap]", stance::testing::Scalars) {
+  using S = TestType;
+  // P1 on ground at (b, 0, 0), P2 on the arm at (b, 0, 0), a cylinder of radius R about the pin
+  // axis on ground. The chord passes b cos(θ/2) from the axis; it wraps for θ > θ0 = 2 acos(R/b),
+  // and then L = 2 √(b² − R²) + R (θ − θ0) and the moment arm is −R; before, L = 2 b sin(θ/2) and
+  // the moment arm −b cos(θ/2). Both are continuous at θ0 (the wrap starts tangentially).
+  const double b = 0.1, R = 0.03, tol = std::is_same_v<S, float> ? 2e-6 : 1e-12;
+  muscle::GeometryPath path;
+  path.points = {point_on(0, Eigen::Vector3d(b, 0, 0)), point_on(1, Eigen::Vector3d(b, 0, 0))};
+  path.wraps = {wrap_over(0, 0, 1)};
+  WrappedPath<S> p(pulley_model<S>(), path, {cylinder_on(0, R, 0.2, Transform<double>())});
+  const double theta0 = 2 * std::acos(R / b);
+  for (const double theta : {0.5, 2.0, theta0 - 1e-3, theta0 + 1e-3, 2.8, 3.1}) {
+    VectorX<S> q(1);
+    q(0) = S(theta);
+    const bool wraps = theta > theta0;
+    const double L = wraps ? 2 * std::sqrt(b * b - R * R) + R * (theta - theta0) : 2 * b * std::sin(theta / 2);
+    const double r = wraps ? -R : -b * std::cos(theta / 2);
+    INFO("theta " << theta);
+    CHECK(std::abs(scalar_value(p.length(q)) - L) <= tol);
+    CHECK(p.ws.num_active == (wraps ? 4 : 2));
+    CHECK(p.wrap_ws.chosen[0].action == (wraps ? muscle::WrapAction::MandatoryWrap : muscle::WrapAction::NoWrap));
+    CHECK(std::abs(scalar_value(p.force(q)(0)) - r) <= tol);
+  }
+}
+
+namespace {
+
+/// The pulley with its end points at heights z1 (ground) and z2 (arm) along the axis.
+WrappedPath<double> offset_pulley(double z1, double z2, double length = 0.2) {
+  muscle::GeometryPath path;
+  path.points = {point_on(0, Eigen::Vector3d(0.1, 0, z1)), point_on(1, Eigen::Vector3d(0.1, 0, z2))};
+  path.wraps = {wrap_over(0, 0, 1)};
+  return WrappedPath<double>(pulley_model<double>(), path, {cylinder_on(0, 0.03, length, Transform<double>())});
+}
+
+/// The largest |L(θ + h) − L(θ − h)| / (2h) and |−(L(θ + h) − L(θ − h)) / (2h) − g(θ)| over θ in
+/// [from, to) by `step`.
+struct Sweep {
+  double slope = 0, fd_error = 0;
+};
+Sweep sweep(WrappedPath<double>& p, double from, double to, double step, double h) {
+  Sweep out;
+  for (double theta = from; theta < to; theta += step) {
+    Eigen::VectorXd q(1), qp(1), qm(1);
+    q << theta;
+    qp << theta + h;
+    qm << theta - h;
+    const double Lp = p.length(qp), Lm = p.length(qm);
+    const double g = p.force(q)(0);
+    out.slope = std::max(out.slope, std::abs(Lp - Lm) / (2 * h));
+    out.fd_error = std::max(out.fd_error, std::abs(-(Lp - Lm) / (2 * h) - g));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("L(q) and g(q) against central differences through the wrap's start", "[muscle][wrap]") {
+  // The pulley with axial offsets (z1 = −0.01, z2 = 0.02 m) swept through the wrap's start θ0 with
+  // h = 1e-6: L is continuous there (the wrap starts tangentially, r1 and r2 slide to the same
+  // height) and ∂L/∂θ stays below b = 0.1 m/rad; a jump of 1 mm would show as a slope of 500.
+  const double theta0 = 2 * std::acos(0.3), h = 1e-6;
+  WrappedPath<double> p = offset_pulley(-0.01, 0.02);
+  const Sweep s = sweep(p, theta0 - 0.02, theta0 + 0.02, 0.0007, h);
+  CHECK(s.slope < 0.1);
+  // g, the point-pair force at the tangent points, equals −∂L/∂q: central differences with h = 1e-6
+  // carry O(h²) truncation and about ε L / h = 2e-11 of rounding (measured worst 8.1e-11).
+  CHECK(s.fd_error < 1e-9);
+  CHECK(p.wrap_ws.chosen[0].action == muscle::WrapAction::MandatoryWrap);
+}
+
+TEST_CASE("Where OpenSim's wrapped length is not continuous", "[muscle][wrap]") {
+  const double theta0 = 2 * std::acos(0.3), h = 1e-6;
+  // 1. OpenSim tests a slide of r2 by projecting on the line through r2's axis foot along the vector
+  //    to r1's foot *from the frame's origin*; with P1 exactly at z = 0 of the cylinder frame that
+  //    vector is zero and r2 never slides: at the wrap's start r1 and r2 are 1 cm apart along the
+  //    axis and L jumps by that much.
+  {
+    WrappedPath<double> p = offset_pulley(0.0, 0.02);
+    Eigen::VectorXd before(1), after(1);
+    before << theta0 - h;
+    after << theta0 + h;
+    const double jump = p.length(after) - p.length(before);
+    CHECK((jump > 9e-3 && jump < 1e-2));  // measured 9.48e-3 m
+  }
+  // 2. The end caps: a wrap whose r1 and r2 are both beyond ±ℓ/2 is dropped, and the path becomes
+  //    the straight line through the (infinite) cylinder at once.
+  {
+    WrappedPath<double> p = offset_pulley(0.15, 0.15, 0.2);
+    Eigen::VectorXd q(1);
+    q << 3.0;
+    const double L = p.length(q);
+    CHECK(p.wrap_ws.chosen[0].action == muscle::WrapAction::NoWrap);
+    CHECK(std::abs(L - 2 * 0.1 * std::sin(1.5)) < 1e-12);
+  }
+}
+
+namespace {
+
+/// The leg with a cylinder at the knee, on the thigh, its axis tilted from the knee's (body-fixed
+/// X-Y-Z 0.1, 0.15, 0 rad), and a three-point path from ground over the front of the knee to the
+/// shank: it wraps when the knee flexes (knee < about −0.3 rad).
+WrappedPath<double> knee_path(int num_wraps = 1) {
+  muscle::GeometryPath path;
+  path.points = {point_on(0, Eigen::Vector3d(0.03, 0.1, 0.01)), point_on(1, Eigen::Vector3d(0.04, -0.2, 0.005)),
+                 point_on(2, Eigen::Vector3d(0.035, -0.1, -0.01))};
+  std::vector<muscle::WrapObject<double>> objects{cylinder_on(
+      1, 0.025, 0.1, Transform<double>(body_fixed_xyz_rotation<double>(Eigen::Vector3d(0.1, 0.15, 0)), Eigen::Vector3d(0, -0.4, 0)))};
+  path.wraps = {wrap_over(0, 0, 2)};
+  if (num_wraps == 2) {
+    // A second cylinder on the shank, below the knee, that the last segment wraps over too.
+    objects.push_back(cylinder_on(2, 0.02, 0.1, Transform<double>(Matrix3<double>::Identity(), Eigen::Vector3d(0.01, -0.06, 0))));
+    path.wraps.push_back(wrap_over(1, 0, 2));
+  }
+  return WrappedPath<double>(leg_model<double>(), path, objects);
+}
+
+}  // namespace
+
+TEST_CASE("g(q) against −∂L/∂q by autodiff and central differences on a two-joint path", "[muscle][wrap]") {
+  WrappedPath<double> p = knee_path();
+  WrappedPath<AutoDiff1> ad(leg_model<AutoDiff1>(), p.path, p.objects);
+  double worst_ad_fd = 0, worst_straight = 0, worst_wrapped = 0;
+  int wrapped = 0;
+  for (const double hip : {-0.3, 0.2, 0.6})
+    for (const double knee : {-1.6, -1.1, -0.7, -0.5, -0.4, 0.0}) {
+      Eigen::VectorXd q(2);
+      q << hip, knee;
+      const Eigen::VectorXd g = p.force(q);
+      const bool wraps = p.wrap_ws.chosen[0].wraps();
+      wrapped += wraps ? 1 : 0;
+      for (int k = 0; k < 2; ++k) {
+        const double dL = ad.length(seeded(q, Eigen::VectorXd::Unit(2, k))).derivatives()(0);
+        const double h = 1e-6;
+        const Eigen::VectorXd e = h * Eigen::VectorXd::Unit(2, k);
+        const double fd = (p.length(q + e) - p.length(q - e)) / (2 * h);
+        worst_ad_fd = std::max(worst_ad_fd, std::abs(dL - fd));
+        (wraps ? worst_wrapped : worst_straight) = std::max(wraps ? worst_wrapped : worst_straight, std::abs(g(k) + dL));
+      }
+    }
+  CHECK(wrapped >= 6);
+  // Autodiff differentiates the wrap OpenSim computes: it matches central differences (h = 1e-6:
+  // truncation O(h²), rounding ε L / h ≈ 1e-10; measured 1.1e-10).
+  CHECK(worst_ad_fd < 1e-9);
+  // Without a wrap g = −∂L/∂q to rounding.
+  CHECK(worst_straight < 1e-12);
+  // Over the tilted cylinder they differ: OpenSim's tangent points (the apex-plane slide) are not
+  // the geodesic's, so L is not stationary in them (∂L/∂z_r1 ≈ 1e-4 in the helix case above) and
+  // −∂L/∂q carries their motion, which the point-pair force (OpenSim's, and stance's) does not.
+  // Measured 3.8e-6 m against knee moment arms of 0.025 m.
+  CHECK(worst_wrapped < 1e-5);
+}
+
+TEST_CASE("g equals −∂L/∂q by autodiff where the single cord is the geodesic", "[muscle][wrap]") {
+  // The pulley with both end points at one height: the wrap is planar, OpenSim's tangent points are
+  // the geodesic's, and the point-pair force is −∂L/∂q to rounding (double and autodiff). With
+  // the heights apart (a helix) the single cord is not the geodesic and the two differ a little
+  // (measured up to 2.9e-7 m against a moment arm of 0.03 m).
+  for (const auto& [z1, z2, tol] : {std::tuple(0.01, 0.01, 1e-12), std::tuple(-0.01, 0.02, 1e-6)}) {
+    WrappedPath<double> p = offset_pulley(z1, z2);
+    WrappedPath<AutoDiff1> ad(pulley_model<AutoDiff1>(), p.path, p.objects);
+    // Wrapped for θ0 < θ < 2π − θ0, θ0 = 2 acos(R/b) = 2.53; past π over the other side.
+    for (const double theta : {2.6, 2.9, 3.1, 3.3, 3.6}) {
+      Eigen::VectorXd q(1);
+      q << theta;
+      const double g = p.force(q)(0);
+      REQUIRE(p.wrap_ws.chosen[0].wraps());
+      const double dL = ad.length(seeded(q, Eigen::VectorXd::Ones(1))).derivatives()(0);
+      INFO("z1 " << z1 << " z2 " << z2 << " theta " << theta);
+      CHECK(std::abs(g + dL) < tol);
+      if (z1 == z2) CHECK(std::abs(g - (theta < kPi ? -0.03 : 0.03)) < 1e-12);  // the pulley's moment arm, ∓R
+    }
+  }
+}
