@@ -458,7 +458,9 @@ TEST_CASE("osim: the Rajagopal 30516 and 30000 files load with their patella cou
   int triangle_warnings = 0;
   for (const auto& w : a.report.warnings) triangle_warnings += w.find("triangle inequality") != std::string::npos;
   CHECK(triangle_warnings == 2);
-  CHECK(count_skipped(a, "WrapCylinder", "BodySet/femur_r/WrapObjectSet") > 0);
+  // Wrap cylinders are read (io/osim/wrap_objects.hpp), not skipped.
+  CHECK(count_skipped(a, "WrapCylinder", "BodySet/femur_r/WrapObjectSet") == 0);
+  CHECK(a.wrap_objects.size() == 40);
 }
 
 TEST_CASE("osim: the 4.x generic Hamner model has the 37 coordinates of the 2.x model", "[io][osim]") {

@@ -137,7 +137,9 @@ TEST_CASE("osim paths: the bundled models' point and wrap inventories", "[muscle
   for (const OsimMuscle& mu : raj.muscles)
     for (const muscle::PathWrap& w : mu.path.wraps) {
       INFO(mu.name << " wraps " << w.wrap_object_name);
-      CHECK(w.wrap_object == -1);
+      // Resolved by the wrap layer's reader (io/osim/wrap_objects.hpp) to the object of that name.
+      REQUIRE(w.wrap_object >= 0);
+      CHECK(raj.wrap_objects[static_cast<std::size_t>(w.wrap_object)].name == w.wrap_object_name);
       CHECK(w.method == "hybrid");
       CHECK(w.line > 0);
       if (mu.name.rfind("iliacus", 0) == 0 || mu.name.rfind("psoas", 0) == 0) {
@@ -211,8 +213,17 @@ TEST_CASE("osim paths: the 2.x and 4.x Hamner files give the same paths", "[musc
 
 TEST_CASE("osim paths: old spellings and flags", "[muscle][io]") {
   SECTION("4.x sockets, a conditional and a moving point, appliesForce") {
+    // The PathWrap's object must exist (io/osim/wrap_objects.hpp): a cylinder on the thigh.
+    const auto with_cylinder = [](std::string text) {
+      const std::string body = "<Body name=\"thigh\">";
+      const std::size_t at = text.find(body);
+      REQUIRE(at != std::string::npos);
+      return text.insert(at + body.size(),
+                         "<WrapObjectSet><objects><WrapCylinder name=\"cyl\"><radius>0.05</radius><length>0.2</length>"
+                         "</WrapCylinder></objects></WrapObjectSet>");
+    };
     const OsimModel m = stance::io::read_osim_text(
-        v4_muscle_model(kP1 +
+        with_cylinder(v4_muscle_model(kP1 +
                             "<ConditionalPathPoint name=\"C\"><socket_parent_frame>/bodyset/thigh</socket_parent_frame>"
                             "<location>0 -0.3 0</location><socket_coordinate>/jointset/knee/knee_angle</socket_coordinate>"
                             "<range>-2 -1</range></ConditionalPathPoint>"
@@ -222,7 +233,7 @@ TEST_CASE("osim paths: old spellings and flags", "[muscle][io]") {
                             "<x_location><MultiplierFunction><function><SimmSpline><x>-2 0 1</x><y>0.01 0.02 0.04</y>"
                             "</SimmSpline></function><scale>2</scale></MultiplierFunction></x_location></MovingPathPoint>",
                         "<PathWrap name=\"w\"><wrap_object>cyl</wrap_object><method>hybrid</method><range>1 2</range></PathWrap>",
-                        "<appliesForce>false</appliesForce>"),
+                        "<appliesForce>false</appliesForce>")),
         "leg.osim");
     REQUIRE(m.muscles.size() == 1);
     const OsimMuscle& mu = m.muscles[0];
@@ -254,6 +265,7 @@ TEST_CASE("osim paths: old spellings and flags", "[muscle][io]") {
 <BodySet><objects>
 <Body name="ground"><mass>0</mass><Joint/></Body>
 <Body name="arm"><mass>1</mass><inertia_xx>0.01</inertia_xx><inertia_yy>0.01</inertia_yy><inertia_zz>0.01</inertia_zz>
+  <WrapObjectSet><objects><WrapCylinder name="cyl"><radius>0.05</radius><length>0.2</length></WrapCylinder></objects></WrapObjectSet>
   <Joint><PinJoint name="pin"><parent_body>ground</parent_body>
     <CoordinateSet><objects><Coordinate name="q"><range>-1 1</range></Coordinate></objects></CoordinateSet></PinJoint></Joint></Body>
 </objects></BodySet>
@@ -265,7 +277,7 @@ TEST_CASE("osim paths: old spellings and flags", "[muscle][io]") {
     <MovingMusclePoint name="c"><body>arm</body><XAttachment><Constant><value>0.3</value></Constant></XAttachment>
       <x_coordinate>q</x_coordinate></MovingMusclePoint>
   </objects></MusclePointSet>
-  <MuscleWrapSet><objects><MuscleWrap name=""><wrap_object>ell</wrap_object></MuscleWrap></objects></MuscleWrapSet>
+  <MuscleWrapSet><objects><MuscleWrap name=""><wrap_object>cyl</wrap_object></MuscleWrap></objects></MuscleWrapSet>
 </Schutte1993Muscle>
 </objects></ForceSet>
 </Model>
@@ -285,7 +297,8 @@ TEST_CASE("osim paths: old spellings and flags", "[muscle][io]") {
     CHECK(mu.path.points[2].kind == PathPointKind::Moving);
     CHECK(mu.path.points[2].location[0](0.0) == 0.3);
     REQUIRE(mu.path.wraps.size() == 1);
-    CHECK(mu.path.wraps[0].wrap_object_name == "ell");
+    CHECK(mu.path.wraps[0].wrap_object_name == "cyl");
+    CHECK(mu.path.wraps[0].wrap_object == 0);
     CHECK(mu.path.wraps[0].last_point == 2);
   }
 }

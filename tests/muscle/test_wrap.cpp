@@ -3,19 +3,24 @@
 // differences and autodiff through wrap transitions, the reader's layouts and errors
 // (docs/muscles.md#wrapping).
 
+#include "support/data_files.hpp"
 #include "support/scalars.hpp"
 
 #include <stance/algorithm/kinematics.hpp>
 #include <stance/autodiff/autodiff.hpp>
+#include <stance/io/osim.hpp>
 #include <stance/io/osim/wrap_objects.hpp>
+#include <stance/io/storage.hpp>
 #include <stance/muscle/path_wrapping.hpp>
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
-#include <cstdio>
 #include <fstream>
+#include <iostream>
 #include <string>
+#include <tuple>
+#include <vector>
 
 using namespace stance;
 using stance::testing::relative_error;
@@ -428,5 +433,236 @@ TEST_CASE("g equals −∂L/∂q by autodiff where the single cord is the geodes
       CHECK(std::abs(g + dL) < tol);
       if (z1 == z2) CHECK(std::abs(g - (theta < kPi ? -0.03 : 0.03)) < 1e-12);  // the pulley's moment arm, ∓R
     }
+  }
+}
+
+TEST_CASE("Rajagopal's 42 wrapping muscles against OpenSim's MuscleAnalysis moment arms", "[muscle][wrap][opensim]") {
+  // The bundled MuscleAnalysis files come from OpenSim 4.0-beta (2018), whose cylinder wrap always
+  // adjusted the tangent points (0.1°) and took θ unsigned; stance follows 4.5 (the single cord for
+  // a path with one PathWrap). The differences below are that change of algorithm (docs/muscles.md#wrapping).
+  const std::string dir = stance::testing::data_path("running_rajagopal2016_subject01/");
+  const io::OsimModel file = io::read_osim(dir + "subject01_RRA_Adjusted.osim");
+  const Model<double>& model = file.model;
+  Data<double> data(model);
+  std::vector<const io::OsimMuscle*> wrapping;
+  for (const io::OsimMuscle& m : file.muscles)
+    if (!m.path.wraps.empty()) wrapping.push_back(&m);
+  REQUIRE(wrapping.size() == 42);
+  const std::vector<muscle::CouplerIndices> couplers = muscle::resolve_couplers(model, file.couplers);
+  const io::Table states = io::read_storage(dir + "cmc_states.sto");
+  std::vector<Eigen::Index> q_column(static_cast<std::size_t>(model.nq()), -1);
+  for (std::size_t k = 0; k < states.labels.size(); ++k) {
+    const std::string& label = states.labels[k];
+    const std::size_t end = label.rfind("/value");
+    if (end == std::string::npos || end + 6 != label.size()) continue;
+    const std::size_t begin = label.rfind('/', end - 1);
+    const std::string name = label.substr(begin + 1, end - begin - 1);
+    if (model.has_coordinate(name)) q_column[static_cast<std::size_t>(model.coordinate_index(name))] = static_cast<Eigen::Index>(k);
+  }
+  for (int i = 0; i < model.nq(); ++i) REQUIRE(q_column[static_cast<std::size_t>(i)] >= 0);
+  const char* coordinates[3] = {"hip_flexion_r", "knee_angle_r", "ankle_angle_r"};
+  std::vector<io::Table> tables;
+  for (const char* c : coordinates) tables.push_back(io::read_storage(dir + "cmc_MuscleAnalysis_MomentArm_" + c + ".sto"));
+  struct Worst {
+    double diff = 0, reference = 0, time = 0;
+    std::string coordinate;
+  };
+  // [0]: OpenSim 4.5's algorithm (stance's default); [1]: 4.0's, which made the files.
+  std::vector<Worst> worst[2] = {std::vector<Worst>(wrapping.size()), std::vector<Worst>(wrapping.size())};
+  std::vector<muscle::PathWorkspace<double>> ws;
+  std::vector<muscle::WrapWorkspace<double>> wrap_ws;
+  for (const io::OsimMuscle* m : wrapping) {
+    ws.emplace_back(model, m->path);
+    wrap_ws.emplace_back(m->path);
+  }
+  Eigen::VectorXd q(model.nq()), g(model.nv()), c_work(model.nq());
+  int compared = 0;
+  for (const io::Table& t : tables) REQUIRE(t.time == states.time);
+  for (Eigen::Index r = 0; r < static_cast<Eigen::Index>(states.time.size()); ++r) {
+    for (int i = 0; i < model.nq(); ++i) q(i) = states.values(r, q_column[static_cast<std::size_t>(i)]);
+    forward_kinematics(model, data, q);
+    for (std::size_t m = 0; m < wrapping.size(); ++m)
+      for (int v = 0; v < 2; ++v) {
+        muscle::compute_path(model, data, wrapping[m]->path, file.wrap_objects, q, ws[m], wrap_ws[m],
+                             v == 0 ? muscle::CylinderAlgorithm::OpenSim45 : muscle::CylinderAlgorithm::OpenSim40);
+        g.setZero();
+        muscle::add_generalized_force(model, data, ws[m], 1.0, g);
+        for (int c = 0; c < 3; ++c) {
+          const io::Table& t = tables[static_cast<std::size_t>(c)];
+          const double reference = t.values(r, t.column(wrapping[m]->name));
+          const double arm = muscle::moment_arm<double>(couplers, q, g, model.coordinate_index(coordinates[c]), c_work);
+          const double d = std::abs(arm - reference);
+          Worst& w = worst[v][m];
+          if (d > w.diff) w = Worst{d, reference, states.time[static_cast<std::size_t>(r)], coordinates[c]};
+          compared += v == 0;
+        }
+      }
+  }
+  double overall[2] = {0, 0};
+  std::cout << "wrapping moment arms vs OpenSim 4.0-beta MuscleAnalysis, Rajagopal, " << states.time.size()
+            << " rows; worst |stance - OpenSim| per muscle (m), with 4.5's algorithm | with 4.0's:\n";
+  for (std::size_t m = 0; m < wrapping.size(); ++m) {
+    const Worst& a = worst[0][m];
+    const Worst& b = worst[1][m];
+    if (a.diff > 0 || b.diff > 0)
+      std::cout << "  " << wrapping[m]->name << " (" << wrapping[m]->path.wraps.size() << " wrap(s)) " << a.diff << " ("
+                << a.coordinate << ", OpenSim " << a.reference << ", t " << a.time << ") | " << b.diff << " ("
+                << b.coordinate << ", t " << b.time << ")\n";
+    for (int v = 0; v < 2; ++v) overall[v] = std::max(overall[v], worst[v][m].diff);
+  }
+  CHECK(compared == 3 * 42 * static_cast<int>(states.time.size()));
+  CHECK(overall[0] < 1e-3);
+  CHECK(overall[1] < 1e-3);
+}
+
+namespace {
+
+/// A 4.x model text: ground, a thigh on a pin, a muscle from ground to the thigh whose PathWrapSet is
+/// `wraps`; `ground_objects` and `thigh_objects` go into the WrapObjectSets.
+std::string v4_wrap_model(const std::string& ground_objects, const std::string& thigh_objects, const std::string& wraps) {
+  return R"(<?xml version="1.0" encoding="UTF-8"?>
+<OpenSimDocument Version="40000">
+<Model name="m">
+<Ground name="ground"><WrapObjectSet><objects>)" +
+         ground_objects + R"(</objects></WrapObjectSet></Ground>
+<BodySet><objects>
+<Body name="thigh"><mass>3</mass><mass_center>0 -0.2 0</mass_center><inertia>0.05 0.01 0.05 0 0 0</inertia>
+<WrapObjectSet><objects>)" +
+         thigh_objects + R"(</objects></WrapObjectSet></Body>
+</objects></BodySet>
+<JointSet><objects>
+<PinJoint name="hip"><socket_parent_frame>ground_offset</socket_parent_frame><socket_child_frame>thigh_offset</socket_child_frame>
+<coordinates><Coordinate name="hip_flexion"><range>-2 2</range></Coordinate></coordinates>
+<frames><PhysicalOffsetFrame name="ground_offset"><socket_parent>/ground</socket_parent></PhysicalOffsetFrame>
+<PhysicalOffsetFrame name="thigh_offset"><socket_parent>/bodyset/thigh</socket_parent></PhysicalOffsetFrame></frames>
+</PinJoint>
+</objects></JointSet>
+<ForceSet><objects>
+<Thelen2003Muscle name="vas"><GeometryPath name="path"><PathPointSet><objects>
+<PathPoint name="P1"><socket_parent_frame>/ground</socket_parent_frame><location>0.1 0 0</location></PathPoint>
+<PathPoint name="P2"><socket_parent_frame>/bodyset/thigh</socket_parent_frame><location>0.1 -0.3 0</location></PathPoint>
+</objects></PathPointSet><PathWrapSet><objects>)" +
+         wraps + R"(</objects></PathWrapSet></GeometryPath></Thelen2003Muscle>
+</objects></ForceSet>
+</Model>
+</OpenSimDocument>
+)";
+}
+
+const std::string kCylinder =
+    "<WrapCylinder name=\"knee_cyl\"><xyz_body_rotation>0.1 0.2 0.3</xyz_body_rotation><translation>0 -0.4 0.01"
+    "</translation><quadrant>-y</quadrant><active>false</active><radius>0.04</radius><length>0.12</length></WrapCylinder>";
+
+std::string path_wrap(const std::string& object) {
+  return "<PathWrap name=\"w\"><wrap_object>" + object + "</wrap_object><method>hybrid</method><range>-1 -1</range></PathWrap>";
+}
+
+/// The message of the FileError `read` throws, which must name `file` and `line`; "" if none is thrown.
+template <class F> std::string file_error(F read, const std::string& file, int line) {
+  try {
+    read();
+  } catch (const io::FileError& e) {
+    CHECK(e.where().file == file);
+    CHECK(e.where().line == line);
+    return e.what();
+  }
+  FAIL("no FileError");
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("osim wrap objects: the 4.x and 4.0-beta layouts, ground's too, every property", "[muscle][wrap][io]") {
+  const std::string text = v4_wrap_model(
+      "<WrapSphere name=\"ball\"><radius>0.03</radius></WrapSphere><WrapCylinderObst name=\"obst\"/>", kCylinder,
+      path_wrap("knee_cyl"));
+  const io::OsimModel m = io::read_osim_text(text, "wrap.osim");
+  REQUIRE(m.wrap_objects.size() == 2);
+  const muscle::WrapObject<double>& ball = m.wrap_objects[0];
+  CHECK(ball.name == "ball");
+  CHECK(ball.kind == muscle::WrapKind::Sphere);
+  CHECK(ball.body_index == 0);
+  CHECK(ball.radius == 0.03);
+  CHECK(ball.active);
+  CHECK(!ball.quadrant.constrained());
+  const muscle::WrapObject<double>& c = m.wrap_objects[1];
+  CHECK(c.kind == muscle::WrapKind::Cylinder);
+  CHECK(c.body_index == m.model.body_index("thigh"));
+  CHECK(c.line == stance::testing::line_of(text, "<WrapCylinder name=\"knee_cyl\""));
+  CHECK(c.radius == 0.04);
+  CHECK(c.length == 0.12);
+  CHECK(!c.active);
+  CHECK((c.quadrant.axis == 1 && c.quadrant.sign == -1));
+  CHECK((c.X_BW.p - Eigen::Vector3d(0, -0.4, 0.01)).norm() == 0.0);
+  // Body-fixed X-Y-Z: R = Rx(0.1) Ry(0.2) Rz(0.3).
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()))
+                                .toRotationMatrix();
+  CHECK((c.X_BW.R - R).norm() < 1e-15);
+  REQUIRE(m.muscles.size() == 1);
+  CHECK(m.muscles[0].path.wraps[0].wrap_object == 1);
+  // The unknown kind is listed as skipped, with its set; the shapes are not.
+  int obst = 0, shapes = 0;
+  for (const io::SkippedElement& s : m.report.skipped) {
+    obst += s.kind == "WrapCylinderObst" && s.where == "Ground/WrapObjectSet";
+    shapes += s.kind == "WrapSphere" || s.kind == "WrapCylinder";
+  }
+  CHECK(obst == 1);
+  CHECK(shapes == 0);
+  // Defaults: a cylinder with nothing but a name is active, unconstrained, 1 m by 1 m, at the origin.
+  const io::OsimModel d = io::read_osim_text(v4_wrap_model("", "<WrapCylinder name=\"plain\"/>", ""), "d.osim");
+  REQUIRE(d.wrap_objects.size() == 1);
+  CHECK((d.wrap_objects[0].active && d.wrap_objects[0].radius == 1.0 && d.wrap_objects[0].length == 1.0));
+  CHECK(d.wrap_objects[0].X_BW.is_identity());
+}
+
+TEST_CASE("osim wrap objects: the bundled 3.x and 4.0-beta Rajagopal files", "[muscle][wrap][io]") {
+  // The 3.x file (Version 30000) keeps them in each nested <Body>, ground one of them; the 4.0-beta
+  // file (30516) in each <Body> and in <Ground>. Both have 40 cylinders, the same ones.
+  const io::OsimWrapObjects a =
+      io::read_wrap_objects(stance::testing::data_path("running_rajagopal2016_subject01/subject01_RRA_Adjusted.osim"));
+  const io::OsimWrapObjects b =
+      io::read_wrap_objects(stance::testing::data_path("osim_format_samples/v30000_rajagopal/subject01_RRA_Adjusted.osim"));
+  REQUIRE(a.objects.size() == 40);
+  REQUIRE(b.objects.size() == 40);
+  CHECK(a.skipped.empty());
+  int quadrants = 0;
+  for (const muscle::WrapObject<double>& o : a.objects) {
+    CHECK(o.kind == muscle::WrapKind::Cylinder);
+    const int j = b.index_of(o.name);
+    REQUIRE(j >= 0);
+    CHECK(b.objects[static_cast<std::size_t>(j)].body == o.body);
+    quadrants += o.quadrant.constrained();
+  }
+  CHECK(a.objects[static_cast<std::size_t>(a.index_of("Gmax1_at_pelvis_r"))].quadrant.axis == 0);
+  CHECK(a.objects[static_cast<std::size_t>(a.index_of("Gmax1_at_pelvis_r"))].quadrant.sign == -1);
+  CHECK(quadrants > 0);
+}
+
+TEST_CASE("osim wrap objects: bad input is a FileError at the element", "[muscle][wrap][io]") {
+  const auto read = [](const std::string& text) { return [text] { io::read_osim_text(text, "bad.osim"); }; };
+  struct Case {
+    std::string what, text, needle, message;
+  };
+  const std::vector<Case> cases = {
+      {"zero radius", v4_wrap_model("", "<WrapCylinder name=\"c\"><radius>0</radius></WrapCylinder>", ""), "<radius>0",
+       "WrapCylinder 'c' on body 'thigh': <radius> is 0, must be positive"},
+      {"negative length", v4_wrap_model("", "<WrapCylinder name=\"c\"><length>-0.1</length></WrapCylinder>", ""),
+       "<length>-0.1", "<length> is -0.1, must be positive"},
+      {"bad quadrant", v4_wrap_model("", "<WrapCylinder name=\"c\"><quadrant>+q</quadrant></WrapCylinder>", ""),
+       "<quadrant>+q", "<quadrant> is '+q'"},
+      {"duplicate", v4_wrap_model("<WrapCylinder name=\"c\"/>", "<WrapCylinder name=\"c\"/>", ""),
+       "<WrapCylinder name=\"c\"/></objects></WrapObjectSet></Body>", "duplicate wrap object name 'c'"},
+      {"unknown object", v4_wrap_model("", kCylinder, path_wrap("nothing")), "<PathWrap name=\"w\">",
+       "muscle 'vas': PathWrap names wrap object 'nothing', which no body of the model has"},
+      {"unsupported kind used", v4_wrap_model("<WrapCylinderObst name=\"obst\"/>", "", path_wrap("obst")),
+       "<WrapCylinderObst", "muscle 'vas' wraps over WrapCylinderObst 'obst'"},
+      {"sphere used", v4_wrap_model("<WrapSphere name=\"ball\"/>", "", path_wrap("ball")), "<WrapSphere",
+       "stance wraps over WrapCylinder only"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.what);
+    const std::string message = file_error(read(c.text), "bad.osim", stance::testing::line_of(c.text, c.needle));
+    CHECK(stance::testing::contains(message, c.message));
   }
 }

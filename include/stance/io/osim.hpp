@@ -31,8 +31,11 @@
 ///
 /// The path of every ForceSet element that has a <GeometryPath> (muscles and other path actuators) is
 /// read into `OsimModel::muscles` (io/osim/paths.hpp) and listed in `OsimReport::paths_read`; their
-/// force parameters are not read here. Everything else the reader does not turn into model content
-/// (forces without a path, markers, wrap objects, contact geometry, controllers, probes, constraints
+/// force parameters are not read here. The wrap objects of ground and the bodies are read into
+/// `OsimModel::wrap_objects` (io/osim/wrap_objects.hpp) and the muscles' PathWraps resolved to them;
+/// a PathWrap over an unknown object, or over one of a kind stance cannot wrap over, is an error.
+/// Everything else the reader does not turn into model content
+/// (forces without a path, markers, other wrap object kinds, contact geometry, controllers, probes, constraints
 /// other than couplers, offset frames no joint uses) is listed in `OsimReport::skipped`; what it models differently from OpenSim (clamped or
 /// prescribed coordinates, motion types, ...) is said in `OsimReport::warnings`. Two changes to the
 /// model are made, each with a warning:
@@ -53,6 +56,7 @@
 #include "stance/io/osim/joints.hpp"
 #include "stance/io/osim/paths.hpp"
 #include "stance/io/osim/report.hpp"
+#include "stance/io/osim/wrap_objects.hpp"
 #include "stance/model/model.hpp"
 
 #include <algorithm>
@@ -81,8 +85,9 @@ namespace stance::io {
 ///         names no body, ground or offset frame (naming the path), a <Body> or joint among
 ///         <components>, holds text that is not a number where one is needed, uses a joint kind or
 ///         function kind stance does not support (naming it, the joint and the axis), gives a spline
-///         whose x and y differ in length, or an inertia that breaks the triangle inequality under
-///         `NonphysicalInertia::Reject`.
+///         whose x and y differ in length, an inertia that breaks the triangle inequality under
+///         `NonphysicalInertia::Reject`, a wrap object read_wrap_objects refuses (bad quadrant,
+///         non-positive size, duplicate name), or a PathWrap that resolve_path_wraps refuses.
 inline OsimModel read_osim(const std::string& path, const OsimOptions& options = OsimOptions());
 
 /// Reads the text of an OpenSim model file held in memory; `read_osim` reads a file through it.
@@ -174,6 +179,7 @@ class Reader {
            "); stance's model keeps no default speed: they are in OsimModel::default_speed");
     out.couplers = read_constraints(child(model_el, "ConstraintSet"), out.model);
     out.muscles = read_paths(child(model_el, "ForceSet"), out.model);
+    read_wraps(model_el, out);
     out.prescribed = std::move(prescribed_);
     list_other_model_elements();
     if (!clamped_.empty()) {
@@ -194,10 +200,18 @@ class Reader {
     report_.skipped.push_back(SkippedElement{element.name(), name_of(element), where, text_.at(element).line});
   }
 
-  /// Lists every element of `set`'s <objects> as skipped.
-  void skip_objects(const pugi::xml_node& set, const std::string& where) {
-    for (const pugi::xml_node& e : child_elements(child(set, "objects"))) skip(e, where);
+  /// The wrap objects (io/osim/wrap_objects.hpp): elements of a kind stance does not read are listed
+  /// as skipped; each muscle's PathWraps are resolved to them.
+  void read_wraps(const pugi::xml_node& model_el, OsimModel& out) {
+    OsimWrapObjects wraps = read_wrap_objects(text_, model_el);
+    for (const SkippedElement& s : wraps.skipped) report_.skipped.push_back(s);
+    for (muscle::WrapObject<double>& o : wraps.objects)
+      if (o.body == ground_name_) o.body = "ground";  // stance's name for ground
+    resolve_wrap_bodies(wraps, out.model);
+    for (OsimMuscle& m : out.muscles) resolve_path_wraps(wraps, m.name, m.path);
+    out.wrap_objects = std::move(wraps.objects);
   }
+
 
   // ---- bodies -------------------------------------------------------------------------------------
 
@@ -280,7 +294,6 @@ class Reader {
     ground_name_ = ground && !name_of(ground).empty() ? name_of(ground) : std::string("ground");
     if (ground) {
       register_body_name(ground_name_, ground);
-      skip_objects(child(ground, "WrapObjectSet"), "Ground/WrapObjectSet");
       std::vector<std::string> paths{"/ground"};
       if (ground_name_ != "ground") paths.push_back("/" + ground_name_);
       read_component_frames(child(ground, "components"), paths, "Ground/components", 0);
@@ -298,7 +311,6 @@ class Reader {
       register_body_name(name, body_el);
       const std::string owner = "body " + single_quoted(name);
       const std::string where = "BodySet/" + name;
-      skip_objects(child(body_el, "WrapObjectSet"), where + "/WrapObjectSet");
       if (nested_joints) {
         for (const pugi::xml_node& c : child_elements(child(body_el, "components"))) skip(c, where + "/components");
       } else {  // 4.x paths; the 30516 pre-release left the set out

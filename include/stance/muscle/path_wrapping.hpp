@@ -96,12 +96,14 @@ void check_path_wraps(const Model<S>& model, const GeometryPath& path, const std
 
 /// Wraps the current path in `ws` (after select_active_points) over the PathWraps of `path`, OpenSim's
 /// applyWrapObjects (see the header comment). `objects` are the model's wrap objects, which the
-/// PathWraps index; data holds the kinematics the active points were placed with.
+/// PathWraps index; data holds the kinematics the active points were placed with; `algorithm` the
+/// OpenSim version whose cylinder wrap to follow (wrap_cylinder.hpp).
 /// @throws std::invalid_argument if a wrap object is unresolved, not a cylinder, or the workspaces do
 ///         not fit the path.
 template <class S>
 void apply_path_wraps(const Model<S>& model, const Data<S>& data, const GeometryPath& path,
-                      const std::vector<WrapObject<double>>& objects, PathWorkspace<S>& ws, WrapWorkspace<S>& wrap_ws) {
+                      const std::vector<WrapObject<double>>& objects, PathWorkspace<S>& ws, WrapWorkspace<S>& wrap_ws,
+                      CylinderAlgorithm algorithm = CylinderAlgorithm::OpenSim45) {
   const int n = static_cast<int>(path.wraps.size());
   wrap_ws.passes = 0;
   if (n == 0) return;
@@ -151,7 +153,7 @@ void apply_path_wraps(const Model<S>& model, const Data<S>& data, const Geometry
             path.wraps[static_cast<std::size_t>(a.wrap)].wrap_object == path.wraps[static_cast<std::size_t>(b.wrap)].wrap_object)
           continue;
         const SegmentWrap<S> trial =
-            wrap_cylinder<S>(X_WG.apply(a.p_GoP_G), X_WG.apply(b.p_GoP_G), radius, length, object.quadrant, single);
+            wrap_cylinder<S>(X_WG.apply(a.p_GoP_G), X_WG.apply(b.p_GoP_G), radius, length, object.quadrant, single, algorithm);
         result = trial.action;
         if (trial.action == WrapAction::MandatoryWrap) {
           chosen = trial;
@@ -205,9 +207,9 @@ void apply_path_wraps(const Model<S>& model, const Data<S>& data, const Geometry
 template <class S, class Q>
 S compute_path(const Model<S>& model, const Data<S>& data, const GeometryPath& path,
                const std::vector<WrapObject<double>>& objects, const Eigen::MatrixBase<Q>& q, PathWorkspace<S>& ws,
-               WrapWorkspace<S>& wrap_ws) {
+               WrapWorkspace<S>& wrap_ws, CylinderAlgorithm algorithm = CylinderAlgorithm::OpenSim45) {
   select_active_points(model, data, path, q, ws);
-  apply_path_wraps(model, data, path, objects, ws, wrap_ws);
+  apply_path_wraps(model, data, path, objects, ws, wrap_ws, algorithm);
   return measure_segments(ws);
 }
 

@@ -88,6 +88,13 @@ template <class S> Vector3<S> turn_about_z(const Vector3<S>& r, const S& angle, 
 
 }  // namespace detail
 
+/// Which OpenSim's cylinder wrap to reproduce. `OpenSim45`: OpenSim 4.5 and later (the default), as
+/// described below. `OpenSim40`: the algorithm of OpenSim 4.0 (2018) and earlier, which produced the
+/// MuscleAnalysis files bundled with the Rajagopal trial: the tangent points are always adjusted
+/// (whatever the number of PathWraps), θ is the unsigned angle acos(u·v) (2π − θ on the long side)
+/// and the spiral near r2 is taken from r1 as it was before the adjustment of that pass.
+enum class CylinderAlgorithm { OpenSim45, OpenSim40 };
+
 /// Wraps the segment from p1 to p2 (both in the wrap frame W, m) over the cylinder of `radius` and
 /// `length` about z_W, restricted to `quadrant`. With `single_cord` (a path with one PathWrap, and
 /// OpenSim's tools without visualization) the surface path is one helix between the tangent points as
@@ -97,7 +104,8 @@ template <class S> Vector3<S> turn_about_z(const Vector3<S>& r, const S& angle, 
 /// directions u, v of r1, r2 (2π − θ on the long side), Δz = (r2 − r1)·z.
 template <class S>
 SegmentWrap<S> wrap_cylinder(const Vector3<S>& p1, const Vector3<S>& p2, const S& radius, const S& length,
-                             const WrapQuadrant& quadrant, bool single_cord) {
+                             const WrapQuadrant& quadrant, bool single_cord,
+                             CylinderAlgorithm algorithm = CylinderAlgorithm::OpenSim45) {
   using std::atan2;
   using std::sqrt;
   SegmentWrap<S> out;
@@ -268,22 +276,37 @@ SegmentWrap<S> wrap_cylinder(const Vector3<S>& p1, const Vector3<S>& p2, const S
 
   // The spiral from r1 to r2.
   constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
+  const bool legacy = algorithm == CylinderAlgorithm::OpenSim40;
+  if (legacy) single_cord = false;
   const double sense = long_wrap ? -1.0 : 1.0;
   S theta = S(0), dz = S(0), surface = S(0);
   for (int iterations = 0;; ++iterations) {
     dz = r2.z() - r1.z();
     const S ux = r1.x(), uy = r1.y(), vx = r2.x(), vy = r2.y();
-    theta = atan2(ux * vy - uy * vx, ux * vx + uy * vy);
-    if (long_wrap) theta = S(kTwoPi) - theta;
+    const S cross_z = ux * vy - uy * vx, dot = ux * vx + uy * vy;
+    // The spiral turns from u to v about +z by `turn` (OpenSim 4.0: about the unit u × v, which is
+    // ±z, by the unsigned angle; the same rotation).
+    S turn;
+    if (legacy) {
+      theta = atan2(sqrt(cross_z * cross_z), dot);  // acos(u·v / (|u||v|)), with its derivative where it is finite
+      if (long_wrap) theta = S(kTwoPi) - theta;
+      turn = (scalar_value(cross_z) >= 0.0 ? S(sense) : S(-sense)) * theta;
+    } else {
+      theta = atan2(cross_z, dot);
+      if (long_wrap) theta = S(kTwoPi) - theta;
+      turn = S(sense) * theta;
+    }
     surface = sqrt(R * theta * R * theta + dz * dz);
     if (single_cord) break;
     const int segments = static_cast<int>(scalar_value(surface) / 0.002);
     if (segments < 2 || iterations >= 100) break;
     const S t = S(1) / S(segments);
-    const Vector3<S> w1 = detail::turn_about_z<S>(r1, S(sense) * t * theta, t * dz);
+    const Vector3<S> r1_before = r1;
+    const Vector3<S> w1 = detail::turn_about_z<S>(r1, t * turn, t * dz);
     const bool moved1 = detail::adjust_tangent_point<S>(p1, r1, w1);
-    // OpenSim takes the point near r2 from the spiral through the r1 just moved.
-    const Vector3<S> w2 = detail::turn_about_z<S>(r1, S(sense) * (S(1) - t) * theta, (S(1) - t) * dz);
+    // OpenSim 4.5 takes the point near r2 from the spiral through the r1 just moved; 4.0 from the
+    // spiral of this pass.
+    const Vector3<S> w2 = detail::turn_about_z<S>(legacy ? r1_before : r1, (S(1) - t) * turn, (S(1) - t) * dz);
     const bool moved2 = detail::adjust_tangent_point<S>(p2, r2, w2);
     if (!moved1 && !moved2) break;
     out.adjustments = iterations + 1;

@@ -6,6 +6,7 @@
 #include "stance/model/coordinate_function.hpp"
 #include "stance/model/model.hpp"
 #include "stance/muscle/path.hpp"
+#include "stance/muscle/wrap_object.hpp"
 
 #include <Eigen/Core>
 
@@ -86,6 +87,9 @@ struct OsimModel {
   Model<double> model;
   /// Every ForceSet element that has a path, in ForceSet order (io/osim/paths.hpp).
   std::vector<OsimMuscle> muscles;
+  /// The wrap objects of ground and the bodies (io/osim/wrap_objects.hpp), body indices into `model`;
+  /// the muscles' PathWrap::wrap_object index this vector.
+  std::vector<muscle::WrapObject<double>> wrap_objects;
   std::vector<CoordinateCoupler> couplers;
   /// Coordinates with <prescribed>true</prescribed> (2.x: a <prescribed_function> with content) and not
   /// locked, each with its function of time: rows q̈ = p̈(t) of the IAA (iaa::EngineOptions::prescribed).
