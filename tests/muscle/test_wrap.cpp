@@ -666,3 +666,111 @@ TEST_CASE("osim wrap objects: bad input is a FileError at the element", "[muscle
     CHECK(stance::testing::contains(message, c.message));
   }
 }
+
+namespace {
+
+/// A path of fixed points on ground over cylinders on ground (no joint moves; selection only).
+WrappedPath<double> ground_path(const std::vector<Eigen::Vector3d>& points, std::vector<muscle::WrapObject<double>> objects,
+                                std::vector<muscle::PathWrap> wraps) {
+  muscle::GeometryPath path;
+  for (const Eigen::Vector3d& p : points) path.points.push_back(point_on(0, p));
+  path.wraps = std::move(wraps);
+  return WrappedPath<double>(pulley_model<double>(), path, std::move(objects));
+}
+
+/// |P1 r1| + arc + |r2 P2| − |P1 P2| of wrapping P1P2 over a cylinder at the origin (OpenSim's
+/// calcPathLengthChange), or infinity if it does not wrap.
+double length_change(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, const muscle::WrapObject<double>& o,
+                     muscle::WrapAction* action = nullptr) {
+  const muscle::SegmentWrap<double> w = muscle::wrap_cylinder<double>(p1, p2, o.radius, o.length, o.quadrant, true);
+  if (action) *action = w.action;
+  if (!w.wraps()) return std::numeric_limits<double>::infinity();
+  return (w.r1_W - p1).norm() + w.surface_length + (p2 - w.r2_W).norm() - (p2 - p1).norm();
+}
+
+}  // namespace
+
+TEST_CASE("A path wraps the segment that lengthens it least, unless one must wrap", "[muscle][wrap]") {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(1);
+  SECTION("every segment may wrap (quadrant −y, all points above): the least increase wins") {
+    const muscle::WrapObject<double> o = cylinder_on(0, 0.03, 0.2, Transform<double>(), muscle::WrapQuadrant{1, -1});
+    const std::vector<Eigen::Vector3d> pts = {Eigen::Vector3d(0.15, 0.2, 0), Eigen::Vector3d(0.02, 0.25, 0),
+                                              Eigen::Vector3d(-0.05, 0.04, 0), Eigen::Vector3d(-0.2, 0.3, 0)};
+    double change[3];
+    for (int j = 0; j < 3; ++j) {
+      muscle::WrapAction a;
+      change[j] = length_change(pts[static_cast<std::size_t>(j)], pts[static_cast<std::size_t>(j + 1)], o, &a);
+      CHECK(a == muscle::WrapAction::Wrapped);
+    }
+    const int best = static_cast<int>(std::min_element(change, change + 3) - change);
+    REQUIRE(best != 0);  // so that "the first wrapped segment wins" would fail
+    WrappedPath<double> p = ground_path(pts, {o}, {wrap_over(0, 0, 3)});
+    const double L = p.length(q);
+    CHECK(p.wrap_ws.segment[0] == best);
+    double straight = 0;
+    for (int j = 0; j < 3; ++j) straight += (pts[static_cast<std::size_t>(j + 1)] - pts[static_cast<std::size_t>(j)]).norm();
+    CHECK(std::abs(L - (straight + change[best])) < 1e-12);
+    // The range (1-based 1..2, here 0-based 0..1) leaves only the first segment.
+    WrappedPath<double> first_only = ground_path(pts, {o}, {wrap_over(0, 0, 1)});
+    first_only.length(q);
+    CHECK(first_only.wrap_ws.segment[0] == 0);
+  }
+  SECTION("two segments through the cylinder: the first is mandatory even if the other lengthens less") {
+    const muscle::WrapObject<double> o = cylinder_on(0, 0.03, 0.2, Transform<double>());
+    const std::vector<Eigen::Vector3d> pts = {Eigen::Vector3d(0.1, 0.0, 0), Eigen::Vector3d(-0.1, 0.0, 0.01),
+                                              Eigen::Vector3d(0.1, -0.025, 0)};
+    muscle::WrapAction a0, a1;
+    const double c0 = length_change(pts[0], pts[1], o, &a0), c1 = length_change(pts[1], pts[2], o, &a1);
+    REQUIRE(a0 == muscle::WrapAction::MandatoryWrap);
+    REQUIRE(a1 == muscle::WrapAction::MandatoryWrap);
+    REQUIRE(c1 < c0);
+    WrappedPath<double> p = ground_path(pts, {o}, {wrap_over(0, 0, 2)});
+    p.length(q);
+    CHECK(p.wrap_ws.segment[0] == 0);
+    CHECK(p.wrap_ws.chosen[0].action == muscle::WrapAction::MandatoryWrap);
+  }
+  SECTION("an inactive object wraps nothing") {
+    muscle::WrapObject<double> o = cylinder_on(0, 0.03, 0.2, Transform<double>());
+    o.active = false;
+    WrappedPath<double> p = ground_path({Eigen::Vector3d(0.1, 0.0, 0), Eigen::Vector3d(-0.1, 0.0, 0)}, {o}, {wrap_over(0, 0, 1)});
+    CHECK(std::abs(p.length(q) - 0.2) < 1e-15);
+    CHECK(p.ws.num_active == 2);
+  }
+}
+
+TEST_CASE("Two PathWraps: passes until the length settles, and the swap rule", "[muscle][wrap]") {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(1);
+  SECTION("a path over two cylinders side by side wraps both, in passes of the tangent-adjusted branch") {
+    const muscle::WrapObject<double> a = cylinder_on(0, 0.03, 0.2, Transform<double>::translation(Eigen::Vector3d(0.05, 0, 0)));
+    const muscle::WrapObject<double> b = cylinder_on(0, 0.03, 0.2, Transform<double>::translation(Eigen::Vector3d(-0.05, 0, 0)));
+    WrappedPath<double> p =
+        ground_path({Eigen::Vector3d(0.2, 0.0, 0.01), Eigen::Vector3d(-0.2, 0.0, -0.01)}, {a, b}, {wrap_over(0, 0, 1), wrap_over(1, 0, 1)});
+    const double L = p.length(q);
+    REQUIRE(p.ws.num_active == 6);
+    CHECK(p.wrap_ws.chosen[0].wraps());
+    CHECK(p.wrap_ws.chosen[1].wraps());
+    CHECK(p.wrap_ws.passes >= 2);
+    CHECK(p.wrap_ws.passes <= 8);
+    // Nearly planar (1 cm in z over 0.4 m): close to the planar closed form over both tops, d = 0.15
+    // from each end point to its cylinder's axis: two tangents √(d² − R²), two arcs R θ from the
+    // tangent point to the top, θ = π/2 − acos(R/d), and the common tangent of the tops, 0.1 m.
+    const double d = 0.15, R = 0.03;
+    const double theta = kPi / 2 - std::acos(R / d);
+    const double planar = 2 * std::sqrt(d * d - R * R) + 2 * R * theta + 0.1;
+    CHECK(std::abs(L - planar) < 5e-4);
+  }
+  SECTION("first wrap noWrap and second insideRadius on the first pass: the order is swapped") {
+    // B contains the path's second point (within its radius of its axis): insideRadius on the only
+    // segment; A is clear of the segment: noWrap.
+    const muscle::WrapObject<double> a = cylinder_on(0, 0.01, 0.2, Transform<double>::translation(Eigen::Vector3d(0, 0.5, 0)));
+    const muscle::WrapObject<double> b = cylinder_on(0, 0.05, 0.2, Transform<double>::translation(Eigen::Vector3d(-0.1, 0, 0)));
+    WrappedPath<double> p =
+        ground_path({Eigen::Vector3d(0.2, 0.0, 0), Eigen::Vector3d(-0.1, 0.02, 0)}, {a, b}, {wrap_over(0, 0, 1), wrap_over(1, 0, 1)});
+    p.length(q);
+    CHECK(p.wrap_ws.order[0] == 1);
+    CHECK(p.wrap_ws.order[1] == 0);
+    // Swapped, the first applied (B) is insideRadius and the second (A) noWrap: no second swap.
+    CHECK(p.wrap_ws.result[0] == muscle::WrapAction::InsideRadius);
+    CHECK(p.wrap_ws.result[1] == muscle::WrapAction::NoWrap);
+  }
+}
