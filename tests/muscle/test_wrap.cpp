@@ -490,7 +490,7 @@ TEST_CASE("Rajagopal's 42 wrapping muscles against OpenSim's MuscleAnalysis mome
         for (int c = 0; c < 3; ++c) {
           const io::Table& t = tables[static_cast<std::size_t>(c)];
           const double reference = t.values(r, t.column(wrapping[m]->name));
-          const double arm = muscle::moment_arm<double>(couplers, q, g, model.coordinate_index(coordinates[c]), c_work);
+          const double arm = muscle::moment_arm(couplers, q, g, model.coordinate_index(coordinates[c]), c_work);
           const double d = std::abs(arm - reference);
           Worst& w = worst[v][m];
           if (d > w.diff) w = Worst{d, reference, states.time[static_cast<std::size_t>(r)], coordinates[c]};
