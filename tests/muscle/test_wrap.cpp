@@ -85,8 +85,8 @@ TEMPLATE_LIST_TEST_CASE("A path across a cylinder's axis: two tangents and the a
   using S = TestType;
   const double R = 0.03, tol = wrap_tolerance<S>();
   const Eigen::Vector2d p1(0.1, 0.01), p2(-0.07, 0.02);
-  const muscle::SegmentWrap<S> w = muscle::wrap_cylinder<S>(vec<S>(p1.x(), p1.y(), 0), vec<S>(p2.x(), p2.y(), 0), S(R),
-                                                            S(0.2), muscle::WrapQuadrant{}, true);
+  const muscle::SegmentWrap<S> w =
+      muscle::wrap_cylinder<S>(vec<S>(p1.x(), p1.y(), 0), vec<S>(p2.x(), p2.y(), 0), S(R), S(0.2), muscle::WrapQuadrant{}, true);
   REQUIRE(w.action == muscle::WrapAction::MandatoryWrap);
   const PlanarWrap expected = planar_wrap(p1, p2, R, +1);  // over the top (+y), the side the line passes
   CHECK(std::abs(scalar_value(w.surface_length) - R * expected.theta) <= tol * R);
@@ -124,8 +124,8 @@ TEMPLATE_LIST_TEST_CASE("A quadrant forces the side of the wrap", "[muscle][wrap
   using S = TestType;
   const double R = 0.03, tol = wrap_tolerance<S>();
   const muscle::WrapQuadrant plus_y{1, +1}, minus_y{1, -1}, plus_x{0, +1};
-  const Eigen::Vector2d a1(0.1, 0.01), a2(-0.07, 0.02);  // the line crosses the cylinder near +y
-  const Eigen::Vector2d b1(0.1, 0.2), b2(-0.1, 0.2);     // the line clears it on the +y side
+  const Eigen::Vector2d a1(0.1, 0.01), a2(-0.07, 0.02);    // the line crosses the cylinder near +y
+  const Eigen::Vector2d b1(0.1, 0.2), b2(-0.1, 0.2);       // the line clears it on the +y side
   const Eigen::Vector2d c1(0.02, 0.04), c2(-0.025, 0.04);  // close above it: round underneath is > π
   const auto wrap = [&](const Eigen::Vector2d& p1, const Eigen::Vector2d& p2, const muscle::WrapQuadrant& q) {
     return muscle::wrap_cylinder<S>(vec<S>(p1.x(), p1.y(), 0), vec<S>(p2.x(), p2.y(), 0), S(R), S(0.2), q, true);
@@ -259,8 +259,8 @@ template <class S> struct WrappedPath {
 
 }  // namespace
 
-TEMPLATE_LIST_TEST_CASE("A path over a pulley: L and the moment arm in closed form on and off the cylinder",
-                        "[muscle][wrap]", stance::testing::Scalars) {
+TEMPLATE_LIST_TEST_CASE("A path over a pulley: L and the moment arm in closed form on and off the cylinder", "[muscle][wrap]",
+                        stance::testing::Scalars) {
   using S = TestType;
   // P1 on ground at (b, 0, 0), P2 on the arm at (b, 0, 0), a cylinder of radius R about the pin
   // axis on ground. The chord passes b cos(θ/2) from the axis; it wraps for θ > θ0 = 2 acos(R/b),
@@ -368,7 +368,8 @@ WrappedPath<double> knee_path(int num_wraps = 1) {
   path.points = {point_on(0, Eigen::Vector3d(0.03, 0.1, 0.01)), point_on(1, Eigen::Vector3d(0.04, -0.2, 0.005)),
                  point_on(2, Eigen::Vector3d(0.035, -0.1, -0.01))};
   std::vector<muscle::WrapObject<double>> objects{cylinder_on(
-      1, 0.025, 0.1, Transform<double>(body_fixed_xyz_rotation<double>(Eigen::Vector3d(0.1, 0.15, 0)), Eigen::Vector3d(0, -0.4, 0)))};
+      1, 0.025, 0.1,
+      Transform<double>(body_fixed_xyz_rotation<double>(Eigen::Vector3d(0.1, 0.15, 0)), Eigen::Vector3d(0, -0.4, 0)))};
   path.wraps = {wrap_over(0, 0, 2)};
   if (num_wraps == 2) {
     // A second cylinder on the shank, below the knee, that the last segment wraps over too.
@@ -457,7 +458,8 @@ TEST_CASE("Rajagopal's 42 wrapping muscles against OpenSim's MuscleAnalysis mome
     if (end == std::string::npos || end + 6 != label.size()) continue;
     const std::size_t begin = label.rfind('/', end - 1);
     const std::string name = label.substr(begin + 1, end - begin - 1);
-    if (model.has_coordinate(name)) q_column[static_cast<std::size_t>(model.coordinate_index(name))] = static_cast<Eigen::Index>(k);
+    if (model.has_coordinate(name))
+      q_column[static_cast<std::size_t>(model.coordinate_index(name))] = static_cast<Eigen::Index>(k);
   }
   for (int i = 0; i < model.nq(); ++i) REQUIRE(q_column[static_cast<std::size_t>(i)] >= 0);
   const char* coordinates[3] = {"hip_flexion_r", "knee_angle_r", "ankle_angle_r"};
@@ -506,8 +508,8 @@ TEST_CASE("Rajagopal's 42 wrapping muscles against OpenSim's MuscleAnalysis mome
     const Worst& b = worst[1][m];
     if (a.diff > 0 || b.diff > 0)
       std::cout << "  " << wrapping[m]->name << " (" << wrapping[m]->path.wraps.size() << " wrap(s)) " << a.diff << " ("
-                << a.coordinate << ", OpenSim " << a.reference << ", t " << a.time << ") | " << b.diff << " ("
-                << b.coordinate << ", t " << b.time << ")\n";
+                << a.coordinate << ", OpenSim " << a.reference << ", t " << a.time << ") | " << b.diff << " (" << b.coordinate
+                << ", t " << b.time << ")\n";
     for (int v = 0; v < 2; ++v) overall[v] = std::max(overall[v], worst[v][m].diff);
   }
   CHECK(compared == 3 * 42 * static_cast<int>(states.time.size()));
@@ -573,9 +575,9 @@ template <class F> std::string file_error(F read, const std::string& file, int l
 }  // namespace
 
 TEST_CASE("osim wrap objects: the 4.x and 4.0-beta layouts, ground's too, every property", "[muscle][wrap][io]") {
-  const std::string text = v4_wrap_model(
-      "<WrapSphere name=\"ball\"><radius>0.03</radius></WrapSphere><WrapCylinderObst name=\"obst\"/>", kCylinder,
-      path_wrap("knee_cyl"));
+  const std::string text =
+      v4_wrap_model("<WrapSphere name=\"ball\"><radius>0.03</radius></WrapSphere><WrapCylinderObst name=\"obst\"/>", kCylinder,
+                    path_wrap("knee_cyl"));
   const io::OsimModel m = io::read_osim_text(text, "wrap.osim");
   REQUIRE(m.wrap_objects.size() == 2);
   const muscle::WrapObject<double>& ball = m.wrap_objects[0];
@@ -647,16 +649,16 @@ TEST_CASE("osim wrap objects: bad input is a FileError at the element", "[muscle
   const std::vector<Case> cases = {
       {"zero radius", v4_wrap_model("", "<WrapCylinder name=\"c\"><radius>0</radius></WrapCylinder>", ""), "<radius>0",
        "WrapCylinder 'c' on body 'thigh': <radius> is 0, must be positive"},
-      {"negative length", v4_wrap_model("", "<WrapCylinder name=\"c\"><length>-0.1</length></WrapCylinder>", ""),
-       "<length>-0.1", "<length> is -0.1, must be positive"},
-      {"bad quadrant", v4_wrap_model("", "<WrapCylinder name=\"c\"><quadrant>+q</quadrant></WrapCylinder>", ""),
-       "<quadrant>+q", "<quadrant> is '+q'"},
+      {"negative length", v4_wrap_model("", "<WrapCylinder name=\"c\"><length>-0.1</length></WrapCylinder>", ""), "<length>-0.1",
+       "<length> is -0.1, must be positive"},
+      {"bad quadrant", v4_wrap_model("", "<WrapCylinder name=\"c\"><quadrant>+q</quadrant></WrapCylinder>", ""), "<quadrant>+q",
+       "<quadrant> is '+q'"},
       {"duplicate", v4_wrap_model("<WrapCylinder name=\"c\"/>", "<WrapCylinder name=\"c\"/>", ""),
        "<WrapCylinder name=\"c\"/></objects></WrapObjectSet></Body>", "duplicate wrap object name 'c'"},
       {"unknown object", v4_wrap_model("", kCylinder, path_wrap("nothing")), "<PathWrap name=\"w\">",
        "muscle 'vas': PathWrap names wrap object 'nothing', which no body of the model has"},
-      {"unsupported kind used", v4_wrap_model("<WrapCylinderObst name=\"obst\"/>", "", path_wrap("obst")),
-       "<WrapCylinderObst", "muscle 'vas' wraps over WrapCylinderObst 'obst'"},
+      {"unsupported kind used", v4_wrap_model("<WrapCylinderObst name=\"obst\"/>", "", path_wrap("obst")), "<WrapCylinderObst",
+       "muscle 'vas' wraps over WrapCylinderObst 'obst'"},
       {"sphere used", v4_wrap_model("<WrapSphere name=\"ball\"/>", "", path_wrap("ball")), "<WrapSphere",
        "stance wraps over WrapCylinder only"},
   };
@@ -743,8 +745,8 @@ TEST_CASE("Two PathWraps: passes until the length settles, and the swap rule", "
   SECTION("a path over two cylinders side by side wraps both, in passes of the tangent-adjusted branch") {
     const muscle::WrapObject<double> a = cylinder_on(0, 0.03, 0.2, Transform<double>::translation(Eigen::Vector3d(0.05, 0, 0)));
     const muscle::WrapObject<double> b = cylinder_on(0, 0.03, 0.2, Transform<double>::translation(Eigen::Vector3d(-0.05, 0, 0)));
-    WrappedPath<double> p =
-        ground_path({Eigen::Vector3d(0.2, 0.0, 0.01), Eigen::Vector3d(-0.2, 0.0, -0.01)}, {a, b}, {wrap_over(0, 0, 1), wrap_over(1, 0, 1)});
+    WrappedPath<double> p = ground_path({Eigen::Vector3d(0.2, 0.0, 0.01), Eigen::Vector3d(-0.2, 0.0, -0.01)}, {a, b},
+                                        {wrap_over(0, 0, 1), wrap_over(1, 0, 1)});
     const double L = p.length(q);
     REQUIRE(p.ws.num_active == 6);
     CHECK(p.wrap_ws.chosen[0].wraps());
@@ -764,8 +766,8 @@ TEST_CASE("Two PathWraps: passes until the length settles, and the swap rule", "
     // segment; A is clear of the segment: noWrap.
     const muscle::WrapObject<double> a = cylinder_on(0, 0.01, 0.2, Transform<double>::translation(Eigen::Vector3d(0, 0.5, 0)));
     const muscle::WrapObject<double> b = cylinder_on(0, 0.05, 0.2, Transform<double>::translation(Eigen::Vector3d(-0.1, 0, 0)));
-    WrappedPath<double> p =
-        ground_path({Eigen::Vector3d(0.2, 0.0, 0), Eigen::Vector3d(-0.1, 0.02, 0)}, {a, b}, {wrap_over(0, 0, 1), wrap_over(1, 0, 1)});
+    WrappedPath<double> p = ground_path({Eigen::Vector3d(0.2, 0.0, 0), Eigen::Vector3d(-0.1, 0.02, 0)}, {a, b},
+                                        {wrap_over(0, 0, 1), wrap_over(1, 0, 1)});
     p.length(q);
     CHECK(p.wrap_ws.order[0] == 1);
     CHECK(p.wrap_ws.order[1] == 0);

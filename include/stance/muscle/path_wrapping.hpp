@@ -89,8 +89,8 @@ void check_path_wraps(const Model<S>& model, const GeometryPath& path, const std
     const WrapObject<double>& o = objects[static_cast<std::size_t>(pw.wrap_object)];
     require(o.kind == WrapKind::Cylinder, "path wrap over '", o.name, "': ", wrap_kind_name(o.kind),
             " is not supported (only WrapCylinder)");
-    require(o.body_index >= 0 && o.body_index < model.num_bodies(), "path wrap over '", o.name, "': body index ",
-            o.body_index, " is not a body of the model");
+    require(o.body_index >= 0 && o.body_index < model.num_bodies(), "path wrap over '", o.name, "': body index ", o.body_index,
+            " is not a body of the model");
   }
 }
 
@@ -100,15 +100,13 @@ void check_path_wraps(const Model<S>& model, const GeometryPath& path, const std
 /// OpenSim version whose cylinder wrap to follow (wrap_cylinder.hpp).
 /// @throws std::invalid_argument if a wrap object is unresolved, not a cylinder, or the workspaces do
 ///         not fit the path.
-template <class S>
-void apply_path_wraps(const Model<S>& model, const Data<S>& data, const GeometryPath& path,
-                      const std::vector<WrapObject<double>>& objects, PathWorkspace<S>& ws, WrapWorkspace<S>& wrap_ws,
-                      CylinderAlgorithm algorithm = CylinderAlgorithm::OpenSim45) {
+template <class S> void apply_path_wraps(const Model<S>& model, const Data<S>& data, const GeometryPath& path,
+                                         const std::vector<WrapObject<double>>& objects, PathWorkspace<S>& ws,
+                                         WrapWorkspace<S>& wrap_ws, CylinderAlgorithm algorithm = CylinderAlgorithm::OpenSim45) {
   const int n = static_cast<int>(path.wraps.size());
   wrap_ws.passes = 0;
   if (n == 0) return;
-  require(wrap_ws.fits(path), "apply_path_wraps: the wrap workspace holds ", wrap_ws.order.size(),
-          " wraps, the path has ", n);
+  require(wrap_ws.fits(path), "apply_path_wraps: the wrap workspace holds ", wrap_ws.order.size(), " wraps, the path has ", n);
   check_path_wraps(model, path, objects);
   for (int i = 0; i < n; ++i) {
     wrap_ws.order[static_cast<std::size_t>(i)] = i;
@@ -161,8 +159,7 @@ void apply_path_wraps(const Model<S>& model, const Data<S>& data, const Geometry
           break;
         }
         if (trial.action == WrapAction::Wrapped) {
-          const double change = scalar_value((X_GW.apply(trial.r1_W) - a.p_GoP_G).norm()) +
-                                scalar_value(trial.surface_length) +
+          const double change = scalar_value((X_GW.apply(trial.r1_W) - a.p_GoP_G).norm()) + scalar_value(trial.surface_length) +
                                 scalar_value((b.p_GoP_G - X_GW.apply(trial.r2_W)).norm()) -
                                 scalar_value((b.p_GoP_G - a.p_GoP_G).norm());
           if (change < least_change) {
@@ -204,10 +201,10 @@ void apply_path_wraps(const Model<S>& model, const Data<S>& data, const Geometry
 /// The current path at q with wrapping and its length L (m): select_active_points, apply_path_wraps,
 /// measure_segments. Call forward_kinematics(model, data, q) first.
 /// @throws std::invalid_argument as apply_path_wraps and measure_segments.
-template <class S, class Q>
-S compute_path(const Model<S>& model, const Data<S>& data, const GeometryPath& path,
-               const std::vector<WrapObject<double>>& objects, const Eigen::MatrixBase<Q>& q, PathWorkspace<S>& ws,
-               WrapWorkspace<S>& wrap_ws, CylinderAlgorithm algorithm = CylinderAlgorithm::OpenSim45) {
+template <class S, class Q> S compute_path(const Model<S>& model, const Data<S>& data, const GeometryPath& path,
+                                           const std::vector<WrapObject<double>>& objects, const Eigen::MatrixBase<Q>& q,
+                                           PathWorkspace<S>& ws, WrapWorkspace<S>& wrap_ws,
+                                           CylinderAlgorithm algorithm = CylinderAlgorithm::OpenSim45) {
   select_active_points(model, data, path, q, ws);
   apply_path_wraps(model, data, path, objects, ws, wrap_ws, algorithm);
   return measure_segments(ws);

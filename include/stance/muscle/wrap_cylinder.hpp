@@ -35,9 +35,8 @@ template <class S> S normalize_or_zero(Vector3<S>& v) {
 /// The points of the lines P1P2 and P3P4 closest to each other (OpenSim's WrapMath::IntersectLines):
 /// on12 = P1 + s (P2 − P1) and on34 = P3 + t (P4 − P3). Returns false, with NaN parameters and points,
 /// when the lines are parallel (|d̂12 × d̂34|² ≤ 2e-13, OpenSim's ROUNDOFF_ERROR).
-template <class S>
-bool closest_points_of_lines(const Vector3<S>& p1, const Vector3<S>& p2, const Vector3<S>& p3, const Vector3<S>& p4,
-                             Vector3<S>& on12, S& s, Vector3<S>& on34, S& t) {
+template <class S> bool closest_points_of_lines(const Vector3<S>& p1, const Vector3<S>& p2, const Vector3<S>& p3,
+                                                const Vector3<S>& p4, Vector3<S>& on12, S& s, Vector3<S>& on34, S& t) {
   Vector3<S> d12 = p2 - p1, d34 = p4 - p3;
   const S n12 = normalize_or_zero(d12), n34 = normalize_or_zero(d34);
   const Vector3<S> c = d12.cross(d34);
@@ -102,10 +101,9 @@ enum class CylinderAlgorithm { OpenSim45, OpenSim40 };
 /// spiral's first chord within 0.1° (at most 100 moves), as OpenSim does for paths with two or more
 /// PathWraps. The surface length is √((Rθ)² + Δz²), θ = atan2((u × v)·z, u·v) between the radial
 /// directions u, v of r1, r2 (2π − θ on the long side), Δz = (r2 − r1)·z.
-template <class S>
-SegmentWrap<S> wrap_cylinder(const Vector3<S>& p1, const Vector3<S>& p2, const S& radius, const S& length,
-                             const WrapQuadrant& quadrant, bool single_cord,
-                             CylinderAlgorithm algorithm = CylinderAlgorithm::OpenSim45) {
+template <class S> SegmentWrap<S> wrap_cylinder(const Vector3<S>& p1, const Vector3<S>& p2, const S& radius, const S& length,
+                                                const WrapQuadrant& quadrant, bool single_cord,
+                                                CylinderAlgorithm algorithm = CylinderAlgorithm::OpenSim45) {
   using std::atan2;
   using std::sqrt;
   SegmentWrap<S> out;
@@ -121,10 +119,9 @@ SegmentWrap<S> wrap_cylinder(const Vector3<S>& p1, const Vector3<S>& p2, const S
   const S half = length / S(2);
   Vector3<S> near12, near00;
   S t12, t00;
-  detail::closest_points_of_lines<S>(p1, p2, Vector3<S>(S(0), S(0), -half), Vector3<S>(S(0), S(0), half), near12,
-                                     t12, near00, t00);
-  const bool crosses = scalar_value((near12 - near00).squaredNorm()) < r2v && scalar_value(t12) > 0.0 &&
-                       scalar_value(t12) < 1.0;
+  detail::closest_points_of_lines<S>(p1, p2, Vector3<S>(S(0), S(0), -half), Vector3<S>(S(0), S(0), half), near12, t12, near00,
+                                     t00);
+  const bool crosses = scalar_value((near12 - near00).squaredNorm()) < r2v && scalar_value(t12) > 0.0 && scalar_value(t12) < 1.0;
   WrapAction action = WrapAction::Wrapped;
   const bool constrained = quadrant.constrained();
   if (!constrained) {
@@ -209,8 +206,8 @@ SegmentWrap<S> wrap_cylinder(const Vector3<S>& p1, const Vector3<S>& p2, const S
     detail::normalize_or_zero(u1b);
     detail::normalize_or_zero(u2a);
     detail::normalize_or_zero(u2b);
-    const double dot1 = scalar_value(u1a.dot(u2a)), dot2 = scalar_value(u1a.dot(u2b)),
-                 dot3 = scalar_value(u1b.dot(u2a)), dot4 = scalar_value(u1b.dot(u2b));
+    const double dot1 = scalar_value(u1a.dot(u2a)), dot2 = scalar_value(u1a.dot(u2b)), dot3 = scalar_value(u1b.dot(u2a)),
+                 dot4 = scalar_value(u1b.dot(u2b));
     if (dot1 > dot2 && dot1 > dot3 && dot1 > dot4) {
       r1 = r1a;
       r2 = r2a;

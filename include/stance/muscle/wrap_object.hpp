@@ -84,13 +84,13 @@ template <class S> struct WrapObject {
   std::string body;     ///< the body's name, as the file gives it
   int body_index = -1;  ///< the body's index in the model (Model::body_index); -1 until resolved
   Transform<S> X_BW;
-  bool active = true;   ///< OpenSim's `active`: an inactive object wraps nothing
+  bool active = true;  ///< OpenSim's `active`: an inactive object wraps nothing
   WrapQuadrant quadrant;
-  S radius = S(0);      ///< cylinder, sphere; torus: the tube's (inner) radius
-  S length = S(0);      ///< cylinder: axial length, centred on Wo
-  S outer_radius = S(0);  ///< torus: the radius of the tube's centre circle
+  S radius = S(0);                             ///< cylinder, sphere; torus: the tube's (inner) radius
+  S length = S(0);                             ///< cylinder: axial length, centred on Wo
+  S outer_radius = S(0);                       ///< torus: the radius of the tube's centre circle
   Vector3<S> dimensions = Vector3<S>::Zero();  ///< ellipsoid: semi-axes along x_W, y_W, z_W
-  int line = 0;         ///< line of the object's element in its file (0 if built in code)
+  int line = 0;                                ///< line of the object's element in its file (0 if built in code)
 
   template <class S2> WrapObject<S2> cast() const {
     WrapObject<S2> out;

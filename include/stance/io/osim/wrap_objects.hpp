@@ -43,15 +43,15 @@ struct OsimWrapObjects {
 namespace detail::osim {
 
 /// Reads one wrap object element of kind `kind` on body `body`.
-inline muscle::WrapObject<double> read_wrap_object(const TextReader& text, const pugi::xml_node& e,
-                                                   muscle::WrapKind kind, const std::string& body) {
+inline muscle::WrapObject<double> read_wrap_object(const TextReader& text, const pugi::xml_node& e, muscle::WrapKind kind,
+                                                   const std::string& body) {
   muscle::WrapObject<double> o;
   o.name = e.attribute("name").value();
   o.kind = kind;
   o.body = body;
   o.line = text.at(e).line;
-  const std::string owner = std::string(muscle::wrap_kind_name(kind)) + " " + single_quoted(o.name) + " on body " +
-                            single_quoted(body);
+  const std::string owner =
+      std::string(muscle::wrap_kind_name(kind)) + " " + single_quoted(o.name) + " on body " + single_quoted(body);
   if (o.name.empty()) fail_at(text.at(e), muscle::wrap_kind_name(kind), " on body ", single_quoted(body), " has no name");
   o.X_BW = Transform<double>(body_fixed_xyz_rotation<double>(text.vec3_or(e, "xyz_body_rotation", owner)),
                              text.vec3_or(e, "translation", owner));
@@ -80,8 +80,7 @@ inline muscle::WrapObject<double> read_wrap_object(const TextReader& text, const
     case muscle::WrapKind::Ellipsoid: {
       const pugi::xml_node d = text.property(e, "dimensions");
       o.dimensions = d ? text.vec3(d, owner) : Eigen::Vector3d(-1.0, -1.0, -1.0);
-      if (!(o.dimensions.minCoeff() > 0.0))
-        fail_at(text.at(d ? d : e), owner, ": <dimensions> must be three positive semi-axes");
+      if (!(o.dimensions.minCoeff() > 0.0)) fail_at(text.at(d ? d : e), owner, ": <dimensions> must be three positive semi-axes");
       break;
     }
   }
@@ -178,9 +177,8 @@ inline void resolve_path_wraps(const OsimWrapObjects& set, const std::string& mu
     }
     const muscle::WrapObject<double>& o = set.objects[static_cast<std::size_t>(index)];
     if (o.kind != muscle::WrapKind::Cylinder)
-      fail_at(FileLocation{set.file, o.line, 0}, "muscle ", single_quoted(muscle), " wraps over ",
-              muscle::wrap_kind_name(o.kind), " ", single_quoted(o.name), " (PathWrap at line ", pw.line,
-              "): stance wraps over WrapCylinder only");
+      fail_at(FileLocation{set.file, o.line, 0}, "muscle ", single_quoted(muscle), " wraps over ", muscle::wrap_kind_name(o.kind),
+              " ", single_quoted(o.name), " (PathWrap at line ", pw.line, "): stance wraps over WrapCylinder only");
     pw.wrap_object = index;
   }
 }
