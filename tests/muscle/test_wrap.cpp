@@ -776,3 +776,21 @@ TEST_CASE("Two PathWraps: passes until the length settles, and the swap rule", "
     CHECK(p.wrap_ws.result[1] == muscle::WrapAction::NoWrap);
   }
 }
+
+TEST_CASE("A long wrap walked backwards: OpenSim 4.5's signed angle, reproduced", "[muscle][wrap]") {
+  // Quadrant −y forces P1 → P2 round underneath, an arc of 3.544 rad (> π: OpenSim's long wrap).
+  // OpenSim 4.5 takes θ = 2π − θs with θs the *signed* angle from r1 to r2; walked the other way θs
+  // is negative and θ becomes 2π + |θs| = 9.022 rad. OpenSim 4.0 (unsigned θ) gives 3.544 both ways.
+  // stance follows 4.5 by default, this included (docs/muscles.md#wrapping).
+  const double R = 0.03;
+  const Eigen::Vector3d a(0.02, 0.04, 0), b(-0.025, 0.04, 0);
+  const muscle::WrapQuadrant minus_y{1, -1};
+  const double expected = planar_wrap(a.head<2>(), b.head<2>(), R, -1).theta;
+  const auto theta = [&](const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, muscle::CylinderAlgorithm alg) {
+    return muscle::wrap_cylinder<double>(p1, p2, R, 0.2, minus_y, true, alg).surface_length / R;
+  };
+  CHECK(std::abs(theta(a, b, muscle::CylinderAlgorithm::OpenSim45) - expected) < 1e-12);
+  CHECK(std::abs(theta(b, a, muscle::CylinderAlgorithm::OpenSim45) - (4 * kPi - expected)) < 1e-12);
+  CHECK(std::abs(theta(a, b, muscle::CylinderAlgorithm::OpenSim40) - expected) < 1e-12);
+  CHECK(std::abs(theta(b, a, muscle::CylinderAlgorithm::OpenSim40) - expected) < 1e-12);
+}
