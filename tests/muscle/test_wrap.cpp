@@ -440,7 +440,8 @@ TEST_CASE("g equals −∂L/∂q by autodiff where the single cord is the geodes
 TEST_CASE("Rajagopal's 42 wrapping muscles against OpenSim's MuscleAnalysis moment arms", "[muscle][wrap][opensim]") {
   // The bundled MuscleAnalysis files come from OpenSim 4.0-beta (2018), whose cylinder wrap always
   // adjusted the tangent points (0.1°) and took θ unsigned; stance follows 4.5 (the single cord for
-  // a path with one PathWrap). The differences below are that change of algorithm (docs/muscles.md#wrapping).
+  // a path with one PathWrap) and offers 4.0's (docs/muscles.md#against-opensim). The moment arm is
+  // OpenSim's: c_kᵀ g with the coupling vector of the patella couplers.
   const std::string dir = stance::testing::data_path("running_rajagopal2016_subject01/");
   const io::OsimModel file = io::read_osim(dir + "subject01_RRA_Adjusted.osim");
   const Model<double>& model = file.model;
@@ -513,8 +514,16 @@ TEST_CASE("Rajagopal's 42 wrapping muscles against OpenSim's MuscleAnalysis mome
     for (int v = 0; v < 2; ++v) overall[v] = std::max(overall[v], worst[v][m].diff);
   }
   CHECK(compared == 3 * 42 * static_cast<int>(states.time.size()));
-  CHECK(overall[0] < 1e-3);
-  CHECK(overall[1] < 1e-3);
+  // 4.5's algorithm against the 2018 files: the single cord instead of adjusted tangent points,
+  // measured worst 4.1e-4 m (addmagIsch_r, hip).
+  CHECK(overall[0] < 5e-4);
+  // 4.0's algorithm: every one-wrap muscle to the files' rounding (8 decimals, 5e-9 m; measured
+  // 5.2e-9 m). The two-wrap gastrocnemii keep an unexplained residual (measured 8.9e-6 and
+  // 1.1e-4 m, docs/muscles.md#against-opensim).
+  for (std::size_t m = 0; m < wrapping.size(); ++m) {
+    INFO(wrapping[m]->name);
+    CHECK(worst[1][m].diff < (wrapping[m]->path.wraps.size() == 1 ? 1e-8 : 2e-4));
+  }
 }
 
 namespace {
