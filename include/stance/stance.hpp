@@ -17,5 +17,6 @@
 #include "stance/model/data.hpp"
 #include "stance/model/model.hpp"
 #include "stance/model/model_constraints.hpp"
+#include "stance/muscle/path_wrapping.hpp"
 #include "stance/solver/constrained_solver.hpp"
 #include "stance/solver/weighted_solver.hpp"
