@@ -426,3 +426,46 @@ TEST_CASE("muscle paths: length, speed and generalized force of 92 muscles alloc
   check_allocates_nothing(frame);
 }
 #endif
+
+#ifdef STANCE_ALLOCATION_LOADED_MODEL
+#include <stance/muscle/path_wrapping.hpp>
+
+TEST_CASE("muscle wrapping: Rajagopal's 42 wrapping paths allocate nothing", "[allocation][muscle]") {
+  const stance::io::OsimModel file =
+      stance::io::read_osim(std::string(STANCE_DATA_DIR) + "/running_rajagopal2016_subject01/subject01_RRA_Adjusted.osim");
+  const stance::Model<double>& model = file.model;
+  stance::Data<double> data(model);
+  std::vector<const stance::io::OsimMuscle*> wrapping;
+  for (const auto& m : file.muscles)
+    if (!m.path.wraps.empty()) wrapping.push_back(&m);
+  REQUIRE(wrapping.size() == 42);
+  std::vector<stance::muscle::PathWorkspace<double>> ws;
+  std::vector<stance::muscle::WrapWorkspace<double>> wrap_ws;
+  for (const auto* m : wrapping) {
+    ws.emplace_back(model, m->path);
+    wrap_ws.emplace_back(m->path);
+  }
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(model.nv(), 42);
+  Eigen::VectorXd L(42);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(model.nq());
+  q(model.coordinate_index("hip_flexion_r")) = 0.6;  // the gluteal and adductor cylinders engage
+  q(model.coordinate_index("knee_angle_r")) = 1.2;   // the knee extensors wrap the femoral cylinder
+  q(model.coordinate_index("knee_angle_l")) = 0.3;
+  int wrapped = 0;
+  auto frame = [&] {
+    stance::forward_kinematics(model, data, q);
+    G.setZero();
+    wrapped = 0;
+    for (std::size_t m = 0; m < wrapping.size(); ++m) {
+      const Eigen::Index j = static_cast<Eigen::Index>(m);
+      L(j) = stance::muscle::compute_path(model, data, wrapping[m]->path, file.wrap_objects, q, ws[m], wrap_ws[m]);
+      stance::muscle::add_generalized_force(model, data, ws[m], 1.0, G.col(j));
+      for (const auto& c : wrap_ws[m].chosen) wrapped += c.wraps();
+    }
+  };
+  frame();
+  CHECK(wrapped > 10);
+  CHECK(L.minCoeff() > 0.0);
+  check_allocates_nothing(frame);
+}
+#endif
