@@ -12,6 +12,7 @@
 #include <stance/io/osim/wrap_objects.hpp>
 #include <stance/io/storage.hpp>
 #include <stance/muscle/path_wrapping.hpp>
+#include <stance/muscle/wrap_sphere.hpp>
 
 #include <catch2/catch.hpp>
 
@@ -668,8 +669,8 @@ TEST_CASE("osim wrap objects: bad input is a FileError at the element", "[muscle
        "muscle 'vas': PathWrap names wrap object 'nothing', which no body of the model has"},
       {"unsupported kind used", v4_wrap_model("<WrapCylinderObst name=\"obst\"/>", "", path_wrap("obst")), "<WrapCylinderObst",
        "muscle 'vas' wraps over WrapCylinderObst 'obst'"},
-      {"sphere used", v4_wrap_model("<WrapSphere name=\"ball\"/>", "", path_wrap("ball")), "<WrapSphere",
-       "stance wraps over WrapCylinder only"},
+      {"torus used", v4_wrap_model("<WrapTorus name=\"ring\"/>", "", path_wrap("ring")), "<WrapTorus",
+       "stance wraps over WrapCylinder and WrapSphere only"},
   };
   for (const Case& c : cases) {
     INFO(c.what);
@@ -802,4 +803,63 @@ TEST_CASE("A long wrap walked backwards: OpenSim 4.5's signed angle, reproduced"
   CHECK(std::abs(theta(b, a, muscle::CylinderAlgorithm::OpenSim45) - (4 * kPi - expected)) < 1e-12);
   CHECK(std::abs(theta(a, b, muscle::CylinderAlgorithm::OpenSim40) - expected) < 1e-12);
   CHECK(std::abs(theta(b, a, muscle::CylinderAlgorithm::OpenSim40) - expected) < 1e-12);
+}
+
+TEMPLATE_LIST_TEST_CASE("A segment through a sphere: two tangents and the great-circle arc", "[muscle][wrap]",
+                        stance::testing::Scalars) {
+  using S = TestType;
+  const double R = 0.03, tol = wrap_tolerance<S>();
+  const Eigen::Vector2d a1(0.1, 0.01), a2(-0.07, 0.02);
+  // In the plane z = 0 through the centre the wrap is the cylinder's planar one; turned by any
+  // rotation about the centre it has the same length and stays tangent.
+  const Eigen::Matrix3d turn = (Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())).toRotationMatrix();
+  for (const Eigen::Matrix3d& Q : {Eigen::Matrix3d(Eigen::Matrix3d::Identity()), turn}) {
+    const Eigen::Vector3d q1 = Q * Eigen::Vector3d(a1.x(), a1.y(), 0), q2 = Q * Eigen::Vector3d(a2.x(), a2.y(), 0);
+    const Vector3<S> P1 = vec<S>(q1.x(), q1.y(), q1.z()), P2 = vec<S>(q2.x(), q2.y(), q2.z());
+    const muscle::SegmentWrap<S> w = muscle::wrap_sphere<S>(P1, P2, S(R), muscle::WrapQuadrant{});
+    REQUIRE(w.action == muscle::WrapAction::Wrapped);  // OpenSim's sphere calls a piercing segment "wrapped"
+    const PlanarWrap expected = planar_wrap(a1, a2, R, +1);
+    CHECK(std::abs(scalar_value(w.surface_length) - R * expected.theta) <= tol * R);
+    const double total = scalar_value((w.r1_W - P1).norm() + w.surface_length + (P2 - w.r2_W).norm());
+    CHECK(std::abs(total - expected.length(R)) <= tol * expected.length(R));
+    for (const auto& [p, r] : {std::pair(P1, w.r1_W), std::pair(P2, w.r2_W)}) {
+      CHECK(std::abs(scalar_value(r.norm()) - R) <= tol * R);
+      CHECK(std::abs(scalar_value(r.dot(p - r))) <= tol * R * scalar_value((p - r).norm()));
+    }
+  }
+  // A segment that passes beside the sphere, one that stops short of it, and an end point inside.
+  const muscle::WrapQuadrant all;
+  CHECK(muscle::wrap_sphere<S>(vec<S>(0.1, 0.05, 0), vec<S>(-0.1, 0.05, 0), S(R), all).action == muscle::WrapAction::NoWrap);
+  CHECK(muscle::wrap_sphere<S>(vec<S>(0.2, 0.01, 0), vec<S>(0.1, 0.01, 0), S(R), all).action == muscle::WrapAction::NoWrap);
+  CHECK(muscle::wrap_sphere<S>(vec<S>(0.01, 0.0, 0.0), vec<S>(-0.1, 0.01, 0), S(R), all).action ==
+        muscle::WrapAction::InsideRadius);
+  // Quadrant −y with both end points above: round underneath (the clockwise closed form).
+  const muscle::SegmentWrap<S> under =
+      muscle::wrap_sphere<S>(vec<S>(a1.x(), a1.y(), 0), vec<S>(a2.x(), a2.y(), 0), S(R), muscle::WrapQuadrant{1, -1});
+  CHECK(under.action == muscle::WrapAction::Wrapped);
+  CHECK(std::abs(scalar_value(under.surface_length) - R * planar_wrap(a1, a2, R, -1).theta) <= tol * R);
+}
+
+TEST_CASE("A path over a sphere on a pulley: L, and g against autodiff", "[muscle][wrap]") {
+  // The pulley of the cylinder tests with a sphere instead: in the plane of the motion the sphere
+  // acts as the cylinder (L and the moment arm −R once wrapped); out of that plane the point-pair g
+  // equals −∂L/∂q (the sphere's tangent points are the geodesic's: its great circle is).
+  muscle::GeometryPath path;
+  path.points = {point_on(0, Eigen::Vector3d(0.1, 0, 0)), point_on(1, Eigen::Vector3d(0.1, 0, 0.02))};
+  path.wraps = {wrap_over(0, 0, 1)};
+  muscle::WrapObject<double> ball = cylinder_on(0, 0.03, 0.0, Transform<double>());
+  ball.kind = muscle::WrapKind::Sphere;
+  WrappedPath<double> p(pulley_model<double>(), path, {ball});
+  WrappedPath<AutoDiff1> ad(pulley_model<AutoDiff1>(), path, {ball});
+  int wrapped = 0;
+  for (const double theta : {1.0, 2.6, 2.9, 3.1}) {
+    Eigen::VectorXd q(1);
+    q << theta;
+    const double g = p.force(q)(0);
+    wrapped += p.wrap_ws.chosen[0].wraps();
+    const double dL = ad.length(seeded(q, Eigen::VectorXd::Ones(1))).derivatives()(0);
+    INFO("theta " << theta);
+    CHECK(std::abs(g + dL) < 1e-12);
+  }
+  CHECK(wrapped == 3);
 }

@@ -17,6 +17,7 @@
 #include "stance/muscle/path_kinematics.hpp"
 #include "stance/muscle/wrap_cylinder.hpp"
 #include "stance/muscle/wrap_object.hpp"
+#include "stance/muscle/wrap_sphere.hpp"
 
 #include <cmath>
 #include <limits>
@@ -79,7 +80,7 @@ template <class S> int position_of(const PathWorkspace<S>& ws, int point) {
 }  // namespace detail
 
 /// The wrap object of each PathWrap of `path`, checked: resolved (PathWrap::wrap_object in range), a
-/// cylinder (the one shape with an algorithm), and on a body of `model`.
+/// cylinder or a sphere (the shapes with an algorithm), and on a body of `model`.
 /// @throws std::invalid_argument naming the wrap object otherwise.
 template <class S>
 void check_path_wraps(const Model<S>& model, const GeometryPath& path, const std::vector<WrapObject<double>>& objects) {
@@ -87,8 +88,8 @@ void check_path_wraps(const Model<S>& model, const GeometryPath& path, const std
     require(pw.wrap_object >= 0 && static_cast<std::size_t>(pw.wrap_object) < objects.size(), "path wrap over '",
             pw.wrap_object_name, "': the wrap object is not resolved (index ", pw.wrap_object, " of ", objects.size(), ")");
     const WrapObject<double>& o = objects[static_cast<std::size_t>(pw.wrap_object)];
-    require(o.kind == WrapKind::Cylinder, "path wrap over '", o.name, "': ", wrap_kind_name(o.kind),
-            " is not supported (only WrapCylinder)");
+    require(o.kind == WrapKind::Cylinder || o.kind == WrapKind::Sphere, "path wrap over '", o.name, "': ", wrap_kind_name(o.kind),
+            " is not supported (WrapCylinder and WrapSphere are)");
     require(o.body_index >= 0 && o.body_index < model.num_bodies(), "path wrap over '", o.name, "': body index ", o.body_index,
             " is not a body of the model");
   }
@@ -150,8 +151,10 @@ template <class S> void apply_path_wraps(const Model<S>& model, const Data<S>& d
         if (a.wrap >= 0 && b.wrap >= 0 &&
             path.wraps[static_cast<std::size_t>(a.wrap)].wrap_object == path.wraps[static_cast<std::size_t>(b.wrap)].wrap_object)
           continue;
-        const SegmentWrap<S> trial =
-            wrap_cylinder<S>(X_WG.apply(a.p_GoP_G), X_WG.apply(b.p_GoP_G), radius, length, object.quadrant, single, algorithm);
+        const Vector3<S> p1_W = X_WG.apply(a.p_GoP_G), p2_W = X_WG.apply(b.p_GoP_G);
+        const SegmentWrap<S> trial = object.kind == WrapKind::Sphere
+                                         ? wrap_sphere<S>(p1_W, p2_W, radius, object.quadrant)
+                                         : wrap_cylinder<S>(p1_W, p2_W, radius, length, object.quadrant, single, algorithm);
         result = trial.action;
         if (trial.action == WrapAction::MandatoryWrap) {
           chosen = trial;

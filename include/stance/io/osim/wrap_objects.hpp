@@ -162,7 +162,7 @@ template <class S> void resolve_wrap_bodies(OsimWrapObjects& set, const Model<S>
 /// Resolves the wrap object of each PathWrap of `muscle`'s path (PathWrap::wrap_object).
 /// @throws FileError at the PathWrap's line naming the muscle and the object when no wrap object has
 ///         that name, and at the object's line when it is of a kind stance cannot wrap over (listed
-///         in `skipped`, or a sphere, ellipsoid or torus: only WrapCylinder is implemented).
+///         in `skipped`, or an ellipsoid or torus: WrapCylinder and WrapSphere are implemented).
 inline void resolve_path_wraps(const OsimWrapObjects& set, const std::string& muscle, muscle::GeometryPath& path) {
   using detail::osim::single_quoted;
   for (muscle::PathWrap& pw : path.wraps) {
@@ -176,9 +176,10 @@ inline void resolve_path_wraps(const OsimWrapObjects& set, const std::string& mu
               single_quoted(pw.wrap_object_name), ", which no body of the model has");
     }
     const muscle::WrapObject<double>& o = set.objects[static_cast<std::size_t>(index)];
-    if (o.kind != muscle::WrapKind::Cylinder)
+    if (o.kind != muscle::WrapKind::Cylinder && o.kind != muscle::WrapKind::Sphere)
       fail_at(FileLocation{set.file, o.line, 0}, "muscle ", single_quoted(muscle), " wraps over ", muscle::wrap_kind_name(o.kind),
-              " ", single_quoted(o.name), " (PathWrap at line ", pw.line, "): stance wraps over WrapCylinder only");
+              " ", single_quoted(o.name), " (PathWrap at line ", pw.line,
+              "): stance wraps over WrapCylinder and WrapSphere only");
     pw.wrap_object = index;
   }
 }
