@@ -863,3 +863,22 @@ TEST_CASE("A path over a sphere on a pulley: L, and g against autodiff", "[muscl
   }
   CHECK(wrapped == 3);
 }
+
+TEST_CASE("L̇ of a wrapped path is −g·u, the wrap points moving with the wrap body", "[muscle][wrap]") {
+  // OpenSim's lengthening speed treats W1 and W2 as fixed in the wrap body (the arc between them
+  // adds nothing), so L̇ = Σ (v_next − v_this)·e = −g·u whatever the tangent points (rounding).
+  WrappedPath<double> p = knee_path();
+  const Eigen::Vector2d u(0.7, -1.9);
+  int wrapped = 0;
+  for (const double knee : {-0.7, -0.5, -0.4, 0.0}) {
+    Eigen::VectorXd q(2);
+    q << 0.2, knee;
+    const Eigen::VectorXd g = p.force(q);
+    wrapped += p.wrap_ws.chosen[0].wraps();
+    forward_kinematics(p.model, p.data, q, Eigen::VectorXd(u));
+    const double Ldot = muscle::lengthening_speed(p.model, p.data, p.ws, u);
+    INFO("knee " << knee);
+    CHECK(std::abs(Ldot + g.dot(u)) < 1e-14);
+  }
+  CHECK(wrapped >= 2);
+}
