@@ -100,7 +100,9 @@ enum class CylinderAlgorithm { OpenSim45, OpenSim40 };
 /// found; otherwise r1 and r2 are moved along z until the line to each end point meets the 2 mm
 /// spiral's first chord within 0.1° (at most 100 moves), as OpenSim does for paths with two or more
 /// PathWraps. The surface length is √((Rθ)² + Δz²), θ = atan2((u × v)·z, u·v) between the radial
-/// directions u, v of r1, r2 (2π − θ on the long side), Δz = (r2 − r1)·z.
+/// directions u, v of r1, r2 (2π − θ on the long side), Δz = (r2 − r1)·z. With
+/// `CylinderAlgorithm::OpenSim40` the points are always moved, whatever `single_cord` says, and θ is
+/// unsigned (see CylinderAlgorithm).
 template <class S> SegmentWrap<S> wrap_cylinder(const Vector3<S>& p1, const Vector3<S>& p2, const S& radius, const S& length,
                                                 const WrapQuadrant& quadrant, bool single_cord,
                                                 CylinderAlgorithm algorithm = CylinderAlgorithm::OpenSim45) {
