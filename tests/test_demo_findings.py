@@ -214,7 +214,7 @@ def main(argv):
             "--model", f"{rajagopal}/subject01_RRA_Adjusted.osim", "--loads", f"{rajagopal}/externalLoads_run.xml",
             "--q", f"{rajagopal}/cmc_Kinematics_q.sto", "--u", f"{rajagopal}/cmc_Kinematics_u.sto",
             "--udot", f"{rajagopal}/cmc_Kinematics_dudt.sto", "--muscle-forces", f"{rajagopal}/cmc_Actuation_force.sto",
-            "--moment-arms-dir", rajagopal, "--group", "soleus=soleus_r", "--group", "vasti=vasint_r,vaslat_r,vasmed_r",
+            "--group", "soleus=soleus_r", "--group", "vasti=vasint_r,vaslat_r,vasmed_r",
             "--group", "gastrocnemius=gasmed_r,gaslat_r"],
         "walking_gait2392": [
             "--model", f"{walking}/subject01_simbody_adjusted.osim", "--loads", f"{walking}/subject01_walk1_grf.xml",

@@ -235,7 +235,8 @@ TEST_CASE("the muscles' lengthening speeds are OpenSim's, from the moment-arm id
       evaluator.evaluate(q, u, k.time[static_cast<std::size_t>(r)], r);
       forward_kinematics(osim.model, data, q, u);
       for (std::size_t m = 0; m < muscles.size(); ++m) {
-        muscle::compute_path(osim.model, data, osim.muscles[m].path, q, ws);
+        muscle::WrapWorkspace<double> wrap(osim.muscles[m].path);
+        muscle::compute_path(osim.model, data, osim.muscles[m].path, osim.wrap_objects, q, ws, wrap);
         const double direct = muscle::lengthening_speed(osim.model, data, ws, u);
         worst = std::max(worst, std::abs(direct - evaluator.lengthening_speeds()(static_cast<Eigen::Index>(m))));
       }
@@ -243,4 +244,69 @@ TEST_CASE("the muscles' lengthening speeds are OpenSim's, from the moment-arm id
     // m/s; speeds reach ~1 m/s, so this is rounding of sums of a few dozen terms.
     CHECK(worst < 1e-13);
   }
+}
+
+TEST_CASE("Rajagopal: native tendon forces of all 80 muscles against OpenSim's MuscleAnalysis") {
+  // data/running_rajagopal2016_subject01 (2018, OpenSim 4.0-beta): 46 elastic and 34 rigid-tendon
+  // Millard muscles, 42 of them wrapping over cylinders, patella couplers. The CMC states give q, u and
+  // the muscle states; MuscleAnalysis' TendonForce is OpenSim's tendon force at the same rows.
+  const std::string dir = data_path("running_rajagopal2016_subject01/");
+  const io::OsimModel osim = io::read_osim(dir + "subject01_RRA_Adjusted.osim");
+  const io::Table states = io::read_storage(dir + "cmc_states.sto");
+  const io::Table reference = io::read_storage(dir + "cmc_MuscleAnalysis_TendonForce.sto");
+  const trial::TrialKinematics kinematics = trial::kinematics_from_states(osim.model, states);
+  trial::NativeMuscles muscles(osim);
+  REQUIRE(muscles.size() == 80);
+  muscles.use_states(states);
+  REQUIRE(muscles.has_velocity_column());
+  const std::vector<Eigen::Index> rows = rows_at(states, reference);
+  for (const muscle::CylinderAlgorithm algorithm : {muscle::CylinderAlgorithm::OpenSim40, muscle::CylinderAlgorithm::OpenSim45}) {
+    muscles.set_wrap_algorithm(algorithm);
+    const trial::MuscleTables t = trial::muscle_tables(muscles, kinematics, rows, {});
+    // Per class: elastic without wrap, rigid without wrap, one wrap, two wraps; |Δ| / max(1 N, |F|).
+    double worst[4] = {0.0, 0.0, 0.0, 0.0};
+    std::string where[4];
+    for (std::size_t m = 0; m < muscles.size(); ++m) {
+      const io::OsimMuscle& om = osim.muscles[m];
+      const int c = om.path.wraps.size() > 1 ? 3 : !om.path.wraps.empty() ? 2 : muscle::needs_activation(om.force->model) ? 1 : 0;
+      const Eigen::Index col = reference.column(om.name);
+      for (Eigen::Index i = 0; i < t.forces.values.rows(); ++i) {
+        const double ref = reference.values(i, col);
+        const double e = std::abs(t.forces.values(i, static_cast<Eigen::Index>(m)) - ref) / std::max(1.0, std::abs(ref));
+        if (e > worst[c]) {
+          worst[c] = e;
+          where[c] = om.name + " at t = " + std::to_string(t.forces.time[static_cast<std::size_t>(i)]);
+        }
+      }
+    }
+    INFO((algorithm == muscle::CylinderAlgorithm::OpenSim40 ? "OpenSim 4.0 wrap" : "OpenSim 4.5 wrap")
+         << ": elastic " << worst[0] << " (" << where[0] << "), rigid " << worst[1] << " (" << where[1] << "), wrapping "
+         << worst[2] << " (" << where[2] << "), two wraps " << worst[3] << " (" << where[3] << ")");
+    // Measured: elastic 2.9e-5 (glmin3_r): the elastic tendon's toe region turns the states' 8
+    // printed digits of fiber length into that much force (tests/muscle/test_tendon_force_rajagopal.cpp
+    // bounds it term by term); rigid 1.2e-7. One wrap: 1.0e-4 with OpenSim 4.0's cylinder algorithm,
+    // the one that wrote these files; 0.29 with 4.5's, the algorithm change itself (docs/muscles.md).
+    // Two wraps (gasmed, gaslat): 3.3, the moment-arm residual of 1.1e-4 m that the wrapping tests
+    // report and do not explain, amplified by a stiff tendon: a known gap, bounded so that it cannot grow.
+    CHECK(worst[0] < 5e-5);
+    CHECK(worst[1] < 1e-6);
+    if (algorithm == muscle::CylinderAlgorithm::OpenSim40) CHECK(worst[2] < 2e-4);
+    else CHECK(worst[2] < 0.5);
+    CHECK(worst[3] < 4.0);
+  }
+}
+
+TEST_CASE("Rajagopal: rigid tendons' velocity part is its own column and superposition holds") {
+  const std::string dir = data_path("running_rajagopal2016_subject01/");
+  const std::filesystem::path out = scratch_folder("native_muscles_rajagopal");
+  const testing::ToolRun run = run_stance_iaa({"--model", dir + "subject01_RRA_Adjusted.osim", "--states", dir + "cmc_states.sto",
+                                               "--loads", dir + "externalLoads_run.xml", "--t0", "0.9", "--t1", "1.0",
+                                               "--step-interval", "5", "--format", "stance", "--out", out.string()});
+  INFO(run.out << run.err);
+  REQUIRE(run.code == 0);
+  CHECK_THAT(run.out, Contains("80 muscle contributors computed natively") && Contains("column rigid_tendon_velocity"));
+  const io::Table com = io::read_storage((out / "stance_InducedAccelerations_center_of_mass.sto").string());
+  const Eigen::Index v = com.column("rigid_tendon_velocity_Y");
+  CHECK(com.values.col(v).cwiseAbs().maxCoeff() > 1e-3);  // the rigid tendons' fiber velocity matters
+  CHECK_THAT(run.out, Contains("check superposition_com: ") && !Contains("superposition_com: FAILED"));
 }

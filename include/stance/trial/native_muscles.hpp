@@ -2,7 +2,8 @@
 /// Muscles as contributors of an induced acceleration analysis, computed by stance alone
 /// (docs/muscles.md#muscles-in-the-iaa): every muscle of an .osim file applies its tension T along its
 /// own path, τ_m = T·g(q), with g the path's unit-tension generalized force on every mobility
-/// (muscle/path_kinematics.hpp) and T from the muscle's force model (muscle/muscle_model.hpp).
+/// (muscle/path_kinematics.hpp; wrapping over the model's wrap objects as OpenSim 4.5 and later,
+/// muscle/path_wrapping.hpp) and T from the muscle's force model (muscle/muscle_model.hpp).
 ///
 /// As OpenSim's InducedAccelerations, a muscle's own column is computed with u = 0, so its path does
 /// not lengthen (L̇ = 0), while `total` has the measured u. The two tensions differ only for a
@@ -31,6 +32,7 @@
 #include "stance/io/storage.hpp"
 #include "stance/muscle/muscle_model.hpp"
 #include "stance/muscle/path_kinematics.hpp"
+#include "stance/muscle/path_wrapping.hpp"
 #include "stance/trial/analyze.hpp"
 #include "stance/trial/kinematics.hpp"
 #include "stance/trial/muscles.hpp"
@@ -218,6 +220,11 @@ class NativeMuscles {
 
   const std::string& description() const { return description_; }
 
+  /// OpenSim's cylinder wrap of 4.5 and later (default), or of 4.0 (muscle::CylinderAlgorithm), to
+  /// compare with outputs of older OpenSim versions.
+  void set_wrap_algorithm(muscle::CylinderAlgorithm algorithm) { wrap_algorithm_ = algorithm; }
+  muscle::CylinderAlgorithm wrap_algorithm() const { return wrap_algorithm_; }
+
   /// One frame's muscle quantities, with its own workspaces (one per thread).
   class Evaluator {
    public:
@@ -226,7 +233,9 @@ class NativeMuscles {
           G_(Eigen::MatrixXd::Zero(muscles.model().nv(), static_cast<Eigen::Index>(muscles.size()))),
           c_(Eigen::VectorXd::Zero(muscles.model().nv())),
           length_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(muscles.size()))), speed_(length_), tension_(length_),
-          own_tension_(length_) {}
+          own_tension_(length_) {
+      for (const Entry& e : muscles.entries_) wrap_.emplace_back(muscles.osim_->muscles[e.muscle].path);
+    }
 
     /// Lengths, lengthening speeds, tensions and unit-tension generalized forces of every muscle at
     /// (q, u), time t (s), row `row` of the kinematics (which reads the states; no tension source:
@@ -243,7 +252,8 @@ class NativeMuscles {
         const io::OsimMuscle& muscle = m_->osim_->muscles[e.muscle];
         const Eigen::Index k = static_cast<Eigen::Index>(i);
         try {
-          length_(k) = muscle::compute_path(model, data_, muscle.path, q, ws_);
+          length_(k) = muscle::compute_path(model, data_, muscle.path, m_->osim_->wrap_objects, q, ws_, wrap_[i],
+                                              m_->wrap_algorithm_);
           auto g = G_.col(k);
           g.setZero();
           muscle::add_generalized_force(model, data_, ws_, 1.0, g);
@@ -308,6 +318,7 @@ class NativeMuscles {
     const NativeMuscles* m_;
     Data<double> data_;
     muscle::PathWorkspace<double> ws_;
+    std::vector<muscle::WrapWorkspace<double>> wrap_;  ///< per muscle (its wraps' state)
     Eigen::MatrixXd G_;
     Eigen::VectorXd c_, length_, speed_, tension_, own_tension_;
   };
@@ -392,6 +403,7 @@ class NativeMuscles {
   const io::Table* states_ = nullptr;
   const io::Table* force_table_ = nullptr;
   std::string description_ = "no muscle tensions";
+  muscle::CylinderAlgorithm wrap_algorithm_ = muscle::CylinderAlgorithm::OpenSim45;
 };
 
 /// Per-frame muscle tables of the frames `rows` of `kinematics`, as OpenSim's analyses write them:
