@@ -310,3 +310,33 @@ TEST_CASE("Rajagopal: rigid tendons' velocity part is its own column and superpo
   CHECK(com.values.col(v).cwiseAbs().maxCoeff() > 1e-3);  // the rigid tendons' fiber velocity matters
   CHECK_THAT(run.out, Contains("check superposition_com: ") && !Contains("superposition_com: FAILED"));
 }
+
+TEST_CASE("compute_potentials_only: every muscle pulls with 1 N along its path") {
+  const io::OsimModel osim = io::read_osim(kWalk2354 + "subject01_simbody_adjusted.osim");
+  const io::Table states = io::read_storage(kWalk2354 + "subject01_walk1_states.sto");
+  const trial::TrialKinematics k = trial::kinematics_from_states(osim.model, states);
+  trial::NativeMuscles muscles(osim);
+  muscles.use_unit_tension();
+  CHECK(muscles.source() == trial::TensionSource::Unit);
+  trial::NativeMuscles::Evaluator evaluator(muscles);
+  const Eigen::VectorXd q = k.q.row(200).transpose(), u = k.u.row(200).transpose();
+  evaluator.evaluate(q, u, k.time[200], 200);
+  CHECK((evaluator.tensions().array() == 1.0).all());
+  Eigen::MatrixXd F(osim.model.nv(), static_cast<Eigen::Index>(muscles.size()));
+  evaluator.columns(F);
+  CHECK(F == evaluator.unit_forces());
+  // g is minus the gradient of the path length: a central difference of L along coordinate
+  // knee_angle_r checks the column of a knee muscle (vas_lat_r, with its moving insertion).
+  const int knee = osim.model.coordinate_index("knee_angle_r");
+  const std::size_t vas = static_cast<std::size_t>(std::find(muscles.names().begin(), muscles.names().end(), "vas_lat_r") -
+                                                   muscles.names().begin());
+  const double h = 1e-6;
+  Eigen::VectorXd qp = q, qm = q;
+  qp(knee) += h;
+  qm(knee) -= h;
+  evaluator.evaluate(qp, u, k.time[200], 200);
+  const double Lp = evaluator.lengths()(static_cast<Eigen::Index>(vas));
+  evaluator.evaluate(qm, u, k.time[200], 200);
+  const double Lm = evaluator.lengths()(static_cast<Eigen::Index>(vas));
+  CHECK(F(knee, static_cast<Eigen::Index>(vas)) == Approx(-(Lp - Lm) / (2 * h)).epsilon(1e-6));
+}
