@@ -326,10 +326,11 @@ TEST_CASE("compute_potentials_only: every muscle pulls with 1 N along its path")
   evaluator.columns(F);
   CHECK(F == evaluator.unit_forces());
   // g is minus the gradient of the path length: a central difference of L along coordinate
-  // knee_angle_r checks the column of a knee muscle (vas_lat_r, with its moving insertion).
+  // knee_angle_r checks the column of a knee muscle (vas_int_r, with its moving insertion).
   const int knee = osim.model.coordinate_index("knee_angle_r");
-  const std::size_t vas = static_cast<std::size_t>(std::find(muscles.names().begin(), muscles.names().end(), "vas_lat_r") -
+  const std::size_t vas = static_cast<std::size_t>(std::find(muscles.names().begin(), muscles.names().end(), "vas_int_r") -
                                                    muscles.names().begin());
+  REQUIRE(vas < muscles.size());
   const double h = 1e-6;
   Eigen::VectorXd qp = q, qm = q;
   qp(knee) += h;

@@ -127,7 +127,7 @@ grep -qF "check com_vs_measured: 2.65 m/s^2, tolerance 6.5 m/s^2, ok" "$out/stdo
 grep -qF "check reaction_vs_measured(left_foot_contact): 0.27 BW, tolerance 0.7 BW, ok" "$out/stdout" ||
   fail "running set: the reaction check does not pass on the complete total"
 grep -qF "FAILED" "$out/stdout" && fail "running set: a check failed"
-grep -q "^time	total_X	total_Y	total_Z	measured_X	measured_Y	measured_Z	FX_X	" \
+grep -q "^time	total_X	total_Y	total_Z	measured_X	measured_Y	measured_Z	glut_med1_r_X	" \
   "$out/checks_ok/subject02_running_arms_InducedAccelerations_center_of_mass.sto" ||
   fail "running set: no measured column beside total in the mass-centre file"
 grep -q "	total_left_foot_contact_Mz	measured_right_foot_contact_Fx	" "$out/checks_ok/subject02_running_arms_stance_contact_wrench_at_cop.sto" ||
@@ -166,21 +166,25 @@ grep -qF "paired ExternalForce" "$out/stderr" || fail "reordered forces with --s
 
 # A setup with <coordinates_file> and <speeds_file> (OpenSim's AnalyzeTool: u from the speeds table, as
 # it is). The CMC states table serves as both: its bare labels are q, its _u labels u, so the run must
-# equal the --states run; without the <speeds_file>, u comes from splines of q and differs.
+# equal the --states run; without the <speeds_file>, u comes from splines of q and differs. Every row
+# is on while loaded (--all-rows-on): the coordinates table has no muscle states, so the runs' totals
+# differ by the muscles, and the OpenSim policy would decide different rows from them.
 abs=$(cd "$data" && pwd)
 states_abs=$abs/subject02_running_CMC_states_at_IAA_times.sto
 sed -E -e "s#<(model_file|force_set_files|controls_file|external_loads_file)>[[:space:]]*([^<[:space:]]+)[[:space:]]*<#<\1> $abs/\2 <#" \
     -e "s#<states_file>[^<]*</states_file>#<coordinates_file> $states_abs </coordinates_file><speeds_file> $states_abs </speeds_file>#" \
     -e "s#<results_directory>[^<]*<#<results_directory> $out/speeds_file <#" \
     "$data/subject02_Setup_IAA_02_232.xml" >"$out/speeds_setup.xml"
-expect 0 "u replaced by the speeds table" --setup "$out/speeds_setup.xml" --step-interval 1
+expect 0 "frames: 36" --setup "$data/subject02_Setup_IAA_02_232.xml" \
+  --states "$data/subject02_running_CMC_states_at_IAA_times.sto" --step-interval 1 --all-rows-on --out "$out/run_all_rows"
+expect 0 "u replaced by the speeds table" --setup "$out/speeds_setup.xml" --step-interval 1 --all-rows-on
 sed -e "s#<speeds_file>[^<]*</speeds_file>##" -e "s#<results_directory>[^<]*<#<results_directory> $out/no_speeds_file <#" \
   "$out/speeds_setup.xml" >"$out/no_speeds_setup.xml"
-expect 0 "frames: 36" --setup "$out/no_speeds_setup.xml" --step-interval 1
+expect 0 "frames: 36" --setup "$out/no_speeds_setup.xml" --step-interval 1 --all-rows-on
 com=subject02_running_arms_InducedAccelerations_center_of_mass.sto
-d=$(max_combination "$out/speeds_file/$com" velocity_Y "$out/run/$com" velocity_Y -1)
+d=$(max_combination "$out/speeds_file/$com" velocity_Y "$out/run_all_rows/$com" velocity_Y -1)
 number_at_most "$d" 1e-9 || fail "<speeds_file>: the velocity contribution differs from the states run's by $d"
-d=$(max_combination "$out/no_speeds_file/$com" velocity_Y "$out/run/$com" velocity_Y -1)
+d=$(max_combination "$out/no_speeds_file/$com" velocity_Y "$out/run_all_rows/$com" velocity_Y -1)
 number_above "$d" 1e-3 || fail "without <speeds_file>: spline speeds gave the states run's velocity contribution ($d)"
 
 # Time ranges outside the kinematics are errors naming both ranges (PROVENANCE: states 0.74-1.02 s).
