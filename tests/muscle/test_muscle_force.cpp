@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -127,9 +128,8 @@ TEST_CASE("Segmented curves: dy/dx against autodiff and central differences", "[
     for (double x : samples(*f)) {
       const CurveValue<double> v = f->evaluate(x);
       const CurveValue<AutoDiff1> a = f->evaluate(seeded(x, 1.0));
-      // Values: both u solve x(u) = x to a residual of a few ε|x| (the autodiff one after one more
-      // Newton step), so the y differ by at most that residual times |dy/dx|.
-      CHECK(std::abs(a.value.value() - v.value) <= 1e-14 * std::max(1.0, std::abs(v.derivative)));
+      // Values: every scalar evaluates at the same u, so the values agree to rounding.
+      CHECK(std::abs(a.value.value() - v.value) <= 4e-16 * std::max(1.0, std::abs(v.value)));
       worst_ad = std::max(worst_ad, std::abs(a.value.derivatives()(0) - v.derivative) / std::max(1.0, std::abs(v.derivative)));
       const double h = 1e-6 * (f->x_max() - f->x_min());
       if (near_knot(*f, x, 20 * h)) continue;  // the second derivative jumps at a knot
@@ -138,9 +138,9 @@ TEST_CASE("Segmented curves: dy/dx against autodiff and central differences", "[
     }
   }
   INFO("worst autodiff " << worst_ad << ", worst central difference " << worst_fd);
-  // Autodiff: y'(u)/x'(u) at the u of the double solve and at the corrected u, which differ by the
-  // solve's residual over x'(u) (up to 1e-13 on the tendon's short toe), times the curvature: 1e-11.
-  CHECK(worst_ad <= 1e-11);
+  // Autodiff: the chain rule gives y′(u)·(1/x′(u)), the same quotient as dy/dx by another order of
+  // operations: rounding, amplified where x′(u) is small (1.2e-14 seen).
+  CHECK(worst_ad <= 1e-12);
   // Central differences with h = 1e-6 of the curve's domain w: truncation h² y'''/6 (|y'''| w³ stays
   // below ~1e3 on these curves) plus rounding ε|y|/h, about 1e-8 on the tendon's 0.037-wide domain.
   CHECK(worst_fd <= 5e-8);
@@ -507,4 +507,57 @@ TEST_CASE("tendon_force allocates nothing, in double and autodiff", "[muscle][fo
   });
   CHECK(allocations == 0);
   CHECK(std::isfinite(sink));
+}
+
+TEST_CASE("Segmented curves: random tendon, passive and active curves solve to rounding", "[muscle][force]") {
+  std::mt19937 random(2012);
+  const auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(random); };
+  int curves = 0, refused = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    TendonForceLengthParameters t;
+    t.strain_at_one_norm_force = uniform(0.01, 0.1);
+    t.stiffness_at_one_norm_force = uniform(1.2, 5.0) / t.strain_at_one_norm_force;
+    t.norm_force_at_toe_end = uniform(0.1, 0.9);
+    t.curviness = uniform(0.0, 1.0);
+    FiberForceLengthParameters f;
+    f.strain_at_zero_force = uniform(-0.1, 0.1);
+    f.strain_at_one_norm_force = f.strain_at_zero_force + uniform(0.3, 1.0);
+    const double span = f.strain_at_one_norm_force - f.strain_at_zero_force;
+    f.stiffness_at_one_norm_force = uniform(1.2, 5.0) / span;
+    f.stiffness_at_low_force = uniform(0.05, 0.9) / span;
+    f.curviness = uniform(0.0, 1.0);
+    ActiveForceLengthParameters a;
+    a.min_norm_active_fiber_length = uniform(0.3, 0.5);
+    a.transition_norm_fiber_length = uniform(0.6, 0.8);
+    a.max_norm_active_fiber_length = uniform(1.5, 2.0);
+    a.shallow_ascending_slope = uniform(0.3, 1.0);
+    std::vector<SmoothSegmentedFunction> built;
+    try {
+      built.push_back(tendon_force_length_curve(t));
+      built.push_back(fiber_force_length_curve(f));
+      built.push_back(active_force_length_curve(a, uniform(0.0, 0.2)));
+    } catch (const std::invalid_argument& e) {
+      CHECK(contains(e.what(), "not C-shaped"));  // the only refusal these ranges can meet
+      ++refused;
+      continue;
+    }
+    // f_SE(1 + e) lies on the linear continuation, whose slope is the Bézier's end slope
+    // (y₅ − y₄)/(x₅ − x₄): a difference of control points (1 − c) apart that loses digits for small
+    // curviness (2.3e-12 seen at curviness 0.06).
+    CHECK(std::abs(built[0].value(1.0 + t.strain_at_one_norm_force) - 1.0) <= 1e-11);
+    CHECK(std::abs(built[1].value(1.0 + f.strain_at_one_norm_force) - 1.0) <= 1e-13);
+    CHECK(std::abs(built[2].value(1.0) - 1.0) <= 1e-13);
+    for (const SmoothSegmentedFunction& c : built) {
+      ++curves;
+      for (double x : samples(c)) {
+        const CurveValue<double> v = c.evaluate(x);
+        const CurveValue<AutoDiff1> d = c.evaluate(seeded(x, 1.0));
+        // As for the default curves.
+        CHECK(std::abs(d.value.value() - v.value) <= 4e-16 * std::max(1.0, std::abs(v.value)));
+        CHECK(std::abs(d.value.derivatives()(0) - v.derivative) <= 1e-12 * std::max(1.0, std::abs(v.derivative)));
+      }
+    }
+  }
+  INFO(curves << " curves built, " << refused << " parameter sets refused");
+  CHECK(curves >= 300);
 }

@@ -13,9 +13,9 @@
 /// inclusive), solves x(u) = x for the Bézier parameter u ∈ [0, 1] (x(u) is monotonic for a C-shaped
 /// corner, so a safeguarded Newton iteration on a bracket always converges, to rounding), and returns
 /// y(u) and dy/dx = y′(u)/x′(u). Outside [x_min, x_max] the function continues as the line with the end
-/// value and end slope. For a non-arithmetic scalar (autodiff) u is solved on the plain value and then
-/// corrected by one Newton step in the scalar, u_S = u + (x − x(u))/x′(u), so that the derivatives
-/// carried by x reach y exactly to first order. Evaluation neither allocates nor throws.
+/// value and end slope. u is solved on the plain value of x, in double for every scalar, and enters
+/// the scalar as u + (x − value(x))/x′(u): every scalar evaluates at the same u, and the derivative an
+/// autodiff x carries reaches y as dy/dx = y′(u)/x′(u). Evaluation neither allocates nor throws.
 
 #include "stance/common.hpp"
 
@@ -106,14 +106,13 @@ class SmoothSegmentedFunction {
     while (k + 1 < segments_ && xv >= x_[static_cast<std::size_t>(k)][5]) ++k;
     const std::array<double, 6>& px = x_[static_cast<std::size_t>(k)];
     const std::array<double, 6>& py = y_[static_cast<std::size_t>(k)];
-    const double u = solve_u(px, xv);
-    S u_s = S(u);
-    if constexpr (!std::is_same_v<S, double>) {
-      // One Newton step in S: exact for the value to rounding, and it carries dx into du = dx/x′(u).
-      u_s = u_s + (x - bezier<S>(px, u_s)) / bezier_derivative<S>(px, u_s);
-    }
-    const S dx_du = bezier_derivative<S>(px, u_s);
-    return {bezier<S>(py, u_s), bezier_derivative<S>(py, u_s) / dx_du};
+    const Root root = solve_u(px, xv);
+    // One more Newton step, then u in S: the value u₁, and for autodiff the derivative dx/x′(u₁) of the
+    // root with respect to x, so that dy/dx by the chain rule is y′(u₁)/x′(u₁), as below.
+    const double u1 = root.slope > 0.0 ? root.u - (root.x_at_u - xv) / root.slope : root.u;
+    const double dx_du = bezier_derivative<double>(px, u1);
+    const S u_s = dx_du > 0.0 ? S(u1) + (x - S(xv)) / S(dx_du) : S(u1);
+    return {bezier<S>(py, u_s), bezier_derivative<S>(py, u_s) / bezier_derivative<S>(px, u_s)};
   }
 
   template <class S> S value(const S& x) const { return evaluate(x).value; }
@@ -154,26 +153,33 @@ class SmoothSegmentedFunction {
                    S(4) * v * u2 * u * S(p[4] - p[3]) + u2 * u2 * S(p[5] - p[4]));
   }
 
+  /// A root of x(u) = x, with x(u) and x′(u) there (what one more Newton step needs).
+  struct Root {
+    double u;
+    double x_at_u;
+    double slope;
+  };
+
   /// The u ∈ [0, 1] with x(u) = x, for x in [p₀, p₅]: Newton's method kept inside a bracket that
   /// bisection shrinks whenever a Newton step would leave it, so it converges for any monotonic x(u).
-  static double solve_u(const std::array<double, 6>& p, double x) {
+  static Root solve_u(const std::array<double, 6>& p, double x) {
     double lo = 0.0, hi = 1.0;
-    double u = (x - p[0]) / (p[5] - p[0]);
+    double u = std::clamp((x - p[0]) / (p[5] - p[0]), 0.0, 1.0);
     const double tolerance = 4.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(x));
-    for (int iteration = 0; iteration < 200; ++iteration) {
-      const double f = bezier<double>(p, u) - x;
-      if (std::abs(f) <= tolerance) break;
+    for (int iteration = 0;; ++iteration) {
+      const double x_at_u = bezier<double>(p, u);
+      const double df = bezier_derivative<double>(p, u);
+      const double f = x_at_u - x;
+      if (std::abs(f) <= tolerance || iteration == 200) return {u, x_at_u, df};
       if (f < 0.0)
         lo = u;
       else
         hi = u;
-      const double df = bezier_derivative<double>(p, u);
       double next = df > 0.0 ? u - f / df : -1.0;
       if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-      if (next == u || hi - lo <= std::numeric_limits<double>::epsilon()) break;
+      if (next == u || hi - lo <= std::numeric_limits<double>::epsilon()) return {u, x_at_u, df};
       u = next;
     }
-    return u;
   }
 
   std::string name_;
