@@ -11,8 +11,8 @@
 ///   shorter than its slack length by more than SignificantReal, or in float by more than its
 ///   rounding: a buckled tendon), ṽ = v_M / (l_o v_max),
 ///   F_T = max(0, F_o (a f_L(l̃) f_V(ṽ) + f_PE(l̃) + β ṽ)) cos φ with a clamped to [a_min, 1], and
-///   F_T = 0 when the fiber is clamped (the fiber length from the path below l_min, or at l_min and not
-///   lengthening).
+///   F_T = 0 when the fiber is clamped (at l_min after the clamp, and not lengthening; a fiber the
+///   path would make shorter than l_min leaves the tendon buckled, so its v_M is 0).
 ///
 /// Finalize adjustments: β < 0.001 counts as 0 (undamped). An undamped elastic muscle raises the
 /// active force-length minimum to at least 0.1 and each at-v_max slope of the force-velocity curve to
@@ -262,8 +262,7 @@ class Millard2012Muscle {
   template <class S> S rigid_tendon_force(const S& path_length, const S& lengthening_speed, const S& activation) const {
     const Millard2012Parameters& p = parameters_;
     const S raw_fiber_length = pennation_.rigid_tendon_fiber_length(path_length, p.tendon_slack_length);
-    const double raw = scalar_value(raw_fiber_length);
-    const S fiber_length = raw < minimum_fiber_length_ ? S(minimum_fiber_length_) : raw_fiber_length;
+    const S fiber_length = scalar_value(raw_fiber_length) < minimum_fiber_length_ ? S(minimum_fiber_length_) : raw_fiber_length;
     const S cos_phi = pennation_.cos_pennation_angle(fiber_length);
     const S l_t = path_length - fiber_length * cos_phi;
     S fiber_speed = lengthening_speed * cos_phi;
@@ -273,7 +272,8 @@ class Millard2012Muscle {
     if (scalar_value(l_t) < p.tendon_slack_length - std::max(kSignificantReal, rounding)) fiber_speed = S(0);
     const S norm_speed = fiber_speed / S(p.optimal_fiber_length * p.max_contraction_velocity);
     const double v = scalar_value(norm_speed);
-    if (raw < minimum_fiber_length_ || (raw <= minimum_fiber_length_ && v <= 0.0)) return S(0);  // clamped fiber
+    // The clamped fiber (OpenSim tests the clamped length: at l_min and not lengthening) pulls nothing.
+    if (scalar_value(fiber_length) <= minimum_fiber_length_ && v <= 0.0) return S(0);
     const double a_value = scalar_value(activation);
     const S a = a_value < minimum_activation_ ? S(minimum_activation_) : (a_value > 1.0 ? S(1) : activation);
     const S norm_length = fiber_length / S(p.optimal_fiber_length);
