@@ -9,6 +9,9 @@
 /// | Millard2012EquilibriumMuscle, elastic tendon | no | yes | no |
 /// | Millard2012EquilibriumMuscle, rigid tendon | yes | no (from L) | yes |
 ///
+/// A Millard muscle with ignore_activation_dynamics has no activation state: OpenSim uses its control
+/// (excitation) instead, which is then what `activation` must hold.
+///
 /// Parameters are plain doubles, fixed when the model is built; evaluation is generic in the scalar
 /// (double, float, autodiff) and allocates nothing.
 
