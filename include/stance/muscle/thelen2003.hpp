@@ -6,8 +6,8 @@
 ///   F_T = F_o f_SE(ε),  ε = (L − l_M cos φ(l_M)) / l_s − 1,  l_M = max(l_min, fiber-length state),
 ///
 /// with Thelen's exponential-then-linear tendon curve f_SE. Activation, the fiber curves and the
-/// speeds do not enter: F_T equals a f_L f_V cos φ only when the fiber is at equilibrium, which the
-/// states of a CMC run are to the integrator's tolerance, not exactly.
+/// speeds do not enter: F_T equals the fiber's force along the tendon only when the fiber is at
+/// equilibrium, which the states of a CMC run are to the integrator's tolerance, not exactly.
 
 #include "stance/common.hpp"
 #include "stance/muscle/pennation.hpp"
