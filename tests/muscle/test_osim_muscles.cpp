@@ -12,6 +12,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 using namespace stance;
@@ -152,18 +153,23 @@ TEST_CASE("Hamner v4 (4.0 XML): the same 92 muscles, 30 with other parameters", 
   CHECK(differ == 30);
 }
 
-TEST_CASE("gait2354 (4.0 XML): 54 Thelen muscles", "[muscle][osim]") {
-  const std::vector<ReadMuscle> all = read_force_set("walking_gait2354_subject01/subject01_simbody_adjusted.osim");
-  int muscles = 0;
-  for (const ReadMuscle& m : all) {
-    if (m.kind != "Thelen2003Muscle") {
-      CHECK_FALSE(m.force);
-      continue;
+TEST_CASE("gait2354 and gait2392 (4.0 XML): 54 and 92 Thelen muscles", "[muscle][osim]") {
+  for (const auto& [file, count] :
+       std::vector<std::pair<std::string, int>>{{"walking_gait2354_subject01/subject01_simbody_adjusted.osim", 54},
+                                                {"walking_gait2392_subject01/subject01_simbody.osim", 92}}) {
+    INFO(file);
+    const std::vector<ReadMuscle> all = read_force_set(file);
+    int muscles = 0;
+    for (const ReadMuscle& m : all) {
+      if (m.kind != "Thelen2003Muscle") {
+        CHECK_FALSE(m.force);  // any other kind is left to the caller
+        continue;
+      }
+      ++muscles;
+      CHECK(thelen(m).parameters().fmax_tendon_strain == 0.033);
     }
-    ++muscles;
-    CHECK(thelen(m).parameters().fmax_tendon_strain == 0.033);
+    CHECK(muscles == count);
   }
-  CHECK(muscles == 54);
 }
 
 TEST_CASE("gait10dof18musc (4.0 XML): 18 elastic Millard muscles, fiber_damping absent → 0.1", "[muscle][osim]") {
