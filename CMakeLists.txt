@@ -70,6 +70,30 @@ if(STANCE_INSTALL)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/stance.pc DESTINATION ${CMAKE_INSTALL_DATADIR}/pkgconfig)
 endif()
 
+# The Python module (python/, docs/python.md): on when pybind11, Python's headers and NumPy are found,
+# and the OpenSim readers it reads files with. Debian's /usr/bin/python3 first, whose packages
+# (python3-numpy, python3-pytest) the module and its tests use; -DPython3_EXECUTABLE=... another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 3.7 QUIET COMPONENTS Interpreter Development.Module NumPy)
+if(Python3_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(TARGET stance::osim AND Python3_NumPy_FOUND AND pybind11_FOUND)
+  set(STANCE_PYTHON_DEFAULT ON)
+else()
+  set(STANCE_PYTHON_DEFAULT OFF)
+endif()
+option(STANCE_BUILD_PYTHON "Build the Python module stance (needs pybind11, Python 3 headers, NumPy, pugixml)"
+  ${STANCE_PYTHON_DEFAULT})
+if(STANCE_BUILD_PYTHON)
+  if(NOT (TARGET stance::osim AND Python3_NumPy_FOUND AND pybind11_FOUND))
+    message(FATAL_ERROR "STANCE_BUILD_PYTHON is ON but pybind11, Python 3's headers, NumPy or pugixml was not found "
+      "(Debian: pybind11-dev python3-dev python3-numpy libpugixml-dev)")
+  endif()
+endif()
+
 # The tests run the tools' code in-process (tools/programs.hpp): the folder is needed for either.
 if(STANCE_BUILD_TOOLS OR STANCE_BUILD_TESTS)
   add_subdirectory(tools)
@@ -77,6 +101,9 @@ endif()
 if(STANCE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(STANCE_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(STANCE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -1,0 +1,480 @@
+// The Python module `stance` (pybind11): OpenSim models and the articulated-body algorithms on NumPy
+// arrays, and the induced acceleration analysis of a trial from files (docs/python.md).
+//
+// Arrays returned are float64 and C-contiguous, in SI units, shapes as in each docstring. The
+// analysis's arrays are assembled once, when the analysis returns, from its per-frame results (which
+// are not contiguous); the attributes then return those arrays, not copies.
+
+#include <stance/stance.hpp>
+#include <stance/contact/registry.hpp>
+#include <stance/io/actuators.hpp>
+#include <stance/io/controls.hpp>
+#include <stance/io/file_error.hpp>
+#include <stance/io/osim.hpp>
+#include <stance/io/storage.hpp>
+#include <stance/trial/actuator_forces.hpp>
+#include <stance/trial/analyze.hpp>
+#include <stance/trial/ground_reactions.hpp>
+#include <stance/trial/kinematics.hpp>
+#include <stance/trial/outputs.hpp>
+#include <stance/trial/setup.hpp>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace py = pybind11;
+
+namespace stance::python {
+namespace {
+
+using Array = py::array_t<double, py::array::c_style>;
+
+/// An OpenSim model read from a file, shared by the analyses that run on it.
+struct PyModel {
+  std::shared_ptr<const io::OsimModel> osim;
+  std::string file;
+  const Model<double>& model() const { return osim->model; }
+};
+
+/// One (q, ...) evaluation's workspace: Data is cheap next to a Python call, and one per call keeps the
+/// functions safe to call from several Python threads.
+Data<double> workspace(const PyModel& m) { return Data<double>(m.model()); }
+
+int body_of(const PyModel& m, const py::object& body) {
+  if (py::isinstance<py::str>(body)) return m.model().body_index(body.cast<std::string>());
+  const int i = body.cast<int>();
+  m.model().check_body(i, "point_jacobian");
+  return i;
+}
+
+Array matrix(const Eigen::MatrixXd& M) {
+  Array out({M.rows(), M.cols()});
+  auto v = out.mutable_unchecked<2>();
+  for (Eigen::Index r = 0; r < M.rows(); ++r)
+    for (Eigen::Index c = 0; c < M.cols(); ++c) v(r, c) = M(r, c);
+  return out;
+}
+
+Array vector(const Eigen::VectorXd& x) {
+  Array out(x.size());
+  auto v = out.mutable_unchecked<1>();
+  for (Eigen::Index i = 0; i < x.size(); ++i) v(i) = x(i);
+  return out;
+}
+
+/// The result of `induced_accelerations`: the trial's result, the model it ran on, and its arrays.
+struct PyAnalysis {
+  PyModel model;
+  trial::TrialResult result;
+  std::vector<std::string> warnings;
+  Array times, com, qdd;
+  py::array_t<bool> loaded_mask;
+  py::dict reactions, bodies;
+  /// Per contact, the measured load at the CoP as reactions are: (frames, 6) [F; M].
+  py::dict measured_reactions;
+
+  void assemble() {
+    const trial::TrialResult& r = result;
+    const py::ssize_t nf = static_cast<py::ssize_t>(r.frames.size());
+    const py::ssize_t k = static_cast<py::ssize_t>(r.contributors.size());
+    const py::ssize_t n = static_cast<py::ssize_t>(r.coordinates.size());
+    times = Array(nf);
+    com = Array({nf, k, py::ssize_t{3}});
+    auto t = times.mutable_unchecked<1>();
+    auto c = com.mutable_unchecked<3>();
+    for (py::ssize_t f = 0; f < nf; ++f) {
+      const trial::TrialFrame& fr = r.frames[static_cast<std::size_t>(f)];
+      t(f) = fr.time;
+      for (py::ssize_t j = 0; j < k; ++j)
+        for (py::ssize_t a = 0; a < 3; ++a) c(f, j, a) = fr.result.com(a, j);
+    }
+    if (r.qdd_computed) {
+      qdd = Array({nf, k, n});
+      auto q = qdd.mutable_unchecked<3>();
+      for (py::ssize_t f = 0; f < nf; ++f)
+        for (py::ssize_t j = 0; j < k; ++j)
+          for (py::ssize_t i = 0; i < n; ++i) q(f, j, i) = r.frames[static_cast<std::size_t>(f)].result.qdd(i, j);
+    }
+    const py::ssize_t nc = static_cast<py::ssize_t>(r.contacts.size());
+    py::array_t<bool> is_loaded({nf, nc});
+    auto l = is_loaded.mutable_unchecked<2>();
+    for (py::ssize_t ci = 0; ci < nc; ++ci) {
+      Array w({nf, k, py::ssize_t{6}});
+      Array m({nf, py::ssize_t{6}});
+      auto wv = w.mutable_unchecked<3>();
+      auto mv = m.mutable_unchecked<2>();
+      for (py::ssize_t f = 0; f < nf; ++f) {
+        const trial::TrialFrame& fr = r.frames[static_cast<std::size_t>(f)];
+        const Eigen::Matrix<double, 6, Eigen::Dynamic>& R = fr.result.reactions[static_cast<std::size_t>(ci)];
+        for (py::ssize_t j = 0; j < k; ++j)
+          for (py::ssize_t a = 0; a < 3; ++a) {
+            wv(f, j, a) = R(3 + a, j);  // force first, as the files' Fx Fy Fz Mx My Mz
+            wv(f, j, 3 + a) = R(a, j);
+          }
+        const contact::ContactInput& in = fr.inputs[static_cast<std::size_t>(ci)];
+        for (py::ssize_t a = 0; a < 3; ++a) {
+          mv(f, a) = in.force_G(a);
+          mv(f, 3 + a) = fr.measured_torque_G[static_cast<std::size_t>(ci)](a);
+        }
+        l(f, ci) = fr.activation.contacts.at(static_cast<std::size_t>(ci)).loaded;
+      }
+      reactions[py::str(r.contacts[static_cast<std::size_t>(ci)])] = w;
+      measured_reactions[py::str(r.contacts[static_cast<std::size_t>(ci)])] = m;
+    }
+    loaded_mask = is_loaded;
+    for (std::size_t b = 0; b < r.bodies.size(); ++b) {
+      Array w({nf, k, py::ssize_t{6}});
+      auto wv = w.mutable_unchecked<3>();
+      for (py::ssize_t f = 0; f < nf; ++f) {
+        const Eigen::Matrix<double, 6, Eigen::Dynamic>& B = r.frames[static_cast<std::size_t>(f)].result.bodies[b];
+        for (py::ssize_t j = 0; j < k; ++j)
+          for (py::ssize_t a = 0; a < 3; ++a) {
+            wv(f, j, a) = B(3 + a, j);  // linear first, as the files' X Y Z Ox Oy Oz
+            wv(f, j, 3 + a) = B(a, j);
+          }
+      }
+      bodies[py::str(r.bodies[b])] = w;
+    }
+  }
+
+  /// Writes the files of `stance-iaa` (trial::write_iaa_outputs) and returns their paths.
+  std::vector<std::string> write_opensim(const std::string& directory, const std::string& name, const std::string& format,
+                                         std::optional<std::vector<std::string>> coordinates, bool in_degrees, bool reactions_file,
+                                         int output_precision) const {
+    require(format == "stance" || format == "opensim", "write_opensim: format must be 'stance' or 'opensim', got '", format, "'");
+    trial::OutputOptions o;
+    o.directory = directory;
+    o.name = name;
+    o.coordinates = coordinates ? *coordinates : result.coordinates;
+    o.in_degrees = in_degrees;
+    o.constraint_reactions = reactions_file && !result.contacts.empty();
+    o.format = format == "opensim" ? trial::OutputFormat::OpenSim : trial::OutputFormat::Stance;
+    o.output_precision = output_precision;
+    const auto note = [](std::string text) {  // a '=' would read as a header key
+      for (char& ch : text)
+        if (ch == '=') ch = ':';
+      return text;
+    };
+    o.notes.push_back(note("kinematics: " + result.kinematics));
+    o.notes.push_back(note("ground reactions: " + result.ground_reactions));
+    o.notes.push_back(note("sampling: " + result.sampling));
+    for (const trial::TrialCheck& c : result.checks.checks) o.notes.push_back(note(trial::format_check(c)));
+    for (const std::string& w : warnings) o.notes.push_back(note("warning: " + w));
+    return trial::write_iaa_outputs(result, model.model(), o);
+  }
+};
+
+contact::ActivationPolicy activation_policy(const std::string& policy, bool all_rows_on) {
+  require(policy == "paper" || policy == "opensim", "induced_accelerations: policy must be 'paper' or 'opensim', got '", policy, "'");
+  if (all_rows_on) return contact::ActivationPolicy::AllRowsOn;
+  return policy == "opensim" ? contact::ActivationPolicy::OpenSim : contact::ActivationPolicy::Paper;
+}
+
+/// The trial pipeline of `stance-iaa` run with flags alone (tools/stance_iaa.cpp), from files.
+PyAnalysis induced_accelerations(const std::string& model_file, std::optional<std::string> states,
+                                 std::optional<std::string> coordinates, std::optional<std::string> loads_file,
+                                 const std::vector<std::string>& actuator_files, std::optional<std::string> controls_file,
+                                 const std::string& contact_kind, const std::string& policy, double threshold,
+                                 std::optional<double> mu, std::optional<double> radius, bool all_rows_on, int max_passes,
+                                 int step_interval, std::optional<double> t0, std::optional<double> t1, int threads,
+                                 std::optional<double> lowpass, const std::vector<std::string>& bodies, bool compute_qdd,
+                                 bool free_locked_coordinates, const std::string& grf) {
+  require(states.has_value() != coordinates.has_value(), "induced_accelerations: give states or coordinates (one of them), ",
+          states ? "not both" : "got neither");
+  require(!lowpass || coordinates, "induced_accelerations: lowpass applies to coordinates only (states are used as given)");
+  require(grf == "opensim" || grf == "linear" || grf == "cubic", "induced_accelerations: grf must be 'opensim', 'linear' or "
+          "'cubic', got '", grf, "'");
+  PyAnalysis out;
+  out.model.file = model_file;
+  out.model.osim = std::make_shared<const io::OsimModel>(io::read_osim(model_file));
+  const Model<double>& model = out.model.model();
+
+  // Actuators: the model's own, then the extra sets; controls drive them (none: every force is 0).
+  std::vector<io::ActuatorSpec> specs = io::read_actuators(model_file).actuators;
+  std::string source = model_file;
+  for (const std::string& f : actuator_files) {
+    const io::ActuatorSet set = io::read_actuators(f);
+    io::check_against_model(set, model);
+    specs.insert(specs.end(), set.actuators.begin(), set.actuators.end());
+    source += ", " + f;
+  }
+  std::optional<io::ControlSet> controls;
+  if (controls_file) controls = io::read_controls(*controls_file);
+  const trial::ActuatorForces actuators(model, specs, source, controls ? &*controls : nullptr);
+  if (!controls && actuators.size() > 0)
+    out.warnings.push_back(std::to_string(actuators.size()) + " actuators and no controls file: every actuator contributes 0 "
+                           "and 'total' has none of their forces");
+
+  std::shared_ptr<const trial::GroundReactions> loads;
+  if (loads_file) {
+    trial::GroundReactionOptions g;
+    g.interpolation = grf == "linear" ? trial::GrfInterpolation::Linear
+                      : grf == "cubic" ? trial::GrfInterpolation::NaturalCubic
+                                       : trial::GrfInterpolation::OpenSim;
+    loads = trial::read_ground_reactions(*loads_file, model, g);
+  }
+
+  trial::TrialKinematics kinematics =
+      states ? trial::kinematics_from_states(model, io::read_storage(*states))
+             : trial::kinematics_from_coordinates(model, io::read_storage(*coordinates), lowpass);
+  const double inf = std::numeric_limits<double>::infinity();
+  const double begin = t0.value_or(-inf), end = t1.value_or(inf);
+  trial::require_time_range(kinematics.time, begin, end, kinematics.file);
+  const std::vector<Eigen::Index> rows = trial::select_frames(kinematics.time, begin, end, step_interval);
+  if (!free_locked_coordinates)
+    for (std::string& w : trial::locked_coordinate_warnings(model, kinematics, begin, end)) kinematics.warnings.push_back(std::move(w));
+
+  std::vector<contact::Contact<double>> contacts;
+  if (loads) {
+    contact::ActivationParameters p;
+    p.force_threshold = threshold;
+    if (mu) p.friction_coefficient = *mu;
+    if (radius) p.contact_radius = *radius;
+    contact::RowOptions rows_options;
+    rows_options.simbody_orientation_rows = policy == "opensim";
+    contacts = trial::contacts_for_loads(*loads, contact::contact_model(contact_kind), p, trial::ContactNames::LoadName,
+                                         rows_options);
+  }
+
+  trial::TrialOptions options;
+  options.engine.contacts.policy = activation_policy(policy, all_rows_on);
+  options.engine.contacts.max_passes = max_passes;
+  options.engine.compute_qdd = compute_qdd;
+  options.engine.bodies = bodies;
+  options.engine.couplers = out.model.osim->couplers;
+  options.engine.prescribed = out.model.osim->prescribed;
+  options.engine.free_locked_coordinates = free_locked_coordinates;
+  options.threads = threads;
+  {
+    py::gil_scoped_release release;
+    out.result = trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), &actuators, options);
+  }
+  for (const std::string& w : kinematics.warnings) out.warnings.insert(out.warnings.begin(), w);
+  out.assemble();
+  return out;
+}
+
+}  // namespace
+}  // namespace stance::python
+
+PYBIND11_MODULE(stance, m) {
+  using namespace stance;
+  using namespace stance::python;
+  m.doc() = R"(stance: induced acceleration analysis (IAA) of gait, and the articulated-body algorithms it rests on.
+
+Every array returned is float64 (bool for masks), C-contiguous, in SI units (m, rad, s, kg, N, N*m).
+n = model.nv coordinates (q and u have the same size), k contributors, f frames. Errors raise
+stance.FileError (a RuntimeError with .file, .line, .column) for bad files, ValueError for bad arguments,
+with the library's messages. See docs/python.md.)";
+
+  static py::exception<io::FileError> file_error(m, "FileError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const io::FileError& e) {
+      py::object error = py::reinterpret_borrow<py::object>(file_error.ptr())(e.what());
+      error.attr("file") = e.where().file;
+      error.attr("line") = e.where().line;
+      error.attr("column") = e.where().column;
+      PyErr_SetObject(file_error.ptr(), error.ptr());
+    }
+  });
+
+  py::class_<PyModel>(m, "Model", "An OpenSim model read by stance.read_osim (immutable).")
+      .def_property_readonly("name", [](const PyModel& s) { return s.model().name(); }, "The model's name.")
+      .def_property_readonly("file", [](const PyModel& s) { return s.file; }, "The .osim file it was read from.")
+      .def_property_readonly(
+          "bodies",
+          [](const PyModel& s) {
+            std::vector<std::string> names;
+            for (int i = 0; i < s.model().num_bodies(); ++i) names.push_back(s.model().body(i).name);
+            return names;
+          },
+          "Body names, ground first (index 0), in the order of the body axis of forward_kinematics.")
+      .def_property_readonly(
+          "coordinates",
+          [](const PyModel& s) {
+            std::vector<std::string> names;
+            for (const Coordinate<double>& c : s.model().coordinates()) names.push_back(c.name);
+            return names;
+          },
+          "Coordinate names, in q order.")
+      .def_property_readonly("nq", [](const PyModel& s) { return s.model().nq(); }, "Number of coordinates (size of q).")
+      .def_property_readonly("nv", [](const PyModel& s) { return s.model().nv(); }, "Number of speeds (size of u; equals nq).")
+      .def_property_readonly("total_mass", [](const PyModel& s) { return s.model().total_mass(); }, "Total mass, kg.")
+      .def_property_readonly("gravity", [](const PyModel& s) { return vector(s.model().gravity()); },
+                             "Gravity in ground, m/s^2, shape (3,).")
+      .def("__repr__", [](const PyModel& s) {
+        return "<stance.Model '" + s.model().name() + "': " + std::to_string(s.model().nq()) + " coordinates, " +
+               std::to_string(s.model().num_bodies() - 1) + " bodies>";
+      });
+
+  m.def(
+      "read_osim", [](const std::string& path) { return PyModel{std::make_shared<const io::OsimModel>(io::read_osim(path)), path}; },
+      py::arg("path"),
+      "read_osim(path) -> Model\n\nReads an OpenSim .osim model (2.x-4.x). Raises stance.FileError naming the file, line and "
+      "column for a missing or malformed file.");
+
+  m.def(
+      "forward_kinematics",
+      [](const PyModel& s, const Eigen::VectorXd& q) {
+        Data<double> d = workspace(s);
+        forward_kinematics(s.model(), d, q);
+        const py::ssize_t nb = s.model().num_bodies();
+        Array X({nb, py::ssize_t{4}, py::ssize_t{4}});
+        auto v = X.mutable_unchecked<3>();
+        for (py::ssize_t b = 0; b < nb; ++b) {
+          const Transform<double>& T = d.X_GB[static_cast<std::size_t>(b)];
+          for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) v(b, r, c) = T.R(r, c);
+            v(b, r, 3) = T.p(r);
+            v(b, 3, r) = 0.0;
+          }
+          v(b, 3, 3) = 1.0;
+        }
+        return X;
+      },
+      py::arg("model"), py::arg("q"),
+      "forward_kinematics(model, q) -> array (num_bodies, 4, 4)\n\nThe pose of every body in ground, ground first (model.bodies "
+      "order), as homogeneous transforms X_GB = [[R_GB, p_GoBo_G], [0, 1]] (m). q: shape (nq,), rad or m.");
+
+  m.def(
+      "crba",
+      [](const PyModel& s, const Eigen::VectorXd& q) {
+        Data<double> d = workspace(s);
+        return matrix(crba(s.model(), d, q));
+      },
+      py::arg("model"), py::arg("q"),
+      "crba(model, q) -> array (nv, nv)\n\nThe symmetric positive-definite joint-space mass matrix M(q) (composite rigid body "
+      "algorithm): kg, kg*m, kg*m^2 by coordinate kinds.");
+
+  m.def(
+      "rnea",
+      [](const PyModel& s, const Eigen::VectorXd& q, const Eigen::VectorXd& u, const Eigen::VectorXd& qdd) {
+        Data<double> d = workspace(s);
+        return vector(rnea(s.model(), d, q, u, qdd));
+      },
+      py::arg("model"), py::arg("q"), py::arg("u"), py::arg("qdd"),
+      "rnea(model, q, u, qdd) -> array (nv,)\n\nInverse dynamics: tau = M(q) qdd - G(q) - V(q, u), the generalized forces "
+      "(N*m or N) that produce qdd under gravity (recursive Newton-Euler).");
+
+  m.def(
+      "aba",
+      [](const PyModel& s, const Eigen::VectorXd& q, const Eigen::VectorXd& u, const Eigen::VectorXd& tau) {
+        Data<double> d = workspace(s);
+        return vector(aba(s.model(), d, q, u, tau));
+      },
+      py::arg("model"), py::arg("q"), py::arg("u"), py::arg("tau"),
+      "aba(model, q, u, tau) -> array (nv,)\n\nForward dynamics: qdd solving M(q) qdd = tau + G(q) + V(q, u) (articulated "
+      "body algorithm); aba(rnea(qdd)) == qdd to rounding.");
+
+  m.def(
+      "center_of_mass",
+      [](const PyModel& s, const Eigen::VectorXd& q) {
+        Data<double> d = workspace(s);
+        forward_kinematics(s.model(), d, q);
+        return vector(center_of_mass(s.model(), d));
+      },
+      py::arg("model"), py::arg("q"), "center_of_mass(model, q) -> array (3,)\n\nThe whole-body mass centre in ground, m.");
+
+  m.def(
+      "center_of_mass_jacobian",
+      [](const PyModel& s, const Eigen::VectorXd& q) {
+        Data<double> d = workspace(s);
+        forward_kinematics(s.model(), d, q);
+        Eigen::MatrixXd J(3, s.model().nv());
+        center_of_mass_jacobian(s.model(), d, J);
+        return matrix(J);
+      },
+      py::arg("model"), py::arg("q"),
+      "center_of_mass_jacobian(model, q) -> array (3, nv)\n\nJ_com with v_com = J_com u (ground axes).");
+
+  m.def(
+      "point_jacobian",
+      [](const PyModel& s, const Eigen::VectorXd& q, const py::object& body, const Eigen::Vector3d& point) {
+        Data<double> d = workspace(s);
+        forward_kinematics(s.model(), d, q);
+        Eigen::MatrixXd J(3, s.model().nv());
+        point_jacobian(s.model(), d, body_of(s, body), point, J);
+        return matrix(J);
+      },
+      py::arg("model"), py::arg("q"), py::arg("body"), py::arg("point") = Eigen::Vector3d::Zero().eval(),
+      "point_jacobian(model, q, body, point=(0, 0, 0)) -> array (3, nv)\n\nJ_P with v_GP_G = J_P u: the velocity in ground of "
+      "the point fixed in `body` (a name or an index of model.bodies) at `point` (m, body axes).");
+
+  py::class_<trial::TrialCheck>(m, "Check", "One sanity check of an analysis (docs/design.md#physical-checks).")
+      .def_readonly("name", &trial::TrialCheck::name)
+      .def_readonly("what", &trial::TrialCheck::what, "What is compared.")
+      .def_readonly("unit", &trial::TrialCheck::unit)
+      .def_readonly("applicable", &trial::TrialCheck::applicable)
+      .def_readonly("reason", &trial::TrialCheck::reason, "Why not applicable.")
+      .def_readonly("value", &trial::TrialCheck::value, "Worst value over the frames (NaN when not applicable).")
+      .def_readonly("tolerance", &trial::TrialCheck::tolerance, "Passes when value <= tolerance.")
+      .def_readonly("passed", &trial::TrialCheck::passed)
+      .def_readonly("worst_time", &trial::TrialCheck::worst_time, "s, the frame of value.")
+      .def_readonly("detail", &trial::TrialCheck::detail)
+      .def("__repr__", [](const trial::TrialCheck& c) { return "<stance.Check " + trial::format_check(c) + ">"; });
+
+  py::class_<PyAnalysis>(m, "Analysis", "The result of stance.induced_accelerations: labelled arrays, one row per frame.")
+      .def_property_readonly("times", [](const PyAnalysis& a) { return a.times; }, "Frame times, s, shape (f,).")
+      .def_property_readonly("contributors", [](const PyAnalysis& a) { return a.result.contributors; },
+                             "Contributor names: 'total', the actuators, 'gravity', 'velocity' (k of them).")
+      .def_property_readonly("coordinates", [](const PyAnalysis& a) { return a.result.coordinates; }, "Coordinate names (n).")
+      .def_property_readonly("contacts", [](const PyAnalysis& a) { return a.result.contacts; }, "Contact names, in load order.")
+      .def_property_readonly("com", [](const PyAnalysis& a) { return a.com; },
+                             "Whole-body mass-centre accelerations, m/s^2 in ground, shape (f, k, 3).")
+      .def_property_readonly(
+          "qdd", [](const PyAnalysis& a) -> py::object { return a.result.qdd_computed ? py::object(a.qdd) : py::none(); },
+          "Coordinate accelerations, rad/s^2 or m/s^2, shape (f, k, n); None when qdd=False.")
+      .def_property_readonly("reactions", [](const PyAnalysis& a) { return a.reactions; },
+                             "Per contact name: the reaction on the foot at the measured CoP, shape (f, k, 6), columns "
+                             "Fx Fy Fz (N) Mx My Mz (N*m), ground axes.")
+      .def_property_readonly("measured", [](const PyAnalysis& a) { return a.measured_reactions; },
+                             "Per contact name: the measured load at the CoP, shape (f, 6), Fx Fy Fz Mx My Mz.")
+      .def_property_readonly("loaded", [](const PyAnalysis& a) { return a.loaded_mask; },
+                             "Whether each contact was loaded (its rows candidates), bool, shape (f, contacts).")
+      .def_property_readonly("bodies", [](const PyAnalysis& a) { return a.bodies; },
+                             "Per requested body: mass-centre linear (m/s^2) then angular (rad/s^2) acceleration, ground, "
+                             "shape (f, k, 6).")
+      .def_property_readonly("checks", [](const PyAnalysis& a) { return a.result.checks.checks; }, "The sanity checks (Check).")
+      .def_property_readonly("passed", [](const PyAnalysis& a) { return a.result.checks.passed(); }, "Every check passed.")
+      .def_property_readonly("warnings", [](const PyAnalysis& a) { return a.warnings; }, "Inputs used as given but suspicious.")
+      .def_property_readonly("sampling", [](const PyAnalysis& a) { return a.result.sampling; })
+      .def_property_readonly("kinematics", [](const PyAnalysis& a) { return a.result.kinematics; }, "How q and u were obtained.")
+      .def_property_readonly("model", [](const PyAnalysis& a) { return a.model; })
+      .def("write_opensim", &PyAnalysis::write_opensim, py::arg("directory"), py::arg("name") = "stance",
+           py::arg("format") = "stance", py::arg("coordinates") = py::none(), py::arg("in_degrees") = true,
+           py::arg("reactions") = true, py::arg("output_precision") = 8,
+           "write_opensim(directory, name='stance', format='stance', coordinates=None, in_degrees=True, reactions=True, "
+           "output_precision=8) -> list of paths\n\nWrites the storage files stance-iaa writes (<name>_InducedAccelerations_*.sto; "
+           "docs/opensim-compatibility.md#outputs). coordinates: the coordinate files to write (None: all). format 'opensim' "
+           "writes OpenSim's columns with output_precision decimals; 'stance' numbers that read back exactly.");
+
+  m.def("induced_accelerations", &induced_accelerations, py::arg("model_file"), py::kw_only(), py::arg("states") = py::none(),
+        py::arg("coordinates") = py::none(), py::arg("loads") = py::none(), py::arg("actuators") = std::vector<std::string>{},
+        py::arg("controls") = py::none(), py::arg("contact") = "rolling", py::arg("policy") = "paper", py::arg("threshold") = 5.0,
+        py::arg("mu") = py::none(), py::arg("radius") = py::none(), py::arg("all_rows_on") = false, py::arg("max_passes") = 1,
+        py::arg("step_interval") = 1, py::arg("t0") = py::none(), py::arg("t1") = py::none(), py::arg("threads") = 1,
+        py::arg("lowpass") = py::none(), py::arg("bodies") = std::vector<std::string>{}, py::arg("qdd") = true,
+        py::arg("free_locked_coordinates") = false, py::arg("grf") = "opensim",
+        R"(induced_accelerations(model_file, *, states=None, coordinates=None, loads=None, actuators=[], controls=None,
+    contact='rolling', policy='paper', threshold=5.0, mu=None, radius=None, all_rows_on=False, max_passes=1,
+    step_interval=1, t0=None, t1=None, threads=1, lowpass=None, bodies=[], qdd=True,
+    free_locked_coordinates=False, grf='opensim') -> Analysis
+
+The induced acceleration analysis of a trial from OpenSim files, as `stance-iaa` with the same flags:
+states (q and u by column) or coordinates (u from splines, optional lowpass in Hz); loads an ExternalLoads
+XML, one contact of model `contact` (stance-iaa --list-models) per ExternalForce, named after it;
+actuators extra actuator set files beside the model's own, driven by controls (a ControlSet XML);
+frames the table rows in [t0, t1] (None: the table's ends), every step_interval-th; mu and radius None:
+0.65 and 0.01 m. The GIL is released during the analysis; results are identical for any threads.)");
+}
