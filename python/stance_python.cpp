@@ -199,7 +199,13 @@ PyAnalysis induced_accelerations(const std::string& model_file, std::optional<st
   const Model<double>& model = out.model.model();
 
   // Actuators: the model's own, then the extra sets; controls drive them (none: every force is 0).
-  std::vector<io::ActuatorSpec> specs = io::read_actuators(model_file).actuators;
+  const io::ActuatorSet own = io::read_actuators(model_file);
+  std::vector<io::ActuatorSpec> specs = own.actuators;
+  std::size_t muscles = 0;
+  for (const io::SkippedForce& f : own.skipped) muscles += f.kind.find("Muscle") != std::string::npos ? 1 : 0;
+  if (muscles > 0)
+    out.warnings.push_back("'total' lacks the forces of " + std::to_string(muscles) + " muscles: muscle forces come from the "
+                           "muscle states, which stance does not model yet; the contact rows decided from it may differ");
   std::string source = model_file;
   for (const std::string& f : actuator_files) {
     const io::ActuatorSet set = io::read_actuators(f);
@@ -400,14 +406,17 @@ with the library's messages. See docs/python.md.)";
 
   m.def(
       "point_jacobian",
-      [](const PyModel& s, const Eigen::VectorXd& q, const py::object& body, const Eigen::Vector3d& point) {
+      // `point` as a dynamic vector, checked here: pybind11's caster of a fixed-size Eigen vector
+      // trips GCC 12's -Wmaybe-uninitialized.
+      [](const PyModel& s, const Eigen::VectorXd& q, const py::object& body, const Eigen::VectorXd& point) {
+        require(point.size() == 3, "point_jacobian: point has size ", point.size(), ", expected 3 (m, body axes)");
         Data<double> d = workspace(s);
         forward_kinematics(s.model(), d, q);
         Eigen::MatrixXd J(3, s.model().nv());
         point_jacobian(s.model(), d, body_of(s, body), point, J);
         return matrix(J);
       },
-      py::arg("model"), py::arg("q"), py::arg("body"), py::arg("point") = Eigen::Vector3d::Zero().eval(),
+      py::arg("model"), py::arg("q"), py::arg("body"), py::arg("point") = Eigen::VectorXd::Zero(3).eval(),
       "point_jacobian(model, q, body, point=(0, 0, 0)) -> array (3, nv)\n\nJ_P with v_GP_G = J_P u: the velocity in ground of "
       "the point fixed in `body` (a name or an index of model.bodies) at `point` (m, body axes).");
 

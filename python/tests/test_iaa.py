@@ -1,0 +1,108 @@
+"""stance.induced_accelerations against the stance-iaa command on the same files: the command's
+storage files (read by conftest.read_sto, not by the module) hold the reference numbers. In stance's
+format the command prints the shortest decimal that reads back exactly, so "to the last printed digit"
+is exact equality; in OpenSim's format (8 decimals) the printed rows are compared as text."""
+import subprocess
+
+import numpy as np
+import pytest
+
+import stance
+from conftest import RUNNING, data_lines, read_sto
+
+PENDULUM = dict(model=RUNNING / "double_pendulum.osim", states=RUNNING / "double_pendulum_states.sto",
+                controls=RUNNING / "pendulum_controls.xml")
+GAIT = dict(model=RUNNING / "subject02_running_RRA_cycle02_sim02_07_v232.osim",
+            states=RUNNING / "subject02_running_CMC_states_at_IAA_times.sto", loads=RUNNING / "subject02_grf_HiFreq.xml",
+            actuators=RUNNING / "gait2392_CMC_Actuators_232.xml", controls=RUNNING / "subject02_running_CMC_controls.xml")
+
+
+def command(stance_iaa, out, files, *flags):
+    args = [stance_iaa, "--model", str(files["model"]), "--states", str(files["states"]), "--controls", str(files["controls"]),
+            "--out", str(out), "--name", "cmd", "--report-coordinates", "all", "--in-degrees", "no"]
+    if "loads" in files:
+        args += ["--loads", str(files["loads"]), "--actuators", str(files["actuators"])]
+    subprocess.run(args + list(flags), check=True, capture_output=True, text=True)
+
+
+def analysis(files, **options):
+    extra = {}
+    if "loads" in files:
+        extra = dict(loads=str(files["loads"]), actuators=[str(files["actuators"])])
+    return stance.induced_accelerations(str(files["model"]), states=str(files["states"]), controls=str(files["controls"]),
+                                        **extra, **options)
+
+
+def columns(labels, values, names):
+    return np.column_stack([values[:, labels.index(n)] for n in names])
+
+
+def check_against_command(a, out):
+    labels, t, v = read_sto(out / "cmd_InducedAccelerations_center_of_mass.sto")
+    assert np.array_equal(a.times, t)
+    for j, c in enumerate(a.contributors):
+        assert np.array_equal(a.com[:, j, :], columns(labels, v, [f"{c}_X", f"{c}_Y", f"{c}_Z"])), c
+    for i, q in enumerate(a.coordinates):
+        labels, t, v = read_sto(out / f"cmd_InducedAccelerations_{q}.sto")
+        assert labels == a.contributors
+        assert np.array_equal(a.qdd[:, :, i], v), q
+
+
+def test_double_pendulum_equals_the_command(stance_iaa, tmp_path):
+    command(stance_iaa, tmp_path, PENDULUM, "--format", "stance")
+    a = analysis(PENDULUM)
+    assert a.contributors == ["total", "Torq1", "Torq2", "gravity", "velocity"]
+    f, k, n = len(a.times), len(a.contributors), len(a.coordinates)
+    assert f == 46  # every row of the states table
+    assert a.com.shape == (f, k, 3) and a.qdd.shape == (f, k, n) and a.com.dtype == np.float64
+    assert a.reactions == {} and a.loaded.shape == (f, 0)
+    assert a.passed and [c.name for c in a.checks][:2] == ["superposition_qdd", "superposition_com"]
+    check_against_command(a, tmp_path)
+    # The attributes return the arrays assembled once, not copies.
+    assert a.com is a.com and np.shares_memory(a.qdd, a.qdd)
+
+
+def test_python_files_equal_the_command_files(stance_iaa, tmp_path):
+    a = analysis(PENDULUM)
+    for fmt in ("stance", "opensim"):
+        out = tmp_path / fmt
+        command(stance_iaa, out, PENDULUM, "--format", fmt)
+        written = a.write_opensim(str(out / "py"), name="cmd", format=fmt, in_degrees=False)
+        assert len(written) == 1 + len(a.coordinates)  # the mass centre and one file per coordinate
+        for path in written:
+            name = path.rsplit("/", 1)[-1]
+            assert data_lines(path) == data_lines(out / name), (fmt, name)
+
+
+def test_running_trial_with_contacts_equals_the_command(stance_iaa, tmp_path):
+    command(stance_iaa, tmp_path, GAIT, "--format", "stance", "--contact", "rolling", "--threshold", "15",
+            "--step-interval", "5", "--threads", "2")
+    a = analysis(GAIT, contact="rolling", threshold=15.0, step_interval=5)
+    assert a.contacts == ["ExternalForce_1", "ExternalForce_2"]  # named after the ExternalForces, as the command
+    assert a.loaded.sum(axis=0).tolist() == [0, 6]  # the left foot in stance in 6 of the 8 frames
+    assert any("muscles" in w for w in a.warnings)  # the model's muscles are not contributors: total lacks them
+    check_against_command(a, tmp_path)
+    labels, t, v = read_sto(tmp_path / "cmd_InducedAccelerations_induced_constraint_reactions.sto")
+    assert np.array_equal(a.times, t)
+    for contact, w in a.reactions.items():
+        assert w.shape == (len(a.times), len(a.contributors), 6)
+        for j, c in enumerate(a.contributors):
+            names = [f"{c}_{contact}_{x}" for x in ("Fx", "Fy", "Fz", "Mx", "My", "Mz")]
+            assert np.array_equal(w[:, j, :], columns(labels, v, names)), (contact, c)
+    assert a.loaded.dtype == np.bool_ and a.loaded.any()
+    # Threads change nothing: bitwise the same numbers.
+    b = analysis(GAIT, contact="rolling", threshold=15.0, step_interval=5, threads=2)
+    assert np.array_equal(a.com, b.com) and np.array_equal(a.qdd, b.qdd)
+
+
+def test_bad_inputs_raise_the_library_messages(tmp_path):
+    with pytest.raises(ValueError, match="give states or coordinates"):
+        stance.induced_accelerations(str(PENDULUM["model"]))
+    with pytest.raises(stance.FileError, match="nope.sto"):
+        stance.induced_accelerations(str(PENDULUM["model"]), states=str(tmp_path / "nope.sto"))
+    with pytest.raises(ValueError, match="not inside the 46 rows"):
+        analysis(PENDULUM, t0=0.5, t1=9.0)
+    with pytest.raises(ValueError, match="policy must be"):
+        analysis(PENDULUM, policy="magic")
+    with pytest.raises(ValueError, match="unknown contact model .glue."):
+        analysis(GAIT, contact="glue")
