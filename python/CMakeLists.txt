@@ -26,7 +26,7 @@ if(STANCE_INSTALL)
     set(_stance_site ${Python3_SITEARCH})
   endif()
   set(STANCE_PYTHON_INSTALL_DIR ${_stance_site} CACHE STRING "Where `cmake --install` puts the Python module")
-  install(TARGETS stance_python LIBRARY DESTINATION ${STANCE_PYTHON_INSTALL_DIR})
+  install(TARGETS stance_python LIBRARY DESTINATION ${STANCE_PYTHON_INSTALL_DIR} COMPONENT python)
 endif()
 
 if(STANCE_BUILD_TESTS)

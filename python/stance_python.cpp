@@ -327,7 +327,7 @@ with the library's messages. See docs/python.md.)";
   m.def(
       "read_osim", [](const std::string& path) { return PyModel{std::make_shared<const io::OsimModel>(io::read_osim(path)), path}; },
       py::arg("path"),
-      "read_osim(path) -> Model\n\nReads an OpenSim .osim model (2.x-4.x). Raises stance.FileError naming the file, line and "
+      "Reads an OpenSim .osim model (2.x-4.x). Raises stance.FileError naming the file, line and "
       "column for a missing or malformed file.");
 
   m.def(
@@ -350,7 +350,7 @@ with the library's messages. See docs/python.md.)";
         return X;
       },
       py::arg("model"), py::arg("q"),
-      "forward_kinematics(model, q) -> array (num_bodies, 4, 4)\n\nThe pose of every body in ground, ground first (model.bodies "
+      "Returns a float64 array of shape (num_bodies, 4, 4).\n\nThe pose of every body in ground, ground first (model.bodies "
       "order), as homogeneous transforms X_GB = [[R_GB, p_GoBo_G], [0, 1]] (m). q: shape (nq,), rad or m.");
 
   m.def(
@@ -360,7 +360,7 @@ with the library's messages. See docs/python.md.)";
         return matrix(crba(s.model(), d, q));
       },
       py::arg("model"), py::arg("q"),
-      "crba(model, q) -> array (nv, nv)\n\nThe symmetric positive-definite joint-space mass matrix M(q) (composite rigid body "
+      "Returns a float64 array of shape (nv, nv).\n\nThe symmetric positive-definite joint-space mass matrix M(q) (composite rigid body "
       "algorithm): kg, kg*m, kg*m^2 by coordinate kinds.");
 
   m.def(
@@ -370,7 +370,7 @@ with the library's messages. See docs/python.md.)";
         return vector(rnea(s.model(), d, q, u, qdd));
       },
       py::arg("model"), py::arg("q"), py::arg("u"), py::arg("qdd"),
-      "rnea(model, q, u, qdd) -> array (nv,)\n\nInverse dynamics: tau = M(q) qdd - G(q) - V(q, u), the generalized forces "
+      "Returns a float64 array of shape (nv,).\n\nInverse dynamics: tau = M(q) qdd - G(q) - V(q, u), the generalized forces "
       "(N*m or N) that produce qdd under gravity (recursive Newton-Euler).");
 
   m.def(
@@ -380,7 +380,7 @@ with the library's messages. See docs/python.md.)";
         return vector(aba(s.model(), d, q, u, tau));
       },
       py::arg("model"), py::arg("q"), py::arg("u"), py::arg("tau"),
-      "aba(model, q, u, tau) -> array (nv,)\n\nForward dynamics: qdd solving M(q) qdd = tau + G(q) + V(q, u) (articulated "
+      "Returns a float64 array of shape (nv,).\n\nForward dynamics: qdd solving M(q) qdd = tau + G(q) + V(q, u) (articulated "
       "body algorithm); aba(rnea(qdd)) == qdd to rounding.");
 
   m.def(
@@ -390,7 +390,7 @@ with the library's messages. See docs/python.md.)";
         forward_kinematics(s.model(), d, q);
         return vector(center_of_mass(s.model(), d));
       },
-      py::arg("model"), py::arg("q"), "center_of_mass(model, q) -> array (3,)\n\nThe whole-body mass centre in ground, m.");
+      py::arg("model"), py::arg("q"), "Returns a float64 array of shape (3,).\n\nThe whole-body mass centre in ground, m.");
 
   m.def(
       "center_of_mass_jacobian",
@@ -402,7 +402,7 @@ with the library's messages. See docs/python.md.)";
         return matrix(J);
       },
       py::arg("model"), py::arg("q"),
-      "center_of_mass_jacobian(model, q) -> array (3, nv)\n\nJ_com with v_com = J_com u (ground axes).");
+      "Returns a float64 array of shape (3, nv).\n\nJ_com with v_com = J_com u (ground axes).");
 
   m.def(
       "point_jacobian",
@@ -417,7 +417,7 @@ with the library's messages. See docs/python.md.)";
         return matrix(J);
       },
       py::arg("model"), py::arg("q"), py::arg("body"), py::arg("point") = Eigen::VectorXd::Zero(3).eval(),
-      "point_jacobian(model, q, body, point=(0, 0, 0)) -> array (3, nv)\n\nJ_P with v_GP_G = J_P u: the velocity in ground of "
+      "Returns a float64 array of shape (3, nv).\n\nJ_P with v_GP_G = J_P u: the velocity in ground of "
       "the point fixed in `body` (a name or an index of model.bodies) at `point` (m, body axes).");
 
   py::class_<trial::TrialCheck>(m, "Check", "One sanity check of an analysis (docs/design.md#physical-checks).")
@@ -463,9 +463,8 @@ with the library's messages. See docs/python.md.)";
       .def("write_opensim", &PyAnalysis::write_opensim, py::arg("directory"), py::arg("name") = "stance",
            py::arg("format") = "stance", py::arg("coordinates") = py::none(), py::arg("in_degrees") = true,
            py::arg("reactions") = true, py::arg("output_precision") = 8,
-           "write_opensim(directory, name='stance', format='stance', coordinates=None, in_degrees=True, reactions=True, "
-           "output_precision=8) -> list of paths\n\nWrites the storage files stance-iaa writes (<name>_InducedAccelerations_*.sto; "
-           "docs/opensim-compatibility.md#outputs). coordinates: the coordinate files to write (None: all). format 'opensim' "
+           "Writes the storage files stance-iaa writes (<name>_InducedAccelerations_*.sto; "
+           "docs/opensim-compatibility.md#outputs) and returns their paths. coordinates: the coordinate files to write (None: all). format 'opensim' "
            "writes OpenSim's columns with output_precision decimals; 'stance' numbers that read back exactly.");
 
   m.def("induced_accelerations", &induced_accelerations, py::arg("model_file"), py::kw_only(), py::arg("states") = py::none(),
@@ -475,15 +474,11 @@ with the library's messages. See docs/python.md.)";
         py::arg("step_interval") = 1, py::arg("t0") = py::none(), py::arg("t1") = py::none(), py::arg("threads") = 1,
         py::arg("lowpass") = py::none(), py::arg("bodies") = std::vector<std::string>{}, py::arg("qdd") = true,
         py::arg("free_locked_coordinates") = false, py::arg("grf") = "opensim",
-        R"(induced_accelerations(model_file, *, states=None, coordinates=None, loads=None, actuators=[], controls=None,
-    contact='rolling', policy='paper', threshold=5.0, mu=None, radius=None, all_rows_on=False, max_passes=1,
-    step_interval=1, t0=None, t1=None, threads=1, lowpass=None, bodies=[], qdd=True,
-    free_locked_coordinates=False, grf='opensim') -> Analysis
-
-The induced acceleration analysis of a trial from OpenSim files, as `stance-iaa` with the same flags:
+        R"(The induced acceleration analysis of a trial from OpenSim files, as `stance-iaa` with the same flags:
 states (q and u by column) or coordinates (u from splines, optional lowpass in Hz); loads an ExternalLoads
 XML, one contact of model `contact` (stance-iaa --list-models) per ExternalForce, named after it;
 actuators extra actuator set files beside the model's own, driven by controls (a ControlSet XML);
 frames the table rows in [t0, t1] (None: the table's ends), every step_interval-th; mu and radius None:
-0.65 and 0.01 m. The GIL is released during the analysis; results are identical for any threads.)");
+0.65 and 0.01 m. The GIL is released during the analysis; results are identical for any threads.
+Returns an Analysis (arrays: docs/python.md).)");
 }

@@ -106,3 +106,15 @@ def test_bad_inputs_raise_the_library_messages(tmp_path):
         analysis(PENDULUM, policy="magic")
     with pytest.raises(ValueError, match="unknown contact model .glue."):
         analysis(GAIT, contact="glue")
+
+
+def test_running_example_runs(tmp_path):
+    # examples/python/iaa_running.py as a user runs it: it prints the contributors and writes its plot.
+    import os
+    import sys
+    from conftest import ROOT
+    png = tmp_path / "iaa_running.png"
+    run = subprocess.run([sys.executable, str(ROOT / "examples" / "python" / "iaa_running.py"), str(png)], check=True,
+                         capture_output=True, text=True, env=dict(os.environ))
+    assert "mean vertical acceleration in stance" in run.stdout
+    assert "matplotlib is not installed" in run.stdout or png.stat().st_size > 10000
