@@ -71,8 +71,9 @@ if(STANCE_INSTALL)
 endif()
 
 # The Python module (python/, docs/python.md): on when pybind11, Python's headers and NumPy are found,
-# and the OpenSim readers it reads files with. Debian's /usr/bin/python3 first, whose packages
-# (python3-numpy, python3-pytest) the module and its tests use; -DPython3_EXECUTABLE=... another.
+# and the OpenSim readers it reads files with; its install rule needs it built (`cmake --build`
+# first). Debian's /usr/bin/python3 first, whose packages (python3-numpy, python3-pytest) the module
+# and its tests use; -DPython3_EXECUTABLE=... another.
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3)
 endif()
@@ -80,7 +81,8 @@ find_package(Python3 3.7 QUIET COMPONENTS Interpreter Development.Module NumPy)
 if(Python3_FOUND)
   find_package(pybind11 CONFIG QUIET)
 endif()
-if(TARGET stance::osim AND Python3_NumPy_FOUND AND pybind11_FOUND)
+# Top level only, as the tools: a project that adds stance with add_subdirectory builds what it uses.
+if(STANCE_IS_TOP_LEVEL AND TARGET stance::osim AND Python3_NumPy_FOUND AND pybind11_FOUND)
   set(STANCE_PYTHON_DEFAULT ON)
 else()
   set(STANCE_PYTHON_DEFAULT OFF)

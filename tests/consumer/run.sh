@@ -18,7 +18,7 @@ subdirectory=$!
 trap 'kill "$subdirectory" 2>/dev/null || true' EXIT  # a failure below leaves no build behind
 
 cmake -S "$src" -B "$work/stance" -DCMAKE_INSTALL_PREFIX="$work/prefix" -DSTANCE_BUILD_TESTS=OFF \
-  -DSTANCE_BUILD_BENCHMARKS=OFF -DSTANCE_BUILD_EXAMPLES=OFF -DSTANCE_BUILD_TOOLS=OFF >/dev/null
+  -DSTANCE_BUILD_BENCHMARKS=OFF -DSTANCE_BUILD_EXAMPLES=OFF -DSTANCE_BUILD_TOOLS=OFF -DSTANCE_BUILD_PYTHON=OFF >/dev/null
 cmake --install "$work/stance" >/dev/null
 cmake -S "$src/tests/consumer" -B "$work/installed" -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
 cmake --build "$work/installed" >/dev/null
