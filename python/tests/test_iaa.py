@@ -49,8 +49,8 @@ def check_against_command(a, out):
 
 
 def test_double_pendulum_equals_the_command(stance_iaa, tmp_path):
-    command(stance_iaa, tmp_path, PENDULUM, "--format", "stance")
-    a = analysis(PENDULUM)
+    command(stance_iaa, tmp_path, PENDULUM, "--format", "stance", "--bodies", "rod2")
+    a = analysis(PENDULUM, bodies=["rod2"])
     assert a.contributors == ["total", "Torq1", "Torq2", "gravity", "velocity"]
     f, k, n = len(a.times), len(a.contributors), len(a.coordinates)
     assert f == 46  # every row of the states table
@@ -58,6 +58,11 @@ def test_double_pendulum_equals_the_command(stance_iaa, tmp_path):
     assert a.reactions == {} and a.loaded.shape == (f, 0)
     assert a.passed and [c.name for c in a.checks][:2] == ["superposition_qdd", "superposition_com"]
     check_against_command(a, tmp_path)
+    labels, t, v = read_sto(tmp_path / "cmd_InducedAccelerations_rod2.sto")
+    assert a.bodies["rod2"].shape == (f, k, 6)
+    for j, c in enumerate(a.contributors):
+        names = [f"{c}_{x}" for x in ("X", "Y", "Z", "Ox", "Oy", "Oz")]
+        assert np.array_equal(a.bodies["rod2"][:, j, :], columns(labels, v, names)), c
     # The attributes return the arrays assembled once, not copies.
     assert a.com is a.com and np.shares_memory(a.qdd, a.qdd)
 
