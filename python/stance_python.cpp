@@ -187,7 +187,7 @@ PyAnalysis induced_accelerations(const std::string& model_file, std::optional<st
                                  std::optional<double> mu, std::optional<double> radius, bool all_rows_on, int max_passes,
                                  int step_interval, std::optional<double> t0, std::optional<double> t1, int threads,
                                  std::optional<double> lowpass, const std::vector<std::string>& bodies, bool compute_qdd,
-                                 bool free_locked_coordinates, const std::string& grf) {
+                                 bool free_locked_coordinates, const std::string& grf, bool strict) {
   require(states.has_value() != coordinates.has_value(), "induced_accelerations: give states or coordinates (one of them), ",
           states ? "not both" : "got neither");
   require(!lowpass || coordinates, "induced_accelerations: lowpass applies to coordinates only (states are used as given)");
@@ -260,11 +260,12 @@ PyAnalysis induced_accelerations(const std::string& model_file, std::optional<st
   options.engine.prescribed = out.model.osim->prescribed;
   options.engine.free_locked_coordinates = free_locked_coordinates;
   options.threads = threads;
+  options.strict_checks = strict;
   {
     py::gil_scoped_release release;
     out.result = trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), &actuators, options);
   }
-  for (const std::string& w : kinematics.warnings) out.warnings.insert(out.warnings.begin(), w);
+  out.warnings.insert(out.warnings.begin(), kinematics.warnings.begin(), kinematics.warnings.end());
   out.assemble();
   return out;
 }
@@ -473,12 +474,13 @@ with the library's messages. See docs/python.md.)";
         py::arg("mu") = py::none(), py::arg("radius") = py::none(), py::arg("all_rows_on") = false, py::arg("max_passes") = 1,
         py::arg("step_interval") = 1, py::arg("t0") = py::none(), py::arg("t1") = py::none(), py::arg("threads") = 1,
         py::arg("lowpass") = py::none(), py::arg("bodies") = std::vector<std::string>{}, py::arg("qdd") = true,
-        py::arg("free_locked_coordinates") = false, py::arg("grf") = "opensim",
+        py::arg("free_locked_coordinates") = false, py::arg("grf") = "opensim", py::arg("strict") = false,
         R"(The induced acceleration analysis of a trial from OpenSim files, as `stance-iaa` with the same flags:
 states (q and u by column) or coordinates (u from splines, optional lowpass in Hz); loads an ExternalLoads
 XML, one contact of model `contact` (stance-iaa --list-models) per ExternalForce, named after it;
 actuators extra actuator set files beside the model's own, driven by controls (a ControlSet XML);
 frames the table rows in [t0, t1] (None: the table's ends), every step_interval-th; mu and radius None:
-0.65 and 0.01 m. The GIL is released during the analysis; results are identical for any threads.
+0.65 and 0.01 m. strict: a failed sanity check raises RuntimeError with its message (name, worst frame's
+time, value, tolerance). The GIL is released during the analysis; results are identical for any threads.
 Returns an Analysis (arrays: docs/python.md).)");
 }
