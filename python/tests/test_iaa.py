@@ -126,3 +126,21 @@ def test_running_example_runs(tmp_path):
                          capture_output=True, text=True, env=dict(os.environ))
     assert "mean vertical acceleration in stance" in run.stdout
     assert "matplotlib is not installed" in run.stdout or png.stat().st_size > 10000
+
+
+def test_coordinates_table_equals_the_command(stance_iaa, tmp_path):
+    # q only (u from natural cubic splines): the pendulum's states without their speed columns.
+    labels, t, v = read_sto(PENDULUM["states"])
+    mot = tmp_path / "pendulum_q.mot"
+    rows = "\n".join("\t".join(repr(x) for x in [t[r], v[r, 0], v[r, 1]]) for r in range(len(t)))
+    mot.write_text(f"pendulum_q\nversion=1\nnRows={len(t)}\nnColumns=3\ninDegrees=no\nendheader\ntime\tq1\tq2\n{rows}\n")
+    args = [stance_iaa, "--model", str(PENDULUM["model"]), "--coordinates", str(mot), "--controls", str(PENDULUM["controls"]),
+            "--out", str(tmp_path), "--name", "cmd", "--report-coordinates", "all", "--in-degrees", "no", "--format", "stance",
+            "--t0", "0.5", "--t1", "1.5"]
+    subprocess.run(args, check=True, capture_output=True, text=True)
+    a = stance.induced_accelerations(str(PENDULUM["model"]), coordinates=str(mot), controls=str(PENDULUM["controls"]),
+                                     t0=0.5, t1=1.5)
+    assert "spline" in a.kinematics
+    check_against_command(a, tmp_path)
+    with pytest.raises(stance.FileError, match="pendulum_q.mot"):  # the filter needs uniform rows; these are not
+        stance.induced_accelerations(str(PENDULUM["model"]), coordinates=str(mot), lowpass=6.0)
