@@ -144,3 +144,22 @@ def test_coordinates_table_equals_the_command(stance_iaa, tmp_path):
     check_against_command(a, tmp_path)
     with pytest.raises(stance.FileError, match="pendulum_q.mot"):  # the filter needs uniform rows; these are not
         stance.induced_accelerations(str(PENDULUM["model"]), coordinates=str(mot), lowpass=6.0)
+
+
+def test_running_setup_equals_the_command(stance_iaa, tmp_path):
+    # The bundled AnalyzeTool setup (rolling constraints, 15 N, OpenSim's policy, its force set and
+    # controls) run by the command, every row; the same analysis from the files it names, in Python.
+    # The contacts are named after the setup's constraints there and after the ExternalForces here.
+    setup = RUNNING / "subject02_Setup_IAA_02_232.xml"
+    subprocess.run([stance_iaa, "--setup", str(setup), "--states", str(GAIT["states"]), "--step-interval", "1",
+                    "--format", "stance", "--out", str(tmp_path), "--name", "cmd", "--report-coordinates", "all",
+                    "--in-degrees", "no"], check=True, capture_output=True, text=True)
+    a = analysis(GAIT, contact="rolling", policy="opensim", threshold=15.0, t0=0.74, t1=1.02)
+    assert len(a.times) == 36
+    check_against_command(a, tmp_path)
+    labels, t, v = read_sto(tmp_path / "cmd_InducedAccelerations_induced_constraint_reactions.sto")
+    for contact, constraint in zip(a.contacts, ["right_foot_contact", "left_foot_contact"]):
+        for j, c in enumerate(a.contributors):
+            names = [f"{c}_{constraint}_{x}" for x in ("Fx", "Fy", "Fz", "Mx", "My", "Mz")]
+            assert np.array_equal(a.reactions[contact][:, j, :], columns(labels, v, names)), (contact, c)
+    assert a.loaded.sum(axis=0).tolist() == [0, 32]  # as the command says: the left foot in 32 of 36 frames
