@@ -23,8 +23,10 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -147,12 +149,12 @@ struct PyAnalysis {
   }
 
   /// Writes the files of `stance-iaa` (trial::write_iaa_outputs) and returns their paths.
-  std::vector<std::string> write_opensim(const std::string& directory, const std::string& name, const std::string& format,
+  std::vector<std::string> write_opensim(const std::filesystem::path& directory, const std::string& name, const std::string& format,
                                          std::optional<std::vector<std::string>> coordinates, bool in_degrees, bool reactions_file,
                                          int output_precision) const {
     require(format == "stance" || format == "opensim", "write_opensim: format must be 'stance' or 'opensim', got '", format, "'");
     trial::OutputOptions o;
-    o.directory = directory;
+    o.directory = directory.string();
     o.name = name;
     o.coordinates = coordinates ? *coordinates : result.coordinates;
     o.in_degrees = in_degrees;
@@ -173,6 +175,10 @@ struct PyAnalysis {
   }
 };
 
+/// File names arrive as str or os.PathLike (pybind11/stl/filesystem.h); the readers take strings.
+using Path = std::filesystem::path;
+std::optional<std::string> text(const std::optional<Path>& p) { return p ? std::optional<std::string>(p->string()) : std::nullopt; }
+
 contact::ActivationPolicy activation_policy(const std::string& policy, bool all_rows_on) {
   require(policy == "paper" || policy == "opensim", "induced_accelerations: policy must be 'paper' or 'opensim', got '", policy, "'");
   if (all_rows_on) return contact::ActivationPolicy::AllRowsOn;
@@ -180,14 +186,19 @@ contact::ActivationPolicy activation_policy(const std::string& policy, bool all_
 }
 
 /// The trial pipeline of `stance-iaa` run with flags alone (tools/stance_iaa.cpp), from files.
-PyAnalysis induced_accelerations(const std::string& model_file, std::optional<std::string> states,
-                                 std::optional<std::string> coordinates, std::optional<std::string> loads_file,
-                                 const std::vector<std::string>& actuator_files, std::optional<std::string> controls_file,
+PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Path>& states_path,
+                                 const std::optional<Path>& coordinates_path, const std::optional<Path>& loads_path,
+                                 const std::vector<Path>& actuator_paths, const std::optional<Path>& controls_path,
                                  const std::string& contact_kind, const std::string& policy, double threshold,
                                  std::optional<double> mu, std::optional<double> radius, bool all_rows_on, int max_passes,
                                  int step_interval, std::optional<double> t0, std::optional<double> t1, int threads,
                                  std::optional<double> lowpass, const std::vector<std::string>& bodies, bool compute_qdd,
                                  bool free_locked_coordinates, const std::string& grf, bool strict) {
+  const std::string model_file = model_path.string();
+  const std::optional<std::string> states = text(states_path), coordinates = text(coordinates_path),
+                                   loads_file = text(loads_path), controls_file = text(controls_path);
+  std::vector<std::string> actuator_files;
+  for (const Path& a : actuator_paths) actuator_files.push_back(a.string());
   require(states.has_value() != coordinates.has_value(), "induced_accelerations: give states or coordinates (one of them), ",
           states ? "not both" : "got neither");
   require(!lowpass || coordinates, "induced_accelerations: lowpass applies to coordinates only (states are used as given)");
@@ -326,7 +337,10 @@ with the library's messages. See docs/python.md.)";
       });
 
   m.def(
-      "read_osim", [](const std::string& path) { return PyModel{std::make_shared<const io::OsimModel>(io::read_osim(path)), path}; },
+      "read_osim",
+      [](const Path& path) {
+        return PyModel{std::make_shared<const io::OsimModel>(io::read_osim(path.string())), path.string()};
+      },
       py::arg("path"),
       "Reads an OpenSim .osim model (2.x-4.x). Raises stance.FileError naming the file, line and "
       "column for a missing or malformed file.");
@@ -469,7 +483,7 @@ with the library's messages. See docs/python.md.)";
            "writes OpenSim's columns with output_precision decimals; 'stance' numbers that read back exactly.");
 
   m.def("induced_accelerations", &induced_accelerations, py::arg("model_file"), py::kw_only(), py::arg("states") = py::none(),
-        py::arg("coordinates") = py::none(), py::arg("loads") = py::none(), py::arg("actuators") = std::vector<std::string>{},
+        py::arg("coordinates") = py::none(), py::arg("loads") = py::none(), py::arg("actuators") = std::vector<Path>{},
         py::arg("controls") = py::none(), py::arg("contact") = "rolling", py::arg("policy") = "paper", py::arg("threshold") = 5.0,
         py::arg("mu") = py::none(), py::arg("radius") = py::none(), py::arg("all_rows_on") = false, py::arg("max_passes") = 1,
         py::arg("step_interval") = 1, py::arg("t0") = py::none(), py::arg("t1") = py::none(), py::arg("threads") = 1,

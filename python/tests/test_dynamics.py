@@ -22,8 +22,8 @@ def pose(model, seed):
 
 
 def test_model_names_and_sizes():
-    m = stance.read_osim(str(PENDULUM))
-    assert m.name == "double_pendulum"
+    m = stance.read_osim(PENDULUM)  # a pathlib.Path, or a str
+    assert m.name == "double_pendulum" and m.file == str(PENDULUM)
     assert m.bodies == ["ground", "rod1", "rod2"]
     assert m.coordinates == ["q1", "q2"]
     assert (m.nq, m.nv) == (2, 2)

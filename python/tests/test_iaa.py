@@ -63,6 +63,10 @@ def test_double_pendulum_equals_the_command(stance_iaa, tmp_path):
     for j, c in enumerate(a.contributors):
         names = [f"{c}_{x}" for x in ("X", "Y", "Z", "Ox", "Oy", "Oz")]
         assert np.array_equal(a.bodies["rod2"][:, j, :], columns(labels, v, names)), c
+    # File names may be os.PathLike, as pathlib.Path.
+    by_path = stance.induced_accelerations(PENDULUM["model"], states=PENDULUM["states"], controls=PENDULUM["controls"])
+    assert np.array_equal(by_path.com, a.com)
+    assert by_path.write_opensim(tmp_path / "by_path")[0].startswith(str(tmp_path / "by_path"))
     # The attributes return the arrays assembled once, not copies.
     assert a.com is a.com and np.shares_memory(a.qdd, a.qdd)
 
