@@ -204,6 +204,9 @@ PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Pat
   require(!lowpass || coordinates, "induced_accelerations: lowpass applies to coordinates only (states are used as given)");
   require(grf == "opensim" || grf == "linear" || grf == "cubic", "induced_accelerations: grf must be 'opensim', 'linear' or "
           "'cubic', got '", grf, "'");
+  // The options' names before any file is read: a typo fails at once.
+  const contact::ActivationPolicy activation = activation_policy(policy, all_rows_on);
+  const contact::ContactModelEntry<double>& contact_entry = contact::contact_model(contact_kind);
   PyAnalysis out;
   out.model.file = model_file;
   out.model.osim = std::make_shared<const io::OsimModel>(io::read_osim(model_file));
@@ -258,12 +261,12 @@ PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Pat
     if (radius) p.contact_radius = *radius;
     contact::RowOptions rows_options;
     rows_options.simbody_orientation_rows = policy == "opensim";
-    contacts = trial::contacts_for_loads(*loads, contact::contact_model(contact_kind), p, trial::ContactNames::LoadName,
+    contacts = trial::contacts_for_loads(*loads, contact_entry, p, trial::ContactNames::LoadName,
                                          rows_options);
   }
 
   trial::TrialOptions options;
-  options.engine.contacts.policy = activation_policy(policy, all_rows_on);
+  options.engine.contacts.policy = activation;
   options.engine.contacts.max_passes = max_passes;
   options.engine.compute_qdd = compute_qdd;
   options.engine.bodies = bodies;

@@ -113,6 +113,8 @@ def test_bad_inputs_raise_the_library_messages(tmp_path):
         analysis(PENDULUM, t0=0.5, t1=9.0)
     with pytest.raises(ValueError, match="policy must be"):
         analysis(PENDULUM, policy="magic")
+    with pytest.raises(ValueError, match="policy must be"):  # checked before any file is read
+        stance.induced_accelerations(str(tmp_path / "none.osim"), states="none.sto", policy="magic")
     with pytest.raises(RuntimeError, match="trial check 'com_vs_measured' failed"):
         # the running model's muscles are not contributors: its total misses the measured GRF
         analysis(GAIT, threshold=15.0, step_interval=5, strict=True)
