@@ -53,8 +53,10 @@ TEST_CASE("MultiPoint's points are mirrored for a left foot", "[contact][registr
   const contact::ContactModelEntry<double>& multi = contact::contact_model("multipoint");
   const contact::Contact<double> right = multi.make("r", "calcn_r", {});
   const contact::Contact<double> left = multi.make("l", "calcn_l", {});
-  REQUIRE(right.points() == 5);
-  REQUIRE(left.points() == 5);
+  // The CoP and five sole points.
+  REQUIRE(right.points() == 6);
+  REQUIRE(left.points() == 6);
+  REQUIRE(right.multi_point.points_B.size() == 5);
   for (int i = 0; i < 5; ++i) {
     const auto& pr = right.multi_point.points_B[static_cast<std::size_t>(i)];
     const auto& pl = left.multi_point.points_B[static_cast<std::size_t>(i)];

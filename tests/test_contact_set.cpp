@@ -108,6 +108,7 @@ TEMPLATE_LIST_TEST_CASE("A MultiPoint box at rest carries its weight at the CoP,
   points.points_B.emplace_back(0.0, -kHalfHeight, 0.0);
   points.full_weight_radius = 1.0;  // all five points fully on: 15 rows on a 6-dof body
   points.zero_weight_radius = 2.0;
+  points.rows = MultiPointRows::BallAtEachPoint;
   ContactSet<S> set(box.model, {Contact<S>::multi_point_model("foot", "box", points)});
   CHECK(set.weighted());
   set.prepare(box.data, {under_box(weight)});
@@ -182,6 +183,124 @@ TEST_CASE("Two feet with different models in one solve equal the rows stacked by
   Eigen::Matrix<double, 6, 1> weld_wrench;
   weld_wrench << lambda_ref.bottomRows(3), lambda_ref.block(4, 0, 3, 1);
   CHECK(relative_error(wrench, weld_wrench) < 1e-10);
+}
+
+namespace {
+
+/// The largest |C q̈ − b| of the active rows after the frame's total solve, and the largest |b|.
+template <class S> std::pair<double, double> row_residual(const ContactSet<S>& set, const VectorX<S>& F, int n) {
+  MatrixX<S> lambda(set.rows(), 1), qdd(n, 1), Fm = F, B = set.bias();
+  set.solve(Fm, B, lambda, qdd);
+  const VectorX<S> rho = set.active_rows() * qdd.col(0) - set.bias();
+  double residual = 0.0, demand = 0.0;
+  for (int r = 0; r < set.rows(); ++r) {
+    residual = std::max(residual, std::abs(scalar_value(rho(r))));
+    demand = std::max(demand, std::abs(scalar_value(set.bias()(r))));
+  }
+  return {residual, demand};
+}
+
+}  // namespace
+
+TEST_CASE("MultiPoint on a turning foot: Balls at several points contradict, normal rows at the points do not",
+          "[contact-set]") {
+  // A box rolling about its X axis and pitching about Z (ω in the sole plane, none about the normal Y),
+  // with five points on its bottom face, all of weight 1. Two material points P, Q of a rigid body
+  // turning at ω cannot both have zero acceleration: a_Q − a_P = α × r + ω × (ω × r), r = Q − P, and
+  // the centripetal part has the component −|ω × r|²/|r| along r, which no α can cancel (α × r ⟂ r).
+  // So Balls at several points contradict by about |ω|² |r| (here 3.6² × 0.2 ≈ 2.6 m/s²). The normal
+  // rows e_Y · a_Q = 0 at points of the sole plane (r ⟂ e_Y) with a Ball at the CoP ask for
+  // (α × r)_Y = −(ω × (ω × r))_Y = −ω_Y (ω · r) = 0: two components of α, which any rigid motion meets.
+  BoxFrame<double> box;
+  box.u(0) = 3.0;  // rx
+  box.u(2) = 2.0;  // rz
+  box.u(3) = 0.5;  // tx
+  forward_kinematics(box.model, box.data, box.q, box.u);
+  MultiPointParameters points;
+  for (double x : {-0.2, 0.2})
+    for (double z : {-0.15, 0.15}) points.points_B.emplace_back(x, -kHalfHeight, z);
+  points.points_B.emplace_back(0.1, -kHalfHeight, 0.05);
+  points.full_weight_radius = 1.0;  // every point has weight 1
+  points.zero_weight_radius = 2.0;
+  const Eigen::VectorXd F = total_force<double>(box.model, box.data, box.q, box.u, Eigen::VectorXd::Zero(6));
+  const Eigen::MatrixXd M = crba(box.model, box.data, box.q);
+  std::pair<double, double> ball, normal;
+  for (MultiPointRows rows : {MultiPointRows::BallAtEachPoint, MultiPointRows::NormalAtPointsBallAtCoP}) {
+    points.rows = rows;
+    ContactSet<double> set(box.model, {Contact<double>::multi_point_model("foot", "box", points)});
+    set.prepare(box.data, {under_box(3.0 * kG)});
+    set.settle(M, F);
+    CHECK(set.rows() == (rows == MultiPointRows::BallAtEachPoint ? 15 : 3 + 5));
+    (rows == MultiPointRows::BallAtEachPoint ? ball : normal) = row_residual(set, F, 6);
+  }
+  CAPTURE(ball.first, ball.second, normal.first, normal.second);
+  // Contradicting rows: the least-squares compromise misses them by a good part of the centripetal
+  // term; consistent rows are met to the regularization, 1e-4 of the demand per weight-1 row
+  // (weighted_solver.hpp), so 1e-3 of the largest demand leaves a margin of ten.
+  CHECK(ball.first > 0.1 * 3.6 * 3.6 * 0.2);
+  CHECK(normal.first < 1e-3 * normal.second);
+  CHECK(normal.second > 1.0);  // the demand is not trivially zero
+}
+
+TEST_CASE("A solver weight of 0.5 meets 99.84 % of the demand (closed form); a MultiPoint weight of 0.5 meets half",
+          "[contact-set]") {
+  // One MultiPoint point under the box's mass centre (BallAtEachPoint: its three rows decouple, S is
+  // diagonal), the CoP at distance d from it and the falloff 0 … 2d, so its weight is exactly 0.5 at
+  // d (raised cosine at mid-ramp). At rest under gravity the free motion falls at g: the vertical row
+  // demands +g relative to it. For one soft row alone (Ŝ = w²), weighted_solver.hpp's solution gives
+  // the unmet fraction of that demand in closed form,
+  //   f = w_R² / (w⁴ Q + w_R²) · w_E² / K,  K = w_E² + w_C² w²,  Q = w_E² w_C² / K,
+  // i.e. ≈ w_R² / (w_R² + w_C² w⁴): with the defaults 1000 : 100 : 1, f = 1.60e-3 at w = 0.5, 1.0e-4 at
+  // w = 1 and 0.50 at w = 0.1 — weights act through w⁴, so a row is nearly rigid down to w ≈ 0.3.
+  BoxFrame<double> box;
+  const Eigen::VectorXd F = total_force<double>(box.model, box.data, box.q, box.u, Eigen::VectorXd::Zero(6));
+  const Eigen::MatrixXd M = crba(box.model, box.data, box.q);
+  const LeastSquaresWeights ls;
+  for (double w : {1.0, 0.5, 0.1}) {
+    CAPTURE(w);
+    const double d = 0.05;
+    MultiPointParameters one;
+    one.points_B = {Eigen::Vector3d(0.0, -kHalfHeight, 0.0)};
+    one.rows = MultiPointRows::BallAtEachPoint;
+    one.weight_is_met_fraction = false;  // w is the solver weight here
+    one.full_weight_radius = 0.0;
+    // weight 1 − ½(1 − cos(π d / b)) = w for b = π d / acos(2 w − 1); w = 1: any b > d with the point
+    // inside the full radius instead.
+    if (w == 1.0) {
+      one.full_weight_radius = 2 * d;
+      one.zero_weight_radius = 3 * d;
+    } else {
+      one.zero_weight_radius = 3.14159265358979323846 * d / std::acos(2 * w - 1);
+    }
+    REQUIRE(one.weight(0, Eigen::Vector3d(d, -kHalfHeight, 0.0)) == Approx(w).epsilon(1e-14));
+    ContactSet<double> set(box.model, {Contact<double>::multi_point_model("foot", "box", one)});
+    ContactInput in = under_box(3.0 * kG);
+    in.cop_G = Eigen::Vector3d(d, 0.0, 0.0);
+    set.prepare(box.data, {in});
+    set.settle(M, F);
+    REQUIRE(set.rows() == 3);
+    Eigen::MatrixXd lambda(3, 1), qdd(6, 1), B = set.bias();
+    set.solve(Eigen::MatrixXd(F), B, lambda, qdd);
+    const double wE2 = ls.equations * ls.equations, wC2 = ls.constraints * ls.constraints,
+                 wR2 = ls.regularization * ls.regularization, s = w * w;
+    const double K = wE2 + wC2 * s, Q = wE2 * wC2 / K;
+    const double unmet = wR2 / (s * s * Q + wR2) * wE2 / K;
+    // The box falls at f g (the vertical row is ty's acceleration); double algebra on 3 × 3 systems.
+    CHECK(qdd(4, 0) == Approx(-unmet * kG).epsilon(1e-9));
+    CHECK(std::abs(qdd(3, 0)) < 1e-12);
+    if (w == 0.5) CHECK(unmet == Approx(1.5974e-3).epsilon(1e-4));
+
+    // MultiPoint's default reads the distance weight as the fraction met: a sole point's coefficient
+    // w is given the solver weight row_weight_for_met_fraction(w) (0.1 for 0.5), so the row is met to
+    // w of its demand, up to the w_E ≫ w_C approximation, (w_C/w_E)² = 1e-2 of the unmet part at most.
+    one.weight_is_met_fraction = true;
+    ContactSet<double> met(box.model, {Contact<double>::multi_point_model("foot", "box", one)});
+    met.prepare(box.data, {in});
+    met.settle(M, F);
+    REQUIRE(met.rows() == 3);
+    met.solve(Eigen::MatrixXd(F), Eigen::MatrixXd(met.bias()), lambda, qdd);
+    CHECK(std::abs(-qdd(4, 0) / kG - (1.0 - w)) <= 1e-2 * (1.0 - w) + 1e-4);
+  }
 }
 
 TEST_CASE("SinglePoint and MultiPoint weights follow the CoP continuously", "[contact-set]") {

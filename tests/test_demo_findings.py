@@ -6,7 +6,8 @@ Usage: test_demo_findings.py <stance-compare> <data directory> <scratch director
 The expectations are the papers' statements (Hamner et al. 2013 Sec. 3, Hamner et al. 2010 Fig. 6), not numbers of our own
 output: Rolling and Point reproduce the measured forces far better than Weld; Point produces no
 moment; Weld produces moments far larger than measured around toe-off; Rolling produces a vertical
-moment and nothing about X or Z at the CoP; with the weld, soleus supports less and vasti more than
+moment and nothing about X or Z at the CoP; MultiPoint's superposition error is close to Ball's
+(Dorn et al. 2012); with the weld, soleus supports less and vasti more than
 with the rolling constraint; the arms' angular momentum about the vertical axis counterbalances the
 legs'. And the invariants: superposition to machine precision for every model, the two-way mass-centre
 check for the hard-constraint models, identical output for 1 and 2 threads and for a second run.
@@ -204,6 +205,15 @@ def main(argv):
             else:
                 check(force < 0.5 * weld_force,
                       f"{name}: {model}'s force RMS difference {force:.3f} BW is not far below weld's {weld_force:.3f} BW")
+
+        # MultiPoint's superposition error is close to Ball's (Dorn et al. 2012, Discussion and Fig. 6): the
+        # total NRMSE over stance, and its mediolateral part, where the earlier layout failed by 5-10x
+        # (docs/contact-models.md#why-multipoint-failed), at most 1.5x Ball's on every trial.
+        for comp in ["nrmse_total_force", "nrmse_Fz"]:
+            ball_e, multi_e = float(m[("ball", "stance")][comp]), float(m[("multipoint", "stance")][comp])
+            print(f"reported: {name}: {comp} multipoint {multi_e:.3f}, ball {ball_e:.3f} (ratio {multi_e / ball_e:.2f})")
+            check(multi_e <= 1.5 * ball_e,
+                  f"{name}: multipoint's {comp} {multi_e:.3f} is not within 1.5x ball's {ball_e:.3f} (Dorn et al. 2012)")
 
         # Point produces no moment; Rolling only a vertical one (Hamner et al. 2013 Fig. 2, 4). From the
         # CSV's 17 digits.

@@ -159,6 +159,8 @@ TEST_CASE("MultiPoint with all five points active: 15 rows of rank 6, hard and w
   const Eigen::VectorXd q = examples::reference_gait_pose();
   contact::MultiPointParameters five = contact::MultiPointParameters::gait2392(false);
   five.zero_weight_radius = 1.0;  // every point keeps a positive weight: all five are active
+  five.rows = contact::MultiPointRows::BallAtEachPoint;  // a Ball at each point, at the points as given
+  five.points_at_cop_height = false;
   const Eigen::Vector3d cop = foot_point(model, q, "calcn_r", Eigen::Vector3d(0.12, -0.03, 0.0));
   const Eigen::MatrixXd F = actuator_forces(model.nv(), 2, 21);
 

@@ -7,7 +7,8 @@
 ///  - a composed model at the CoP (`Contact::at_cop<Rolling>(…)`: Rolling, Point, Weld, Ball, …, or a
 ///    user's own composition), all rows of weight 1, solved as hard constraints;
 ///  - SinglePoint: FootWeld's six rows at the CoP with the weights of Dorn et al. 2012 Fig. 1;
-///  - MultiPoint: a Ball at each of several material points, weighted by distance from the CoP.
+///  - MultiPoint: a Ball at the CoP and the foot-normal row at several sole points, weighted by their
+///    distance from the CoP (or, MultiPointRows::BallAtEachPoint, a weighted Ball at each point).
 /// Time-dependent models need the weighted least-squares solve (weights between 0 and 1, redundant
 /// points); the set uses it whenever one of its contacts is time-dependent, or when asked.
 ///
@@ -85,7 +86,7 @@ template <class S> struct Contact {
     return c;
   }
 
-  int points() const { return kind == ContactKind::MultiPoint ? static_cast<int>(multi_point.points_B.size()) : 1; }
+  int points() const { return kind == ContactKind::MultiPoint ? multi_point.contact_points() : 1; }
   int max_rows() const { return points() * model.rows; }
   bool time_dependent() const { return kind != ContactKind::AtCoP; }
 };
@@ -302,9 +303,13 @@ template <class S> class ContactSet {
       int row = first_candidate_[c];
       for (int p = 0; p < contact.points(); ++p) {
         ContactKinematics<S>& k = kinematics_[static_cast<std::size_t>(first_kinematics_[c] + p)];
-        const Vector3<S> p_BoP_B =
-            contact.kind == ContactKind::MultiPoint ? Vector3<S>(contact.multi_point.points_B[static_cast<std::size_t>(p)].template cast<S>())
-                                                    : p_BoCoP_B;
+        // MultiPoint: its CoP point (sole_point < 0) is the CoP as for the at-CoP models; a sole point
+        // takes the CoP's height in the foot frame when points_at_cop_height (MultiPointParameters::point_B).
+        Vector3<S> p_BoP_B = p_BoCoP_B;
+        if (contact.kind == ContactKind::MultiPoint && contact.multi_point.sole_point(p) >= 0) {
+          p_BoP_B = contact.multi_point.points_B[static_cast<std::size_t>(contact.multi_point.sole_point(p))].template cast<S>();
+          if (contact.multi_point.points_at_cop_height) p_BoP_B.y() = p_BoCoP_B.y();
+        }
         compute_contact_kinematics(model_, data, body, p_BoP_B, k);
         contact.model.write_rows(k, contact.options, candidate_C_.middleRows(row, contact.model.rows),
                                  candidate_b_.segment(row, contact.model.rows));
@@ -521,7 +526,11 @@ template <class S> class ContactSet {
       case ContactKind::SinglePoint:
         // FootWeld = FootLinX, FootLinY, FootLinZ, FootRotX, FootRotY, FootRotZ.
         return primitive < 3 ? 1.0 : contact.single_point.rotation_weights(report.p_BoCoP_B.x())(primitive - 3);
-      case ContactKind::MultiPoint: return contact.multi_point.weight(static_cast<std::size_t>(point), report.p_BoCoP_B);
+      case ContactKind::MultiPoint: {
+        const double f = contact.multi_point.row_weight(point, primitive, report.p_BoCoP_B);
+        if (!contact.multi_point.weight_is_met_fraction || contact.multi_point.sole_point(point) < 0) return f;
+        return row_weight_for_met_fraction(f, options_.least_squares.constraints, options_.least_squares.regularization);
+      }
     }
     return 0.0;
   }

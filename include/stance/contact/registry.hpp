@@ -41,8 +41,9 @@ template <class S> Contact<S> make_single_point(const std::string& name, const s
   return Contact<S>::single_point_model(name, body, SinglePointParameters{}, p);
 }
 
-/// MultiPoint's five points are gait2392's calcaneus points, mirrored for a body whose name ends in
-/// "_l" (OpenSim's naming of left-side bodies).
+/// MultiPoint: a Ball at the CoP and the foot-normal row at gait2392's five calcaneus points (in the
+/// sole plane through the CoP), mirrored for a body whose name ends in "_l" (OpenSim's naming of
+/// left-side bodies).
 template <class S> Contact<S> make_multi_point(const std::string& name, const std::string& body, const ActivationParameters& p) {
   const bool left = body.size() >= 2 && body.compare(body.size() - 2, 2, "_l") == 0;
   return Contact<S>::multi_point_model(name, body, MultiPointParameters::gait2392(left), p);
@@ -64,7 +65,7 @@ template <class S = double> const std::array<ContactModelEntry<S>, 9>& contact_m
       {"footweld", "Ball + FootRotX + FootRotY + FootRotZ, foot axes (Dorn et al. 2012)", Solve::Hard, &detail::make_at_cop<FootWeld, S>},
       {"singlepoint", "FootWeld at the CoP, rotational weights Hinge -> FootWeld -> Ball along the foot (Dorn et al. 2012)",
        Solve::Weighted, &detail::make_single_point<S>},
-      {"multipoint", "a Ball at five points of the foot, weighted by their distance from the CoP (Dorn et al. 2012)", Solve::Weighted,
+      {"multipoint", "Ball at the CoP + foot-normal rows at five sole points, weighted by their distance from the CoP (Dorn et al. 2012)", Solve::Weighted,
        &detail::make_multi_point<S>},
   }};
   return models;
