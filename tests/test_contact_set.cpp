@@ -215,7 +215,6 @@ TEST_CASE("MultiPoint on a turning foot: Balls at several points contradict, nor
   box.u(0) = 3.0;  // rx
   box.u(2) = 2.0;  // rz
   box.u(3) = 0.5;  // tx
-  forward_kinematics(box.model, box.data, box.q, box.u);
   MultiPointParameters points;
   for (double x : {-0.2, 0.2})
     for (double z : {-0.15, 0.15}) points.points_B.emplace_back(x, -kHalfHeight, z);
@@ -228,6 +227,7 @@ TEST_CASE("MultiPoint on a turning foot: Balls at several points contradict, nor
   for (MultiPointRows rows : {MultiPointRows::BallAtEachPoint, MultiPointRows::NormalAtPointsBallAtCoP}) {
     points.rows = rows;
     ContactSet<double> set(box.model, {Contact<double>::multi_point_model("foot", "box", points)});
+    forward_kinematics(box.model, box.data, box.q, box.u);  // the rows read it; total_force's RNEA overwrote it
     set.prepare(box.data, {under_box(3.0 * kG)});
     set.settle(M, F);
     CHECK(set.rows() == (rows == MultiPointRows::BallAtEachPoint ? 15 : 3 + 5));
@@ -292,14 +292,15 @@ TEST_CASE("A solver weight of 0.5 meets 99.84 % of the demand (closed form); a M
 
     // MultiPoint's default reads the distance weight as the fraction met: a sole point's coefficient
     // w is given the solver weight row_weight_for_met_fraction(w) (0.1 for 0.5), so the row is met to
-    // w of its demand, up to the w_E ≫ w_C approximation, (w_C/w_E)² = 1e-2 of the unmet part at most.
+    // w of its demand, up to the w_E ≫ w_C approximation, (w_C/w_E)² = 1e-2 of the unmet part at most;
+    // w = 1 keeps solver weight 1 and its own unmet 1e-4 (w_R/w_C)², hence the 2e-4 floor.
     one.weight_is_met_fraction = true;
     ContactSet<double> met(box.model, {Contact<double>::multi_point_model("foot", "box", one)});
     met.prepare(box.data, {in});
     met.settle(M, F);
     REQUIRE(met.rows() == 3);
     met.solve(Eigen::MatrixXd(F), Eigen::MatrixXd(met.bias()), lambda, qdd);
-    CHECK(std::abs(-qdd(4, 0) / kG - (1.0 - w)) <= 1e-2 * (1.0 - w) + 1e-4);
+    CHECK(std::abs(-qdd(4, 0) / kG - (1.0 - w)) <= 1e-2 * (1.0 - w) + 2e-4);
   }
 }
 
