@@ -191,14 +191,16 @@ if(TARGET stance::osim)
   # collected here so that adding a header's test needs no edit of this file.
   file(GLOB STANCE_MUSCLE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/muscle/test_*.cpp)
   if(STANCE_MUSCLE_TESTS)
-    add_executable(stance_muscle_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_MUSCLE_TESTS})
+    add_executable(stance_muscle_tests $<TARGET_OBJECTS:stance_test_main> $<TARGET_OBJECTS:stance_allocation_counter>
+      ${STANCE_MUSCLE_TESTS})
     target_link_libraries(stance_muscle_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings)
     target_include_directories(stance_muscle_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
     target_compile_definitions(stance_muscle_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
     add_test(NAME stance_muscle_tests COMMAND stance_muscle_tests)
   endif()
 
-  set(STANCE_TRIAL_TESTS test_iaa_trial.cpp test_trial_checks.cpp test_iaa_muscles.cpp test_trial_setup.cpp test_iaa_outputs.cpp)
+  set(STANCE_TRIAL_TESTS test_iaa_trial.cpp test_trial_checks.cpp test_iaa_muscles.cpp test_trial_setup.cpp test_iaa_outputs.cpp
+      test_native_muscles.cpp)
   add_executable(stance_iaa_trial_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_TRIAL_TESTS})
   target_link_libraries(stance_iaa_trial_tests PRIVATE stance::osim stance_tool_programs Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_iaa_trial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
@@ -241,7 +243,7 @@ if(TARGET stance::osim)
     if(STANCE_PYTHON3)
       add_test(NAME demo_findings COMMAND ${STANCE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_demo_findings.py
                $<TARGET_FILE:stance_compare> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/demo_findings
-               ${PROJECT_SOURCE_DIR}/scripts/plot_demo.py)
+               ${PROJECT_SOURCE_DIR}/scripts/plot_demo.py $<TARGET_FILE:stance_iaa>)
       # Its parsers on made-up output they must pass and must fail (demo_findings runs them too).
       add_test(NAME demo_findings_self_test COMMAND ${STANCE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_demo_findings.py --self-test)
     else()

@@ -29,9 +29,14 @@
 /// the file's). Each coordinate's <default_speed_value> (the one spelling of OpenSim 2.x, 3.x and 4.x)
 /// is kept in `OsimModel::default_speed`, since stance's `Coordinate` has no default speed.
 ///
-/// Everything the reader does not turn into model content (muscles and other forces, markers, wrap
-/// objects, contact geometry, controllers, probes, constraints other than couplers, offset frames no
-/// joint uses) is listed in `OsimReport::skipped`; what it models differently from OpenSim (clamped or
+/// The path of every ForceSet element that has a <GeometryPath> (muscles and other path actuators) is
+/// read into `OsimModel::muscles` (io/osim/paths.hpp) and listed in `OsimReport::paths_read`; their
+/// force parameters are not read here. The wrap objects of ground and the bodies are read into
+/// `OsimModel::wrap_objects` (io/osim/wrap_objects.hpp) and the muscles' PathWraps resolved to them;
+/// a PathWrap over an unknown object, or over one of a kind stance cannot wrap over, is an error.
+/// Everything else the reader does not turn into model content
+/// (forces without a path, markers, other wrap object kinds, contact geometry, controllers, probes, constraints
+/// other than couplers, offset frames no joint uses) is listed in `OsimReport::skipped`; what it models differently from OpenSim (clamped or
 /// prescribed coordinates, motion types, ...) is said in `OsimReport::warnings`. Two changes to the
 /// model are made, each with a warning:
 /// - A 4.x body that is the child of no joint is connected to ground by a FreeJoint
@@ -49,7 +54,9 @@
 #include "stance/io/osim/frames.hpp"
 #include "stance/io/osim/functions.hpp"
 #include "stance/io/osim/joints.hpp"
+#include "stance/io/osim/paths.hpp"
 #include "stance/io/osim/report.hpp"
+#include "stance/io/osim/wrap_objects.hpp"
 #include "stance/model/model.hpp"
 
 #include <algorithm>
@@ -78,8 +85,9 @@ namespace stance::io {
 ///         names no body, ground or offset frame (naming the path), a <Body> or joint among
 ///         <components>, holds text that is not a number where one is needed, uses a joint kind or
 ///         function kind stance does not support (naming it, the joint and the axis), gives a spline
-///         whose x and y differ in length, or an inertia that breaks the triangle inequality under
-///         `NonphysicalInertia::Reject`.
+///         whose x and y differ in length, an inertia that breaks the triangle inequality under
+///         `NonphysicalInertia::Reject`, a wrap object read_wrap_objects refuses (bad quadrant,
+///         non-positive size, duplicate name), or a PathWrap that resolve_path_wraps refuses.
 inline OsimModel read_osim(const std::string& path, const OsimOptions& options = OsimOptions());
 
 /// Reads the text of an OpenSim model file held in memory; `read_osim` reads a file through it.
@@ -170,6 +178,8 @@ class Reader {
       warn(n_moving, " coordinate(s) have a nonzero <default_speed_value> (", moving,
            "); stance's model keeps no default speed: they are in OsimModel::default_speed");
     out.couplers = read_constraints(child(model_el, "ConstraintSet"), out.model);
+    out.muscles = read_paths(child(model_el, "ForceSet"), out.model);
+    read_wraps(model_el, out);
     out.prescribed = std::move(prescribed_);
     list_other_model_elements();
     if (!clamped_.empty()) {
@@ -190,10 +200,18 @@ class Reader {
     report_.skipped.push_back(SkippedElement{element.name(), name_of(element), where, text_.at(element).line});
   }
 
-  /// Lists every element of `set`'s <objects> as skipped.
-  void skip_objects(const pugi::xml_node& set, const std::string& where) {
-    for (const pugi::xml_node& e : child_elements(child(set, "objects"))) skip(e, where);
+  /// The wrap objects (io/osim/wrap_objects.hpp): elements of a kind stance does not read are listed
+  /// as skipped; each muscle's PathWraps are resolved to them.
+  void read_wraps(const pugi::xml_node& model_el, OsimModel& out) {
+    OsimWrapObjects wraps = read_wrap_objects(text_, model_el);
+    for (const SkippedElement& s : wraps.skipped) report_.skipped.push_back(s);
+    for (muscle::WrapObject<double>& o : wraps.objects)
+      if (o.body == ground_name_) o.body = "ground";  // stance's name for ground
+    resolve_wrap_bodies(wraps, out.model);
+    for (OsimMuscle& m : out.muscles) resolve_path_wraps(wraps, m.name, m.path);
+    out.wrap_objects = std::move(wraps.objects);
   }
+
 
   // ---- bodies -------------------------------------------------------------------------------------
 
@@ -276,7 +294,6 @@ class Reader {
     ground_name_ = ground && !name_of(ground).empty() ? name_of(ground) : std::string("ground");
     if (ground) {
       register_body_name(ground_name_, ground);
-      skip_objects(child(ground, "WrapObjectSet"), "Ground/WrapObjectSet");
       std::vector<std::string> paths{"/ground"};
       if (ground_name_ != "ground") paths.push_back("/" + ground_name_);
       read_component_frames(child(ground, "components"), paths, "Ground/components", 0);
@@ -294,7 +311,6 @@ class Reader {
       register_body_name(name, body_el);
       const std::string owner = "body " + single_quoted(name);
       const std::string where = "BodySet/" + name;
-      skip_objects(child(body_el, "WrapObjectSet"), where + "/WrapObjectSet");
       if (nested_joints) {
         for (const pugi::xml_node& c : child_elements(child(body_el, "components"))) skip(c, where + "/components");
       } else {  // 4.x paths; the 30516 pre-release left the set out
@@ -815,6 +831,21 @@ class Reader {
     return out;
   }
 
+  /// The path of every ForceSet element that has one (io/osim/paths.hpp), remembered so that
+  /// list_other_model_elements does not list it as skipped.
+  std::vector<OsimMuscle> read_paths(const pugi::xml_node& set, const Model<double>& model) {
+    std::vector<OsimMuscle> out;
+    const PathReader reader(text_, model, ground_name_);
+    for (const pugi::xml_node& el : child_elements(child(set, "objects"))) {
+      if (!has_geometry_path(el)) continue;
+      out.push_back(reader.read(el));
+      out.back().force = read_muscle_model(text_, el, report_.version, "muscle " + single_quoted(out.back().name));
+      paths_read_.insert(el);
+      report_.paths_read.push_back(SkippedElement{el.name(), name_of(el), "ForceSet", text_.at(el).line});
+    }
+    return out;
+  }
+
   void check_units() {
     const std::string length = lower(trim(element_text(child(model_el_, "length_units"))));
     const std::string force = lower(trim(element_text(child(model_el_, "force_units"))));
@@ -836,7 +867,8 @@ class Reader {
       if (name == "defaults") {
         for (const pugi::xml_node& d : child_elements(e)) skip(d, "defaults");
       } else if (child(e, "objects")) {
-        skip_objects(e, name);
+        for (const pugi::xml_node& o : child_elements(child(e, "objects")))
+          if (!paths_read_.count(o)) skip(o, name);
       } else if (!child_elements(e).empty() || !trim(element_text(e)).empty()) {
         warn("<", name, "> (line ", text_.at(e).line, ") of the model is not read");
       }
@@ -861,6 +893,7 @@ class Reader {
   std::map<std::string, int> body_lines_, joint_lines_, coordinate_lines_;
   std::vector<std::string> clamped_;
   std::vector<PrescribedCoordinate> prescribed_;
+  std::set<pugi::xml_node> paths_read_;  ///< ForceSet elements read by read_paths
 };
 
 }  // namespace detail::osim
