@@ -458,8 +458,8 @@ TEST_CASE("Both commands print the checks and document --strict", "[iaa][checks]
   CHECK(contains(line_of(r.out, "check com_vs_measured: "), "2.65 m/s^2, tolerance 6.5 m/s^2, ok"));
   CHECK(contains(line_of(r.out, "check reaction_vs_measured(left_foot_contact): "), "0.27 BW, tolerance 0.7 BW, ok"));
   CHECK_FALSE(contains(r.out, "'total' lacks"));
-  // The walking trial of issue 27: without its muscle states, the vertical RMS error measured there;
-  // with them (the setup's own states), the total follows the measured reaction closely.
+  // The gait2354 walking setup: without its muscle states, the vertical RMS error of a total that
+  // lacks the muscles; with them (the setup's own states), the total follows the measured reaction.
   const std::string walking = data_path("walking_gait2354_subject01/");
   r = run_stance_iaa({"--setup", walking + "subject01_Setup_IAA.xml", "--states",
                       without_muscle_states(walking + "subject01_walk1_states.sto", "walking_states_without_muscles.sto"),

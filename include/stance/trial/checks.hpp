@@ -54,10 +54,11 @@ struct TrialCheckOptions {
   /// the motion misses it by that force / m: the 92 muscles of the bundled running setup put its
   /// mass centre near free fall. Measured on the bundled trials (docs/design.md#physical-checks):
   /// complete totals (inverse-dynamics joint moments, residuals included, under every contact model)
-  /// miss by 0.4–2.8 m/s² with rolling, point, universal and singlepoint, and by up to 5.2 m/s² with
-  /// weld and multipoint, whose rows fight the foot's rolling; totals without their muscles miss by
-  /// 8.8 m/s² (walking) and 14.3 m/s² (running). 6.5 m/s², two thirds of g, lies between: a run fails
-  /// when on average more than two thirds of the body weight is unaccounted for.
+  /// miss by 0.4–2.8 m/s² with rolling, point, universal, singlepoint and multipoint, and by up to
+  /// 5.2 m/s² with weld, whose rows fight the foot's rolling; the setups with every muscle computed
+  /// from its states by 0.14 (walking) and 2.65 m/s² (running), and the same setups without their
+  /// muscles by 8.8 and 14.3 m/s². 6.5 m/s², two thirds of g, lies between: a run fails when on
+  /// average more than two thirds of the body weight is unaccounted for.
   double com_measured_tolerance = 6.5;
   /// Body weights. `reaction_vs_measured` fails when the RMS over the contact's loaded frames of
   /// |F_simulated − F_measured| (the force of 'total') exceeds this many body weights. A kinematic
