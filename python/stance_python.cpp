@@ -14,6 +14,7 @@
 #include <stance/io/storage.hpp>
 #include <stance/trial/actuator_forces.hpp>
 #include <stance/trial/analyze.hpp>
+#include <stance/trial/native_muscles.hpp>
 #include <stance/trial/ground_reactions.hpp>
 #include <stance/trial/kinematics.hpp>
 #include <stance/trial/outputs.hpp>
@@ -217,9 +218,6 @@ PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Pat
   std::vector<io::ActuatorSpec> specs = own.actuators;
   std::size_t muscles = 0;
   for (const io::SkippedForce& f : own.skipped) muscles += f.kind.find("Muscle") != std::string::npos ? 1 : 0;
-  if (muscles > 0)
-    out.warnings.push_back("'total' lacks the forces of " + std::to_string(muscles) + " muscles: muscle forces come from the "
-                           "muscle states, which stance does not model yet; the contact rows decided from it may differ");
   std::string source = model_file;
   for (const std::string& f : actuator_files) {
     const io::ActuatorSet set = io::read_actuators(f);
@@ -243,9 +241,19 @@ PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Pat
     loads = trial::read_ground_reactions(*loads_file, model, g);
   }
 
+  std::optional<io::Table> states_table;
+  if (states) states_table = io::read_storage(*states);
   trial::TrialKinematics kinematics =
-      states ? trial::kinematics_from_states(model, io::read_storage(*states))
+      states ? trial::kinematics_from_states(model, *states_table)
              : trial::kinematics_from_coordinates(model, io::read_storage(*coordinates), lowpass);
+  // The model's muscles, as the command computes them: from the muscle states of a states table that
+  // has them (trial/native_muscles.hpp); otherwise 'total' lacks them, and a warning says so.
+  trial::NativeMuscles native(*out.model.osim);
+  const bool native_muscles = native.size() > 0 && states_table && native.has_muscle_states(*states_table);
+  if (native_muscles) native.use_states(*states_table);
+  else if (muscles > 0)
+    out.warnings.push_back("'total' lacks the forces of " + std::to_string(muscles) + " muscles: muscle forces come from the "
+                           "muscle states, and the kinematics have none; the contact rows decided from it may differ");
   const double inf = std::numeric_limits<double>::infinity();
   const double begin = t0.value_or(-inf), end = t1.value_or(inf);
   trial::require_time_range(kinematics.time, begin, end, kinematics.file);
@@ -275,6 +283,7 @@ PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Pat
   options.engine.free_locked_coordinates = free_locked_coordinates;
   options.threads = threads;
   options.strict_checks = strict;
+  if (native_muscles) options.extra = native.extra(kinematics);
   {
     py::gil_scoped_release release;
     out.result = trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), &actuators, options);
@@ -329,6 +338,14 @@ with the library's messages. See docs/python.md.)";
             return names;
           },
           "Coordinate names, in q order.")
+      .def_property_readonly(
+          "muscles",
+          [](const PyModel& s) {
+            std::vector<std::string> names;
+            for (const io::OsimMuscle& mu : s.osim->muscles) names.push_back(mu.name);
+            return names;
+          },
+          "Names of the ForceSet elements with a path (muscles), in ForceSet order: the IAA's muscle contributors.")
       .def_property_readonly("nq", [](const PyModel& s) { return s.model().nq(); }, "Number of coordinates (size of q).")
       .def_property_readonly("nv", [](const PyModel& s) { return s.model().nv(); }, "Number of speeds (size of u; equals nq).")
       .def_property_readonly("total_mass", [](const PyModel& s) { return s.model().total_mass(); }, "Total mass, kg.")

@@ -29,6 +29,11 @@ def test_model_names_and_sizes():
     assert (m.nq, m.nv) == (2, 2)
     assert m.total_mass == pytest.approx(2.0, rel=1e-15)  # two 1 kg rods in the file
     assert m.gravity.shape == (3,) and m.gravity.dtype == np.float64
+    assert m.muscles == []  # the pendulum has no muscles
+
+
+def test_muscle_names(gait):
+    assert len(gait.muscles) == 92 and gait.muscles[0] == "glut_med1_r" and gait.muscles[-1] == "extobl_l"
 
 
 def test_shapes_and_dtypes(gait):

@@ -89,7 +89,9 @@ def test_running_trial_with_contacts_equals_the_command(stance_iaa, tmp_path):
     a = analysis(GAIT, contact="rolling", threshold=15.0, step_interval=5)
     assert a.contacts == ["ExternalForce_1", "ExternalForce_2"]  # named after the ExternalForces, as the command
     assert a.loaded.sum(axis=0).tolist() == [0, 6]  # the left foot in stance in 6 of the 8 frames
-    assert any("muscles" in w for w in a.warnings)  # the model's muscles are not contributors: total lacks them
+    # The states carry every muscle's states: the 92 muscles are contributors, in ForceSet order, as the command's.
+    assert a.contributors[1:3] == ["glut_med1_r", "glut_med2_r"]
+    assert not any("lacks" in w for w in a.warnings)
     check_against_command(a, tmp_path)
     labels, t, v = read_sto(tmp_path / "cmd_InducedAccelerations_induced_constraint_reactions.sto")
     assert np.array_equal(a.times, t)
