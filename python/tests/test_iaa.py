@@ -118,8 +118,10 @@ def test_bad_inputs_raise_the_library_messages(tmp_path):
     with pytest.raises(ValueError, match="policy must be"):  # checked before any file is read
         stance.induced_accelerations(str(tmp_path / "none.osim"), states="none.sto", policy="magic")
     with pytest.raises(RuntimeError, match="trial check 'com_vs_measured' failed"):
-        # the running model's muscles are not contributors: its total misses the measured GRF
-        analysis(GAIT, threshold=15.0, step_interval=5, strict=True)
+        # IK coordinates carry no muscle states: the muscles are not contributors, and the total
+        # misses the measured GRF by their forces
+        stance.induced_accelerations(str(GAIT["model"]), coordinates=str(RUNNING / "subject02_running_arms_ik.mot"),
+                                     loads=str(GAIT["loads"]), threshold=15.0, t0=0.78, t1=0.88, strict=True)
     with pytest.raises(ValueError, match="unknown contact model .glue."):
         analysis(GAIT, contact="glue")
 
