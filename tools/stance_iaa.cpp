@@ -882,7 +882,7 @@ struct IaaRun {
       io::write_storage(a.get("--write-inverse-dynamics"), id->to_table());
       files.push_back(a.get("--write-inverse-dynamics"));
     }
-    write_muscle_tables();
+    write_muscle_tables(output.name);
     if (a.has("--write-states")) {
       io::write_storage(a.get("--write-states"), states_table(model, kinematics));
       files.push_back(a.get("--write-states"));
@@ -890,7 +890,8 @@ struct IaaRun {
   }
 
   /// --write-muscle-forces, --write-muscle-lengths and --write-moment-arms at the analysed frames.
-  void write_muscle_tables() {
+  /// `name`: the output files' prefix (--name, the setup's, else "stance").
+  void write_muscle_tables(const std::string& name) {
     const bool forces = a.has("--write-muscle-forces"), lengths = a.has("--write-muscle-lengths"),
                arms = a.has("--write-moment-arms");
     if (!forces && !lengths && !arms) return;
@@ -912,7 +913,6 @@ struct IaaRun {
       std::error_code ec;
       std::filesystem::create_directories(dir, ec);
       if (ec) io::fail_at(io::FileLocation{dir.string(), 0, 0}, "cannot create the moment-arm directory: ", ec.message());
-      const std::string name = a.has("--name") ? a.get("--name") : setup && !setup->name.empty() ? setup->name : "stance";
       for (const auto& [coordinate, table] : t.moment_arms) {
         // A coordinate no muscle spans (the root's: a muscle's forces on the whole body are internal)
         // has moment arms of round-off size only, far below any anatomical one (1e-9 m).

@@ -40,6 +40,7 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <cstddef>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -89,6 +90,7 @@ class NativeMuscles {
       Entry e;
       e.muscle = i;
       e.rigid = muscle::needs_activation(m.force->model);
+      any_rigid_ = any_rigid_ || e.rigid;
       entries_.push_back(e);
       names_.push_back(m.name);
       capacity_ = std::max(capacity_, static_cast<int>(m.path.points.size() + 2 * m.path.wraps.size()));
@@ -106,7 +108,7 @@ class NativeMuscles {
   /// Whether a rigid-tendon muscle takes its tension from the states (then `rigid_tendon_velocity`
   /// is a column).
   bool has_velocity_column() const {
-    return source_ == TensionSource::States && std::any_of(entries_.begin(), entries_.end(), [](const Entry& e) { return e.rigid; });
+    return source_ == TensionSource::States && any_rigid_;
   }
   /// The contributor columns: the muscles, then `rigid_tendon_velocity` when `has_velocity_column`.
   std::vector<std::string> column_names() const {
@@ -161,9 +163,7 @@ class NativeMuscles {
       }
     }
     if (!missing.empty()) {
-      std::string list;
-      for (std::size_t i = 0; i < missing.size() && i < 8; ++i) list += (i ? ", " : "") + single_quoted(missing[i]);
-      if (missing.size() > 8) list += ", …";
+      const std::string list = first_quoted(missing);
       io::fail_at(where, missing.size(), " of the ", entries_.size(),
                   " muscle states needed are not in the table (", list,
                   "; labels accepted: '<muscle>.<state>', '/forceset/<muscle>/<state>', '<muscle>/<state>'): the muscle "
@@ -198,9 +198,7 @@ class NativeMuscles {
                       "' at t = ", io::detail::format_time(forces.time[static_cast<std::size_t>(r)]), " s is not finite");
     }
     if (!missing.empty()) {
-      std::string list;
-      for (std::size_t i = 0; i < missing.size() && i < 8; ++i) list += (i ? ", " : "") + single_quoted(missing[i]);
-      if (missing.size() > 8) list += ", …";
+      const std::string list = first_quoted(missing);
       io::fail_at(where, missing.size(), " of the ", entries_.size(), " muscles of model '", model().name(),
                   "' have no column in the muscle force table (", list, ")");
     }
@@ -380,7 +378,12 @@ class NativeMuscles {
     Eigen::Index activation_column = -1, fiber_length_column = -1, force_column = -1;
   };
 
-  static std::string single_quoted(const std::string& s) { return "'" + s + "'"; }
+  /// The first 8 of `names`, quoted and comma-separated, "…" after them when there are more.
+  static std::string first_quoted(const std::vector<std::string>& names) {
+    constexpr std::size_t kShown = 8;
+    const std::vector<std::string> shown(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(std::min(names.size(), kShown)));
+    return io::detail::quoted_list(shown) + (names.size() > kShown ? ", …" : "");
+  }
 
   static void check_state_values(const io::Table& states, Eigen::Index column, const std::string& muscle, const std::string& state,
                                  bool positive) {
@@ -399,6 +402,7 @@ class NativeMuscles {
   std::vector<Entry> entries_;
   std::vector<std::string> names_, unsupported_, warnings_;
   int capacity_ = 2;
+  bool any_rigid_ = false;  ///< a muscle reads activation and L̇ (a rigid-tendon Millard muscle)
   TensionSource source_ = TensionSource::None;
   const io::Table* states_ = nullptr;
   const io::Table* force_table_ = nullptr;
