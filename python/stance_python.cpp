@@ -19,6 +19,7 @@
 #include <stance/trial/kinematics.hpp>
 #include <stance/trial/outputs.hpp>
 #include <stance/trial/setup.hpp>
+#include <stance/trial/trial.hpp>
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -77,6 +78,7 @@ Array vector(const Eigen::VectorXd& x) {
 /// The result of `induced_accelerations`: the trial's result, the model it ran on, and its arrays.
 struct PyAnalysis {
   PyModel model;
+  std::shared_ptr<const trial::Trial> built;  ///< the trial it ran on (its output headers)
   trial::TrialResult result;
   std::vector<std::string> warnings;
   Array times, com, qdd;
@@ -162,31 +164,149 @@ struct PyAnalysis {
     o.constraint_reactions = reactions_file && !result.contacts.empty();
     o.format = format == "opensim" ? trial::OutputFormat::OpenSim : trial::OutputFormat::Stance;
     o.output_precision = output_precision;
-    const auto note = [](std::string text) {  // a '=' would read as a header key
-      for (char& ch : text)
-        if (ch == '=') ch = ':';
-      return text;
-    };
-    o.notes.push_back(note("kinematics: " + result.kinematics));
-    o.notes.push_back(note("ground reactions: " + result.ground_reactions));
-    o.notes.push_back(note("sampling: " + result.sampling));
-    for (const trial::TrialCheck& c : result.checks.checks) o.notes.push_back(note(trial::format_check(c)));
-    for (const std::string& w : warnings) o.notes.push_back(note("warning: " + w));
+    o.notes = built->output_options(result).notes;  // the command's header lines
     return trial::write_iaa_outputs(result, model.model(), o);
   }
 };
 
 /// File names arrive as str or os.PathLike (pybind11/stl/filesystem.h); the readers take strings.
 using Path = std::filesystem::path;
-std::optional<std::string> text(const std::optional<Path>& p) { return p ? std::optional<std::string>(p->string()) : std::nullopt; }
+std::string text(const std::optional<Path>& p) { return p ? p->string() : std::string(); }
 
-contact::ActivationPolicy activation_policy(const std::string& policy, bool all_rows_on) {
-  require(policy == "paper" || policy == "opensim", "induced_accelerations: policy must be 'paper' or 'opensim', got '", policy, "'");
-  if (all_rows_on) return contact::ActivationPolicy::AllRowsOn;
-  return policy == "opensim" ? contact::ActivationPolicy::OpenSim : contact::ActivationPolicy::Paper;
+trial::Policy policy_of(const std::string& policy) {
+  require(policy == "paper" || policy == "opensim", "policy must be 'paper' or 'opensim', got '", policy, "'");
+  return policy == "opensim" ? trial::Policy::OpenSim : trial::Policy::Paper;
 }
 
-/// The trial pipeline of `stance-iaa` run with flags alone (tools/stance_iaa.cpp), from files.
+trial::GrfInterpolation grf_of(const std::string& grf) {
+  require(grf == "opensim" || grf == "linear" || grf == "cubic", "grf must be 'opensim', 'linear' or 'cubic', got '", grf, "'");
+  return grf == "linear" ? trial::GrfInterpolation::Linear
+         : grf == "cubic" ? trial::GrfInterpolation::NaturalCubic
+                          : trial::GrfInterpolation::OpenSim;
+}
+
+/// A trial (trial/trial.hpp), built once and shared by the analyses that run on it.
+struct PyTrial {
+  std::shared_ptr<const trial::Trial> trial;
+  PyModel model() const { return PyModel{std::shared_ptr<const io::OsimModel>(trial, &*trial->osim), trial->model_file}; }
+};
+
+/// Builds the trial with the GIL released (reading the files is the slow part).
+PyTrial build_trial(trial::TrialInputs in) {
+  in.spelling = trial::InputSpelling::Python;
+  py::gil_scoped_release release;
+  return PyTrial{std::make_shared<const trial::Trial>(std::move(in))};
+}
+
+/// `stance.Trial(...)`: the inputs of `stance-iaa`, one keyword per flag (docs/python.md#trial).
+PyTrial make_trial(const std::optional<Path>& setup, const std::optional<Path>& model, const std::optional<Path>& states,
+                   const std::optional<Path>& coordinates, const std::optional<Path>& q, const std::optional<Path>& u,
+                   const std::optional<Path>& udot, const std::optional<Path>& loads, const std::vector<Path>& actuators,
+                   const std::optional<Path>& controls, const std::string& contributors, const std::optional<Path>& forces,
+                   const std::optional<Path>& moment_arms_dir, const std::optional<std::vector<std::string>>& muscles,
+                   const std::optional<py::dict>& groups, const std::optional<Path>& muscle_forces,
+                   const std::optional<std::string>& muscle_defaults, std::optional<double> t0, std::optional<double> t1,
+                   const std::string& grf, std::optional<double> lowpass, const std::optional<std::string>& contact,
+                   std::optional<double> threshold, std::optional<double> mu, std::optional<double> radius,
+                   const std::optional<std::string>& policy, bool all_rows_on, bool free_locked_coordinates, bool strict,
+                   int max_passes, int threads, std::optional<int> step_interval,
+                   const std::optional<std::vector<std::string>>& bodies,
+                   const std::optional<std::vector<std::string>>& report_coordinates) {
+  trial::TrialInputs in;
+  in.setup = text(setup);
+  in.model = text(model);
+  in.states = text(states);
+  in.coordinates = text(coordinates);
+  in.q = text(q);
+  in.u = text(u);
+  in.udot = text(udot);
+  in.loads = text(loads);
+  for (const Path& a : actuators) in.actuators.push_back(a.string());
+  in.controls = text(controls);
+  require(contributors == "actuators" || contributors == "joint-moments",
+          "contributors must be 'actuators' or 'joint-moments', got '", contributors, "'");
+  in.contributors = contributors == "actuators" ? trial::Contributors::Actuators : trial::Contributors::JointMoments;
+  in.forces = text(forces);
+  in.moment_arms_dir = text(moment_arms_dir);
+  in.muscles = muscles;
+  if (groups)  // a dict keeps its insertion order: the groups' columns follow it
+    for (const auto& [name, members] : *groups)
+      in.groups.push_back(trial::MuscleGroup{name.cast<std::string>(), members.cast<std::vector<std::string>>()});
+  in.muscle_forces = text(muscle_forces);
+  require(!muscle_defaults || *muscle_defaults == "opensim", "muscle_defaults must be None or 'opensim', got '",
+          muscle_defaults.value_or(""), "'");
+  in.muscle_defaults_opensim = muscle_defaults.has_value();
+  in.t0 = t0;
+  in.t1 = t1;
+  in.grf = grf_of(grf);
+  in.lowpass = lowpass;
+  in.contact = contact.value_or("");
+  in.threshold = threshold;
+  in.mu = mu;
+  in.radius = radius;
+  if (policy) in.policy = policy_of(*policy);
+  in.all_rows_on = all_rows_on;
+  in.free_locked_coordinates = free_locked_coordinates;
+  in.strict = strict;
+  in.max_passes = max_passes;
+  in.threads = threads;
+  in.step_interval = step_interval;
+  in.bodies = bodies;
+  in.report_coordinates = report_coordinates;
+  return build_trial(std::move(in));
+}
+
+/// The analysis of `t`, its arrays assembled; `compute_qdd` false skips the coordinate accelerations;
+/// `strict_checks` makes a failed sanity check an error even when the trial is not strict.
+PyAnalysis analyze(const PyTrial& t, bool compute_qdd, bool strict_checks = false) {
+  const trial::Trial& tr = *t.trial;
+  PyAnalysis out;
+  out.model = t.model();
+  out.built = t.trial;
+  trial::TrialOptions options = tr.options;
+  options.engine.compute_qdd = compute_qdd;
+  options.strict_checks = options.strict_checks || strict_checks;
+  {
+    py::gil_scoped_release release;
+    out.result = tr.analyze(options);
+    tr.require_strict(out.result);
+  }
+  out.warnings = tr.kinematics.warnings;
+  out.warnings.insert(out.warnings.end(), tr.input_warnings.begin(), tr.input_warnings.end());
+  if (!tr.missing_from_total.empty()) out.warnings.push_back(tr.missing_from_total_warning());
+  out.assemble();
+  return out;
+}
+
+/// `induced_accelerations(trial, contact=…, …)`: the trial as built, or rebuilt with the options given.
+PyAnalysis induced_accelerations_of_trial(const PyTrial& t, const std::optional<std::string>& contact,
+                                          const std::optional<std::string>& policy, std::optional<double> threshold,
+                                          std::optional<double> mu, std::optional<double> radius,
+                                          std::optional<bool> all_rows_on, std::optional<int> max_passes,
+                                          std::optional<int> step_interval, std::optional<int> threads,
+                                          std::optional<bool> strict, bool compute_qdd) {
+  trial::TrialInputs in = t.trial->inputs();
+  bool changed = false;
+  const auto use = [&changed](auto& field, auto value) {
+    if (field == value) return;
+    field = std::move(value);
+    changed = true;
+  };
+  if (contact) use(in.contact, *contact);
+  if (policy) use(in.policy, std::optional<trial::Policy>(policy_of(*policy)));
+  if (threshold) use(in.threshold, threshold);
+  if (mu) use(in.mu, mu);
+  if (radius) use(in.radius, radius);
+  if (all_rows_on) use(in.all_rows_on, *all_rows_on);
+  if (max_passes) use(in.max_passes, *max_passes);
+  if (step_interval) use(in.step_interval, step_interval);
+  if (threads) use(in.threads, *threads);
+  if (strict) use(in.strict, *strict);
+  return analyze(changed ? build_trial(std::move(in)) : t, compute_qdd);
+}
+
+/// `induced_accelerations(model_file, states=…, …)`: a trial from files and options alone, as
+/// `stance-iaa` with flags and no setup; `strict` makes a failed sanity check an error.
 PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Path>& states_path,
                                  const std::optional<Path>& coordinates_path, const std::optional<Path>& loads_path,
                                  const std::vector<Path>& actuator_paths, const std::optional<Path>& controls_path,
@@ -195,102 +315,34 @@ PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Pat
                                  int step_interval, std::optional<double> t0, std::optional<double> t1, int threads,
                                  std::optional<double> lowpass, const std::vector<std::string>& bodies, bool compute_qdd,
                                  bool free_locked_coordinates, const std::string& grf, bool strict) {
-  const std::string model_file = model_path.string();
-  const std::optional<std::string> states = text(states_path), coordinates = text(coordinates_path),
-                                   loads_file = text(loads_path), controls_file = text(controls_path);
-  std::vector<std::string> actuator_files;
-  for (const Path& a : actuator_paths) actuator_files.push_back(a.string());
-  require(states.has_value() != coordinates.has_value(), "induced_accelerations: give states or coordinates (one of them), ",
-          states ? "not both" : "got neither");
-  require(!lowpass || coordinates, "induced_accelerations: lowpass applies to coordinates only (states are used as given)");
-  require(grf == "opensim" || grf == "linear" || grf == "cubic", "induced_accelerations: grf must be 'opensim', 'linear' or "
-          "'cubic', got '", grf, "'");
+  trial::TrialInputs in;
+  in.model = model_path.string();
+  in.states = text(states_path);
+  in.coordinates = text(coordinates_path);
+  require(!in.states.empty() != !in.coordinates.empty(), "induced_accelerations: give states or coordinates (one of them), ",
+          in.states.empty() ? "got neither" : "not both");
+  in.loads = text(loads_path);
+  for (const Path& a : actuator_paths) in.actuators.push_back(a.string());
+  in.controls = text(controls_path);
   // The options' names before any file is read: a typo fails at once.
-  const contact::ActivationPolicy activation = activation_policy(policy, all_rows_on);
-  const contact::ContactModelEntry<double>& contact_entry = contact::contact_model(contact_kind);
-  PyAnalysis out;
-  out.model.file = model_file;
-  out.model.osim = std::make_shared<const io::OsimModel>(io::read_osim(model_file));
-  const Model<double>& model = out.model.model();
-
-  // Actuators: the model's own, then the extra sets; controls drive them (none: every force is 0).
-  const io::ActuatorSet own = io::read_actuators(model_file);
-  std::vector<io::ActuatorSpec> specs = own.actuators;
-  std::size_t muscles = 0;
-  for (const io::SkippedForce& f : own.skipped) muscles += f.kind.find("Muscle") != std::string::npos ? 1 : 0;
-  std::string source = model_file;
-  for (const std::string& f : actuator_files) {
-    const io::ActuatorSet set = io::read_actuators(f);
-    io::check_against_model(set, model);
-    specs.insert(specs.end(), set.actuators.begin(), set.actuators.end());
-    source += ", " + f;
-  }
-  std::optional<io::ControlSet> controls;
-  if (controls_file) controls = io::read_controls(*controls_file);
-  const trial::ActuatorForces actuators(model, specs, source, controls ? &*controls : nullptr);
-  if (!controls && actuators.size() > 0)
-    out.warnings.push_back(std::to_string(actuators.size()) + " actuators and no controls file: every actuator contributes 0 "
-                           "and 'total' has none of their forces");
-
-  std::shared_ptr<const trial::GroundReactions> loads;
-  if (loads_file) {
-    trial::GroundReactionOptions g;
-    g.interpolation = grf == "linear" ? trial::GrfInterpolation::Linear
-                      : grf == "cubic" ? trial::GrfInterpolation::NaturalCubic
-                                       : trial::GrfInterpolation::OpenSim;
-    loads = trial::read_ground_reactions(*loads_file, model, g);
-  }
-
-  std::optional<io::Table> states_table;
-  if (states) states_table = io::read_storage(*states);
-  trial::TrialKinematics kinematics =
-      states ? trial::kinematics_from_states(model, *states_table)
-             : trial::kinematics_from_coordinates(model, io::read_storage(*coordinates), lowpass);
-  // The model's muscles, as the command computes them: from the muscle states of a states table that
-  // has them (trial/native_muscles.hpp); otherwise 'total' lacks them, and a warning says so.
-  trial::NativeMuscles native(*out.model.osim);
-  const bool native_muscles = native.size() > 0 && states_table && native.has_muscle_states(*states_table);
-  if (native_muscles) native.use_states(*states_table);
-  else if (muscles > 0)
-    out.warnings.push_back("'total' lacks the forces of " + std::to_string(muscles) + " muscles: muscle forces come from the "
-                           "muscle states, and the kinematics have none; the contact rows decided from it may differ");
-  const double inf = std::numeric_limits<double>::infinity();
-  const double begin = t0.value_or(-inf), end = t1.value_or(inf);
-  trial::require_time_range(kinematics.time, begin, end, kinematics.file);
-  const std::vector<Eigen::Index> rows = trial::select_frames(kinematics.time, begin, end, step_interval);
-  if (!free_locked_coordinates)
-    for (std::string& w : trial::locked_coordinate_warnings(model, kinematics, begin, end)) kinematics.warnings.push_back(std::move(w));
-
-  std::vector<contact::Contact<double>> contacts;
-  if (loads) {
-    contact::ActivationParameters p;
-    p.force_threshold = threshold;
-    if (mu) p.friction_coefficient = *mu;
-    if (radius) p.contact_radius = *radius;
-    contact::RowOptions rows_options;
-    rows_options.simbody_orientation_rows = policy == "opensim";
-    contacts = trial::contacts_for_loads(*loads, contact_entry, p, trial::ContactNames::LoadName,
-                                         rows_options);
-  }
-
-  trial::TrialOptions options;
-  options.engine.contacts.policy = activation;
-  options.engine.contacts.max_passes = max_passes;
-  options.engine.compute_qdd = compute_qdd;
-  options.engine.bodies = bodies;
-  options.engine.couplers = out.model.osim->couplers;
-  options.engine.prescribed = out.model.osim->prescribed;
-  options.engine.free_locked_coordinates = free_locked_coordinates;
-  options.threads = threads;
-  options.strict_checks = strict;
-  if (native_muscles) options.extra = native.extra(kinematics);
-  {
-    py::gil_scoped_release release;
-    out.result = trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), &actuators, options);
-  }
-  out.warnings.insert(out.warnings.begin(), kinematics.warnings.begin(), kinematics.warnings.end());
-  out.assemble();
-  return out;
+  in.policy = policy_of(policy);
+  in.grf = grf_of(grf);
+  in.contact = contact_kind;
+  contact::contact_model(contact_kind);
+  in.threshold = threshold;
+  in.mu = mu;
+  in.radius = radius;
+  in.all_rows_on = all_rows_on;
+  in.max_passes = max_passes;
+  in.step_interval = step_interval;
+  in.t0 = t0;
+  in.t1 = t1;
+  in.threads = threads;
+  in.lowpass = lowpass;
+  in.bodies = bodies;
+  in.free_locked_coordinates = free_locked_coordinates;
+  // Here strict means the checks only: the inputs are used as the caller gave them.
+  return analyze(build_trial(std::move(in)), compute_qdd, strict);
 }
 
 }  // namespace
@@ -502,6 +554,66 @@ with the library's messages. See docs/python.md.)";
            "docs/opensim-compatibility.md#outputs) and returns their paths. coordinates: the coordinate files to write (None: all). format 'opensim' "
            "writes OpenSim's columns with output_precision decimals; 'stance' numbers that read back exactly.");
 
+  py::class_<PyTrial>(m, "Trial", R"(A trial of an induced acceleration analysis, built from OpenSim files as `stance-iaa`
+builds it: an AnalyzeTool setup with an InducedAccelerations analysis (setup=) and/or files and options, one
+keyword per stance-iaa flag (docs/python.md#trial). Every file is read when the Trial is made; bad inputs raise
+ValueError or stance.FileError with the library's message.)")
+      .def(py::init(&make_trial), py::arg("setup") = py::none(), py::kw_only(), py::arg("model") = py::none(),
+           py::arg("states") = py::none(), py::arg("coordinates") = py::none(), py::arg("q") = py::none(),
+           py::arg("u") = py::none(), py::arg("udot") = py::none(), py::arg("loads") = py::none(),
+           py::arg("actuators") = std::vector<Path>{}, py::arg("controls") = py::none(), py::arg("contributors") = "actuators",
+           py::arg("forces") = py::none(), py::arg("moment_arms_dir") = py::none(), py::arg("muscles") = py::none(),
+           py::arg("groups") = py::none(), py::arg("muscle_forces") = py::none(), py::arg("muscle_defaults") = py::none(),
+           py::arg("t0") = py::none(), py::arg("t1") = py::none(), py::arg("grf") = "opensim", py::arg("lowpass") = py::none(),
+           py::arg("contact") = py::none(), py::arg("threshold") = py::none(), py::arg("mu") = py::none(),
+           py::arg("radius") = py::none(), py::arg("policy") = py::none(), py::arg("all_rows_on") = false,
+           py::arg("free_locked_coordinates") = false, py::arg("strict") = false, py::arg("max_passes") = 1,
+           py::arg("threads") = 1, py::arg("step_interval") = py::none(), py::arg("bodies") = py::none(),
+           py::arg("report_coordinates") = py::none(),
+           R"(Every keyword is the stance-iaa flag of its name (stance-iaa --help); None takes the setup's value, else
+stance-iaa's default. setup: AnalyzeTool XML; model: .osim (default the setup's); states (q, u and muscle
+states) or coordinates (IK .mot; lowpass Hz), or q, u, udot tables (contributors='joint-moments' by inverse
+dynamics); loads: ExternalLoads XML; actuators: extra force set files; controls: ControlSet XML;
+contributors: 'actuators' (the model's actuators and muscles) or 'joint-moments' (forces= an inverse dynamics
+storage, or computed); forces + moment_arms_dir: a MuscleAnalysis's muscle forces and moment-arm files;
+muscles: muscles of their own column; groups: {name: [muscles]}; muscle_forces: SO/CMC forces along the
+model's paths; muscle_defaults='opensim' fills missing muscle states; contact: a contact model
+(stance-iaa --list-models; default the setup's constraints, else 'rolling'); policy 'paper' or 'opensim'
+(default 'opensim' with a setup); strict: every suspicious input, failed check and force missing from
+'total' raises.)")
+      .def_property_readonly("model", &PyTrial::model, "The model (stance.Model).")
+      .def_property_readonly("times", [](const PyTrial& t) {
+            std::vector<double> out;
+            for (Eigen::Index r : t.trial->rows) out.push_back(t.trial->kinematics.time[static_cast<std::size_t>(r)]);
+            return vector(Eigen::Map<const Eigen::VectorXd>(out.data(), static_cast<Eigen::Index>(out.size())));
+          }, "The times of the frames to analyse, s, shape (f,).")
+      .def_property_readonly("contacts", [](const PyTrial& t) {
+            std::vector<std::string> out;
+            for (const contact::Contact<double>& c : t.trial->contacts) out.push_back(c.name + " (" + c.body + ")");
+            return out;
+          }, "The contacts, one per measured load, as 'name (body)'.")
+      .def_property_readonly("notes", [](const PyTrial& t) { return t.trial->notes; }, "What the summary of stance-iaa notes.")
+      .def_property_readonly("not_computed", [](const PyTrial& t) { return t.trial->not_computed; },
+                             "Forces of the model that no contributor computes, and why.")
+      .def_property_readonly("warnings", [](const PyTrial& t) {
+            std::vector<std::string> out = t.trial->kinematics.warnings;
+            out.insert(out.end(), t.trial->input_warnings.begin(), t.trial->input_warnings.end());
+            if (!t.trial->missing_from_total.empty()) out.push_back(t.trial->missing_from_total_warning());
+            return out;
+          }, "Inputs used as given but probably wrong (strict=True raises instead).")
+      .def("__repr__", [](const PyTrial& t) {
+        return "<stance.Trial model '" + t.trial->model().name() + "', " + std::to_string(t.trial->rows.size()) + " frames, " +
+               std::to_string(t.trial->contacts.size()) + " contacts>";
+      });
+
+  m.def("induced_accelerations", &induced_accelerations_of_trial, py::arg("trial"), py::kw_only(),
+        py::arg("contact") = py::none(), py::arg("policy") = py::none(), py::arg("threshold") = py::none(),
+        py::arg("mu") = py::none(), py::arg("radius") = py::none(), py::arg("all_rows_on") = py::none(),
+        py::arg("max_passes") = py::none(), py::arg("step_interval") = py::none(), py::arg("threads") = py::none(),
+        py::arg("strict") = py::none(), py::arg("qdd") = true,
+        R"(The induced acceleration analysis of `trial` (a stance.Trial), as stance-iaa runs it. The keywords given
+(not None) replace the trial's own, and the trial is then rebuilt (its files read again). qdd=False skips the
+coordinate accelerations. The GIL is released; results are identical for any threads. Returns an Analysis.)");
   m.def("induced_accelerations", &induced_accelerations, py::arg("model_file"), py::kw_only(), py::arg("states") = py::none(),
         py::arg("coordinates") = py::none(), py::arg("loads") = py::none(), py::arg("actuators") = std::vector<Path>{},
         py::arg("controls") = py::none(), py::arg("contact") = "rolling", py::arg("policy") = "paper", py::arg("threshold") = 5.0,

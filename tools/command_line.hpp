@@ -7,6 +7,7 @@
 #include <stance/trial/inverse_dynamics.hpp>
 #include <stance/trial/analyze.hpp>
 #include <stance/trial/setup.hpp>
+#include <stance/trial/trial.hpp>
 #include <stance/io/file_error.hpp>
 
 #include <algorithm>
@@ -36,6 +37,9 @@ template <class Body> int run_command(const char* program, std::ostream& err, Bo
   try {
     return body();
   } catch (const UsageError& e) {
+    err << program << ": " << e.what() << "\n";
+    return 2;
+  } catch (const trial::TrialInputError& e) {  // inputs that do not go together: a bad command line too
     err << program << ": " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
@@ -155,13 +159,9 @@ inline bool iequal(const std::string& a, const std::string& b) {
          });
 }
 
-/// Checks that an input file exists before a reader gets it, so that the message says which flag or
-/// setup element named it.
-inline void require_file(const std::string& path, const std::string& what) {
-  if (path.empty()) throw UsageError(what + ": no file given");
-  if (!std::filesystem::is_regular_file(path))
-    io::fail_at(io::FileLocation{path, 0, 0}, what, " does not exist or is not a file");
-}
+/// Checks that an input file exists before a reader gets it (trial::require_input_file), so that
+/// the message says which flag or setup element named it.
+inline void require_file(const std::string& path, const std::string& what) { trial::require_input_file(path, what); }
 
 /// The contact models by their command-line names, in the order the papers list them.
 /// The names of the contact models (`contact::contact_models()`), in their order.
@@ -200,30 +200,9 @@ inline std::optional<int> answer_help(const CommandLine& a, bool no_arguments, c
   return std::nullopt;
 }
 
-/// The contact rows of `--policy paper|opensim` (docs/contact-models.md#weld-frozen-axes-paper-vs-simbodys-weld-opensim):
-/// under opensim every angular row (Weld's HoldRot*, the foot-axis models' FootRot*) is an orientation
-/// equation of Simbody's Weld, as OpenSim's WeldConstraint; under paper the frozen-axis rows of Hamner
-/// et al. 2013 and Dorn et al. 2012. The row choice follows the policy's name only: `--all-rows-on`
-/// changes which rows are on, not what they are.
+/// The contact rows of `--policy paper|opensim` (trial::row_options_for).
 inline contact::RowOptions row_options_for_policy(const std::string& policy) {
-  contact::RowOptions options;
-  options.simbody_orientation_rows = policy == "opensim";
-  return options;
-}
-
-/// A contact of the given kind (one of `contact_model_names()`) on `body`, with rows `rows`.
-/// @throws UsageError naming the kind and the known ones, for an unknown kind.
-inline contact::Contact<double> make_contact(const std::string& kind, const std::string& name, const std::string& body,
-                                             const contact::ActivationParameters& p, const contact::RowOptions& rows) {
-  const contact::ContactModelEntry<double>* model = nullptr;
-  try {
-    model = &contact::contact_model(kind);
-  } catch (const std::invalid_argument& e) {  // the registry's message: the kind and the known ones
-    throw UsageError(e.what());
-  }
-  contact::Contact<double> c = model->make(name, body, p);
-  c.options = rows;
-  return c;
+  return trial::row_options_for(policy == "opensim" ? trial::Policy::OpenSim : trial::Policy::Paper);
 }
 
 /// The kinematics files of an inverse dynamics from `--coordinates`, or from `--q`, `--u` and `--udot`
@@ -247,14 +226,9 @@ inline trial::InverseDynamicsFiles inverse_dynamics_files(const CommandLine& a) 
   return files;
 }
 
-/// The summary's line on the model's locked coordinates: held (rows q̈ = 0 of every contributor) or freed.
+/// The summary's line on the model's locked coordinates (trial::locked_coordinates_note).
 inline std::string locked_coordinates_note(const Model<double>& model, bool freed) {
-  const std::vector<std::string> locked = locked_coordinates(model);
-  if (locked.empty()) return "the model locks no coordinate";
-  std::string list;
-  for (const std::string& name : locked) list += (list.empty() ? "" : ", ") + name;
-  return freed ? std::to_string(locked.size()) + " locked coordinates move freely (--free-locked-coordinates): " + list
-               : std::to_string(locked.size()) + " locked coordinates held at q̈ = 0 in every contributor: " + list;
+  return trial::locked_coordinates_note(model, freed);
 }
 
 }  // namespace stance::tool
