@@ -152,19 +152,23 @@ struct PyAnalysis {
   }
 
   /// Writes the files of `stance-iaa` (trial::write_iaa_outputs) and returns their paths.
-  std::vector<std::string> write_opensim(const std::filesystem::path& directory, const std::string& name, const std::string& format,
-                                         std::optional<std::vector<std::string>> coordinates, bool in_degrees, bool reactions_file,
-                                         int output_precision) const {
-    require(format == "stance" || format == "opensim", "write_opensim: format must be 'stance' or 'opensim', got '", format, "'");
-    trial::OutputOptions o;
+  std::vector<std::string> write_opensim(const std::filesystem::path& directory, const std::optional<std::string>& name,
+                                         const std::optional<std::string>& format,
+                                         const std::optional<std::vector<std::string>>& coordinates,
+                                         std::optional<bool> in_degrees, std::optional<bool> reactions_file,
+                                         std::optional<int> output_precision) const {
+    require(!format || *format == "stance" || *format == "opensim", "write_opensim: format must be 'stance' or 'opensim', got '",
+            format.value_or(""), "'");
+    // The trial's outputs (its setup's name, format, units, precision; the command's header lines),
+    // then what the caller gives.
+    trial::OutputOptions o = built->output_options(result);
     o.directory = directory.string();
-    o.name = name;
+    if (name) o.name = *name;
     o.coordinates = coordinates ? *coordinates : result.coordinates;
-    o.in_degrees = in_degrees;
-    o.constraint_reactions = reactions_file && !result.contacts.empty();
-    o.format = format == "opensim" ? trial::OutputFormat::OpenSim : trial::OutputFormat::Stance;
-    o.output_precision = output_precision;
-    o.notes = built->output_options(result).notes;  // the command's header lines
+    if (in_degrees) o.in_degrees = *in_degrees;
+    if (reactions_file) o.constraint_reactions = *reactions_file && !result.contacts.empty();
+    if (format) o.format = *format == "opensim" ? trial::OutputFormat::OpenSim : trial::OutputFormat::Stance;
+    if (output_precision) o.output_precision = *output_precision;
     return trial::write_iaa_outputs(result, model.model(), o);
   }
 };
@@ -547,12 +551,15 @@ with the library's messages. See docs/python.md.)";
       .def_property_readonly("sampling", [](const PyAnalysis& a) { return a.result.sampling; })
       .def_property_readonly("kinematics", [](const PyAnalysis& a) { return a.result.kinematics; }, "How q and u were obtained.")
       .def_property_readonly("model", [](const PyAnalysis& a) { return a.model; })
-      .def("write_opensim", &PyAnalysis::write_opensim, py::arg("directory"), py::arg("name") = "stance",
-           py::arg("format") = "stance", py::arg("coordinates") = py::none(), py::arg("in_degrees") = true,
-           py::arg("reactions") = true, py::arg("output_precision") = 8,
+      .def("write_opensim", &PyAnalysis::write_opensim, py::arg("directory"), py::arg("name") = py::none(),
+           py::arg("format") = py::none(), py::arg("coordinates") = py::none(), py::arg("in_degrees") = py::none(),
+           py::arg("reactions") = py::none(), py::arg("output_precision") = py::none(),
            "Writes the storage files stance-iaa writes (<name>_InducedAccelerations_*.sto; "
-           "docs/opensim-compatibility.md#outputs) and returns their paths. coordinates: the coordinate files to write (None: all). format 'opensim' "
-           "writes OpenSim's columns with output_precision decimals; 'stance' numbers that read back exactly.");
+           "docs/opensim-compatibility.md#outputs), with the command's header lines, and returns their paths. "
+           "None takes the trial's value (its setup's name, format, in_degrees, report_constraint_reactions and "
+           "output_precision; without a setup 'stance', 'stance', True, True, 8). coordinates: the coordinate files to "
+           "write (None: all). format 'opensim' writes OpenSim's columns with output_precision decimals; 'stance' "
+           "numbers that read back exactly.");
 
   py::class_<PyTrial>(m, "Trial", R"(A trial of an induced acceleration analysis, built from OpenSim files as `stance-iaa`
 builds it: an AnalyzeTool setup with an InducedAccelerations analysis (setup=) and/or files and options, one

@@ -110,7 +110,7 @@ Contributors
                           a muscle state missing from the states table takes OpenSim's default (activation
                           0.05, fiber length 0.1 m unless the model says otherwise), as OpenSim's
                           AnalyzeTool does; without it a missing state column is an error.
-  --muscles a,b,...       muscle columns (default: every muscle of the moment-arm files).
+  --muscles a,b,...       muscle columns (default: every muscle, of the model or of the moment-arm files).
   --group NAME=a,b,...    a column summing muscles (repeatable). With --muscles or --group, the
                           muscles left over form one column "other_muscles".
 Frames and outputs

@@ -124,8 +124,10 @@ struct TrialInputs {
   /// Joint moments (an inverse dynamics storage) under JointMoments; a MuscleAnalysis's muscle
   /// forces under Actuators, with `moment_arms_dir` (the MuscleAnalysis's moment-arm files).
   std::string forces, moment_arms_dir;
-  std::optional<std::vector<std::string>> muscles;  ///< muscles of their own column (with `forces`)
-  std::vector<MuscleGroup> groups;                  ///< muscle groups of one column each
+  /// Muscles of their own column, and groups of one column each (the rest in one column
+  /// 'other_muscles'): of the MuscleAnalysis's forces, the force table's or the states' muscles.
+  std::optional<std::vector<std::string>> muscles;
+  std::vector<MuscleGroup> groups;
   /// Muscle forces (Static Optimization's or CMC's force storage), applied along the model's paths.
   std::string muscle_forces;
   /// Fill in missing muscle states with OpenSim's defaults (else a missing state is an error).
@@ -634,15 +636,9 @@ class Trial {
       if (given(in_.moment_arms_dir) != given(in_.forces))
         throw error("muscle contributors need both " + option("forces") + " <muscle forces .sto> and " +
                     option("moment-arms-dir") + " <dir>");
-      if (selection_given && !given(in_.forces))
-        throw error(option("muscles") + " and " + option("group") + " need " + option("forces") + " and " +
-                    option("moment-arms-dir"));
       if (given(in_.forces)) {
         require_file(in_.forces, option("forces"));
-        MuscleSelection selection;
-        if (in_.muscles) selection.muscles = *in_.muscles;
-        selection.groups = in_.groups;
-        muscle_forces.emplace(model, in_.forces, in_.moment_arms_dir, selection);
+        muscle_forces.emplace(model, in_.forces, in_.moment_arms_dir, muscle_selection());
         options.extra = muscle_forces->extra();
         notes.push_back(muscle_forces->description());
         std::string without;
@@ -657,6 +653,10 @@ class Trial {
         }
       }
       if (!muscle_forces) make_native_muscles();
+      if (selection_given && !muscle_forces && !(native && native->source() != TensionSource::None))
+        throw error(option("muscles") + " and " + option("group") + " select muscle contributors, and there are none: give " +
+                    option("forces") + " and " + option("moment-arms-dir") + ", " + option("muscle-forces") +
+                    ", or a states table with muscle states");
       actuators.emplace(model, specs, actuator_source, controls ? &*controls : nullptr);
       if (!actuators->missing_controls().empty() && controls) {
         std::string list;
@@ -733,6 +733,14 @@ class Trial {
       for (const std::string& d : actuators->disabled()) not_computed.push_back("actuator '" + d + "': disabled in its file");
   }
 
+  /// The muscles of their own column and the groups (`muscles`, `groups`); every muscle when neither.
+  MuscleSelection muscle_selection() const {
+    MuscleSelection selection;
+    if (in_.muscles) selection.muscles = *in_.muscles;
+    selection.groups = in_.groups;
+    return selection;
+  }
+
   /// Joint moments of an inverse dynamics table as generalized-force columns, interpolated linearly.
   struct JointMoments {
     io::Table table;
@@ -800,7 +808,7 @@ class Trial {
       missing_from_total.push_back("muscle " + u);
     }
     if (native->source() == TensionSource::None) return;
-    options.extra = native->extra(kinematics);
+    options.extra = native->extra(kinematics, muscle_selection());
     notes.push_back(std::to_string(native->size()) + " muscle contributors computed natively (paths and force models of " +
                     model_file + "): " + native->description());
     if (native->has_velocity_column())
