@@ -282,6 +282,56 @@ PyAnalysis analyze(const PyTrial& t, bool compute_qdd, bool strict_checks = fals
   return out;
 }
 
+/// The muscle tables of `stance-iaa --write-muscle-forces/--write-muscle-lengths/--write-moment-arms`
+/// at a trial's frames, as arrays (frames × muscles).
+struct PyMuscleTables {
+  Array times;
+  std::vector<std::string> muscles;
+  py::object forces = py::none();  ///< None without muscle tensions
+  Array lengths;
+  py::dict moment_arms;
+};
+
+Array table_values(const io::Table& t) {
+  Array out({static_cast<py::ssize_t>(t.values.rows()), static_cast<py::ssize_t>(t.values.cols())});
+  auto v = out.mutable_unchecked<2>();
+  for (Eigen::Index r = 0; r < t.values.rows(); ++r)
+    for (Eigen::Index c = 0; c < t.values.cols(); ++c) v(r, c) = t.values(r, c);
+  return out;
+}
+
+PyMuscleTables muscle_tables_of(const PyTrial& t, const std::optional<std::vector<std::string>>& coordinates) {
+  const trial::Trial& tr = *t.trial;
+  std::vector<std::string> names;
+  if (coordinates)
+    for (const std::string& c : *coordinates) {
+      if (c != "all") {
+        names.push_back(c);
+        continue;
+      }
+      names.clear();
+      for (const Coordinate<double>& x : tr.model().coordinates()) names.push_back(x.name);
+      break;
+    }
+  // The trial's muscles when it computes them (their tensions too), else the model's paths alone.
+  std::optional<trial::NativeMuscles> own;
+  const trial::NativeMuscles* muscles = tr.native ? &*tr.native : &own.emplace(*tr.osim);
+  require(muscles->size() > 0, "muscle_tables: model '", tr.model().name(), "' has no muscles stance computes");
+  trial::MuscleTables tables;
+  {
+    py::gil_scoped_release release;
+    tables = trial::muscle_tables(*muscles, tr.kinematics, tr.rows, names);
+  }
+  PyMuscleTables out;
+  out.times = vector(Eigen::Map<const Eigen::VectorXd>(tables.lengths.time.data(),
+                                                       static_cast<Eigen::Index>(tables.lengths.time.size())));
+  out.muscles = tables.lengths.labels;
+  if (muscles->source() != trial::TensionSource::None) out.forces = table_values(tables.forces);
+  out.lengths = table_values(tables.lengths);
+  for (const auto& [coordinate, table] : tables.moment_arms) out.moment_arms[py::str(coordinate)] = table_values(table);
+  return out;
+}
+
 /// `induced_accelerations(trial, contact=…, …)`: the trial as built, or rebuilt with the options given.
 PyAnalysis induced_accelerations_of_trial(const PyTrial& t, const std::optional<std::string>& contact,
                                           const std::optional<std::string>& policy, std::optional<double> threshold,
@@ -561,6 +611,13 @@ with the library's messages. See docs/python.md.)";
            "write (None: all). format 'opensim' writes OpenSim's columns with output_precision decimals; 'stance' "
            "numbers that read back exactly.");
 
+  py::class_<PyMuscleTables>(m, "MuscleTables", "The muscle tables of a Trial (Trial.muscle_tables).")
+      .def_readonly("times", &PyMuscleTables::times, "Frame times, s, shape (f,).")
+      .def_readonly("muscles", &PyMuscleTables::muscles, "Muscle names, ForceSet order (m).")
+      .def_readonly("forces", &PyMuscleTables::forces, "Tendon forces, N, shape (f, m); None without tensions.")
+      .def_readonly("lengths", &PyMuscleTables::lengths, "Path lengths, m, shape (f, m).")
+      .def_readonly("moment_arms", &PyMuscleTables::moment_arms, "Per coordinate: moment arms, m or m/m, shape (f, m).");
+
   py::class_<PyTrial>(m, "Trial", R"(A trial of an induced acceleration analysis, built from OpenSim files as `stance-iaa`
 builds it: an AnalyzeTool setup with an InducedAccelerations analysis (setup=) and/or files and options, one
 keyword per stance-iaa flag (docs/python.md#trial). Every file is read when the Trial is made; bad inputs raise
@@ -608,6 +665,12 @@ model's paths; muscle_defaults='opensim' fills missing muscle states; contact: a
             if (!t.trial->missing_from_total.empty()) out.push_back(t.trial->missing_from_total_warning());
             return out;
           }, "Inputs used as given but probably wrong (strict=True raises instead).")
+      .def("muscle_tables", &muscle_tables_of, py::arg("coordinates") = py::none(),
+           R"(The model's muscles at the trial's frames, as stance-iaa's --write-muscle-forces, --write-muscle-lengths
+and --write-moment-arms write them: a MuscleTables with times (f,), muscles (m names, ForceSet order), forces
+(f, m) tendon forces in N (None when the trial has no muscle tensions: no muscle states, no muscle_forces),
+lengths (f, m) path lengths in m, and moment_arms {coordinate: (f, m)} in m or m/m for coordinates
+(a list, or ['all']; None: none).)")
       .def("__repr__", [](const PyTrial& t) {
         return "<stance.Trial model '" + t.trial->model().name() + "', " + std::to_string(t.trial->rows.size()) + " frames, " +
                std::to_string(t.trial->contacts.size()) + " contacts>";

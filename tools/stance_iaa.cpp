@@ -290,7 +290,6 @@ struct IaaRun {
     trial.emplace(trial_inputs(a));  // a TrialInputError is a bad command line (run_command)
     notes = trial->notes;
     read_output_options();
-    trial->options.progress = terminal_progress("stance-iaa");
     analyze_and_write();
     print_summary();
     return 0;
@@ -320,7 +319,9 @@ struct IaaRun {
   void analyze_and_write() {
     const trial::Trial& t = *trial;
     const Model<double>& model = t.model();
-    result = t.analyze();
+    trial::TrialOptions with_progress = t.options;
+    with_progress.progress = terminal_progress("stance-iaa");
+    result = t.analyze(with_progress);
     if (a.on("--strict") && !result.checks.passed()) {
       for (const trial::TrialCheck& c : result.checks.checks) out << trial::format_check(c) << "\n";
       // The summary is not printed: the input's warnings may be why the check failed.

@@ -100,3 +100,26 @@ def test_strict_makes_a_probably_wrong_input_an_error():
     # Actuators without controls contribute 0: an error when the trial is built.
     with pytest.raises(RuntimeError, match=r"^strict: \d+ actuators and no controls file \(controls or the setup's"):
         stance.Trial(**ik, actuators=[RUNNING / "gait2392_CMC_Actuators_232.xml"], strict=True)
+
+
+def test_muscle_tables_equal_the_command_files(stance_iaa, tmp_path):
+    # gait2354's CMC states: tendon forces, lengths and moment arms, as --write-muscle-* write them.
+    setup = DATA / "walking_gait2354_subject01" / "subject01_Setup_IAA.xml"
+    run(stance_iaa, "--setup", setup, "--out", tmp_path, "--write-muscle-forces", tmp_path / "forces.sto",
+        "--write-muscle-lengths", tmp_path / "lengths.sto", "--write-moment-arms", tmp_path / "arms")
+    tables = stance.Trial(setup).muscle_tables(coordinates=["all"])
+    labels, t, forces = read_sto(tmp_path / "forces.sto")
+    assert labels == tables.muscles and len(labels) == 54
+    assert np.array_equal(tables.times, t)
+    assert tables.forces.shape == (len(t), 54) and np.array_equal(tables.forces, forces)
+    assert np.array_equal(tables.lengths, read_sto(tmp_path / "lengths.sto")[2])
+    files = sorted((tmp_path / "arms").iterdir())
+    assert len(files) > 10
+    for f in files:
+        coordinate = f.name.split("_MomentArm_")[1][:-len(".sto")]
+        assert np.array_equal(tables.moment_arms[coordinate], read_sto(f)[2]), coordinate
+    # Without muscle states there are no tensions, but the paths still give lengths.
+    ik = stance.Trial(model=DATA / "walking_gait2354_subject01" / "subject01_simbody_adjusted.osim",
+                      coordinates=DATA / "walking_gait2354_subject01" / "subject01_walk1_Kinematics_q.sto", step_interval=10)
+    bare = ik.muscle_tables()
+    assert bare.forces is None and bare.lengths.shape == (len(ik.times), 54) and bare.moment_arms == {}
