@@ -12,8 +12,9 @@
 
 namespace stance::muscle {
 
-/// The shapes OpenSim wraps over. Only `Cylinder` has an algorithm in stance today; the others are
-/// read so that a model that lists them, unused, still loads (io/osim/wrap_objects.hpp).
+/// The shapes OpenSim wraps over. `Cylinder`, `Sphere` and `Ellipsoid` have an algorithm
+/// (wrap_cylinder.hpp, wrap_sphere.hpp, wrap_ellipsoid.hpp); `Torus` is read so that a model that
+/// lists one, unused, still loads (io/osim/wrap_objects.hpp), and refused when a path uses it.
 enum class WrapKind { Cylinder, Sphere, Ellipsoid, Torus };
 
 inline const char* wrap_kind_name(WrapKind kind) {

@@ -15,6 +15,7 @@
 #include "stance/io/osim/report.hpp"
 #include "stance/model/model.hpp"
 #include "stance/muscle/path.hpp"
+#include "stance/muscle/wrap_ellipsoid.hpp"
 #include "stance/muscle/wrap_object.hpp"
 
 #include <pugixml.hpp>
@@ -161,8 +162,10 @@ template <class S> void resolve_wrap_bodies(OsimWrapObjects& set, const Model<S>
 
 /// Resolves the wrap object of each PathWrap of `muscle`'s path (PathWrap::wrap_object).
 /// @throws FileError at the PathWrap's line naming the muscle and the object when no wrap object has
-///         that name, and at the object's line when it is of a kind stance cannot wrap over (listed
-///         in `skipped`, or an ellipsoid or torus: WrapCylinder and WrapSphere are implemented).
+///         that name or when a PathWrap over an ellipsoid has a <method> other than OpenSim's
+///         (hybrid, midpoint, axial; muscle/wrap_ellipsoid.hpp), and at the object's line when it is
+///         of a kind stance cannot wrap over (listed in `skipped`, or a torus: WrapCylinder,
+///         WrapSphere and WrapEllipsoid are implemented).
 inline void resolve_path_wraps(const OsimWrapObjects& set, const std::string& muscle, muscle::GeometryPath& path) {
   using detail::osim::single_quoted;
   for (muscle::PathWrap& pw : path.wraps) {
@@ -176,10 +179,14 @@ inline void resolve_path_wraps(const OsimWrapObjects& set, const std::string& mu
               single_quoted(pw.wrap_object_name), ", which no body of the model has");
     }
     const muscle::WrapObject<double>& o = set.objects[static_cast<std::size_t>(index)];
-    if (o.kind != muscle::WrapKind::Cylinder && o.kind != muscle::WrapKind::Sphere)
+    if (o.kind == muscle::WrapKind::Torus)
       fail_at(FileLocation{set.file, o.line, 0}, "muscle ", single_quoted(muscle), " wraps over ", muscle::wrap_kind_name(o.kind),
               " ", single_quoted(o.name), " (PathWrap at line ", pw.line,
-              "): stance wraps over WrapCylinder and WrapSphere only");
+              "): stance wraps over WrapCylinder, WrapSphere and WrapEllipsoid only");
+    muscle::EllipsoidMethod method;
+    if (o.kind == muscle::WrapKind::Ellipsoid && !muscle::parse_ellipsoid_method(pw.method, method))
+      fail_at(FileLocation{set.file, pw.line, 0}, "muscle ", single_quoted(muscle), ": PathWrap over WrapEllipsoid ",
+              single_quoted(o.name), " has <method> ", single_quoted(pw.method), ", expected hybrid, midpoint or axial");
     pw.wrap_object = index;
   }
 }
