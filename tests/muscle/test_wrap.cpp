@@ -669,8 +669,6 @@ TEST_CASE("osim wrap objects: bad input is a FileError at the element", "[muscle
        "muscle 'vas': PathWrap names wrap object 'nothing', which no body of the model has"},
       {"unsupported kind used", v4_wrap_model("<WrapCylinderObst name=\"obst\"/>", "", path_wrap("obst")), "<WrapCylinderObst",
        "muscle 'vas' wraps over WrapCylinderObst 'obst'"},
-      {"torus used", v4_wrap_model("<WrapTorus name=\"ring\"/>", "", path_wrap("ring")), "<WrapTorus",
-       "stance wraps over WrapCylinder, WrapSphere and WrapEllipsoid only"},
   };
   for (const Case& c : cases) {
     INFO(c.what);

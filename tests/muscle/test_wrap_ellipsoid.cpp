@@ -610,8 +610,6 @@ TEST_CASE("osim: a path over a WrapEllipsoid is read and wraps; bad input is a F
       {"no dimensions", v4_model("<WrapEllipsoid name=\"e\"/>", ""), "<WrapEllipsoid", "<dimensions> must be three positive"},
       {"unknown method", v4_model(kEgg, path_wrap("egg", "shortest")), "<PathWrap name=\"w\">",
        "muscle 'vas': PathWrap over WrapEllipsoid 'egg' has <method> 'shortest', expected hybrid, midpoint or axial"},
-      {"torus used", v4_model("<WrapTorus name=\"ring\"/>", path_wrap("ring", "hybrid")), "<WrapTorus",
-       "stance wraps over WrapCylinder, WrapSphere and WrapEllipsoid only"},
   };
   for (const Case& c : cases) {
     INFO(c.what);
@@ -623,8 +621,4 @@ TEST_CASE("osim: a path over a WrapEllipsoid is read and wraps; bad input is a F
   bad.wraps[0].method = "shortest";
   CHECK_THROWS_WITH(muscle::compute_path(m.model, data, bad, m.wrap_objects, q, ws, wrap_ws),
                     Catch::Contains("method 'shortest' is not hybrid, midpoint or axial"));
-  std::vector<muscle::WrapObject<double>> ring = m.wrap_objects;
-  ring[0].kind = muscle::WrapKind::Torus;
-  CHECK_THROWS_WITH(muscle::compute_path(m.model, data, path, ring, q, ws, wrap_ws),
-                    Catch::Contains("WrapTorus is not supported"));
 }

@@ -19,6 +19,7 @@
 #include "stance/muscle/wrap_ellipsoid.hpp"
 #include "stance/muscle/wrap_object.hpp"
 #include "stance/muscle/wrap_sphere.hpp"
+#include "stance/muscle/wrap_torus.hpp"
 
 #include <cmath>
 #include <limits>
@@ -81,8 +82,8 @@ template <class S> int position_of(const PathWorkspace<S>& ws, int point) {
 }  // namespace detail
 
 /// The wrap object of each PathWrap of `path`, checked: resolved (PathWrap::wrap_object in range), a
-/// cylinder, a sphere or an ellipsoid (the shapes with an algorithm; an ellipsoid's PathWrap with a
-/// `method` OpenSim knows), and on a body of `model`.
+/// cylinder, a sphere, an ellipsoid (its PathWrap with a `method` OpenSim knows) or a torus, and on
+/// a body of `model`.
 /// @throws std::invalid_argument naming the wrap object otherwise.
 template <class S>
 void check_path_wraps(const Model<S>& model, const GeometryPath& path, const std::vector<WrapObject<double>>& objects) {
@@ -90,8 +91,6 @@ void check_path_wraps(const Model<S>& model, const GeometryPath& path, const std
     require(pw.wrap_object >= 0 && static_cast<std::size_t>(pw.wrap_object) < objects.size(), "path wrap over '",
             pw.wrap_object_name, "': the wrap object is not resolved (index ", pw.wrap_object, " of ", objects.size(), ")");
     const WrapObject<double>& o = objects[static_cast<std::size_t>(pw.wrap_object)];
-    require(o.kind == WrapKind::Cylinder || o.kind == WrapKind::Sphere || o.kind == WrapKind::Ellipsoid, "path wrap over '",
-            o.name, "': ", wrap_kind_name(o.kind), " is not supported (WrapCylinder, WrapSphere and WrapEllipsoid are)");
     EllipsoidMethod method;
     require(o.kind != WrapKind::Ellipsoid || parse_ellipsoid_method(pw.method, method), "path wrap over '", o.name, "': method '",
             pw.method, "' is not hybrid, midpoint or axial");
@@ -103,9 +102,9 @@ void check_path_wraps(const Model<S>& model, const GeometryPath& path, const std
 /// Wraps the current path in `ws` (after select_active_points) over the PathWraps of `path`, OpenSim's
 /// applyWrapObjects (see the header comment). `objects` are the model's wrap objects, which the
 /// PathWraps index; data holds the kinematics the active points were placed with; `algorithm` the
-/// OpenSim version whose cylinder wrap to follow (wrap_cylinder.hpp).
-/// @throws std::invalid_argument if a wrap object is unresolved, not on a body or of a kind without
-///         an algorithm, an ellipsoid's method is not OpenSim's, or the workspaces do not fit the path.
+/// OpenSim version whose cylinder wrap to follow (wrap_cylinder.hpp; a torus wraps over a cylinder).
+/// @throws std::invalid_argument if a wrap object is unresolved or not on a body, an ellipsoid's
+///         method is not OpenSim's, or the workspaces do not fit the path.
 template <class S> void apply_path_wraps(const Model<S>& model, const Data<S>& data, const GeometryPath& path,
                                          const std::vector<WrapObject<double>>& objects, PathWorkspace<S>& ws,
                                          WrapWorkspace<S>& wrap_ws, CylinderAlgorithm algorithm = CylinderAlgorithm::OpenSim45) {
@@ -159,10 +158,12 @@ template <class S> void apply_path_wraps(const Model<S>& model, const Data<S>& d
             path.wraps[static_cast<std::size_t>(a.wrap)].wrap_object == path.wraps[static_cast<std::size_t>(b.wrap)].wrap_object)
           continue;
         const Vector3<S> p1_W = X_WG.apply(a.p_GoP_G), p2_W = X_WG.apply(b.p_GoP_G);
-        const SegmentWrap<S> trial = object.kind == WrapKind::Sphere ? wrap_sphere<S>(p1_W, p2_W, radius, object.quadrant)
-                                     : object.kind == WrapKind::Ellipsoid
-                                         ? wrap_ellipsoid<S>(p1_W, p2_W, object.dimensions, object.quadrant, method)
-                                         : wrap_cylinder<S>(p1_W, p2_W, radius, length, object.quadrant, single, algorithm);
+        const SegmentWrap<S> trial =
+            object.kind == WrapKind::Sphere      ? wrap_sphere<S>(p1_W, p2_W, radius, object.quadrant)
+            : object.kind == WrapKind::Ellipsoid ? wrap_ellipsoid<S>(p1_W, p2_W, object.dimensions, object.quadrant, method)
+            : object.kind == WrapKind::Torus
+                ? wrap_torus<S>(p1_W, p2_W, radius, S(object.outer_radius), object.quadrant, single, algorithm)
+                : wrap_cylinder<S>(p1_W, p2_W, radius, length, object.quadrant, single, algorithm);
         result = trial.action;
         if (trial.action == WrapAction::MandatoryWrap) {
           chosen = trial;

@@ -12,9 +12,8 @@
 
 namespace stance::muscle {
 
-/// The shapes OpenSim wraps over. `Cylinder`, `Sphere` and `Ellipsoid` have an algorithm
-/// (wrap_cylinder.hpp, wrap_sphere.hpp, wrap_ellipsoid.hpp); `Torus` is read so that a model that
-/// lists one, unused, still loads (io/osim/wrap_objects.hpp), and refused when a path uses it.
+/// The shapes OpenSim wraps over, each with its algorithm: wrap_cylinder.hpp, wrap_sphere.hpp,
+/// wrap_ellipsoid.hpp and wrap_torus.hpp.
 enum class WrapKind { Cylinder, Sphere, Ellipsoid, Torus };
 
 inline const char* wrap_kind_name(WrapKind kind) {

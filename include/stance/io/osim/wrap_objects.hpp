@@ -77,6 +77,10 @@ inline muscle::WrapObject<double> read_wrap_object(const TextReader& text, const
     case muscle::WrapKind::Torus:
       o.radius = positive("inner_radius", 0.01);
       o.outer_radius = positive("outer_radius", 0.05);
+      if (!(o.outer_radius > o.radius)) {
+        const pugi::xml_node p = text.property(e, "outer_radius");
+        fail_at(text.at(p ? p : e), owner, ": <outer_radius> ", o.outer_radius, " must exceed <inner_radius> ", o.radius);
+      }
       break;
     case muscle::WrapKind::Ellipsoid: {
       const pugi::xml_node d = text.property(e, "dimensions");
@@ -134,8 +138,9 @@ inline OsimWrapObjects read_wrap_objects(const TextReader& text, const pugi::xml
 /// The wrap objects of the OpenSim model file at `path`.
 /// @throws FileError (file:line:column) for a file that cannot be read or is not XML, an object
 ///         without a name, two objects of one name, a <quadrant> that is not one of OpenSim's, a
-///         radius, length, torus radius or ellipsoid semi-axis that is not positive, or text that is
-///         not a number where one is needed.
+///         radius, length, torus radius or ellipsoid semi-axis that is not positive, a torus whose
+///         outer radius does not exceed its inner one, or text that is not a number where one is
+///         needed.
 inline OsimWrapObjects read_wrap_objects(const std::string& path) {
   const detail::osim::XmlFile file(path);
   detail::osim::TextReader text(file);
@@ -164,8 +169,7 @@ template <class S> void resolve_wrap_bodies(OsimWrapObjects& set, const Model<S>
 /// @throws FileError at the PathWrap's line naming the muscle and the object when no wrap object has
 ///         that name or when a PathWrap over an ellipsoid has a <method> other than OpenSim's
 ///         (hybrid, midpoint, axial; muscle/wrap_ellipsoid.hpp), and at the object's line when it is
-///         of a kind stance cannot wrap over (listed in `skipped`, or a torus: WrapCylinder,
-///         WrapSphere and WrapEllipsoid are implemented).
+///         of a kind stance cannot wrap over (listed in `skipped`).
 inline void resolve_path_wraps(const OsimWrapObjects& set, const std::string& muscle, muscle::GeometryPath& path) {
   using detail::osim::single_quoted;
   for (muscle::PathWrap& pw : path.wraps) {
@@ -179,10 +183,6 @@ inline void resolve_path_wraps(const OsimWrapObjects& set, const std::string& mu
               single_quoted(pw.wrap_object_name), ", which no body of the model has");
     }
     const muscle::WrapObject<double>& o = set.objects[static_cast<std::size_t>(index)];
-    if (o.kind == muscle::WrapKind::Torus)
-      fail_at(FileLocation{set.file, o.line, 0}, "muscle ", single_quoted(muscle), " wraps over ", muscle::wrap_kind_name(o.kind),
-              " ", single_quoted(o.name), " (PathWrap at line ", pw.line,
-              "): stance wraps over WrapCylinder, WrapSphere and WrapEllipsoid only");
     muscle::EllipsoidMethod method;
     if (o.kind == muscle::WrapKind::Ellipsoid && !muscle::parse_ellipsoid_method(pw.method, method))
       fail_at(FileLocation{set.file, pw.line, 0}, "muscle ", single_quoted(muscle), ": PathWrap over WrapEllipsoid ",
