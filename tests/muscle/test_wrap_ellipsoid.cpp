@@ -99,13 +99,15 @@ namespace {
 /// The wrap of P1 → P2 (z = 0) over the ellipse (x/a)² + (y/b)² = 1 in its own plane, the short way,
 /// built independently of wrap_ellipsoid: the tangent points at the parameters φ ± acos(1/ρ) of
 /// x = a cos t, y = b sin t (ρ, φ the polar coordinates of (x/a, y/b)), those nearer the chord's
-/// side; OpenSim's polyline: N + 1 points on rays from the centre at equal polar angles; and the
-/// exact arc by the midpoint rule on 200000 panels.
+/// side; OpenSim's polyline: N + 1 points on rays from the centre at equal polar angles, the short
+/// way or (`long_way`) the long way round; and the exact arc (the short way) by the midpoint rule on
+/// 200000 panels.
 struct EllipseWrap {
   Eigen::Vector3d r1, r2;
   double polyline = 0, arc = 0;
 };
-EllipseWrap ellipse_wrap(const Eigen::Vector2d& p1, const Eigen::Vector2d& p2, double a, double b, int side) {
+EllipseWrap ellipse_wrap(const Eigen::Vector2d& p1, const Eigen::Vector2d& p2, double a, double b, int side,
+                         bool long_way = false) {
   const auto tangent = [&](const Eigen::Vector2d& p, int sign) {
     const double A = p.x() / a, B = p.y() / b;
     return std::atan2(B, A) + sign * std::acos(1.0 / std::hypot(A, B));
@@ -120,6 +122,7 @@ EllipseWrap ellipse_wrap(const Eigen::Vector2d& p1, const Eigen::Vector2d& p2, d
   double gap = std::atan2(out.r2.y(), out.r2.x()) - g1;
   while (gap > kPi) gap -= 2 * kPi;
   while (gap < -kPi) gap += 2 * kPi;
+  if (long_way) gap -= (gap > 0 ? 2 : -2) * kPi;
   Eigen::Vector3d previous = out.r1;
   for (int i = 1; i <= N; ++i) {
     const double g = g1 + gap * i / N;
@@ -514,6 +517,21 @@ TEMPLATE_LIST_TEST_CASE("A quadrant mirrors c1 to its side: the path goes round 
       CHECK((val(w.r2_W) - expected.r2).norm() <= tol * a);
       CHECK(std::abs(scalar_value(w.surface_length) - expected.polyline) <= tol * expected.polyline);
     }
+    // End points low on either side, close to the surface, the chord just above the bottom: with
+    // quadrant +y the tangent points on the upper side of the chord are below the x axis, the short
+    // arc between them would run under the ellipse, its first chord turning back toward P1, so
+    // OpenSim goes round the far side (over the top, the long way, 125.9 mm against 3.7 mm).
+    const Eigen::Vector2d f1(0.025, -0.038), f2(-0.025, -0.038);
+    const EllipseWrap over = ellipse_wrap(f1, f2, a, b, +1, true);
+    const muscle::SegmentWrap<S> w =
+        muscle::wrap_ellipsoid<S>(vec<S>(Eigen::Vector3d(f1.x(), f1.y(), 0)), vec<S>(Eigen::Vector3d(f2.x(), f2.y(), 0)),
+                                  Eigen::Vector3d(a, b, 0.05), WrapQuadrant{1, +1}, method);
+    INFO("method " << static_cast<int>(method) << " far side");
+    REQUIRE(w.action == WrapAction::MandatoryWrap);
+    CHECK((val(w.r1_W) - over.r1).norm() <= tol * a);
+    CHECK((val(w.r2_W) - over.r2).norm() <= tol * a);
+    CHECK(std::abs(scalar_value(w.surface_length) - over.polyline) <= tol * over.polyline);
+    CHECK(over.polyline > 0.1);
   }
 }
 
