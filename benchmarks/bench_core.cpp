@@ -10,7 +10,7 @@
 #include <reference_gait_model.hpp>
 #include <stance/stance.hpp>
 
-#include <stance/contact/contact_set.hpp>
+#include <stance/contact/constraint_system.hpp>
 
 #include <random>
 
@@ -213,13 +213,13 @@ template <class S> void BM_CenterOfMassJacobian(benchmark::State& state) {
 /// "velocity"). The mission's unit of work minus the outputs.
 template <class S> struct ContactFrame {
   Problem<S>& p = problem<S>();
-  stance::contact::ContactSet<S> contacts;
+  stance::contact::ConstraintSystem<S> contacts;
   stance::MatrixX<S> M, F, B, lambda, qdd;
   std::vector<stance::contact::ContactInput> inputs{2};
   static constexpr int kColumns = 124;
 
-  static stance::contact::ContactSetOptions all_rows_on() {
-    stance::contact::ContactSetOptions options;
+  static stance::contact::ConstraintSystemOptions all_rows_on() {
+    stance::contact::ConstraintSystemOptions options;
     options.policy = stance::contact::ActivationPolicy::AllRowsOn;
     return options;
   }

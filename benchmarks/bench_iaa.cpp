@@ -34,13 +34,13 @@ using stance::bench::RunningTrial;
 void frame_counters(benchmark::State& state, const stance::iaa::Engine<double>& engine, bool qdd,
                     const Eigen::MatrixXd& F_actuators) {
   const RunningTrial& t = running_trial();
-  const int m = engine.contacts().rows();
+  const int m = engine.constraints().rows();
   const double nonzeros = static_cast<double>((F_actuators.array() != 0.0).count()) + 3.0 * t.model.nv();
   state.counters["nonzeros"] = nonzeros;
   state.counters["nv"] = t.model.nv();
   state.counters["contributors"] = engine.columns();
   state.counters["rows"] = m;
-  state.counters["passes"] = engine.contacts().activation().passes;
+  state.counters["passes"] = engine.constraints().activation().passes;
   const double flops = stance::bench::iaa_frame_flops(t.model, m, engine.columns(), qdd, nonzeros);
   state.counters["flops"] = flops;
   state.counters["flop_rate"] = benchmark::Counter(flops, benchmark::Counter::kIsIterationInvariantRate);
@@ -265,7 +265,7 @@ struct Pieces {
     return second ? g : f;
   }
   stance::Data<double> data{t.model};
-  stance::contact::ContactSet<double> contacts{t.model, t.contacts, t.options.contacts};
+  stance::contact::ConstraintSystem<double> contacts{t.model, t.contacts, t.options.contacts};
   Eigen::MatrixXd M, C, F, B, lambda, qdd;
   Pieces() {
     stance::forward_kinematics(t.model, data, f.q, f.u);

@@ -83,7 +83,7 @@ template <class S> void run_tree(benchmark::State& state, TreeFrame<S>& f, const
     benchmark::ClobberMemory();
     second = !second;
   }
-  const int m = f.engine->contacts().rows();
+  const int m = f.engine->constraints().rows();
   const double flops = stance::bench::iaa_frame_flops(model, m, f.k, false, double(model.nv()) * f.k, 1);  // dense columns
   state.counters["nv"] = model.nv();
   state.counters["bodies"] = model.num_bodies() - 1;
@@ -126,7 +126,7 @@ template <class S> void BM_IaaFrameScalar(benchmark::State& state) {
     benchmark::ClobberMemory();
     i = 1 - i;
   }
-  state.counters["rows"] = engine.contacts().rows();
+  state.counters["rows"] = engine.constraints().rows();
   state.counters["contributors"] = engine.columns();
 }
 

@@ -51,7 +51,7 @@ struct SimbodyFrame {
     const int k = engine.columns();
     com_total_stance = result.com.col(0);
     com_gravity_stance = result.com.col(k - 2);
-    const stance::contact::FrameActivation& activation = engine.contacts().activation();
+    const stance::contact::FrameActivation& activation = engine.constraints().activation();
     rows = activation.rows;
     stance::Data<double> data(t.model);
     stance::forward_kinematics(t.model, data, f.q);

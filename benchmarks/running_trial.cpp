@@ -104,7 +104,7 @@ RunningTrial* load() {
     f.entries = SparseColumns<double>(n, static_cast<int>(columns));
     f.entries.set_columns(0, f.F);
     engine.analyze(f.q, f.u, f.inputs, f.F);
-    const contact::FrameActivation& activation = engine.contacts().activation();
+    const contact::FrameActivation& activation = engine.constraints().activation();
     f.active_rows = activation.rows;
     t->all.push_back(f);
     if (activation.contacts[1].loaded && !activation.contacts[0].loaded) {

@@ -22,7 +22,7 @@
 // Defined in running_trial.cpp, the one translation unit that reads the files. This header only
 // declares plain data so that the Simbody translation unit (compiled without NDEBUG) can use it.
 
-#include <stance/contact/contact_set.hpp>
+#include <stance/contact/constraint_system.hpp>
 #include <stance/iaa/engine.hpp>
 #include <stance/model/model.hpp>
 

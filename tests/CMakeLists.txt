@@ -12,7 +12,7 @@ add_library(stance_test_main OBJECT main.cpp)
 target_link_libraries(stance_test_main PRIVATE Catch2::Catch2 stance_dev_warnings)
 
 # A test file's compile time is mostly the templates it instantiates, and the same instantiations
-# recur across files: the solvers, ContactSet and the engine in float and autodiff, the engine and the
+# recur across files: the solvers, ConstraintSystem and the engine in float and autodiff, the engine and the
 # trial pipeline in double. Files that share them are compiled as one unity source per group
 # (stance_unity_group), which instantiates them once: 1321 s of CPU for every object of CI's build
 # before, about 900 s after (BENCHMARKS.md). OFF compiles every file on its own,
@@ -27,11 +27,11 @@ function(stance_unity_group target group)
   set_source_files_properties(${ARGN} PROPERTIES UNITY_GROUP ${group})
 endfunction()
 
-# ContactSet's tests instantiate it in every scalar, as the engine's numerics tests do: they share
+# ConstraintSystem's tests instantiate it in every scalar, as the engine's numerics tests do: they share
 # their unity source (below) when the readers are built, and are part of stance_tests otherwise.
-set(STANCE_CONTACT_SET_TEST)
+set(STANCE_CONSTRAINT_SYSTEM_TEST)
 if(NOT TARGET stance::osim)
-  set(STANCE_CONTACT_SET_TEST test_contact_set.cpp)
+  set(STANCE_CONSTRAINT_SYSTEM_TEST test_constraint_system.cpp)
 endif()
 add_executable(stance_tests $<TARGET_OBJECTS:stance_test_main>
   test_spatial.cpp
@@ -43,7 +43,7 @@ add_executable(stance_tests $<TARGET_OBJECTS:stance_test_main>
   test_constrained_solver.cpp
   test_dense_kernels.cpp
   test_tree_cholesky.cpp
-  ${STANCE_CONTACT_SET_TEST}
+  ${STANCE_CONSTRAINT_SYSTEM_TEST}
   test_iaa_engine.cpp
   test_contact_primitives.cpp
   test_contact_activation.cpp
@@ -221,12 +221,12 @@ if(TARGET stance::osim)
   endif()
 
   # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs), the
-  # weighted least-squares solver and ContactSet, on the real models and trials too (hence here, with
+  # weighted least-squares solver and ConstraintSystem, on the real models and trials too (hence here, with
   # the readers); it counts heap allocations (support/allocation_counter.hpp).
   # test_iaa_reference.cpp: the engine's total contributor against a dense KKT solve built apart. In the
   # unity source it adds 28 s of CPU to the group's 161 s, against 52 s on its own (it instantiates the
   # same engine and trial code in double).
-  set(STANCE_NUMERICS_TESTS test_iaa_numerics.cpp test_weighted_solver.cpp test_contact_set.cpp test_iaa_reference.cpp)
+  set(STANCE_NUMERICS_TESTS test_iaa_numerics.cpp test_weighted_solver.cpp test_constraint_system.cpp test_iaa_reference.cpp)
   add_executable(stance_numerics_tests $<TARGET_OBJECTS:stance_test_main> $<TARGET_OBJECTS:stance_allocation_counter>
     ${STANCE_NUMERICS_TESTS})
   stance_unity_group(stance_numerics_tests numerics ${STANCE_NUMERICS_TESTS})

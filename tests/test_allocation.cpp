@@ -7,7 +7,7 @@
 #include "support/allocation_counter.hpp"
 #include "support/random_model.hpp"
 
-#include <stance/contact/contact_set.hpp>
+#include <stance/contact/constraint_system.hpp>
 #include <stance/iaa/engine.hpp>
 #include <stance/contact/models.hpp>
 #include <stance/solver/constrained_solver.hpp>
@@ -249,7 +249,7 @@ TEST_CASE("the constrained solver allocates nothing after construction", "[alloc
   CHECK(qdd.allFinite());
 }
 
-TEST_CASE("a contact-set frame allocates nothing after construction, hard and weighted", "[allocation][contact-set]") {
+TEST_CASE("a constraint-system frame allocates nothing after construction, hard and weighted", "[allocation][constraint-system]") {
   using namespace stance;
   using contact::Contact;
   const Model<double> model = examples::make_reference_gait_model();
@@ -268,9 +268,9 @@ TEST_CASE("a contact-set frame allocates nothing after construction, hard and we
   stance::testing::Rng rng(3);
   Eigen::MatrixXd F(n, k);
   for (int j = 0; j < k; ++j) F.col(j) = rng.vector(n, 30.0);
-  contact::ContactSetOptions iterate;
+  contact::ConstraintSystemOptions iterate;
   iterate.max_passes = 3;
-  std::vector<contact::ContactSet<double>> sets;
+  std::vector<contact::ConstraintSystem<double>> sets;
   sets.emplace_back(model, std::vector<Contact<double>>{Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
                                                         Contact<double>::at_cop<contact::Weld>("left", "calcn_l")},
                     iterate);
@@ -288,8 +288,8 @@ TEST_CASE("a contact-set frame allocates nothing after construction, hard and we
                                                                               {0.0, 0.4, 0.8, 1.2}, {0.1, 0.2, -0.1, 0.0})}});
   sets.emplace_back(model, std::vector<Contact<double>>{Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
                                                         Contact<double>::at_cop<contact::Point>("left", "calcn_l")},
-                    contact::ContactSetOptions{}, model_rows);
-  for (contact::ContactSet<double>& set : sets) {
+                    contact::ConstraintSystemOptions{}, model_rows);
+  for (contact::ConstraintSystem<double>& set : sets) {
     Eigen::MatrixXd B = Eigen::MatrixXd::Zero(set.max_rows(), k), lambda(set.max_rows(), k), qdd(n, k);
     auto frame = [&] {
       if (set.model_rows() == 0)
@@ -354,8 +354,8 @@ void check_engine_frames(const stance::Model<double>& model, const Eigen::Vector
     };
     frame();
     frame();  // warm-up at both states
-    CAPTURE(model.name(), sparse, with_qdd, engine.contacts().rows());
-    CHECK(engine.contacts().rows() > 0);
+    CAPTURE(model.name(), sparse, with_qdd, engine.constraints().rows());
+    CHECK(engine.constraints().rows() > 0);
     check_allocates_nothing([&] {
       frame();
       frame();

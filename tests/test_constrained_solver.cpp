@@ -504,7 +504,7 @@ TEMPLATE_LIST_TEST_CASE("The tree factor M = LᵀL gives the dense factor's λ, 
     dense.form_output_maps(P.C.cast<S>(), maps_d, A_lambda_d);
     CHECK(differ(maps, maps_d) < tol);
     CHECK(differ(A_lambda, A_lambda_d) < tol);
-    // factor_rows alone on the kept M factor (ContactSet::settle's re-factor).
+    // factor_rows alone on the kept M factor (ConstraintSystem::settle's re-factor).
     sparse.factor_rows(P.C.topRows(m - 1).cast<S>());
     dense.factor_rows(P.C.topRows(m - 1).cast<S>());
     CHECK(sparse.rank() == m - 1);

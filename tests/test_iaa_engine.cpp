@@ -94,8 +94,8 @@ TEST_CASE("In flight, gravity alone accelerates the mass centre by g and nothing
   tau(model.coordinate_index("hip_flexion_r"), 0) = 80.0;
   const iaa::FrameResult<double>& r = engine.analyze(q, u, stance_inputs(model, q, 0.0), tau);
   // No contact row: only the model's 8 locked coordinates, whose forces are internal.
-  CHECK(engine.contacts().model_rows() == 8);
-  CHECK(engine.contacts().rows() == engine.contacts().model_rows());
+  CHECK(engine.constraints().model_rows() == 8);
+  CHECK(engine.constraints().rows() == engine.constraints().model_rows());
   // Columns: total, hip_flexion_r, gravity, velocity.
   CHECK(relative_error(r.com.col(2), Eigen::Vector3d(0, -kG, 0)) < 1e-12);
   // A joint moment moves no mass centre without contact; the velocity terms neither (free flight:
@@ -129,8 +129,8 @@ TEST_CASE("Stance on both feet: superposition and the two-way mass centre hold; 
     iaa::Engine<double> full(model, contacts(), names, with_qdd), fast(model, contacts(), names, lambda_only);
     const iaa::FrameResult<double> a = full.analyze(q, u, inputs, tau);
     const iaa::FrameResult<double>& b = fast.analyze(q, u, inputs, tau);
-    CAPTURE(static_cast<int>(policy), full.contacts().rows());
-    CHECK(full.contacts().rows() >= 7);
+    CAPTURE(static_cast<int>(policy), full.constraints().rows());
+    CHECK(full.constraints().rows() >= 7);
     // Sums of 15 columns of accelerations up to ~1e3 m/s² (light distal bodies): rounding ≲ 1e-12.
     CHECK(a.superposition_qdd < 1e-9);
     CHECK(a.superposition_com < 1e-10);
@@ -149,9 +149,9 @@ TEST_CASE("Stance on both feet: superposition and the two-way mass centre hold; 
     // the active rows, C q̈ = b in the columns with the measured speeds (total, velocity) and 0 in the
     // others, and the mass-centre output, J_com q̈ (+ J̇u in those two columns).
     const Eigen::Index k = a.qdd.cols();
-    Eigen::MatrixXd bias = Eigen::MatrixXd::Zero(full.contacts().rows(), k);
-    bias.col(0) = bias.col(k - 1) = full.contacts().bias();
-    CHECK(relative_error((full.contacts().active_rows() * a.qdd).eval(), bias) < 1e-10);
+    Eigen::MatrixXd bias = Eigen::MatrixXd::Zero(full.constraints().rows(), k);
+    bias.col(0) = bias.col(k - 1) = full.constraints().bias();
+    CHECK(relative_error((full.constraints().active_rows() * a.qdd).eval(), bias) < 1e-10);
     Data<double> data(model);
     forward_kinematics(model, data, q, u);
     Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, model.nv());
@@ -204,7 +204,7 @@ TEST_CASE("The λ path multiplies only the columns' nonzeros, whose rows may cha
     for (int j = 6; j < actuators; ++j) tau((3 * j + frame) % n, j) = rng.uniform(-50.0, 50.0);
     const iaa::FrameResult<double> a = full.analyze(q, u, inputs, tau);
     const iaa::FrameResult<double>& b = fast.analyze(q, u, inputs, tau);
-    CAPTURE(frame, fast.contacts().rows());
+    CAPTURE(frame, fast.constraints().rows());
     // Entries given as the caller knows them: column 0 whole, the others at the frame's pattern rows
     // with, in frame 1, an explicit zero among them. The dense engines store the same entries (some
     // of them zeros kept from an earlier pattern), summed in the same order: the same values.
@@ -226,7 +226,7 @@ TEST_CASE("The λ path multiplies only the columns' nonzeros, whose rows may cha
     for (std::size_t c = 0; c < b.reactions.size(); ++c) CHECK((b_entries.reactions[c].array() == b.reactions[c].array()).all());
     CHECK(b_entries.superposition_com == b.superposition_com);
     CHECK(b_entries.com_two_way == b.com_two_way);
-    REQUIRE(fast.contacts().rows() >= 4);
+    REQUIRE(fast.constraints().rows() >= 4);
     // The same solve, products summed in other orders: rounding only (as in the test above).
     CHECK(relative_error(a.com, b.com) < 1e-10);
     for (std::size_t i = 0; i < a.bodies.size(); ++i) CHECK(relative_error(a.bodies[i], b.bodies[i]) < 1e-9);
@@ -248,9 +248,9 @@ TEST_CASE("The λ path multiplies only the columns' nonzeros, whose rows may cha
     F.col(k - 2) = data.G;
     F.col(k - 1) = data.V;
     F.col(0) = F.rightCols(k - 1).rowwise().sum();
-    const Eigen::MatrixXd C = full.contacts().active_rows();
+    const Eigen::MatrixXd C = full.constraints().active_rows();
     Eigen::MatrixXd bias = Eigen::MatrixXd::Zero(C.rows(), k);
-    bias.col(0) = bias.col(k - 1) = full.contacts().bias();
+    bias.col(0) = bias.col(k - 1) = full.constraints().bias();
     CHECK(relative_error((C * a.qdd).eval(), bias) < 1e-10);
     const Eigen::MatrixXd residual = data.M * a.qdd - F;
     const Eigen::MatrixXd row_forces = C.transpose() * C.transpose().colPivHouseholderQr().solve(residual);

@@ -54,7 +54,7 @@ TEST_CASE("Coupler q2 = f(q1) on a double pendulum: every contributor's q̈ in c
   iaa::EngineOptions options;
   options.couplers = {CoordinateCoupler{"c", "q2", "q1", CoordinateFunction<double>::polynomial({ca, cb, cc})}};
   iaa::Engine<double> engine(model, {}, {"Torq1", "Torq2"}, options);
-  REQUIRE(engine.contacts().coupler_names() == std::vector<std::string>{"c"});
+  REQUIRE(engine.constraints().coupler_names() == std::vector<std::string>{"c"});
 
   const double q1 = 0.4, u1 = 1.3;
   const double f1 = 2 * ca * q1 + cb, f2 = 2 * ca;  // f', f''
@@ -129,14 +129,14 @@ TEST_CASE("Coupler rows: bad couplers and a prepare without q and u are named", 
   const Model<double> model = double_pendulum();
   const auto f = CoordinateFunction<double>::identity();
   try {
-    contact::ContactSet<double> set(model, {}, {}, {CoordinateCoupler{"bad", "q3", "q1", f}});
+    contact::ConstraintSystem<double> set(model, {}, {}, {CoordinateCoupler{"bad", "q3", "q1", f}});
     FAIL("accepted an unknown coordinate");
   } catch (const std::invalid_argument& e) {
     CHECK_THAT(e.what(), Catch::Contains("coupler 'bad'") && Catch::Contains("'q3'"));
   }
-  CHECK_THROWS_WITH((contact::ContactSet<double>(model, {}, {}, {CoordinateCoupler{"self", "q1", "q1", f}})),
+  CHECK_THROWS_WITH((contact::ConstraintSystem<double>(model, {}, {}, {CoordinateCoupler{"self", "q1", "q1", f}})),
                     Catch::Contains("coupled to itself"));
-  contact::ContactSet<double> set(model, {}, {}, {CoordinateCoupler{"ok", "q2", "q1", f}});
+  contact::ConstraintSystem<double> set(model, {}, {}, {CoordinateCoupler{"ok", "q2", "q1", f}});
   CHECK(set.max_rows() == 1);
   Data<double> data(model);
   CHECK_THROWS_WITH(set.prepare(data, {}), Catch::Contains("prepare(data, inputs, q, u, time)"));
@@ -160,8 +160,8 @@ TEST_CASE("Locked q2 on a double pendulum: q̈2 = 0 in every contributor, q̈1 =
     iaa::EngineOptions options;
     options.contacts.method = method;
     iaa::Engine<double> engine(model, {}, {"Torq1", "Torq2"}, options);
-    REQUIRE(engine.contacts().locked_coordinates() == std::vector<std::string>{"q2"});
-    REQUIRE(engine.contacts().model_row_name(0) == "locked coordinate 'q2'");
+    REQUIRE(engine.constraints().locked_coordinates() == std::vector<std::string>{"q2"});
+    REQUIRE(engine.constraints().model_row_name(0) == "locked coordinate 'q2'");
     const iaa::FrameResult<double>& r = engine.analyze(q, u, {}, tau);
     CHECK(r.rows == 1);
     for (int j = 0; j < engine.columns(); ++j) {
@@ -177,7 +177,7 @@ TEST_CASE("Locked q2 on a double pendulum: q̈2 = 0 in every contributor, q̈1 =
   iaa::EngineOptions freed;
   freed.free_locked_coordinates = true;
   iaa::Engine<double> engine(model, {}, {"Torq1", "Torq2"}, freed);
-  CHECK(engine.contacts().locked_coordinates().empty());
+  CHECK(engine.constraints().locked_coordinates().empty());
   const iaa::FrameResult<double>& r = engine.analyze(q, u, {}, tau);
   CHECK(r.rows == 0);
   for (int j = 0; j < engine.columns(); ++j)
@@ -191,7 +191,7 @@ TEST_CASE("Prescribed q2(t) on a double pendulum: its demand p̈(t) is the veloc
   iaa::EngineOptions options;
   options.prescribed = {PrescribedCoordinate{"q2", CoordinateFunction<double>::polynomial({a, b, c, d})}};
   iaa::Engine<double> engine(model, {}, {"Torq1", "Torq2"}, options);
-  REQUIRE(engine.contacts().prescribed_coordinates() == std::vector<std::string>{"q2"});
+  REQUIRE(engine.constraints().prescribed_coordinates() == std::vector<std::string>{"q2"});
   const double p = ((a * time + b) * time + c) * time + d, p_dot = (3 * a * time + 2 * b) * time + c, p_ddot = 6 * a * time + 2 * b;
   const Eigen::Vector2d q(0.4, p), u(1.3, p_dot);
   const PendulumTerms t(q, u);
@@ -219,18 +219,18 @@ TEST_CASE("Model rows: a coordinate held twice, or unknown, is named", "[iaa][lo
   const auto f = CoordinateFunction<double>::identity();
   const CoordinateCoupler coupler{"c", "q2", "q1", f};
   const PrescribedCoordinate prescribed{"q2", CoordinateFunction<double>::constant(0.1)};
-  CHECK_THROWS_WITH((contact::ContactSet<double>(model, {}, {}, ModelConstraints({coupler}, {"q2"}))),
+  CHECK_THROWS_WITH((contact::ConstraintSystem<double>(model, {}, {}, ModelConstraints({coupler}, {"q2"}))),
                     Catch::Contains("coordinate 'q2' is held twice: by coupler 'c' and by its lock"));
-  CHECK_THROWS_WITH((contact::ContactSet<double>(model, {}, {}, ModelConstraints({}, {"q2"}, {prescribed}))),
+  CHECK_THROWS_WITH((contact::ConstraintSystem<double>(model, {}, {}, ModelConstraints({}, {"q2"}, {prescribed}))),
                     Catch::Contains("coordinate 'q2' is held twice: by its lock and by its prescribed function of time"));
-  CHECK_THROWS_WITH((contact::ContactSet<double>(model, {}, {}, ModelConstraints({}, {"q2", "q2"}))),
+  CHECK_THROWS_WITH((contact::ConstraintSystem<double>(model, {}, {}, ModelConstraints({}, {"q2", "q2"}))),
                     Catch::Contains("coordinate 'q2' is held twice"));
-  CHECK_THROWS_WITH((contact::ContactSet<double>(model, {}, {}, ModelConstraints({}, {"knee"}))),
+  CHECK_THROWS_WITH((contact::ConstraintSystem<double>(model, {}, {}, ModelConstraints({}, {"knee"}))),
                     Catch::Contains("locked coordinate 'knee': the model 'double_pendulum' has no coordinate 'knee'"));
-  CHECK_THROWS_WITH((contact::ContactSet<double>(model, {}, {}, ModelConstraints({}, {}, {PrescribedCoordinate{"hip", f}}))),
+  CHECK_THROWS_WITH((contact::ConstraintSystem<double>(model, {}, {}, ModelConstraints({}, {}, {PrescribedCoordinate{"hip", f}}))),
                     Catch::Contains("prescribed coordinate 'hip'"));
   // A lock on the coupler's independent coordinate is consistent (the dependent one follows it).
-  contact::ContactSet<double> set(model, {}, {}, ModelConstraints({coupler}, {"q1"}));
+  contact::ConstraintSystem<double> set(model, {}, {}, ModelConstraints({coupler}, {"q1"}));
   CHECK(set.max_rows() == 2);
   CHECK(set.model_row_name(0) == "coupler 'c'");
   CHECK(set.model_row_name(1) == "locked coordinate 'q1'");
@@ -278,8 +278,8 @@ TEST_CASE("Rajagopal at a CMC stance frame: the patella couplers hold in every c
   }
   const Eigen::VectorXd q = kin.q.row(row).transpose(), u = kin.u.row(row).transpose();
   const iaa::FrameResult<double>& r = engine.analyze(q, u, inputs, Eigen::MatrixXd::Zero(model.nv(), 0));
-  REQUIRE(engine.contacts().activation().contacts[0].loaded);
-  REQUIRE_FALSE(engine.contacts().activation().contacts[1].loaded);
+  REQUIRE(engine.constraints().activation().contacts[0].loaded);
+  REQUIRE_FALSE(engine.constraints().activation().contacts[1].loaded);
   for (const CoordinateCoupler& c : options.couplers) {
     const int dep = model.coordinate_index(c.dependent), ind = model.coordinate_index(c.independent);
     const FunctionValue<double> f = c.function.evaluate(q(ind));

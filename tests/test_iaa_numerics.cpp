@@ -101,7 +101,7 @@ TEST_CASE("Two Welds on one foot: 12 rows of rank 6, the one-Weld answer, finite
   // and every kept pivot is a diagonal entry of a Schur complement of S (≥ λ_min).
   Data<double> data(model);
   const Eigen::MatrixXd M = crba(model, data, q);
-  const double kappa = schur_kappa(M, one.contacts().active_rows());
+  const double kappa = schur_kappa(M, one.constraints().active_rows());
   CHECK(single.schur_condition >= 1.0);
   CHECK(single.schur_condition <= kappa * (1 + 1e-9));
 
@@ -201,7 +201,7 @@ TEST_CASE("MultiPoint with all five points active: 15 rows of rank 6, hard and w
   CHECK(relative_error(a.reactions[0], b.reactions[0]) < 1e-8);
   Data<double> data(model);
   const Eigen::MatrixXd M = crba(model, data, q);
-  CHECK(a.schur_condition <= schur_kappa(M, multi.contacts().active_rows()) * (1 + 1e-9));
+  CHECK(a.schur_condition <= schur_kappa(M, multi.constraints().active_rows()) * (1 + 1e-9));
 }
 
 TEST_CASE("Both feet welded on the planar 10-dof model: 12 rows of rank 6", "[iaa][numerics]") {
@@ -238,7 +238,7 @@ TEST_CASE("Both feet welded on the planar 10-dof model: 12 rows of rank 6", "[ia
   CHECK(r.schur_condition >= 1.0);
   Data<double> data(model);
   const Eigen::MatrixXd M = crba(model, data, q);
-  CHECK(r.schur_condition <= schur_kappa(M, engine.contacts().active_rows()) * (1 + 1e-9));
+  CHECK(r.schur_condition <= schur_kappa(M, engine.constraints().active_rows()) * (1 + 1e-9));
   check_finite(r);
   CHECK(r.superposition_qdd < 1e-9);
   CHECK(r.superposition_reaction < 1e-8);
@@ -492,13 +492,13 @@ TEMPLATE_LIST_TEST_CASE("The checks compile and hold in every scalar: two Welds,
   // The two Welds' 12 rows of rank 6, and the model's 8 locked coordinates, held by default: 8 more
   // rows, independent of the Welds' (each moves one joint that no Weld row reaches alone).
   constexpr int kLocks = 8;
-  REQUIRE(static_cast<int>(engine.contacts().locked_coordinates().size()) == kLocks);
+  REQUIRE(static_cast<int>(engine.constraints().locked_coordinates().size()) == kLocks);
   CHECK(r.rows == 12 + kLocks);
   CHECK(r.rank == 6 + kLocks);
   // Held to rounding relative to the column's scale (the rows are solved, not substituted).
   double scale = 1.0;
   for (Eigen::Index i = 0; i < r.qdd.rows(); ++i) scale = std::max(scale, std::abs(static_cast<double>(scalar_value(r.qdd(i, 0)))));
-  for (const std::string& name : engine.contacts().locked_coordinates())
+  for (const std::string& name : engine.constraints().locked_coordinates())
     CHECK(std::abs(static_cast<double>(scalar_value(r.qdd(model.coordinate_index(name), 0)))) < stance::testing::algebra_tolerance<S>() * scale);
   CHECK(r.mass_pivot_ratio > engine.mass_pivot_tolerance());
   CHECK(r.contacts[0].cop_distance < 0.1);

@@ -166,7 +166,7 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
     int constraints = 0, contact_rows = 0;
     for (std::size_t c = 0; c < contacts.size(); ++c) {
       const bool loaded = inputs[c].force_G.y() > trial.activation.force_threshold;
-      REQUIRE(engine.contacts().activation().contacts[c].loaded == loaded);
+      REQUIRE(engine.constraints().activation().contacts[c].loaded == loaded);
       if (!loaded) continue;
       const stance::Transform<double>& X_GB = data.X_GB[static_cast<std::size_t>(feet[c])];
       p_BoP_B[c] = X_GB.R.transpose() * (inputs[c].cop_G - X_GB.p);

@@ -11,7 +11,7 @@
 
 #include <stance/algorithm/kinematics.hpp>
 #include <stance/algorithm/rnea.hpp>
-#include <stance/contact/contact_set.hpp>
+#include <stance/contact/constraint_system.hpp>
 #include <stance/trial/analyze.hpp>
 #include <stance/solver/weighted_solver.hpp>
 
@@ -412,7 +412,7 @@ TEST_CASE("Rajagopal, SinglePoint and MultiPoint: the patella couplers hold exac
                              ? contact::Contact<double>::single_point_model(name, body)
                              : contact::Contact<double>::multi_point_model(name, body, contact::MultiPointParameters::gait2392(side == 1)));
     }
-    contact::ContactSet<double> set(model, contacts, {}, couplers);
+    contact::ConstraintSystem<double> set(model, contacts, {}, couplers);
     REQUIRE(set.weighted());
     set.prepare(data, inputs, q, u);
     set.settle(M, F.col(0));

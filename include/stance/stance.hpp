@@ -11,7 +11,7 @@
 #include "stance/algorithm/momentum.hpp"
 #include "stance/algorithm/rnea.hpp"
 #include "stance/contact/activation.hpp"
-#include "stance/contact/contact_set.hpp"
+#include "stance/contact/constraint_system.hpp"
 #include "stance/contact/registry.hpp"
 #include "stance/contact/models.hpp"
 #include "stance/model/data.hpp"

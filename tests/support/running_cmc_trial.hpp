@@ -4,7 +4,7 @@
 // their controls, and both feet Rolling with the setup's threshold, μ and radius. Read once per test;
 // not copyable, since the actuator forces keep a pointer to the controls.
 
-#include <stance/contact/contact_set.hpp>
+#include <stance/contact/constraint_system.hpp>
 #include <stance/contact/models.hpp>
 #include <stance/io/actuators.hpp>
 #include <stance/io/controls.hpp>

@@ -2,7 +2,7 @@
 /// A composed contact model seen at run time: its primitives' names, row counts and activation rules,
 /// and its rows and wrench directions through two function pointers. The compile-time model stays the
 /// single source of truth (`ModelRows::of<Rolling>()` reads everything from the type); the run-time
-/// view is what lets a contact set hold feet of different models in one container, and lets a
+/// view is what lets a constraint system hold feet of different models in one container, and lets a
 /// command-line tool pick a model by name.
 
 #include "stance/contact/composition.hpp"

@@ -8,7 +8,7 @@
 /// and 2013 (Rolling, Point, Weld) and of Dorn et al. 2012 (the foot-axis models, SinglePoint and
 /// MultiPoint); see docs/contact-models.md.
 
-#include "stance/contact/contact_set.hpp"
+#include "stance/contact/constraint_system.hpp"
 
 #include <array>
 #include <string>

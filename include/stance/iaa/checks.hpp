@@ -5,7 +5,7 @@
 /// quantity, the contributor and the row, coordinate, contact or body), and the helpers of the two-way
 /// mass-centre residual. Every message starts with "iaa::Engine::analyze", the call that runs them.
 
-#include "stance/contact/contact_set.hpp"
+#include "stance/contact/constraint_system.hpp"
 #include "stance/model/model.hpp"
 #include "stance/solver/constrained_solver.hpp"
 
@@ -144,7 +144,7 @@ template <class D> double superposition_residual(const Eigen::MatrixBase<D>& X, 
 /// @throws std::invalid_argument naming the quantity, the contributor and the row, coordinate, contact
 ///         or body.
 template <class S, class Result, class DL>
-void throw_first_non_finite_output(const Model<S>& model, const contact::ContactSet<S>& contacts,
+void throw_first_non_finite_output(const Model<S>& model, const contact::ConstraintSystem<S>& constraints,
                                    const std::vector<std::string>& names, const std::vector<int>& bodies,
                                    const Result& result, const Eigen::MatrixBase<DL>& lambda, bool with_qdd) {
   const int k = static_cast<int>(names.size());
@@ -157,12 +157,12 @@ void throw_first_non_finite_output(const Model<S>& model, const contact::Contact
     };
     for (Eigen::Index r = 0; r < lambda.rows(); ++r)
       if (!is_finite(lambda(r, j))) {
-        const int owner = contacts.row_contact(static_cast<int>(r));
+        const int owner = constraints.row_contact(static_cast<int>(r));
         if (owner >= 0)
-          fail(lambda(r, j), "the multiplier λ of active row ", r, " (contact '", contacts.contacts()[static_cast<std::size_t>(owner)].name, "')");
+          fail(lambda(r, j), "the multiplier λ of active row ", r, " (contact '", constraints.contacts()[static_cast<std::size_t>(owner)].name, "')");
         else
           fail(lambda(r, j), "the multiplier λ of active row ", r, " (",
-               contacts.model_row_name(static_cast<int>(r - lambda.rows()) + contacts.model_rows()), ")");
+               constraints.model_row_name(static_cast<int>(r - lambda.rows()) + constraints.model_rows()), ")");
       }
     if (with_qdd)
       for (int i = 0; i < model.nv(); ++i)
@@ -171,7 +171,7 @@ void throw_first_non_finite_output(const Model<S>& model, const contact::Contact
       for (int i = 0; i < 6; ++i)
         if (!is_finite(result.reactions[c](i, j)))
           fail(result.reactions[c](i, j), "the reaction ", i < 3 ? "moment" : "force", " ", kAxis[i % 3], " of contact '",
-               contacts.contacts()[c].name, "'");
+               constraints.contacts()[c].name, "'");
     for (int i = 0; i < 3; ++i)
       if (!is_finite(result.com(i, j))) fail(result.com(i, j), "the whole-body mass-centre acceleration ", kAxis[i]);
     for (std::size_t b = 0; b < bodies.size(); ++b)

@@ -39,7 +39,7 @@
 #include "stance/algorithm/dynamics_terms.hpp"
 #include "stance/algorithm/jacobian.hpp"
 #include "stance/algorithm/kinematics.hpp"
-#include "stance/contact/contact_set.hpp"
+#include "stance/contact/constraint_system.hpp"
 #include "stance/iaa/checks.hpp"
 #include "stance/solver/dense_kernels.hpp"
 #include "stance/solver/sparse_columns.hpp"
@@ -57,7 +57,7 @@
 namespace stance::iaa {
 
 struct EngineOptions {
-  contact::ContactSetOptions contacts;
+  contact::ConstraintSystemOptions contacts;
   /// q̈ of every contributor. The hard solve gives the multipliers and the mass-centre and body outputs
   /// without q̈ either way (docs/design.md#constrained-solve); this adds q̈ = M⁻¹F + Yλ. The weighted
   /// solve always forms q̈ and takes the outputs from it.
@@ -145,7 +145,7 @@ template <class S> class Engine {
   /// @throws std::invalid_argument for an unknown body or bad contact parameters.
   Engine(const Model<S>& model, std::vector<contact::Contact<S>> contacts, std::vector<std::string> actuators,
          const EngineOptions& options = {})
-      : model_(model), data_(model), contacts_(model, std::move(contacts), options.contacts, model_constraints(model, options)), options_(options),
+      : model_(model), data_(model), constraints_(model, std::move(contacts), options.contacts, model_constraints(model, options)), options_(options),
         actuators_(actuators.size()) {
     const int n = model.nv();
     names_.push_back("total");
@@ -168,24 +168,24 @@ template <class S> class Engine {
     }
     F_.setZero(n, k);
     columns_ = SparseColumns<S>(n, k);
-    if (contacts_.weighted()) {
-      B_.setZero(contacts_.max_rows(), k);
-      lambda_.setZero(contacts_.max_rows(), k);
+    if (constraints_.weighted()) {
+      B_.setZero(constraints_.max_rows(), k);
+      lambda_.setZero(constraints_.max_rows(), k);
     }
-    bias_multipliers_.setZero(contacts_.max_rows());
+    bias_multipliers_.setZero(constraints_.max_rows());
     J_com_.setZero(3, n);
     const int outputs = 3 + 6 * static_cast<int>(bodies_.size());
-    output_maps_.setZero(contacts_.max_rows() + outputs, n);
-    projections_.setZero(contacts_.max_rows() + outputs, k);
-    output_lambda_maps_.setZero(outputs, contacts_.max_rows());
+    output_maps_.setZero(constraints_.max_rows() + outputs, n);
+    projections_.setZero(constraints_.max_rows() + outputs, k);
+    output_lambda_maps_.setZero(outputs, constraints_.max_rows());
     bias_outputs_.setZero(outputs);
     J_body_.assign(bodies_.size(), Eigen::Matrix<S, 6, Eigen::Dynamic>::Zero(6, n));
     Jdotu_body_.assign(bodies_.size(), Vector6<S>::Zero());
     result_.qdd.setZero(n, k);
     result_.com.setZero(3, k);
     result_.bodies.assign(bodies_.size(), Eigen::Matrix<S, 6, Eigen::Dynamic>::Zero(6, k));
-    result_.reactions.assign(contacts_.contacts().size(), Eigen::Matrix<S, 6, Eigen::Dynamic>::Zero(6, k));
-    result_.contacts.assign(contacts_.contacts().size(), ContactCheck{});
+    result_.reactions.assign(constraints_.contacts().size(), Eigen::Matrix<S, 6, Eigen::Dynamic>::Zero(6, k));
+    result_.contacts.assign(constraints_.contacts().size(), ContactCheck{});
     require(std::isfinite(options.max_cop_distance) && options.max_cop_distance > 0.0,
             "iaa::Engine: max_cop_distance must be finite and > 0, got ", options.max_cop_distance);
     mass_tolerance_ = options.mass_pivot_tolerance.value_or(ConstrainedSolver<S>::default_rank_tolerance());
@@ -199,7 +199,7 @@ template <class S> class Engine {
   /// Contributor names: total, the actuators, gravity, velocity.
   const std::vector<std::string>& contributors() const { return names_; }
   int columns() const { return static_cast<int>(names_.size()); }
-  const contact::ContactSet<S>& contacts() const { return contacts_; }
+  const contact::ConstraintSystem<S>& constraints() const { return constraints_; }
   /// Whether the two-way mass-centre check applies to this model (see the file comment).
   bool has_two_way_check() const { return root_ok_; }
 
@@ -221,7 +221,7 @@ template <class S> class Engine {
             F_actuators.rows(), " x ", F_actuators.cols(), ", expected ", n, " x ", a);
     // The hard solve multiplies only the nonzero entries of sparse columns (SparseColumns), with q̈
     // or without: they are gathered here, in the pass over F that checks it is finite.
-    const bool weighted = contacts_.weighted();
+    const bool weighted = constraints_.weighted();
     if (!(weighted ? all_finite(F_actuators) : gather_actuator_columns(F_actuators)))
       for (Eigen::Index j = 0; j < F_actuators.cols(); ++j)
         for (Eigen::Index i = 0; i < n; ++i)
@@ -276,7 +276,7 @@ template <class S> class Engine {
   }
 
   /// Whether frames form q̈: when asked, and always for the weighted solve (EngineOptions::compute_qdd).
-  bool forms_qdd() const { return options_.compute_qdd || contacts_.weighted(); }
+  bool forms_qdd() const { return options_.compute_qdd || constraints_.weighted(); }
 
   void check_state(const ConstVectorRef<S>& q, const ConstVectorRef<S>& u) const {
     model_.check_coordinates(q, "iaa::Engine::analyze", "q");
@@ -289,7 +289,7 @@ template <class S> class Engine {
   /// q̈ by solves do, the sparse product and q̈ by M⁻¹ (form_accelerations) read columns_ alone.
   void choose_products() {
     const int n = model_.nv(), k = columns(), a = static_cast<int>(actuators_);
-    sparse_product_ = !contacts_.weighted() && actuator_entries_ <= kSparseDensity * n * a;
+    sparse_product_ = !constraints_.weighted() && actuator_entries_ <= kSparseDensity * n * a;
     qdd_by_inverse_ = forms_qdd() && sparse_product_ && k >= n;
     dense_actuators_ = !sparse_product_ || (forms_qdd() && !qdd_by_inverse_);
   }
@@ -299,13 +299,13 @@ template <class S> class Engine {
   const FrameResult<S>& solve_frame(const ConstVectorRef<S>& q, const ConstVectorRef<S>& u,
                                     const std::vector<contact::ContactInput>& inputs, double time) {
     const int k = columns(), a = static_cast<int>(actuators_);
-    const bool weighted = contacts_.weighted();
+    const bool weighted = constraints_.weighted();
     const bool form_qdd = forms_qdd();
 
     // Kinematics of (q, u), M, G and V in one forward pass and one backward sweep; nothing below
     // overwrites the kinematics.
     mass_matrix_and_bias_forces(model_, data_, q, u);
-    contacts_.prepare(data_, inputs, q, u, time);
+    constraints_.prepare(data_, inputs, q, u, time);
     center_of_mass_jacobian(model_, data_, J_com_);
     const Vector3<S> com_jdotu = center_of_mass_jdotu(model_, data_);
     for (std::size_t b = 0; b < bodies_.size(); ++b) {
@@ -319,7 +319,7 @@ template <class S> class Engine {
     // The hard solve factors M itself, so its pivots are checked on that factor
     // (checks::check_mass_pivots) and M is factored here only to name the culprit when the solver
     // refuses it: one Cholesky per frame, not two. The weighted solve's factor is internal to it: M is checked up front.
-    const bool hard = !contacts_.weighted();
+    const bool hard = !constraints_.weighted();
     if (!hard) result_.mass_pivot_ratio = checks::check_mass_matrix(model_, M, mass_tolerance_, L_mass_);
     auto total = F_.col(0);
     F_.col(k - 2) = data_.G;
@@ -338,15 +338,15 @@ template <class S> class Engine {
     }
 
     try {
-      contacts_.settle(M, total);
+      constraints_.settle(M, total);
     } catch (const std::invalid_argument&) {
       // Throws naming the coordinate if M is what the solver refused.
       if (hard) result_.mass_pivot_ratio = checks::check_mass_matrix(model_, M, mass_tolerance_, L_mass_);
       throw;
     }
     if (hard)
-      result_.mass_pivot_ratio = checks::check_mass_pivots(model_, M, contacts_.hard_solver(), mass_tolerance_, L_mass_);
-    const int m = contacts_.rows();
+      result_.mass_pivot_ratio = checks::check_mass_pivots(model_, M, constraints_.hard_solver(), mass_tolerance_, L_mass_);
+    const int m = constraints_.rows();
     report_rank();
     // The multipliers: the weighted solver's own, or the first m rows of the hard path's projections.
     auto lambda = (weighted ? lambda_ : projections_).topRows(m);
@@ -354,9 +354,9 @@ template <class S> class Engine {
       // B_ is zero from construction on, but for columns 0 and k − 1, which every frame overwrites
       // (and rows from m on are not read), so it needs no zeroing pass.
       auto B = B_.topRows(m);
-      B.col(0) = contacts_.bias();
-      B.col(k - 1) = contacts_.bias();
-      contacts_.solve(F_, B, lambda, result_.qdd);
+      B.col(0) = constraints_.bias();
+      B.col(k - 1) = constraints_.bias();
+      constraints_.solve(F_, B, lambda, result_.qdd);
       result_.com.noalias() = J_com_ * result_.qdd;
       for (std::size_t b = 0; b < bodies_.size(); ++b) result_.bodies[b].noalias() = J_body_[b] * result_.qdd;
     } else {
@@ -368,7 +368,7 @@ template <class S> class Engine {
       result_.com.col(j) += com_jdotu;
       for (std::size_t b = 0; b < bodies_.size(); ++b) result_.bodies[b].col(j) += Jdotu_body_[b];
     }
-    for (std::size_t c = 0; c < result_.reactions.size(); ++c) contacts_.reaction(static_cast<int>(c), lambda, result_.reactions[c]);
+    for (std::size_t c = 0; c < result_.reactions.size(); ++c) constraints_.reaction(static_cast<int>(c), lambda, result_.reactions[c]);
 
     check_invariants(form_qdd, lambda);
     return result_;
@@ -387,13 +387,13 @@ template <class S> class Engine {
   /// solver forms the maps (ConstrainedSolver::form_output_maps) and [β; A_λ β] (bias_response).
   /// The multipliers are the first m rows of the result, `projections_`.
   void solve_outputs_from_multipliers() {
-    const int m = contacts_.rows(), outputs = 3 + 6 * static_cast<int>(bodies_.size()), k = columns();
+    const int m = constraints_.rows(), outputs = 3 + 6 * static_cast<int>(bodies_.size()), k = columns();
     auto maps = output_maps_.topRows(m + outputs);
     auto G = maps.bottomRows(outputs);
     G.topRows(3) = J_com_;
     for (std::size_t b = 0; b < bodies_.size(); ++b) G.middleRows(3 + 6 * static_cast<int>(b), 6) = J_body_[b];
     auto A_lambda = output_lambda_maps_.leftCols(m);
-    contacts_.form_output_maps(maps, A_lambda);  // [−W; A] and A_λ
+    constraints_.form_output_maps(maps, A_lambda);  // [−W; A] and A_λ
     auto Z = projections_.topRows(m + outputs);
     if (sparse_product_) {
       columns_.multiply(Z, maps);
@@ -403,7 +403,7 @@ template <class S> class Engine {
     }
     auto beta = bias_multipliers_.head(m);
     auto zeta = bias_outputs_.head(outputs);
-    contacts_.bias_response(A_lambda, beta, zeta);
+    constraints_.bias_response(A_lambda, beta, zeta);
     for (int j : {0, k - 1}) {
       Z.col(j).head(m) += beta;
       Z.col(j).tail(outputs) += zeta;
@@ -424,7 +424,7 @@ template <class S> class Engine {
   /// BENCHMARKS.md). With fewer columns than coordinates the solves of the columns cost less than
   /// forming M⁻¹, and are kept.
   void form_accelerations(const ConstMatrixRef<S>& lambda) {
-    const ConstrainedSolver<S>& solver = contacts_.hard_solver();
+    const ConstrainedSolver<S>& solver = constraints_.hard_solver();
     if (qdd_by_inverse_) {
       solver.mass_inverse(mass_inverse_);
       columns_.multiply(result_.qdd, mass_inverse_);
@@ -435,26 +435,26 @@ template <class S> class Engine {
     solver.recover_accelerations(result_.qdd, lambda);
   }
 
-  /// The CoP of each loaded contact against its foot (after contacts_.prepare).
+  /// The CoP of each loaded contact against its foot (after constraints_.prepare).
   void check_contact_geometry() {
     for (std::size_t c = 0; c < result_.contacts.size(); ++c) {
-      const contact::ContactReport& report = contacts_.activation().contacts[c];
+      const contact::ContactReport& report = constraints_.activation().contacts[c];
       ContactCheck& check = result_.contacts[c];
       check.loaded = report.loaded;
       check.cop_distance = report.loaded ? report.p_BoCoP_B.norm() : std::numeric_limits<double>::quiet_NaN();
-      // `!(d <= max)` also flags a NaN distance of a loaded foot (the contact set rejects it first).
+      // `!(d <= max)` also flags a NaN distance of a loaded foot (the constraint system rejects it first).
       check.far = report.loaded && !(check.cop_distance <= options_.max_cop_distance);
     }
   }
 
-  /// Rows, rank and conditioning of the frame's active rows (after contacts_.settle), from the solver
-  /// that solves the frame (ContactSet::rank).
+  /// Rows, rank and conditioning of the frame's active rows (after constraints_.settle), from the solver
+  /// that solves the frame (ConstraintSystem::rank).
   void report_rank() {
-    const contact::FrameActivation& a = contacts_.activation();
+    const contact::FrameActivation& a = constraints_.activation();
     result_.rows = a.rows;
     result_.weighted = a.weighted;
-    result_.rank = contacts_.rank();
-    result_.schur_condition = contacts_.schur_condition();
+    result_.rank = constraints_.rank();
+    result_.schur_condition = constraints_.schur_condition();
   }
 
   /// Finds coordinates that translate the whole model along fixed ground directions: translation
@@ -547,7 +547,7 @@ template <class S> class Engine {
     }
     residual(lambda);
     for (const auto& X : result_.bodies) residual(X);
-    if (!finite) checks::throw_first_non_finite_output(model_, contacts_, names_, bodies_, result_, lambda, with_qdd);
+    if (!finite) checks::throw_first_non_finite_output(model_, constraints_, names_, bodies_, result_, lambda, with_qdd);
 
     if (!root_ok_) {
       result_.com_two_way = std::numeric_limits<double>::quiet_NaN();
@@ -570,7 +570,7 @@ template <class S> class Engine {
 
   const Model<S>& model_;
   Data<S> data_;
-  contact::ContactSet<S> contacts_;
+  contact::ConstraintSystem<S> constraints_;
   EngineOptions options_;
   std::size_t actuators_ = 0;
   std::vector<std::string> names_;

@@ -1,7 +1,7 @@
 #pragma once
 /// A coordinate coupler, OpenSim's CoordinateCouplerConstraint: one coordinate is a function of
 /// another, q_dep = f(q_ind). stance keeps both coordinates in q; the IAA holds the coupler as a
-/// holonomic row of every contributor (contact/contact_set.hpp), and inverse dynamics ignores it, as
+/// holonomic row of every contributor (contact/constraint_system.hpp), and inverse dynamics ignores it, as
 /// OpenSim's does. Read from `.osim` files by `io::read_osim` (`OsimModel::couplers`).
 
 #include "stance/model/coordinate_function.hpp"

@@ -147,7 +147,7 @@ template <class S> class ConstrainedSolver {
   }
 
   /// The first half of `factor`: the Cholesky factor of M alone. An active set that changes within a
-  /// frame (contact::ContactSet::settle) then re-factors only the rows' part, `factor_rows`, whose cost
+  /// frame (contact::ConstraintSystem::settle) then re-factors only the rows' part, `factor_rows`, whose cost
   /// is O(m n²) instead of the n³/6 of M's dense factor.
   /// @throws std::invalid_argument as `factor` does for M (the message names `ConstrainedSolver::factor`
   ///         and, for a non-positive pivot, the coordinate); the solver is then left unfactored.

@@ -5,7 +5,7 @@
 ///
 /// As OpenSim's AnalyzeTool + InducedAccelerations (docs/opensim-compatibility.md): the i-th ground
 /// reaction source is the measured load of the i-th contact, which decides whether the contact is
-/// enforced (the engine's activation, `contact::ContactSet`).
+/// enforced (the engine's activation, `contact::ConstraintSystem`).
 ///
 /// Frames are independent: each thread owns its Engine and Data, takes the next frame not yet taken
 /// and writes only that frame's slot, so the results are bitwise identical for any number of threads
@@ -226,7 +226,7 @@ inline TrialResult analyze_trial(const Model<double>& model, const TrialKinemati
           frame.actuator_magnitudes = actuators->magnitudes(frame.time);
         }
         frame.result = engine.analyze(q, u, inputs, F, frame.time);
-        frame.activation = engine.contacts().activation();
+        frame.activation = engine.constraints().activation();
         frame.cop_distance.assign(nc, std::numeric_limits<double>::quiet_NaN());
         if (nc > 0) forward_kinematics(model, data, q);
         for (std::size_t c = 0; c < nc; ++c) frame.foot_origin_G[c] = data.X_GB[static_cast<std::size_t>(foot_body[c])].p;

@@ -1,5 +1,7 @@
 #pragma once
-/// The contacts of a frame, together: each foot with its own model, their rows stacked in one solve,
+/// The constraint system of a frame: every row the frame's solve enforces, the contacts' and the
+/// model's own (couplers, locked and prescribed coordinates), and the solvers that factor and solve
+/// them. Each foot has its own contact model, their rows are stacked in one solve,
 /// the active set decided from the measured load and the "total" solve and then held for every
 /// contributor (docs/design.md#activation), and each contact's reaction wrench at its CoP.
 ///
@@ -26,7 +28,7 @@
 ///
 /// Per frame: `prepare` (kinematics and candidate rows at the measured CoPs, after forward kinematics),
 /// `settle` (activation and factorization), then any number of solves and reactions. All workspaces
-/// are allocated by the constructor: a frame allocates nothing. One ContactSet per thread.
+/// are allocated by the constructor: a frame allocates nothing. One ConstraintSystem per thread.
 
 #include "stance/contact/activation.hpp"
 #include "stance/model/model_constraints.hpp"
@@ -103,7 +105,7 @@ enum class SolveMethod {
   WeightedLeastSquares,  ///< docs/design.md#weighted-rows
 };
 
-struct ContactSetOptions {
+struct ConstraintSystemOptions {
   ActivationPolicy policy = ActivationPolicy::Paper;
   /// 1: decide once from the first "total" solve (Hamner et al. 2013, OpenSim). More: re-solve with the
   /// rows still on and switch off those that now fail their test, until no row changes, at most this
@@ -134,7 +136,7 @@ struct FrameActivation {
   bool weighted = false;   ///< the frame is solved by weighted least squares
 };
 
-template <class S> class ContactSet {
+template <class S> class ConstraintSystem {
  public:
   /// `constraints` are the model rows (couplers, locked and prescribed coordinates), always on. The hard
   /// solver is given the model's coordinate tree, so it factors M along the tree when that is cheaper
@@ -143,20 +145,20 @@ template <class S> class ContactSet {
   ///         invalid activation or model parameters, duplicated names, or max_passes < 1; naming the
   ///         coordinate for an unknown one, a coordinate coupled to itself, or one held twice (locked
   ///         and prescribed, locked or prescribed twice, or locked/prescribed while a coupler drives it).
-  ContactSet(const Model<S>& model, std::vector<Contact<S>> contacts, const ContactSetOptions& options = {},
+  ConstraintSystem(const Model<S>& model, std::vector<Contact<S>> contacts, const ConstraintSystemOptions& options = {},
              const ModelConstraints& constraints = {})
       : model_(model), contacts_(std::move(contacts)), options_(options),
         hard_(CoordinateTree(model), count_rows(contacts_) + constraints.rows()),
         weighted_(model.nv(), std::min(count_rows(contacts_) + constraints.rows(), 64), options.least_squares) {
-    require(options.max_passes >= 1, "ContactSet: max_passes must be >= 1, got ", options.max_passes);
+    require(options.max_passes >= 1, "ConstraintSystem: max_passes must be >= 1, got ", options.max_passes);
     const int n = model.nv();
     read_model_constraints(constraints);
     bool any_time_dependent = false;
     for (std::size_t c = 0; c < contacts_.size(); ++c) {
       const Contact<S>& contact = contacts_[c];
-      require(!contact.name.empty(), "ContactSet: contact ", c, " has no name");
+      require(!contact.name.empty(), "ConstraintSystem: contact ", c, " has no name");
       for (std::size_t d = 0; d < c; ++d)
-        require(contacts_[d].name != contact.name, "ContactSet: two contacts are named '", contact.name, "'");
+        require(contacts_[d].name != contact.name, "ConstraintSystem: two contacts are named '", contact.name, "'");
       require(contact.model.write_rows != nullptr, "contact '", contact.name, "': no model");
       int body = -1;
       try {
@@ -186,7 +188,7 @@ template <class S> class ContactSet {
     max_rows_ += constraints.rows();
     weighted_mode_ = options.method == SolveMethod::WeightedLeastSquares ||
                      (options.method == SolveMethod::Automatic && any_time_dependent);
-    require(!weighted_mode_ || max_rows_ <= WeightedConstrainedSolver<S>::kMaxRows, "ContactSet: ", max_rows_,
+    require(!weighted_mode_ || max_rows_ <= WeightedConstrainedSolver<S>::kMaxRows, "ConstraintSystem: ", max_rows_,
             " candidate rows, more than the weighted solver's ", WeightedConstrainedSolver<S>::kMaxRows);
     candidate_C_.setZero(max_rows_, n);
     candidate_b_.setZero(max_rows_);
@@ -220,7 +222,7 @@ template <class S> class ContactSet {
   /// 'q'" or "prescribed coordinate 'q'".
   std::string model_row_name(int i) const {
     const int couplers = static_cast<int>(coupler_names_.size()), locks = static_cast<int>(locked_names_.size());
-    require(i >= 0 && i < model_rows(), "ContactSet::model_row_name: ", i, " is not one of the ", model_rows(), " model rows");
+    require(i >= 0 && i < model_rows(), "ConstraintSystem::model_row_name: ", i, " is not one of the ", model_rows(), " model rows");
     if (i < couplers) return "coupler '" + coupler_names_[static_cast<std::size_t>(i)] + "'";
     if (i < couplers + locks) return "locked coordinate '" + locked_names_[static_cast<std::size_t>(i - couplers)] + "'";
     return "prescribed coordinate '" + prescribed_names_[static_cast<std::size_t>(i - couplers - locks)] + "'";
@@ -239,7 +241,7 @@ template <class S> class ContactSet {
   /// @throws std::invalid_argument naming the contact for a wrong number of inputs, a non-finite
   ///         force, or a non-finite CoP on a loaded foot; when the set has couplers or prescribed coordinates.
   void prepare(const Data<S>& data, const std::vector<ContactInput>& inputs) {
-    require(coupler_names_.empty() && prescribed_names_.empty(), "ContactSet::prepare: the set has ",
+    require(coupler_names_.empty() && prescribed_names_.empty(), "ConstraintSystem::prepare: the set has ",
             coupler_names_.size(), " couplers and ", prescribed_names_.size(),
             " prescribed coordinates, whose rows need q, u and the time: call prepare(data, inputs, q, u, time)");
     prepare_contacts(data, inputs);
@@ -252,7 +254,7 @@ template <class S> class ContactSet {
   template <class DQ, class DU>
   void prepare(const Data<S>& data, const std::vector<ContactInput>& inputs, const Eigen::MatrixBase<DQ>& q,
                const Eigen::MatrixBase<DU>& u, double time = std::numeric_limits<double>::quiet_NaN()) {
-    require(q.size() == model_.nq() && u.size() == model_.nv(), "ContactSet::prepare: q and u have sizes ", q.size(),
+    require(q.size() == model_.nq() && u.size() == model_.nv(), "ConstraintSystem::prepare: q and u have sizes ", q.size(),
             " and ", u.size(), ", expected ", model_.nq());
     for (std::size_t i = 0; i < coupler_names_.size(); ++i) {
       const int row = contact_rows_ + static_cast<int>(i);
@@ -265,7 +267,7 @@ template <class S> class ContactSet {
       candidate_b_(row) = f.second * u_ind * u_ind;
     }
     if (!prescribed_names_.empty()) {
-      require(std::isfinite(time), "ContactSet::prepare: coordinate '", prescribed_names_[0],
+      require(std::isfinite(time), "ConstraintSystem::prepare: coordinate '", prescribed_names_[0],
               "' is prescribed by a function of time, and the time is ", time);
       const int first = max_rows_ - static_cast<int>(prescribed_names_.size());
       for (std::size_t i = 0; i < prescribed_names_.size(); ++i)
@@ -276,7 +278,7 @@ template <class S> class ContactSet {
 
  private:
   void prepare_contacts(const Data<S>& data, const std::vector<ContactInput>& inputs) {
-    require(inputs.size() == contacts_.size(), "ContactSet::prepare: ", inputs.size(), " inputs for ", contacts_.size(),
+    require(inputs.size() == contacts_.size(), "ConstraintSystem::prepare: ", inputs.size(), " inputs for ", contacts_.size(),
             " contacts");
     for (std::size_t c = 0; c < contacts_.size(); ++c) {
       const Contact<S>& contact = contacts_[c];
@@ -342,7 +344,7 @@ template <class S> class ContactSet {
   /// @throws std::invalid_argument for wrong sizes, non-finite input, or more active hard rows than
   ///         degrees of freedom (naming the contacts and their rows).
   const FrameActivation& settle(const ConstMatrixRef<S>& M, const ConstVectorRef<S>& F_total) {
-    require(F_total.size() == model_.nv(), "ContactSet::settle: F_total has size ", F_total.size(), ", expected ",
+    require(F_total.size() == model_.nv(), "ConstraintSystem::settle: F_total has size ", F_total.size(), ", expected ",
             model_.nv());
     F_total_.col(0) = F_total;
     decide(false);
@@ -386,7 +388,7 @@ template <class S> class ContactSet {
   /// The contact (index into `contacts()`) that active row r belongs to, or −1 for a model row.
   /// @throws std::invalid_argument if r is not an active row.
   int row_contact(int r) const {
-    require(r >= 0 && r < m_, "ContactSet::row_contact: row ", r, " is not one of the ", m_, " active rows");
+    require(r >= 0 && r < m_, "ConstraintSystem::row_contact: row ", r, " is not one of the ", m_, " active rows");
     const int candidate = active_[static_cast<std::size_t>(r)];
     for (std::size_t c = 0; c < contacts_.size(); ++c)
       if (candidate >= first_candidate_[c] && candidate < first_candidate_[c] + contacts_[c].max_rows()) return static_cast<int>(c);
@@ -418,14 +420,14 @@ template <class S> class ContactSet {
   /// `maps` (m + p) × n holds G in its last p rows on entry, [−W; A] on return; A_lambda_out p × m).
   /// @throws std::invalid_argument for the weighted solve, or as ConstrainedSolver::form_output_maps.
   void form_output_maps(MatrixRef<S> maps, MatrixRef<S> A_lambda_out) const {
-    require(!weighted_mode_, "ContactSet::form_output_maps: the set uses the weighted least-squares solve");
+    require(!weighted_mode_, "ConstraintSystem::form_output_maps: the set uses the weighted least-squares solve");
     hard_.form_output_maps(active_rows(), maps, A_lambda_out);
   }
   /// β = S_r⁺ b (m × 1) and ζ = A_λ β (p × 1) of the active rows' bias b, for the A_λ of
   /// `form_output_maps` (ConstrainedSolver::bias_response).
   /// @throws std::invalid_argument for the weighted solve, or as ConstrainedSolver::bias_response.
   void bias_response(const ConstMatrixRef<S>& A_lambda, MatrixRef<S> beta_out, MatrixRef<S> zeta_out) const {
-    require(!weighted_mode_, "ContactSet::bias_response: the set uses the weighted least-squares solve");
+    require(!weighted_mode_, "ConstraintSystem::bias_response: the set uses the weighted least-squares solve");
     hard_.bias_response(bias(), A_lambda, beta_out, zeta_out);
   }
 
@@ -438,8 +440,8 @@ template <class S> class ContactSet {
   /// The reaction wrench of contact c on its foot at its CoP, ground axes, [M; F] (N·m, N), for every
   /// column of the multipliers λ (m × k), into `wrench` (6 × k). Zero for a contact with no active row.
   void reaction(int c, const ConstMatrixRef<S>& lambda, Eigen::Ref<Eigen::Matrix<S, 6, Eigen::Dynamic>> wrench) const {
-    require(c >= 0 && c < static_cast<int>(contacts_.size()), "ContactSet::reaction: contact index ", c, " out of range");
-    require(lambda.rows() == m_ && wrench.rows() == 6 && wrench.cols() == lambda.cols(), "ContactSet::reaction: λ is ",
+    require(c >= 0 && c < static_cast<int>(contacts_.size()), "ConstraintSystem::reaction: contact index ", c, " out of range");
+    require(lambda.rows() == m_ && wrench.rows() == 6 && wrench.cols() == lambda.cols(), "ConstraintSystem::reaction: λ is ",
             lambda.rows(), " x ", lambda.cols(), " and the output ", wrench.rows(), " x ", wrench.cols(),
             ", expected m x k and 6 x k with m = ", m_);
     const int first = first_candidate_[static_cast<std::size_t>(c)];
@@ -615,7 +617,7 @@ template <class S> class ContactSet {
       std::string who;
       for (std::size_t c = 0; c < contacts_.size(); ++c)
         if (activation_.contacts[c].loaded) who += (who.empty() ? "'" : ", '") + contacts_[c].name + "'";
-      require(false, "ContactSet: contacts ", who, " have ", m_, " active rows, more than the model's ", model_.nv(),
+      require(false, "ConstraintSystem: contacts ", who, " have ", m_, " active rows, more than the model's ", model_.nv(),
               " degrees of freedom; use the weighted least-squares solve for redundant contact points");
     }
     if (!mass_factored) hard_.factor_mass(M);
@@ -643,7 +645,7 @@ template <class S> class ContactSet {
 
   const Model<S>& model_;
   std::vector<Contact<S>> contacts_;
-  ContactSetOptions options_;
+  ConstraintSystemOptions options_;
   ConstrainedSolver<S> hard_;
   WeightedConstrainedSolver<S> weighted_;
   bool weighted_mode_ = false;

@@ -1,10 +1,10 @@
-// The contact set: feet of different models in one solve, activation held across contributors and
+// The constraint system: feet of different models in one solve, activation held across contributors and
 // optionally iterated, the time-dependent models' weights, reactions at the CoP, and bad input.
 
 #include "support/scalars.hpp"
 
 #include <reference_gait_model.hpp>
-#include <stance/contact/contact_set.hpp>
+#include <stance/contact/constraint_system.hpp>
 #include <stance/stance.hpp>
 
 #include <catch2/catch.hpp>
@@ -57,7 +57,7 @@ ContactInput under_box(double force_y, double force_x = 0.0) {
 }  // namespace
 
 TEMPLATE_LIST_TEST_CASE("A box pushed sideways: the friction cone switches the no-slip rows off, and iterating settles",
-                        "[contact-set]", stance::testing::Scalars) {
+                        "[constraint-system]", stance::testing::Scalars) {
   using S = TestType;
   const double tol = stance::testing::algebra_tolerance<S>();
   BoxFrame<S> box;
@@ -70,9 +70,9 @@ TEMPLATE_LIST_TEST_CASE("A box pushed sideways: the friction cone switches the n
   const MatrixX<S> M = crba(box.model, box.data, box.q);
 
   for (int passes : {1, 4}) {
-    ContactSetOptions options;
+    ConstraintSystemOptions options;
     options.max_passes = passes;
-    ContactSet<S> set(box.model, {Contact<S>::template at_cop<Rolling>("foot", "box")}, options);
+    ConstraintSystem<S> set(box.model, {Contact<S>::template at_cop<Rolling>("foot", "box")}, options);
     set.prepare(box.data, {under_box(weight)});
     const FrameActivation& result = set.settle(M, F);
     const std::vector<RowReason>& reasons = result.contacts[0].reasons;  // NonPenetrate, NoSlipX, NoSlipZ, NoTwistY
@@ -97,7 +97,7 @@ TEMPLATE_LIST_TEST_CASE("A box pushed sideways: the friction cone switches the n
   }
 }
 
-TEMPLATE_LIST_TEST_CASE("A MultiPoint box at rest carries its weight at the CoP, with redundant points", "[contact-set]",
+TEMPLATE_LIST_TEST_CASE("A MultiPoint box at rest carries its weight at the CoP, with redundant points", "[constraint-system]",
                         stance::testing::Scalars) {
   using S = TestType;
   BoxFrame<S> box;
@@ -109,7 +109,7 @@ TEMPLATE_LIST_TEST_CASE("A MultiPoint box at rest carries its weight at the CoP,
   points.full_weight_radius = 1.0;  // all five points fully on: 15 rows on a 6-dof body
   points.zero_weight_radius = 2.0;
   points.rows = MultiPointRows::BallAtEachPoint;
-  ContactSet<S> set(box.model, {Contact<S>::multi_point_model("foot", "box", points)});
+  ConstraintSystem<S> set(box.model, {Contact<S>::multi_point_model("foot", "box", points)});
   CHECK(set.weighted());
   set.prepare(box.data, {under_box(weight)});
   const VectorX<S> F = total_force<S>(box.model, box.data, box.q, box.u, VectorX<S>::Zero(6));
@@ -129,7 +129,7 @@ TEMPLATE_LIST_TEST_CASE("A MultiPoint box at rest carries its weight at the CoP,
   for (int i = 0; i < 6; ++i) CHECK(std::abs(scalar_value(qdd(i, 0))) < 1e-2 * kG);
 }
 
-TEST_CASE("Two feet with different models in one solve equal the rows stacked by hand", "[contact-set]") {
+TEST_CASE("Two feet with different models in one solve equal the rows stacked by hand", "[constraint-system]") {
   const Model<double> model = stance::examples::make_reference_gait_model();
   Data<double> data(model);
   const Eigen::VectorXd q = stance::examples::reference_gait_pose();
@@ -144,9 +144,9 @@ TEST_CASE("Two feet with different models in one solve equal the rows stacked by
   inputs[1].cop_G = data.X_GB[left].apply(p_left_B);
   inputs[1].force_G = Eigen::Vector3d(-30.0, 400.0, 0.0);
 
-  ContactSetOptions options;
+  ConstraintSystemOptions options;
   options.policy = ActivationPolicy::AllRowsOn;
-  ContactSet<double> set(model, {Contact<double>::at_cop<Rolling>("right", "calcn_r"), Contact<double>::at_cop<Weld>("left", "calcn_l")},
+  ConstraintSystem<double> set(model, {Contact<double>::at_cop<Rolling>("right", "calcn_r"), Contact<double>::at_cop<Weld>("left", "calcn_l")},
                          options);
   set.prepare(data, inputs);
   const Eigen::MatrixXd M = crba(model, data, q);
@@ -188,7 +188,7 @@ TEST_CASE("Two feet with different models in one solve equal the rows stacked by
 namespace {
 
 /// The largest |C q̈ − b| of the active rows after the frame's total solve, and the largest |b|.
-template <class S> std::pair<double, double> row_residual(const ContactSet<S>& set, const VectorX<S>& F, int n) {
+template <class S> std::pair<double, double> row_residual(const ConstraintSystem<S>& set, const VectorX<S>& F, int n) {
   MatrixX<S> lambda(set.rows(), 1), qdd(n, 1), Fm = F, B = set.bias();
   set.solve(Fm, B, lambda, qdd);
   const VectorX<S> rho = set.active_rows() * qdd.col(0) - set.bias();
@@ -203,7 +203,7 @@ template <class S> std::pair<double, double> row_residual(const ContactSet<S>& s
 }  // namespace
 
 TEST_CASE("MultiPoint on a turning foot: Balls at several points contradict, normal rows at the points do not",
-          "[contact-set]") {
+          "[constraint-system]") {
   // A box rolling about its X axis and pitching about Z (ω in the sole plane, none about the normal Y),
   // with five points on its bottom face, all of weight 1. Two material points P, Q of a rigid body
   // turning at ω cannot both have zero acceleration: a_Q − a_P = α × r + ω × (ω × r), r = Q − P, and
@@ -226,7 +226,7 @@ TEST_CASE("MultiPoint on a turning foot: Balls at several points contradict, nor
   std::pair<double, double> ball, normal;
   for (MultiPointRows rows : {MultiPointRows::BallAtEachPoint, MultiPointRows::NormalAtPointsBallAtCoP}) {
     points.rows = rows;
-    ContactSet<double> set(box.model, {Contact<double>::multi_point_model("foot", "box", points)});
+    ConstraintSystem<double> set(box.model, {Contact<double>::multi_point_model("foot", "box", points)});
     forward_kinematics(box.model, box.data, box.q, box.u);  // the rows read it; total_force's RNEA overwrote it
     set.prepare(box.data, {under_box(3.0 * kG)});
     set.settle(M, F);
@@ -243,7 +243,7 @@ TEST_CASE("MultiPoint on a turning foot: Balls at several points contradict, nor
 }
 
 TEST_CASE("A solver weight of 0.5 meets 99.84 % of the demand (closed form); a MultiPoint weight of 0.5 meets half",
-          "[contact-set]") {
+          "[constraint-system]") {
   // One MultiPoint point under the box's mass centre (BallAtEachPoint: its three rows decouple, S is
   // diagonal), the CoP at distance d from it and the falloff 0 … 2d, so its weight is exactly 0.5 at
   // d (raised cosine at mid-ramp). At rest under gravity the free motion falls at g: the vertical row
@@ -273,7 +273,7 @@ TEST_CASE("A solver weight of 0.5 meets 99.84 % of the demand (closed form); a M
       one.zero_weight_radius = 3.14159265358979323846 * d / std::acos(2 * w - 1);
     }
     REQUIRE(one.weight(0, Eigen::Vector3d(d, -kHalfHeight, 0.0)) == Approx(w).epsilon(1e-14));
-    ContactSet<double> set(box.model, {Contact<double>::multi_point_model("foot", "box", one)});
+    ConstraintSystem<double> set(box.model, {Contact<double>::multi_point_model("foot", "box", one)});
     ContactInput in = under_box(3.0 * kG);
     in.cop_G = Eigen::Vector3d(d, 0.0, 0.0);
     set.prepare(box.data, {in});
@@ -295,7 +295,7 @@ TEST_CASE("A solver weight of 0.5 meets 99.84 % of the demand (closed form); a M
     // w of its demand, up to the w_E ≫ w_C approximation, (w_C/w_E)² = 1e-2 of the unmet part at most;
     // w = 1 keeps solver weight 1 and its own unmet 1e-4 (w_R/w_C)², hence the 2e-4 floor.
     one.weight_is_met_fraction = true;
-    ContactSet<double> met(box.model, {Contact<double>::multi_point_model("foot", "box", one)});
+    ConstraintSystem<double> met(box.model, {Contact<double>::multi_point_model("foot", "box", one)});
     met.prepare(box.data, {in});
     met.settle(M, F);
     REQUIRE(met.rows() == 3);
@@ -304,7 +304,7 @@ TEST_CASE("A solver weight of 0.5 meets 99.84 % of the demand (closed form); a M
   }
 }
 
-TEST_CASE("SinglePoint and MultiPoint weights follow the CoP continuously", "[contact-set]") {
+TEST_CASE("SinglePoint and MultiPoint weights follow the CoP continuously", "[constraint-system]") {
   const SinglePointParameters single;
   // Hinge at heel strike, weld at mid-stance, ball towards toe-off (Dorn et al. 2012 Fig. 1).
   CHECK(single.rotation_weights(0.0) == Eigen::Vector3d(1, 1, 0));
@@ -334,7 +334,7 @@ TEST_CASE("SinglePoint and MultiPoint weights follow the CoP continuously", "[co
   CHECK(largest_jump < 3.2 * 3.2 / (2 * 0.02 * 0.02) * h * h * 1.01);
 }
 
-TEST_CASE("The weighted solve of a SinglePoint foot changes continuously as the CoP moves", "[contact-set]") {
+TEST_CASE("The weighted solve of a SinglePoint foot changes continuously as the CoP moves", "[constraint-system]") {
   const Model<double> model = stance::examples::make_reference_gait_model();
   Data<double> data(model);
   const Eigen::VectorXd q = stance::examples::reference_gait_pose();
@@ -342,7 +342,7 @@ TEST_CASE("The weighted solve of a SinglePoint foot changes continuously as the 
   forward_kinematics(model, data, q, u);
   const Eigen::MatrixXd M = crba(model, data, q);
   const Eigen::VectorXd F = total_force<double>(model, data, q, u, Eigen::VectorXd::Zero(model.nv()));
-  ContactSet<double> set(model, {Contact<double>::single_point_model("right", "calcn_r")});
+  ConstraintSystem<double> set(model, {Contact<double>::single_point_model("right", "calcn_r")});
   const int foot = model.body_index("calcn_r");
   auto solve_at = [&](double x) {
     std::vector<ContactInput> in(1);
@@ -378,35 +378,35 @@ TEST_CASE("The weighted solve of a SinglePoint foot changes continuously as the 
   CHECK(set.activation().rows == 5);
 }
 
-TEST_CASE("Contact sets reject bad input, naming the contact and the value", "[contact-set]") {
+TEST_CASE("Constraint systems reject bad input, naming the contact and the value", "[constraint-system]") {
   const Model<double> model = free_box(3.0);
   Data<double> data(model);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
   forward_kinematics(model, data, q, q);
   using C = Contact<double>;
-  CHECK_THROWS_WITH(ContactSet<double>(model, {C::at_cop<Rolling>("right", "calcn_r")}),
+  CHECK_THROWS_WITH(ConstraintSystem<double>(model, {C::at_cop<Rolling>("right", "calcn_r")}),
                     Catch::Contains("contact 'right'") && Catch::Contains("no body 'calcn_r'"));
-  CHECK_THROWS_WITH(ContactSet<double>(model, {C::at_cop<Rolling>("right", "ground")}), Catch::Contains("cannot be ground"));
+  CHECK_THROWS_WITH(ConstraintSystem<double>(model, {C::at_cop<Rolling>("right", "ground")}), Catch::Contains("cannot be ground"));
   ActivationParameters bad;
   bad.friction_coefficient = 0.0;
-  CHECK_THROWS_WITH(ContactSet<double>(model, {C::at_cop<Rolling>("right", "box", bad)}),
+  CHECK_THROWS_WITH(ConstraintSystem<double>(model, {C::at_cop<Rolling>("right", "box", bad)}),
                     Catch::Contains("contact 'right'") && Catch::Contains("friction coefficient must be > 0, got 0"));
   bad = ActivationParameters();
   bad.contact_radius = -0.01;
-  CHECK_THROWS_WITH(ContactSet<double>(model, {C::at_cop<Rolling>("right", "box", bad)}),
+  CHECK_THROWS_WITH(ConstraintSystem<double>(model, {C::at_cop<Rolling>("right", "box", bad)}),
                     Catch::Contains("contact radius must be finite and >= 0 m, got -0.01"));
   SinglePointParameters overlap;
   overlap.weld_to_ball = 0.065;
-  CHECK_THROWS_WITH(ContactSet<double>(model, {C::single_point_model("right", "box", overlap)}),
+  CHECK_THROWS_WITH(ConstraintSystem<double>(model, {C::single_point_model("right", "box", overlap)}),
                     Catch::Contains("contact 'right': SinglePoint ramps overlap"));
   MultiPointParameters radii = MultiPointParameters::gait2392(false);
   radii.zero_weight_radius = 0.01;
-  CHECK_THROWS_WITH(ContactSet<double>(model, {C::multi_point_model("left", "box", radii)}),
+  CHECK_THROWS_WITH(ConstraintSystem<double>(model, {C::multi_point_model("left", "box", radii)}),
                     Catch::Contains("contact 'left': MultiPoint radii"));
-  CHECK_THROWS_WITH(ContactSet<double>(model, {C::at_cop<Point>("a", "box"), C::at_cop<Weld>("a", "box")}),
+  CHECK_THROWS_WITH(ConstraintSystem<double>(model, {C::at_cop<Point>("a", "box"), C::at_cop<Weld>("a", "box")}),
                     Catch::Contains("two contacts are named 'a'"));
 
-  ContactSet<double> set(model, {C::at_cop<Rolling>("right", "box")});
+  ConstraintSystem<double> set(model, {C::at_cop<Rolling>("right", "box")});
   ContactInput in;
   in.force_G = Eigen::Vector3d(0, 500, 0);  // loaded, CoP left NaN
   CHECK_THROWS_WITH(set.prepare(data, {in}), Catch::Contains("contact 'right': the foot is loaded") &&
@@ -416,9 +416,9 @@ TEST_CASE("Contact sets reject bad input, naming the contact and the value", "[c
   CHECK_THROWS_WITH(set.prepare(data, {in, in}), Catch::Contains("2 inputs for 1 contacts"));
 
   // Two welds on a 6-dof body: 12 hard rows > 6 dof.
-  ContactSetOptions options;
+  ConstraintSystemOptions options;
   options.method = SolveMethod::Hard;
-  ContactSet<double> welds(model, {C::at_cop<Weld>("heel", "box"), C::at_cop<Weld>("toe", "box")}, options);
+  ConstraintSystem<double> welds(model, {C::at_cop<Weld>("heel", "box"), C::at_cop<Weld>("toe", "box")}, options);
   std::vector<ContactInput> two(2);
   for (ContactInput& i : two) {
     i.cop_G = Eigen::Vector3d::Zero();
