@@ -49,6 +49,7 @@ add_executable(stance_tests $<TARGET_OBJECTS:stance_test_main>
   test_contact_activation.cpp
   test_contact_physics.cpp
   test_contact_registry.cpp
+  test_time_dependent.cpp
   test_support.cpp
   test_reference_gait_model.cpp)
 target_link_libraries(stance_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)

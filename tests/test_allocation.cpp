@@ -275,8 +275,8 @@ TEST_CASE("a constraint-system frame allocates nothing after construction, hard 
                                                         Contact<double>::at_cop<contact::Weld>("left", "calcn_l")},
                     iterate);
   sets.emplace_back(model, std::vector<Contact<double>>{
-                               Contact<double>::single_point_model("right", "calcn_r"),
-                               Contact<double>::multi_point_model("left", "calcn_l", contact::MultiPointParameters::gait2392(true))});
+                               Contact<double>::time_dependent("right", "calcn_r", contact::SinglePoint{}),
+                               Contact<double>::time_dependent("left", "calcn_l", contact::MultiPoint::gait2392(true))});
   // Coupler rows (a spline, as the patella's) with the contacts: written by prepare(data, inputs, q, u).
   const std::vector<CoordinateCoupler> couplers = {
       {"mtp_r", "mtp_angle_r", "knee_angle_r", CoordinateFunction<double>::simm_spline({-2.0, -1.0, 0.0, 1.0}, {0.1, 0.3, -0.2, 0.0})},

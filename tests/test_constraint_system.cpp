@@ -102,14 +102,14 @@ TEMPLATE_LIST_TEST_CASE("A MultiPoint box at rest carries its weight at the CoP,
   using S = TestType;
   BoxFrame<S> box;
   const double weight = 3.0 * kG;
-  MultiPointParameters points;
+  MultiPoint points;
   for (double x : {-0.2, 0.2})
     for (double z : {-0.15, 0.15}) points.points_B.emplace_back(x, -kHalfHeight, z);
   points.points_B.emplace_back(0.0, -kHalfHeight, 0.0);
   points.full_weight_radius = 1.0;  // all five points fully on: 15 rows on a 6-dof body
   points.zero_weight_radius = 2.0;
   points.rows = MultiPointRows::BallAtEachPoint;
-  ConstraintSystem<S> set(box.model, {Contact<S>::multi_point_model("foot", "box", points)});
+  ConstraintSystem<S> set(box.model, {Contact<S>::time_dependent("foot", "box", points)});
   CHECK(set.weighted());
   set.prepare(box.data, {under_box(weight)});
   const VectorX<S> F = total_force<S>(box.model, box.data, box.q, box.u, VectorX<S>::Zero(6));
@@ -215,7 +215,7 @@ TEST_CASE("MultiPoint on a turning foot: Balls at several points contradict, nor
   box.u(0) = 3.0;  // rx
   box.u(2) = 2.0;  // rz
   box.u(3) = 0.5;  // tx
-  MultiPointParameters points;
+  MultiPoint points;
   for (double x : {-0.2, 0.2})
     for (double z : {-0.15, 0.15}) points.points_B.emplace_back(x, -kHalfHeight, z);
   points.points_B.emplace_back(0.1, -kHalfHeight, 0.05);
@@ -226,7 +226,7 @@ TEST_CASE("MultiPoint on a turning foot: Balls at several points contradict, nor
   std::pair<double, double> ball, normal;
   for (MultiPointRows rows : {MultiPointRows::BallAtEachPoint, MultiPointRows::NormalAtPointsBallAtCoP}) {
     points.rows = rows;
-    ConstraintSystem<double> set(box.model, {Contact<double>::multi_point_model("foot", "box", points)});
+    ConstraintSystem<double> set(box.model, {Contact<double>::time_dependent("foot", "box", points)});
     forward_kinematics(box.model, box.data, box.q, box.u);  // the rows read it; total_force's RNEA overwrote it
     set.prepare(box.data, {under_box(3.0 * kG)});
     set.settle(M, F);
@@ -259,7 +259,7 @@ TEST_CASE("A solver weight of 0.5 meets 99.84 % of the demand (closed form); a M
   for (double w : {1.0, 0.5, 0.1}) {
     CAPTURE(w);
     const double d = 0.05;
-    MultiPointParameters one;
+    MultiPoint one;
     one.points_B = {Eigen::Vector3d(0.0, -kHalfHeight, 0.0)};
     one.rows = MultiPointRows::BallAtEachPoint;
     one.weight_is_met_fraction = false;  // w is the solver weight here
@@ -273,7 +273,7 @@ TEST_CASE("A solver weight of 0.5 meets 99.84 % of the demand (closed form); a M
       one.zero_weight_radius = 3.14159265358979323846 * d / std::acos(2 * w - 1);
     }
     REQUIRE(one.weight(0, Eigen::Vector3d(d, -kHalfHeight, 0.0)) == Approx(w).epsilon(1e-14));
-    ConstraintSystem<double> set(box.model, {Contact<double>::multi_point_model("foot", "box", one)});
+    ConstraintSystem<double> set(box.model, {Contact<double>::time_dependent("foot", "box", one)});
     ContactInput in = under_box(3.0 * kG);
     in.cop_G = Eigen::Vector3d(d, 0.0, 0.0);
     set.prepare(box.data, {in});
@@ -295,7 +295,7 @@ TEST_CASE("A solver weight of 0.5 meets 99.84 % of the demand (closed form); a M
     // w of its demand, up to the w_E ≫ w_C approximation, (w_C/w_E)² = 1e-2 of the unmet part at most;
     // w = 1 keeps solver weight 1 and its own unmet 1e-4 (w_R/w_C)², hence the 2e-4 floor.
     one.weight_is_met_fraction = true;
-    ConstraintSystem<double> met(box.model, {Contact<double>::multi_point_model("foot", "box", one)});
+    ConstraintSystem<double> met(box.model, {Contact<double>::time_dependent("foot", "box", one)});
     met.prepare(box.data, {in});
     met.settle(M, F);
     REQUIRE(met.rows() == 3);
@@ -305,14 +305,14 @@ TEST_CASE("A solver weight of 0.5 meets 99.84 % of the demand (closed form); a M
 }
 
 TEST_CASE("SinglePoint and MultiPoint weights follow the CoP continuously", "[constraint-system]") {
-  const SinglePointParameters single;
+  const SinglePoint single;
   // Hinge at heel strike, weld at mid-stance, ball towards toe-off (Dorn et al. 2012 Fig. 1).
   CHECK(single.rotation_weights(0.0) == Eigen::Vector3d(1, 1, 0));
   CHECK(single.rotation_weights(0.105) == Eigen::Vector3d(1, 1, 1));
   CHECK(single.rotation_weights(0.25) == Eigen::Vector3d(0, 0, 0));
-  const MultiPointParameters multi = MultiPointParameters::gait2392(false);
+  const MultiPoint multi = MultiPoint::gait2392(false);
   REQUIRE(multi.points_B.size() == 5);
-  CHECK(MultiPointParameters::gait2392(true).points_B[0].z() == -multi.points_B[0].z());
+  CHECK(MultiPoint::gait2392(true).points_B[0].z() == -multi.points_B[0].z());
   CHECK(multi.weight(0, multi.points_B[0] + Eigen::Vector3d(0.015, 0.3, 0.0)) == 1.0);  // Y (off the sole plane) ignored
   CHECK(multi.weight(0, multi.points_B[0] + Eigen::Vector3d(0.0, 0.0, 0.1)) == 0.0);
   CHECK(multi.weight(0, multi.points_B[0] + Eigen::Vector3d(0.06, 0.0, 0.0)) == Approx(0.5).epsilon(1e-12));
@@ -342,7 +342,7 @@ TEST_CASE("The weighted solve of a SinglePoint foot changes continuously as the 
   forward_kinematics(model, data, q, u);
   const Eigen::MatrixXd M = crba(model, data, q);
   const Eigen::VectorXd F = total_force<double>(model, data, q, u, Eigen::VectorXd::Zero(model.nv()));
-  ConstraintSystem<double> set(model, {Contact<double>::single_point_model("right", "calcn_r")});
+  ConstraintSystem<double> set(model, {Contact<double>::time_dependent("right", "calcn_r", contact::SinglePoint{})});
   const int foot = model.body_index("calcn_r");
   auto solve_at = [&](double x) {
     std::vector<ContactInput> in(1);
@@ -395,13 +395,13 @@ TEST_CASE("Constraint systems reject bad input, naming the contact and the value
   bad.contact_radius = -0.01;
   CHECK_THROWS_WITH(ConstraintSystem<double>(model, {C::at_cop<Rolling>("right", "box", bad)}),
                     Catch::Contains("contact radius must be finite and >= 0 m, got -0.01"));
-  SinglePointParameters overlap;
+  SinglePoint overlap;
   overlap.weld_to_ball = 0.065;
-  CHECK_THROWS_WITH(ConstraintSystem<double>(model, {C::single_point_model("right", "box", overlap)}),
+  CHECK_THROWS_WITH(ConstraintSystem<double>(model, {C::time_dependent("right", "box", overlap)}),
                     Catch::Contains("contact 'right': SinglePoint ramps overlap"));
-  MultiPointParameters radii = MultiPointParameters::gait2392(false);
+  MultiPoint radii = MultiPoint::gait2392(false);
   radii.zero_weight_radius = 0.01;
-  CHECK_THROWS_WITH(ConstraintSystem<double>(model, {C::multi_point_model("left", "box", radii)}),
+  CHECK_THROWS_WITH(ConstraintSystem<double>(model, {C::time_dependent("left", "box", radii)}),
                     Catch::Contains("contact 'left': MultiPoint radii"));
   CHECK_THROWS_WITH(ConstraintSystem<double>(model, {C::at_cop<Point>("a", "box"), C::at_cop<Weld>("a", "box")}),
                     Catch::Contains("two contacts are named 'a'"));

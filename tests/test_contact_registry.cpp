@@ -56,10 +56,15 @@ TEST_CASE("MultiPoint's points are mirrored for a left foot", "[contact][registr
   // The CoP and five sole points.
   REQUIRE(right.points() == 6);
   REQUIRE(left.points() == 6);
-  REQUIRE(right.multi_point.points_B.size() == 5);
+  const contact::MultiPoint* r = right.time_dependent_model<contact::MultiPoint>();
+  const contact::MultiPoint* l = left.time_dependent_model<contact::MultiPoint>();
+  REQUIRE(r != nullptr);
+  REQUIRE(l != nullptr);
+  CHECK(right.time_dependent_model<contact::SinglePoint>() == nullptr);
+  REQUIRE(r->points_B.size() == 5);
   for (int i = 0; i < 5; ++i) {
-    const auto& pr = right.multi_point.points_B[static_cast<std::size_t>(i)];
-    const auto& pl = left.multi_point.points_B[static_cast<std::size_t>(i)];
+    const auto& pr = r->points_B[static_cast<std::size_t>(i)];
+    const auto& pl = l->points_B[static_cast<std::size_t>(i)];
     CHECK(pl.x() == pr.x());
     CHECK(pl.y() == pr.y());
     CHECK(pl.z() == -pr.z());

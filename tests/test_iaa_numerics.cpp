@@ -157,7 +157,7 @@ TEST_CASE("Two Welds on one foot: 12 rows of rank 6, the one-Weld answer, finite
 TEST_CASE("MultiPoint with all five points active: 15 rows of rank 6, hard and weighted", "[iaa][numerics]") {
   const Model<double> model = examples::make_reference_gait_model();
   const Eigen::VectorXd q = examples::reference_gait_pose();
-  contact::MultiPointParameters five = contact::MultiPointParameters::gait2392(false);
+  contact::MultiPoint five = contact::MultiPoint::gait2392(false);
   five.zero_weight_radius = 1.0;  // every point keeps a positive weight: all five are active
   five.rows = contact::MultiPointRows::BallAtEachPoint;  // a Ball at each point, at the points as given
   five.points_at_cop_height = false;
@@ -171,7 +171,7 @@ TEST_CASE("MultiPoint with all five points active: 15 rows of rank 6, hard and w
     CAPTURE(static_cast<int>(method));
     iaa::EngineOptions options = free_locks();
     options.contacts.method = method;
-    iaa::Engine<double> engine(model, {Contact<double>::multi_point_model("right", "calcn_r", five)}, {"a", "b"}, options);
+    iaa::Engine<double> engine(model, {Contact<double>::time_dependent("right", "calcn_r", five)}, {"a", "b"}, options);
     stance::testing::Rng rng(5);
     const Eigen::VectorXd u = rng.vector(model.nv(), 1.0);
     // With u ≠ 0 the five points' rows conflict (no rigid motion has a zero acceleration at five
@@ -191,7 +191,7 @@ TEST_CASE("MultiPoint with all five points active: 15 rows of rank 6, hard and w
   // the kept pivots' ratio below κ₂ of the kept part of S.
   iaa::EngineOptions hard = free_locks();
   hard.contacts.method = contact::SolveMethod::Hard;
-  iaa::Engine<double> multi(model, {Contact<double>::multi_point_model("right", "calcn_r", five)}, {"a", "b"}, hard);
+  iaa::Engine<double> multi(model, {Contact<double>::time_dependent("right", "calcn_r", five)}, {"a", "b"}, hard);
   iaa::Engine<double> weld(model, {Contact<double>::at_cop<contact::Weld>("right", "calcn_r")}, {"a", "b"}, free_locks());
   const Eigen::VectorXd rest = Eigen::VectorXd::Zero(model.nv());
   const iaa::FrameResult<double> a = multi.analyze(q, rest, {loaded_at(cop)}, F);
@@ -550,8 +550,8 @@ TEST_CASE("The engine's checks allocate nothing in a frame, hard and weighted", 
   iaa::Engine<double> hard(model, {Contact<double>::at_cop<contact::Weld>("right", "calcn_r"),
                                    Contact<double>::at_cop<contact::Rolling>("left", "calcn_l")},
                            names, weighted);
-  iaa::Engine<double> multi(model, {Contact<double>::single_point_model("right", "calcn_r"),
-                                    Contact<double>::multi_point_model("left", "calcn_l", contact::MultiPointParameters::gait2392(true))},
+  iaa::Engine<double> multi(model, {Contact<double>::time_dependent("right", "calcn_r", contact::SinglePoint{}),
+                                    Contact<double>::time_dependent("left", "calcn_l", contact::MultiPoint::gait2392(true))},
                             names, weighted);
   for (iaa::Engine<double>* engine : {&hard, &multi}) {
     engine->analyze(q, u, in, F);  // warm-up

@@ -127,7 +127,7 @@ TEST_CASE("contacts_for_loads puts one contact of the model on each loaded body,
     CHECK(by_body[i].options.opensim_twist_bias);
     CHECK(simbody[i].options.simbody_orientation_rows);
     CHECK(simbody[i].options.opensim_twist_bias);
-    CHECK(simbody[i].kind == contact::ContactKind::SinglePoint);
+    CHECK(simbody[i].time_dependent_model<contact::SinglePoint>() != nullptr);
   }
   CHECK(by_body[0].body != by_body[1].body);
 }

@@ -404,20 +404,20 @@ TEST_CASE("Rajagopal, SinglePoint and MultiPoint: the patella couplers hold exac
   F.col(2) = rng.vector(n, 30.0);
   F.col(3) = F.col(0) - F.col(1) - F.col(2);
   forward_kinematics(model, data, q, u);
-  for (contact::ContactKind kind : {contact::ContactKind::SinglePoint, contact::ContactKind::MultiPoint}) {
+  for (const bool single_point : {true, false}) {
     std::vector<contact::Contact<double>> contacts;
     for (int side = 0; side < 2; ++side) {
       const std::string name = side == 0 ? "right" : "left", body = side == 0 ? "calcn_r" : "calcn_l";
-      contacts.push_back(kind == contact::ContactKind::SinglePoint
-                             ? contact::Contact<double>::single_point_model(name, body)
-                             : contact::Contact<double>::multi_point_model(name, body, contact::MultiPointParameters::gait2392(side == 1)));
+      contacts.push_back(single_point
+                             ? contact::Contact<double>::time_dependent(name, body, contact::SinglePoint{})
+                             : contact::Contact<double>::time_dependent(name, body, contact::MultiPoint::gait2392(side == 1)));
     }
     contact::ConstraintSystem<double> set(model, contacts, {}, couplers);
     REQUIRE(set.weighted());
     set.prepare(data, inputs, q, u);
     set.settle(M, F.col(0));
     const Eigen::Index m = set.rows(), h = 2;
-    CAPTURE(kind == contact::ContactKind::SinglePoint, m);
+    CAPTURE(single_point, m);
     REQUIRE(m > h);
     REQUIRE(set.weighted_solver().equality_rows() == h);
     Eigen::MatrixXd B = Eigen::MatrixXd::Zero(m, 4), lambda(m, 4), qdd(n, 4);

@@ -8,11 +8,13 @@
 /// A contact is one of
 ///  - a composed model at the CoP (`Contact::at_cop<Rolling>(…)`: Rolling, Point, Weld, Ball, …, or a
 ///    user's own composition), all rows of weight 1, solved as hard constraints;
-///  - SinglePoint: FootWeld's six rows at the CoP with the weights of Dorn et al. 2012 Fig. 1;
-///  - MultiPoint: a Ball at the CoP and the foot-normal row at several sole points, weighted by their
-///    distance from the CoP (or, MultiPointRows::BallAtEachPoint, a weighted Ball at each point).
+///  - a time-dependent model (`Contact::time_dependent(…, SinglePoint{})`, time_dependent.hpp): its
+///    rows at each of its points, weighted by it frame by frame. SinglePoint is FootWeld's six rows at
+///    the CoP with the weights of Dorn et al. 2012 Fig. 1; MultiPoint a Ball at the CoP and the
+///    foot-normal row at several sole points, weighted by their distance from the CoP (or,
+///    MultiPointRows::BallAtEachPoint, a weighted Ball at each point); a user's own is one more type.
 /// Time-dependent models need the weighted least-squares solve (weights between 0 and 1, redundant
-/// points); the set uses it whenever one of its contacts is time-dependent, or when asked.
+/// points); the system uses it whenever one of its contacts is time-dependent, or when asked.
 ///
 /// Model rows (`ModelConstraints`, model/model_constraints.hpp): coordinate couplers, locked and
 /// prescribed coordinates. A coupler is the holonomic constraint g(q) = q_dep − f(q_ind) = 0
@@ -42,24 +44,24 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace stance::contact {
 
-enum class ContactKind { AtCoP, SinglePoint, MultiPoint };
-
 /// One foot's contact model, where it acts and when its rows are on.
 template <class S> struct Contact {
   std::string name;
   std::string body;  ///< the foot
-  ContactKind kind = ContactKind::AtCoP;
-  ModelRows<S> model;  ///< AtCoP: the model; SinglePoint: FootWeld; MultiPoint: the Ball at each point
+  ModelRows<S> model;  ///< the contact model's rows, at the CoP or at each of the weighting's points
+  /// The time-dependent model's weights and points (time_dependent.hpp); empty for a composed model
+  /// at the CoP, whose rows all have weight 1.
+  std::shared_ptr<const RowWeighting> weighting;
   ActivationParameters activation;
   RowOptions options;
-  SinglePointParameters single_point;
-  MultiPointParameters multi_point;
 
+  /// A composed contact model (Rolling, Weld, … or a user's composition) at the CoP.
   template <class ContactModelT>
   static Contact at_cop(std::string name, std::string body, const ActivationParameters& activation = {},
                         const RowOptions& options = {}) {
@@ -72,25 +74,22 @@ template <class S> struct Contact {
     return c;
   }
 
-  static Contact single_point_model(std::string name, std::string body, const SinglePointParameters& parameters = {},
-                                    const ActivationParameters& activation = {}) {
-    Contact c = at_cop<FootWeld>(std::move(name), std::move(body), activation);
-    c.kind = ContactKind::SinglePoint;
-    c.single_point = parameters;
+  /// A time-dependent model (SinglePoint, MultiPoint or a user's own type, time_dependent.hpp): its
+  /// `Rows` at each of its points, weighted by it.
+  template <class TimeDependentModel>
+  static Contact time_dependent(std::string name, std::string body, TimeDependentModel model,
+                                const ActivationParameters& activation = {}) {
+    Contact c = at_cop<typename TimeDependentModel::Rows>(std::move(name), std::move(body), activation);
+    c.weighting = make_row_weighting(std::move(model));
     return c;
   }
 
-  static Contact multi_point_model(std::string name, std::string body, const MultiPointParameters& parameters,
-                                   const ActivationParameters& activation = {}) {
-    Contact c = at_cop<Ball>(std::move(name), std::move(body), activation);
-    c.kind = ContactKind::MultiPoint;
-    c.multi_point = parameters;
-    return c;
-  }
+  /// The time-dependent model of type W, or nullptr if the contact has another one or none.
+  template <class W> const W* time_dependent_model() const { return row_weighting_as<W>(weighting); }
 
-  int points() const { return kind == ContactKind::MultiPoint ? multi_point.contact_points() : 1; }
+  int points() const { return weighting ? weighting->points() : 1; }
   int max_rows() const { return points() * model.rows; }
-  bool time_dependent() const { return kind != ContactKind::AtCoP; }
+  bool time_dependent() const { return weighting != nullptr; }
 };
 
 /// The measured ground reaction on one foot in a frame (ground frame, SI units).
@@ -168,8 +167,11 @@ template <class S> class ConstraintSystem {
       }
       require(body > 0, "contact '", contact.name, "': the foot cannot be ground");
       contact.activation.check(contact.name);
-      if (contact.kind == ContactKind::SinglePoint) contact.single_point.check(contact.name);
-      if (contact.kind == ContactKind::MultiPoint) contact.multi_point.check(contact.name);
+      if (contact.weighting) {
+        contact.weighting->check(contact.name);
+        require(contact.points() >= 1, "contact '", contact.name, "': its time-dependent model has ", contact.points(),
+                " points, expected at least one");
+      }
       any_time_dependent = any_time_dependent || contact.time_dependent();
       bodies_.push_back(body);
       first_kinematics_.push_back(static_cast<int>(kinematics_.size()));
@@ -301,16 +303,22 @@ template <class S> class ConstraintSystem {
       const Vector3<S> p_BoCoP_B = X_GB.R.transpose() * (cop_G - X_GB.p);
       for (int i = 0; i < 3; ++i) report.p_BoCoP_B(i) = scalar_value(p_BoCoP_B(i));
 
+      RowWeightState weight_state;
+      weight_state.p_BoCoP_B = report.p_BoCoP_B;
+      weight_state.least_squares = options_.least_squares;
       const int primitives = contact.model.primitives();
       int row = first_candidate_[c];
       for (int p = 0; p < contact.points(); ++p) {
         ContactKinematics<S>& k = kinematics_[static_cast<std::size_t>(first_kinematics_[c] + p)];
-        // MultiPoint: its CoP point (sole_point < 0) is the CoP as for the at-CoP models; a sole point
-        // takes the CoP's height in the foot frame when points_at_cop_height (MultiPointParameters::point_B).
+        // Point p of a time-dependent model: at the CoP, as the at-CoP models, or at its given point,
+        // at the CoP's height in the foot frame if it is in the sole plane (ContactPoint).
         Vector3<S> p_BoP_B = p_BoCoP_B;
-        if (contact.kind == ContactKind::MultiPoint && contact.multi_point.sole_point(p) >= 0) {
-          p_BoP_B = contact.multi_point.points_B[static_cast<std::size_t>(contact.multi_point.sole_point(p))].template cast<S>();
-          if (contact.multi_point.points_at_cop_height) p_BoP_B.y() = p_BoCoP_B.y();
+        if (contact.weighting) {
+          const ContactPoint point = contact.weighting->point(p);
+          if (point.place != ContactPoint::Place::AtCoP) {
+            p_BoP_B = point.p_BoP_B.template cast<S>();
+            if (point.place == ContactPoint::Place::InSolePlane) p_BoP_B.y() = p_BoCoP_B.y();
+          }
         }
         compute_contact_kinematics(model_, data, body, p_BoP_B, k);
         contact.model.write_rows(k, contact.options, candidate_C_.middleRows(row, contact.model.rows),
@@ -324,7 +332,7 @@ template <class S> class ConstraintSystem {
           D.col(j).template head<3>() += cross(r, force);
         }
         for (int i = 0; i < primitives; ++i) {
-          const double weight = primitive_weight(contact, report, p, i);
+          const double weight = contact.weighting ? contact.weighting->weight(p, i, weight_state) : 1.0;
           report.weights[static_cast<std::size_t>(p * primitives + i)] = weight;
           candidate_w_.segment(row + contact.model.primitive_first_row[static_cast<std::size_t>(i)],
                                contact.model.primitive_rows[static_cast<std::size_t>(i)])
@@ -520,21 +528,6 @@ template <class S> class ConstraintSystem {
     int rows = 0;
     for (const Contact<S>& c : contacts) rows += c.max_rows();
     return rows;
-  }
-
-  double primitive_weight(const Contact<S>& contact, const ContactReport& report, int point, int primitive) const {
-    switch (contact.kind) {
-      case ContactKind::AtCoP: return 1.0;
-      case ContactKind::SinglePoint:
-        // FootWeld = FootLinX, FootLinY, FootLinZ, FootRotX, FootRotY, FootRotZ.
-        return primitive < 3 ? 1.0 : contact.single_point.rotation_weights(report.p_BoCoP_B.x())(primitive - 3);
-      case ContactKind::MultiPoint: {
-        const double f = contact.multi_point.row_weight(point, primitive, report.p_BoCoP_B);
-        if (!contact.multi_point.weight_is_met_fraction || contact.multi_point.sole_point(point) < 0) return f;
-        return row_weight_for_met_fraction(f, options_.least_squares.constraints, options_.least_squares.regularization);
-      }
-    }
-    return 0.0;
   }
 
   bool has_solve_dependent_rows() const {

@@ -37,8 +37,10 @@ template <class Model, class S> Contact<S> make_at_cop(const std::string& name, 
   return Contact<S>::template at_cop<Model>(name, body, p);
 }
 
-template <class S> Contact<S> make_single_point(const std::string& name, const std::string& body, const ActivationParameters& p) {
-  return Contact<S>::single_point_model(name, body, SinglePointParameters{}, p);
+/// A time-dependent model with its default parameters.
+template <class TimeDependentModel, class S>
+Contact<S> make_time_dependent(const std::string& name, const std::string& body, const ActivationParameters& p) {
+  return Contact<S>::time_dependent(name, body, TimeDependentModel{}, p);
 }
 
 /// MultiPoint: a Ball at the CoP and the foot-normal row at gait2392's five calcaneus points (in the
@@ -46,7 +48,7 @@ template <class S> Contact<S> make_single_point(const std::string& name, const s
 /// left-side bodies).
 template <class S> Contact<S> make_multi_point(const std::string& name, const std::string& body, const ActivationParameters& p) {
   const bool left = body.size() >= 2 && body.compare(body.size() - 2, 2, "_l") == 0;
-  return Contact<S>::multi_point_model(name, body, MultiPointParameters::gait2392(left), p);
+  return Contact<S>::time_dependent(name, body, MultiPoint::gait2392(left), p);
 }
 
 }  // namespace detail
@@ -64,7 +66,7 @@ template <class S = double> const std::array<ContactModelEntry<S>, 9>& contact_m
       {"hinge", "Ball + FootRotX + FootRotY: free about the foot's Z (Dorn et al. 2012)", Solve::Hard, &detail::make_at_cop<Hinge, S>},
       {"footweld", "Ball + FootRotX + FootRotY + FootRotZ, foot axes (Dorn et al. 2012)", Solve::Hard, &detail::make_at_cop<FootWeld, S>},
       {"singlepoint", "FootWeld at the CoP, rotational weights Hinge -> FootWeld -> Ball along the foot (Dorn et al. 2012)",
-       Solve::Weighted, &detail::make_single_point<S>},
+       Solve::Weighted, &detail::make_time_dependent<SinglePoint, S>},
       {"multipoint", "Ball at the CoP + foot-normal rows at five sole points, weighted by their distance from the CoP (Dorn et al. 2012)", Solve::Weighted,
        &detail::make_multi_point<S>},
   }};
