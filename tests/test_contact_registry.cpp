@@ -15,7 +15,7 @@ using stance::testing::Scalars;
 namespace {
 
 /// The rows each named model must have: the compositions of Hamner et al. 2010/2013 and Dorn et al.
-/// 2012, counted from their definitions (not from ModelRows), and per point for MultiPoint.
+/// 2012, counted from their definitions (not from ContactModelRows), and per point for MultiPoint.
 int expected_rows(const std::string& name) {
   if (name == "rolling") return 4;
   if (name == "point" || name == "ball" || name == "multipoint") return 3;
@@ -41,7 +41,7 @@ TEMPLATE_LIST_TEST_CASE("every registered contact model builds the model its nam
     CHECK(c.name == "foot");
     CHECK(c.body == "calcn_l");
     CHECK(c.activation.force_threshold == 17.0);
-    CHECK(c.model.rows == expected_rows(name));
+    CHECK(c.contact_model.rows == expected_rows(name));
     CHECK(c.time_dependent() == (entry.solve == contact::Solve::Weighted));
     CHECK(&contact::contact_model<S>(name) == &entry);
   }

@@ -208,7 +208,7 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
       for (std::size_t c = 0; c < contacts.size(); ++c) {
         if (first_constraint[c] < 0) continue;
         first_row[c] = row;
-        contacts[c].model.write_rows(kinematics[c], contacts[c].options, C.middleRows(row, model_case.rows),
+        contacts[c].contact_model.write_rows(kinematics[c], contacts[c].options, C.middleRows(row, model_case.rows),
                                      b.segment(row, model_case.rows));
         if (!model_case.simbody_rows)  // else stance's own bias holds Simbody's ω'ω' terms
           shift.segment(row, model_case.rows) =

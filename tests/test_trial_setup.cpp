@@ -120,7 +120,7 @@ TEST_CASE("contacts_for_loads puts one contact of the model on each loaded body,
     CHECK(by_body[i].name == s.body_name);
     CHECK(by_load[i].body == s.body_name);
     CHECK(by_load[i].name == s.name);
-    CHECK(by_body[i].model.rows == 6);
+    CHECK(by_body[i].contact_model.rows == 6);
     CHECK(by_body[i].activation.force_threshold == 15.0);
     // The row options reach every contact, time-dependent ones included; the default is the papers'.
     CHECK(!by_body[i].options.simbody_orientation_rows);

@@ -65,8 +65,8 @@ template <class T> struct is_contact_model : std::false_type {};
 template <class... Ps> struct is_contact_model<ContactModel<Ps...>> : std::true_type {};
 
 namespace detail {
-template <class T> struct as_model { using type = ContactModel<T>; };
-template <class... Ps> struct as_model<ContactModel<Ps...>> { using type = ContactModel<Ps...>; };
+template <class T> struct as_contact_model { using type = ContactModel<T>; };
+template <class... Ps> struct as_contact_model<ContactModel<Ps...>> { using type = ContactModel<Ps...>; };
 template <class A, class B> struct concat;
 template <class... As, class... Bs> struct concat<ContactModel<As...>, ContactModel<Bs...>> {
   using type = ContactModel<As..., Bs...>;
@@ -76,7 +76,7 @@ template <class T> inline constexpr bool composable_v = is_primitive_v<T> || is_
 
 template <class A, class B, class = std::enable_if_t<detail::composable_v<A> && detail::composable_v<B>>>
 constexpr auto operator+(A, B) {
-  return typename detail::concat<typename detail::as_model<A>::type, typename detail::as_model<B>::type>::type{};
+  return typename detail::concat<typename detail::as_contact_model<A>::type, typename detail::as_contact_model<B>::type>::type{};
 }
 
 }  // namespace stance::contact

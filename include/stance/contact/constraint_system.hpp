@@ -34,7 +34,7 @@
 
 #include "stance/contact/activation.hpp"
 #include "stance/model/model_constraints.hpp"
-#include "stance/contact/model_rows.hpp"
+#include "stance/contact/contact_model_rows.hpp"
 #include "stance/contact/models.hpp"
 #include "stance/contact/time_dependent.hpp"
 #include "stance/solver/constrained_solver.hpp"
@@ -54,7 +54,7 @@ namespace stance::contact {
 template <class S> struct Contact {
   std::string name;
   std::string body;  ///< the foot
-  ModelRows<S> model;  ///< the contact model's rows, at the CoP or at each of the weighting's points
+  ContactModelRows<S> contact_model;  ///< its rows, at the CoP or at each of the weighting's points
   /// The time-dependent model's weights and points (time_dependent.hpp); empty for a composed model
   /// at the CoP, whose rows all have weight 1.
   std::shared_ptr<const RowWeighting> weighting;
@@ -68,7 +68,7 @@ template <class S> struct Contact {
     Contact c;
     c.name = std::move(name);
     c.body = std::move(body);
-    c.model = ModelRows<S>::template of<ContactModelT>();
+    c.contact_model = ContactModelRows<S>::template of<ContactModelT>();
     c.activation = activation;
     c.options = options;
     return c;
@@ -88,7 +88,7 @@ template <class S> struct Contact {
   template <class W> const W* time_dependent_model() const { return row_weighting_as<W>(weighting); }
 
   int points() const { return weighting ? weighting->points() : 1; }
-  int max_rows() const { return points() * model.rows; }
+  int max_rows() const { return points() * contact_model.rows; }
   bool time_dependent() const { return weighting != nullptr; }
 };
 
@@ -158,7 +158,7 @@ template <class S> class ConstraintSystem {
       require(!contact.name.empty(), "ConstraintSystem: contact ", c, " has no name");
       for (std::size_t d = 0; d < c; ++d)
         require(contacts_[d].name != contact.name, "ConstraintSystem: two contacts are named '", contact.name, "'");
-      require(contact.model.write_rows != nullptr, "contact '", contact.name, "': no model");
+      require(contact.contact_model.write_rows != nullptr, "contact '", contact.name, "': no contact model");
       int body = -1;
       try {
         body = model.body_index(contact.body);
@@ -179,7 +179,7 @@ template <class S> class ConstraintSystem {
       for (int p = 0; p < contact.points(); ++p) kinematics_.emplace_back(n);
       max_rows_ += contact.max_rows();
       ContactReport report;
-      const std::size_t slots = static_cast<std::size_t>(contact.points() * contact.model.primitives());
+      const std::size_t slots = static_cast<std::size_t>(contact.points() * contact.contact_model.primitives());
       report.reasons.assign(slots, RowReason::BelowThreshold);
       report.weights.assign(slots, 0.0);
       activation_.contacts.push_back(report);
@@ -306,7 +306,7 @@ template <class S> class ConstraintSystem {
       RowWeightState weight_state;
       weight_state.p_BoCoP_B = report.p_BoCoP_B;
       weight_state.least_squares = options_.least_squares;
-      const int primitives = contact.model.primitives();
+      const int primitives = contact.contact_model.primitives();
       int row = first_candidate_[c];
       for (int p = 0; p < contact.points(); ++p) {
         ContactKinematics<S>& k = kinematics_[static_cast<std::size_t>(first_kinematics_[c] + p)];
@@ -321,24 +321,24 @@ template <class S> class ConstraintSystem {
           }
         }
         compute_contact_kinematics(model_, data, body, p_BoP_B, k);
-        contact.model.write_rows(k, contact.options, candidate_C_.middleRows(row, contact.model.rows),
-                                 candidate_b_.segment(row, contact.model.rows));
+        contact.contact_model.write_rows(k, contact.options, candidate_C_.middleRows(row, contact.contact_model.rows),
+                                 candidate_b_.segment(row, contact.contact_model.rows));
         // Unit wrenches at the point, moved to the CoP: a force n at P adds (p_P − p_CoP) × n.
-        auto D = candidate_D_.middleCols(row, contact.model.rows);
-        contact.model.write_wrench_directions(k, D);
+        auto D = candidate_D_.middleCols(row, contact.contact_model.rows);
+        contact.contact_model.write_wrench_directions(k, D);
         const Vector3<S> r = k.p_GoP_G - cop_G;
-        for (int j = 0; j < contact.model.rows; ++j) {
+        for (int j = 0; j < contact.contact_model.rows; ++j) {
           const Vector3<S> force = D.col(j).template tail<3>();
           D.col(j).template head<3>() += cross(r, force);
         }
         for (int i = 0; i < primitives; ++i) {
           const double weight = contact.weighting ? contact.weighting->weight(p, i, weight_state) : 1.0;
           report.weights[static_cast<std::size_t>(p * primitives + i)] = weight;
-          candidate_w_.segment(row + contact.model.primitive_first_row[static_cast<std::size_t>(i)],
-                               contact.model.primitive_rows[static_cast<std::size_t>(i)])
+          candidate_w_.segment(row + contact.contact_model.primitive_first_row[static_cast<std::size_t>(i)],
+                               contact.contact_model.primitive_rows[static_cast<std::size_t>(i)])
               .setConstant(weight);
         }
-        row += contact.model.rows;
+        row += contact.contact_model.rows;
       }
     }
   }
@@ -532,7 +532,7 @@ template <class S> class ConstraintSystem {
 
   bool has_solve_dependent_rows() const {
     for (const Contact<S>& contact : contacts_)
-      for (Activation a : contact.model.activations)
+      for (Activation a : contact.contact_model.activations)
         if (a == Activation::FrictionCone || a == Activation::TwistFriction ||
             (a == Activation::NormalForce && options_.policy == ActivationPolicy::OpenSim))
           return true;
@@ -550,10 +550,10 @@ template <class S> class ConstraintSystem {
       loads.has_simulated = simulated;
       loads.simulated_force_G = report.simulated_force_G;
       loads.simulated_moment_G = report.simulated_moment_G;
-      const int primitives = contact.model.primitives();
+      const int primitives = contact.contact_model.primitives();
       for (int p = 0; p < contact.points(); ++p) {
         RowReason* reasons = report.reasons.data() + p * primitives;
-        decide_rows(contact.model.activations.data(), primitives, options_.policy, contact.activation, loads, reasons);
+        decide_rows(contact.contact_model.activations.data(), primitives, options_.policy, contact.activation, loads, reasons);
         for (int i = 0; i < primitives; ++i)
           if (is_on(reasons[i]) && !(report.weights[static_cast<std::size_t>(p * primitives + i)] > 0.0))
             reasons[i] = RowReason::ZeroWeight;
@@ -568,13 +568,13 @@ template <class S> class ConstraintSystem {
       const Contact<S>& contact = contacts_[c];
       const ContactReport& report = activation_.contacts[c];
       if (!report.loaded) continue;
-      const int primitives = contact.model.primitives();
+      const int primitives = contact.contact_model.primitives();
       for (int p = 0; p < contact.points(); ++p)
         for (int i = 0; i < primitives; ++i) {
           if (!is_on(report.reasons[static_cast<std::size_t>(p * primitives + i)])) continue;
-          const int first = first_candidate_[c] + p * contact.model.rows +
-                            contact.model.primitive_first_row[static_cast<std::size_t>(i)];
-          for (int r = 0; r < contact.model.primitive_rows[static_cast<std::size_t>(i)]; ++r) {
+          const int first = first_candidate_[c] + p * contact.contact_model.rows +
+                            contact.contact_model.primitive_first_row[static_cast<std::size_t>(i)];
+          for (int r = 0; r < contact.contact_model.primitive_rows[static_cast<std::size_t>(i)]; ++r) {
             C_.row(m) = candidate_C_.row(first + r);
             b_(m) = candidate_b_(first + r);
             w_(m) = candidate_w_(first + r);

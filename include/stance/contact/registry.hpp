@@ -27,14 +27,15 @@ template <class S> struct ContactModelEntry {
   std::string_view name;         ///< command-line and output name, lower case ("rolling")
   std::string_view description;  ///< one line: its rows and the paper that defines it
   Solve solve = Solve::Hard;
-  /// The model on `body`, named `name` in outputs, with the activation parameters `activation`.
+  /// The contact model on `body`, named `name` in outputs, with the activation parameters `activation`.
   Contact<S> (*make)(const std::string& name, const std::string& body, const ActivationParameters& activation) = nullptr;
 };
 
 namespace detail {
 
-template <class Model, class S> Contact<S> make_at_cop(const std::string& name, const std::string& body, const ActivationParameters& p) {
-  return Contact<S>::template at_cop<Model>(name, body, p);
+template <class ContactModelT, class S>
+Contact<S> make_at_cop(const std::string& name, const std::string& body, const ActivationParameters& p) {
+  return Contact<S>::template at_cop<ContactModelT>(name, body, p);
 }
 
 /// A time-dependent model with its default parameters.

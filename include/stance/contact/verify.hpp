@@ -14,7 +14,7 @@ namespace stance::contact {
 template <class ContactModelT>
 double verify_contact_rows(const Model<double>& model, const Eigen::VectorXd& q, const Eigen::VectorXd& u, int body,
                            const Eigen::Vector3d& p_BoP_B, const RowOptions& options = RowOptions()) {
-  using M = typename detail::as_model<ContactModelT>::type;
+  using M = typename detail::as_contact_model<ContactModelT>::type;
   using AD = AutoDiff1;
   constexpr int rows = M::kRows;
   const int n = model.nv();
