@@ -101,7 +101,7 @@ TEST_CASE("Two Welds on one foot: 12 rows of rank 6, the one-Weld answer, finite
   // and every kept pivot is a diagonal entry of a Schur complement of S (≥ λ_min).
   Data<double> data(model);
   const Eigen::MatrixXd M = crba(model, data, q);
-  const double kappa = schur_kappa(M, one.contacts().active_rows());
+  const double kappa = schur_kappa(M, one.constraints().active_rows());
   CHECK(single.schur_condition >= 1.0);
   CHECK(single.schur_condition <= kappa * (1 + 1e-9));
 
@@ -157,7 +157,7 @@ TEST_CASE("Two Welds on one foot: 12 rows of rank 6, the one-Weld answer, finite
 TEST_CASE("MultiPoint with all five points active: 15 rows of rank 6, hard and weighted", "[iaa][numerics]") {
   const Model<double> model = examples::make_reference_gait_model();
   const Eigen::VectorXd q = examples::reference_gait_pose();
-  contact::MultiPointParameters five = contact::MultiPointParameters::gait2392(false);
+  contact::MultiPoint five = contact::MultiPoint::gait2392(false);
   five.zero_weight_radius = 1.0;  // every point keeps a positive weight: all five are active
   five.rows = contact::MultiPointRows::BallAtEachPoint;  // a Ball at each point, at the points as given
   five.points_at_cop_height = false;
@@ -171,7 +171,7 @@ TEST_CASE("MultiPoint with all five points active: 15 rows of rank 6, hard and w
     CAPTURE(static_cast<int>(method));
     iaa::EngineOptions options = free_locks();
     options.contacts.method = method;
-    iaa::Engine<double> engine(model, {Contact<double>::multi_point_model("right", "calcn_r", five)}, {"a", "b"}, options);
+    iaa::Engine<double> engine(model, {Contact<double>::time_dependent("right", "calcn_r", five)}, {"a", "b"}, options);
     stance::testing::Rng rng(5);
     const Eigen::VectorXd u = rng.vector(model.nv(), 1.0);
     // With u ≠ 0 the five points' rows conflict (no rigid motion has a zero acceleration at five
@@ -191,7 +191,7 @@ TEST_CASE("MultiPoint with all five points active: 15 rows of rank 6, hard and w
   // the kept pivots' ratio below κ₂ of the kept part of S.
   iaa::EngineOptions hard = free_locks();
   hard.contacts.method = contact::SolveMethod::Hard;
-  iaa::Engine<double> multi(model, {Contact<double>::multi_point_model("right", "calcn_r", five)}, {"a", "b"}, hard);
+  iaa::Engine<double> multi(model, {Contact<double>::time_dependent("right", "calcn_r", five)}, {"a", "b"}, hard);
   iaa::Engine<double> weld(model, {Contact<double>::at_cop<contact::Weld>("right", "calcn_r")}, {"a", "b"}, free_locks());
   const Eigen::VectorXd rest = Eigen::VectorXd::Zero(model.nv());
   const iaa::FrameResult<double> a = multi.analyze(q, rest, {loaded_at(cop)}, F);
@@ -201,7 +201,7 @@ TEST_CASE("MultiPoint with all five points active: 15 rows of rank 6, hard and w
   CHECK(relative_error(a.reactions[0], b.reactions[0]) < 1e-8);
   Data<double> data(model);
   const Eigen::MatrixXd M = crba(model, data, q);
-  CHECK(a.schur_condition <= schur_kappa(M, multi.contacts().active_rows()) * (1 + 1e-9));
+  CHECK(a.schur_condition <= schur_kappa(M, multi.constraints().active_rows()) * (1 + 1e-9));
 }
 
 TEST_CASE("Both feet welded on the planar 10-dof model: 12 rows of rank 6", "[iaa][numerics]") {
@@ -238,7 +238,7 @@ TEST_CASE("Both feet welded on the planar 10-dof model: 12 rows of rank 6", "[ia
   CHECK(r.schur_condition >= 1.0);
   Data<double> data(model);
   const Eigen::MatrixXd M = crba(model, data, q);
-  CHECK(r.schur_condition <= schur_kappa(M, engine.contacts().active_rows()) * (1 + 1e-9));
+  CHECK(r.schur_condition <= schur_kappa(M, engine.constraints().active_rows()) * (1 + 1e-9));
   check_finite(r);
   CHECK(r.superposition_qdd < 1e-9);
   CHECK(r.superposition_reaction < 1e-8);
@@ -492,13 +492,13 @@ TEMPLATE_LIST_TEST_CASE("The checks compile and hold in every scalar: two Welds,
   // The two Welds' 12 rows of rank 6, and the model's 8 locked coordinates, held by default: 8 more
   // rows, independent of the Welds' (each moves one joint that no Weld row reaches alone).
   constexpr int kLocks = 8;
-  REQUIRE(static_cast<int>(engine.contacts().locked_coordinates().size()) == kLocks);
+  REQUIRE(static_cast<int>(engine.constraints().locked_coordinates().size()) == kLocks);
   CHECK(r.rows == 12 + kLocks);
   CHECK(r.rank == 6 + kLocks);
   // Held to rounding relative to the column's scale (the rows are solved, not substituted).
   double scale = 1.0;
   for (Eigen::Index i = 0; i < r.qdd.rows(); ++i) scale = std::max(scale, std::abs(static_cast<double>(scalar_value(r.qdd(i, 0)))));
-  for (const std::string& name : engine.contacts().locked_coordinates())
+  for (const std::string& name : engine.constraints().locked_coordinates())
     CHECK(std::abs(static_cast<double>(scalar_value(r.qdd(model.coordinate_index(name), 0)))) < stance::testing::algebra_tolerance<S>() * scale);
   CHECK(r.mass_pivot_ratio > engine.mass_pivot_tolerance());
   CHECK(r.contacts[0].cop_distance < 0.1);
@@ -550,8 +550,8 @@ TEST_CASE("The engine's checks allocate nothing in a frame, hard and weighted", 
   iaa::Engine<double> hard(model, {Contact<double>::at_cop<contact::Weld>("right", "calcn_r"),
                                    Contact<double>::at_cop<contact::Rolling>("left", "calcn_l")},
                            names, weighted);
-  iaa::Engine<double> multi(model, {Contact<double>::single_point_model("right", "calcn_r"),
-                                    Contact<double>::multi_point_model("left", "calcn_l", contact::MultiPointParameters::gait2392(true))},
+  iaa::Engine<double> multi(model, {Contact<double>::time_dependent("right", "calcn_r", contact::SinglePoint{}),
+                                    Contact<double>::time_dependent("left", "calcn_l", contact::MultiPoint::gait2392(true))},
                             names, weighted);
   for (iaa::Engine<double>* engine : {&hard, &multi}) {
     engine->analyze(q, u, in, F);  // warm-up

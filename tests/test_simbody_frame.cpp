@@ -166,7 +166,7 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
     int constraints = 0, contact_rows = 0;
     for (std::size_t c = 0; c < contacts.size(); ++c) {
       const bool loaded = inputs[c].force_G.y() > trial.activation.force_threshold;
-      REQUIRE(engine.contacts().activation().contacts[c].loaded == loaded);
+      REQUIRE(engine.constraints().activation().contacts[c].loaded == loaded);
       if (!loaded) continue;
       const stance::Transform<double>& X_GB = data.X_GB[static_cast<std::size_t>(feet[c])];
       p_BoP_B[c] = X_GB.R.transpose() * (inputs[c].cop_G - X_GB.p);
@@ -208,7 +208,7 @@ void cross_check_frames(const ContactModelCase& model_case, bool locks) {
       for (std::size_t c = 0; c < contacts.size(); ++c) {
         if (first_constraint[c] < 0) continue;
         first_row[c] = row;
-        contacts[c].model.write_rows(kinematics[c], contacts[c].options, C.middleRows(row, model_case.rows),
+        contacts[c].contact_model.write_rows(kinematics[c], contacts[c].options, C.middleRows(row, model_case.rows),
                                      b.segment(row, model_case.rows));
         if (!model_case.simbody_rows)  // else stance's own bias holds Simbody's ω'ω' terms
           shift.segment(row, model_case.rows) =
