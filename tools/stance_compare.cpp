@@ -11,12 +11,9 @@
 #include <stance/algorithm/center_of_mass.hpp>
 #include <stance/algorithm/kinematics.hpp>
 #include <stance/algorithm/momentum.hpp>
+#include <stance/trial/compare.hpp>
 #include <stance/trial/ground_reactions.hpp>
 #include <stance/trial/inverse_dynamics.hpp>
-#include <stance/trial/metrics.hpp>
-#include <stance/trial/muscles.hpp>
-#include <stance/trial/native_muscles.hpp>
-#include <stance/trial/analyze.hpp>
 #include <stance/trial/setup.hpp>
 #include <stance/io/osim.hpp>
 #include <stance/io/storage.hpp>
@@ -117,71 +114,6 @@ inline const FlagSpec kCompareFlags = {
     {"--group", "--momentum-group"},
     {"--strict", "--list-models", "--free-locked-coordinates"}};
 
-/// Generalized-force columns that sum chosen coordinates of the inverse dynamics.
-struct CoordinateGroups {
-  std::vector<std::string> names;
-  std::vector<std::vector<int>> coordinates;
-};
-
-/// One group per joint with coordinates, named after the joint; the root joint (the one on ground
-/// carrying translations) split into its translations ("residual_forces") and rotations
-/// ("residual_moments"): the residual actuators of the inverse dynamics, their own contributors.
-inline CoordinateGroups joint_groups(const Model<double>& model) {
-  CoordinateGroups g;
-  for (int b = 1; b < model.num_bodies(); ++b) {
-    const Joint<double>& joint = model.joints()[static_cast<std::size_t>(b)];
-    if (joint.dof() == 0) continue;
-    std::vector<int> translations, rotations;
-    for (int i = 0; i < joint.dof(); ++i)
-      (model.coordinate(joint.q_index() + i).kind == CoordinateKind::Translational ? translations : rotations)
-          .push_back(joint.q_index() + i);
-    if (model.body(b).parent == 0 && !translations.empty()) {
-      g.names.push_back("residual_forces");
-      g.coordinates.push_back(translations);
-      if (!rotations.empty()) {
-        g.names.push_back("residual_moments");
-        g.coordinates.push_back(rotations);
-      }
-    } else {
-      g.names.push_back(joint.name());
-      std::vector<int> all = translations;
-      all.insert(all.end(), rotations.begin(), rotations.end());
-      g.coordinates.push_back(all);
-    }
-  }
-  return g;
-}
-
-/// The name of the group holding `coordinate`, or "" if none does.
-inline std::string group_of(const Model<double>& model, const CoordinateGroups& groups, const std::string& coordinate) {
-  int index = -1;
-  try {
-    index = model.coordinate_index(coordinate);
-  } catch (const std::invalid_argument&) {
-    return "";
-  }
-  for (std::size_t k = 0; k < groups.names.size(); ++k)
-    if (std::find(groups.coordinates[k].begin(), groups.coordinates[k].end(), index) != groups.coordinates[k].end())
-      return groups.names[k];
-  return "";
-}
-
-/// What one contact model gave on the trial.
-struct ModelRun {
-  std::string model;
-  trial::TrialResult joints;                  ///< contributors: joint groups
-  std::optional<trial::TrialResult> muscles;  ///< contributors: muscle columns + the rest
-  std::vector<trial::ReactionComparison> comparisons;  ///< per contact
-  trial::ReactionErrors whole, late;          ///< stance 0–100 % and 80–100 %
-  double seconds = 0.0;
-};
-
-inline std::string side_of(const std::string& body) {
-  if (body.size() >= 2 && body.compare(body.size() - 2, 2, "_r") == 0) return "r";
-  if (body.size() >= 2 && body.compare(body.size() - 2, 2, "_l") == 0) return "l";
-  return "";
-}
-
 /// Writes `<name>_reactions.csv` (simulated and measured reaction and the CoP in the foot's frame per
 /// loaded frame and model),
 /// `<name>_contributions.csv` (mass-centre acceleration of every contributor per loaded frame and
@@ -190,7 +122,7 @@ inline std::string side_of(const std::string& body) {
 /// whole-body mass centre, kg·m²/s, per frame). Numbers with 17 significant digits.
 inline void write_csv_files(const std::string& directory, const std::string& name, const Model<double>& model,
                             const trial::TrialKinematics& kinematics, const std::vector<Eigen::Index>& rows,
-                            const std::vector<ModelRun>& runs, const std::vector<std::string>& momentum_groups, std::ostream& log) {
+                            const std::vector<trial::ContactModelRun>& runs, const std::vector<std::string>& momentum_groups, std::ostream& log) {
   namespace fs = std::filesystem;
   fs::create_directories(directory);
   const auto open = [&](const std::string& suffix) {
@@ -208,7 +140,7 @@ inline void write_csv_files(const std::string& directory, const std::string& nam
     for (const char* c : components) f << ",simulated_" << c;
     for (const char* c : components) f << ",measured_" << c;
     f << ",cop_foot_x,cop_foot_y,cop_foot_z\n";
-    for (const ModelRun& r : runs)
+    for (const trial::ContactModelRun& r : runs)
       for (const trial::ReactionComparison& c : r.comparisons)
         for (Eigen::Index i = 0; i < c.simulated.rows(); ++i) {
           f << r.model << "," << c.contact << "," << c.time[std::size_t(i)] << "," << c.percent[std::size_t(i)];
@@ -221,7 +153,7 @@ inline void write_csv_files(const std::string& directory, const std::string& nam
   {
     std::ofstream f = open("_contributions.csv");
     f << "model,contact,time,percent,contributor,ax,ay,az\n";
-    for (const ModelRun& r : runs)
+    for (const trial::ContactModelRun& r : runs)
       for (const trial::ReactionComparison& c : r.comparisons)
         for (const bool muscle_run : {false, true}) {
           if (muscle_run && !r.muscles) continue;
@@ -246,7 +178,7 @@ inline void write_csv_files(const std::string& directory, const std::string& nam
     for (const char* c : components) f << ",nrmse_" << c;
     f << ",nrmse_total_force,frames,body_weight_N,mass_kg\n";
     const double mass = model.total_mass(), weight = mass * model.gravity().norm();
-    for (const ModelRun& r : runs)
+    for (const trial::ContactModelRun& r : runs)
       for (const auto& [window, e] : {std::pair<const char*, const trial::ReactionErrors*>{"stance", &r.whole}, {"late_stance", &r.late}}) {
         f << r.model << "," << window;
         for (const auto* v : {&e->rms_difference, &e->rms_simulated, &e->rms_measured, &e->nrmse})
@@ -282,6 +214,47 @@ inline void write_csv_files(const std::string& directory, const std::string& nam
       f << "," << centroidal_momentum(model, data).angular.y() << "\n";
     }
   }
+}
+
+/// The comparison's choices from the command line (trial/compare.hpp ComparisonOptions).
+/// @throws UsageError for a bad flag, io::FileError for a missing muscle forces file.
+inline trial::ComparisonOptions comparison_options(const CommandLine& a, const io::OsimModel& osim) {
+  trial::ComparisonOptions options;
+  if (a.has("--moment-arms-dir") && !a.has("--muscle-forces"))
+    throw UsageError("--moment-arms-dir gives the moment arms of --muscle-forces: give the forces too");
+  if (!a.list("--group").empty() && !a.has("--muscle-forces")) throw UsageError("--group needs --muscle-forces");
+  if (a.has("--muscle-forces")) {
+    require_file(a.get("--muscle-forces"), "--muscle-forces");
+    options.muscles.forces_file = a.get("--muscle-forces");
+    options.muscles.moment_arms_dir = a.has("--moment-arms-dir") ? a.get("--moment-arms-dir") : "";
+    for (const std::string& g : a.list("--group")) {
+      auto [group, members] = parse_named_list("--group", g);
+      options.muscles.selection.groups.push_back(trial::MuscleGroup{std::move(group), std::move(members)});
+    }
+    if (!a.has("--moment-arms-dir") && osim.muscles.empty())
+      throw UsageError("--muscle-forces: model '" + osim.model.name() + "' has no muscles");
+  }
+  if (a.has("--models")) {
+    options.models = split_list(a.get("--models"));
+    for (const std::string& k : options.models) one_of("--models", k, contact_model_names());
+  }
+  options.force_threshold = parse_number(a, "--threshold", options.force_threshold);
+  if (options.force_threshold < 0.0) throw UsageError("--threshold must be >= 0 N");
+  options.threads = parse_positive_int(a, "--threads", 1);
+  options.free_locked_coordinates = a.on("--free-locked-coordinates");
+  const bool opensim = parse_choice(a, "--policy", {"paper", "opensim"}, "paper") == "opensim";
+  options.policy = opensim ? contact::ActivationPolicy::OpenSim : contact::ActivationPolicy::Paper;
+  if (a.has("--least-squares")) {
+    const std::string& text = a.get("--least-squares");
+    std::vector<double> w;
+    std::istringstream in(text);
+    std::string part;
+    while (std::getline(in, part, ':')) w.push_back(number_of("--least-squares", part));
+    if (w.size() != 3 || !(w[0] > 0.0 && w[1] > 0.0 && w[2] > 0.0))
+      throw UsageError("flag --least-squares: '" + text + "' is not three positive numbers WE:WC:WR");
+    options.least_squares = LeastSquaresWeights{w[0], w[1], w[2]};
+  }
+  return options;
 }
 
 }  // namespace
@@ -326,113 +299,13 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     const std::vector<Eigen::Index> rows = trial::every_nth_frame(id.num_frames(), parse_positive_int(a, "--step-interval", 1));
     const trial::TrialKinematics kinematics = trial::kinematics_of(id, files.kinematics_file());
 
-    // ---- contributors ------------------------------------------------------------------------
-    const CoordinateGroups groups = joint_groups(model);
-    const Eigen::MatrixXd& tau = id.generalized_forces;
-    const auto group_forces = [&groups, &tau](double, Eigen::Index row, Eigen::Ref<Eigen::MatrixXd> F) {
-      for (std::size_t k = 0; k < groups.names.size(); ++k)
-        for (int i : groups.coordinates[k]) F(i, static_cast<Eigen::Index>(k)) = tau(row, i);
-    };
-    // Muscle columns: forces along the model's paths (native), or moment-arm files x forces.
-    std::optional<trial::MuscleForces> muscles;
-    std::optional<trial::NativeMuscles> native;
-    io::Table native_forces;
-    trial::ExtraColumns native_columns;
-    if (a.has("--moment-arms-dir") && !a.has("--muscle-forces"))
-      throw UsageError("--moment-arms-dir gives the moment arms of --muscle-forces: give the forces too");
-    if (!a.list("--group").empty() && !a.has("--muscle-forces")) throw UsageError("--group needs --muscle-forces");
-    if (a.has("--muscle-forces")) {
-      require_file(a.get("--muscle-forces"), "--muscle-forces");
-      trial::MuscleSelection selection;
-      for (const std::string& g : a.list("--group")) {
-        auto [group, members] = parse_named_list("--group", g);
-        selection.groups.push_back(trial::MuscleGroup{std::move(group), std::move(members)});
-      }
-      if (a.has("--moment-arms-dir")) {
-        muscles.emplace(model, a.get("--muscle-forces"), a.get("--moment-arms-dir"), selection);
-      } else {
-        if (osim.muscles.empty()) throw UsageError("--muscle-forces: model '" + model.name() + "' has no muscles");
-        native.emplace(osim);
-        native_forces = io::read_storage(a.get("--muscle-forces"));
-        native->use_force_table(native_forces);
-        native_columns = native->extra(kinematics, selection);
-      }
-    }
-
-    // ---- every contact model -------------------------------------------------------------------
-    std::vector<std::string> kinds = contact_model_names();
-    if (a.has("--models")) {
-      kinds = split_list(a.get("--models"));
-      for (const std::string& k : kinds) one_of("--models", k, contact_model_names());
-    }
-    contact::ActivationParameters activation;
-    activation.force_threshold = parse_number(a, "--threshold", activation.force_threshold);
-    if (activation.force_threshold < 0.0) throw UsageError("--threshold must be >= 0 N");
-    trial::TrialOptions options;
-    options.threads = parse_positive_int(a, "--threads", 1);
-    options.engine.compute_qdd = false;
-    options.engine.couplers = osim.couplers;
-    options.engine.free_locked_coordinates = a.on("--free-locked-coordinates");
-    const std::string policy = parse_choice(a, "--policy", {"paper", "opensim"}, "paper");
-    options.engine.contacts.policy = policy == "opensim" ? contact::ActivationPolicy::OpenSim : contact::ActivationPolicy::Paper;
-    if (a.has("--least-squares")) {
-      const std::string& text = a.get("--least-squares");
-      std::vector<double> w;
-      std::istringstream in(text);
-      std::string part;
-      while (std::getline(in, part, ':')) w.push_back(number_of("--least-squares", part));
-      if (w.size() != 3 || !(w[0] > 0.0 && w[1] > 0.0 && w[2] > 0.0))
-        throw UsageError("flag --least-squares: '" + text + "' is not three positive numbers WE:WC:WR");
-      options.engine.contacts.least_squares = LeastSquaresWeights{w[0], w[1], w[2]};
-    }
-
-    std::vector<ModelRun> runs;
-    for (const std::string& kind : kinds) {
-      const auto start = std::chrono::steady_clock::now();
-      const std::vector<contact::Contact<double>> contacts =
-          trial::contacts_for_loads(*loads, contact::contact_model(kind), activation, trial::ContactNames::BodyName,
-                                    row_options_for_policy(policy));
-      ModelRun run;
-      run.model = kind;
-      trial::TrialOptions joint_options = options;
-      joint_options.extra.names = groups.names;
-      joint_options.extra.forces = group_forces;
-      run.joints = trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), nullptr, joint_options);
-      if (native) {
-        // The joint moments split into muscle columns and the rest: the same total, hence the same rows.
-        trial::TrialOptions muscle_options = options;
-        const Eigen::Index nm = static_cast<Eigen::Index>(native_columns.names.size());
-        muscle_options.extra.names = native_columns.names;
-        muscle_options.extra.names.push_back("joint_moments_minus_muscles");
-        const trial::ExtraColumns* base = &native_columns;
-        muscle_options.extra.make_forces = [base, nm, &tau]() -> trial::ExtraColumns::Forces {
-          trial::ExtraColumns::Forces f = base->make_forces();
-          return [f, nm, &tau](double t, Eigen::Index row, Eigen::Ref<Eigen::MatrixXd> F) {
-            f(t, row, F.leftCols(nm));
-            F.col(nm) = tau.row(row).transpose() - F.leftCols(nm).rowwise().sum();
-          };
-        };
-        run.muscles = trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), nullptr, muscle_options);
-      }
-      if (muscles) {
-        // The joint moments split into muscle columns and the rest: the same total, hence the same rows.
-        trial::TrialOptions muscle_options = options;
-        const trial::MuscleForces* mf = &*muscles;
-        const Eigen::Index nm = static_cast<Eigen::Index>(mf->names().size());
-        muscle_options.extra.names = mf->names();
-        muscle_options.extra.names.push_back("joint_moments_minus_muscles");
-        muscle_options.extra.forces = [mf, nm, &tau](double t, Eigen::Index row, Eigen::Ref<Eigen::MatrixXd> F) {
-          mf->forces(t, F.leftCols(nm));
-          F.col(nm) = tau.row(row).transpose() - F.leftCols(nm).rowwise().sum();
-        };
-        run.muscles = trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), nullptr, muscle_options);
-      }
-      for (std::size_t c = 0; c < contacts.size(); ++c) run.comparisons.push_back(trial::compare_reactions(run.joints, c, *loads));
-      run.whole = trial::reaction_errors(run.comparisons);
-      run.late = trial::reaction_errors(run.comparisons, 80.0, 100.0);
-      run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      runs.push_back(std::move(run));
-    }
+    // ---- the comparison: every contact model, with the muscle columns if given ------------------
+    const trial::ComparisonOptions options = comparison_options(a, osim);
+    const std::string policy = options.policy == contact::ActivationPolicy::OpenSim ? "opensim" : "paper";
+    const trial::ContactModelComparison comparison =
+        trial::compare_contact_models(osim, kinematics, rows, loads, id.generalized_forces, options);
+    const std::vector<trial::ContactModelRun>& runs = comparison.runs;
+    const trial::CoordinateGroups& groups = comparison.groups;
     const trial::TrialResult& first = runs.front().joints;
 
     // ---- tables --------------------------------------------------------------------------------
@@ -453,11 +326,11 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     out << "kinematics: " << id.kinematics << "\n";
     out << "ground reactions: " << id.ground_reactions << "\n";
     out << "sampling: " << first.sampling << "\n";
-    const LeastSquaresWeights& ls = options.engine.contacts.least_squares;
-    out << "activation: policy " << policy << ", threshold " << activation.force_threshold << " N; weighted least squares "
+    const LeastSquaresWeights& ls = options.least_squares;
+    out << "activation: policy " << policy << ", threshold " << options.force_threshold << " N; weighted least squares "
         << ls.equations << ":" << ls.constraints << ":" << ls.regularization << " (SinglePoint, MultiPoint)\n";
-    out << "locked coordinates: " << locked_coordinates_note(model, options.engine.free_locked_coordinates) << "\n";
-    if (!options.engine.free_locked_coordinates)
+    out << "locked coordinates: " << locked_coordinates_note(model, options.free_locked_coordinates) << "\n";
+    if (!options.free_locked_coordinates)
       for (const std::string& w : trial::locked_coordinate_warnings(model, kinematics, -std::numeric_limits<double>::infinity(),
                                                                     std::numeric_limits<double>::infinity()))
         out << "warning: " << w << "\n";
@@ -474,49 +347,36 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
       for (const auto& [b, e] : t.intervals) out << " [" << b << ", " << e << "] s";
       out << "\n";
     }
-    if (native) {
-      out << "muscles: " << native->size() << " muscles of the model along their own paths; " << native->description()
-          << "\n";
-    }
-    if (muscles) {
-      out << "muscles: " << muscles->description() << "\n";
+    if (comparison.muscle_source == trial::ComparisonMuscleSource::ModelPaths)
+      out << "muscles: " << comparison.muscle_count << " muscles of the model along their own paths; "
+          << comparison.muscle_description << "\n";
+    if (comparison.muscle_source == trial::ComparisonMuscleSource::MomentArmFiles) {
+      out << "muscles: " << comparison.muscle_description << "\n";
       out << "note: moment arms exist only for";
-      for (const std::string& c : muscles->coordinates()) out << " " << c;
+      for (const std::string& c : comparison.moment_arm_coordinates) out << " " << c;
       out << "; the muscle columns have no force on any other coordinate\n";
     }
     const std::string forces_moments = "        Fx(BW)     Fy(BW)     Fz(BW)  Mx(Nm/kg)  My(Nm/kg)  Mz(Nm/kg)\n";
     out << "\n## rms_difference: RMS(simulated total reaction - measured) about the CoP, stance of every foot (Hamner et al. 2013 Table 2)\nmodel   " << forces_moments;
-    for (const ModelRun& r : runs) row(r.model, scaled(r.whole.rms_difference), 3);
+    for (const trial::ContactModelRun& r : runs) row(r.model, scaled(r.whole.rms_difference), 3);
     out << "\n## rms_simulated: RMS of the simulated reaction itself (what the model can produce)\nmodel   " << forces_moments;
-    for (const ModelRun& r : runs) row(r.model, scaled(r.whole.rms_simulated), 3);
+    for (const trial::ContactModelRun& r : runs) row(r.model, scaled(r.whole.rms_simulated), 3);
     if (!runs.empty()) row("measured", scaled(runs.front().whole.rms_measured), 3);
     out << "\n## nrmse: RMS difference / peak |measured| per force component, and their vector sum (Dorn et al. 2012 Fig. 6)\n"
         << "model            Fx         Fy         Fz      total\n";
-    for (const ModelRun& r : runs) {
+    for (const trial::ContactModelRun& r : runs) {
       Eigen::Vector4d v;
       v << r.whole.nrmse.head<3>(), r.whole.total_force_nrmse;
       row(r.model, v, 3);
     }
     out << "\n## late_stance: RMS difference in 80-100 % of stance (toe-off)\nmodel   " << forces_moments;
-    for (const ModelRun& r : runs) row(r.model, scaled(r.late.rms_difference), 3);
+    for (const trial::ContactModelRun& r : runs) row(r.model, scaled(r.late.rms_difference), 3);
     if (!runs.empty()) row("measured", scaled(runs.front().late.rms_measured), 3);
 
     for (std::size_t c = 0; c < first.contacts.size(); ++c) {
       if (trial::contact_timing(first, c).loaded_frames == 0) continue;
-      const std::string side = side_of(first.contacts[c]);
-      std::vector<std::string> shown;
-      for (const char* coordinate : {"ankle_angle_", "knee_angle_"}) {
-        const std::string g = group_of(model, groups, coordinate + side);
-        if (!g.empty()) shown.push_back(g);
-      }
-      shown.push_back("gravity");
-      std::vector<std::string> muscle_columns;
-      if (muscles)
-        for (const std::string& m : muscles->names())
-          if (m != "other_muscles") muscle_columns.push_back(m);
-      if (native)
-        for (const std::string& m : native_columns.names)
-          if (m != "other_muscles" && m != trial::kRigidTendonVelocityColumn) muscle_columns.push_back(m);
+      const std::vector<std::string>& shown = comparison.shown_contributors[c];
+      const std::vector<std::string>& muscle_columns = comparison.muscle_columns;
       out << "\n## contributions_" << first.contacts[c] << ": mean mass-centre acceleration in the stance of " << first.contacts[c]
           << " (m/s^2; X fore-aft, Y vertical; Hamner et al. 2013 Fig. 5)\nmodel       ";
       std::size_t longest = 0;
@@ -526,7 +386,7 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
       for (const std::string& s : shown) out << std::setw(width) << (s + ".X") << std::setw(width) << (s + ".Y");
       for (const std::string& s : muscle_columns) out << std::setw(width) << (s + ".X") << std::setw(width) << (s + ".Y");
       out << "\n";
-      for (const ModelRun& r : runs) {
+      for (const trial::ContactModelRun& r : runs) {
         Eigen::VectorXd v(2 * static_cast<Eigen::Index>(shown.size() + muscle_columns.size()));
         Eigen::Index k = 0;
         for (const std::string& s : shown) {
@@ -545,7 +405,7 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
 
     out << "\n## invariants: max over frames and contributors\n"
         << "model       superposition_com(m/s^2)  superposition_reaction(N)  two_way_com(m/s^2)  seconds\n";
-    for (const ModelRun& r : runs) {
+    for (const trial::ContactModelRun& r : runs) {
       double sc = r.joints.max_superposition_com, sr = r.joints.max_superposition_reaction, tw = r.joints.max_com_two_way;
       if (r.muscles) {
         sc = std::max(sc, r.muscles->max_superposition_com);
@@ -560,7 +420,7 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     out << "\n## checks: sanity checks of every analysis (name, worst value, tolerance, verdict)\n";
     const trial::TrialCheck* failed = nullptr;
     std::string failed_run;
-    for (const ModelRun& r : runs)
+    for (const trial::ContactModelRun& r : runs)
       for (const bool muscle_run : {false, true}) {
         if (muscle_run && !r.muscles) continue;
         const std::string label = r.model + (muscle_run ? " (muscles)" : "");
@@ -582,7 +442,7 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     for (const std::string& w : id.warnings) out << "warning: " << w << "\n";
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
     double analysis = 0.0;
-    for (const ModelRun& r : runs) analysis += r.seconds;
+    for (const trial::ContactModelRun& r : runs) analysis += r.seconds;
     out << std::fixed << std::setprecision(3) << "time: " << seconds << " s in all, " << analysis << " s for the " << runs.size()
         << " contact models (" << options.threads << " thread(s))\n"
         << std::defaultfloat;
