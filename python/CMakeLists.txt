@@ -31,12 +31,16 @@ endif()
 
 if(STANCE_BUILD_TESTS)
   # pytest from the interpreter the module was built for, on the module of this build tree; the
-  # stance-iaa command's outputs are the reference of the IAA test.
+  # stance-iaa command's outputs are the reference of the IAA test, stance-compare's tables of the
+  # comparison's.
   add_test(NAME python_tests
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set(_stance_env "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" "STANCE_DATA=${PROJECT_SOURCE_DIR}/data")
   if(TARGET stance_iaa)
     list(APPEND _stance_env "STANCE_IAA=$<TARGET_FILE:stance_iaa>")
+  endif()
+  if(TARGET stance_compare)
+    list(APPEND _stance_env "STANCE_COMPARE=$<TARGET_FILE:stance_compare>")
   endif()
   set_tests_properties(python_tests PROPERTIES ENVIRONMENT "${_stance_env}")
 endif()

@@ -14,6 +14,7 @@
 #include <stance/io/storage.hpp>
 #include <stance/trial/actuator_forces.hpp>
 #include <stance/trial/analyze.hpp>
+#include <stance/trial/compare.hpp>
 #include <stance/trial/native_muscles.hpp>
 #include <stance/trial/ground_reactions.hpp>
 #include <stance/trial/kinematics.hpp>
@@ -26,6 +27,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -293,6 +295,358 @@ PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Pat
   return out;
 }
 
+// ---- the contact-model comparison (stance-compare) and the pandas views ----------------------------
+
+/// pandas, imported on first use: an ImportError that says what to install when it is missing.
+py::module_ pandas(const char* who) {
+  try {
+    return py::module_::import("pandas");
+  } catch (py::error_already_set& e) {
+    if (!e.matches(PyExc_ImportError)) throw;
+    throw py::import_error(std::string(who) + " needs pandas, which is not installed (Debian: apt-get install python3-pandas)");
+  }
+}
+
+/// Analysis.to_pandas: one row per frame (index "time", s), MultiIndex columns (contributor, axis).
+py::object analysis_to_pandas(const PyAnalysis& a, const std::string& what, const std::optional<std::string>& name) {
+  py::module_ pd = pandas("Analysis.to_pandas");
+  const py::ssize_t nf = static_cast<py::ssize_t>(a.result.frames.size());
+  const py::ssize_t k = static_cast<py::ssize_t>(a.result.contributors.size());
+  std::vector<std::string> axes;
+  Array values;
+  std::string axis_name = "axis";
+  if (what == "com") {
+    require(!name, "Analysis.to_pandas: 'com' takes no name");
+    axes = {"X", "Y", "Z"};
+    values = a.com;
+  } else if (what == "qdd") {
+    require(!name, "Analysis.to_pandas: 'qdd' takes no name");
+    require(a.result.qdd_computed, "Analysis.to_pandas: no coordinate accelerations (the analysis ran with qdd=False)");
+    axes = a.result.coordinates;
+    axis_name = "coordinate";
+    values = a.qdd;
+  } else if (what == "reactions" || what == "bodies") {
+    const py::dict& d = what == "reactions" ? a.reactions : a.bodies;
+    require(name.has_value(), "Analysis.to_pandas: '", what, "' needs name= (a ", what == "reactions" ? "contact" : "body", ")");
+    require(d.contains(py::str(*name)), "Analysis.to_pandas: '", *name, "' is not one of the analysis's ", what);
+    axes = what == "reactions" ? std::vector<std::string>{"Fx", "Fy", "Fz", "Mx", "My", "Mz"}
+                               : std::vector<std::string>{"X", "Y", "Z", "Ox", "Oy", "Oz"};
+    axis_name = "component";
+    values = d[py::str(*name)].cast<Array>();
+  } else {
+    throw std::invalid_argument("Analysis.to_pandas: what must be 'com', 'qdd', 'reactions' or 'bodies', got '" + what + "'");
+  }
+  const py::ssize_t na = static_cast<py::ssize_t>(axes.size());
+  py::object columns = pd.attr("MultiIndex").attr("from_product")(py::make_tuple(a.result.contributors, axes),
+                                                                   py::arg("names") = py::make_tuple("contributor", axis_name));
+  py::object index = pd.attr("Index")(a.times, py::arg("name") = "time");
+  return pd.attr("DataFrame")(values.reshape({nf, k * na}), py::arg("index") = index, py::arg("columns") = columns,
+                              py::arg("copy") = true);
+}
+
+/// The result of `compare_contact_models`: stance-compare's tables as arrays, one row per contact model.
+struct PyComparison {
+  PyModel model;
+  std::vector<std::string> models, contacts;
+  double mass = 0.0, body_weight = 0.0;
+  std::string kinematics, ground_reactions, sampling;
+  std::vector<std::string> warnings;
+  Array rms_difference, rms_simulated, rms_measured, nrmse, late_rms_difference, late_rms_measured, seconds, invariants;
+  py::dict contributions, contributors_shown;
+  py::dict analyses, muscle_analyses;
+  std::vector<std::pair<std::string, trial::TrialCheck>> checks;
+  std::vector<std::string> muscle_columns;
+
+  bool passed() const {
+    return std::all_of(checks.begin(), checks.end(), [](const auto& c) { return c.second.passed; });
+  }
+
+  py::object to_pandas() const {
+    py::module_ pd = pandas("Comparison.to_pandas");
+    py::list tables, columns;
+    const auto add = [&](const char* table, const Array& values, const std::vector<std::string>& names) {
+      tables.append(values);
+      for (const std::string& n : names) columns.append(py::make_tuple(table, n));
+    };
+    const std::vector<std::string> six = {"Fx", "Fy", "Fz", "Mx", "My", "Mz"};
+    add("rms_difference", rms_difference, six);
+    add("rms_simulated", rms_simulated, six);
+    add("nrmse", nrmse, {"Fx", "Fy", "Fz", "total"});
+    add("late_stance", late_rms_difference, six);
+    for (const std::string& c : contacts) {
+      Array v = contributions[py::str(c)].cast<Array>();
+      const auto names = contributors_shown[py::str(c)].cast<std::vector<std::string>>();
+      std::vector<std::string> labels;
+      for (const std::string& n : names)
+        for (const char* axis : {".X", ".Y", ".Z"}) labels.push_back(n + axis);
+      add(("contributions_" + c).c_str(), v.reshape({static_cast<py::ssize_t>(models.size()), static_cast<py::ssize_t>(labels.size())}),
+          labels);
+    }
+    py::object np = py::module_::import("numpy");
+    py::object values = np.attr("hstack")(tables);
+    py::object index = pd.attr("Index")(models, py::arg("name") = "model");
+    py::object mi = pd.attr("MultiIndex").attr("from_tuples")(columns, py::arg("names") = py::make_tuple("table", "column"));
+    return pd.attr("DataFrame")(values, py::arg("index") = index, py::arg("columns") = mi);
+  }
+};
+
+PyAnalysis analysis_of(const PyModel& model, trial::TrialResult result, const std::vector<std::string>& warnings) {
+  PyAnalysis a;
+  a.model = model;
+  a.result = std::move(result);
+  a.warnings = warnings;
+  a.assemble();
+  return a;
+}
+
+Array row_of(const Eigen::Matrix<double, 6, 1>& v, double weight, double mass) {
+  Array out(6);
+  auto o = out.mutable_unchecked<1>();
+  for (int k = 0; k < 6; ++k) o(k) = v(k) / (k < 3 ? weight : mass);
+  return out;
+}
+
+/// stance-compare's pipeline (tools/stance_compare.cpp) from files: the inverse dynamics under the
+/// measured loads, then trial::compare_contact_models.
+PyComparison compare_contact_models(const py::object& model_arg, const std::optional<Path>& coordinates_path,
+                                    const std::optional<Path>& q_path, const std::optional<Path>& u_path,
+                                    const std::optional<Path>& udot_path, const Path& loads_path,
+                                    std::optional<std::vector<std::string>> models, double threshold, const std::string& policy,
+                                    std::optional<std::vector<double>> least_squares, int step_interval, std::optional<double> t0,
+                                    std::optional<double> t1, std::optional<double> lowpass, std::optional<bool> in_degrees,
+                                    const std::string& grf, int threads, bool free_locked_coordinates,
+                                    const std::optional<Path>& muscle_forces, const std::optional<Path>& moment_arms_dir,
+                                    const py::dict& groups) {
+  const char* who = "compare_contact_models";
+  // The options before any file is read: a typo fails at once.
+  require(policy == "paper" || policy == "opensim", who, ": policy must be 'paper' or 'opensim', got '", policy, "'");
+  require(grf == "opensim" || grf == "linear" || grf == "cubic", who, ": grf must be 'opensim', 'linear' or 'cubic', got '", grf, "'");
+  require(threshold >= 0.0, who, ": threshold must be >= 0 N, got ", threshold);
+  require(threads >= 1, who, ": threads must be >= 1, got ", threads);
+  const bool tables = q_path || u_path || udot_path;
+  require(tables != coordinates_path.has_value(), who, ": give coordinates or all of q, u and udot, ",
+          tables ? "not both" : "got neither");
+  require(!lowpass || coordinates_path, who, ": lowpass applies to coordinates only (q, u and udot are used as given)");
+  require(!lowpass || *lowpass > 0.0, who, ": lowpass must be > 0 Hz");
+  require(muscle_forces || (!moment_arms_dir && groups.empty()), who, ": moment_arms_dir and groups need muscle_forces");
+  trial::ComparisonOptions options;
+  if (models) {
+    require(!models->empty(), who, ": models is empty (None: every contact model)");
+    for (const std::string& k : *models) (void)contact::contact_model(k);
+    options.models = *models;
+  }
+  options.force_threshold = threshold;
+  options.policy = policy == "opensim" ? contact::ActivationPolicy::OpenSim : contact::ActivationPolicy::Paper;
+  if (least_squares) {
+    require(least_squares->size() == 3, who, ": least_squares is (equations, constraints, regularization), got ",
+            least_squares->size(), " numbers");
+    options.least_squares = LeastSquaresWeights{(*least_squares)[0], (*least_squares)[1], (*least_squares)[2]};
+    options.least_squares.check();
+  }
+  options.threads = threads;
+  options.free_locked_coordinates = free_locked_coordinates;
+  if (muscle_forces) {
+    options.muscles.forces_file = muscle_forces->string();
+    if (moment_arms_dir) options.muscles.moment_arms_dir = moment_arms_dir->string();
+    for (const auto& [name, members] : groups)  // in the dict's order, the order of the columns
+      options.muscles.selection.groups.push_back(
+          trial::MuscleGroup{name.cast<std::string>(), members.cast<std::vector<std::string>>()});
+  }
+
+  PyComparison out;
+  if (py::isinstance<PyModel>(model_arg)) {
+    out.model = model_arg.cast<PyModel>();
+  } else {
+    out.model.file = model_arg.cast<Path>().string();
+    out.model.osim = std::make_shared<const io::OsimModel>(io::read_osim(out.model.file));
+  }
+  const io::OsimModel& osim = *out.model.osim;
+  const Model<double>& model = osim.model;
+  out.mass = model.total_mass();
+  out.body_weight = out.mass * model.gravity().norm();
+  trial::GroundReactionOptions grf_options{grf == "linear"  ? trial::GrfInterpolation::Linear
+                                           : grf == "cubic" ? trial::GrfInterpolation::NaturalCubic
+                                                            : trial::GrfInterpolation::OpenSim,
+                                           trial::kDefaultGrfExtrapolationLimit};
+  const auto loads = trial::read_ground_reactions(loads_path.string(), model, grf_options);
+  trial::InverseDynamicsOptions id_options;
+  const double inf = std::numeric_limits<double>::infinity();
+  id_options.time_begin = t0.value_or(-inf);
+  id_options.time_end = t1.value_or(inf);
+  require(id_options.time_begin <= id_options.time_end, who, ": t0 is after t1");
+  id_options.ground_reactions = loads;
+  if (in_degrees) id_options.angle_units = *in_degrees ? io::AngleUnits::Degrees : io::AngleUnits::Radians;
+  if (lowpass) id_options.lowpass_cutoff_hz = *lowpass;
+  trial::InverseDynamicsFiles files;
+  if (coordinates_path) files.coordinates = coordinates_path->string();
+  if (q_path) files.q = q_path->string();
+  if (u_path) files.u = u_path->string();
+  if (udot_path) files.udot = udot_path->string();
+
+  trial::ContactModelComparison c;
+  {
+    py::gil_scoped_release release;
+    const trial::InverseDynamicsResult id = trial::inverse_dynamics_of_files(model, files, id_options);
+    const std::vector<Eigen::Index> rows = trial::every_nth_frame(id.num_frames(), step_interval);
+    const trial::TrialKinematics kinematics = trial::kinematics_of(id, files.kinematics_file());
+    c = trial::compare_contact_models(osim, kinematics, rows, loads, id.generalized_forces, options);
+    out.kinematics = id.kinematics;
+    out.ground_reactions = id.ground_reactions;
+    if (!free_locked_coordinates)
+      out.warnings = trial::locked_coordinate_warnings(model, kinematics, -inf, inf);
+    out.warnings.insert(out.warnings.end(), id.warnings.begin(), id.warnings.end());
+  }
+  const trial::TrialResult& first = c.runs.front().joints;
+  out.sampling = first.sampling;
+  out.contacts = first.contacts;
+  out.muscle_columns = c.muscle_columns;
+  const py::ssize_t nm = static_cast<py::ssize_t>(c.runs.size());
+  out.rms_difference = Array({nm, py::ssize_t{6}});
+  out.rms_simulated = Array({nm, py::ssize_t{6}});
+  out.late_rms_difference = Array({nm, py::ssize_t{6}});
+  out.nrmse = Array({nm, py::ssize_t{4}});
+  out.seconds = Array(nm);
+  out.invariants = Array({nm, py::ssize_t{3}});
+  const double w = out.body_weight, m = out.mass;
+  out.rms_measured = row_of(c.runs.front().whole.rms_measured, w, m);
+  out.late_rms_measured = row_of(c.runs.front().late.rms_measured, w, m);
+  auto rd = out.rms_difference.mutable_unchecked<2>(), rs = out.rms_simulated.mutable_unchecked<2>(),
+       lr = out.late_rms_difference.mutable_unchecked<2>(), nr = out.nrmse.mutable_unchecked<2>(),
+       inv = out.invariants.mutable_unchecked<2>();
+  auto sec = out.seconds.mutable_unchecked<1>();
+  for (py::ssize_t i = 0; i < nm; ++i) {
+    const trial::ContactModelRun& r = c.runs[static_cast<std::size_t>(i)];
+    out.models.push_back(r.model);
+    for (int k = 0; k < 6; ++k) {
+      const double scale = k < 3 ? w : m;
+      rd(i, k) = r.whole.rms_difference(k) / scale;
+      rs(i, k) = r.whole.rms_simulated(k) / scale;
+      lr(i, k) = r.late.rms_difference(k) / scale;
+    }
+    for (int k = 0; k < 3; ++k) nr(i, k) = r.whole.nrmse(k);
+    nr(i, 3) = r.whole.total_force_nrmse;
+    sec(i) = r.seconds;
+    inv(i, 0) = r.joints.max_superposition_com;
+    inv(i, 1) = r.joints.max_superposition_reaction;
+    inv(i, 2) = r.joints.max_com_two_way;
+    if (r.muscles) {
+      inv(i, 0) = std::max(inv(i, 0), r.muscles->max_superposition_com);
+      inv(i, 1) = std::max(inv(i, 1), r.muscles->max_superposition_reaction);
+      inv(i, 2) = std::max(inv(i, 2), r.muscles->max_com_two_way);
+    }
+    for (const trial::TrialCheck& k : r.joints.checks.checks) out.checks.emplace_back(r.model, k);
+    if (r.muscles)
+      for (const trial::TrialCheck& k : r.muscles->checks.checks) out.checks.emplace_back(r.model + " (muscles)", k);
+  }
+  // Mean mass-centre contributions over each contact's stance: the joint groups shown and gravity,
+  // then the muscle columns (stance-compare's contributions_<contact> tables).
+  for (std::size_t ci = 0; ci < out.contacts.size(); ++ci) {
+    std::vector<std::string> names = c.shown_contributors[ci];
+    names.insert(names.end(), c.muscle_columns.begin(), c.muscle_columns.end());
+    Array v({nm, static_cast<py::ssize_t>(names.size()), py::ssize_t{3}});
+    auto vv = v.mutable_unchecked<3>();
+    const bool loaded = trial::contact_timing(first, ci).loaded_frames > 0;
+    for (py::ssize_t i = 0; i < nm; ++i) {
+      const trial::ContactModelRun& r = c.runs[static_cast<std::size_t>(i)];
+      for (std::size_t j = 0; j < names.size(); ++j) {
+        const bool muscle = j >= c.shown_contributors[ci].size();
+        const Eigen::Vector3d mean = loaded ? trial::mean_com_contribution(muscle ? *r.muscles : r.joints, ci, names[j])
+                                            : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+        for (int a = 0; a < 3; ++a) vv(i, static_cast<py::ssize_t>(j), a) = mean(a);
+      }
+    }
+    out.contributions[py::str(out.contacts[ci])] = v;
+    out.contributors_shown[py::str(out.contacts[ci])] = names;
+  }
+  for (trial::ContactModelRun& r : c.runs) {
+    out.analyses[py::str(r.model)] = analysis_of(out.model, std::move(r.joints), out.warnings);
+    if (r.muscles) out.muscle_analyses[py::str(r.model)] = analysis_of(out.model, std::move(*r.muscles), out.warnings);
+  }
+  return out;
+}
+
+/// The comparison's bindings and Analysis.to_pandas, after Analysis and Check are registered.
+void bind_comparison(py::module_& m) {
+  auto analysis = py::reinterpret_borrow<py::class_<PyAnalysis>>(m.attr("Analysis"));
+  analysis.def("to_pandas", &analysis_to_pandas, py::arg("what") = "com", py::arg("name") = py::none(),
+               R"(A pandas DataFrame (needs pandas; ImportError without it): one row per frame, index 'time' (s),
+MultiIndex columns (contributor, axis). what: 'com' (axis X Y Z, m/s^2), 'qdd' (axis = coordinate),
+'reactions' with name=<contact> (Fx Fy Fz N, Mx My Mz N*m) or 'bodies' with name=<body> (X Y Z Ox Oy Oz).
+df['gravity', 'Y'] is a column; df.xs('Y', axis=1, level='axis') every contributor's vertical one.
+The values are a copy.)");
+
+  py::class_<PyComparison>(m, "Comparison",
+                           "The result of stance.compare_contact_models: stance-compare's tables, one row per contact model.")
+      .def_property_readonly("models", [](const PyComparison& c) { return c.models; }, "Contact model names, the rows (m).")
+      .def_property_readonly("contacts", [](const PyComparison& c) { return c.contacts; }, "Contact names (the feet's bodies).")
+      .def_property_readonly("mass", [](const PyComparison& c) { return c.mass; }, "Model mass, kg.")
+      .def_property_readonly("body_weight", [](const PyComparison& c) { return c.body_weight; }, "mass * |g|, N.")
+      .def_property_readonly("rms_difference", [](const PyComparison& c) { return c.rms_difference; },
+                             "RMS(simulated total reaction - measured) about the CoP over every foot's stance, shape (m, 6): "
+                             "Fx Fy Fz in body weights, Mx My Mz in N*m/kg (Hamner et al. 2013 Table 2).")
+      .def_property_readonly("rms_simulated", [](const PyComparison& c) { return c.rms_simulated; },
+                             "RMS of the simulated reaction itself, shape (m, 6), units of rms_difference.")
+      .def_property_readonly("rms_measured", [](const PyComparison& c) { return c.rms_measured; },
+                             "RMS of the measured reaction, shape (6,), units of rms_difference.")
+      .def_property_readonly("nrmse", [](const PyComparison& c) { return c.nrmse; },
+                             "RMS difference / peak |measured| of Fx Fy Fz and their vector sum, shape (m, 4) (Dorn et al. "
+                             "2012 Fig. 6).")
+      .def_property_readonly("late_rms_difference", [](const PyComparison& c) { return c.late_rms_difference; },
+                             "rms_difference over 80-100 % of stance (toe-off), shape (m, 6).")
+      .def_property_readonly("late_rms_measured", [](const PyComparison& c) { return c.late_rms_measured; },
+                             "rms_measured over 80-100 % of stance, shape (6,).")
+      .def_property_readonly("contributions", [](const PyComparison& c) { return c.contributions; },
+                             "Per contact: mean mass-centre acceleration over its stance (m/s^2, ground X Y Z) of the "
+                             "contributors contributors_shown[contact], shape (m, len(contributors_shown[contact]), 3); NaN "
+                             "for a contact never loaded (Hamner et al. 2013 Fig. 5).")
+      .def_property_readonly("contributors_shown", [](const PyComparison& c) { return c.contributors_shown; },
+                             "Per contact: the ankle and knee joint groups of its side, gravity, then the muscle columns.")
+      .def_property_readonly("muscle_columns", [](const PyComparison& c) { return c.muscle_columns; },
+                             "The muscle contributors shown (none without muscle_forces).")
+      .def_property_readonly("invariants", [](const PyComparison& c) { return c.invariants; },
+                             "Max over frames and contributors of the superposition error of the mass centre (m/s^2) and of "
+                             "the reactions (N) and the two-way mass-centre difference (m/s^2), shape (m, 3).")
+      .def_property_readonly("seconds", [](const PyComparison& c) { return c.seconds; }, "Wall time per model, s, shape (m,).")
+      .def_property_readonly("analyses", [](const PyComparison& c) { return c.analyses; },
+                             "Per model: its Analysis with the joint groups as contributors (qdd None).")
+      .def_property_readonly("muscle_analyses", [](const PyComparison& c) { return c.muscle_analyses; },
+                             "Per model, with muscle_forces: its Analysis with the muscle columns and "
+                             "'joint_moments_minus_muscles' (the same total and rows); else empty.")
+      .def_property_readonly("checks", [](const PyComparison& c) { return c.checks; },
+                             "(label, Check) of every analysis: label is the model, or '<model> (muscles)'.")
+      .def_property_readonly("passed", &PyComparison::passed, "Every check passed.")
+      .def_property_readonly("warnings", [](const PyComparison& c) { return c.warnings; })
+      .def_property_readonly("kinematics", [](const PyComparison& c) { return c.kinematics; }, "How q, u and u-dot were obtained.")
+      .def_property_readonly("ground_reactions", [](const PyComparison& c) { return c.ground_reactions; })
+      .def_property_readonly("sampling", [](const PyComparison& c) { return c.sampling; })
+      .def_property_readonly("model", [](const PyComparison& c) { return c.model; })
+      .def("to_pandas", &PyComparison::to_pandas,
+           R"(A pandas DataFrame (needs pandas): one row per contact model (index 'model'), MultiIndex columns
+(table, column): tables rms_difference, rms_simulated, late_stance (columns Fx..Mz), nrmse (Fx Fy Fz
+total) and contributions_<contact> (columns '<contributor>.X/.Y/.Z'), as stance-compare prints them.)")
+      .def("__repr__", [](const PyComparison& c) {
+        return "<stance.Comparison of " + std::to_string(c.models.size()) + " contact models on model '" +
+               c.model.model().name() + "'>";
+      });
+
+  m.def("compare_contact_models", &compare_contact_models, py::arg("model"), py::kw_only(), py::arg("coordinates") = py::none(),
+        py::arg("q") = py::none(), py::arg("u") = py::none(), py::arg("udot") = py::none(), py::arg("loads"),
+        py::arg("models") = py::none(), py::arg("threshold") = 5.0, py::arg("policy") = "paper",
+        py::arg("least_squares") = py::none(), py::arg("step_interval") = 1, py::arg("t0") = py::none(), py::arg("t1") = py::none(),
+        py::arg("lowpass") = py::none(), py::arg("in_degrees") = py::none(), py::arg("grf") = "opensim", py::arg("threads") = 1,
+        py::arg("free_locked_coordinates") = false, py::arg("muscle_forces") = py::none(), py::arg("moment_arms_dir") = py::none(),
+        py::arg("groups") = py::dict(),
+        R"(The contact models compared on one trial, as `stance-compare` with the same flags (its tables as arrays).
+model: a .osim path or a stance.Model. Inverse dynamics of coordinates (an IK .mot, optional lowpass in Hz)
+or of q, u and udot tables (used as given; in_degrees overrides their header) under the measured loads
+(an ExternalLoads XML: the i-th load is the i-th contact) gives the joint moments, grouped by joint as
+contributors; then every contact model in models (None: all, stance-compare --list-models) replaces the
+measured reaction. least_squares: (equations, constraints, regularization) weights of the weighted models
+(default 1000, 100, 1). muscle_forces: a muscle force table applied along the model's paths, or with
+moment_arms_dir along MuscleAnalysis moment arms; groups: {name: [muscles]}. The GIL is released during
+the analyses; results are identical for any threads. Returns a Comparison (docs/python.md).)");
+}
+
 }  // namespace
 }  // namespace stance::python
 
@@ -517,4 +871,6 @@ frames the table rows in [t0, t1] (None: the table's ends), every step_interval-
 0.65 and 0.01 m. strict: a failed sanity check raises RuntimeError with its message (name, worst frame's
 time, value, tolerance). The GIL is released during the analysis; results are identical for any threads.
 Returns an Analysis (arrays: docs/python.md).)");
+
+  bind_comparison(m);
 }

@@ -37,3 +37,13 @@ def stance_iaa():
         pytest.fail("STANCE_IAA is not set: run these tests through ctest (python_tests), or set it to stance-iaa")
     assert pathlib.Path(path).is_file(), path
     return path
+
+
+@pytest.fixture(scope="session")
+def stance_compare():
+    """The stance-compare executable of this build (ctest sets STANCE_COMPARE); its tables are the reference."""
+    path = os.environ.get("STANCE_COMPARE")
+    if not path:
+        pytest.fail("STANCE_COMPARE is not set: run these tests through ctest (python_tests), or set it to stance-compare")
+    assert pathlib.Path(path).is_file(), path
+    return path
