@@ -7,10 +7,11 @@ STANCE_BUILD_DIR="${STANCE_BUILD_DIR:-$STANCE_ROOT/build}"
 # Debian packages stance's build, tests, benchmarks and demo need (python3: scripts/check_layers.py,
 # run by ctest; python3-matplotlib: the demo's plots and the test that checks them; clang and its
 # runtime libraries: scripts/fuzz and scripts/sanitize, ThreadSanitizer included; pybind11-dev,
-# python3-dev, python3-numpy: the Python module, python3-pytest: its tests, docs/python.md).
+# python3-dev, python3-numpy: the Python module, python3-pytest: its tests, docs/python.md;
+# python3-pandas: the module's optional to_pandas, tested when present).
 STANCE_PACKAGES=(cmake make g++ pkg-config libeigen3-dev catch2 libbenchmark-dev libsimbody-dev
   libpugixml-dev python3 python3-matplotlib clang libclang-rt-14-dev pybind11-dev python3-dev python3-numpy
-  python3-pytest)
+  python3-pytest python3-pandas)
 
 stance_install_dependencies() {
   local missing=()
