@@ -196,7 +196,10 @@ PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Pat
                                  std::optional<double> mu, std::optional<double> radius, bool all_rows_on, int max_passes,
                                  int step_interval, std::optional<double> t0, std::optional<double> t1, int threads,
                                  std::optional<double> lowpass, const std::vector<std::string>& bodies, bool compute_qdd,
-                                 bool free_locked_coordinates, const std::string& grf, bool strict) {
+                                 bool free_locked_coordinates, const std::string& grf, bool strict,
+                                 const std::optional<Path>& muscle_forces_path, const std::optional<Path>& forces_path,
+                                 const std::optional<Path>& moment_arms_path, const std::optional<std::vector<std::string>>& muscle_names,
+                                 const py::dict& groups) {
   const std::string model_file = model_path.string();
   const std::optional<std::string> states = text(states_path), coordinates = text(coordinates_path),
                                    loads_file = text(loads_path), controls_file = text(controls_path);
@@ -207,6 +210,17 @@ PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Pat
   require(!lowpass || coordinates, "induced_accelerations: lowpass applies to coordinates only (states are used as given)");
   require(grf == "opensim" || grf == "linear" || grf == "cubic", "induced_accelerations: grf must be 'opensim', 'linear' or "
           "'cubic', got '", grf, "'");
+  // Muscle contributors from files (as stance-iaa --muscle-forces, or --forces with --moment-arms-dir).
+  require(forces_path.has_value() == moment_arms_path.has_value(), "induced_accelerations: muscle contributors from moment "
+          "arms need both forces (a muscle force table) and moment_arms_dir");
+  require(!(muscle_forces_path && forces_path), "induced_accelerations: give muscle_forces (along the model's paths) or forces "
+          "with moment_arms_dir (along MuscleAnalysis moment arms), not both");
+  trial::MuscleSelection selection;
+  if (muscle_names) selection.muscles = *muscle_names;
+  for (const auto& [name, members] : groups)  // in the dict's order, the order of the columns
+    selection.groups.push_back(trial::MuscleGroup{name.cast<std::string>(), members.cast<std::vector<std::string>>()});
+  require(!muscle_names || forces_path, "induced_accelerations: muscles (the columns of the moment-arm files) needs forces and "
+          "moment_arms_dir");
   // The options' names before any file is read: a typo fails at once.
   const contact::ActivationPolicy activation = activation_policy(policy, all_rows_on);
   const contact::ContactModelEntry<double>& contact_entry = contact::contact_model(contact_kind);
@@ -250,12 +264,35 @@ PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Pat
              : trial::kinematics_from_coordinates(model, io::read_storage(*coordinates), lowpass);
   // The model's muscles, as the command computes them: from the muscle states of a states table that
   // has them (trial/native_muscles.hpp); otherwise 'total' lacks them, and a warning says so.
+  // With muscle_forces, the forces of that table instead; with forces and moment_arms_dir, moment
+  // arms x forces on the coordinates that have a moment-arm file (trial/muscles.hpp) instead of the model's muscles.
   trial::NativeMuscles native(*out.model.osim);
-  const bool native_muscles = native.size() > 0 && states_table && native.has_muscle_states(*states_table);
-  if (native_muscles) native.use_states(*states_table);
-  else if (muscles > 0)
-    out.warnings.push_back("'total' lacks the forces of " + std::to_string(muscles) + " muscles: muscle forces come from the "
-                           "muscle states, and the kinematics have none; the contact rows decided from it may differ");
+  std::optional<io::Table> muscle_force_table;
+  std::optional<trial::MuscleForces> arm_muscles;
+  bool native_muscles = false;
+  if (forces_path) {
+    arm_muscles.emplace(model, forces_path->string(), moment_arms_path->string(), selection);
+    std::string without;
+    for (const Coordinate<double>& c : model.coordinates())
+      if (std::find(arm_muscles->coordinates().begin(), arm_muscles->coordinates().end(), c.name) == arm_muscles->coordinates().end())
+        without += (without.empty() ? "" : ", ") + c.name;
+    if (!without.empty())
+      out.warnings.push_back("muscle forces on coordinates without a moment-arm file (" + without +
+                             "): none, in every muscle column and in 'total'");
+  } else if (muscle_forces_path) {
+    require(native.size() > 0, "induced_accelerations: muscle_forces: model '", model.name(), "' has no muscles");
+    muscle_force_table = io::read_storage(muscle_forces_path->string());
+    native.use_force_table(*muscle_force_table);
+    native_muscles = true;
+  } else {
+    native_muscles = native.size() > 0 && states_table && native.has_muscle_states(*states_table);
+    if (native_muscles) native.use_states(*states_table);
+    else if (muscles > 0)
+      out.warnings.push_back("'total' lacks the forces of " + std::to_string(muscles) + " muscles: muscle forces come from the "
+                             "muscle states, and the kinematics have none; the contact rows decided from it may differ");
+  }
+  require(selection.groups.empty() || native_muscles || arm_muscles, "induced_accelerations: groups need muscle contributors: "
+          "muscle states in the states table, muscle_forces, or forces with moment_arms_dir");
   const double inf = std::numeric_limits<double>::infinity();
   const double begin = t0.value_or(-inf), end = t1.value_or(inf);
   trial::require_time_range(kinematics.time, begin, end, kinematics.file);
@@ -285,7 +322,8 @@ PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Pat
   options.engine.free_locked_coordinates = free_locked_coordinates;
   options.threads = threads;
   options.strict_checks = strict;
-  if (native_muscles) options.extra = native.extra(kinematics);
+  if (arm_muscles) options.extra = arm_muscles->extra();
+  else if (native_muscles) options.extra = native.extra(kinematics, selection);
   {
     py::gil_scoped_release release;
     out.result = trial::analyze_trial(model, kinematics, rows, contacts, loads.get(), &actuators, options);
@@ -863,13 +901,20 @@ with the library's messages. See docs/python.md.)";
         py::arg("step_interval") = 1, py::arg("t0") = py::none(), py::arg("t1") = py::none(), py::arg("threads") = 1,
         py::arg("lowpass") = py::none(), py::arg("bodies") = std::vector<std::string>{}, py::arg("qdd") = true,
         py::arg("free_locked_coordinates") = false, py::arg("grf") = "opensim", py::arg("strict") = false,
+        py::arg("muscle_forces") = py::none(), py::arg("forces") = py::none(), py::arg("moment_arms_dir") = py::none(),
+        py::arg("muscles") = py::none(), py::arg("groups") = py::dict(),
         R"(The induced acceleration analysis of a trial from OpenSim files, as `stance-iaa` with the same flags:
 states (q and u by column) or coordinates (u from splines, optional lowpass in Hz); loads an ExternalLoads
 XML, one contact of model `contact` (stance-iaa --list-models) per ExternalForce, named after it;
 actuators extra actuator set files beside the model's own, driven by controls (a ControlSet XML);
 frames the table rows in [t0, t1] (None: the table's ends), every step_interval-th; mu and radius None:
 0.65 and 0.01 m. strict: a failed sanity check raises RuntimeError with its message (name, worst frame's
-time, value, tolerance). The GIL is released during the analysis; results are identical for any threads.
+time, value, tolerance). The model's muscles are contributors when the states carry their states;
+muscle_forces: a muscle force table (Static Optimization _force.sto, CMC _Actuation_force.sto) applied
+along the model's paths instead (stance-iaa --muscle-forces); forces with moment_arms_dir: a force table
+times MuscleAnalysis moment arms, on the coordinates with a moment-arm file (--forces --moment-arms-dir),
+muscles= the columns kept. groups: {name: [muscles]} columns summing muscles (the rest: 'other_muscles').
+The GIL is released during the analysis; results are identical for any threads.
 Returns an Analysis (arrays: docs/python.md).)");
 
   bind_comparison(m);
