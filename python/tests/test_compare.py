@@ -158,3 +158,15 @@ def test_a_model_object_and_threads_give_the_same_numbers():
         assert np.array_equal(getattr(one, name), getattr(two, name)), name
     assert np.array_equal(one.contributions["calcn_l"], two.contributions["calcn_l"])
     assert math.isclose(one.body_weight, one.mass * np.linalg.norm(one.model.gravity), rel_tol=1e-15)
+
+
+def test_compare_example_runs(tmp_path):
+    # examples/python/compare_contact_models.py as a user runs it: the nrmse table and the plot.
+    import os
+    import sys
+    from conftest import ROOT
+    png = tmp_path / "compare.png"
+    run = subprocess.run([sys.executable, str(ROOT / "examples" / "python" / "compare_contact_models.py"), str(png)], check=True,
+                         capture_output=True, text=True, env=dict(os.environ))
+    assert "nrmse" in run.stdout and "rolling " in run.stdout
+    assert "matplotlib is not installed" in run.stdout or png.stat().st_size > 10000
