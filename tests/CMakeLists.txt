@@ -200,7 +200,7 @@ if(TARGET stance::osim)
   endif()
 
   set(STANCE_TRIAL_TESTS test_iaa_trial.cpp test_trial_checks.cpp test_iaa_muscles.cpp test_trial_setup.cpp test_iaa_outputs.cpp
-      test_native_muscles.cpp)
+      test_native_muscles.cpp test_trial_compare.cpp)
   add_executable(stance_iaa_trial_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_TRIAL_TESTS})
   target_link_libraries(stance_iaa_trial_tests PRIVATE stance::osim stance_tool_programs Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_iaa_trial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
