@@ -273,9 +273,9 @@ PyAnalysis induced_accelerations(const Path& model_path, const std::optional<Pat
   if (forces_path) {
     arm_muscles.emplace(model, forces_path->string(), moment_arms_path->string(), selection);
     std::string without;
+    const std::vector<std::string>& with = arm_muscles->coordinates();
     for (const Coordinate<double>& c : model.coordinates())
-      if (std::find(arm_muscles->coordinates().begin(), arm_muscles->coordinates().end(), c.name) == arm_muscles->coordinates().end())
-        without += (without.empty() ? "" : ", ") + c.name;
+      if (std::find(with.begin(), with.end(), c.name) == with.end()) without += (without.empty() ? "" : ", ") + c.name;
     if (!without.empty())
       out.warnings.push_back("muscle forces on coordinates without a moment-arm file (" + without +
                              "): none, in every muscle column and in 'total'");
@@ -375,8 +375,9 @@ py::object analysis_to_pandas(const PyAnalysis& a, const std::string& what, cons
     throw std::invalid_argument("Analysis.to_pandas: what must be 'com', 'qdd', 'reactions' or 'bodies', got '" + what + "'");
   }
   const py::ssize_t na = static_cast<py::ssize_t>(axes.size());
-  py::object columns = pd.attr("MultiIndex").attr("from_product")(py::make_tuple(a.result.contributors, axes),
-                                                                   py::arg("names") = py::make_tuple("contributor", axis_name));
+  py::object columns = pd.attr("MultiIndex")
+                           .attr("from_product")(py::make_tuple(a.result.contributors, axes),
+                                                 py::arg("names") = py::make_tuple("contributor", axis_name));
   py::object index = pd.attr("Index")(a.times, py::arg("name") = "time");
   return pd.attr("DataFrame")(values.reshape({nf, k * na}), py::arg("index") = index, py::arg("columns") = columns,
                               py::arg("copy") = true);
@@ -417,8 +418,8 @@ struct PyComparison {
       std::vector<std::string> labels;
       for (const std::string& n : names)
         for (const char* axis : {".X", ".Y", ".Z"}) labels.push_back(n + axis);
-      add(("contributions_" + c).c_str(), v.reshape({static_cast<py::ssize_t>(models.size()), static_cast<py::ssize_t>(labels.size())}),
-          labels);
+      add(("contributions_" + c).c_str(),
+          v.reshape({static_cast<py::ssize_t>(models.size()), static_cast<py::ssize_t>(labels.size())}), labels);
     }
     py::object np = py::module_::import("numpy");
     py::object values = np.attr("hstack")(tables);
@@ -458,7 +459,8 @@ PyComparison compare_contact_models(const py::object& model_arg, const std::opti
   const char* who = "compare_contact_models";
   // The options before any file is read: a typo fails at once.
   require(policy == "paper" || policy == "opensim", who, ": policy must be 'paper' or 'opensim', got '", policy, "'");
-  require(grf == "opensim" || grf == "linear" || grf == "cubic", who, ": grf must be 'opensim', 'linear' or 'cubic', got '", grf, "'");
+  require(grf == "opensim" || grf == "linear" || grf == "cubic", who, ": grf must be 'opensim', 'linear' or 'cubic', got '", grf,
+          "'");
   require(threshold >= 0.0, who, ": threshold must be >= 0 N, got ", threshold);
   require(threads >= 1, who, ": threads must be >= 1, got ", threads);
   const bool tables = q_path || u_path || udot_path;
@@ -530,8 +532,7 @@ PyComparison compare_contact_models(const py::object& model_arg, const std::opti
     c = trial::compare_contact_models(osim, kinematics, rows, loads, id.generalized_forces, options);
     out.kinematics = id.kinematics;
     out.ground_reactions = id.ground_reactions;
-    if (!free_locked_coordinates)
-      out.warnings = trial::locked_coordinate_warnings(model, kinematics, -inf, inf);
+    if (!free_locked_coordinates) out.warnings = trial::locked_coordinate_warnings(model, kinematics, -inf, inf);
     out.warnings.insert(out.warnings.end(), id.warnings.begin(), id.warnings.end());
   }
   const trial::TrialResult& first = c.runs.front().joints;
@@ -615,46 +616,65 @@ The values are a copy.)");
 
   py::class_<PyComparison>(m, "Comparison",
                            "The result of stance.compare_contact_models: stance-compare's tables, one row per contact model.")
-      .def_property_readonly("models", [](const PyComparison& c) { return c.models; }, "Contact model names, the rows (m).")
-      .def_property_readonly("contacts", [](const PyComparison& c) { return c.contacts; }, "Contact names (the feet's bodies).")
-      .def_property_readonly("mass", [](const PyComparison& c) { return c.mass; }, "Model mass, kg.")
-      .def_property_readonly("body_weight", [](const PyComparison& c) { return c.body_weight; }, "mass * |g|, N.")
-      .def_property_readonly("rms_difference", [](const PyComparison& c) { return c.rms_difference; },
-                             "RMS(simulated total reaction - measured) about the CoP over every foot's stance, shape (m, 6): "
-                             "Fx Fy Fz in body weights, Mx My Mz in N*m/kg (Hamner et al. 2013 Table 2).")
-      .def_property_readonly("rms_simulated", [](const PyComparison& c) { return c.rms_simulated; },
-                             "RMS of the simulated reaction itself, shape (m, 6), units of rms_difference.")
-      .def_property_readonly("rms_measured", [](const PyComparison& c) { return c.rms_measured; },
-                             "RMS of the measured reaction, shape (6,), units of rms_difference.")
-      .def_property_readonly("nrmse", [](const PyComparison& c) { return c.nrmse; },
-                             "RMS difference / peak |measured| of Fx Fy Fz and their vector sum, shape (m, 4) (Dorn et al. "
-                             "2012 Fig. 6).")
-      .def_property_readonly("late_rms_difference", [](const PyComparison& c) { return c.late_rms_difference; },
-                             "rms_difference over 80-100 % of stance (toe-off), shape (m, 6).")
-      .def_property_readonly("late_rms_measured", [](const PyComparison& c) { return c.late_rms_measured; },
-                             "rms_measured over 80-100 % of stance, shape (6,).")
-      .def_property_readonly("contributions", [](const PyComparison& c) { return c.contributions; },
-                             "Per contact: mean mass-centre acceleration over its stance (m/s^2, ground X Y Z) of the "
-                             "contributors contributors_shown[contact], shape (m, len(contributors_shown[contact]), 3); NaN "
-                             "for a contact never loaded (Hamner et al. 2013 Fig. 5).")
-      .def_property_readonly("contributors_shown", [](const PyComparison& c) { return c.contributors_shown; },
-                             "Per contact: the ankle and knee joint groups of its side, gravity, then the muscle columns.")
-      .def_property_readonly("muscle_columns", [](const PyComparison& c) { return c.muscle_columns; },
-                             "The muscle contributors shown (none without muscle_forces).")
-      .def_property_readonly("invariants", [](const PyComparison& c) { return c.invariants; },
-                             "Max over frames and contributors of the superposition error of the mass centre (m/s^2) and of "
-                             "the reactions (N) and the two-way mass-centre difference (m/s^2), shape (m, 3).")
-      .def_property_readonly("seconds", [](const PyComparison& c) { return c.seconds; }, "Wall time per model, s, shape (m,).")
-      .def_property_readonly("analyses", [](const PyComparison& c) { return c.analyses; },
-                             "Per model: its Analysis with the joint groups as contributors (qdd None).")
-      .def_property_readonly("muscle_analyses", [](const PyComparison& c) { return c.muscle_analyses; },
-                             "Per model, with muscle_forces: its Analysis with the muscle columns and "
-                             "'joint_moments_minus_muscles' (the same total and rows); else empty.")
-      .def_property_readonly("checks", [](const PyComparison& c) { return c.checks; },
-                             "(label, Check) of every analysis: label is the model, or '<model> (muscles)'.")
+      .def_property_readonly(
+          "models", [](const PyComparison& c) { return c.models; }, "Contact model names, the rows (m).")
+      .def_property_readonly(
+          "contacts", [](const PyComparison& c) { return c.contacts; }, "Contact names (the feet's bodies).")
+      .def_property_readonly(
+          "mass", [](const PyComparison& c) { return c.mass; }, "Model mass, kg.")
+      .def_property_readonly(
+          "body_weight", [](const PyComparison& c) { return c.body_weight; }, "mass * |g|, N.")
+      .def_property_readonly(
+          "rms_difference", [](const PyComparison& c) { return c.rms_difference; },
+          "RMS(simulated total reaction - measured) about the CoP over every foot's stance, shape (m, 6): "
+          "Fx Fy Fz in body weights, Mx My Mz in N*m/kg (Hamner et al. 2013 Table 2).")
+      .def_property_readonly(
+          "rms_simulated", [](const PyComparison& c) { return c.rms_simulated; },
+          "RMS of the simulated reaction itself, shape (m, 6), units of rms_difference.")
+      .def_property_readonly(
+          "rms_measured", [](const PyComparison& c) { return c.rms_measured; },
+          "RMS of the measured reaction, shape (6,), units of rms_difference.")
+      .def_property_readonly(
+          "nrmse", [](const PyComparison& c) { return c.nrmse; },
+          "RMS difference / peak |measured| of Fx Fy Fz and their vector sum, shape (m, 4) (Dorn et al. "
+          "2012 Fig. 6).")
+      .def_property_readonly(
+          "late_rms_difference", [](const PyComparison& c) { return c.late_rms_difference; },
+          "rms_difference over 80-100 % of stance (toe-off), shape (m, 6).")
+      .def_property_readonly(
+          "late_rms_measured", [](const PyComparison& c) { return c.late_rms_measured; },
+          "rms_measured over 80-100 % of stance, shape (6,).")
+      .def_property_readonly(
+          "contributions", [](const PyComparison& c) { return c.contributions; },
+          "Per contact: mean mass-centre acceleration over its stance (m/s^2, ground X Y Z) of the "
+          "contributors contributors_shown[contact], shape (m, len(contributors_shown[contact]), 3); NaN "
+          "for a contact never loaded (Hamner et al. 2013 Fig. 5).")
+      .def_property_readonly(
+          "contributors_shown", [](const PyComparison& c) { return c.contributors_shown; },
+          "Per contact: the ankle and knee joint groups of its side, gravity, then the muscle columns.")
+      .def_property_readonly(
+          "muscle_columns", [](const PyComparison& c) { return c.muscle_columns; },
+          "The muscle contributors shown (none without muscle_forces).")
+      .def_property_readonly(
+          "invariants", [](const PyComparison& c) { return c.invariants; },
+          "Max over frames and contributors of the superposition error of the mass centre (m/s^2) and of "
+          "the reactions (N) and the two-way mass-centre difference (m/s^2), shape (m, 3).")
+      .def_property_readonly(
+          "seconds", [](const PyComparison& c) { return c.seconds; }, "Wall time per model, s, shape (m,).")
+      .def_property_readonly(
+          "analyses", [](const PyComparison& c) { return c.analyses; },
+          "Per model: its Analysis with the joint groups as contributors (qdd None).")
+      .def_property_readonly(
+          "muscle_analyses", [](const PyComparison& c) { return c.muscle_analyses; },
+          "Per model, with muscle_forces: its Analysis with the muscle columns and "
+          "'joint_moments_minus_muscles' (the same total and rows); else empty.")
+      .def_property_readonly(
+          "checks", [](const PyComparison& c) { return c.checks; },
+          "(label, Check) of every analysis: label is the model, or '<model> (muscles)'.")
       .def_property_readonly("passed", &PyComparison::passed, "Every check passed.")
       .def_property_readonly("warnings", [](const PyComparison& c) { return c.warnings; })
-      .def_property_readonly("kinematics", [](const PyComparison& c) { return c.kinematics; }, "How q, u and u-dot were obtained.")
+      .def_property_readonly(
+          "kinematics", [](const PyComparison& c) { return c.kinematics; }, "How q, u and u-dot were obtained.")
       .def_property_readonly("ground_reactions", [](const PyComparison& c) { return c.ground_reactions; })
       .def_property_readonly("sampling", [](const PyComparison& c) { return c.sampling; })
       .def_property_readonly("model", [](const PyComparison& c) { return c.model; })
@@ -670,10 +690,10 @@ total) and contributions_<contact> (columns '<contributor>.X/.Y/.Z'), as stance-
   m.def("compare_contact_models", &compare_contact_models, py::arg("model"), py::kw_only(), py::arg("coordinates") = py::none(),
         py::arg("q") = py::none(), py::arg("u") = py::none(), py::arg("udot") = py::none(), py::arg("loads"),
         py::arg("models") = py::none(), py::arg("threshold") = 5.0, py::arg("policy") = "paper",
-        py::arg("least_squares") = py::none(), py::arg("step_interval") = 1, py::arg("t0") = py::none(), py::arg("t1") = py::none(),
-        py::arg("lowpass") = py::none(), py::arg("in_degrees") = py::none(), py::arg("grf") = "opensim", py::arg("threads") = 1,
-        py::arg("free_locked_coordinates") = false, py::arg("muscle_forces") = py::none(), py::arg("moment_arms_dir") = py::none(),
-        py::arg("groups") = py::dict(),
+        py::arg("least_squares") = py::none(), py::arg("step_interval") = 1, py::arg("t0") = py::none(),
+        py::arg("t1") = py::none(), py::arg("lowpass") = py::none(), py::arg("in_degrees") = py::none(),
+        py::arg("grf") = "opensim", py::arg("threads") = 1, py::arg("free_locked_coordinates") = false,
+        py::arg("muscle_forces") = py::none(), py::arg("moment_arms_dir") = py::none(), py::arg("groups") = py::dict(),
         R"(The contact models compared on one trial, as `stance-compare` with the same flags (its tables as arrays).
 model: a .osim path or a stance.Model. Inverse dynamics of coordinates (an IK .mot, optional lowpass in Hz)
 or of q, u and udot tables (used as given; in_degrees overrides their header) under the measured loads

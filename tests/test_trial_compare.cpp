@@ -39,7 +39,8 @@ template <class F> std::string compare_message_of(F&& f) {
 /// The Rajagopal trial's inputs: CMC q, u, u-dot in [0.9, 1.0] s under the measured loads.
 struct CompareRajagopalTrial {
   io::OsimModel osim = io::read_osim(kCompareRajagopal + "subject01_RRA_Adjusted.osim");
-  std::shared_ptr<const trial::GroundReactions> loads = trial::read_ground_reactions(kCompareRajagopal + "externalLoads_run.xml", osim.model);
+  std::shared_ptr<const trial::GroundReactions> loads =
+      trial::read_ground_reactions(kCompareRajagopal + "externalLoads_run.xml", osim.model);
   trial::InverseDynamicsResult id;
   trial::TrialKinematics kinematics;
   std::vector<Eigen::Index> rows;
@@ -58,7 +59,8 @@ struct CompareRajagopalTrial {
   }
 };
 
-double max_com_difference(const trial::TrialResult& a, const trial::TrialResult& b, Eigen::Index column_a, Eigen::Index column_b) {
+double max_com_difference(const trial::TrialResult& a, const trial::TrialResult& b, Eigen::Index column_a,
+                          Eigen::Index column_b) {
   REQUIRE(a.frames.size() == b.frames.size());
   double worst = 0.0;
   for (std::size_t f = 0; f < a.frames.size(); ++f)
@@ -116,8 +118,9 @@ TEST_CASE("compare_contact_models: every run is the trial analysis, its total in
     const Eigen::MatrixXd* tau = &t.id.generalized_forces;
     o.extra.forces = [tau](double, Eigen::Index row, Eigen::Ref<Eigen::MatrixXd> F) { F.col(0) = tau->row(row).transpose(); };
     const trial::TrialResult reference = trial::analyze_trial(
-        model, t.kinematics, t.rows, trial::contacts_for_loads(*t.loads, contact::contact_model(run.model), {}, trial::ContactNames::BodyName),
-        t.loads.get(), nullptr, o);
+        model, t.kinematics, t.rows,
+        trial::contacts_for_loads(*t.loads, contact::contact_model(run.model), {}, trial::ContactNames::BodyName), t.loads.get(),
+        nullptr, o);
     // The totals solve the same system with the same forces (summed in another order): rounding,
     // measured 2e-14 m/s^2 on |total| <= 18 m/s^2; 1e-10 m/s^2 leaves four orders of margin.
     CHECK(max_com_difference(run.joints, reference, 0, 0) <= 1e-10);

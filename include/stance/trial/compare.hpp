@@ -25,6 +25,7 @@
 #include "stance/trial/metrics.hpp"
 #include "stance/trial/muscles.hpp"
 #include "stance/trial/native_muscles.hpp"
+#include "stance/trial/setup.hpp"
 
 #include <Eigen/Core>
 
@@ -105,17 +106,18 @@ struct ComparisonOptions {
   /// Paper or OpenSim (docs/contact-models.md): row activation, and the angular rows (OpenSim:
   /// Simbody's Weld orientation equations; Paper: frozen-axis rows).
   contact::ActivationPolicy policy = contact::ActivationPolicy::Paper;
-  LeastSquaresWeights least_squares{};  ///< of the weighted models (SinglePoint, MultiPoint)
-  int threads = 1;                      ///< results do not depend on it
-  bool free_locked_coordinates = false; ///< false: each locked coordinate is a row q̈ = 0 of every contributor
+  LeastSquaresWeights least_squares{};   ///< of the weighted models (SinglePoint, MultiPoint)
+  int threads = 1;                       ///< results do not depend on it
+  bool free_locked_coordinates = false;  ///< false: each locked coordinate is a row q̈ = 0 of every contributor
   ComparisonMuscleInputs muscles;
 };
 
 /// What one contact model gave on the trial.
 struct ContactModelRun {
   std::string model;
-  TrialResult joints;                  ///< contributors: total, the joint groups, gravity, velocity
-  std::optional<TrialResult> muscles;  ///< contributors: total, the muscle columns, joint_moments_minus_muscles, gravity, velocity
+  TrialResult joints;  ///< contributors: total, the joint groups, gravity, velocity
+  /// With muscle inputs; contributors: total, the muscle columns, joint_moments_minus_muscles, gravity, velocity.
+  std::optional<TrialResult> muscles;
   std::vector<ReactionComparison> comparisons;  ///< per contact, of `joints` (both analyses have the same total)
   ReactionErrors whole, late;                   ///< stance 0–100 % and 80–100 %
   double seconds = 0.0;                         ///< wall time of this model's analyses (s)
@@ -129,8 +131,8 @@ struct ContactModelComparison {
   CoordinateGroups groups;  ///< the joint-group contributors
   std::vector<ContactModelRun> runs;
   ComparisonMuscleSource muscle_source = ComparisonMuscleSource::None;
-  std::size_t muscle_count = 0;         ///< muscles of the model (ModelPaths)
-  std::string muscle_description;       ///< where the forces (and moment arms) were read
+  std::size_t muscle_count = 0;                     ///< muscles of the model (ModelPaths)
+  std::string muscle_description;                   ///< where the forces (and moment arms) were read
   std::vector<std::string> moment_arm_coordinates;  ///< MomentArmFiles: the coordinates with moment arms
   /// The muscle columns the tables show: every muscle column but "other_muscles" and the rigid
   /// tendons' velocity column.
@@ -156,15 +158,16 @@ inline std::string side_of(const std::string& body) {
 ///         io::FileError from the muscle readers; analyze_trial's exceptions.
 inline ContactModelComparison compare_contact_models(const io::OsimModel& osim, const TrialKinematics& kinematics,
                                                      const std::vector<Eigen::Index>& rows,
-                                                     const std::shared_ptr<const GroundReactions>& loads, const Eigen::MatrixXd& tau,
-                                                     const ComparisonOptions& options) {
+                                                     const std::shared_ptr<const GroundReactions>& loads,
+                                                     const Eigen::MatrixXd& tau, const ComparisonOptions& options) {
   const Model<double>& model = osim.model;
   require(loads != nullptr, "compare_contact_models: no measured ground reactions");
   require(options.policy == contact::ActivationPolicy::Paper || options.policy == contact::ActivationPolicy::OpenSim,
           "compare_contact_models: the policy must be Paper or OpenSim");
   require(tau.rows() == kinematics.q.rows() && tau.cols() == model.nv(), "compare_contact_models: tau is ", tau.rows(), " x ",
           tau.cols(), ", expected ", kinematics.q.rows(), " x ", model.nv(), " (kinematics rows x coordinates)");
-  require(options.force_threshold >= 0.0, "compare_contact_models: the force threshold must be >= 0 N, got ", options.force_threshold);
+  require(options.force_threshold >= 0.0, "compare_contact_models: the force threshold must be >= 0 N, got ",
+          options.force_threshold);
   const ComparisonMuscleInputs& mi = options.muscles;
   require(mi.forces_file.empty() ? mi.moment_arms_dir.empty() && mi.selection.groups.empty() : true,
           "compare_contact_models: moment arms and muscle groups need a muscle forces file");
