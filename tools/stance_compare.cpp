@@ -257,6 +257,146 @@ inline trial::ComparisonOptions comparison_options(const CommandLine& a, const i
   return options;
 }
 
+/// stance-compare's summary and tables on `out` (the command's stdout): the trial and its inputs, the
+/// reaction errors, the mean contributions per foot in stance, the invariants and the checks.
+/// @throws std::runtime_error with the first failed check's message when `strict`.
+inline void print_tables(std::ostream& out, const std::string& name, const Model<double>& model,
+                         const trial::InverseDynamicsResult& id, const trial::TrialKinematics& kinematics,
+                         const trial::ComparisonOptions& options, const trial::ContactModelComparison& comparison, bool strict) {
+  const double mass = model.total_mass(), weight = mass * model.gravity().norm();
+  const std::string policy = options.policy == contact::ActivationPolicy::OpenSim ? "opensim" : "paper";
+  const std::vector<trial::ContactModelRun>& runs = comparison.runs;
+  const trial::CoordinateGroups& groups = comparison.groups;
+  const trial::TrialResult& first = runs.front().joints;
+  const auto scaled = [&](const Eigen::Matrix<double, 6, 1>& v) {
+    Eigen::Matrix<double, 6, 1> s = v;
+    s.head<3>() /= weight;
+    s.tail<3>() /= mass;
+    return s;
+  };
+  const auto row = [&out](const std::string& label, const auto& values, int precision, int width = 11) {
+    out << std::left << std::setw(12) << label << std::right << std::fixed << std::setprecision(precision);
+    for (Eigen::Index i = 0; i < values.size(); ++i) out << std::setw(width) << values(i);
+    out << "\n" << std::defaultfloat;
+  };
+  out << "=== " << name << ": model '" << model.name() << "' (" << model.nq() << " coordinates, " << std::setprecision(5) << mass
+      << " kg), " << first.frames.size() << " frames, " << first.frames.front().time << " to " << first.frames.back().time
+      << " s\n";
+  out << "kinematics: " << id.kinematics << "\n";
+  out << "ground reactions: " << id.ground_reactions << "\n";
+  out << "sampling: " << first.sampling << "\n";
+  const LeastSquaresWeights& ls = options.least_squares;
+  out << "activation: policy " << policy << ", threshold " << options.force_threshold << " N; weighted least squares "
+      << ls.equations << ":" << ls.constraints << ":" << ls.regularization << " (SinglePoint, MultiPoint)\n";
+  out << "locked coordinates: " << locked_coordinates_note(model, options.free_locked_coordinates) << "\n";
+  if (!options.free_locked_coordinates)
+    for (const std::string& w : trial::locked_coordinate_warnings(model, kinematics, -std::numeric_limits<double>::infinity(),
+                                                                  std::numeric_limits<double>::infinity()))
+      out << "warning: " << w << "\n";
+  out << "angular contact rows: "
+      << (row_options_for_policy(policy).simbody_orientation_rows ? "Simbody's Weld orientation equations (opensim)"
+                                                                  : "frozen-axis rows (paper)")
+      << "\n";
+  out << "contributors: " << first.contributors.size() << " (total, joint groups:";
+  for (const std::string& g : groups.names) out << " " << g;
+  out << "; gravity, velocity)\n";
+  for (std::size_t c = 0; c < first.contacts.size(); ++c) {
+    const trial::ContactTiming t = trial::contact_timing(first, c);
+    out << "stance of " << first.contacts[c] << ": " << t.loaded_frames << " frames";
+    for (const auto& [b, e] : t.intervals) out << " [" << b << ", " << e << "] s";
+    out << "\n";
+  }
+  if (comparison.muscle_source == trial::ComparisonMuscleSource::ModelPaths)
+    out << "muscles: " << comparison.muscle_count << " muscles of the model along their own paths; "
+        << comparison.muscle_description << "\n";
+  if (comparison.muscle_source == trial::ComparisonMuscleSource::MomentArmFiles) {
+    out << "muscles: " << comparison.muscle_description << "\n";
+    out << "note: moment arms exist only for";
+    for (const std::string& c : comparison.moment_arm_coordinates) out << " " << c;
+    out << "; the muscle columns have no force on any other coordinate\n";
+  }
+  const std::string forces_moments = "        Fx(BW)     Fy(BW)     Fz(BW)  Mx(Nm/kg)  My(Nm/kg)  Mz(Nm/kg)\n";
+  out << "\n## rms_difference: RMS(simulated total reaction - measured) about the CoP, stance of every foot (Hamner et al. 2013 Table 2)\nmodel   " << forces_moments;
+  for (const trial::ContactModelRun& r : runs) row(r.model, scaled(r.whole.rms_difference), 3);
+  out << "\n## rms_simulated: RMS of the simulated reaction itself (what the model can produce)\nmodel   " << forces_moments;
+  for (const trial::ContactModelRun& r : runs) row(r.model, scaled(r.whole.rms_simulated), 3);
+  if (!runs.empty()) row("measured", scaled(runs.front().whole.rms_measured), 3);
+  out << "\n## nrmse: RMS difference / peak |measured| per force component, and their vector sum (Dorn et al. 2012 Fig. 6)\n"
+      << "model            Fx         Fy         Fz      total\n";
+  for (const trial::ContactModelRun& r : runs) {
+    Eigen::Vector4d v;
+    v << r.whole.nrmse.head<3>(), r.whole.total_force_nrmse;
+    row(r.model, v, 3);
+  }
+  out << "\n## late_stance: RMS difference in 80-100 % of stance (toe-off)\nmodel   " << forces_moments;
+  for (const trial::ContactModelRun& r : runs) row(r.model, scaled(r.late.rms_difference), 3);
+  if (!runs.empty()) row("measured", scaled(runs.front().late.rms_measured), 3);
+
+  for (std::size_t c = 0; c < first.contacts.size(); ++c) {
+    if (trial::contact_timing(first, c).loaded_frames == 0) continue;
+    const std::vector<std::string>& shown = comparison.shown_contributors[c];
+    const std::vector<std::string>& muscle_columns = comparison.muscle_columns;
+    out << "\n## contributions_" << first.contacts[c] << ": mean mass-centre acceleration in the stance of " << first.contacts[c]
+        << " (m/s^2; X fore-aft, Y vertical; Hamner et al. 2013 Fig. 5)\nmodel       ";
+    std::size_t longest = 0;
+    for (const std::string& s : shown) longest = std::max(longest, s.size());
+    for (const std::string& s : muscle_columns) longest = std::max(longest, s.size());
+    const int width = static_cast<int>(std::max<std::size_t>(11, longest + 4));
+    for (const std::string& s : shown) out << std::setw(width) << (s + ".X") << std::setw(width) << (s + ".Y");
+    for (const std::string& s : muscle_columns) out << std::setw(width) << (s + ".X") << std::setw(width) << (s + ".Y");
+    out << "\n";
+    for (const trial::ContactModelRun& r : runs) {
+      Eigen::VectorXd v(2 * static_cast<Eigen::Index>(shown.size() + muscle_columns.size()));
+      Eigen::Index k = 0;
+      for (const std::string& s : shown) {
+        const Eigen::Vector3d m = trial::mean_com_contribution(r.joints, c, s);
+        v(k++) = m.x();
+        v(k++) = m.y();
+      }
+      for (const std::string& s : muscle_columns) {
+        const Eigen::Vector3d m = trial::mean_com_contribution(*r.muscles, c, s);
+        v(k++) = m.x();
+        v(k++) = m.y();
+      }
+      row(r.model, v, 3, width);
+    }
+  }
+
+  out << "\n## invariants: max over frames and contributors\n"
+      << "model       superposition_com(m/s^2)  superposition_reaction(N)  two_way_com(m/s^2)  seconds\n";
+  for (const trial::ContactModelRun& r : runs) {
+    double sc = r.joints.max_superposition_com, sr = r.joints.max_superposition_reaction, tw = r.joints.max_com_two_way;
+    if (r.muscles) {
+      sc = std::max(sc, r.muscles->max_superposition_com);
+      sr = std::max(sr, r.muscles->max_superposition_reaction);
+      tw = std::max(tw, r.muscles->max_com_two_way);
+    }
+    out << std::left << std::setw(12) << r.model << std::right << std::scientific << std::setprecision(2) << std::setw(24) << sc
+        << std::setw(27) << sr << std::setw(20) << tw << std::defaultfloat << std::fixed << std::setprecision(3) << std::setw(9)
+        << r.seconds << std::defaultfloat << "\n";
+  }
+
+  out << "\n## checks: sanity checks of every analysis (name, worst value, tolerance, verdict)\n";
+  const trial::TrialCheck* failed = nullptr;
+  std::string failed_run;
+  for (const trial::ContactModelRun& r : runs)
+    for (const bool muscle_run : {false, true}) {
+      if (muscle_run && !r.muscles) continue;
+      const std::string label = r.model + (muscle_run ? " (muscles)" : "");
+      for (const trial::TrialCheck& c : (muscle_run ? *r.muscles : r.joints).checks.checks) {
+        out << label << ": " << trial::format_check(c) << "\n";
+        if (!c.passed && !failed) {
+          failed = &c;
+          failed_run = label;
+        }
+      }
+    }
+  if (failed) {
+    out << "checks: FAILED (--strict makes this an error)\n";
+    if (strict) throw std::runtime_error("contact model " + failed_run + ": " + trial::check_failure_message(*failed));
+  }
+}
+
 }  // namespace
 
 int stance_compare(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
@@ -271,7 +411,6 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     require_file(a.get("--loads"), "--loads");
     const io::OsimModel osim = io::read_osim(a.get("--model"));
     const Model<double>& model = osim.model;
-    const double mass = model.total_mass(), weight = mass * model.gravity().norm();
 
     const std::string grf = parse_choice(a, "--grf", {"opensim", "cubic", "linear"}, "opensim");
     trial::GroundReactionOptions grf_options{grf == "linear"  ? trial::GrfInterpolation::Linear
@@ -301,141 +440,12 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
 
     // ---- the comparison: every contact model, with the muscle columns if given ------------------
     const trial::ComparisonOptions options = comparison_options(a, osim);
-    const std::string policy = options.policy == contact::ActivationPolicy::OpenSim ? "opensim" : "paper";
     const trial::ContactModelComparison comparison =
         trial::compare_contact_models(osim, kinematics, rows, loads, id.generalized_forces, options);
     const std::vector<trial::ContactModelRun>& runs = comparison.runs;
-    const trial::CoordinateGroups& groups = comparison.groups;
-    const trial::TrialResult& first = runs.front().joints;
 
     // ---- tables --------------------------------------------------------------------------------
-    const auto scaled = [&](const Eigen::Matrix<double, 6, 1>& v) {
-      Eigen::Matrix<double, 6, 1> s = v;
-      s.head<3>() /= weight;
-      s.tail<3>() /= mass;
-      return s;
-    };
-    const auto row = [&out](const std::string& label, const auto& values, int precision, int width = 11) {
-      out << std::left << std::setw(12) << label << std::right << std::fixed << std::setprecision(precision);
-      for (Eigen::Index i = 0; i < values.size(); ++i) out << std::setw(width) << values(i);
-      out << "\n" << std::defaultfloat;
-    };
-    out << "=== " << name << ": model '" << model.name() << "' (" << model.nq() << " coordinates, " << std::setprecision(5) << mass
-        << " kg), " << first.frames.size() << " frames, " << first.frames.front().time << " to " << first.frames.back().time
-        << " s\n";
-    out << "kinematics: " << id.kinematics << "\n";
-    out << "ground reactions: " << id.ground_reactions << "\n";
-    out << "sampling: " << first.sampling << "\n";
-    const LeastSquaresWeights& ls = options.least_squares;
-    out << "activation: policy " << policy << ", threshold " << options.force_threshold << " N; weighted least squares "
-        << ls.equations << ":" << ls.constraints << ":" << ls.regularization << " (SinglePoint, MultiPoint)\n";
-    out << "locked coordinates: " << locked_coordinates_note(model, options.free_locked_coordinates) << "\n";
-    if (!options.free_locked_coordinates)
-      for (const std::string& w : trial::locked_coordinate_warnings(model, kinematics, -std::numeric_limits<double>::infinity(),
-                                                                    std::numeric_limits<double>::infinity()))
-        out << "warning: " << w << "\n";
-    out << "angular contact rows: "
-        << (row_options_for_policy(policy).simbody_orientation_rows ? "Simbody's Weld orientation equations (opensim)"
-                                                                    : "frozen-axis rows (paper)")
-        << "\n";
-    out << "contributors: " << first.contributors.size() << " (total, joint groups:";
-    for (const std::string& g : groups.names) out << " " << g;
-    out << "; gravity, velocity)\n";
-    for (std::size_t c = 0; c < first.contacts.size(); ++c) {
-      const trial::ContactTiming t = trial::contact_timing(first, c);
-      out << "stance of " << first.contacts[c] << ": " << t.loaded_frames << " frames";
-      for (const auto& [b, e] : t.intervals) out << " [" << b << ", " << e << "] s";
-      out << "\n";
-    }
-    if (comparison.muscle_source == trial::ComparisonMuscleSource::ModelPaths)
-      out << "muscles: " << comparison.muscle_count << " muscles of the model along their own paths; "
-          << comparison.muscle_description << "\n";
-    if (comparison.muscle_source == trial::ComparisonMuscleSource::MomentArmFiles) {
-      out << "muscles: " << comparison.muscle_description << "\n";
-      out << "note: moment arms exist only for";
-      for (const std::string& c : comparison.moment_arm_coordinates) out << " " << c;
-      out << "; the muscle columns have no force on any other coordinate\n";
-    }
-    const std::string forces_moments = "        Fx(BW)     Fy(BW)     Fz(BW)  Mx(Nm/kg)  My(Nm/kg)  Mz(Nm/kg)\n";
-    out << "\n## rms_difference: RMS(simulated total reaction - measured) about the CoP, stance of every foot (Hamner et al. 2013 Table 2)\nmodel   " << forces_moments;
-    for (const trial::ContactModelRun& r : runs) row(r.model, scaled(r.whole.rms_difference), 3);
-    out << "\n## rms_simulated: RMS of the simulated reaction itself (what the model can produce)\nmodel   " << forces_moments;
-    for (const trial::ContactModelRun& r : runs) row(r.model, scaled(r.whole.rms_simulated), 3);
-    if (!runs.empty()) row("measured", scaled(runs.front().whole.rms_measured), 3);
-    out << "\n## nrmse: RMS difference / peak |measured| per force component, and their vector sum (Dorn et al. 2012 Fig. 6)\n"
-        << "model            Fx         Fy         Fz      total\n";
-    for (const trial::ContactModelRun& r : runs) {
-      Eigen::Vector4d v;
-      v << r.whole.nrmse.head<3>(), r.whole.total_force_nrmse;
-      row(r.model, v, 3);
-    }
-    out << "\n## late_stance: RMS difference in 80-100 % of stance (toe-off)\nmodel   " << forces_moments;
-    for (const trial::ContactModelRun& r : runs) row(r.model, scaled(r.late.rms_difference), 3);
-    if (!runs.empty()) row("measured", scaled(runs.front().late.rms_measured), 3);
-
-    for (std::size_t c = 0; c < first.contacts.size(); ++c) {
-      if (trial::contact_timing(first, c).loaded_frames == 0) continue;
-      const std::vector<std::string>& shown = comparison.shown_contributors[c];
-      const std::vector<std::string>& muscle_columns = comparison.muscle_columns;
-      out << "\n## contributions_" << first.contacts[c] << ": mean mass-centre acceleration in the stance of " << first.contacts[c]
-          << " (m/s^2; X fore-aft, Y vertical; Hamner et al. 2013 Fig. 5)\nmodel       ";
-      std::size_t longest = 0;
-      for (const std::string& s : shown) longest = std::max(longest, s.size());
-      for (const std::string& s : muscle_columns) longest = std::max(longest, s.size());
-      const int width = static_cast<int>(std::max<std::size_t>(11, longest + 4));
-      for (const std::string& s : shown) out << std::setw(width) << (s + ".X") << std::setw(width) << (s + ".Y");
-      for (const std::string& s : muscle_columns) out << std::setw(width) << (s + ".X") << std::setw(width) << (s + ".Y");
-      out << "\n";
-      for (const trial::ContactModelRun& r : runs) {
-        Eigen::VectorXd v(2 * static_cast<Eigen::Index>(shown.size() + muscle_columns.size()));
-        Eigen::Index k = 0;
-        for (const std::string& s : shown) {
-          const Eigen::Vector3d m = trial::mean_com_contribution(r.joints, c, s);
-          v(k++) = m.x();
-          v(k++) = m.y();
-        }
-        for (const std::string& s : muscle_columns) {
-          const Eigen::Vector3d m = trial::mean_com_contribution(*r.muscles, c, s);
-          v(k++) = m.x();
-          v(k++) = m.y();
-        }
-        row(r.model, v, 3, width);
-      }
-    }
-
-    out << "\n## invariants: max over frames and contributors\n"
-        << "model       superposition_com(m/s^2)  superposition_reaction(N)  two_way_com(m/s^2)  seconds\n";
-    for (const trial::ContactModelRun& r : runs) {
-      double sc = r.joints.max_superposition_com, sr = r.joints.max_superposition_reaction, tw = r.joints.max_com_two_way;
-      if (r.muscles) {
-        sc = std::max(sc, r.muscles->max_superposition_com);
-        sr = std::max(sr, r.muscles->max_superposition_reaction);
-        tw = std::max(tw, r.muscles->max_com_two_way);
-      }
-      out << std::left << std::setw(12) << r.model << std::right << std::scientific << std::setprecision(2) << std::setw(24) << sc
-          << std::setw(27) << sr << std::setw(20) << tw << std::defaultfloat << std::fixed << std::setprecision(3) << std::setw(9)
-          << r.seconds << std::defaultfloat << "\n";
-    }
-
-    out << "\n## checks: sanity checks of every analysis (name, worst value, tolerance, verdict)\n";
-    const trial::TrialCheck* failed = nullptr;
-    std::string failed_run;
-    for (const trial::ContactModelRun& r : runs)
-      for (const bool muscle_run : {false, true}) {
-        if (muscle_run && !r.muscles) continue;
-        const std::string label = r.model + (muscle_run ? " (muscles)" : "");
-        for (const trial::TrialCheck& c : (muscle_run ? *r.muscles : r.joints).checks.checks) {
-          out << label << ": " << trial::format_check(c) << "\n";
-          if (!c.passed && !failed) {
-            failed = &c;
-            failed_run = label;
-          }
-        }
-      }
-    if (failed) {
-      out << "checks: FAILED (--strict makes this an error)\n";
-      if (a.on("--strict")) throw std::runtime_error("contact model " + failed_run + ": " + trial::check_failure_message(*failed));
-    }
+    print_tables(out, name, model, id, kinematics, options, comparison, a.on("--strict"));
 
     // ---- CSV files -----------------------------------------------------------------------------
     if (a.has("--out")) write_csv_files(a.get("--out"), name, model, kinematics, rows, runs, a.list("--momentum-group"), out);
