@@ -170,3 +170,16 @@ def test_compare_example_runs(tmp_path):
                          capture_output=True, text=True, env=dict(os.environ))
     assert "nrmse" in run.stdout and "rolling " in run.stdout
     assert "matplotlib is not installed" in run.stdout or png.stat().st_size > 10000
+
+
+def test_to_pandas_without_pandas_says_what_to_install(monkeypatch):
+    # pandas is optional: with it missing (a None entry in sys.modules makes its import fail), the
+    # views raise ImportError naming the package, and nothing else needs it.
+    import sys
+    h = {k: (str(v) if k in ("loads", "coordinates") else v) for k, v in HAMNER.items() if k != "model"}
+    c = stance.compare_contact_models(str(HAMNER["model"]), models=["rolling"], **h)
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    with pytest.raises(ImportError, match="python3-pandas"):
+        c.to_pandas()
+    with pytest.raises(ImportError, match="Analysis.to_pandas needs pandas"):
+        c.analyses["rolling"].to_pandas()
