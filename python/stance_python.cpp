@@ -648,7 +648,7 @@ PyComparison compare_contact_models(const py::object& model_arg, const std::opti
   auto sec = out.seconds.mutable_unchecked<1>();
   for (py::ssize_t i = 0; i < nm; ++i) {
     const trial::ContactModelRun& r = c.runs[static_cast<std::size_t>(i)];
-    out.models.push_back(r.model);
+    out.models.push_back(r.contact_model);
     for (int k = 0; k < 6; ++k) {
       const double scale = k < 3 ? w : m;
       rd(i, k) = r.whole.rms_difference(k) / scale;
@@ -666,9 +666,9 @@ PyComparison compare_contact_models(const py::object& model_arg, const std::opti
       inv(i, 1) = std::max(inv(i, 1), r.muscles->max_superposition_reaction);
       inv(i, 2) = std::max(inv(i, 2), r.muscles->max_com_two_way);
     }
-    for (const trial::TrialCheck& k : r.joints.checks.checks) out.checks.emplace_back(r.model, k);
+    for (const trial::TrialCheck& k : r.joints.checks.checks) out.checks.emplace_back(r.contact_model, k);
     if (r.muscles)
-      for (const trial::TrialCheck& k : r.muscles->checks.checks) out.checks.emplace_back(r.model + " (muscles)", k);
+      for (const trial::TrialCheck& k : r.muscles->checks.checks) out.checks.emplace_back(r.contact_model + " (muscles)", k);
   }
   // Mean mass-centre contributions over each contact's stance: the joint groups shown and gravity,
   // then the muscle columns (stance-compare's contributions_<contact> tables).
@@ -691,8 +691,8 @@ PyComparison compare_contact_models(const py::object& model_arg, const std::opti
     out.contributors_shown[py::str(out.contacts[ci])] = names;
   }
   for (trial::ContactModelRun& r : c.runs) {
-    out.analyses[py::str(r.model)] = analysis_of(out.model, std::move(r.joints), out.warnings);
-    if (r.muscles) out.muscle_analyses[py::str(r.model)] = analysis_of(out.model, std::move(*r.muscles), out.warnings);
+    out.analyses[py::str(r.contact_model)] = analysis_of(out.model, std::move(r.joints), out.warnings);
+    if (r.muscles) out.muscle_analyses[py::str(r.contact_model)] = analysis_of(out.model, std::move(*r.muscles), out.warnings);
   }
   return out;
 }

@@ -108,7 +108,7 @@ TEST_CASE("compare_contact_models: every run is the trial analysis, its total in
   CHECK(c.shown_contributors[0] == std::vector<std::string>{"ankle_r", "walker_knee_r", "gravity"});
 
   for (const trial::ContactModelRun& run : c.runs) {
-    INFO(run.model);
+    INFO(run.contact_model);
     // Reference: the same contacts with the whole inverse dynamics as one column.
     trial::TrialOptions o;
     o.engine.compute_qdd = false;

@@ -143,7 +143,7 @@ inline void write_csv_files(const std::string& directory, const std::string& nam
     for (const trial::ContactModelRun& r : runs)
       for (const trial::ReactionComparison& c : r.comparisons)
         for (Eigen::Index i = 0; i < c.simulated.rows(); ++i) {
-          f << r.model << "," << c.contact << "," << c.time[std::size_t(i)] << "," << c.percent[std::size_t(i)];
+          f << r.contact_model << "," << c.contact << "," << c.time[std::size_t(i)] << "," << c.percent[std::size_t(i)];
           for (int k = 0; k < 6; ++k) f << "," << c.simulated(i, k);
           for (int k = 0; k < 6; ++k) f << "," << c.measured(i, k);
           for (int k = 0; k < 3; ++k) f << "," << c.cop_B(i, k);
@@ -163,7 +163,7 @@ inline void write_csv_files(const std::string& directory, const std::string& nam
             for (std::size_t j = 0; j < result->contributors.size(); ++j) {
               if (muscle_run && (j == 0 || j + 2 >= result->contributors.size())) continue;  // listed once
               const auto a = frame.result.com.col(static_cast<Eigen::Index>(j));
-              f << r.model << "," << c.contact << "," << c.time[i] << "," << c.percent[i] << "," << result->contributors[j] << ","
+              f << r.contact_model << "," << c.contact << "," << c.time[i] << "," << c.percent[i] << "," << result->contributors[j] << ","
                 << a.x() << "," << a.y() << "," << a.z() << "\n";
             }
           }
@@ -180,7 +180,7 @@ inline void write_csv_files(const std::string& directory, const std::string& nam
     const double mass = model.total_mass(), weight = mass * model.gravity().norm();
     for (const trial::ContactModelRun& r : runs)
       for (const auto& [window, e] : {std::pair<const char*, const trial::ReactionErrors*>{"stance", &r.whole}, {"late_stance", &r.late}}) {
-        f << r.model << "," << window;
+        f << r.contact_model << "," << window;
         for (const auto* v : {&e->rms_difference, &e->rms_simulated, &e->rms_measured, &e->nrmse})
           for (int k = 0; k < 6; ++k) f << "," << (*v)(k);
         f << "," << e->total_force_nrmse << "," << e->frames << "," << weight << "," << mass << "\n";
@@ -317,19 +317,19 @@ inline void print_tables(std::ostream& out, const std::string& name, const Model
   }
   const std::string forces_moments = "        Fx(BW)     Fy(BW)     Fz(BW)  Mx(Nm/kg)  My(Nm/kg)  Mz(Nm/kg)\n";
   out << "\n## rms_difference: RMS(simulated total reaction - measured) about the CoP, stance of every foot (Hamner et al. 2013 Table 2)\nmodel   " << forces_moments;
-  for (const trial::ContactModelRun& r : runs) row(r.model, scaled(r.whole.rms_difference), 3);
+  for (const trial::ContactModelRun& r : runs) row(r.contact_model, scaled(r.whole.rms_difference), 3);
   out << "\n## rms_simulated: RMS of the simulated reaction itself (what the model can produce)\nmodel   " << forces_moments;
-  for (const trial::ContactModelRun& r : runs) row(r.model, scaled(r.whole.rms_simulated), 3);
+  for (const trial::ContactModelRun& r : runs) row(r.contact_model, scaled(r.whole.rms_simulated), 3);
   if (!runs.empty()) row("measured", scaled(runs.front().whole.rms_measured), 3);
   out << "\n## nrmse: RMS difference / peak |measured| per force component, and their vector sum (Dorn et al. 2012 Fig. 6)\n"
       << "model            Fx         Fy         Fz      total\n";
   for (const trial::ContactModelRun& r : runs) {
     Eigen::Vector4d v;
     v << r.whole.nrmse.head<3>(), r.whole.total_force_nrmse;
-    row(r.model, v, 3);
+    row(r.contact_model, v, 3);
   }
   out << "\n## late_stance: RMS difference in 80-100 % of stance (toe-off)\nmodel   " << forces_moments;
-  for (const trial::ContactModelRun& r : runs) row(r.model, scaled(r.late.rms_difference), 3);
+  for (const trial::ContactModelRun& r : runs) row(r.contact_model, scaled(r.late.rms_difference), 3);
   if (!runs.empty()) row("measured", scaled(runs.front().late.rms_measured), 3);
 
   for (std::size_t c = 0; c < first.contacts.size(); ++c) {
@@ -358,7 +358,7 @@ inline void print_tables(std::ostream& out, const std::string& name, const Model
         v(k++) = m.x();
         v(k++) = m.y();
       }
-      row(r.model, v, 3, width);
+      row(r.contact_model, v, 3, width);
     }
   }
 
@@ -371,7 +371,7 @@ inline void print_tables(std::ostream& out, const std::string& name, const Model
       sr = std::max(sr, r.muscles->max_superposition_reaction);
       tw = std::max(tw, r.muscles->max_com_two_way);
     }
-    out << std::left << std::setw(12) << r.model << std::right << std::scientific << std::setprecision(2) << std::setw(24) << sc
+    out << std::left << std::setw(12) << r.contact_model << std::right << std::scientific << std::setprecision(2) << std::setw(24) << sc
         << std::setw(27) << sr << std::setw(20) << tw << std::defaultfloat << std::fixed << std::setprecision(3) << std::setw(9)
         << r.seconds << std::defaultfloat << "\n";
   }
@@ -382,7 +382,7 @@ inline void print_tables(std::ostream& out, const std::string& name, const Model
   for (const trial::ContactModelRun& r : runs)
     for (const bool muscle_run : {false, true}) {
       if (muscle_run && !r.muscles) continue;
-      const std::string label = r.model + (muscle_run ? " (muscles)" : "");
+      const std::string label = r.contact_model + (muscle_run ? " (muscles)" : "");
       for (const trial::TrialCheck& c : (muscle_run ? *r.muscles : r.joints).checks.checks) {
         out << label << ": " << trial::format_check(c) << "\n";
         if (!c.passed && !failed) {

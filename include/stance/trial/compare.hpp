@@ -114,7 +114,7 @@ struct ComparisonOptions {
 
 /// What one contact model gave on the trial.
 struct ContactModelRun {
-  std::string model;
+  std::string contact_model;  ///< its name in the registry (contact/registry.hpp)
   TrialResult joints;  ///< contributors: total, the joint groups, gravity, velocity
   /// With muscle inputs; contributors: total, the muscle columns, joint_moments_minus_muscles, gravity, velocity.
   std::optional<TrialResult> muscles;
@@ -228,7 +228,7 @@ inline ContactModelComparison compare_contact_models(const io::OsimModel& osim, 
     const std::vector<contact::Contact<double>> contacts =
         contacts_for_loads(*loads, contact::contact_model(kind), activation, ContactNames::BodyName, row_options);
     ContactModelRun run;
-    run.model = kind;
+    run.contact_model = kind;
     TrialOptions joint_options = trial_options;
     joint_options.extra.names = groups.names;
     joint_options.extra.forces = group_forces;
