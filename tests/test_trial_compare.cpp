@@ -119,7 +119,7 @@ TEST_CASE("compare_contact_models: every run is the trial analysis, its total in
     o.extra.forces = [tau](double, Eigen::Index row, Eigen::Ref<Eigen::MatrixXd> F) { F.col(0) = tau->row(row).transpose(); };
     const trial::TrialResult reference = trial::analyze_trial(
         model, t.kinematics, t.rows,
-        trial::contacts_for_loads(*t.loads, contact::contact_model(run.model), {}, trial::ContactNames::BodyName), t.loads.get(),
+        trial::contacts_for_loads(*t.loads, contact::contact_model(run.contact_model), {}, trial::ContactNames::BodyName), t.loads.get(),
         nullptr, o);
     // The totals solve the same system with the same forces (summed in another order): rounding,
     // measured 2e-14 m/s^2 on |total| <= 18 m/s^2; 1e-10 m/s^2 leaves four orders of margin.
