@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -340,4 +341,58 @@ TEST_CASE("compute_potentials_only: every muscle pulls with 1 N along its path")
   evaluator.evaluate(qm, u, k.time[200], 200);
   const double Lm = evaluator.lengths()(static_cast<Eigen::Index>(vas));
   CHECK(F(knee, static_cast<Eigen::Index>(vas)) == Approx(-(Lp - Lm) / (2 * h)).epsilon(1e-6));
+}
+
+TEST_CASE("The evaluator's g on each path's support equals the full sweep bit for bit", "[muscle][native]") {
+  // The evaluator clears and sweeps only where a muscle's g can be nonzero (muscle::PathSupport);
+  // the reference is the sweep over every body into a zeroed column, at random speeds and at
+  // configurations spread over every coordinate's range (conditional points on and off, Rajagopal's
+  // wraps engaged and not). Exact equality: the same sums in the same order.
+  const std::vector<std::string> files = {
+      data_path("running_hamner2010_subject02_iaa/subject02_running_RRA_cycle02_sim02_07_v232.osim"),
+      data_path("walking_gait2354_subject01/subject01_simbody_adjusted.osim"),
+      data_path("running_rajagopal2016_subject01/subject01_RRA_Adjusted.osim")};
+  for (const std::string& file : files) {
+    INFO(file);
+    const io::OsimModel osim = io::read_osim(file);
+    const Model<double>& model = osim.model;
+    trial::NativeMuscles muscles(osim);
+    REQUIRE(muscles.size() == osim.muscles.size());
+    trial::NativeMuscles::Evaluator evaluator(muscles);
+    Data<double> data(model);
+    muscle::PathWorkspace<double> ws(model, 64);
+    std::vector<muscle::WrapWorkspace<double>> wraps;  // kept across frames, as the evaluator's
+    for (const io::OsimMuscle& m : osim.muscles) wraps.emplace_back(m.path);
+    std::uint64_t state = 26;
+    auto uniform = [&state](double lo, double hi) {  // splitmix64
+      state += 0x9e3779b97f4a7c15ULL;
+      std::uint64_t z = state;
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+      z ^= z >> 31;
+      return lo + (hi - lo) * static_cast<double>(z >> 11) * 0x1.0p-53;
+    };
+    Eigen::Index compared = 0;
+    for (int trial = 0; trial < 8; ++trial) {
+      Eigen::VectorXd q(model.nq()), u(model.nv());
+      for (int i = 0; i < model.nq(); ++i) {
+        const Coordinate<double>& c = model.coordinate(i);
+        q(i) = uniform(std::isfinite(c.range_min) ? c.range_min : -1.0, std::isfinite(c.range_max) ? c.range_max : 1.0);
+      }
+      for (int i = 0; i < model.nv(); ++i) u(i) = uniform(-2.0, 2.0);
+      evaluator.evaluate(q, u, 0.0, 0);
+      forward_kinematics(model, data, q);
+      for (std::size_t m = 0; m < osim.muscles.size(); ++m) {
+        const Eigen::Index k = static_cast<Eigen::Index>(m);
+        const double L = muscle::compute_path(model, data, osim.muscles[m].path, osim.wrap_objects, q, ws, wraps[m]);
+        Eigen::VectorXd g = Eigen::VectorXd::Zero(model.nv());
+        muscle::add_generalized_force(model, data, ws, 1.0, g);
+        CHECK(evaluator.lengths()(k) == L);
+        CHECK(evaluator.unit_forces().col(k) == g);
+        CHECK(evaluator.lengthening_speeds()(k) == -g.dot(u));
+        compared += (g.array() != 0.0).count();
+      }
+    }
+    CHECK(compared > 0);
+  }
 }

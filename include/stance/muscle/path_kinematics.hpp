@@ -245,19 +245,82 @@ S lengthening_speed(const Model<S>& model, const Data<S>& data, const PathWorksp
   return speed;
 }
 
-/// τ += T·g(q): the generalized force on every mobility of tension T (N) along the current path
-/// (docs/muscles.md#force). For each segment between points on different bodies, +T e at its first
-/// point and −T e at its second (held fixed in their bodies), and for a moving point of such a pair
-/// (R_GB ∂p/∂q_c)·(±T e) on its coordinate's mobility; segments within one body exert nothing.
-/// The point forces are summed per body and mapped to mobilities by one leaf-to-root sweep (Jᵀ).
-/// Each pair is equal, opposite and collinear, so the forces of the whole path have zero net wrench:
-/// once the sweep has gathered them all in one body (the lowest common ancestor of the loaded
-/// bodies) the rest of the sweep would add exact zeros (up to rounding), and it stops there unless a
-/// point is on ground, whose share the tree does not see. Call compute_path first; data must hold
-/// the kinematics at the same q.
-template <class S, class D>
+/// Where a path's generalized force can be nonzero, fixed by the bodies its points can ever be on
+/// (every point, conditional or not, and every wrap object's body) and its moving points'
+/// coordinates (`path_support`). With it, add_generalized_force visits only `bodies` instead of
+/// every body up to the deepest loaded one, and a caller that keeps g dense needs to clear and read
+/// only `mobilities`.
+struct PathSupport {
+  /// The bodies the sweep can reach, deepest index first: every ancestor of the candidate bodies
+  /// down to their lowest common ancestor, which is included (the sweep stops there), or to the root
+  /// when a candidate is ground. Ground itself is never listed.
+  std::vector<int> bodies;
+  /// The mobilities g can be nonzero on, ascending: the joints of `bodies` but the common ancestor
+  /// (all of them when a candidate is ground), and the moving points' coordinates.
+  std::vector<int> mobilities;
+};
+
+/// The support of a path whose points can be on `bodies` (model body indices, ground = 0, any order,
+/// repeats allowed) and whose moving points have the coordinates `coordinates` (mobility indices).
+/// @throws std::invalid_argument for a body or coordinate out of range.
+template <class S>
+PathSupport path_support(const Model<S>& model, const std::vector<int>& bodies, const std::vector<int>& coordinates) {
+  const int nb = model.num_bodies();
+  std::vector<unsigned char> candidate(static_cast<std::size_t>(nb), 0), reached(static_cast<std::size_t>(nb), 0);
+  bool ground = false;
+  for (int b : bodies) {
+    require(b >= 0 && b < nb, "path_support: body index ", b, " not in [0, ", nb, ")");
+    ground = ground || b == 0;
+    candidate[static_cast<std::size_t>(b)] = 1;
+  }
+  // The lowest common ancestor: the deepest body that is an ancestor-or-self of every candidate.
+  // Bodies are numbered parents first, so count for each body how many candidates lie in its subtree.
+  std::vector<int> below(static_cast<std::size_t>(nb), 0);
+  int count = 0;
+  for (int b = 0; b < nb; ++b) count += candidate[static_cast<std::size_t>(b)];
+  for (int b = nb - 1; b > 0; --b) {
+    below[static_cast<std::size_t>(b)] += candidate[static_cast<std::size_t>(b)];
+    below[static_cast<std::size_t>(model.body(b).parent)] += below[static_cast<std::size_t>(b)];
+  }
+  int lca = 0;
+  if (!ground && count > 0)
+    for (int b = nb - 1; b > 0; --b)
+      if (below[static_cast<std::size_t>(b)] == count) {
+        lca = b;
+        break;
+      }
+  for (int b = 1; b < nb; ++b) {
+    if (!candidate[static_cast<std::size_t>(b)]) continue;
+    for (int i = b; i > 0 && !reached[static_cast<std::size_t>(i)]; i = model.body(i).parent) {
+      reached[static_cast<std::size_t>(i)] = 1;
+      if (i == lca) break;
+    }
+  }
+  PathSupport out;
+  std::vector<unsigned char> mobility(static_cast<std::size_t>(model.nv()), 0);
+  for (int b = nb - 1; b > 0; --b) {
+    if (!reached[static_cast<std::size_t>(b)]) continue;
+    out.bodies.push_back(b);
+    if (b == lca) continue;
+    const Joint<S>& joint = model.joints()[static_cast<std::size_t>(b)];
+    for (int k = 0; k < joint.dof(); ++k) mobility[static_cast<std::size_t>(joint.q_index() + k)] = 1;
+  }
+  for (int c : coordinates) {
+    require(c >= 0 && c < model.nv(), "path_support: coordinate index ", c, " not in [0, ", model.nv(), ")");
+    mobility[static_cast<std::size_t>(c)] = 1;
+  }
+  for (int v = 0; v < model.nv(); ++v)
+    if (mobility[static_cast<std::size_t>(v)]) out.mobilities.push_back(v);
+  return out;
+}
+
+namespace detail {
+
+/// add_generalized_force's sweep over the bodies `visit(step)` presents in descending index order
+/// (each body whose joint can be reached at least once; see below).
+template <class S, class D, class Visit>
 void add_generalized_force(const Model<S>& model, const Data<S>& data, PathWorkspace<S>& ws, const S& tension,
-                           const Eigen::MatrixBase<D>& tau_out) {
+                           const Eigen::MatrixBase<D>& tau_out, Visit&& visit) {
   D& tau = stance::detail::writable(tau_out);
   require(tau.size() == model.nv(), "add_generalized_force: tau has size ", tau.size(), ", expected ", model.nv());
   require(ws.tree.size() == static_cast<std::size_t>(model.num_bodies()), "add_generalized_force: the workspace is for a model of ",
@@ -288,14 +351,14 @@ void add_generalized_force(const Model<S>& model, const Data<S>& data, PathWorks
     add_point_force(a, F_G);
     add_point_force(b, -F_G);
   }
-  // Parents come before children: a backward sweep sees each body after its whole subtree.
-  for (int i = deepest; i > 0; --i) {
+  // One body of the sweep; false when the sweep is done.
+  auto step = [&](int i) -> bool {
     const std::size_t b = static_cast<std::size_t>(i);
-    if (!ws.body_touched[b]) continue;
+    if (!ws.body_touched[b]) return true;
     if (pending == 1 && !ground_loaded) {  // every force is in this body: their wrench is zero
       ws.body_force_G[b].setZero();
       ws.body_touched[b] = 0;
-      break;
+      return false;
     }
     const typename PathWorkspace<S>::TreeLink& link = ws.tree[b];
     // In body axes about the body origin, where the joint's motion subspace is stored: n_Bo = n_Go −
@@ -328,7 +391,42 @@ void add_generalized_force(const Model<S>& model, const Data<S>& data, PathWorks
     }
     ws.body_force_G[b].setZero();
     ws.body_touched[b] = 0;
-  }
+    return true;
+  };
+  visit(deepest, step);
+}
+
+}  // namespace detail
+
+/// τ += T·g(q): the generalized force on every mobility of tension T (N) along the current path
+/// (docs/muscles.md#force). For each segment between points on different bodies, +T e at its first
+/// point and −T e at its second (held fixed in their bodies), and for a moving point of such a pair
+/// (R_GB ∂p/∂q_c)·(±T e) on its coordinate's mobility; segments within one body exert nothing.
+/// The point forces are summed per body and mapped to mobilities by one leaf-to-root sweep (Jᵀ).
+/// Each pair is equal, opposite and collinear, so the forces of the whole path have zero net wrench:
+/// once the sweep has gathered them all in one body (the lowest common ancestor of the loaded
+/// bodies) the rest of the sweep would add exact zeros (up to rounding), and it stops there unless a
+/// point is on ground, whose share the tree does not see. Call compute_path first; data must hold
+/// the kinematics at the same q. Writes only the mobilities of the path's `path_support`.
+template <class S, class D>
+void add_generalized_force(const Model<S>& model, const Data<S>& data, PathWorkspace<S>& ws, const S& tension,
+                           const Eigen::MatrixBase<D>& tau_out) {
+  // Parents come before children: a backward sweep sees each body after its whole subtree.
+  detail::add_generalized_force(model, data, ws, tension, tau_out, [](int deepest, auto&& step) {
+    for (int i = deepest; i > 0; --i)
+      if (!step(i)) break;
+  });
+}
+
+/// The same τ, bit for bit, with the sweep over `support.bodies` (path_support of this path) only.
+template <class S, class D>
+void add_generalized_force(const Model<S>& model, const Data<S>& data, PathWorkspace<S>& ws, const S& tension,
+                           const Eigen::MatrixBase<D>& tau_out, const PathSupport& support) {
+  // The bodies the full sweep would process are among support.bodies, in the same order.
+  detail::add_generalized_force(model, data, ws, tension, tau_out, [&support](int, auto&& step) {
+    for (int b : support.bodies)
+      if (!step(b)) break;
+  });
 }
 
 /// A coordinate coupler with its coordinates as indices into a model (`resolve_couplers`).

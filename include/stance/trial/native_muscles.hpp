@@ -90,6 +90,7 @@ class NativeMuscles {
       Entry e;
       e.muscle = i;
       e.rigid = muscle::needs_activation(m.force->model);
+      e.support = support(osim, m.path);
       any_rigid_ = any_rigid_ || e.rigid;
       entries_.push_back(e);
       names_.push_back(m.name);
@@ -242,7 +243,30 @@ class NativeMuscles {
     ///         (fewer than two active points, a fiber length the force model refuses).
     void evaluate(const Eigen::VectorXd& q, const Eigen::VectorXd& u, double t, Eigen::Index row) {
       const Model<double>& model = m_->model();
-      forward_kinematics(model, data_, q, u);
+      model.check_coordinates(u, "NativeMuscles::Evaluator::evaluate", "u");
+      // Poses only: the paths need no velocities, since L̇ comes from g below.
+      forward_kinematics(model, data_, q);
+      for (std::size_t i = 0; i < m_->entries_.size(); ++i) {
+        const Entry& e = m_->entries_[i];
+        const Eigen::Index k = static_cast<Eigen::Index>(i);
+        try {
+          const io::OsimMuscle& muscle = m_->osim_->muscles[e.muscle];
+          length_(k) = muscle::compute_path(model, data_, muscle.path, m_->osim_->wrap_objects, q, ws_, wrap_[i],
+                                              m_->wrap_algorithm_);
+          // g is zero outside the path's support (the rest of the column stays as constructed).
+          double* g = G_.col(k).data();
+          for (int v : e.support.mobilities) g[v] = 0.0;
+          muscle::add_generalized_force(model, data_, ws_, 1.0, G_.col(k), e.support);
+          // L̇ = −g·u: OpenSim's lengthening speed (moving points' velocities from ∂p/∂q at the raw q,
+          // wrap points fixed in their bodies) obeys the moment-arm identity exactly, and the dot
+          // product costs a fraction of muscle::lengthening_speed (docs/muscles.md#force).
+          speed_(k) = -G_.col(k).dot(u);
+        } catch (const std::invalid_argument& error) {
+          fail(e.muscle, t, error);
+        }
+      }
+      // The tensions in a loop of their own: the force models' divisions, roots and exponentials of
+      // successive muscles then overlap.
       std::pair<Eigen::Index, double> at{0, 0.0};
       if (m_->source_ == TensionSource::ForceTable) at = io::interpolation_at(*m_->force_table_, t, "muscle forces");
       for (std::size_t i = 0; i < m_->entries_.size(); ++i) {
@@ -250,15 +274,6 @@ class NativeMuscles {
         const io::OsimMuscle& muscle = m_->osim_->muscles[e.muscle];
         const Eigen::Index k = static_cast<Eigen::Index>(i);
         try {
-          length_(k) = muscle::compute_path(model, data_, muscle.path, m_->osim_->wrap_objects, q, ws_, wrap_[i],
-                                              m_->wrap_algorithm_);
-          auto g = G_.col(k);
-          g.setZero();
-          muscle::add_generalized_force(model, data_, ws_, 1.0, g);
-          // L̇ = −g·u: OpenSim's lengthening speed (moving points' velocities from ∂p/∂q at the raw q,
-          // wrap points fixed in their bodies) obeys the moment-arm identity exactly, and the dot
-          // product costs a fraction of muscle::lengthening_speed (docs/muscles.md#force).
-          speed_(k) = -g.dot(u);
           double total = 0.0, own = 0.0;
           if (muscle.applies_force) switch (m_->source_) {
               case TensionSource::States: {
@@ -275,8 +290,7 @@ class NativeMuscles {
           tension_(k) = total;
           own_tension_(k) = own;
         } catch (const std::invalid_argument& error) {
-          throw std::invalid_argument(stance::detail::concat("muscle '", muscle.name, "' at t = ", io::detail::format_time(t),
-                                                             " s: ", error.what()));
+          fail(e.muscle, t, error);
         }
       }
     }
@@ -290,15 +304,29 @@ class NativeMuscles {
     const Eigen::MatrixXd& unit_forces() const { return G_; }
 
     /// The contributor columns (nv × column_names().size()): each muscle's own tension × g, then the
-    /// rigid tendons' velocity-dependent part when NativeMuscles::has_velocity_column.
+    /// rigid tendons' velocity-dependent part when NativeMuscles::has_velocity_column. Writes every
+    /// entry of F.
     void columns(Eigen::Ref<Eigen::MatrixXd> F) const {
+      F.setZero();
+      support_columns(F);
+    }
+
+    /// The same columns written on each muscle's support only (the velocity column is added to):
+    /// with F zero on entry, as ExtraColumns gives it, the same F as `columns`.
+    void support_columns(Eigen::Ref<Eigen::MatrixXd> F) const {
       const Eigen::Index n = static_cast<Eigen::Index>(m_->size());
-      for (Eigen::Index k = 0; k < n; ++k) F.col(k) = own_tension_(k) * G_.col(k);
-      if (m_->has_velocity_column()) {
-        F.col(n).setZero();
-        for (Eigen::Index k = 0; k < n; ++k)
-          if (tension_(k) != own_tension_(k)) F.col(n) += (tension_(k) - own_tension_(k)) * G_.col(k);
+      for (Eigen::Index k = 0; k < n; ++k) {
+        const std::vector<int>& support = m_->entries_[static_cast<std::size_t>(k)].support.mobilities;
+        const double T = own_tension_(k);
+        for (int v : support) F(v, k) = T * G_(v, k);
       }
+      if (m_->has_velocity_column())
+        for (Eigen::Index k = 0; k < n; ++k) {
+          if (tension_(k) == own_tension_(k)) continue;
+          const std::vector<int>& support = m_->entries_[static_cast<std::size_t>(k)].support.mobilities;
+          const double dT = tension_(k) - own_tension_(k);
+          for (int v : support) F(v, n) += dT * G_(v, k);
+        }
     }
 
     /// MuscleAnalysis' moment arm of muscle `k` about coordinate `coordinate` (m, or m/m), c_kᵀ g with
@@ -308,6 +336,11 @@ class NativeMuscles {
     }
 
    private:
+    [[noreturn]] void fail(std::size_t muscle, double t, const std::invalid_argument& error) const {
+      throw std::invalid_argument(stance::detail::concat("muscle '", m_->osim_->muscles[muscle].name, "' at t = ",
+                                                         io::detail::format_time(t), " s: ", error.what()));
+    }
+
     double state(Eigen::Index column, Eigen::Index row, double fallback) const {
       if (column < 0) return fallback;
       return m_->states_->values(row, column);
@@ -359,7 +392,7 @@ class NativeMuscles {
         w->u = k->u.row(row).transpose();
         w->evaluator.evaluate(w->q, w->u, t, row);
         if (!grouped) {
-          w->evaluator.columns(F);
+          w->evaluator.support_columns(F);  // F is zero on entry
           return;
         }
         w->evaluator.columns(w->per_muscle);
@@ -376,7 +409,23 @@ class NativeMuscles {
     std::size_t muscle = 0;  ///< index into OsimModel::muscles
     bool rigid = false;      ///< reads activation and L̇, not the fiber length
     Eigen::Index activation_column = -1, fiber_length_column = -1, force_column = -1;
+    muscle::PathSupport support;  ///< where the path's g can be nonzero
   };
+
+  /// The support of `path`: the bodies of all its points (active or not) and of its wrap objects,
+  /// and its moving points' coordinates.
+  static muscle::PathSupport support(const io::OsimModel& osim, const muscle::GeometryPath& path) {
+    std::vector<int> bodies, coordinates;
+    for (const muscle::PathPoint& p : path.points) {
+      bodies.push_back(p.body);
+      if (p.kind == muscle::PathPointKind::Moving && p.coordinate >= 0) coordinates.push_back(p.coordinate);
+    }
+    for (const muscle::PathWrap& w : path.wraps)
+      if (w.wrap_object >= 0 && static_cast<std::size_t>(w.wrap_object) < osim.wrap_objects.size() &&
+          osim.wrap_objects[static_cast<std::size_t>(w.wrap_object)].body_index >= 0)  // else evaluate refuses the wrap
+        bodies.push_back(osim.wrap_objects[static_cast<std::size_t>(w.wrap_object)].body_index);
+    return muscle::path_support(osim.model, bodies, coordinates);
+  }
 
   /// The first 8 of `names`, quoted and comma-separated, "…" after them when there are more.
   static std::string first_quoted(const std::vector<std::string>& names) {
