@@ -21,6 +21,7 @@
 /// l_min = max(SignificantReal, x₀ l_o, l_min,pennation), x₀ = min_norm_active_fiber_length.
 
 #include "stance/common.hpp"
+#include "stance/muscle/muscle_properties.hpp"
 #include "stance/muscle/pennation.hpp"
 #include "stance/muscle/smooth_segmented_function.hpp"
 
@@ -76,13 +77,7 @@ struct TendonForceLengthParameters {
 
 /// The properties of a Millard2012EquilibriumMuscle, with OpenSim's defaults, as the file gives them
 /// (the finalize adjustments are made by Millard2012Muscle).
-struct Millard2012Parameters {
-  double max_isometric_force = 1000.0;                             ///< F_o, N
-  double optimal_fiber_length = 0.1;                               ///< l_o, m
-  double tendon_slack_length = 0.2;                                ///< l_s, m
-  double pennation_angle_at_optimal = 0.0;                         ///< φ_o, rad
-  double maximum_pennation_angle = kDefaultMaximumPennationAngle;  ///< φ_max, rad
-  double max_contraction_velocity = 10.0;                          ///< v_max, l_o/s
+struct Millard2012Parameters : MuscleProperties {
   double fiber_damping = 0.1;                                      ///< β, F_o per (l_o v_max / s)
   bool ignore_tendon_compliance = false;                           ///< rigid tendon
   bool ignore_activation_dynamics = false;
@@ -251,8 +246,7 @@ class Millard2012Muscle {
 
   /// F_T (N), elastic tendon: from the path length L (m) and the fiber-length state (m).
   template <class S> S elastic_tendon_force(const S& path_length, const S& fiber_length_state) const {
-    const S fiber_length =
-        scalar_value(fiber_length_state) < minimum_fiber_length_ ? S(minimum_fiber_length_) : fiber_length_state;
+    const S fiber_length = clamp_fiber_length(fiber_length_state);
     const S l_t = tendon_length(path_length, fiber_length, pennation_.cos_pennation_angle(fiber_length));
     return S(parameters_.max_isometric_force) * tendon_.value(S(l_t / S(parameters_.tendon_slack_length)));
   }
@@ -261,10 +255,9 @@ class Millard2012Muscle {
   /// activation state (clamped to [a_min, 1]).
   template <class S> S rigid_tendon_force(const S& path_length, const S& lengthening_speed, const S& activation) const {
     const Millard2012Parameters& p = parameters_;
-    const S raw_fiber_length = pennation_.rigid_tendon_fiber_length(path_length, p.tendon_slack_length);
-    const S fiber_length = scalar_value(raw_fiber_length) < minimum_fiber_length_ ? S(minimum_fiber_length_) : raw_fiber_length;
+    const S fiber_length = clamp_fiber_length(pennation_.rigid_tendon_fiber_length(path_length, p.tendon_slack_length));
     const S cos_phi = pennation_.cos_pennation_angle(fiber_length);
-    const S l_t = path_length - fiber_length * cos_phi;
+    const S l_t = tendon_length(path_length, fiber_length, cos_phi);
     S fiber_speed = lengthening_speed * cos_phi;
     // Buckled: shorter than l_s by more than OpenSim's SignificantReal, or, in float, than the rounding
     // of L − l_M cos φ (which is l_s exactly whenever the path is long enough).
@@ -284,11 +277,13 @@ class Millard2012Muscle {
   }
 
  private:
+  /// max(l_min, l_M), l_min this model's (see the file comment), not the pennation model's.
+  template <class S> S clamp_fiber_length(const S& fiber_length) const {
+    return scalar_value(fiber_length) < minimum_fiber_length_ ? S(minimum_fiber_length_) : fiber_length;
+  }
+
   static const Millard2012Parameters& checked(const Millard2012Parameters& p) {
-    require(std::isfinite(p.max_isometric_force) && p.max_isometric_force > 0.0,
-            "max_isometric_force must be a positive number, got ", p.max_isometric_force);
-    require(std::isfinite(p.tendon_slack_length) && p.tendon_slack_length > 0.0,
-            "tendon_slack_length must be a positive number, got ", p.tendon_slack_length);
+    check_muscle_properties(p);
     require(std::isfinite(p.max_contraction_velocity) && p.max_contraction_velocity > 0.0,
             "max_contraction_velocity must be a positive number, got ", p.max_contraction_velocity);
     require(std::isfinite(p.fiber_damping) && p.fiber_damping >= 0.0, "fiber_damping must be a number >= 0, got ",

@@ -10,6 +10,7 @@
 /// equilibrium, which the states of a CMC run are to the integrator's tolerance, not exactly.
 
 #include "stance/common.hpp"
+#include "stance/muscle/muscle_properties.hpp"
 #include "stance/muscle/pennation.hpp"
 
 #include <cmath>
@@ -18,13 +19,7 @@ namespace stance::muscle {
 
 /// The properties of a Thelen2003Muscle, with OpenSim's defaults. Only F_o, l_o, l_s, φ_o, φ_max and
 /// e₀ᵀ enter the tendon force; the rest are kept so that a model read from a file is complete.
-struct Thelen2003Parameters {
-  double max_isometric_force = 1000.0;                             ///< F_o, N
-  double optimal_fiber_length = 0.1;                               ///< l_o, m
-  double tendon_slack_length = 0.2;                                ///< l_s, m
-  double pennation_angle_at_optimal = 0.0;                         ///< φ_o, rad
-  double maximum_pennation_angle = kDefaultMaximumPennationAngle;  ///< φ_max, rad
-  double max_contraction_velocity = 10.0;                          ///< v_max, l_o/s
+struct Thelen2003Parameters : MuscleProperties {
   double fmax_tendon_strain = 0.04;                                ///< e₀ᵀ: tendon strain at F_o
   double fmax_muscle_strain = 0.6;                                 ///< e₀ᴹ: passive fiber strain at F_o
   double kshape_active = 0.45;                                     ///< γ of the active force-length Gaussian
@@ -93,10 +88,7 @@ class Thelen2003Muscle {
 
  private:
   static const Thelen2003Parameters& checked(const Thelen2003Parameters& p) {
-    require(std::isfinite(p.max_isometric_force) && p.max_isometric_force > 0.0,
-            "max_isometric_force must be a positive number, got ", p.max_isometric_force);
-    require(std::isfinite(p.tendon_slack_length) && p.tendon_slack_length > 0.0,
-            "tendon_slack_length must be a positive number, got ", p.tendon_slack_length);
+    check_muscle_properties(p);
     return p;
   }
 

@@ -61,9 +61,9 @@ inline double positive_scalar(const TextReader& text, const pugi::xml_node& pare
   return value;
 }
 
-/// The reading shared by both kinds; `P` is Thelen2003Parameters or Millard2012Parameters.
-template <class P> void read_muscle_common(const TextReader& text, const pugi::xml_node& el, int version,
-                                           const std::string& owner, P& p, OsimMuscleForce& out) {
+/// The Muscle properties both kinds share (muscle::MuscleProperties); absent ones keep p's values.
+inline void read_muscle_properties(const TextReader& text, const pugi::xml_node& el, int version, const std::string& owner,
+                                   muscle::MuscleProperties& p) {
   p.max_isometric_force = positive_scalar(text, el, "max_isometric_force", owner, p.max_isometric_force);
   p.optimal_fiber_length = positive_scalar(text, el, "optimal_fiber_length", owner, p.optimal_fiber_length);
   p.tendon_slack_length = positive_scalar(text, el, "tendon_slack_length", owner, p.tendon_slack_length);
@@ -72,6 +72,14 @@ template <class P> void read_muscle_common(const TextReader& text, const pugi::x
   p.pennation_angle_at_optimal = text.scalar_or(el, pennation, owner, p.pennation_angle_at_optimal);
   p.maximum_pennation_angle = text.scalar_or(el, "maximum_pennation_angle", owner, p.maximum_pennation_angle);
   p.max_contraction_velocity = text.scalar_or(el, "max_contraction_velocity", owner, p.max_contraction_velocity);
+}
+
+/// The reading shared by both kinds: the Muscle properties, then the activation dynamics' (whose
+/// defaults differ by kind) and the default states; `P` is Thelen2003Parameters or
+/// Millard2012Parameters.
+template <class P> void read_muscle_common(const TextReader& text, const pugi::xml_node& el, int version,
+                                           const std::string& owner, P& p, OsimMuscleForce& out) {
+  read_muscle_properties(text, el, version, owner, p);
   p.activation_time_constant = text.scalar_or(el, "activation_time_constant", owner, p.activation_time_constant);
   p.deactivation_time_constant = text.scalar_or(el, "deactivation_time_constant", owner, p.deactivation_time_constant);
   p.minimum_activation = text.scalar_or(el, "minimum_activation", owner, p.minimum_activation);
