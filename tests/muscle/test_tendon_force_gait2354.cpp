@@ -3,11 +3,10 @@
 // have only fixed points: their length is the sum of the chords between the points in ground, which
 // this test computes from stance's forward kinematics (the path headers are not needed for it).
 
-#include "support/data_files.hpp"
+#include "muscle/fixed_path_muscles.hpp"
 
 #include <stance/algorithm/kinematics.hpp>
 #include <stance/io/osim.hpp>
-#include <stance/io/osim/muscles.hpp>
 #include <stance/io/storage.hpp>
 
 #include <catch2/catch.hpp>
@@ -18,21 +17,7 @@
 
 using namespace stance;
 using stance::testing::data_path;
-namespace xml = stance::io::detail::osim;
-
-namespace {
-
-struct FixedPathMuscle {
-  std::string name;
-  muscle::MuscleModel model;
-  std::vector<int> bodies;
-  std::vector<Eigen::Vector3d> points;  ///< p_BoP_B, m
-};
-
-/// The last element of a 4.x socket path ("/bodyset/femur_r" → "femur_r").
-std::string last_element(const std::string& path) { return path.substr(path.find_last_of('/') + 1); }
-
-}  // namespace
+using stance::testing::FixedPathMuscle;
 
 TEST_CASE("gait2354: Thelen tendon forces from CMC states equal OpenSim's at the 54 shared times", "[muscle][data]") {
   const std::string folder = "walking_gait2354_subject01/";
@@ -41,27 +26,9 @@ TEST_CASE("gait2354: Thelen tendon forces from CMC states equal OpenSim's at the
   Data<double> data(model);
 
   // The muscles whose <PathPointSet> holds plain PathPoints only.
-  const xml::XmlFile file(model_path);
-  xml::TextReader text(file);
-  const pugi::xml_node model_el = xml::child(file.root(), "Model");
-  std::vector<FixedPathMuscle> muscles;
-  int thelen = 0;
-  for (const pugi::xml_node& e : xml::child_elements(xml::child(xml::child(model_el, "ForceSet"), "objects"))) {
-    const std::string name = xml::name_of(e);
-    const std::optional<io::OsimMuscleForce> force = xml::read_muscle_model(text, e, 40000, "muscle '" + name + "'");
-    if (!force) continue;
-    ++thelen;
-    const pugi::xml_node points = xml::child(xml::child(xml::child(e, "GeometryPath"), "PathPointSet"), "objects");
-    FixedPathMuscle m{name, force->model, {}, {}};
-    bool fixed = true;
-    for (const pugi::xml_node& p : xml::child_elements(points)) {
-      if (std::string(p.name()) != "PathPoint") fixed = false;
-      if (!fixed) break;
-      m.bodies.push_back(model.body_index(last_element(xml::trim(xml::element_text(xml::child(p, "socket_parent_frame"))))));
-      m.points.push_back(text.vec3(xml::child(p, "location"), name));
-    }
-    if (fixed) muscles.push_back(std::move(m));
-  }
+  const testing::FixedPathMuscles fixed = testing::read_fixed_path_muscles(model, model_path, 40000, "socket_parent_frame");
+  const std::vector<FixedPathMuscle>& muscles = fixed.muscles;
+  const int thelen = fixed.with_force_model;
   CHECK(thelen == 54);
   REQUIRE(muscles.size() == 42);  // PROVENANCE: 42 of the 54 have only fixed points
 
@@ -85,12 +52,7 @@ TEST_CASE("gait2354: Thelen tendon forces from CMC states equal OpenSim's at the
     for (int i = 0; i < model.nq(); ++i) q(i) = states.values(row, q_columns[static_cast<std::size_t>(i)]);
     forward_kinematics(model, data, q);
     for (const FixedPathMuscle& m : muscles) {
-      double length = 0.0;
-      for (std::size_t k = 0; k + 1 < m.points.size(); ++k) {
-        const Eigen::Vector3d a = data.X_GB[static_cast<std::size_t>(m.bodies[k])].apply(m.points[k]);
-        const Eigen::Vector3d b = data.X_GB[static_cast<std::size_t>(m.bodies[k + 1])].apply(m.points[k + 1]);
-        length += (b - a).norm();
-      }
+      const double length = testing::chord_length(data, m);
       const double fiber_length = states.values(row, states.column(m.name + ".fiber_length"));
       const double activation = states.values(row, states.column(m.name + ".activation"));
       const double mine = muscle::tendon_force(m.model, length, 0.0, activation, fiber_length);

@@ -4,12 +4,11 @@
 // muscles, lengthening speed) this test computes from stance's forward kinematics, the speed by
 // autodiff along u. The wrapping muscles need the path headers and are not compared here.
 
-#include "support/data_files.hpp"
+#include "muscle/fixed_path_muscles.hpp"
 
 #include <stance/algorithm/kinematics.hpp>
 #include <stance/autodiff/autodiff.hpp>
 #include <stance/io/osim.hpp>
-#include <stance/io/osim/muscles.hpp>
 #include <stance/io/storage.hpp>
 
 #include <catch2/catch.hpp>
@@ -20,18 +19,9 @@
 
 using namespace stance;
 using stance::testing::data_path;
-namespace xml = stance::io::detail::osim;
+using stance::testing::FixedPathMuscle;
 
 namespace {
-
-struct FixedPathMuscle {
-  std::string name;
-  muscle::MuscleModel model;
-  std::vector<int> bodies;
-  std::vector<Eigen::Vector3d> points;  ///< p_BoP_B, m
-};
-
-std::string last_element(const std::string& path) { return path.substr(path.find_last_of('/') + 1); }
 
 /// The column whose label ends with `suffix` (the 4.0-beta labels put the joint first).
 Eigen::Index column_ending(const io::Table& table, const std::string& suffix) {
@@ -54,29 +44,11 @@ TEST_CASE("Rajagopal: Millard tendon forces from CMC states equal OpenSim's Musc
   const Model<AutoDiff1> ad_model = model.cast<AutoDiff1>();
   Data<AutoDiff1> data(ad_model);
 
-  const xml::XmlFile file(model_path);
-  xml::TextReader text(file);
-  const pugi::xml_node model_el = xml::child(file.root(), "Model");
-  std::vector<FixedPathMuscle> muscles;
-  int wrapping = 0;
-  for (const pugi::xml_node& e : xml::child_elements(xml::child(xml::child(model_el, "ForceSet"), "objects"))) {
-    const std::string name = xml::name_of(e);
-    const std::optional<io::OsimMuscleForce> force = xml::read_muscle_model(text, e, 30516, "muscle '" + name + "'");
-    if (!force) continue;
-    const pugi::xml_node path = xml::child(e, "GeometryPath");
-    if (!xml::child_elements(xml::child(xml::child(path, "PathWrapSet"), "objects")).empty()) {
-      ++wrapping;
-      continue;
-    }
-    FixedPathMuscle m{name, force->model, {}, {}};
-    for (const pugi::xml_node& p : xml::child_elements(xml::child(xml::child(path, "PathPointSet"), "objects"))) {
-      REQUIRE(std::string(p.name()) == "PathPoint");
-      const std::string frame = xml::trim(xml::element_text(xml::child(p, "socket_parent_frame_connectee_name")));
-      m.bodies.push_back(model.body_index(last_element(frame)));
-      m.points.push_back(text.vec3(xml::child(p, "location"), name));
-    }
-    muscles.push_back(std::move(m));
-  }
+  const testing::FixedPathMuscles fixed =
+      testing::read_fixed_path_muscles(model, model_path, 30516, "socket_parent_frame_connectee_name");
+  const std::vector<FixedPathMuscle>& muscles = fixed.muscles;
+  const int wrapping = fixed.wrapping;
+  CHECK(fixed.other_points == 0);
   CHECK(wrapping == 42);
   REQUIRE(muscles.size() == 38);
 
@@ -90,15 +62,7 @@ TEST_CASE("Rajagopal: Millard tendon forces from CMC states equal OpenSim's Musc
   }
 
   // L of a muscle's path in the current `data`, with its derivative along the seeded direction.
-  const auto path_length = [&](const FixedPathMuscle& m) {
-    AutoDiff1 length = seeded(0.0, 0.0);
-    for (std::size_t k = 0; k + 1 < m.points.size(); ++k) {
-      const Vector3<AutoDiff1> a = data.X_GB[static_cast<std::size_t>(m.bodies[k])].apply(m.points[k].cast<AutoDiff1>());
-      const Vector3<AutoDiff1> b = data.X_GB[static_cast<std::size_t>(m.bodies[k + 1])].apply(m.points[k + 1].cast<AutoDiff1>());
-      length += (b - a).norm();
-    }
-    return length;
-  };
+  const auto path_length = [&](const FixedPathMuscle& m) { return testing::chord_length(data, m); };
   double worst[2] = {0.0, 0.0};  // elastic, rigid: the largest difference over its rounding bound
   std::string worst_where[2];
   int compared[2] = {0, 0};
