@@ -479,3 +479,38 @@ TEST_CASE("The moment arm under a coupler is −dL/dq_k along the coupled motion
   // Tolerance: truncation ~1e-11 m plus rounding 1e-16 m / 1e-5 ≈ 1e-11 m.
   CHECK(worst < 1e-9);
 }
+
+#include "support/allocation_counter.hpp"
+
+#include <stance/trial/native_muscles.hpp>
+
+TEST_CASE("A frame of Hamner's 92 native muscles allocates nothing", "[muscle][path][allocation]") {
+  // BM_MuscleForces' frame: NativeMuscles::Evaluator::evaluate (kinematics, paths, g on each
+  // path's support, L̇, tendon forces from the CMC states) and the columns, after a first frame.
+  namespace counter = stance::testing::allocation_counter;
+  if (!counter::active()) {
+    WARN("allocations are not counted in this build (a sanitizer owns the allocator): nothing checked");
+    return;
+  }
+  const std::string folder = stance::testing::data_path("running_hamner2010_subject02_iaa/");
+  const io::OsimModel osim = io::read_osim(folder + "subject02_running_RRA_cycle02_sim02_07_v232.osim");
+  const io::Table states = io::read_storage(folder + "subject02_running_CMC_states_at_IAA_times.sto");
+  const trial::TrialKinematics k = trial::kinematics_from_states(osim.model, states);
+  trial::NativeMuscles muscles(osim);
+  muscles.use_states(states);
+  REQUIRE(muscles.size() == 92);
+  trial::NativeMuscles::Evaluator evaluator(muscles);
+  Eigen::MatrixXd F(osim.model.nv(), 92);
+  const Eigen::VectorXd q0 = k.q.row(10).transpose(), u0 = k.u.row(10).transpose();
+  const Eigen::VectorXd q1 = k.q.row(11).transpose(), u1 = k.u.row(11).transpose();
+  evaluator.evaluate(q0, u0, k.time[10], 10);
+  const long allocations = counter::count([&] {
+    evaluator.evaluate(q1, u1, k.time[11], 11);
+    evaluator.columns(F);
+    evaluator.evaluate(q0, u0, k.time[10], 10);
+    evaluator.support_columns(F);
+  });
+  CHECK(allocations == 0);
+  CHECK(F.array().isFinite().all());
+  CHECK((evaluator.tensions().array() > 0.0).any());
+}
