@@ -586,46 +586,43 @@ PyComparison compare_contact_models(const py::object& model_arg, const std::opti
           trial::MuscleGroup{name.cast<std::string>(), members.cast<std::vector<std::string>>()});
   }
 
+  // The trial as stance-compare builds it (trial/trial.hpp): model, loads, the inverse dynamics.
+  trial::TrialInputs in;
+  in.model = py::isinstance<PyModel>(model_arg) ? model_arg.cast<PyModel>().file : model_arg.cast<Path>().string();
+  in.loads = loads_path.string();
+  in.contributors = trial::Contributors::JointMoments;
+  in.grf = grf_of(grf);
+  in.grf_extrapolation_limit = trial::kDefaultGrfExtrapolationLimit;
+  require(t0.value_or(-std::numeric_limits<double>::infinity()) <= t1.value_or(std::numeric_limits<double>::infinity()), who,
+          ": t0 is after t1");
+  in.t0 = t0;
+  in.t1 = t1;
+  if (in_degrees) in.kinematics_angle_units = *in_degrees ? io::AngleUnits::Degrees : io::AngleUnits::Radians;
+  in.lowpass = lowpass;
+  in.coordinates = text(coordinates_path);
+  in.q = text(q_path);
+  in.u = text(u_path);
+  in.udot = text(udot_path);
+  in.step_interval = step_interval;
+  in.free_locked_coordinates = free_locked_coordinates;
+  const PyTrial t = build_trial(std::move(in));
   PyComparison out;
-  if (py::isinstance<PyModel>(model_arg)) {
-    out.model = model_arg.cast<PyModel>();
-  } else {
-    out.model.file = model_arg.cast<Path>().string();
-    out.model.osim = std::make_shared<const io::OsimModel>(io::read_osim(out.model.file));
-  }
-  const io::OsimModel& osim = *out.model.osim;
+  out.model = t.model();
+  const io::OsimModel& osim = *t.trial->osim;
   const Model<double>& model = osim.model;
   out.mass = model.total_mass();
   out.body_weight = out.mass * model.gravity().norm();
-  trial::GroundReactionOptions grf_options{grf == "linear"  ? trial::GrfInterpolation::Linear
-                                           : grf == "cubic" ? trial::GrfInterpolation::NaturalCubic
-                                                            : trial::GrfInterpolation::OpenSim,
-                                           trial::kDefaultGrfExtrapolationLimit};
-  const auto loads = trial::read_ground_reactions(loads_path.string(), model, grf_options);
-  trial::InverseDynamicsOptions id_options;
-  const double inf = std::numeric_limits<double>::infinity();
-  id_options.time_begin = t0.value_or(-inf);
-  id_options.time_end = t1.value_or(inf);
-  require(id_options.time_begin <= id_options.time_end, who, ": t0 is after t1");
-  id_options.ground_reactions = loads;
-  if (in_degrees) id_options.angle_units = *in_degrees ? io::AngleUnits::Degrees : io::AngleUnits::Radians;
-  if (lowpass) id_options.lowpass_cutoff_hz = *lowpass;
-  trial::InverseDynamicsFiles files;
-  if (coordinates_path) files.coordinates = coordinates_path->string();
-  if (q_path) files.q = q_path->string();
-  if (u_path) files.u = u_path->string();
-  if (udot_path) files.udot = udot_path->string();
 
   trial::ContactModelComparison c;
   {
     py::gil_scoped_release release;
-    const trial::InverseDynamicsResult id = trial::inverse_dynamics_of_files(model, files, id_options);
-    const std::vector<Eigen::Index> rows = trial::every_nth_frame(id.num_frames(), step_interval);
-    const trial::TrialKinematics kinematics = trial::kinematics_of(id, files.kinematics_file());
-    c = trial::compare_contact_models(osim, kinematics, rows, loads, id.generalized_forces, options);
+    const trial::Trial& tr = *t.trial;
+    const trial::InverseDynamicsResult& id = *tr.id;
+    c = trial::compare_contact_models(osim, tr.kinematics, tr.rows, tr.loads, id.generalized_forces, options);
     out.kinematics = id.kinematics;
     out.ground_reactions = id.ground_reactions;
-    if (!free_locked_coordinates) out.warnings = trial::locked_coordinate_warnings(model, kinematics, -inf, inf);
+    const double inf = std::numeric_limits<double>::infinity();
+    if (!free_locked_coordinates) out.warnings = trial::locked_coordinate_warnings(model, tr.kinematics, -inf, inf);
     out.warnings.insert(out.warnings.end(), id.warnings.begin(), id.warnings.end());
   }
   const trial::TrialResult& first = c.runs.front().joints;

@@ -15,6 +15,7 @@
 #include <stance/trial/ground_reactions.hpp>
 #include <stance/trial/inverse_dynamics.hpp>
 #include <stance/trial/setup.hpp>
+#include <stance/trial/trial.hpp>
 #include <stance/io/osim.hpp>
 #include <stance/io/storage.hpp>
 
@@ -405,38 +406,45 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     if (const std::optional<int> answered = answer_help(a, args.empty(), kCompareUsage, ", ", out)) return *answered;
     const auto clock_start = std::chrono::steady_clock::now();
     const std::string name = a.has("--name") ? a.get("--name") : "trial";
+    // ---- the trial (trial/trial.hpp): model, loads, the inverse dynamics' q, u, u̇ and moments ----
     if (!a.has("--model")) throw UsageError("no model: give --model <.osim>");
     if (!a.has("--loads")) throw UsageError("no measured ground reaction: give --loads <ExternalLoads XML>");
-    require_file(a.get("--model"), "--model");
-    require_file(a.get("--loads"), "--loads");
-    const io::OsimModel osim = io::read_osim(a.get("--model"));
-    const Model<double>& model = osim.model;
-
+    trial::TrialInputs in;
+    in.model = a.get("--model");
+    in.loads = a.get("--loads");
+    in.contributors = trial::Contributors::JointMoments;  // no --forces: computed by inverse dynamics
     const std::string grf = parse_choice(a, "--grf", {"opensim", "cubic", "linear"}, "opensim");
-    trial::GroundReactionOptions grf_options{grf == "linear"  ? trial::GrfInterpolation::Linear
-                                           : grf == "cubic" ? trial::GrfInterpolation::NaturalCubic
-                                                            : trial::GrfInterpolation::OpenSim,
-                                           trial::kDefaultGrfExtrapolationLimit};
-    const auto loads = trial::read_ground_reactions(a.get("--loads"), model, grf_options);
-
-    // ---- inverse dynamics: q, u, u̇ and the joint moments at the frames --------------------------
-    trial::InverseDynamicsOptions id_options;
-    id_options.time_begin = parse_number(a, "--t0", -std::numeric_limits<double>::infinity());
-    id_options.time_end = parse_number(a, "--t1", std::numeric_limits<double>::infinity());
-    if (id_options.time_begin > id_options.time_end) throw UsageError("--t0 is after --t1");
-    id_options.ground_reactions = loads;
+    in.grf = grf == "linear"  ? trial::GrfInterpolation::Linear
+             : grf == "cubic" ? trial::GrfInterpolation::NaturalCubic
+                              : trial::GrfInterpolation::OpenSim;
+    in.grf_extrapolation_limit = trial::kDefaultGrfExtrapolationLimit;  // the inverse dynamics' filtered times
+    if (a.has("--t0")) in.t0 = parse_number(a, "--t0", 0.0);
+    if (a.has("--t1")) in.t1 = parse_number(a, "--t1", 0.0);
+    if (in.t0.value_or(-std::numeric_limits<double>::infinity()) > in.t1.value_or(std::numeric_limits<double>::infinity()))
+      throw UsageError("--t0 is after --t1");
     if (a.has("--in-degrees"))
-      id_options.angle_units = parse_choice(a, "--in-degrees", {"yes", "no"}, "") == "yes" ? io::AngleUnits::Degrees : io::AngleUnits::Radians;
+      in.kinematics_angle_units =
+          parse_choice(a, "--in-degrees", {"yes", "no"}, "") == "yes" ? io::AngleUnits::Degrees : io::AngleUnits::Radians;
     const bool tables = a.has("--q") || a.has("--u") || a.has("--udot");
     if (tables == a.has("--coordinates")) throw UsageError("give either --coordinates or all of --q, --u and --udot");
-    if (!tables) {
-      id_options.lowpass_cutoff_hz = parse_number(a, "--lowpass", -1.0);
-      if (a.has("--lowpass") && !(id_options.lowpass_cutoff_hz > 0.0)) throw UsageError("--lowpass must be > 0 Hz");
+    if (!tables && a.has("--lowpass")) {
+      in.lowpass = parse_number(a, "--lowpass", -1.0);
+      if (!(*in.lowpass > 0.0)) throw UsageError("--lowpass must be > 0 Hz");
     }
-    const trial::InverseDynamicsFiles files = inverse_dynamics_files(a);
-    const trial::InverseDynamicsResult id = trial::inverse_dynamics_of_files(model, files, id_options);
-    const std::vector<Eigen::Index> rows = trial::every_nth_frame(id.num_frames(), parse_positive_int(a, "--step-interval", 1));
-    const trial::TrialKinematics kinematics = trial::kinematics_of(id, files.kinematics_file());
+    const trial::InverseDynamicsFiles files = inverse_dynamics_files(a);  // each file exists; --lowpass not on tables
+    in.coordinates = files.coordinates;
+    in.q = files.q;
+    in.u = files.u;
+    in.udot = files.udot;
+    in.step_interval = parse_positive_int(a, "--step-interval", 1);
+    in.free_locked_coordinates = a.on("--free-locked-coordinates");
+    const trial::Trial trial(in);
+    const io::OsimModel& osim = *trial.osim;
+    const Model<double>& model = trial.model();
+    const trial::InverseDynamicsResult& id = *trial.id;
+    const std::vector<Eigen::Index>& rows = trial.rows;
+    const trial::TrialKinematics& kinematics = trial.kinematics;
+    const std::shared_ptr<const trial::GroundReactions>& loads = trial.loads;
 
     // ---- the comparison: every contact model, with the muscle columns if given ------------------
     const trial::ComparisonOptions options = comparison_options(a, osim);

@@ -115,6 +115,9 @@ struct TrialInputs {
   std::string states, coordinates;
   /// The kinematics of an inverse dynamics as q, u and u̇ tables (joint moments computed, no `forces`).
   std::string q, u, udot;
+  /// The rotational units of an inverse dynamics' kinematics tables (default: from their headers),
+  /// for tables whose header is wrong (CMC's Kinematics_q/_u/_dudt say inDegrees=no in degrees).
+  io::AngleUnits kinematics_angle_units = io::AngleUnits::FromHeader;
   std::string loads;  ///< ExternalLoads XML (default: the setup's <external_loads_file>)
   /// Actuator (force set) files added to the model's own actuators (default: the setup's force set
   /// files, which replace the model's own when the setup says so).
@@ -138,6 +141,8 @@ struct TrialInputs {
   bool write_inverse_dynamics = false;
   std::optional<double> t0, t1;  ///< the time range (default: the setup's, else the whole table)
   GrfInterpolation grf = GrfInterpolation::OpenSim;
+  /// Seconds a frame may lie outside the ground reaction data (GroundReactionOptions; default 0).
+  double grf_extrapolation_limit = 0.0;
   /// Low-pass cutoff of the coordinates, Hz (default: the setup's; ≤ 0 means none for a coordinates
   /// table; must be > 0 for an inverse dynamics).
   std::optional<double> lowpass;
@@ -402,6 +407,7 @@ class Trial {
     loads_file = given(in_.loads) ? in_.loads : setup ? setup->external_loads_file : "";
     GroundReactionOptions grf_options;
     grf_options.interpolation = in_.grf;
+    grf_options.extrapolation_limit = in_.grf_extrapolation_limit;
     if (!loads_file.empty()) {
       require_file(loads_file, given(in_.loads) ? option("loads") : "the setup's <external_loads_file>");
       loads = trial::read_ground_reactions(loads_file, model(), grf_options);
@@ -480,6 +486,7 @@ class Trial {
       id_options.time_begin = t0;
       id_options.time_end = t1;
       id_options.ground_reactions = loads;
+      id_options.angle_units = in_.kinematics_angle_units;
       InverseDynamicsFiles id_files;
       if (tables) {
         id_files = inverse_dynamics_tables();
