@@ -2,7 +2,7 @@
 // Simbody 3.7 (tests/support/simbody_tree.hpp: CustomJoints as MobilizedBody::FunctionBased, as
 // OpenSim builds them), the loaded foot's active rolling rows as Simbody constraints at the CoP
 // (PointInPlane with ground Y, NoSlip1D along ground X and Z, ConstantAngle between ground X and the
-// foot axis along ground Z: the equivalence tests/test_simbody_contact.cpp checks), and per frame what
+// foot axis along ground Z: the equivalence tests/simbody/test_simbody_contact.cpp checks), and per frame what
 // OpenSim's InducedAccelerations does: set q and u, then for every one of the 124 contributors set its
 // generalized forces (mobility forces), gravity on or off and u (measured or zero), realize
 // Stage::Acceleration, and read q̈, the constraint multipliers and the mass-centre acceleration.

@@ -12,7 +12,7 @@ model) against the mass-centre acceleration the measured ground reaction implies
 column minus g). Writes the series as CSV (percent of stance, then <group>_X, <group>_Y) when asked.
 
 Stance is the frames whose measured ground reaction is not zero (the `measured` column differs from
-g). The findings the demo asserts (tests/test_demo_findings.py) are computed by `findings` here.
+g). The findings the demo asserts (tests/tools/test_demo_findings.py) are computed by `findings` here.
 """
 import csv
 import sys

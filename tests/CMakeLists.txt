@@ -1,3 +1,8 @@
+# The test files mirror the library: tests/<layer>/test_<header>.cpp for include/stance/<layer>/
+# (spatial, model, algorithm, solver, contact, iaa, io, signal, muscle, trial), simbody/ for the
+# cross-checks against Simbody, tools/ for the commands and the demo's findings, support/ for the
+# shared fixtures (and their own test); test_allocation.cpp counts heap allocations across layers.
+# Executables group the files by what they link (the readers, Simbody, the tools), not by folder.
 find_package(Catch2 REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -31,32 +36,33 @@ endfunction()
 # their unity source (below) when the readers are built, and are part of stance_tests otherwise.
 set(STANCE_CONSTRAINT_SYSTEM_TEST)
 if(NOT TARGET stance::osim)
-  set(STANCE_CONSTRAINT_SYSTEM_TEST test_constraint_system.cpp)
+  set(STANCE_CONSTRAINT_SYSTEM_TEST contact/test_constraint_system.cpp)
 endif()
 add_executable(stance_tests $<TARGET_OBJECTS:stance_test_main>
-  test_spatial.cpp
-  test_coordinate_function.cpp
-  test_joint.cpp
-  test_jacobian.cpp
-  test_dynamics.cpp
-  test_model_errors.cpp
-  test_constrained_solver.cpp
-  test_dense_kernels.cpp
-  test_tree_cholesky.cpp
+  spatial/test_spatial.cpp
+  model/test_coordinate_function.cpp
+  model/test_joint.cpp
+  algorithm/test_jacobian.cpp
+  algorithm/test_dynamics.cpp
+  model/test_model_errors.cpp
+  solver/test_constrained_solver.cpp
+  solver/test_dense_kernels.cpp
+  solver/test_tree_cholesky.cpp
   ${STANCE_CONSTRAINT_SYSTEM_TEST}
-  test_iaa_engine.cpp
-  test_contact_primitives.cpp
-  test_contact_activation.cpp
-  test_contact_physics.cpp
-  test_contact_registry.cpp
-  test_time_dependent.cpp
-  test_support.cpp
-  test_reference_gait_model.cpp)
+  iaa/test_iaa_engine.cpp
+  contact/test_contact_primitives.cpp
+  contact/test_contact_activation.cpp
+  contact/test_contact_physics.cpp
+  contact/test_contact_registry.cpp
+  contact/test_time_dependent.cpp
+  support/test_support.cpp
+  model/test_reference_gait_model.cpp)
 target_link_libraries(stance_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
 target_include_directories(stance_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
-stance_unity_group(stance_tests model test_spatial.cpp test_coordinate_function.cpp test_joint.cpp test_jacobian.cpp
-  test_dynamics.cpp test_model_errors.cpp test_reference_gait_model.cpp)
-stance_unity_group(stance_tests solvers test_constrained_solver.cpp test_dense_kernels.cpp test_tree_cholesky.cpp)
+stance_unity_group(stance_tests model spatial/test_spatial.cpp model/test_coordinate_function.cpp model/test_joint.cpp
+  algorithm/test_jacobian.cpp algorithm/test_dynamics.cpp model/test_model_errors.cpp model/test_reference_gait_model.cpp)
+stance_unity_group(stance_tests solvers solver/test_constrained_solver.cpp solver/test_dense_kernels.cpp
+  solver/test_tree_cholesky.cpp)
 # The contact files (primitives, activation, physics, the engine) instantiate different things: as one
 # unity source they took 75-108 s against 93-99 s apart, no measured gain, so they stay apart.
 add_test(NAME stance_tests COMMAND stance_tests)
@@ -66,7 +72,7 @@ add_test(NAME stance_tests COMMAND stance_tests)
 # built in a folder configured with STANCE_SANITIZE_SUBSET=ON; stance_tests runs them everywhere.
 option(STANCE_SANITIZE_SUBSET "Build stance_solver_tests, scripts/sanitize's subset of stance_tests" OFF)
 if(STANCE_SANITIZE_SUBSET)
-  add_executable(stance_solver_tests $<TARGET_OBJECTS:stance_test_main> test_constrained_solver.cpp)
+  add_executable(stance_solver_tests $<TARGET_OBJECTS:stance_test_main> solver/test_constrained_solver.cpp)
   target_link_libraries(stance_solver_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings)
   target_include_directories(stance_solver_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   add_test(NAME stance_solver_tests COMMAND stance_solver_tests)
@@ -79,7 +85,8 @@ if(STANCE_REQUIRE_SIMBODY AND NOT Simbody_FOUND)
   message(FATAL_ERROR "STANCE_REQUIRE_SIMBODY is ON but Simbody was not found (Debian: libsimbody-dev)")
 endif()
 if(Simbody_FOUND)
-  add_executable(stance_simbody_tests $<TARGET_OBJECTS:stance_test_main> test_simbody.cpp test_simbody_contact.cpp)
+  add_executable(stance_simbody_tests $<TARGET_OBJECTS:stance_test_main> simbody/test_simbody.cpp
+    simbody/test_simbody_contact.cpp)
   target_link_libraries(stance_simbody_tests PRIVATE stance::stance Catch2::Catch2 stance_dev_warnings
     ${Simbody_LIBRARIES})
   target_include_directories(stance_simbody_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -91,7 +98,7 @@ if(Simbody_FOUND)
   target_compile_options(stance_simbody_tests PRIVATE -UNDEBUG)
   # The whole-frame cross-check of the IAA engine reads the bundled running trial.
   if(TARGET stance::osim)
-    target_sources(stance_simbody_tests PRIVATE test_simbody_frame.cpp)
+    target_sources(stance_simbody_tests PRIVATE simbody/test_simbody_frame.cpp)
     target_link_libraries(stance_simbody_tests PRIVATE stance::osim)
     target_compile_definitions(stance_simbody_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   endif()
@@ -124,9 +131,9 @@ foreach(package pugixml Simbody)
     PASS_REGULAR_EXPRESSION "STANCE_REQUIRE_${option} is ON but ${package} was not found")
 endforeach()
 
-# The parsers that test_stance_iaa_tool.sh applies to stance-iaa's output, on made-up output that
+# The parsers that tools/test_stance_iaa_tool.sh applies to stance-iaa's output, on made-up output that
 # they must pass and must fail (the full run checks them too, before it uses them).
-add_test(NAME tool_output_checks COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tool_output_checks.sh --self-test
+add_test(NAME tool_output_checks COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/tool_output_checks.sh --self-test
          ${CMAKE_CURRENT_BINARY_DIR}/tool_output_checks)
 
 # Compile-time algebra: a duplicated primitive must be a compile error (and only that: the control
@@ -164,11 +171,11 @@ add_test(NAME stance_allocation_tests COMMAND stance_allocation_tests)
 # the real trials bundled in data/.
 if(TARGET stance::osim)
   # The readers, the fuzz regressions and signal processing: also scripts/sanitize's CI subset
-  # (stance_io_reader_tests), which leaves out test_inverse_dynamics.cpp (numerics on the readers'
+  # (stance_io_reader_tests), which leaves out trial/test_inverse_dynamics.cpp (numerics on the readers'
   # output, and the heaviest file).
-  set(STANCE_IO_READER_TESTS test_io_storage.cpp test_io_osim.cpp test_io_osim_mapping.cpp test_io_xml_sets.cpp test_signal.cpp
-      test_io_fuzz_regressions.cpp)
-  add_executable(stance_io_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_IO_READER_TESTS} test_inverse_dynamics.cpp)
+  set(STANCE_IO_READER_TESTS io/test_io_storage.cpp io/test_io_osim.cpp io/test_io_osim_mapping.cpp io/test_io_xml_sets.cpp
+      signal/test_signal.cpp io/test_io_fuzz_regressions.cpp)
+  add_executable(stance_io_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_IO_READER_TESTS} trial/test_inverse_dynamics.cpp)
   set(STANCE_IO_TEST_TARGETS stance_io_tests)
   if(STANCE_SANITIZE_SUBSET)
     add_executable(stance_io_reader_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_IO_READER_TESTS})
@@ -176,7 +183,7 @@ if(TARGET stance::osim)
   endif()
   # One unity source for stance_io_tests; the sanitized subset keeps its files apart, so that its
   # build, which runs alone in scripts/sanitize, has a file for each core.
-  stance_unity_group(stance_io_tests io ${STANCE_IO_READER_TESTS} test_inverse_dynamics.cpp)
+  stance_unity_group(stance_io_tests io ${STANCE_IO_READER_TESTS} trial/test_inverse_dynamics.cpp)
   foreach(target IN LISTS STANCE_IO_TEST_TARGETS)
     target_link_libraries(${target} PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
@@ -200,8 +207,9 @@ if(TARGET stance::osim)
     add_test(NAME stance_muscle_tests COMMAND stance_muscle_tests)
   endif()
 
-  set(STANCE_TRIAL_TESTS test_iaa_trial.cpp test_trial_checks.cpp test_iaa_muscles.cpp test_trial_setup.cpp test_trial_builder.cpp
-      test_iaa_outputs.cpp test_native_muscles.cpp test_trial_compare.cpp)
+  set(STANCE_TRIAL_TESTS trial/test_iaa_trial.cpp trial/test_trial_checks.cpp trial/test_iaa_muscles.cpp
+      trial/test_trial_setup.cpp trial/test_trial_builder.cpp trial/test_iaa_outputs.cpp trial/test_native_muscles.cpp
+      trial/test_trial_compare.cpp)
   add_executable(stance_iaa_trial_tests $<TARGET_OBJECTS:stance_test_main> ${STANCE_TRIAL_TESTS})
   target_link_libraries(stance_iaa_trial_tests PRIVATE stance::osim stance_tool_programs Catch2::Catch2 stance_dev_warnings Threads::Threads)
   target_include_directories(stance_iaa_trial_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
@@ -214,7 +222,7 @@ if(TARGET stance::osim)
   # STANCE_TSAN_SUBSET=ON; stance_iaa_trial_tests checks 1 against 2 threads everywhere.
   option(STANCE_TSAN_SUBSET "Build stance_trial_threads_tests, scripts/sanitize --thread's executable" OFF)
   if(STANCE_TSAN_SUBSET)
-    add_executable(stance_trial_threads_tests $<TARGET_OBJECTS:stance_test_main> test_trial_threads.cpp)
+    add_executable(stance_trial_threads_tests $<TARGET_OBJECTS:stance_test_main> trial/test_trial_threads.cpp)
     target_link_libraries(stance_trial_threads_tests PRIVATE stance::osim Catch2::Catch2 stance_dev_warnings Threads::Threads)
     target_include_directories(stance_trial_threads_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
     target_compile_definitions(stance_trial_threads_tests PRIVATE STANCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -224,10 +232,11 @@ if(TARGET stance::osim)
   # Numerical edge cases of the engine (redundant rows, singular M, far CoPs, non-finite outputs), the
   # weighted least-squares solver and ConstraintSystem, on the real models and trials too (hence here, with
   # the readers); it counts heap allocations (support/allocation_counter.hpp).
-  # test_iaa_reference.cpp: the engine's total contributor against a dense KKT solve built apart. In the
+  # iaa/test_iaa_reference.cpp: the engine's total contributor against a dense KKT solve built apart. In the
   # unity source it adds 28 s of CPU to the group's 161 s, against 52 s on its own (it instantiates the
   # same engine and trial code in double).
-  set(STANCE_NUMERICS_TESTS test_iaa_numerics.cpp test_weighted_solver.cpp test_constraint_system.cpp test_iaa_reference.cpp)
+  set(STANCE_NUMERICS_TESTS iaa/test_iaa_numerics.cpp solver/test_weighted_solver.cpp contact/test_constraint_system.cpp
+      iaa/test_iaa_reference.cpp)
   add_executable(stance_numerics_tests $<TARGET_OBJECTS:stance_test_main> $<TARGET_OBJECTS:stance_allocation_counter>
     ${STANCE_NUMERICS_TESTS})
   stance_unity_group(stance_numerics_tests numerics ${STANCE_NUMERICS_TESTS})
@@ -242,17 +251,17 @@ if(TARGET stance::osim)
     find_program(STANCE_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
     find_program(STANCE_PYTHON3 python3)
     if(STANCE_PYTHON3)
-      add_test(NAME demo_findings COMMAND ${STANCE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_demo_findings.py
+      add_test(NAME demo_findings COMMAND ${STANCE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_demo_findings.py
                $<TARGET_FILE:stance_compare> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/demo_findings
                ${PROJECT_SOURCE_DIR}/scripts/plot_demo.py $<TARGET_FILE:stance_iaa>)
       # Its parsers on made-up output they must pass and must fail (demo_findings runs them too).
-      add_test(NAME demo_findings_self_test COMMAND ${STANCE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_demo_findings.py --self-test)
+      add_test(NAME demo_findings_self_test COMMAND ${STANCE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_demo_findings.py --self-test)
     else()
       message(WARNING "python3 not found: the demo_findings test is not run")
     endif()
   endif()
   if(TARGET stance_iaa)
-    add_test(NAME stance_iaa_tool COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_stance_iaa_tool.sh
+    add_test(NAME stance_iaa_tool COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_stance_iaa_tool.sh
              $<TARGET_FILE:stance_iaa> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/stance_iaa_tool)
   endif()
 else()

@@ -2,7 +2,7 @@
 // Simbody constraints equivalent to stance's contact models at a point P of a foot, the reaction they
 // put on the foot, their multipliers and the ω'ω' biases of their orientation equations; and Simbody
 // constraints that hold coordinates still (u̇ = 0). Shared by the Simbody cross-checks of the contact
-// rows (tests/test_simbody_contact.cpp) and of the IAA engine on a trial (tests/test_simbody_frame.cpp).
+// rows (tests/simbody/test_simbody_contact.cpp) and of the IAA engine on a trial (tests/simbody/test_simbody_frame.cpp).
 // Catch-free, like simbody_tree.hpp: a broken assumption throws (simbody_require).
 //
 //   Rolling ≡ PointInPlane (ground Y) + NoSlip1D along ground X and Z + ConstantAngle between ground X

@@ -18,7 +18,7 @@ namespace stance {
 ///    −g and q̈ = u = 0 collapsed onto the composites;
 ///  - V (data.V) = −Sᵀ f with f_i = I_i a_bias,i + v_i ×* I_i v_i summed over the subtree: the RNEA
 ///    with q̈ = 0 and no gravity (RBDA Table 5.1), whose forward half is forward kinematics' a_bias.
-/// Results equal those of crba, gravity_force and velocity_force up to rounding (tests/test_dynamics.cpp).
+/// Results equal those of crba, gravity_force and velocity_force up to rounding (tests/algorithm/test_dynamics.cpp).
 /// Overwrites data.S_G, data.Ic (ground axes, as crba) and data.f (body axes).
 /// @throws std::invalid_argument if q or u has the wrong size or a non-finite entry.
 template <class S, class Q, class U>

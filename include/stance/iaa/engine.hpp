@@ -416,7 +416,7 @@ template <class S> class Engine {
   /// q̈ = M⁻¹F + Yλ (Y = M⁻¹Cᵀ) of every column, from the λ of solve_outputs_from_multipliers: the
   /// hard solver's own q̈ (ConstrainedSolver::solve) would form λ again from the dense Yᵀ F, and the
   /// outputs from J q̈, two dense products that the λ path has already replaced by its sparse one.
-  /// The same algebra, so q̈ and the outputs agree to rounding (tests/test_iaa_engine.cpp).
+  /// The same algebra, so q̈ and the outputs agree to rounding (tests/iaa/test_iaa_engine.cpp).
   /// With sparse columns that outnumber the coordinates (qdd_by_inverse_), M⁻¹F is M⁻¹ (formed
   /// once, as n columns) times F's nonzeros, one contiguous axpy of M⁻¹'s column per nonzero. Two
   /// triangular solves per column walk the tree in short dependent updates instead, and the second

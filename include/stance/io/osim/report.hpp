@@ -33,7 +33,7 @@ struct SkippedElement {
 /// inequality (a + b < c), such as the toes of the Rajagopal 2016 model (0.000121, 0.000242,
 /// 0.00121 kg·m²). No rigid body has such an inertia. OpenSim does not check: Simbody's check (of the
 /// diagonal) runs in Debug builds only, so OpenSim as released simulates with the file's values
-/// (tests/test_inverse_dynamics.cpp finds OpenSim's gait2392 inverse dynamics computed with such toes).
+/// (tests/trial/test_inverse_dynamics.cpp finds OpenSim's gait2392 inverse dynamics computed with such toes).
 /// stance's model builder refuses them, so the reader cannot do the same and offers these choices.
 enum class NonphysicalInertia {
   /// The default: the inertia nearest to the file's (Frobenius norm) that meets the inequality, about

@@ -52,7 +52,7 @@ using stance::testing::SimbodyTree;
 // Entrywise |a − b| / max(1, |a|, |b|) ≤ 1e-9. Both sides solve the same well-posed KKT system
 // M q̈ − Cᵀλ = f, C q̈ = b in double with backward-stable factorizations (stance: Cholesky of M and
 // of S = C M⁻¹ Cᵀ; Simbody: its O(n) articulated-body recursions plus a factorization of G M⁻¹ Gᵀ),
-// from inputs (M, f, C, b) that agree to ~1e-13 (tests/test_simbody.cpp). The forward error is then
+// from inputs (M, f, C, b) that agree to ~1e-13 (tests/simbody/test_simbody.cpp). The forward error is then
 // about ε·cond(M)·cond(S) relative to the scale of the solution; the multipliers carry the scale of
 // the reaction (O(10..100) N here), hence 10× the unconstrained cross-check's 1e-10. A wrong row,
 // sign, axis, bias term or reaction point shows up at 1e-3..1 instead. For the rare ill-conditioned

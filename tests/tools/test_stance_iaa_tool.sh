@@ -121,7 +121,7 @@ expect 0 "check gravity_in_flight: " --setup "$data/subject02_Setup_IAA_02_232.x
 grep -qF "sampling: kinematics 36 rows over [0.74, 1.02] s" "$out/stdout" || fail "running set: no sampling line"
 # The running model's 92 muscles come from the CMC states, so 'total' holds every force: the physical
 # check and the reaction check pass (2.65 m/s^2 and 0.27 BW RMS), as every other check does (without
-# the muscle states they fail: tests/test_trial_checks.cpp).
+# the muscle states they fail: tests/trial/test_trial_checks.cpp).
 grep -qF "check com_vs_measured: 2.65 m/s^2, tolerance 6.5 m/s^2, ok" "$out/stdout" ||
   fail "running set: the physical check does not pass on the complete total"
 grep -qF "check reaction_vs_measured(left_foot_contact): 0.27 BW, tolerance 0.7 BW, ok" "$out/stdout" ||
@@ -133,7 +133,7 @@ grep -q "^time	total_X	total_Y	total_Z	measured_X	measured_Y	measured_Z	glut_med
 grep -q "	total_left_foot_contact_Mz	measured_right_foot_contact_Fx	" "$out/checks_ok/subject02_running_arms_stance_contact_wrench_at_cop.sto" ||
   fail "running set: no measured columns beside total in the wrench at the CoP"
 # Every force is in 'total', so nothing is said to be missing and --strict passes (the running set
-# without its muscle states fails --strict: tests/test_trial_checks.cpp). The pendulum has all its
+# without its muscle states fails --strict: tests/trial/test_trial_checks.cpp). The pendulum has all its
 # forces too.
 grep -qF "lacks the forces" "$out/stdout" && fail "running set: 'total' said to lack forces"
 expect 0 "92 muscle contributors computed natively" --setup "$data/subject02_Setup_IAA_02_232.xml" \

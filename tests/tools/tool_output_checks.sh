@@ -1,4 +1,4 @@
-# The parsers that tests/test_stance_iaa_tool.sh applies to stance-iaa's output, sourced by it, and
+# The parsers that tests/tools/test_stance_iaa_tool.sh applies to stance-iaa's output, sourced by it, and
 # their self-test on lines and files made to pass and to fail (a parser that cannot fail is caught
 # there). Run as a test of its own: sh tool_output_checks.sh --self-test <scratch directory>.
 # POSIX sh and awk (Debian's mawk): numbers are read only after their labels and only if they are

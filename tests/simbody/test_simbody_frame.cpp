@@ -56,15 +56,15 @@ using stance::testing::SimbodyContact;
 using stance::testing::SimbodyTree;
 using stance::testing::to_eigen;
 
-// Entrywise |a − b| / max(1, |a|, |b|) ≤ 1e-9, the tolerance of tests/test_simbody_contact.cpp for the
+// Entrywise |a − b| / max(1, |a|, |b|) ≤ 1e-9, the tolerance of tests/simbody/test_simbody_contact.cpp for the
 // same reason: both sides solve the same KKT system M q̈ − Cᵀλ = F, C q̈ = b with backward-stable
-// factorizations from inputs that agree to ~1e-13 (tests/test_simbody.cpp), so the forward error is
+// factorizations from inputs that agree to ~1e-13 (tests/simbody/test_simbody.cpp), so the forward error is
 // about ε·cond(M)·cond(S) relative to the solution's scale at worst (printed: cond(M) ≤ 1.2e5;
 // cond(M)·cond(S) ≤ 4.1e8 without locks, 1.0e10 for the Weld with locks, where the locked subtalar and
 // mtp joints of the welded foot leave its ankle nearly redundant with the weld). Observed: q̈ ≤ 7.8e-12
 // without locks and ≤ 1.9e-11 with them (Weld), the mass-centre acceleration and the reactions
 // ≤ 7.2e-12 (Weld with locks): the bound is far from attained, as on the random trees of
-// tests/test_simbody_contact.cpp. A wrong row, lock, sign, reaction point or contributor shows up at
+// tests/simbody/test_simbody_contact.cpp. A wrong row, lock, sign, reaction point or contributor shows up at
 // 1e-5..1 instead (measured by breaking each on purpose).
 constexpr double kTolerance = 1e-9;
 
