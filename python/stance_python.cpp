@@ -82,7 +82,7 @@ struct PyAnalysis {
   PyModel model;
   std::shared_ptr<const trial::Trial> built;  ///< the trial it ran on (its output headers)
   trial::TrialResult result;
-  std::vector<std::string> warnings;
+  std::vector<std::string> warnings, not_computed, notes;
   Array times, com, qdd;
   py::array_t<bool> loaded_mask;
   py::dict reactions, bodies;
@@ -291,6 +291,8 @@ PyAnalysis analyze(const PyTrial& t, bool compute_qdd, bool strict_checks = fals
   out.warnings = tr.kinematics.warnings;
   out.warnings.insert(out.warnings.end(), tr.input_warnings.begin(), tr.input_warnings.end());
   if (!tr.missing_from_total.empty()) out.warnings.push_back(tr.missing_from_total_warning());
+  out.not_computed = tr.not_computed;
+  out.notes = tr.notes;
   out.assemble();
   return out;
 }
@@ -994,6 +996,9 @@ with the library's messages. See docs/python.md.)";
       .def_property_readonly("checks", [](const PyAnalysis& a) { return a.result.checks.checks; }, "The sanity checks (Check).")
       .def_property_readonly("passed", [](const PyAnalysis& a) { return a.result.checks.passed(); }, "Every check passed.")
       .def_property_readonly("warnings", [](const PyAnalysis& a) { return a.warnings; }, "Inputs used as given but suspicious.")
+      .def_property_readonly("not_computed", [](const PyAnalysis& a) { return a.not_computed; },
+                             "Forces of the model that no contributor computes, and why (the command's 'not computed').")
+      .def_property_readonly("notes", [](const PyAnalysis& a) { return a.notes; }, "The command summary's notes.")
       .def_property_readonly("sampling", [](const PyAnalysis& a) { return a.result.sampling; })
       .def_property_readonly("kinematics", [](const PyAnalysis& a) { return a.result.kinematics; }, "How q and u were obtained.")
       .def_property_readonly("model", [](const PyAnalysis& a) { return a.model; })

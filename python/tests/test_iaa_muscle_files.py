@@ -45,7 +45,8 @@ def test_moment_arm_files_with_groups_equal_the_command(stance_iaa, tmp_path):
             *[arg for name, members in GROUPS.items() for arg in ("--group", f"{name}={','.join(members)}")])
     a = analysis(forces=str(forces), moment_arms_dir=str(R), groups=GROUPS)
     assert a.contributors[1:4] == ["vasti", "soleus", "other_muscles"]  # the groups in the dict's order
-    assert any("without a moment-arm file" in w for w in a.warnings)
+    assert any("without a moment-arm file" in n for n in a.not_computed)  # as the command's "not computed"
+    assert any("'total' lacks the forces of the muscle forces on" in w for w in a.warnings)
     check_against_command(a, tmp_path)
 
 
