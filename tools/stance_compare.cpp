@@ -409,6 +409,8 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
     // ---- the trial (trial/trial.hpp): model, loads, the inverse dynamics' q, u, u̇ and moments ----
     if (!a.has("--model")) throw UsageError("no model: give --model <.osim>");
     if (!a.has("--loads")) throw UsageError("no measured ground reaction: give --loads <ExternalLoads XML>");
+    require_file(a.get("--model"), "--model");  // before the kinematics files, as the trial reads them
+    require_file(a.get("--loads"), "--loads");
     trial::TrialInputs in;
     in.model = a.get("--model");
     in.loads = a.get("--loads");
