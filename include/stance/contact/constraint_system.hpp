@@ -1,16 +1,20 @@
 #pragma once
-/// The contacts of a frame, together: each foot with its own model, their rows stacked in one solve,
+/// The constraint system of a frame: every row the frame's solve enforces, the contacts' and the
+/// model's own (couplers, locked and prescribed coordinates), and the solvers that factor and solve
+/// them. Each foot has its own contact model, their rows are stacked in one solve,
 /// the active set decided from the measured load and the "total" solve and then held for every
 /// contributor (docs/design.md#activation), and each contact's reaction wrench at its CoP.
 ///
 /// A contact is one of
 ///  - a composed model at the CoP (`Contact::at_cop<Rolling>(…)`: Rolling, Point, Weld, Ball, …, or a
 ///    user's own composition), all rows of weight 1, solved as hard constraints;
-///  - SinglePoint: FootWeld's six rows at the CoP with the weights of Dorn et al. 2012 Fig. 1;
-///  - MultiPoint: a Ball at the CoP and the foot-normal row at several sole points, weighted by their
-///    distance from the CoP (or, MultiPointRows::BallAtEachPoint, a weighted Ball at each point).
+///  - a time-dependent model (`Contact::time_dependent(…, SinglePoint{})`, time_dependent.hpp): its
+///    rows at each of its points, weighted by it frame by frame. SinglePoint is FootWeld's six rows at
+///    the CoP with the weights of Dorn et al. 2012 Fig. 1; MultiPoint a Ball at the CoP and the
+///    foot-normal row at several sole points, weighted by their distance from the CoP (or,
+///    MultiPointRows::BallAtEachPoint, a weighted Ball at each point); a user's own is one more type.
 /// Time-dependent models need the weighted least-squares solve (weights between 0 and 1, redundant
-/// points); the set uses it whenever one of its contacts is time-dependent, or when asked.
+/// points); the system uses it whenever one of its contacts is time-dependent, or when asked.
 ///
 /// Model rows (`ModelConstraints`, model/model_constraints.hpp): coordinate couplers, locked and
 /// prescribed coordinates. A coupler is the holonomic constraint g(q) = q_dep − f(q_ind) = 0
@@ -26,11 +30,11 @@
 ///
 /// Per frame: `prepare` (kinematics and candidate rows at the measured CoPs, after forward kinematics),
 /// `settle` (activation and factorization), then any number of solves and reactions. All workspaces
-/// are allocated by the constructor: a frame allocates nothing. One ContactSet per thread.
+/// are allocated by the constructor: a frame allocates nothing. One ConstraintSystem per thread.
 
 #include "stance/contact/activation.hpp"
 #include "stance/model/model_constraints.hpp"
-#include "stance/contact/model_rows.hpp"
+#include "stance/contact/contact_model_rows.hpp"
 #include "stance/contact/models.hpp"
 #include "stance/contact/time_dependent.hpp"
 #include "stance/solver/constrained_solver.hpp"
@@ -40,55 +44,52 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace stance::contact {
 
-enum class ContactKind { AtCoP, SinglePoint, MultiPoint };
-
 /// One foot's contact model, where it acts and when its rows are on.
 template <class S> struct Contact {
   std::string name;
   std::string body;  ///< the foot
-  ContactKind kind = ContactKind::AtCoP;
-  ModelRows<S> model;  ///< AtCoP: the model; SinglePoint: FootWeld; MultiPoint: the Ball at each point
+  ContactModelRows<S> contact_model;  ///< its rows, at the CoP or at each of the weighting's points
+  /// The time-dependent model's weights and points (time_dependent.hpp); empty for a composed model
+  /// at the CoP, whose rows all have weight 1.
+  std::shared_ptr<const RowWeighting> weighting;
   ActivationParameters activation;
   RowOptions options;
-  SinglePointParameters single_point;
-  MultiPointParameters multi_point;
 
+  /// A composed contact model (Rolling, Weld, … or a user's composition) at the CoP.
   template <class ContactModelT>
   static Contact at_cop(std::string name, std::string body, const ActivationParameters& activation = {},
                         const RowOptions& options = {}) {
     Contact c;
     c.name = std::move(name);
     c.body = std::move(body);
-    c.model = ModelRows<S>::template of<ContactModelT>();
+    c.contact_model = ContactModelRows<S>::template of<ContactModelT>();
     c.activation = activation;
     c.options = options;
     return c;
   }
 
-  static Contact single_point_model(std::string name, std::string body, const SinglePointParameters& parameters = {},
-                                    const ActivationParameters& activation = {}) {
-    Contact c = at_cop<FootWeld>(std::move(name), std::move(body), activation);
-    c.kind = ContactKind::SinglePoint;
-    c.single_point = parameters;
+  /// A time-dependent model (SinglePoint, MultiPoint or a user's own type, time_dependent.hpp): its
+  /// `Rows` at each of its points, weighted by it.
+  template <class TimeDependentModel>
+  static Contact time_dependent(std::string name, std::string body, TimeDependentModel model,
+                                const ActivationParameters& activation = {}) {
+    Contact c = at_cop<typename TimeDependentModel::Rows>(std::move(name), std::move(body), activation);
+    c.weighting = make_row_weighting(std::move(model));
     return c;
   }
 
-  static Contact multi_point_model(std::string name, std::string body, const MultiPointParameters& parameters,
-                                   const ActivationParameters& activation = {}) {
-    Contact c = at_cop<Ball>(std::move(name), std::move(body), activation);
-    c.kind = ContactKind::MultiPoint;
-    c.multi_point = parameters;
-    return c;
-  }
+  /// The time-dependent model of type W, or nullptr if the contact has another one or none.
+  template <class W> const W* time_dependent_model() const { return row_weighting_as<W>(weighting); }
 
-  int points() const { return kind == ContactKind::MultiPoint ? multi_point.contact_points() : 1; }
-  int max_rows() const { return points() * model.rows; }
-  bool time_dependent() const { return kind != ContactKind::AtCoP; }
+  int points() const { return weighting ? weighting->points() : 1; }
+  int max_rows() const { return points() * contact_model.rows; }
+  bool time_dependent() const { return weighting != nullptr; }
 };
 
 /// The measured ground reaction on one foot in a frame (ground frame, SI units).
@@ -103,7 +104,7 @@ enum class SolveMethod {
   WeightedLeastSquares,  ///< docs/design.md#weighted-rows
 };
 
-struct ContactSetOptions {
+struct ConstraintSystemOptions {
   ActivationPolicy policy = ActivationPolicy::Paper;
   /// 1: decide once from the first "total" solve (Hamner et al. 2013, OpenSim). More: re-solve with the
   /// rows still on and switch off those that now fail their test, until no row changes, at most this
@@ -134,7 +135,7 @@ struct FrameActivation {
   bool weighted = false;   ///< the frame is solved by weighted least squares
 };
 
-template <class S> class ContactSet {
+template <class S> class ConstraintSystem {
  public:
   /// `constraints` are the model rows (couplers, locked and prescribed coordinates), always on. The hard
   /// solver is given the model's coordinate tree, so it factors M along the tree when that is cheaper
@@ -143,21 +144,21 @@ template <class S> class ContactSet {
   ///         invalid activation or model parameters, duplicated names, or max_passes < 1; naming the
   ///         coordinate for an unknown one, a coordinate coupled to itself, or one held twice (locked
   ///         and prescribed, locked or prescribed twice, or locked/prescribed while a coupler drives it).
-  ContactSet(const Model<S>& model, std::vector<Contact<S>> contacts, const ContactSetOptions& options = {},
+  ConstraintSystem(const Model<S>& model, std::vector<Contact<S>> contacts, const ConstraintSystemOptions& options = {},
              const ModelConstraints& constraints = {})
       : model_(model), contacts_(std::move(contacts)), options_(options),
         hard_(CoordinateTree(model), count_rows(contacts_) + constraints.rows()),
         weighted_(model.nv(), std::min(count_rows(contacts_) + constraints.rows(), 64), options.least_squares) {
-    require(options.max_passes >= 1, "ContactSet: max_passes must be >= 1, got ", options.max_passes);
+    require(options.max_passes >= 1, "ConstraintSystem: max_passes must be >= 1, got ", options.max_passes);
     const int n = model.nv();
     read_model_constraints(constraints);
     bool any_time_dependent = false;
     for (std::size_t c = 0; c < contacts_.size(); ++c) {
       const Contact<S>& contact = contacts_[c];
-      require(!contact.name.empty(), "ContactSet: contact ", c, " has no name");
+      require(!contact.name.empty(), "ConstraintSystem: contact ", c, " has no name");
       for (std::size_t d = 0; d < c; ++d)
-        require(contacts_[d].name != contact.name, "ContactSet: two contacts are named '", contact.name, "'");
-      require(contact.model.write_rows != nullptr, "contact '", contact.name, "': no model");
+        require(contacts_[d].name != contact.name, "ConstraintSystem: two contacts are named '", contact.name, "'");
+      require(contact.contact_model.write_rows != nullptr, "contact '", contact.name, "': no contact model");
       int body = -1;
       try {
         body = model.body_index(contact.body);
@@ -166,8 +167,11 @@ template <class S> class ContactSet {
       }
       require(body > 0, "contact '", contact.name, "': the foot cannot be ground");
       contact.activation.check(contact.name);
-      if (contact.kind == ContactKind::SinglePoint) contact.single_point.check(contact.name);
-      if (contact.kind == ContactKind::MultiPoint) contact.multi_point.check(contact.name);
+      if (contact.weighting) {
+        contact.weighting->check(contact.name);
+        require(contact.points() >= 1, "contact '", contact.name, "': its time-dependent model has ", contact.points(),
+                " points, expected at least one");
+      }
       any_time_dependent = any_time_dependent || contact.time_dependent();
       bodies_.push_back(body);
       first_kinematics_.push_back(static_cast<int>(kinematics_.size()));
@@ -175,7 +179,7 @@ template <class S> class ContactSet {
       for (int p = 0; p < contact.points(); ++p) kinematics_.emplace_back(n);
       max_rows_ += contact.max_rows();
       ContactReport report;
-      const std::size_t slots = static_cast<std::size_t>(contact.points() * contact.model.primitives());
+      const std::size_t slots = static_cast<std::size_t>(contact.points() * contact.contact_model.primitives());
       report.reasons.assign(slots, RowReason::BelowThreshold);
       report.weights.assign(slots, 0.0);
       activation_.contacts.push_back(report);
@@ -186,7 +190,7 @@ template <class S> class ContactSet {
     max_rows_ += constraints.rows();
     weighted_mode_ = options.method == SolveMethod::WeightedLeastSquares ||
                      (options.method == SolveMethod::Automatic && any_time_dependent);
-    require(!weighted_mode_ || max_rows_ <= WeightedConstrainedSolver<S>::kMaxRows, "ContactSet: ", max_rows_,
+    require(!weighted_mode_ || max_rows_ <= WeightedConstrainedSolver<S>::kMaxRows, "ConstraintSystem: ", max_rows_,
             " candidate rows, more than the weighted solver's ", WeightedConstrainedSolver<S>::kMaxRows);
     candidate_C_.setZero(max_rows_, n);
     candidate_b_.setZero(max_rows_);
@@ -220,7 +224,7 @@ template <class S> class ContactSet {
   /// 'q'" or "prescribed coordinate 'q'".
   std::string model_row_name(int i) const {
     const int couplers = static_cast<int>(coupler_names_.size()), locks = static_cast<int>(locked_names_.size());
-    require(i >= 0 && i < model_rows(), "ContactSet::model_row_name: ", i, " is not one of the ", model_rows(), " model rows");
+    require(i >= 0 && i < model_rows(), "ConstraintSystem::model_row_name: ", i, " is not one of the ", model_rows(), " model rows");
     if (i < couplers) return "coupler '" + coupler_names_[static_cast<std::size_t>(i)] + "'";
     if (i < couplers + locks) return "locked coordinate '" + locked_names_[static_cast<std::size_t>(i - couplers)] + "'";
     return "prescribed coordinate '" + prescribed_names_[static_cast<std::size_t>(i - couplers - locks)] + "'";
@@ -239,7 +243,7 @@ template <class S> class ContactSet {
   /// @throws std::invalid_argument naming the contact for a wrong number of inputs, a non-finite
   ///         force, or a non-finite CoP on a loaded foot; when the set has couplers or prescribed coordinates.
   void prepare(const Data<S>& data, const std::vector<ContactInput>& inputs) {
-    require(coupler_names_.empty() && prescribed_names_.empty(), "ContactSet::prepare: the set has ",
+    require(coupler_names_.empty() && prescribed_names_.empty(), "ConstraintSystem::prepare: the set has ",
             coupler_names_.size(), " couplers and ", prescribed_names_.size(),
             " prescribed coordinates, whose rows need q, u and the time: call prepare(data, inputs, q, u, time)");
     prepare_contacts(data, inputs);
@@ -252,7 +256,7 @@ template <class S> class ContactSet {
   template <class DQ, class DU>
   void prepare(const Data<S>& data, const std::vector<ContactInput>& inputs, const Eigen::MatrixBase<DQ>& q,
                const Eigen::MatrixBase<DU>& u, double time = std::numeric_limits<double>::quiet_NaN()) {
-    require(q.size() == model_.nq() && u.size() == model_.nv(), "ContactSet::prepare: q and u have sizes ", q.size(),
+    require(q.size() == model_.nq() && u.size() == model_.nv(), "ConstraintSystem::prepare: q and u have sizes ", q.size(),
             " and ", u.size(), ", expected ", model_.nq());
     for (std::size_t i = 0; i < coupler_names_.size(); ++i) {
       const int row = contact_rows_ + static_cast<int>(i);
@@ -265,7 +269,7 @@ template <class S> class ContactSet {
       candidate_b_(row) = f.second * u_ind * u_ind;
     }
     if (!prescribed_names_.empty()) {
-      require(std::isfinite(time), "ContactSet::prepare: coordinate '", prescribed_names_[0],
+      require(std::isfinite(time), "ConstraintSystem::prepare: coordinate '", prescribed_names_[0],
               "' is prescribed by a function of time, and the time is ", time);
       const int first = max_rows_ - static_cast<int>(prescribed_names_.size());
       for (std::size_t i = 0; i < prescribed_names_.size(); ++i)
@@ -276,7 +280,7 @@ template <class S> class ContactSet {
 
  private:
   void prepare_contacts(const Data<S>& data, const std::vector<ContactInput>& inputs) {
-    require(inputs.size() == contacts_.size(), "ContactSet::prepare: ", inputs.size(), " inputs for ", contacts_.size(),
+    require(inputs.size() == contacts_.size(), "ConstraintSystem::prepare: ", inputs.size(), " inputs for ", contacts_.size(),
             " contacts");
     for (std::size_t c = 0; c < contacts_.size(); ++c) {
       const Contact<S>& contact = contacts_[c];
@@ -299,36 +303,42 @@ template <class S> class ContactSet {
       const Vector3<S> p_BoCoP_B = X_GB.R.transpose() * (cop_G - X_GB.p);
       for (int i = 0; i < 3; ++i) report.p_BoCoP_B(i) = scalar_value(p_BoCoP_B(i));
 
-      const int primitives = contact.model.primitives();
+      RowWeightState weight_state;
+      weight_state.p_BoCoP_B = report.p_BoCoP_B;
+      weight_state.least_squares = options_.least_squares;
+      const int primitives = contact.contact_model.primitives();
       int row = first_candidate_[c];
       for (int p = 0; p < contact.points(); ++p) {
         ContactKinematics<S>& k = kinematics_[static_cast<std::size_t>(first_kinematics_[c] + p)];
-        // MultiPoint: its CoP point (sole_point < 0) is the CoP as for the at-CoP models; a sole point
-        // takes the CoP's height in the foot frame when points_at_cop_height (MultiPointParameters::point_B).
+        // Point p of a time-dependent model: at the CoP, as the at-CoP models, or at its given point,
+        // at the CoP's height in the foot frame if it is in the sole plane (ContactPoint).
         Vector3<S> p_BoP_B = p_BoCoP_B;
-        if (contact.kind == ContactKind::MultiPoint && contact.multi_point.sole_point(p) >= 0) {
-          p_BoP_B = contact.multi_point.points_B[static_cast<std::size_t>(contact.multi_point.sole_point(p))].template cast<S>();
-          if (contact.multi_point.points_at_cop_height) p_BoP_B.y() = p_BoCoP_B.y();
+        if (contact.weighting) {
+          const ContactPoint point = contact.weighting->point(p);
+          if (point.place != ContactPoint::Place::AtCoP) {
+            p_BoP_B = point.p_BoP_B.template cast<S>();
+            if (point.place == ContactPoint::Place::InSolePlane) p_BoP_B.y() = p_BoCoP_B.y();
+          }
         }
         compute_contact_kinematics(model_, data, body, p_BoP_B, k);
-        contact.model.write_rows(k, contact.options, candidate_C_.middleRows(row, contact.model.rows),
-                                 candidate_b_.segment(row, contact.model.rows));
+        contact.contact_model.write_rows(k, contact.options, candidate_C_.middleRows(row, contact.contact_model.rows),
+                                 candidate_b_.segment(row, contact.contact_model.rows));
         // Unit wrenches at the point, moved to the CoP: a force n at P adds (p_P − p_CoP) × n.
-        auto D = candidate_D_.middleCols(row, contact.model.rows);
-        contact.model.write_wrench_directions(k, D);
+        auto D = candidate_D_.middleCols(row, contact.contact_model.rows);
+        contact.contact_model.write_wrench_directions(k, D);
         const Vector3<S> r = k.p_GoP_G - cop_G;
-        for (int j = 0; j < contact.model.rows; ++j) {
+        for (int j = 0; j < contact.contact_model.rows; ++j) {
           const Vector3<S> force = D.col(j).template tail<3>();
           D.col(j).template head<3>() += cross(r, force);
         }
         for (int i = 0; i < primitives; ++i) {
-          const double weight = primitive_weight(contact, report, p, i);
+          const double weight = contact.weighting ? contact.weighting->weight(p, i, weight_state) : 1.0;
           report.weights[static_cast<std::size_t>(p * primitives + i)] = weight;
-          candidate_w_.segment(row + contact.model.primitive_first_row[static_cast<std::size_t>(i)],
-                               contact.model.primitive_rows[static_cast<std::size_t>(i)])
+          candidate_w_.segment(row + contact.contact_model.primitive_first_row[static_cast<std::size_t>(i)],
+                               contact.contact_model.primitive_rows[static_cast<std::size_t>(i)])
               .setConstant(weight);
         }
-        row += contact.model.rows;
+        row += contact.contact_model.rows;
       }
     }
   }
@@ -342,7 +352,7 @@ template <class S> class ContactSet {
   /// @throws std::invalid_argument for wrong sizes, non-finite input, or more active hard rows than
   ///         degrees of freedom (naming the contacts and their rows).
   const FrameActivation& settle(const ConstMatrixRef<S>& M, const ConstVectorRef<S>& F_total) {
-    require(F_total.size() == model_.nv(), "ContactSet::settle: F_total has size ", F_total.size(), ", expected ",
+    require(F_total.size() == model_.nv(), "ConstraintSystem::settle: F_total has size ", F_total.size(), ", expected ",
             model_.nv());
     F_total_.col(0) = F_total;
     decide(false);
@@ -386,7 +396,7 @@ template <class S> class ContactSet {
   /// The contact (index into `contacts()`) that active row r belongs to, or −1 for a model row.
   /// @throws std::invalid_argument if r is not an active row.
   int row_contact(int r) const {
-    require(r >= 0 && r < m_, "ContactSet::row_contact: row ", r, " is not one of the ", m_, " active rows");
+    require(r >= 0 && r < m_, "ConstraintSystem::row_contact: row ", r, " is not one of the ", m_, " active rows");
     const int candidate = active_[static_cast<std::size_t>(r)];
     for (std::size_t c = 0; c < contacts_.size(); ++c)
       if (candidate >= first_candidate_[c] && candidate < first_candidate_[c] + contacts_[c].max_rows()) return static_cast<int>(c);
@@ -418,14 +428,14 @@ template <class S> class ContactSet {
   /// `maps` (m + p) × n holds G in its last p rows on entry, [−W; A] on return; A_lambda_out p × m).
   /// @throws std::invalid_argument for the weighted solve, or as ConstrainedSolver::form_output_maps.
   void form_output_maps(MatrixRef<S> maps, MatrixRef<S> A_lambda_out) const {
-    require(!weighted_mode_, "ContactSet::form_output_maps: the set uses the weighted least-squares solve");
+    require(!weighted_mode_, "ConstraintSystem::form_output_maps: the set uses the weighted least-squares solve");
     hard_.form_output_maps(active_rows(), maps, A_lambda_out);
   }
   /// β = S_r⁺ b (m × 1) and ζ = A_λ β (p × 1) of the active rows' bias b, for the A_λ of
   /// `form_output_maps` (ConstrainedSolver::bias_response).
   /// @throws std::invalid_argument for the weighted solve, or as ConstrainedSolver::bias_response.
   void bias_response(const ConstMatrixRef<S>& A_lambda, MatrixRef<S> beta_out, MatrixRef<S> zeta_out) const {
-    require(!weighted_mode_, "ContactSet::bias_response: the set uses the weighted least-squares solve");
+    require(!weighted_mode_, "ConstraintSystem::bias_response: the set uses the weighted least-squares solve");
     hard_.bias_response(bias(), A_lambda, beta_out, zeta_out);
   }
 
@@ -438,8 +448,8 @@ template <class S> class ContactSet {
   /// The reaction wrench of contact c on its foot at its CoP, ground axes, [M; F] (N·m, N), for every
   /// column of the multipliers λ (m × k), into `wrench` (6 × k). Zero for a contact with no active row.
   void reaction(int c, const ConstMatrixRef<S>& lambda, Eigen::Ref<Eigen::Matrix<S, 6, Eigen::Dynamic>> wrench) const {
-    require(c >= 0 && c < static_cast<int>(contacts_.size()), "ContactSet::reaction: contact index ", c, " out of range");
-    require(lambda.rows() == m_ && wrench.rows() == 6 && wrench.cols() == lambda.cols(), "ContactSet::reaction: λ is ",
+    require(c >= 0 && c < static_cast<int>(contacts_.size()), "ConstraintSystem::reaction: contact index ", c, " out of range");
+    require(lambda.rows() == m_ && wrench.rows() == 6 && wrench.cols() == lambda.cols(), "ConstraintSystem::reaction: λ is ",
             lambda.rows(), " x ", lambda.cols(), " and the output ", wrench.rows(), " x ", wrench.cols(),
             ", expected m x k and 6 x k with m = ", m_);
     const int first = first_candidate_[static_cast<std::size_t>(c)];
@@ -520,24 +530,9 @@ template <class S> class ContactSet {
     return rows;
   }
 
-  double primitive_weight(const Contact<S>& contact, const ContactReport& report, int point, int primitive) const {
-    switch (contact.kind) {
-      case ContactKind::AtCoP: return 1.0;
-      case ContactKind::SinglePoint:
-        // FootWeld = FootLinX, FootLinY, FootLinZ, FootRotX, FootRotY, FootRotZ.
-        return primitive < 3 ? 1.0 : contact.single_point.rotation_weights(report.p_BoCoP_B.x())(primitive - 3);
-      case ContactKind::MultiPoint: {
-        const double f = contact.multi_point.row_weight(point, primitive, report.p_BoCoP_B);
-        if (!contact.multi_point.weight_is_met_fraction || contact.multi_point.sole_point(point) < 0) return f;
-        return row_weight_for_met_fraction(f, options_.least_squares.constraints, options_.least_squares.regularization);
-      }
-    }
-    return 0.0;
-  }
-
   bool has_solve_dependent_rows() const {
     for (const Contact<S>& contact : contacts_)
-      for (Activation a : contact.model.activations)
+      for (Activation a : contact.contact_model.activations)
         if (a == Activation::FrictionCone || a == Activation::TwistFriction ||
             (a == Activation::NormalForce && options_.policy == ActivationPolicy::OpenSim))
           return true;
@@ -555,10 +550,10 @@ template <class S> class ContactSet {
       loads.has_simulated = simulated;
       loads.simulated_force_G = report.simulated_force_G;
       loads.simulated_moment_G = report.simulated_moment_G;
-      const int primitives = contact.model.primitives();
+      const int primitives = contact.contact_model.primitives();
       for (int p = 0; p < contact.points(); ++p) {
         RowReason* reasons = report.reasons.data() + p * primitives;
-        decide_rows(contact.model.activations.data(), primitives, options_.policy, contact.activation, loads, reasons);
+        decide_rows(contact.contact_model.activations.data(), primitives, options_.policy, contact.activation, loads, reasons);
         for (int i = 0; i < primitives; ++i)
           if (is_on(reasons[i]) && !(report.weights[static_cast<std::size_t>(p * primitives + i)] > 0.0))
             reasons[i] = RowReason::ZeroWeight;
@@ -573,13 +568,13 @@ template <class S> class ContactSet {
       const Contact<S>& contact = contacts_[c];
       const ContactReport& report = activation_.contacts[c];
       if (!report.loaded) continue;
-      const int primitives = contact.model.primitives();
+      const int primitives = contact.contact_model.primitives();
       for (int p = 0; p < contact.points(); ++p)
         for (int i = 0; i < primitives; ++i) {
           if (!is_on(report.reasons[static_cast<std::size_t>(p * primitives + i)])) continue;
-          const int first = first_candidate_[c] + p * contact.model.rows +
-                            contact.model.primitive_first_row[static_cast<std::size_t>(i)];
-          for (int r = 0; r < contact.model.primitive_rows[static_cast<std::size_t>(i)]; ++r) {
+          const int first = first_candidate_[c] + p * contact.contact_model.rows +
+                            contact.contact_model.primitive_first_row[static_cast<std::size_t>(i)];
+          for (int r = 0; r < contact.contact_model.primitive_rows[static_cast<std::size_t>(i)]; ++r) {
             C_.row(m) = candidate_C_.row(first + r);
             b_(m) = candidate_b_(first + r);
             w_(m) = candidate_w_(first + r);
@@ -615,7 +610,7 @@ template <class S> class ContactSet {
       std::string who;
       for (std::size_t c = 0; c < contacts_.size(); ++c)
         if (activation_.contacts[c].loaded) who += (who.empty() ? "'" : ", '") + contacts_[c].name + "'";
-      require(false, "ContactSet: contacts ", who, " have ", m_, " active rows, more than the model's ", model_.nv(),
+      require(false, "ConstraintSystem: contacts ", who, " have ", m_, " active rows, more than the model's ", model_.nv(),
               " degrees of freedom; use the weighted least-squares solve for redundant contact points");
     }
     if (!mass_factored) hard_.factor_mass(M);
@@ -643,7 +638,7 @@ template <class S> class ContactSet {
 
   const Model<S>& model_;
   std::vector<Contact<S>> contacts_;
-  ContactSetOptions options_;
+  ConstraintSystemOptions options_;
   ConstrainedSolver<S> hard_;
   WeightedConstrainedSolver<S> weighted_;
   bool weighted_mode_ = false;
