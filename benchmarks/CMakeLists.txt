@@ -1,6 +1,6 @@
 # stance_bench: Google Benchmark timings (JSON output: --benchmark_format=json).
 #  - bench_core.cpp:    FK, CRBA, RNEA, ABA, Jacobians, contact rows and solves on the 37-dof reference
-#                       gait model built in code (examples/reference_gait_model.hpp), double and float;
+#                       gait model built in code (include/stance/samples/reference_gait_model.hpp), double and float;
 #  - bench_iaa.cpp:     IAA on the real running trial loaded from data/ (BM_IaaFrame, BM_IaaFrameWithQdd,
 #                       BM_IaaTrial, contributors and contacts scaling, the pieces of a frame);
 #  - bench_muscles.cpp: BM_MuscleForces, the 92 native muscles of the running setup at one frame;

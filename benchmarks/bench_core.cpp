@@ -7,7 +7,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include <reference_gait_model.hpp>
+#include <stance/samples/reference_gait_model.hpp>
 #include <stance/stance.hpp>
 
 #include <stance/contact/constraint_system.hpp>
@@ -98,7 +98,7 @@ enum class Fixture { Gait, Humanoid };
 /// humanoid, built on first use and shared by all benchmarks of that scalar and model.
 template <class S, Fixture kModel = Fixture::Gait> Problem<S>& problem() {
   if constexpr (kModel == Fixture::Gait) {
-    static Problem<S> p(stance::examples::make_reference_gait_model().cast<S>(), stance::examples::reference_gait_pose(),
+    static Problem<S> p(stance::samples::make_reference_gait_model().cast<S>(), stance::samples::reference_gait_pose(),
                         "calcn_r");
     return p;
   } else {

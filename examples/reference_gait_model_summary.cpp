@@ -1,6 +1,6 @@
 // Prints the 37-dof reference gait model (the topology of the running model in
 // data/running_hamner2010_subject02_iaa) and its dynamics at a running pose.
-#include "reference_gait_model.hpp"
+#include <stance/samples/reference_gait_model.hpp>
 
 #include <stance/stance.hpp>
 
@@ -9,9 +9,9 @@
 
 int main() {
   using namespace stance;
-  const Model<double> model = examples::make_reference_gait_model();
+  const Model<double> model = samples::make_reference_gait_model();
   Data<double> data(model);
-  const Eigen::VectorXd q = examples::reference_gait_pose();
+  const Eigen::VectorXd q = samples::reference_gait_pose();
   const Eigen::VectorXd u = Eigen::VectorXd::Zero(model.nv());
   std::cout << "model '" << model.name() << "': " << model.num_bodies() - 1 << " bodies, " << model.nq()
             << " coordinates, " << model.total_mass() << " kg\n";

@@ -15,7 +15,7 @@ LAYERS = {
     "common.hpp": 0,
     "autodiff": 1, "spatial": 1, "signal": 1,
     "model": 2,
-    "algorithm": 3,
+    "algorithm": 3, "samples": 3,
     "solver": 4, "muscle": 4,
     "contact": 5, "io": 5,
     "iaa": 6,

@@ -3,7 +3,7 @@
 // glibc, malloc and its family, so this executable is kept apart from the other tests; its first
 // tests show that it sees the allocations Eigen, the standard library and an aligned new make.
 
-#include "reference_gait_model.hpp"
+#include <stance/samples/reference_gait_model.hpp>
 #include "support/allocation_counter.hpp"
 #include "support/random_model.hpp"
 
@@ -147,7 +147,7 @@ TEST_CASE("the allocation counter sees Eigen's temporaries, a vector's growth an
 
 TEST_CASE("the algorithms allocate nothing after Data is built", "[allocation]") {
   using namespace stance;
-  for (const Model<double>& model : {examples::make_reference_gait_model(), stance::testing::random_tree(3, 40)}) {
+  for (const Model<double>& model : {samples::make_reference_gait_model(), stance::testing::random_tree(3, 40)}) {
     Data<double> data(model);
     stance::testing::Rng rng(1);
     const Eigen::VectorXd q1 = rng.vector(model.nv()), u = rng.vector(model.nv()), tau = rng.vector(model.nv());
@@ -204,10 +204,10 @@ TEST_CASE("the algorithms allocate nothing after Data is built", "[allocation]")
 
 TEST_CASE("the constrained solver allocates nothing after construction", "[allocation][solver]") {
   using namespace stance;
-  const Model<double> model = examples::make_reference_gait_model();
+  const Model<double> model = samples::make_reference_gait_model();
   Data<double> data(model);
   const int n = model.nv(), k = 124;
-  const Eigen::VectorXd q = examples::reference_gait_pose(), u = Eigen::VectorXd::Constant(n, 0.3);
+  const Eigen::VectorXd q = samples::reference_gait_pose(), u = Eigen::VectorXd::Constant(n, 0.3);
   forward_kinematics(model, data, q, u);
   // Two feet: Rolling on the right calcaneus, Weld on the left (10 rows), as in one IAA frame.
   ContactKinematics<double> right(n), left(n);
@@ -252,10 +252,10 @@ TEST_CASE("the constrained solver allocates nothing after construction", "[alloc
 TEST_CASE("a constraint-system frame allocates nothing after construction, hard and weighted", "[allocation][constraint-system]") {
   using namespace stance;
   using contact::Contact;
-  const Model<double> model = examples::make_reference_gait_model();
+  const Model<double> model = samples::make_reference_gait_model();
   Data<double> data(model);
   const int n = model.nv(), k = 124;
-  const Eigen::VectorXd q = examples::reference_gait_pose(), u = Eigen::VectorXd::Constant(n, 0.3);
+  const Eigen::VectorXd q = samples::reference_gait_pose(), u = Eigen::VectorXd::Constant(n, 0.3);
   forward_kinematics(model, data, q, u);
   std::vector<contact::ContactInput> inputs(2);
   const char* feet[2] = {"calcn_r", "calcn_l"};
@@ -378,7 +378,7 @@ void check_engine_frames(const stance::Model<double>& model, const Eigen::Vector
 }  // namespace
 
 TEST_CASE("an IAA engine frame allocates nothing after construction", "[allocation][iaa]") {
-  for (bool sparse : {false, true}) check_engine_frames(stance::examples::make_reference_gait_model(), stance::examples::reference_gait_pose(), sparse);
+  for (bool sparse : {false, true}) check_engine_frames(stance::samples::make_reference_gait_model(), stance::samples::reference_gait_pose(), sparse);
 #ifdef STANCE_ALLOCATION_LOADED_MODEL
   const stance::Model<double> loaded =
       stance::io::read_osim(std::string(STANCE_DATA_DIR) + "/running_hamner2010_subject02_iaa/subject02_running_RRA_cycle02_sim02_07_v232.osim")

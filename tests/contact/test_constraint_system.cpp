@@ -3,7 +3,7 @@
 
 #include "support/scalars.hpp"
 
-#include <reference_gait_model.hpp>
+#include <stance/samples/reference_gait_model.hpp>
 #include <stance/contact/constraint_system.hpp>
 #include <stance/stance.hpp>
 
@@ -130,9 +130,9 @@ TEMPLATE_LIST_TEST_CASE("A MultiPoint box at rest carries its weight at the CoP,
 }
 
 TEST_CASE("Two feet with different models in one solve equal the rows stacked by hand", "[constraint-system]") {
-  const Model<double> model = stance::examples::make_reference_gait_model();
+  const Model<double> model = stance::samples::make_reference_gait_model();
   Data<double> data(model);
-  const Eigen::VectorXd q = stance::examples::reference_gait_pose();
+  const Eigen::VectorXd q = stance::samples::reference_gait_pose();
   Eigen::VectorXd u = Eigen::VectorXd::Zero(model.nv());
   for (int i = 0; i < model.nv(); ++i) u(i) = 0.3 * std::sin(1.0 + i);
   forward_kinematics(model, data, q, u);
@@ -335,9 +335,9 @@ TEST_CASE("SinglePoint and MultiPoint weights follow the CoP continuously", "[co
 }
 
 TEST_CASE("The weighted solve of a SinglePoint foot changes continuously as the CoP moves", "[constraint-system]") {
-  const Model<double> model = stance::examples::make_reference_gait_model();
+  const Model<double> model = stance::samples::make_reference_gait_model();
   Data<double> data(model);
-  const Eigen::VectorXd q = stance::examples::reference_gait_pose();
+  const Eigen::VectorXd q = stance::samples::reference_gait_pose();
   const Eigen::VectorXd u = Eigen::VectorXd::Zero(model.nv());
   forward_kinematics(model, data, q, u);
   const Eigen::MatrixXd M = crba(model, data, q);

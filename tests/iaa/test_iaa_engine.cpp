@@ -6,7 +6,7 @@
 #include "support/random_model.hpp"
 #include "support/scalars.hpp"
 
-#include <reference_gait_model.hpp>
+#include <stance/samples/reference_gait_model.hpp>
 #include <stance/iaa/engine.hpp>
 
 #include <Eigen/Cholesky>
@@ -82,13 +82,13 @@ TEST_CASE("Double pendulum: each contributor's q̈ is M⁻¹ times its force, in
 }
 
 TEST_CASE("In flight, gravity alone accelerates the mass centre by g and nothing else contributes", "[iaa]") {
-  const Model<double> model = stance::examples::make_reference_gait_model();
+  const Model<double> model = stance::samples::make_reference_gait_model();
   iaa::Engine<double> engine(model,
                              {contact::Contact<double>::at_cop<contact::Rolling>("right", "calcn_r"),
                               contact::Contact<double>::at_cop<contact::Rolling>("left", "calcn_l")},
                              {"hip_flexion_r"});
   REQUIRE(engine.has_two_way_check());
-  const Eigen::VectorXd q = stance::examples::reference_gait_pose();
+  const Eigen::VectorXd q = stance::samples::reference_gait_pose();
   const Eigen::VectorXd u = Eigen::VectorXd::Constant(model.nv(), 0.4);
   Eigen::MatrixXd tau = Eigen::MatrixXd::Zero(model.nv(), 1);
   tau(model.coordinate_index("hip_flexion_r"), 0) = 80.0;
@@ -106,8 +106,8 @@ TEST_CASE("In flight, gravity alone accelerates the mass centre by g and nothing
 }
 
 TEST_CASE("Stance on both feet: superposition and the two-way mass centre hold; the λ-only path agrees", "[iaa]") {
-  const Model<double> model = stance::examples::make_reference_gait_model();
-  const Eigen::VectorXd q = stance::examples::reference_gait_pose();
+  const Model<double> model = stance::samples::make_reference_gait_model();
+  const Eigen::VectorXd q = stance::samples::reference_gait_pose();
   stance::testing::Rng rng(8);
   const Eigen::VectorXd u = rng.vector(model.nv(), 1.0);
   const int actuators = 12;
@@ -165,8 +165,8 @@ TEST_CASE("Stance on both feet: superposition and the two-way mass centre hold; 
 }
 
 TEST_CASE("The λ path multiplies only the columns' nonzeros, whose rows may change from frame to frame", "[iaa][sparse]") {
-  const Model<double> model = stance::examples::make_reference_gait_model();
-  const Eigen::VectorXd q = stance::examples::reference_gait_pose();
+  const Model<double> model = stance::samples::make_reference_gait_model();
+  const Eigen::VectorXd q = stance::samples::reference_gait_pose();
   stance::testing::Rng rng(19);
   const Eigen::VectorXd u = rng.vector(model.nv(), 1.0);
   // Without extra columns k = 9 < n, and q̈ solves F's columns; with 34 single-coordinate columns

@@ -9,7 +9,7 @@
 #include "support/random_model.hpp"
 #include "support/scalars.hpp"
 
-#include <reference_gait_model.hpp>
+#include <stance/samples/reference_gait_model.hpp>
 #include <stance/trial/analyze.hpp>
 
 #include <Eigen/Cholesky>
@@ -84,8 +84,8 @@ Eigen::MatrixXd actuator_forces(int n, int columns, std::uint64_t seed) {
 }  // namespace
 
 TEST_CASE("Two Welds on one foot: 12 rows of rank 6, the one-Weld answer, finite", "[iaa][numerics]") {
-  const Model<double> model = examples::make_reference_gait_model();
-  const Eigen::VectorXd q = examples::reference_gait_pose();
+  const Model<double> model = samples::make_reference_gait_model();
+  const Eigen::VectorXd q = samples::reference_gait_pose();
   stance::testing::Rng rng(11);
   const Eigen::VectorXd u = rng.vector(model.nv(), 1.0);
   const Eigen::MatrixXd F = actuator_forces(model.nv(), 3, 12);
@@ -155,8 +155,8 @@ TEST_CASE("Two Welds on one foot: 12 rows of rank 6, the one-Weld answer, finite
 }
 
 TEST_CASE("MultiPoint with all five points active: 15 rows of rank 6, hard and weighted", "[iaa][numerics]") {
-  const Model<double> model = examples::make_reference_gait_model();
-  const Eigen::VectorXd q = examples::reference_gait_pose();
+  const Model<double> model = samples::make_reference_gait_model();
+  const Eigen::VectorXd q = samples::reference_gait_pose();
   contact::MultiPoint five = contact::MultiPoint::gait2392(false);
   five.zero_weight_radius = 1.0;  // every point keeps a positive weight: all five are active
   five.rows = contact::MultiPointRows::BallAtEachPoint;  // a Ball at each point, at the points as given
@@ -409,8 +409,8 @@ TEST_CASE("A loaded foot far from its CoP is flagged, not rejected", "[iaa][nume
 }
 
 TEST_CASE("A non-finite output from finite input throws naming the quantity and the contributor", "[iaa][numerics]") {
-  const Model<double> model = examples::make_reference_gait_model();
-  const Eigen::VectorXd q = examples::reference_gait_pose();
+  const Model<double> model = samples::make_reference_gait_model();
+  const Eigen::VectorXd q = samples::reference_gait_pose();
   const Eigen::VectorXd u = Eigen::VectorXd::Constant(model.nv(), 0.2);
   Eigen::MatrixXd F = Eigen::MatrixXd::Zero(model.nv(), 2);
   F(model.coordinate_index("hip_flexion_r"), 0) = 30.0;
@@ -476,9 +476,9 @@ TEST_CASE("A non-finite output in a trial names the frame time, the contributor 
 TEMPLATE_LIST_TEST_CASE("The checks compile and hold in every scalar: two Welds, rank 6", "[iaa][numerics]",
                         stance::testing::Scalars) {
   using S = TestType;
-  const Model<S> model = examples::make_reference_gait_model().template cast<S>();
-  const Model<double> reference = examples::make_reference_gait_model();
-  const Eigen::VectorXd q = examples::reference_gait_pose();
+  const Model<S> model = samples::make_reference_gait_model().template cast<S>();
+  const Model<double> reference = samples::make_reference_gait_model();
+  const Eigen::VectorXd q = samples::reference_gait_pose();
   const VectorX<S> qs = q.cast<double>().unaryExpr([](double x) { return S(x); });
   const VectorX<S> us = VectorX<S>::Constant(model.nv(), S(0.3));
   const Eigen::Vector3d heel = foot_point(reference, q, "calcn_r", Eigen::Vector3d(0.05, -0.03, 0.0));
@@ -536,8 +536,8 @@ TEMPLATE_LIST_TEST_CASE("The checks compile and hold in every scalar: two Welds,
 }
 
 TEST_CASE("The engine's checks allocate nothing in a frame, hard and weighted", "[iaa][numerics][allocation]") {
-  const Model<double> model = examples::make_reference_gait_model();
-  const Eigen::VectorXd q = examples::reference_gait_pose();
+  const Model<double> model = samples::make_reference_gait_model();
+  const Eigen::VectorXd q = samples::reference_gait_pose();
   const Eigen::VectorXd u = Eigen::VectorXd::Constant(model.nv(), 0.3);
   const Eigen::MatrixXd F = actuator_forces(model.nv(), 40, 41);
   std::vector<std::string> names;

@@ -1,13 +1,13 @@
 // The .osim reader (stance/io/osim.hpp) on every OpenSim model bundled in data/ (Versions 20302,
 // 30000, 30516, 40000), against facts read from the files themselves with plain pugixml queries and
-// from their PROVENANCE.md; against the hand transcription examples/reference_gait_model.hpp; and on
+// from their PROVENANCE.md; against the hand transcription include/stance/samples/reference_gait_model.hpp; and on
 // small malformed files, whose errors must name the file and the line.
 
 #include "support/data_files.hpp"
 
 #include <catch2/catch.hpp>
 
-#include <reference_gait_model.hpp>
+#include <stance/samples/reference_gait_model.hpp>
 #include <stance/io/osim.hpp>
 #include <stance/stance.hpp>
 
@@ -338,7 +338,7 @@ TEST_CASE("osim: joint kinds of the Rajagopal and gait10dof models are those of 
 }
 
 TEST_CASE("osim: the 2.x Hamner file equals its hand transcription, number for number", "[io][osim]") {
-  const stance::Model<double> ref = stance::examples::make_reference_gait_model();
+  const stance::Model<double> ref = stance::samples::make_reference_gait_model();
   const OsimModel read = read_osim(kHamner2x);
   const stance::Model<double>& m = read.model;
   CHECK(m.name() == ref.name());
@@ -389,7 +389,7 @@ TEST_CASE("osim: the 2.x Hamner file equals its hand transcription, number for n
   CHECK(m.gravity() == ref.gravity());
   // Dynamics at the reference pose. The two models hold the same numbers, so any difference is a
   // bug; 1e-12 (relative) leaves room only for a different order of floating-point operations.
-  const Eigen::VectorXd q = stance::examples::reference_gait_pose();
+  const Eigen::VectorXd q = stance::samples::reference_gait_pose();
   stance::Data<double> da(m), db(ref);
   const Eigen::MatrixXd Ma = stance::crba(m, da, q);
   const Eigen::MatrixXd Mb = stance::crba(ref, db, q);

@@ -1,7 +1,7 @@
 // The .sto/.mot reader and writer and the coordinate/muscle-state mapping, on the real OpenSim files of
 // data/ (expectations from the files themselves and their PROVENANCE.md) and on small malformed files.
 
-#include "reference_gait_model.hpp"
+#include <stance/samples/reference_gait_model.hpp>
 
 #include <stance/io/storage.hpp>
 
@@ -122,7 +122,7 @@ TEST_CASE("facts from the PROVENANCE files", "[io][storage]") {
     CHECK(t.header.at("datarows") == "600");
     CHECK(t.header.at("range") == "0.000000 9.983000");
     CHECK(t.data_first_line == 13);
-    const Model<double> model = examples::make_reference_gait_model();
+    const Model<double> model = samples::make_reference_gait_model();
     std::set<std::string> first37(t.labels.begin(), t.labels.begin() + 37);
     std::set<std::string> coordinates;
     for (const Coordinate<double>& c : model.coordinates()) coordinates.insert(c.name);
@@ -203,7 +203,7 @@ TEST_CASE("column lookup names the file and similar labels", "[io][storage]") {
 }
 
 TEST_CASE("coordinates from the 2.x IK file: metres kept, degrees converted", "[io][storage][coordinates]") {
-  const Model<double> model = examples::make_reference_gait_model();
+  const Model<double> model = samples::make_reference_gait_model();
   const Table t = read_storage(data_path("running_hamner2010_subject02_iaa/subject02_running_arms_ik.mot"));
   const CoordinateColumns cols = find_coordinate_columns(model, t, StateKind::Value);
   REQUIRE(cols.column.size() == 37);
@@ -223,7 +223,7 @@ TEST_CASE("coordinates from the 2.x IK file: metres kept, degrees converted", "[
 }
 
 TEST_CASE("coordinates and speeds from 2.x states (_u labels)", "[io][storage][coordinates]") {
-  const Model<double> model = examples::make_reference_gait_model();
+  const Model<double> model = samples::make_reference_gait_model();
   const Table t = read_storage(data_path("running_hamner2010_subject02_iaa/subject02_running_CMC_states_at_IAA_times.sto"));
   const Eigen::MatrixXd q = coordinates_from_table(model, t, StateKind::Value);
   const Eigen::MatrixXd u = coordinates_from_table(model, t, StateKind::Speed);
@@ -251,7 +251,7 @@ TEST_CASE("coordinates and speeds from 2.x states (_u labels)", "[io][storage][c
 
 TEST_CASE("4.0-beta <joint>/<coord>/value and 4.x /jointset/ labels map to the same coordinates",
           "[io][storage][coordinates]") {
-  const Model<double> model = examples::make_reference_gait_model();
+  const Model<double> model = samples::make_reference_gait_model();
   const Table states = read_storage(data_path("running_rajagopal2016_subject01/cmc_states.sto"));
   const Eigen::MatrixXd q = coordinates_from_table(model, states, StateKind::Value);
   const Eigen::MatrixXd u = coordinates_from_table(model, states, StateKind::Speed);
@@ -366,7 +366,7 @@ TEST_CASE("a small hand-written 4.x file maps coordinates and muscle states", "[
 }
 
 TEST_CASE("missing coordinates are listed together; a wrong inDegrees=no is flagged", "[io][storage][coordinates]") {
-  const Model<double> model = examples::make_reference_gait_model();
+  const Model<double> model = samples::make_reference_gait_model();
   // gait2392 has no arms: the 14 arm coordinates of the 37-coordinate model are missing.
   const Table kq = read_storage(data_path("walking_gait2392_subject01/subject01_walk1_Kinematics_q.sto"));
   const FileError e = file_error_of([&] { coordinates_from_table(model, kq, StateKind::Value); });

@@ -1,11 +1,11 @@
-// The 37-dof reference gait model of examples/reference_gait_model.hpp against the OpenSim file it
+// The 37-dof reference gait model of include/stance/samples/reference_gait_model.hpp against the OpenSim file it
 // transcribes (subject02_running_RRA_cycle02_sim02_07_v232.osim, see PROVENANCE.md in the shared data
 // folder running_hamner2010_subject02_iaa/): coordinate names and order, body count, total mass,
 // and the properties the dynamics relies on.
 
 #include <catch2/catch.hpp>
 
-#include <reference_gait_model.hpp>
+#include <stance/samples/reference_gait_model.hpp>
 #include <stance/stance.hpp>
 
 #include <Eigen/Cholesky>
@@ -16,8 +16,8 @@
 
 namespace {
 
-using stance::examples::make_reference_gait_model;
-using stance::examples::reference_gait_pose;
+using stance::samples::make_reference_gait_model;
+using stance::samples::reference_gait_pose;
 
 // The <Coordinate> elements of the .osim file, in file order.
 const std::vector<std::string> kFileCoordinates{

@@ -6,7 +6,7 @@
 #include "support/scalars.hpp"
 #include "support/solver_problems.hpp"
 
-#include <reference_gait_model.hpp>
+#include <stance/samples/reference_gait_model.hpp>
 #include <stance/solver/constrained_solver.hpp>
 #include <stance/solver/dense_kernels.hpp>
 #include <stance/solver/tree_cholesky.hpp>
@@ -141,7 +141,7 @@ TEMPLATE_LIST_TEST_CASE("Tree-sparse Cholesky: Lᵀ L = M with M's sparsity, and
 }
 
 TEST_CASE("Tree-sparse Cholesky on the reference gait model: the coordinate tree follows the bodies", "[solver][tree]") {
-  const Model<double> model = stance::examples::make_reference_gait_model();
+  const Model<double> model = stance::samples::make_reference_gait_model();
   const CoordinateTree tree(model);
   REQUIRE(tree.size() == model.nv());
   // The root's six coordinates form a chain from −1; every other coordinate hangs below them.

@@ -12,7 +12,7 @@
 ///   (`/bodyset/femur_r/knee_frame`, `/some_frame`), offset frames chained on offset frames included.
 ///   A path that names nothing the reader knows as a frame is refused, naming the path and its line.
 ///
-/// Mapping to stance (the one `examples/reference_gait_model.hpp` states): the pose of the parent-side
+/// Mapping to stance (the one `include/stance/samples/reference_gait_model.hpp` states): the pose of the parent-side
 /// joint frame in the parent body → X_PF, of the child-side frame in the child body → X_BM, orientations
 /// are body-fixed X-Y-Z angles (rad); TransformAxis rotation1..3 / translation1..3 → axes[0..5], each
 /// with the index of its coordinate within the joint (−1 when <coordinates> is empty). Functions:

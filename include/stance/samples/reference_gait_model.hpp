@@ -4,7 +4,7 @@
 /// `subject02_running_RRA_cycle02_sim02_07_v232.osim` (OpenSim 2.x XML, Version 20302; model name
 /// "subject02_RRA_adjusted"), transcribed number for number. Source: opensim-core commit
 /// 0435b081dc383498e217f92ca63bb97616145c14, Applications/Analyze/tests/resources/ (local copy and
-/// provenance: shared data folder running_hamner2010_subject02_iaa/, PROVENANCE.md). The numbers are
+/// provenance: data/running_hamner2010_subject02_iaa/, PROVENANCE.md). The numbers are
 /// data of that repository, Apache License 2.0; the model (gait2392 family with arms, Delp, Loan, Hoy, Zajac,
 /// Topp, Rosen, Thelen, Anderson, Seth, Hamner; Hamner, Seth & Delp 2010, J Biomech 43:2709) is
 /// distributed under CC BY 3.0.
@@ -25,7 +25,7 @@
 #include <utility>
 #include <vector>
 
-namespace stance::examples {
+namespace stance::samples {
 
 namespace reference_gait_detail {
 
@@ -457,4 +457,4 @@ inline Eigen::VectorXd reference_gait_pose() {
   return q;
 }
 
-}  // namespace stance::examples
+}  // namespace stance::samples
