@@ -205,27 +205,6 @@ inline contact::RowOptions row_options_for_policy(const std::string& policy) {
   return trial::row_options_for(policy == "opensim" ? trial::Policy::OpenSim : trial::Policy::Paper);
 }
 
-/// The kinematics files of an inverse dynamics from `--coordinates`, or from `--q`, `--u` and `--udot`
-/// (all three, used as given: no `--lowpass`); each file must exist.
-/// @throws UsageError for a missing table, `--lowpass` with the tables, or a file that does not exist.
-inline trial::InverseDynamicsFiles inverse_dynamics_files(const CommandLine& a) {
-  trial::InverseDynamicsFiles files;
-  if (a.has("--coordinates")) {
-    require_file(a.get("--coordinates"), "--coordinates");
-    files.coordinates = a.get("--coordinates");
-    return files;
-  }
-  for (const char* f : {"--q", "--u", "--udot"}) {
-    if (!a.has(f)) throw UsageError(std::string("--q, --u and --udot go together: ") + f + " is missing");
-    require_file(a.get(f), f);
-  }
-  if (a.has("--lowpass")) throw UsageError("--lowpass applies to --coordinates (the q, u, u̇ tables are used as given)");
-  files.q = a.get("--q");
-  files.u = a.get("--u");
-  files.udot = a.get("--udot");
-  return files;
-}
-
 /// The summary's line on the model's locked coordinates (trial::locked_coordinates_note).
 inline std::string locked_coordinates_note(const Model<double>& model, bool freed) {
   return trial::locked_coordinates_note(model, freed);

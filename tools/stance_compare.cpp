@@ -429,15 +429,17 @@ int stance_compare(const std::vector<std::string>& args, std::ostream& out, std:
           parse_choice(a, "--in-degrees", {"yes", "no"}, "") == "yes" ? io::AngleUnits::Degrees : io::AngleUnits::Radians;
     const bool tables = a.has("--q") || a.has("--u") || a.has("--udot");
     if (tables == a.has("--coordinates")) throw UsageError("give either --coordinates or all of --q, --u and --udot");
-    if (!tables && a.has("--lowpass")) {
+    if (a.has("--lowpass")) {
       in.lowpass = parse_number(a, "--lowpass", -1.0);
-      if (!(*in.lowpass > 0.0)) throw UsageError("--lowpass must be > 0 Hz");
+      if (!tables && !(*in.lowpass > 0.0)) throw UsageError("--lowpass must be > 0 Hz");
     }
-    const trial::InverseDynamicsFiles files = inverse_dynamics_files(a);  // each file exists; --lowpass not on tables
-    in.coordinates = files.coordinates;
-    in.q = files.q;
-    in.u = files.u;
-    in.udot = files.udot;
+    // The trial checks that the files exist, that --q, --u and --udot go together and that --lowpass
+    // is not given with them.
+    const auto text = [&a](const char* flag) { return a.has(flag) ? a.get(flag) : std::string(); };
+    in.coordinates = text("--coordinates");
+    in.q = text("--q");
+    in.u = text("--u");
+    in.udot = text("--udot");
     in.step_interval = parse_positive_int(a, "--step-interval", 1);
     in.free_locked_coordinates = a.on("--free-locked-coordinates");
     const trial::Trial trial(in);
